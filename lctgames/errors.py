@@ -1,0 +1,44 @@
+"""Exceptions for a user's mistakes.
+
+Every error a user can cause by giving bad input derives from :class:`LctInputError`
+(a :class:`ValueError`), so the CLI can print its one-line message and exit with status 2
+instead of a traceback.
+"""
+
+from __future__ import annotations
+
+__all__ = ["LctInputError", "EventDataError", "GameFileError"]
+
+
+class LctInputError(ValueError):
+    """Bad input from a user: a file, a field or an option value."""
+
+
+class GameFileError(LctInputError):
+    """A game file (JSON, .nfg, .efg) that cannot be read or is invalid."""
+
+
+class EventDataError(LctInputError):
+    """Invalid conflict-event data.
+
+    Attributes
+    ----------
+    source : str
+        The file (or ``"<events>"`` for in-memory data).
+    row : int or None
+        Line number in the file (the CSV header is line 1) or, for in-memory data,
+        the 0-based row index.
+    field : str or None
+        The column at fault.
+    """
+
+    def __init__(self, message: str, source: str = "<events>", row=None, field=None):
+        where = source
+        if row is not None:
+            where += f", line {row}" if source != "<events>" else f", row {row}"
+        if field is not None:
+            where += f", field '{field}'"
+        super().__init__(f"{where}: {message}")
+        self.source = source
+        self.row = row
+        self.field = field

@@ -1,0 +1,246 @@
+"""Two-player matrix games with labelled strategies, and the JSON game file.
+
+A :class:`MatrixGame` is a small immutable object holding the row player's payoff
+matrix ``A``, the column player's payoff matrix ``B`` and the labels of both players'
+strategies (coordination methods).  For the homogeneous robots of an LCT task the game
+is symmetric, ``B = A.T``; :meth:`MatrixGame.symmetric` builds such a game.
+
+The JSON game file (documented in the README) is::
+
+    {"methods": ["noise", "repel"], "A": [[...], [...]], "B": [[...], [...]]}
+
+with ``B`` optional (absent means symmetric, ``B = A.T``).  A game with different row
+and column strategies may add ``"col_methods"``.  Extra keys (``lctgames build`` writes
+``lct`` with the per-cell statistics and both payoff matrices) are kept in
+:attr:`MatrixGame.meta`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lctgames.errors import GameFileError
+
+__all__ = ["MatrixGame", "load_game", "save_game", "game_from_dict"]
+
+
+def _as_matrix(values: Any, name: str) -> np.ndarray:
+    try:
+        arr = np.array(values, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a 2-D array of numbers: {exc}") from None
+    if arr.ndim != 2 or arr.shape[0] == 0 or arr.shape[1] == 0:
+        raise ValueError(f"{name} must be a non-empty 2-D matrix, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
+        raise ValueError(f"{name} must be finite, got {arr[bad]} at {name}{list(bad)}")
+    arr.setflags(write=False)
+    return arr
+
+
+def _labels(values: Any, n: int, name: str) -> tuple[str, ...]:
+    if values is None:
+        return tuple(f"s{i}" for i in range(n))
+    labels = tuple(str(v) for v in values)
+    if len(labels) != n:
+        raise ValueError(f"{name} has {len(labels)} labels but the matrix has {n} strategies")
+    if len(set(labels)) != n:
+        raise ValueError(f"{name} labels must be unique, got {list(labels)}")
+    return labels
+
+
+@dataclass(frozen=True, eq=False)
+class MatrixGame:
+    """A bimatrix game with labelled strategies.
+
+    Parameters
+    ----------
+    A : array_like, shape (m, n)
+        Row player's payoffs.
+    B : array_like, shape (m, n), optional
+        Column player's payoffs.  ``None`` means the symmetric game ``B = A.T``
+        (``A`` must then be square).
+    methods : sequence of str, optional
+        Row strategy labels (``s0, s1, ...`` by default).
+    col_methods : sequence of str, optional
+        Column strategy labels; default: the row labels when square.
+    name : str
+        A short description, carried into reports.
+    meta : dict
+        Extra information (provenance, statistics); not used by any algorithm.
+
+    Raises
+    ------
+    ValueError
+        If a matrix is not 2-D, not finite, the shapes disagree or labels are bad.
+    """
+
+    A: np.ndarray
+    B: np.ndarray | None = None
+    methods: tuple[str, ...] | None = None
+    col_methods: tuple[str, ...] | None = None
+    name: str = ""
+    meta: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        A = _as_matrix(self.A, "A")
+        if self.B is None:
+            if A.shape[0] != A.shape[1]:
+                raise ValueError(f"a symmetric game needs a square A, got shape {A.shape}")
+            B = A.T
+        else:
+            B = _as_matrix(self.B, "B")
+            if B.shape != A.shape:
+                raise ValueError(f"A and B must have the same shape, got {A.shape} and {B.shape}")
+        m, n = A.shape
+        rows = _labels(self.methods, m, "methods")
+        if self.col_methods is None:
+            cols = rows if m == n else _labels(None, n, "col_methods")
+        else:
+            cols = _labels(self.col_methods, n, "col_methods")
+        object.__setattr__(self, "A", A)
+        object.__setattr__(self, "B", B)
+        object.__setattr__(self, "methods", rows)
+        object.__setattr__(self, "col_methods", cols)
+
+    @classmethod
+    def symmetric(cls, A: Any, methods: Any = None, name: str = "", meta: dict | None = None):
+        """The symmetric game with row payoffs ``A`` and column payoffs ``A.T``."""
+        return cls(A, None, methods, None, name, dict(meta or {}))
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """Number of row and column strategies."""
+        return self.A.shape
+
+    @property
+    def is_symmetric(self) -> bool:
+        """True when ``B == A.T`` exactly and both players have the same labels."""
+        return (
+            self.A.shape[0] == self.A.shape[1]
+            and self.methods == self.col_methods
+            and bool(np.array_equal(self.B, self.A.T))
+        )
+
+    def payoffs(self, p: Any, q: Any) -> tuple[float, float]:
+        """Expected payoffs ``(p A q, p B q)`` of the mixed profile ``(p, q)``."""
+        p = np.asarray(p, dtype=float)
+        q = np.asarray(q, dtype=float)
+        return float(p @ self.A @ q), float(p @ self.B @ q)
+
+    def permuted(self, order: Any) -> MatrixGame:
+        """The same game with strategies (of both players, for a square game) reordered.
+
+        ``order[k]`` is the old index of the new k-th strategy.
+        """
+        order = np.asarray(order, dtype=int)
+        if sorted(order.tolist()) != list(range(self.A.shape[0])):
+            raise ValueError(f"order must be a permutation of 0..{self.A.shape[0] - 1}")
+        if self.A.shape[0] != self.A.shape[1]:
+            raise ValueError("permuted() reorders both players and needs a square game")
+        return MatrixGame(
+            self.A[np.ix_(order, order)],
+            self.B[np.ix_(order, order)],
+            [self.methods[i] for i in order],
+            [self.col_methods[i] for i in order],
+            self.name,
+            dict(self.meta),
+        )
+
+    def to_nashpy(self):
+        """This game as a :class:`nashpy.Game` (``Game(A, B)``, never the zero-sum default)."""
+        import nashpy
+
+        return nashpy.Game(np.array(self.A), np.array(self.B))
+
+    def to_dict(self) -> dict:
+        """The JSON game-file representation (``B`` omitted when symmetric)."""
+        out: dict[str, Any] = {"methods": list(self.methods)}
+        if self.col_methods != self.methods:
+            out["col_methods"] = list(self.col_methods)
+        out["A"] = self.A.tolist()
+        if not self.is_symmetric:
+            out["B"] = self.B.tolist()
+        if self.name:
+            out["name"] = self.name
+        out.update({k: v for k, v in self.meta.items() if k not in out})
+        return out
+
+    def __repr__(self) -> str:
+        kind = "symmetric" if self.is_symmetric else "bimatrix"
+        return f"MatrixGame({kind}, {self.A.shape[0]}x{self.A.shape[1]}, methods={self.methods})"
+
+
+_RESERVED = {"methods", "col_methods", "A", "B", "name"}
+
+
+def game_from_dict(data: Any, source: str = "<dict>") -> MatrixGame:
+    """Build a game from the JSON game-file structure; errors name ``source`` and the field."""
+    if not isinstance(data, dict):
+        raise GameFileError(f"{source}: a game file must hold a JSON object, got {type(data).__name__}")
+    if "A" not in data:
+        raise GameFileError(f"{source}: missing field 'A' (the row player's payoff matrix)")
+    for key in ("A", "B"):
+        if key in data and data[key] is not None:
+            _check_rows(data[key], key, source)
+    try:
+        return MatrixGame(
+            data["A"],
+            data.get("B"),
+            data.get("methods"),
+            data.get("col_methods"),
+            str(data.get("name", "")),
+            {k: v for k, v in data.items() if k not in _RESERVED},
+        )
+    except ValueError as exc:
+        raise GameFileError(f"{source}: {exc}") from None
+
+
+def _check_rows(matrix: Any, key: str, source: str) -> None:
+    if not isinstance(matrix, list) or not all(isinstance(r, list) for r in matrix):
+        raise GameFileError(f"{source}: field '{key}' must be a list of rows (lists of numbers)")
+    for i, row in enumerate(matrix):
+        for j, v in enumerate(row):
+            ok = isinstance(v, int | float) and not isinstance(v, bool)
+            if not ok or not math.isfinite(v):
+                raise GameFileError(
+                    f"{source}: field '{key}' row {i} column {j} must be a finite number, got {v!r}"
+                )
+        if len(row) != len(matrix[0]):
+            raise GameFileError(
+                f"{source}: field '{key}' row {i} has {len(row)} entries, row 0 has {len(matrix[0])}"
+            )
+
+
+def load_game(path: str | Path) -> MatrixGame:
+    """Read a JSON game file (see the module docstring).
+
+    Raises
+    ------
+    GameFileError
+        If the file cannot be read, is not JSON, or its fields are invalid; the message
+        names the file and the field.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise GameFileError(f"{path}: cannot read game file: {exc.strerror}") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise GameFileError(f"{path}, line {exc.lineno}: not valid JSON: {exc.msg}") from None
+    return game_from_dict(data, str(path))
+
+
+def save_game(game: MatrixGame, path: str | Path) -> None:
+    """Write ``game`` as a JSON game file, atomically (no partial file on failure)."""
+    from lctgames.io import atomic_write_text
+
+    atomic_write_text(path, json.dumps(game.to_dict(), indent=2) + "\n")
