@@ -82,7 +82,9 @@ def _string_column(values: Any, name: str, n: int) -> np.ndarray:
         return np.full(n, "", dtype=str)
     arr = np.asarray(["" if v is None else str(v) for v in np.asarray(values, dtype=object)])
     if arr.shape[0] != n:
-        raise EventDataError(f"column has {arr.shape[0]} values, expected {n}", "<events>", None, name)
+        raise EventDataError(
+            f"column has {arr.shape[0]} values, expected {n}", "<events>", None, name
+        )
     return arr.astype(str) if n else np.zeros(0, dtype=str)
 
 
@@ -140,13 +142,21 @@ class EventLog:
         self.lines = None if lines is None else np.asarray(lines, dtype=int)
         cols: dict[str, np.ndarray] = {}
         given = dict(
-            trial=trial, robot=robot, method=method, opponent=opponent,
-            opponent_method=opponent_method, state=state,
+            trial=trial,
+            robot=robot,
+            method=method,
+            opponent=opponent,
+            opponent_method=opponent_method,
+            state=state,
         )
         for name in _STRING:
             cols[name] = _string_column(given[name], name, n)
-        for name, values in (("start", start), ("resolved", resolved), ("cost", cost),
-                             ("horizon", horizon)):
+        for name, values in (
+            ("start", start),
+            ("resolved", resolved),
+            ("cost", cost),
+            ("horizon", horizon),
+        ):
             cols[name] = _float_column(values, name, n, source, self.lines)
         gs = _float_column(group_size, "group_size", n, source, self.lines)
         cols["group_size"] = gs
@@ -181,11 +191,19 @@ class EventLog:
         checks = (
             (c["start"] < 0, "start", "negative time: start must be >= 0, got {}", "start"),
             (c["cost"] < 0, "cost", "negative cost: cost must be >= 0, got {}", "cost"),
-            (c["resolved"] < c["start"], "resolved",
-             "resolution before start: resolved {} < start {}", None),
+            (
+                c["resolved"] < c["start"],
+                "resolved",
+                "resolution before start: resolved {} < start {}",
+                None,
+            ),
             (c["horizon"] <= 0, "horizon", "horizon must be positive, got {}", "horizon"),
-            (c["horizon"] < c["resolved"], "horizon",
-             "conflict resolved after the trial horizon: horizon {} < resolved {}", None),
+            (
+                c["horizon"] < c["resolved"],
+                "horizon",
+                "conflict resolved after the trial horizon: horizon {} < resolved {}",
+                None,
+            ),
             (c["group_size"] < 0, "group_size", "group_size must be >= 0, got {}", "group_size"),
         )
         for mask, field, template, value_col in checks:
@@ -193,14 +211,18 @@ class EventLog:
             if bad.size:
                 i = bad[0]
                 if value_col is None:
-                    msg = template.format(c[field][i], c["resolved" if field == "horizon" else "start"][i])
+                    msg = template.format(
+                        c[field][i], c["resolved" if field == "horizon" else "start"][i]
+                    )
                 else:
                     msg = template.format(c[value_col][i])
                 self._fail(msg, i, field)
         gs = c["group_size"]
         frac = np.flatnonzero(np.isfinite(gs) & (gs != np.round(gs)))
         if frac.size:
-            self._fail(f"group_size must be a whole number, got {gs[frac[0]]}", frac[0], "group_size")
+            self._fail(
+                f"group_size must be a whole number, got {gs[frac[0]]}", frac[0], "group_size"
+            )
         self._validate_structure()
 
     def _validate_structure(self) -> None:
@@ -215,14 +237,20 @@ class EventLog:
         if dup.size:
             first, second = order[dup[0]], order[dup[0] + 1]
             self._fail(
-                f"duplicate row: robot {str(r[dup[0]])!r} of trial {str(t[dup[0]])!r} already has a "
-                f"conflict starting at {s[dup[0]]:g} ({self._where(first)})", second, "start")
+                f"duplicate row: robot {str(r[dup[0]])!r} of trial {str(t[dup[0]])!r} "
+                f"already has a conflict starting at {s[dup[0]]:g} ({self._where(first)})",
+                second,
+                "start",
+            )
         overlap = np.flatnonzero(same & (s[1:] < e[:-1]))
         if overlap.size:
             k = overlap[0]
             self._fail(
                 f"next conflict starts at {s[k + 1]:g}, before the previous conflict of robot "
-                f"{str(r[k])!r} is resolved at {e[k]:g} ({self._where(order[k])})", order[k + 1], "start")
+                f"{str(r[k])!r} is resolved at {e[k]:g} ({self._where(order[k])})",
+                order[k + 1],
+                "start",
+            )
         # Horizon and group size must be constant within a trial.
         for field in ("horizon", "group_size"):
             vals = c[field][order]
@@ -232,8 +260,11 @@ class EventLog:
                 v = vals[sel]
                 if v.size and np.any(v != v[0]):
                     k = np.flatnonzero(sel)[np.flatnonzero(v != v[0])[0]]
-                    self._fail(f"differs within trial {str(trial)!r}: {vals[k]:g} vs {v[0]:g}",
-                               order[k], field)
+                    self._fail(
+                        f"differs within trial {str(trial)!r}: {vals[k]:g} vs {v[0]:g}",
+                        order[k],
+                        field,
+                    )
         opp = c["opponent"]
         has = opp != ""
         if np.any(has):
@@ -242,12 +273,18 @@ class EventLog:
             missing = np.flatnonzero(has & ~np.isin(okeys, keys))
             if missing.size:
                 i = missing[0]
-                self._fail(f"opponent {str(opp[i])!r} is not a robot of trial {str(c['trial'][i])!r}", i,
-                           "opponent")
+                self._fail(
+                    f"opponent {str(opp[i])!r} is not a robot of trial {str(c['trial'][i])!r}",
+                    i,
+                    "opponent",
+                )
             selfish = np.flatnonzero(has & (opp == c["robot"]))
             if selfish.size:
-                self._fail(f"robot {str(opp[selfish[0]])!r} cannot be its own opponent", selfish[0],
-                           "opponent")
+                self._fail(
+                    f"robot {str(opp[selfish[0]])!r} cannot be its own opponent",
+                    selfish[0],
+                    "opponent",
+                )
 
     def _where(self, i: int) -> str:
         return f"line {self.lines[i]}" if self.lines is not None else f"row {i}"
@@ -293,12 +330,15 @@ class EventLog:
         cols = {k: v[mask] for k, v in self._cols.items()}
         cols["group_size"] = cols["group_size"].astype(float)
         cols["group_size"][cols["group_size"] == 0] = np.nan
-        return EventLog(**cols, source=self.source,
-                        lines=None if self.lines is None else self.lines[mask])
+        return EventLog(
+            **cols, source=self.source, lines=None if self.lines is None else self.lines[mask]
+        )
 
     def __repr__(self) -> str:
-        return (f"EventLog({len(self)} events, {len(self.trials)} trials, "
-                f"methods={self.methods}, source={self.source!r})")
+        return (
+            f"EventLog({len(self)} events, {len(self.trials)} trials, "
+            f"methods={self.methods}, source={self.source!r})"
+        )
 
 
 # ---------------------------------------------------------------------------------------
@@ -422,7 +462,10 @@ def _read_csv(path: Path, text: str) -> EventLog:
     if missing:
         raise EventDataError(
             f"missing required column(s) {', '.join(missing)} (header has: {', '.join(header)})",
-            str(path), 1, missing[0])
+            str(path),
+            1,
+            missing[0],
+        )
     seen = set()
     for h in header:
         if h in seen:
@@ -437,7 +480,11 @@ def _read_csv(path: Path, text: str) -> EventLog:
                 continue
             if len(row) != len(header):
                 raise EventDataError(
-                    f"row has {len(row)} fields, the header has {len(header)}", str(path), line, None)
+                    f"row has {len(row)} fields, the header has {len(header)}",
+                    str(path),
+                    line,
+                    None,
+                )
             yield line, {c: row[i] for c, i in index.items()}
 
     return _from_records(records(), str(path))
@@ -457,7 +504,8 @@ def _read_jsonl(path: Path, text: str) -> EventLog:
             missing = [c for c in REQUIRED_COLUMNS if c not in rec]
             if missing:
                 raise EventDataError(
-                    f"missing required field(s) {', '.join(missing)}", str(path), line, missing[0])
+                    f"missing required field(s) {', '.join(missing)}", str(path), line, missing[0]
+                )
             yield line, rec
 
     return _from_records(records(), str(path))
@@ -480,7 +528,8 @@ def read_events(path: str | Path) -> EventLog:
     if path.suffix.lower() in (".csv", ".txt", ""):
         return _read_csv(path, text)
     raise EventDataError(
-        f"unknown event file type {path.suffix!r}: use .csv or .jsonl", str(path), None, None)
+        f"unknown event file type {path.suffix!r}: use .csv or .jsonl", str(path), None, None
+    )
 
 
 def _present_columns(log: EventLog) -> list[str]:

@@ -183,7 +183,9 @@ _RESERVED = {"methods", "col_methods", "A", "B", "name"}
 def game_from_dict(data: Any, source: str = "<dict>") -> MatrixGame:
     """Build a game from the JSON game-file structure; errors name ``source`` and the field."""
     if not isinstance(data, dict):
-        raise GameFileError(f"{source}: a game file must hold a JSON object, got {type(data).__name__}")
+        raise GameFileError(
+            f"{source}: a game file must hold a JSON object, got {type(data).__name__}"
+        )
     if "A" not in data:
         raise GameFileError(f"{source}: missing field 'A' (the row player's payoff matrix)")
     for key in ("A", "B"):
@@ -214,7 +216,8 @@ def _check_rows(matrix: Any, key: str, source: str) -> None:
                 )
         if len(row) != len(matrix[0]):
             raise GameFileError(
-                f"{source}: field '{key}' row {i} has {len(row)} entries, row 0 has {len(matrix[0])}"
+                f"{source}: field '{key}' row {i} has {len(row)} entries, "
+                f"row 0 has {len(matrix[0])}"
             )
 
 
