@@ -1,0 +1,751 @@
+"""Nash equilibria, ESS and stability of two-player matrix games.
+
+:func:`nash_equilibria` enumerates every extreme Nash equilibrium by vertex enumeration
+of the two best-response polytopes (the algorithm behind Gambit's ``enummixed``): all
+bases of each polytope are solved in vectorized batches, vertices are labelled with a
+tolerance, and completely labelled pairs are equilibria.  Degenerate games (ties, which
+−EI matrices built from rounded data can have) are handled: every extreme equilibrium is
+found and the result is flagged ``degenerate`` (convex combinations of extreme equilibria
+in one component are then equilibria too).  When the number of bases is too large the
+enumeration falls back to equal-size support enumeration, which is complete only for
+nondegenerate games, and says so (``complete=False`` when the game is degenerate).
+Every reported profile is checked to have zero regret.
+
+For symmetric games (``B = A.T``), each symmetric equilibrium ``(p, p)`` also gets the ESS
+test (Maynard Smith's conditions, decided exactly on the cone of alternative best
+replies) and a stability class from the definiteness of ``A`` on the tangent space of its
+support face (DESIGN.md §4).
+
+References
+----------
+Avis, Rosenberg, Savani & von Stengel (2010), "Enumeration of Nash equilibria for
+two-player games", Economic Theory 42:9-37.
+Maynard Smith (1982), *Evolution and the Theory of Games*.
+Kaplan (2000), "A test for copositive matrices", Linear Algebra Appl. 313:203-206.
+Hopkins (1999), "Learning, matching, and aggregation", Games Econ. Behav. 26:79-110.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.linalg import null_space
+from scipy.optimize import linprog
+
+from lctgames.games import MatrixGame
+
+__all__ = [
+    "Equilibrium",
+    "EquilibriumSet",
+    "nash_equilibria",
+    "regret",
+    "is_ess",
+    "tangent_definiteness",
+    "symmetric_stability",
+    "dominated_strategies",
+    "iterated_dominance",
+    "SocialOptimum",
+    "social_optimum",
+    "Agreement",
+    "compare_games",
+]
+
+#: Above this many bases per polytope, fall back to equal-size support enumeration.
+MAX_BASES = 3_000_000
+
+
+# ---------------------------------------------------------------------------------------
+# Results
+
+
+@dataclass(frozen=True, eq=False)
+class Equilibrium:
+    """One Nash equilibrium ``(p, q)``.
+
+    Attributes
+    ----------
+    p, q : ndarray
+        Row and column mixed strategies.
+    payoffs : (float, float)
+        Expected payoffs of the row and column player.
+    support : (tuple of int, tuple of int)
+        Strategies played with positive probability.
+    symmetric : bool
+        ``p == q`` (within tolerance) in a symmetric game.
+    pure : bool
+        Both strategies are pure.
+    ess : bool or None
+        Evolutionarily stable (symmetric equilibria of symmetric games only).
+    stability : str or None
+        For symmetric equilibria: "stable", "unstable", "neutral" or "indefinite"
+        (see :func:`symmetric_stability`).
+    regret : float
+        The largest gain either player could get by deviating (zero up to rounding).
+    """
+
+    p: np.ndarray
+    q: np.ndarray
+    payoffs: tuple[float, float]
+    support: tuple[tuple[int, ...], tuple[int, ...]]
+    symmetric: bool
+    pure: bool
+    ess: bool | None
+    stability: str | None
+    regret: float
+
+    def to_dict(self, methods=None, col_methods=None) -> dict:
+        """Plain-JSON form; supports are given by label when labels are passed."""
+        rows = methods or [str(i) for i in range(len(self.p))]
+        cols = col_methods or rows
+        return {
+            "p": [float(x) for x in self.p],
+            "q": [float(x) for x in self.q],
+            "payoffs": [float(x) for x in self.payoffs],
+            "support": [[rows[i] for i in self.support[0]], [cols[j] for j in self.support[1]]],
+            "symmetric": self.symmetric,
+            "pure": self.pure,
+            "ess": self.ess,
+            "stability": self.stability,
+            "regret": float(self.regret),
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class EquilibriumSet:
+    """All Nash equilibria found for a game, with how they were found.
+
+    Attributes
+    ----------
+    game : MatrixGame
+    equilibria : tuple of Equilibrium
+        Sorted: symmetric first, then pure, then by row strategy.
+    method : str
+        "vertex-enumeration" or "support-enumeration".
+    complete : bool
+        True when every extreme equilibrium is guaranteed to be listed.
+    degenerate : bool
+        True when some strategy has more pure best replies than its support size;
+        equilibria may then form continua whose extreme points are listed.
+    tol : float
+        Tolerance used (relative to the payoff range).
+    notes : tuple of str
+        Human-readable remarks (fallbacks, degeneracy).
+    """
+
+    game: MatrixGame
+    equilibria: tuple[Equilibrium, ...]
+    method: str
+    complete: bool
+    degenerate: bool
+    tol: float
+    notes: tuple[str, ...] = field(default=())
+
+    def __len__(self) -> int:
+        return len(self.equilibria)
+
+    def __iter__(self):
+        return iter(self.equilibria)
+
+    def __getitem__(self, k: int) -> Equilibrium:
+        return self.equilibria[k]
+
+    def symmetric_equilibria(self) -> list[Equilibrium]:
+        """The symmetric equilibria ``(p, p)``."""
+        return [e for e in self.equilibria if e.symmetric]
+
+    def pure_equilibria(self) -> list[Equilibrium]:
+        """The pure-strategy equilibria."""
+        return [e for e in self.equilibria if e.pure]
+
+    def ess(self) -> list[Equilibrium]:
+        """The evolutionarily stable strategies (as symmetric equilibria)."""
+        return [e for e in self.equilibria if e.ess]
+
+    def to_dict(self) -> dict:
+        """Plain-JSON form (``methods``, ``equilibria`` and how they were found)."""
+        g = self.game
+        return {
+            "methods": list(g.methods),
+            **({"col_methods": list(g.col_methods)} if g.col_methods != g.methods else {}),
+            "symmetric_game": g.is_symmetric,
+            "method": self.method,
+            "complete": self.complete,
+            "degenerate": self.degenerate,
+            "tol": self.tol,
+            "notes": list(self.notes),
+            "equilibria": [e.to_dict(g.methods, g.col_methods) for e in self.equilibria],
+        }
+
+
+# ---------------------------------------------------------------------------------------
+# Helpers
+
+
+def _scale(game: MatrixGame) -> float:
+    """Payoff range used to make tolerances relative (1 for a constant game)."""
+    span = max(np.ptp(game.A), np.ptp(game.B))
+    return float(span) if span > 0 else 1.0
+
+
+def _normalised(M: np.ndarray) -> np.ndarray:
+    """Positive affine image of ``M`` with entries in [1, 2] (equilibria unchanged)."""
+    span = np.ptp(M)
+    return 1.0 + (M - M.min()) / (span if span > 0 else 1.0)
+
+
+def regret(game: MatrixGame, p, q) -> float:
+    """Largest gain from a unilateral deviation from ``(p, q)``: zero at an equilibrium."""
+    p = np.asarray(p, dtype=float)
+    q = np.asarray(q, dtype=float)
+    Aq = game.A @ q
+    pB = p @ game.B
+    return float(max(Aq.max() - p @ Aq, pB.max() - pB @ q, 0.0))
+
+
+def _vertices(M: np.ndarray, tol: float):
+    """Nonzero vertices of ``{x >= 0 : M.T x <= 1}`` (``M`` positive, shape (m, n)).
+
+    Returns ``(X, labels, degenerate)``: vertices as rows of ``X``; ``labels`` an integer
+    bitmask per vertex with bit ``i`` for ``x_i = 0`` (i < m) and bit ``m + j`` for a
+    tight constraint ``j``.
+    """
+    m, n = M.shape
+    found = []
+    for k in range(1, min(m, n) + 1):
+        rows = np.array(list(itertools.combinations(range(m), k)), dtype=np.intp)
+        cols = np.array(list(itertools.combinations(range(n), k)), dtype=np.intp)
+        # For each (support rows, tight columns): solve M[rows, cols].T x = 1.
+        R = np.repeat(rows, len(cols), axis=0)
+        C = np.tile(cols, (len(rows), 1))
+        for start in range(0, len(R), 200_000):
+            r, c = R[start : start + 200_000], C[start : start + 200_000]
+            sub = M[r[:, :, None], c[:, None, :]].transpose(0, 2, 1)  # (b, k, k)
+            det = np.linalg.det(sub)
+            ok = np.abs(det) > 1e-12
+            if not ok.any():
+                continue
+            sub, r = sub[ok], r[ok]
+            xs = np.linalg.solve(sub, np.ones((len(sub), k, 1)))[:, :, 0]
+            X = np.zeros((len(xs), m))
+            np.put_along_axis(X, r, xs, axis=1)
+            feasible = (X >= -tol).all(axis=1) & ((X @ M) <= 1 + tol).all(axis=1)
+            found.append(np.clip(X[feasible], 0.0, None))
+    if not found:
+        return np.zeros((0, m)), _bitmask(np.zeros((0, m + n), dtype=bool)), False
+    X = np.concatenate(found)
+    # Degenerate polytopes reach one vertex from several bases: deduplicate.
+    key = np.round(X / tol).astype(np.int64) if tol > 0 else X
+    _, first = np.unique(key, axis=0, return_index=True)
+    X = X[np.sort(first)]
+    zero = X <= tol
+    tight = np.abs(X @ M - 1.0) <= tol
+    bits = np.concatenate([zero, tight], axis=1)
+    degenerate = bool((bits.sum(axis=1) > m).any())
+    labels = _bitmask(bits)
+    return X, labels, degenerate
+
+
+def _bitmask(bits: np.ndarray) -> np.ndarray:
+    """One integer per row of a boolean matrix, bit ``k`` set when column ``k`` is true."""
+    k = bits.shape[1]
+    if k <= 62:
+        return bits.astype(np.int64) @ (np.int64(1) << np.arange(k, dtype=np.int64))
+    return np.array([sum(1 << b for b in np.flatnonzero(row)) for row in bits], dtype=object)
+
+
+def _vertex_enumeration(game: MatrixGame, tol: float):
+    m, n = game.shape
+    A = _normalised(game.A)
+    B = _normalised(game.B)
+    # P: row strategies x with x >= 0, B.T x <= 1; Q: y >= 0, A y <= 1 (labels swapped).
+    X, lx, dx = _vertices(B, tol)
+    Y, ly_raw, dy = _vertices(A.T, tol)
+    full = (1 << (m + n)) - 1
+    # In Q the bit order is (y_j = 0 for j < n, then row i tight): map to the P order
+    # (bit i: row i is a best reply, i.e. tight; bit m + j: y_j = 0).
+    low_n = (1 << n) - 1
+    ly = ((ly_raw & low_n) << m) | (ly_raw >> n)
+    hits = np.argwhere((lx[:, None] | ly[None, :]) == full)
+    pairs = [(X[a] / X[a].sum(), Y[b] / Y[b].sum()) for a, b in hits]
+    return pairs, dx or dy
+
+
+def _support_enumeration(game: MatrixGame, tol: float):
+    """Equal-size support enumeration (complete for nondegenerate games only)."""
+    m, n = game.shape
+    A, B = game.A, game.B
+    pairs = []
+    for k in range(1, min(m, n) + 1):
+        for I in itertools.combinations(range(m), k):
+            for J in itertools.combinations(range(n), k):
+                q = _indifference(A[np.ix_(I, J)], tol)
+                p = _indifference(B[np.ix_(I, J)].T, tol)
+                if p is None or q is None:
+                    continue
+                pp = np.zeros(m)
+                qq = np.zeros(n)
+                pp[list(I)] = p
+                qq[list(J)] = q
+                pairs.append((pp, qq))
+    return pairs
+
+
+def _indifference(M: np.ndarray, tol: float):
+    """Mixed strategy ``y`` on the columns of ``M`` making all rows of ``M y`` equal."""
+    k = M.shape[0]
+    lhs = np.vstack([np.hstack([M, -np.ones((k, 1))]), np.append(np.ones(k), 0.0)])
+    rhs = np.append(np.zeros(k), 1.0)
+    try:
+        sol = np.linalg.solve(lhs, rhs)
+    except np.linalg.LinAlgError:
+        return None
+    y = sol[:k]
+    if (y < -tol).any():
+        return None
+    return np.clip(y, 0.0, None) / np.clip(y, 0.0, None).sum()
+
+
+def _dedupe(pairs, tol: float):
+    out = []
+    for p, q in pairs:
+        if not any(np.allclose(p, p2, atol=tol) and np.allclose(q, q2, atol=tol) for p2, q2 in out):
+            out.append((p, q))
+    return out
+
+
+# ---------------------------------------------------------------------------------------
+# Stability and ESS
+
+
+def _tangent_basis(n: int, support) -> np.ndarray:
+    """Orthonormal basis (columns) of ``{z : sum z = 0, z_i = 0 off the support}``."""
+    support = list(support)
+    basis = null_space(np.ones((1, len(support))))
+    full = np.zeros((n, basis.shape[1]))
+    full[support] = basis
+    return full
+
+
+def tangent_definiteness(A, support=None, tol: float = 1e-9) -> str:
+    """Definiteness of ``z.T A z`` on the tangent space of a support face.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        Payoff matrix of a symmetric game.
+    support : sequence of int, optional
+        The face; default: all strategies (the interior).
+    tol : float
+        Eigenvalues within ``tol * range(A)`` of zero count as zero.
+
+    Returns
+    -------
+    str
+        "negative", "negative-semidefinite", "positive", "positive-semidefinite",
+        "zero" or "indefinite"; "zero" also for a single-strategy face.
+    """
+    A = np.asarray(A, dtype=float)
+    n = A.shape[0]
+    support = range(n) if support is None else support
+    E = _tangent_basis(n, support)
+    if E.shape[1] == 0:
+        return "zero"
+    S = E.T @ ((A + A.T) / 2) @ E
+    lam = np.linalg.eigvalsh(S)
+    eps = tol * max(float(np.ptp(A)), 1.0)
+    neg, pos = (lam < -eps).sum(), (lam > eps).sum()
+    if neg and pos:
+        return "indefinite"
+    if neg:
+        return "negative" if neg == len(lam) else "negative-semidefinite"
+    if pos:
+        return "positive" if pos == len(lam) else "positive-semidefinite"
+    return "zero"
+
+
+def _strictly_copositive(C: np.ndarray, eps: float) -> bool:
+    """Kaplan's test: ``v.T C v > 0`` for all ``v >= 0, v != 0``.
+
+    Strict copositivity holds iff no principal submatrix has an eigenvector with
+    positive entries and a non-positive eigenvalue.
+    """
+    k = C.shape[0]
+    for size in range(1, k + 1):
+        for idx in itertools.combinations(range(k), size):
+            lam, vec = np.linalg.eigh(C[np.ix_(idx, idx)])
+            for val, v in zip(lam, vec.T, strict=True):
+                if val <= eps and ((v > eps).all() or (v < -eps).all()):
+                    return False
+    return True
+
+
+def is_ess(A, p, tol: float = 1e-9) -> bool:
+    """Whether ``p`` is an evolutionarily stable strategy of the symmetric game ``A``.
+
+    Maynard Smith's conditions: for every ``q != p``, ``u(q, p) < u(p, p)``, or
+    ``u(q, p) = u(p, p)`` and ``u(q, q) < u(p, q)``.  With ``T`` the pure best replies
+    to ``p`` and ``S`` its support, this holds iff ``p`` is a symmetric equilibrium and
+    ``z.T A z < 0`` for every nonzero ``z`` in the cone ``{sum z = 0, z = 0 off T,
+    z >= 0 on T \\ S}``; the cone condition is decided exactly (negative definiteness
+    on the free directions, then Kaplan's strict-copositivity test of the Schur
+    complement on the others).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    p : array_like, shape (n,)
+    tol : float
+        Relative tolerance for payoff ties and eigenvalue signs.
+    """
+    A = np.asarray(A, dtype=float)
+    p = np.asarray(p, dtype=float)
+    eps = tol * max(float(np.ptp(A)), 1.0)
+    Ap = A @ p
+    best = Ap.max()
+    if best - p @ Ap > eps * 10:
+        return False  # not even a Nash equilibrium
+    S = np.flatnonzero(p > tol)
+    T = np.flatnonzero(Ap >= best - eps * 10)
+    if len(T) == 1:
+        return True  # strict pure equilibrium
+    J = [j for j in T if j not in set(S)]
+    s0 = S[0]
+    free = [i for i in S if i != s0]
+    cols = free + J
+    E = np.zeros((A.shape[0], len(cols)))
+    for c, i in enumerate(cols):
+        E[i, c] = 1.0
+        E[s0, c] = -1.0
+    M = E.T @ ((A + A.T) / 2) @ E
+    f = len(free)
+    Muu, Muv, Mvv = M[:f, :f], M[:f, f:], M[f:, f:]
+    if f:
+        if np.linalg.eigvalsh(Muu).max() >= -eps:
+            return False
+        if not J:
+            return True
+        Sc = Mvv - Muv.T @ np.linalg.solve(Muu, Muv)
+    else:
+        Sc = Mvv
+    return _strictly_copositive(-Sc, eps)
+
+
+def symmetric_stability(A, p, tol: float = 1e-9) -> str:
+    """Stability class of the symmetric equilibrium ``p`` of the symmetric game ``A``.
+
+    Interior equilibria (DESIGN.md §4): "stable" when ``A`` is negative definite on the
+    tangent space, "unstable" when positive definite, "neutral" when it is zero there
+    (e.g. zero-sum rock-paper-scissors: closed orbits), "indefinite" otherwise (the test
+    does not decide).  Boundary equilibria: "stable" when ``p`` is an ESS (an ESS is
+    asymptotically stable under the replicator dynamics), "unstable" when the
+    form is positive definite on its support face, "indefinite" otherwise.
+    """
+    A = np.asarray(A, dtype=float)
+    p = np.asarray(p, dtype=float)
+    support = np.flatnonzero(p > tol)
+    interior = len(support) == len(p)
+    if not interior and is_ess(A, p, tol):
+        return "stable"
+    d = tangent_definiteness(A, support, tol)
+    if interior:
+        return {"negative": "stable", "positive": "unstable", "zero": "neutral"}.get(
+            d, "indefinite"
+        )
+    return "unstable" if d == "positive" else "indefinite"
+
+
+# ---------------------------------------------------------------------------------------
+# Enumeration
+
+
+def _order(e: Equilibrium):
+    return (not e.symmetric, not e.pure, tuple(-e.p), tuple(-e.q))
+
+
+def nash_equilibria(game: MatrixGame, *, tol: float = 1e-9, method: str = "auto") -> EquilibriumSet:
+    """All extreme Nash equilibria of a two-player matrix game.
+
+    Parameters
+    ----------
+    game : MatrixGame
+    tol : float
+        Tolerance relative to the payoff range, used for labels, ties and the final
+        zero-regret check.
+    method : {"auto", "vertex", "support"}
+        "vertex": vertex enumeration (complete, degenerate games included);
+        "support": equal-size support enumeration (complete for nondegenerate games);
+        "auto": vertex enumeration unless the number of bases exceeds ``MAX_BASES``.
+
+    Returns
+    -------
+    EquilibriumSet
+
+    Examples
+    --------
+    >>> from lctgames.games import MatrixGame
+    >>> hd = MatrixGame.symmetric([[-0.5, 2.0], [0.0, 1.0]], ["hawk", "dove"])
+    >>> [e.p.round(3).tolist() for e in nash_equilibria(hd).symmetric_equilibria()]
+    [[0.667, 0.333]]
+    """
+    if not isinstance(game, MatrixGame):
+        raise TypeError(f"game must be a MatrixGame, got {type(game).__name__}")
+    if not (tol > 0 and math.isfinite(tol)):
+        raise ValueError(f"tol must be a small positive number, got {tol!r}")
+    if method not in ("auto", "vertex", "support"):
+        raise ValueError(f"method must be 'auto', 'vertex' or 'support', got {method!r}")
+    m, n = game.shape
+    notes = []
+    bases = math.comb(m + n, m)
+    use_vertex = method == "vertex" or (method == "auto" and bases <= MAX_BASES)
+    if method == "auto" and not use_vertex:
+        notes.append(f"{bases} bases exceed {MAX_BASES}: fell back to support enumeration")
+    # Labels use a looser tolerance than the regret check, so that vertices computed
+    # with rounding error still match; the regret check then rejects false pairs.
+    label_tol = max(tol * 1e3, 1e-9)
+    if use_vertex:
+        pairs, degenerate = _vertex_enumeration(game, label_tol)
+        name = "vertex-enumeration"
+    else:
+        pairs = _support_enumeration(game, label_tol)
+        degenerate = _looks_degenerate(game, pairs, label_tol)
+        name = "support-enumeration"
+    complete = use_vertex or not degenerate
+    if degenerate:
+        notes.append(
+            "degenerate game: equilibria may form continua; their extreme points are listed"
+        )
+        if not complete:
+            notes.append("support enumeration may miss equilibria of degenerate games")
+    scale = _scale(game)
+    symmetric_game = game.is_symmetric
+    found = []
+    for p, q in _dedupe(pairs, label_tol):
+        r = regret(game, p, q)
+        if r > 10 * label_tol * scale:
+            continue
+        p = np.where(p > label_tol, p, 0.0)
+        q = np.where(q > label_tol, q, 0.0)
+        p, q = p / p.sum(), q / q.sum()
+        sym = symmetric_game and bool(np.allclose(p, q, atol=label_tol))
+        supp = (tuple(np.flatnonzero(p).tolist()), tuple(np.flatnonzero(q).tolist()))
+        ess = stab = None
+        if sym:
+            ess = is_ess(game.A, p, tol)
+            stab = symmetric_stability(game.A, p, tol)
+        for arr in (p, q):
+            arr.setflags(write=False)
+        found.append(
+            Equilibrium(
+                p,
+                q,
+                game.payoffs(p, q),
+                supp,
+                sym,
+                len(supp[0]) == 1 and len(supp[1]) == 1,
+                ess,
+                stab,
+                r,
+            )
+        )
+    found.sort(key=_order)
+    return EquilibriumSet(game, tuple(found), name, complete, degenerate, tol, tuple(notes))
+
+
+def _looks_degenerate(game: MatrixGame, pairs, tol: float) -> bool:
+    """A profile with more pure best replies than its support size signals degeneracy."""
+    scale = _scale(game)
+    for p, q in pairs:
+        br_rows = np.sum(game.A @ q >= (game.A @ q).max() - tol * scale)
+        br_cols = np.sum(p @ game.B >= (p @ game.B).max() - tol * scale)
+        if br_rows > np.sum(q > tol) or br_cols > np.sum(p > tol):
+            return True
+    # Ties between pure strategies against a pure opponent are the common source.
+    for M in (game.A, game.B.T):
+        for j in range(M.shape[1]):
+            col = np.sort(M[:, j])[::-1]
+            if len(col) > 1 and col[0] - col[1] <= tol * scale:
+                return True
+    return False
+
+
+# ---------------------------------------------------------------------------------------
+# Dominance, social optimum, agreement
+
+
+def dominated_strategies(
+    game: MatrixGame, player: int = 0, *, mixed: bool = True, tol: float = 1e-9
+) -> dict[int, str]:
+    """Strictly dominated strategies of one player.
+
+    Parameters
+    ----------
+    game : MatrixGame
+    player : {0, 1}
+        0 for the row player, 1 for the column player.
+    mixed : bool
+        Also test domination by mixed strategies (a linear program per strategy).
+
+    Returns
+    -------
+    dict
+        ``{index: description}`` naming a dominating strategy for each dominated one.
+    """
+    M = game.A if player == 0 else game.B.T
+    labels = game.methods if player == 0 else game.col_methods
+    eps = tol * _scale(game)
+    out: dict[int, str] = {}
+    k = M.shape[0]
+    for i in range(k):
+        for j in range(k):
+            if j != i and np.all(M[j] > M[i] + eps):
+                out[i] = f"strictly dominated by {labels[j]}"
+                break
+        if i in out or not mixed or k < 3:
+            continue
+        # maximise e subject to sigma @ M >= M[i] + e, sigma in the simplex, sigma_i = 0.
+        others = [j for j in range(k) if j != i]
+        c = np.zeros(len(others) + 1)
+        c[-1] = -1.0
+        A_ub = np.hstack([-M[others].T, np.ones((M.shape[1], 1))])
+        b_ub = -M[i]
+        A_eq = np.append(np.ones(len(others)), 0.0)[None, :]
+        res = linprog(
+            c,
+            A_ub=A_ub,
+            b_ub=b_ub,
+            A_eq=A_eq,
+            b_eq=[1.0],
+            bounds=[(0, None)] * len(others) + [(None, None)],
+            method="highs",
+        )
+        if res.status == 0 and -res.fun > eps:
+            sigma = res.x[:-1]
+            mix = ", ".join(
+                f"{labels[j]}:{s:.3g}" for j, s in zip(others, sigma, strict=True) if s > 1e-9
+            )
+            out[i] = f"strictly dominated by the mix ({mix})"
+    return out
+
+
+def iterated_dominance(game: MatrixGame, *, mixed: bool = True, tol: float = 1e-9):
+    """Iterated elimination of strictly dominated strategies.
+
+    Returns
+    -------
+    (tuple of int, tuple of int)
+        Surviving row and column strategy indices.
+    """
+    rows = list(range(game.shape[0]))
+    cols = list(range(game.shape[1]))
+    while True:
+        sub = MatrixGame(
+            game.A[np.ix_(rows, cols)],
+            game.B[np.ix_(rows, cols)],
+            [game.methods[i] for i in rows],
+            [game.col_methods[j] for j in cols],
+        )
+        dr = dominated_strategies(sub, 0, mixed=mixed, tol=tol)
+        dc = dominated_strategies(sub, 1, mixed=mixed, tol=tol)
+        if not dr and not dc:
+            return tuple(rows), tuple(cols)
+        rows = [r for k, r in enumerate(rows) if k not in dr]
+        cols = [c for k, c in enumerate(cols) if k not in dc]
+
+
+@dataclass(frozen=True)
+class SocialOptimum:
+    """Cells maximising the sum of payoffs and the equilibria that reach that sum."""
+
+    cells: tuple[tuple[int, int], ...]
+    value: float
+    reached_by: tuple[int, ...]
+
+
+def social_optimum(
+    game: MatrixGame, equilibria: EquilibriumSet | None = None, tol: float = 1e-9
+) -> SocialOptimum:
+    """The pure cells with the largest ``A + B`` and which equilibria attain it."""
+    total = game.A + game.B
+    best = float(total.max())
+    eps = tol * _scale(game)
+    cells = tuple((int(i), int(j)) for i, j in np.argwhere(total >= best - eps))
+    eqs = equilibria if equilibria is not None else nash_equilibria(game, tol=tol)
+    reached = tuple(k for k, e in enumerate(eqs) if sum(e.payoffs) >= best - 10 * eps)
+    return SocialOptimum(cells, best, reached)
+
+
+@dataclass(frozen=True)
+class Agreement:
+    """How two games on the same methods compare (e.g. the −EI game and the payoff game).
+
+    Attributes
+    ----------
+    same_equilibria : bool
+    only_first, only_second : tuple of (p, q)
+        Equilibrium profiles found in one game only.
+    same_best_responses : bool
+    best_response_differences : tuple of str
+        One line per pure opponent strategy whose best-reply sets differ.
+    """
+
+    same_equilibria: bool
+    only_first: tuple
+    only_second: tuple
+    same_best_responses: bool
+    best_response_differences: tuple[str, ...]
+
+    @property
+    def agree(self) -> bool:
+        return self.same_equilibria and self.same_best_responses
+
+
+def _best_replies(M: np.ndarray, eps: float) -> list[set[int]]:
+    return [set(np.flatnonzero(M[:, j] >= M[:, j].max() - eps).tolist()) for j in range(M.shape[1])]
+
+
+def compare_games(first: MatrixGame, second: MatrixGame, *, tol: float = 1e-9) -> Agreement:
+    """Compare equilibria and best responses of two games on the same strategies.
+
+    Raises
+    ------
+    ValueError
+        If the games have different shapes or labels.
+    """
+    if first.shape != second.shape or first.methods != second.methods:
+        raise ValueError("games must have the same strategies to be compared")
+    e1 = nash_equilibria(first, tol=tol)
+    e2 = nash_equilibria(second, tol=tol)
+    atol = max(tol * 1e4, 1e-6)
+
+    def missing(a, b):
+        return tuple(
+            (x.p, x.q)
+            for x in a
+            if not any(
+                np.allclose(x.p, y.p, atol=atol) and np.allclose(x.q, y.q, atol=atol) for y in b
+            )
+        )
+
+    only1, only2 = missing(e1, e2), missing(e2, e1)
+    diffs = []
+    for player, (M1, M2, own, other) in enumerate(
+        (
+            (first.A, second.A, first.methods, first.col_methods),
+            (first.B.T, second.B.T, first.col_methods, first.methods),
+        )
+    ):
+        br1 = _best_replies(M1, tol * _scale(first))
+        br2 = _best_replies(M2, tol * _scale(second))
+        for j, (s1, s2) in enumerate(zip(br1, br2, strict=True)):
+            if s1 != s2:
+                who = "row" if player == 0 else "column"
+                diffs.append(
+                    f"{who} player's best reply to {other[j]}: "
+                    f"{sorted(own[i] for i in s1)} vs {sorted(own[i] for i in s2)}"
+                )
+        if first.is_symmetric and second.is_symmetric:
+            break  # the column player's best replies mirror the row player's
+    return Agreement(not only1 and not only2, only1, only2, not diffs, tuple(diffs))
