@@ -1,0 +1,156 @@
+"""Pieces shared by the subcommands: loading a game from any input, JSON output."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from lctgames.errors import LctInputError
+
+__all__ = ["GameInput", "load_game_input", "add_game_options", "print_json", "EVENT_SUFFIXES"]
+
+EVENT_SUFFIXES = (".csv", ".jsonl", ".ndjson")
+GAME_KINDS = ("neg-ei", "payoff")
+
+
+@dataclass
+class GameInput:
+    """A game read from a user's file, with what it was built from.
+
+    ``lct`` (an :class:`lctgames.lct.LCTGames`) and ``cells`` are set when the input was an
+    event log; ``other`` is the alternative game (payoff game for −EI and vice versa) when
+    the input holds both.
+    """
+
+    game: object
+    source: str
+    kind: str
+    other: object = None
+    cells: object = None
+    lct: object = None
+    log: object = None
+
+
+def add_game_options(p: argparse.ArgumentParser) -> None:
+    """Options that say which game to build from an event log or a built game file."""
+    g = p.add_argument_group("game from events")
+    g.add_argument(
+        "--game",
+        choices=GAME_KINDS,
+        default="neg-ei",
+        help="which game to analyse: the -EI game (default) or the true-payoff "
+        "game K*(gain(Ip) - w*C)",
+    )
+    g.add_argument(
+        "--weight",
+        type=float,
+        default=1.0,
+        metavar="W",
+        help="cost weight w in EI = (Ia + w*C)/(Ia + Ip) (default 1)",
+    )
+    g.add_argument(
+        "--horizon",
+        type=float,
+        default=None,
+        metavar="T",
+        help="task duration T (default: the log's horizon column)",
+    )
+    g.add_argument(
+        "--gain",
+        default="identity",
+        help="gain of passive time: identity, linear:K, affine:K,C, sqrt, log1p, "
+        "power:E (default identity)",
+    )
+
+
+def _game_from_events(path: Path, args) -> GameInput:
+    from lctgames.ei import cell_stats
+    from lctgames.events import read_events
+    from lctgames.lct import lct_games
+
+    log = read_events(path)
+    if len(log) == 0:
+        raise LctInputError(f"{path}: the event log has no rows")
+    try:
+        cells = cell_stats(log, weight=args.weight)
+        games = lct_games(cells, horizon=args.horizon, gain=args.gain)
+    except ValueError as exc:
+        raise LctInputError(f"{path}: {exc}" if str(path) not in str(exc) else str(exc)) from None
+    main, other = (
+        (games.neg_ei, games.payoff) if args.game == "neg-ei" else (games.payoff, games.neg_ei)
+    )
+    return GameInput(main, str(path), args.game, other, cells, games, log)
+
+
+def _game_from_file(path: Path, args) -> GameInput:
+    from lctgames.games import MatrixGame, load_game
+
+    if path.suffix.lower() == ".nfg":
+        from lctgames.interop import read_nfg
+
+        return GameInput(read_nfg(path), str(path), "file")
+    game = load_game(path)
+    lct = game.meta.get("lct")
+    kind = getattr(args, "game", "neg-ei")
+    if isinstance(lct, dict) and "payoff_A" in lct and "neg_ei_A" in lct:
+        pay = MatrixGame.symmetric(lct["payoff_A"], game.methods, "LCT payoff game")
+        neg = MatrixGame.symmetric(lct["neg_ei_A"], game.methods, "-EI game")
+        main, other = (neg, pay) if kind == "neg-ei" else (pay, neg)
+        return GameInput(main, str(path), kind, other)
+    if kind == "payoff":
+        raise LctInputError(
+            f"{path}: --game payoff needs a game built from events "
+            "(lctgames build), this file holds one game only"
+        )
+    return GameInput(game, str(path), "file")
+
+
+def load_game_input(path: str, args) -> GameInput:
+    """Read a game from a JSON game file, a Gambit .nfg file or an event log (by suffix).
+
+    Raises
+    ------
+    LctInputError
+        For a file that does not exist, has an unknown type or holds bad data.
+    """
+    p = Path(path)
+    if not p.exists():
+        raise LctInputError(f"{path}: no such file")
+    if p.is_dir():
+        raise LctInputError(f"{path}: is a directory, expected a file")
+    suffix = p.suffix.lower()
+    if suffix in EVENT_SUFFIXES:
+        return _game_from_events(p, args)
+    if suffix in (".json", ".nfg"):
+        return _game_from_file(p, args)
+    raise LctInputError(
+        f"{path}: unknown input type {suffix!r}: expected a game (.json, .nfg) or an event "
+        f"log ({', '.join(EVENT_SUFFIXES)})"
+    )
+
+
+def print_json(data) -> None:
+    """Print ``data`` as JSON on stdout (NaN and infinities become null)."""
+    json.dump(_clean(data), sys.stdout, indent=2, allow_nan=False)
+    sys.stdout.write("\n")
+
+
+def _clean(x):
+    import math
+
+    import numpy as np
+
+    if isinstance(x, dict):
+        return {str(k): _clean(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_clean(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _clean(x.tolist())
+    if isinstance(x, np.generic):
+        x = x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x

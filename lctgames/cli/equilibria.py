@@ -1,0 +1,102 @@
+"""``lctgames equilibria``: all Nash equilibria of a game, with ESS and stability."""
+
+from __future__ import annotations
+
+from lctgames.cli.common import GameInput, add_game_options, load_game_input, print_json
+
+HELP = "all Nash equilibria of a game (JSON, .nfg) or of the game built from an event log"
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "equilibria",
+        help=HELP,
+        description=HELP + ". Reports which equilibria are "
+        "symmetric, pure, ESS and stable, dominated strategies, the social optimum and, for "
+        "event logs, whether the -EI game and the true-payoff game agree.",
+    )
+    p.add_argument(
+        "input",
+        metavar="GAME.json|GAME.nfg|EVENTS",
+        help="a JSON game file, a Gambit .nfg file, or an event log (.csv, .jsonl)",
+    )
+    add_game_options(p)
+    p.add_argument(
+        "--tol",
+        type=float,
+        default=1e-9,
+        help="tolerance relative to the payoff range (default 1e-9)",
+    )
+    p.add_argument("--json", action="store_true", help="print the result as JSON for scripts")
+    p.set_defaults(func=run)
+
+
+def analyse(gi: GameInput, tol: float = 1e-9) -> tuple[str, dict]:
+    """Equilibria, dominance, social optimum and agreement of a loaded game.
+
+    Returns the report for people and the same content as a JSON-ready dict.
+    """
+    from lctgames.equilibria import (
+        compare_games,
+        dominated_strategies,
+        nash_equilibria,
+        social_optimum,
+    )
+    from lctgames.report import (
+        format_agreement,
+        format_equilibria,
+        format_game,
+        format_social_optimum,
+    )
+
+    game = gi.game
+    eqs = nash_equilibria(game, tol=tol)
+    dom = {"row": dominated_strategies(game, 0, tol=tol)}
+    if not game.is_symmetric:
+        dom["column"] = dominated_strategies(game, 1, tol=tol)
+    so = social_optimum(game, eqs, tol=tol)
+    data = eqs.to_dict()
+    data["game"] = {
+        "name": game.name,
+        "kind": gi.kind,
+        "source": gi.source,
+        "A": game.A.tolist(),
+        "B": game.B.tolist(),
+    }
+    labels = {"row": game.methods, "column": game.col_methods}
+    data["dominated"] = {
+        who: {labels[who][i]: why for i, why in d.items()} for who, d in dom.items()
+    }
+    data["social_optimum"] = {
+        "value": so.value,
+        "cells": [[game.methods[i], game.col_methods[j]] for i, j in so.cells],
+        "reached_by": list(so.reached_by),
+    }
+    text = [format_game(game), "", format_equilibria(eqs)]
+    for who, d in dom.items():
+        for i, why in d.items():
+            text.append(f"{who} strategy {labels[who][i]} is {why}")
+    text.append(format_social_optimum(so, game))
+    if gi.other is not None:
+        neg, pay = (game, gi.other) if gi.kind == "neg-ei" else (gi.other, game)
+        ag = compare_games(neg, pay, tol=tol)
+        text.append(format_agreement(ag))
+        data["agreement"] = {
+            "agree": ag.agree,
+            "same_equilibria": ag.same_equilibria,
+            "same_best_responses": ag.same_best_responses,
+            "only_neg_ei": [{"p": p, "q": q} for p, q in ag.only_first],
+            "only_payoff": [{"p": p, "q": q} for p, q in ag.only_second],
+            "best_response_differences": list(ag.best_response_differences),
+        }
+    return "\n".join(text), data
+
+
+def run(args) -> int:
+    gi = load_game_input(args.input, args)
+    text, data = analyse(gi, args.tol)
+    if args.json:
+        print_json(data)
+    else:
+        print(text)
+    return 0
