@@ -502,9 +502,9 @@ def nash_equilibria(game: MatrixGame, *, tol: float = 1e-9, method: str = "auto"
     use_vertex = method == "vertex" or (method == "auto" and bases <= MAX_BASES)
     if method == "auto" and not use_vertex:
         notes.append(f"{bases} bases exceed {MAX_BASES}: fell back to support enumeration")
-    # Labels use a looser tolerance than the regret check, so that vertices computed
-    # with rounding error still match; the regret check then rejects false pairs.
-    label_tol = max(tol * 1e3, 1e-9)
+    # Labels use a slightly looser tolerance than the regret check, so that vertices
+    # computed with rounding error still match; the regret check rejects false pairs.
+    label_tol = 10 * tol
     if use_vertex:
         pairs, degenerate = _vertex_enumeration(game, label_tol)
         name = "vertex-enumeration"
@@ -524,7 +524,7 @@ def nash_equilibria(game: MatrixGame, *, tol: float = 1e-9, method: str = "auto"
     found = []
     for p, q in _dedupe(pairs, label_tol):
         r = regret(game, p, q)
-        if r > 10 * label_tol * scale:
+        if r > 10 * label_tol * scale:  # = 100 tol, relative to the payoff range
             continue
         p = np.where(p > label_tol, p, 0.0)
         q = np.where(q > label_tol, q, 0.0)

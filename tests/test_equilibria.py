@@ -1,0 +1,253 @@
+"""Equilibria, ESS and stability: laws first, then known answers, then agreement with nashpy."""
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from lctgames.equilibria import (
+    compare_games,
+    dominated_strategies,
+    is_ess,
+    iterated_dominance,
+    nash_equilibria,
+    regret,
+    social_optimum,
+    symmetric_stability,
+    tangent_definiteness,
+)
+from lctgames.examples import coordination, hawk_dove, prisoners_dilemma, rock_paper_scissors
+from lctgames.games import MatrixGame
+
+EXAMPLES = [
+    hawk_dove(2, 3),
+    hawk_dove(1, 4),
+    prisoners_dilemma(),
+    coordination(3),
+    rock_paper_scissors(1, 1),
+    rock_paper_scissors(1, 2),
+    rock_paper_scissors(2, 1),
+]
+
+
+def assert_all_equilibria(eqs):
+    for e in eqs:
+        scale = max(np.ptp(eqs.game.A), np.ptp(eqs.game.B), 1.0)
+        assert regret(eqs.game, e.p, e.q) <= 1e-7 * scale
+        assert e.p.sum() == pytest.approx(1) and e.q.sum() == pytest.approx(1)
+        assert np.all(e.p >= 0) and np.all(e.q >= 0)
+
+
+@pytest.mark.parametrize("game", EXAMPLES, ids=lambda g: g.name)
+def test_every_reported_profile_has_zero_regret(game):
+    eqs = nash_equilibria(game)
+    assert eqs.complete
+    assert_all_equilibria(eqs)
+
+
+@pytest.mark.parametrize("V,C", [(2, 3), (1, 4), (3, 5)])
+def test_hawk_dove_mixed_equilibrium_at_V_over_C_is_the_ess(V, C):
+    eqs = nash_equilibria(hawk_dove(V, C))
+    sym = eqs.symmetric_equilibria()
+    assert len(sym) == 1
+    np.testing.assert_allclose(sym[0].p, [V / C, 1 - V / C])
+    assert sym[0].ess and sym[0].stability == "stable"
+    # The two asymmetric pure equilibria (hawk, dove) and (dove, hawk).
+    assert sorted((tuple(e.p), tuple(e.q)) for e in eqs.pure_equilibria()) == [
+        ((0, 1), (1, 0)),
+        ((1, 0), (0, 1)),
+    ]
+    assert [e.ess for e in eqs.ess()] == [True]
+
+
+def test_prisoners_dilemma_unique_pure_equilibrium_and_dominance():
+    g = prisoners_dilemma()
+    eqs = nash_equilibria(g)
+    assert len(eqs) == 1
+    e = eqs[0]
+    assert e.pure and e.symmetric and e.ess
+    np.testing.assert_array_equal(e.p, [0, 1])
+    assert dominated_strategies(g) == {0: "strictly dominated by defect"}
+    assert iterated_dominance(g) == ((1,), (1,))
+    so = social_optimum(g, eqs)
+    assert so.cells == ((0, 0),) and so.reached_by == ()
+
+
+def test_three_by_three_coordination_has_seven_equilibria_three_ess():
+    eqs = nash_equilibria(coordination(3))
+    assert len(eqs) == 7 and all(e.symmetric for e in eqs)
+    ess = eqs.ess()
+    assert len(ess) == 3 and all(e.pure for e in ess)
+    supports = sorted(e.support[0] for e in eqs)
+    assert supports == sorted(s for k in (1, 2, 3) for s in itertools.combinations(range(3), k))
+    for e in eqs:
+        if not e.pure:
+            assert e.stability == "unstable" and not e.ess
+
+
+@pytest.mark.parametrize(
+    "w,l,stability,ess",
+    [(1, 1, "neutral", False), (1, 2, "unstable", False), (2, 1, "stable", True)],
+)
+def test_rock_paper_scissors(w, l, stability, ess):
+    eqs = nash_equilibria(rock_paper_scissors(w, l))
+    assert len(eqs) == 1
+    e = eqs[0]
+    np.testing.assert_allclose(e.p, [1 / 3] * 3)
+    assert e.symmetric and not e.pure
+    assert e.ess is ess and e.stability == stability
+
+
+def test_rps_with_equal_win_and_loss_is_not_an_ess():
+    assert not is_ess(rock_paper_scissors().A, [1 / 3] * 3)
+
+
+def test_ess_needs_the_second_condition_against_alternative_best_replies():
+    # Both strategies are best replies to (1, 0); u(e1, e2) = 0 < u(e2, e2) = 1, so the
+    # mutant e2 invades: e1 is a Nash equilibrium but not an ESS.
+    A = np.array([[1.0, 0.0], [1.0, 1.0]])
+    assert not is_ess(A, [1, 0])
+    # Same best-reply tie, but now the incumbent wins the second test.
+    B = np.array([[1.0, 1.0], [1.0, 0.0]])
+    assert is_ess(B, [1, 0])
+
+
+def test_ess_on_a_cone_needs_copositivity():
+    # p = e0 has best replies {0, 1, 2}; directions z = (-(a+b), a, b), a, b >= 0.
+    # z.T A z < 0 on the axes but positive on the diagonal a = b: not an ESS.
+    A = np.array([[0.0, 0.0, 0.0], [0.0, -1.0, 3.0], [0.0, 3.0, -1.0]])
+    assert nash_equilibria(MatrixGame.symmetric(A)).game is not None
+    assert not is_ess(A, [1, 0, 0])
+    A2 = A.copy()
+    A2[1, 2] = A2[2, 1] = 0.5
+    assert is_ess(A2, [1, 0, 0])
+
+
+def test_tangent_definiteness_classes():
+    assert tangent_definiteness(hawk_dove(2, 3).A) == "negative"
+    assert tangent_definiteness(coordination(3).A) == "positive"
+    assert tangent_definiteness(rock_paper_scissors().A) == "zero"
+    assert tangent_definiteness(np.diag([1.0, 1.0, -5.0])) == "indefinite"
+    assert symmetric_stability(np.diag([1.0, 1.0, -5.0]), [5 / 11, 5 / 11, 1 / 11]) == "indefinite"
+
+
+def test_degenerate_game_is_flagged_and_its_extreme_equilibria_found():
+    # Column player indifferent between two columns: a continuum of equilibria.
+    g = MatrixGame([[1, 1, 0], [0, 0, 1]], [[0, 0, 1], [1, 1, 0]])
+    eqs = nash_equilibria(g)
+    assert eqs.degenerate and eqs.complete
+    assert_all_equilibria(eqs)
+    assert len(eqs) == 2
+
+
+def test_constant_game_every_pure_profile():
+    eqs = nash_equilibria(MatrixGame.symmetric(np.ones((2, 2))))
+    assert eqs.degenerate
+    assert len(eqs.pure_equilibria()) == 4
+
+
+def test_support_enumeration_agrees_on_nondegenerate_games():
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        g = MatrixGame.symmetric(rng.random((4, 4)))
+        v = nash_equilibria(g, method="vertex")
+        s = nash_equilibria(g, method="support")
+        assert profiles(v) == profiles(s)
+
+
+def profiles(eqs, digits=6):
+    return sorted((tuple(np.round(e.p, digits)), tuple(np.round(e.q, digits))) for e in eqs)
+
+
+def nashpy_profiles(game, digits=6):
+    return sorted(
+        (tuple(np.round(p, digits)), tuple(np.round(q, digits)))
+        for p, q in game.to_nashpy().vertex_enumeration()
+    )
+
+
+@pytest.mark.parametrize("seed", range(25))
+def test_agrees_with_nashpy_vertex_enumeration_on_random_games(seed):
+    rng = np.random.default_rng(seed)
+    m, n = rng.integers(2, 5, size=2)
+    g = MatrixGame(rng.random((m, n)), rng.random((m, n)))
+    assert profiles(nash_equilibria(g)) == nashpy_profiles(g)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_agrees_with_nashpy_on_random_symmetric_games(seed):
+    g = MatrixGame.symmetric(np.random.default_rng(100 + seed).normal(size=(4, 4)))
+    assert profiles(nash_equilibria(g)) == nashpy_profiles(g)
+
+
+matrices = st.integers(2, 4).flatmap(
+    lambda n: arrays(float, (n, n), elements=st.floats(-10, 10, allow_nan=False, width=32))
+)
+
+
+@given(matrices)
+def test_every_symmetric_game_has_a_symmetric_equilibrium(A):
+    eqs = nash_equilibria(MatrixGame.symmetric(A))
+    assert eqs.symmetric_equilibria(), A
+    assert_all_equilibria(eqs)
+
+
+@given(matrices, st.randoms(use_true_random=False))
+def test_relabelling_methods_permutes_the_results_and_nothing_else(A, rnd):
+    n = A.shape[0]
+    labels = [f"m{i}" for i in range(n)]
+    order = list(range(n))
+    rnd.shuffle(order)
+    g = MatrixGame.symmetric(A, labels)
+    h = g.permuted(order)
+    e1, e2 = nash_equilibria(g), nash_equilibria(h)
+    assert len(e1) == len(e2)
+    inv = np.argsort(order)
+
+    def key(e, perm):
+        return (
+            tuple(np.round(e.p[perm], 6)),
+            tuple(np.round(e.q[perm], 6)),
+            e.ess,
+            e.stability,
+            e.symmetric,
+            e.pure,
+        )
+
+    assert sorted(key(e, slice(None)) for e in e1) == sorted(key(e, inv) for e in e2)
+    assert h.methods == tuple(labels[i] for i in order)
+
+
+@given(matrices, st.floats(0.1, 10), st.floats(-5, 5))
+def test_positive_affine_transform_keeps_equilibria(A, a, b):
+    g = MatrixGame.symmetric(A)
+    h = MatrixGame.symmetric(a * A + b)
+    assert compare_games(g, h).agree
+
+
+def test_mixed_dominance_by_lp():
+    # Row 2 is beaten by the 50/50 mix of rows 0 and 1 but by neither alone.
+    g = MatrixGame([[3, 0], [0, 3], [1, 1]], [[0, 0], [0, 0], [0, 0]])
+    d = dominated_strategies(g, 0)
+    assert list(d) == [2] and "mix" in d[2]
+    assert dominated_strategies(g, 0, mixed=False) == {}
+
+
+def test_social_optimum_reached_by_coordination_equilibrium():
+    g = coordination(2, [2.0, 1.0])
+    so = social_optimum(g)
+    assert so.cells == ((0, 0),)
+    eqs = nash_equilibria(g)
+    assert [eqs[k].p.tolist() for k in so.reached_by] == [[1.0, 0.0]]
+
+
+def test_bad_arguments():
+    with pytest.raises(TypeError):
+        nash_equilibria([[1, 2], [3, 4]])
+    with pytest.raises(ValueError, match="tol"):
+        nash_equilibria(hawk_dove(), tol=0)
+    with pytest.raises(ValueError, match="method"):
+        nash_equilibria(hawk_dove(), method="magic")
