@@ -1,0 +1,479 @@
+"""Tests of the foraging simulator (lctgames.sim.foraging and its selectors)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from lctgames.errors import LctInputError
+from lctgames.events import EventLog, read_events, write_events
+from lctgames.learners import ei_q_update, epsilon_greedy, init_q
+from lctgames.sim.coordination import parse_method, parse_methods
+from lctgames.sim.foraging import (
+    THESIS_FUEL_LIMIT,
+    ForagingConfig,
+    default_demo_events,
+    simulate,
+    train_acim,
+)
+from lctgames.sim.selectors import (
+    AcimSelector,
+    AcimTable,
+    EISelector,
+    FixedSelector,
+    parse_selector,
+)
+
+# A small, crowded world: many conflicts in few ticks.
+SMALL = dict(arena=(6.0, 6.0), n_pucks=12, n_moving=6, minutes=1.0)
+
+
+def small(**kw) -> ForagingConfig:
+    args = dict(SMALL)
+    args.update(kw)
+    return ForagingConfig(**args)
+
+
+@pytest.fixture(scope="module")
+def runs():
+    """A few runs shared by the invariant tests (different selectors, fuel and leaks)."""
+    out = {}
+    out["rnd"] = simulate(small(n_robots=12), "rnd", trials=3, seed=1, trace_every=1)
+    out["ei"] = simulate(small(n_robots=12), "ei:0.3", trials=3, seed=2)
+    out["leaky"] = simulate(
+        small(n_robots=12, leaks={"noise": 0.5, "repel": 1.0}), "rnd", trials=3, seed=3
+    )
+    out["fuel"] = simulate(
+        small(n_robots=12, minutes=2.0, fuel_limit=8.0, leaks={"aggression": 0.2}),
+        "rnd",
+        trials=3,
+        seed=4,
+    )
+    out["taskfuel"] = simulate(
+        small(n_robots=6, task_fuel=True, fuel_limit=20.0), "noise", trials=2, seed=5
+    )
+    return out
+
+
+def test_runs_have_conflicts(runs):
+    for name, res in runs.items():
+        assert len(res.columns["trial"]) > 20, name
+
+
+def test_pucks_conserved(runs):
+    for name, res in runs.items():
+        cfg = res.config
+        assert np.all(res.delivered + res.in_play == cfg.n_pucks), name
+        curve = res.delivered_curve
+        assert np.all(np.diff(curve, axis=1) >= 0), name
+        assert np.all(curve[:, -1] <= res.delivered), name
+        assert np.all(res.delivered <= cfg.n_pucks), name
+
+
+def test_some_pucks_are_delivered():
+    res = simulate(small(n_robots=8, minutes=3.0), "repel", trials=2, seed=0)
+    assert res.delivered.min() > 0
+
+
+def test_no_overlap_and_inside_arena(runs):
+    res = runs["rnd"]
+    cfg = res.config
+    r = cfg.robot_radius
+    pos = res.trace  # (trials, snapshots, robots, 2)
+    assert pos.shape[:3] == (3, cfg.n_ticks, cfg.n_robots)
+    d = np.linalg.norm(pos[:, :, :, None, :] - pos[:, :, None, :, :], axis=-1)
+    n = cfg.n_robots
+    d[:, :, np.arange(n), np.arange(n)] = np.inf
+    assert d.min() >= 2 * r * (1 - 1e-6)
+    w, h = cfg.arena
+    assert pos[..., 0].min() >= r - 1e-12 and pos[..., 0].max() <= w - r + 1e-12
+    assert pos[..., 1].min() >= r - 1e-12 and pos[..., 1].max() <= h - r + 1e-12
+    # robots do move (a frozen world would pass the overlap check trivially)
+    step = np.linalg.norm(np.diff(pos, axis=1), axis=-1)
+    assert step.max() <= cfg.speed * cfg.dt * (1 + 1e-9)
+    assert np.mean(step > 0) > 0.5
+
+
+def _per_robot_sum(res, values):
+    c = res.columns
+    out = np.zeros((res.trials, res.config.n_robots))
+    np.add.at(out, (c["trial"], c["robot"]), values)
+    return out
+
+
+def test_fuel_accounting_exact(runs):
+    for name, res in runs.items():
+        cfg = res.config
+        c = res.columns
+        unit = cfg.fuel_rate * cfg.dt
+        leak = np.array([cfg.leak_of(m) for m in cfg.methods])[c["method_index"]] * cfg.dt
+        # tank = coordination spending (reported + leak) + task spending
+        np.testing.assert_allclose(
+            res.fuel, _per_robot_sum(res, c["true_cost"]) + res.task_fuel, rtol=0, atol=1e-9
+        )
+        np.testing.assert_allclose(
+            res.fuel_reported,
+            _per_robot_sum(res, c["cost"]) + res.task_fuel * (unit / unit if unit else 0),
+            rtol=0,
+            atol=1e-9,
+        )
+        if math.isinf(cfg.fuel_limit):
+            # every motion tick of a conflict costs exactly one unit, plus the leak
+            np.testing.assert_allclose(c["cost"], unit * c["motion_ticks"], atol=1e-9)
+            np.testing.assert_allclose(c["true_cost"], (unit + leak) * c["motion_ticks"], atol=1e-9)
+        else:
+            assert np.all(res.fuel <= cfg.fuel_limit + 1e-9), name
+            assert np.all(c["cost"] <= unit * c["motion_ticks"] + 1e-9), name
+            assert np.all(c["true_cost"] <= (unit + leak) * c["motion_ticks"] + 1e-9), name
+        # leaks are never reported
+        assert np.all(c["cost"] <= c["true_cost"] + 1e-12), name
+        if cfg.leaks:
+            assert np.any(c["true_cost"] > c["cost"] + 1e-9), name
+        else:
+            np.testing.assert_allclose(c["cost"], c["true_cost"])
+
+
+def test_fuel_limit_kills_and_dead_robots_stop(runs):
+    res = runs["fuel"]
+    cfg = res.config
+    c = res.columns
+    dead = ~np.isnan(res.death_time)
+    assert dead.any()
+    np.testing.assert_allclose(res.fuel[dead], cfg.fuel_limit, rtol=0, atol=1e-9)
+    assert np.all(res.fuel[~dead] < cfg.fuel_limit)
+    # a dead robot starts no conflict at or after its death
+    death = res.death_time[c["trial"], c["robot"]]
+    after = ~np.isnan(death) & (c["start"] >= death - 1e-9)
+    assert not after.any()
+    assert np.all(np.isnan(death) | (c["resolved"] <= death + 1e-9))
+    assert np.array_equal(res.dead, dead.sum(axis=1))
+
+
+def test_task_fuel_charged_outside_conflicts(runs):
+    res = runs["taskfuel"]
+    assert res.task_fuel.sum() > 0
+    assert np.all(res.fuel <= res.config.fuel_limit + 1e-9)
+
+
+def test_event_logs_validate_and_roundtrip(runs, tmp_path):
+    for name, res in runs.items():
+        log = res.event_log()
+        assert isinstance(log, EventLog)
+        assert len(log) == len(res.columns["trial"])
+        path = tmp_path / f"{name}.csv"
+        write_events(log, path)
+        back = read_events(path)
+        assert len(back) == len(log)
+        assert set(back.methods) <= set(res.config.methods)
+        c = res.columns
+        assert np.all(c["horizon"] == res.config.horizon)
+        assert np.all(c["group_size"] == res.config.n_robots)
+        assert np.all(c["opponent"] != c["robot"])
+        # conflicts of a robot follow each other without overlap
+        same = (np.diff(c["trial"]) == 0) & (np.diff(c["robot"]) == 0)
+        assert np.all(c["start"][1:][same] >= c["resolved"][:-1][same] - 1e-9)
+
+
+def test_opponent_method_matches_opponent_row(runs):
+    res = runs["rnd"]
+    c = res.columns
+    key = {}
+    for i in range(len(c["trial"])):
+        key.setdefault((c["trial"][i], c["robot"][i]), []).append(i)
+    checked = 0
+    for i in range(len(c["trial"])):
+        om = c["opponent_method"][i]
+        if not om:
+            continue
+        # the opponent was coordinating with that method when this conflict began
+        rows = key[(c["trial"][i], c["opponent"][i])]
+        s = c["start"][i]
+        hit = [j for j in rows if c["start"][j] <= s + 1e-9 and c["resolved"][j] > s - 1e-9]
+        assert any(c["method"][j] == om for j in hit)
+        checked += 1
+    assert checked > 10
+
+
+def test_same_seed_same_result_and_seed_matters():
+    cfg = small(n_robots=10, fuel_limit=10.0, leaks={"noise": 0.3})
+    a = simulate(cfg, "ei", trials=2, seed=7)
+    b = simulate(cfg, "ei", trials=2, seed=7)
+    for k in a.columns:
+        assert np.array_equal(a.columns[k], b.columns[k]), k
+    assert np.array_equal(a.delivered_curve, b.delivered_curve)
+    assert np.array_equal(a.fuel, b.fuel)
+    assert np.array_equal(np.isnan(a.death_time), np.isnan(b.death_time))
+    c = simulate(cfg, "ei", trials=2, seed=8)
+    assert not (
+        len(c.columns["start"]) == len(a.columns["start"])
+        and np.array_equal(c.columns["start"], a.columns["start"])
+    )
+
+
+def test_seed_zero_is_a_seed():
+    cfg = small(n_robots=5, minutes=0.5)
+    a = simulate(cfg, "rnd", trials=1, seed=0)
+    b = simulate(cfg, "rnd", trials=1, seed=0)
+    assert np.array_equal(a.columns["start"], b.columns["start"])
+
+
+def test_fixed_selector_uses_only_its_method():
+    cfg = small(n_robots=10, methods="noise,aggression,repel:5")
+    res = simulate(cfg, "repel:5", trials=1, seed=0)
+    assert set(res.columns["method"]) == {"repel:5"}
+    res = simulate(cfg, FixedSelector("aggression"), trials=1, seed=0)
+    assert set(res.columns["method"]) == {"aggression"}
+    with pytest.raises(LctInputError):
+        simulate(cfg, "repel:7", trials=1, seed=0)
+
+
+def test_method_timing():
+    # repel(d) backs away d radii: ceil(d r / (v dt)) ticks; aggression stop+phase
+    cfg = small(n_robots=10, methods="repel:5,aggression")
+    res = simulate(cfg, "repel:5", trials=2, seed=3)
+    c = res.columns
+    full = c["resolved"] < c["horizon"]
+    ticks = math.ceil(5 * cfg.robot_radius / (cfg.speed * cfg.dt))
+    act = (c["resolved"] - c["start"])[full]
+    assert np.all(np.isclose(act, ticks * cfg.dt) | (act < ticks * cfg.dt))  # death/cut-off
+    assert np.mean(np.isclose(act, ticks * cfg.dt)) > 0.9
+    res = simulate(cfg, "aggression", trials=2, seed=3)
+    c = res.columns
+    full = c["resolved"] < c["horizon"]
+    act = (c["resolved"] - c["start"])[full]
+    np.testing.assert_allclose(act, cfg.aggression_stop + cfg.aggression_meek)
+    # stopping costs nothing: fuel only for the moving phase
+    np.testing.assert_allclose(c["cost"][full], cfg.aggression_meek * cfg.fuel_rate, atol=1e-9)
+
+
+def test_noise_resolves_when_clear():
+    cfg = small(n_robots=10, methods="noise")
+    res = simulate(cfg, "noise", trials=1, seed=2, trace_every=1)
+    c = res.columns
+    thr = (2 + cfg.conflict_distance) * cfg.robot_radius
+    pos = res.trace[0]
+    for i in np.nonzero(c["resolved"] < min(c["horizon"][0], cfg.max_conflict))[0][:50]:
+        k = int(round(c["resolved"][i] / cfg.dt))  # resolved at the start of tick k
+        p = pos[k - 1]  # positions at the start of tick k
+        d = np.linalg.norm(p - p[c["robot"][i]], axis=1)
+        d[c["robot"][i]] = np.inf
+        assert d.min() >= thr - 1e-9
+
+
+def test_ei_selector_matches_algorithm_1():
+    """The selector's learning equals a hand-run of thesis Algorithm 1 on the shared rule."""
+    spec = EISelector(weight=0.3, beta=0.2, rho=0.8, gamma=1.0)
+    specs = parse_methods("noise,aggression,repel")
+    st = spec.make_state(2, specs, np.random.default_rng(5))
+    rng = np.random.default_rng(9)
+    ref_q = init_q(2, 3, np.random.default_rng(5))
+    ref_rng = np.random.default_rng(9)
+    events = [  # (agent, start, end, cost)
+        (0, 1.0, 2.0, 1.0),
+        (1, 1.5, 4.0, 0.0),
+        (0, 5.0, 5.5, 0.5),
+        (0, 9.0, 10.0, 0.2),
+        (1, 10.0, 11.0, 1.0),
+    ]
+    prev = {}
+    for agent, s, e, cost in events:
+        a = np.array([agent])
+        got = st.choose(a, s, np.array([0]), rng)
+        if agent in prev:
+            ps, pe, pc, pm = prev[agent]
+            ei = (pe - ps + 0.3 * pc) / (s - ps)
+            ei_q_update(ref_q, a, np.array([pm]), np.array([-ei]), 0.8, 1.0)
+        want = epsilon_greedy(ref_q[a], 0.2, ref_rng)
+        assert got[0] == want[0]
+        np.testing.assert_allclose(st.Q, ref_q)
+        st.resolved(a, e, np.array([cost]))
+        prev[agent] = (s, e, cost, int(got[0]))
+
+
+def test_ei_learns_to_avoid_a_costly_method():
+    # with a high fuel weight, EI should prefer aggression's cheap stop over leaky noise
+    cfg = small(n_robots=12, minutes=3.0, methods="noise,aggression", leaks={})
+    res = simulate(cfg, EISelector(weight=5.0, beta=0.1), trials=2, seed=0)
+    c = res.columns
+    late = c["start"] > 60
+    share_noise = np.mean(c["method"][late] == "noise")
+    assert share_noise < 0.5
+
+
+def test_acim_training_and_choice():
+    cfg = small(n_robots=8)
+    table = train_acim(cfg, group_sizes=(6, 12), trials=1, minutes=1.0, n_bins=5, seed=0)
+    assert table.methods == cfg.methods
+    assert table.time.shape == (3, 5) and np.all(table.time > 0)
+    assert table.count.sum() > 0
+    sel = AcimSelector(table, wt=1.0, wf=0.0)
+    st = sel.make_state(4, cfg.specs, np.random.default_rng(0))
+    dens = np.array([0, 1, 4, 9])
+    got = st.choose(np.arange(4), 0.0, dens, None)
+    want = np.argmin(table.time, axis=0)[np.minimum(dens, 4)]
+    assert np.array_equal(got, want)
+    # the fuel-aware variant minimizes .7 time + .3 fuel
+    st = AcimSelector(table, wt=0.7, wf=0.3).make_state(4, cfg.specs, None)
+    want = np.argmin(0.7 * table.time + 0.3 * table.fuel, axis=0)[np.minimum(dens, 4)]
+    assert np.array_equal(st.choose(np.arange(4), 0.0, dens, None), want)
+    res = simulate(cfg, sel, trials=1, seed=1)
+    res.event_log()
+    with pytest.raises(LctInputError):
+        AcimSelector(table).make_state(1, parse_methods("noise,repel"), None)
+
+
+def test_acim_table_validation():
+    with pytest.raises(LctInputError):
+        AcimTable(
+            methods=("a", "b"), time=np.ones((3, 2)), fuel=np.ones((2, 2)), count=np.ones((2, 2))
+        )
+    with pytest.raises(LctInputError):
+        AcimTable(methods=("a",), time=[[np.nan]], fuel=[[1.0]], count=[[1.0]])
+
+
+def test_parse_methods_and_selectors():
+    assert parse_method("Repel:5").label == "repel:5"
+    assert parse_method("repel").param == 3.0
+    assert [s.label for s in parse_methods("noise, aggression,repel:10")] == [
+        "noise",
+        "aggression",
+        "repel:10",
+    ]
+    for bad in ("foo", "repel:x", "repel:0", "aggression:2", "noise:-1", "repel:nan"):
+        with pytest.raises(LctInputError):
+            parse_method(bad)
+    with pytest.raises(LctInputError):
+        parse_methods("repel,repel:3")
+    with pytest.raises(LctInputError):
+        parse_methods("")
+    assert parse_selector("ei:0.3").weight == 0.3
+    assert parse_selector("rnd").name == "rnd"
+    assert parse_selector("noise").method == "noise"
+    for bad in ("acim", "ei:x", "acim:1", "fixed:"):
+        with pytest.raises(LctInputError):
+            parse_selector(bad)
+    with pytest.raises(LctInputError):
+        EISelector(beta=1.5)
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        dict(n_robots=0),
+        dict(n_robots=51),
+        dict(n_robots=2.5),
+        dict(dt=0),
+        dict(dt=0.9),  # a tick would move more than a radius
+        dict(minutes=-1),
+        dict(arena=(5.0,)),
+        dict(arena=(1.0, 1.0)),
+        dict(n_moving=50),
+        dict(fuel_limit=0),
+        dict(fuel_limit=float("nan")),
+        dict(leaks={"noise": -1}),
+        dict(leaks={"telepathy": 1}),
+        dict(methods="noise,foo"),
+        dict(n_robots=50, arena=(4.0, 4.0)),
+    ],
+)
+def test_config_rejects_bad_values(kw):
+    args = dict(SMALL)
+    args.update(kw)
+    with pytest.raises(LctInputError):
+        ForagingConfig(**args)
+
+
+def test_thesis_fuel_limit_constant():
+    # 500 TeamBots cycles of 0.1 s of motion
+    assert THESIS_FUEL_LIMIT == 500 * 0.1
+
+
+def test_default_demo_events_fills_every_cell():
+    log = default_demo_events(seed=0)
+    assert isinstance(log, EventLog)
+    c = log.columns
+    methods = ("aggression", "noise", "repel")
+    assert log.methods == methods
+    for a in methods:
+        for b in methods:
+            n = np.sum((c["method"] == a) & (c["opponent_method"] == b))
+            assert n >= 30, (a, b, n)
+    log2 = default_demo_events(seed=0)
+    assert np.array_equal(log2.columns["start"], c["start"])
+
+
+def test_cli_forage(tmp_path, capsys):
+    from lctgames.cli import main
+
+    out = tmp_path / "events.csv"
+    rc = main(
+        [
+            "forage",
+            "--robots",
+            "8",
+            "--selector",
+            "ei",
+            "--minutes",
+            "0.5",
+            "--trials",
+            "2",
+            "--seed",
+            "1",
+            "--arena",
+            "6,6",
+            "--out",
+            str(out),
+            "--json",
+        ]
+    )
+    assert rc == 0
+    data = json.loads(capsys.readouterr().out)
+    assert len(data["trials"]) == 2
+    assert {"delivered", "dead", "trial"} <= set(data["trials"][0])
+    assert len(read_events(out)) == data["events"]
+    rc = main(
+        [
+            "forage",
+            "--robots",
+            "5",
+            "--minutes",
+            "0.3",
+            "--trials",
+            "1",
+            "--arena",
+            "6,6",
+            "--selector",
+            "acim:0.7,0.3",
+            "--fuel-limit",
+            "5",
+            "--leak",
+            "noise=0.5",
+        ]
+    )
+    assert rc == 0
+    text = capsys.readouterr().out
+    assert "delivered" in text and "acim" in text
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--robots", "0"],
+        ["--methods", "noise,warp"],
+        ["--selector", "bogus"],
+        ["--trials", "0"],
+        ["--leak", "noise"],
+        ["--leak", "noise=x"],
+        ["--arena", "5"],
+        ["--fuel-limit", "-1"],
+    ],
+)
+def test_cli_forage_bad_options_exit_2(argv, capsys):
+    from lctgames.cli import main
+
+    assert main(["forage", "--minutes", "0.1", "--trials", "1"] + argv) == 2
+    err = capsys.readouterr().err
+    assert "error" in err and "Traceback" not in err
