@@ -204,19 +204,12 @@ class CellStats:
         }
 
 
-def _ratio_ci(a, p, c, w, confidence=0.95):
-    """Delta-method interval for ``(mean a + w mean c) / (mean a + mean p)``."""
-    n = a.size
-    if n < 2:
-        return -np.inf, np.inf
-    num = a + w * c
-    den = a + p
-    r = num.mean() / den.mean()
-    # Linearised residuals of the ratio estimator.
-    resid = (num - r * den) / den.mean()
-    se = resid.std(ddof=1) / np.sqrt(n)
-    half = float(stats.t.ppf(0.5 + confidence / 2, n - 1)) * se
-    return r - half, r + half
+def _method_index(labels: np.ndarray, methods: tuple[str, ...]) -> np.ndarray:
+    """Index of each label in ``methods`` (-1 for labels not there, e.g. "")."""
+    uniq, inverse = np.unique(labels, return_inverse=True)
+    lookup = {m: k for k, m in enumerate(methods)}
+    codes = np.array([lookup.get(str(u), -1) for u in uniq], dtype=int)
+    return codes[inverse] if len(labels) else np.zeros(0, dtype=int)
 
 
 def cell_stats(log: EventLog, weight: float = 1.0, methods=None) -> CellStats:
@@ -252,55 +245,64 @@ def cell_stats(log: EventLog, weight: float = 1.0, methods=None) -> CellStats:
     if unknown:
         raise ValueError(f"{log.source}: methods {unknown} occur in the data but not in {methods}")
     n = len(methods)
-    index = {m: k for k, m in enumerate(methods)}
     iv = intervals(log)
     ei = event_ei(log, w)
-    has_cell = log.opponent_method != ""
-    own = np.array([index[m] for m in log.method.tolist()], dtype=int)
-    opp = np.array([index.get(m, -1) for m in log.opponent_method.tolist()], dtype=int)
+    own = _method_index(log.method, methods)
+    opp = _method_index(log.opponent_method, methods)  # -1 where unknown
+    has_cell = opp >= 0
     usable = has_cell & ~np.isnan(ei)
+    cell = own * n + opp
+    ncell = n * n
 
-    shape = (n, n)
+    def per_cell(values, rows):
+        return np.bincount(cell[rows], weights=values[rows], minlength=ncell)
+
+    censored = np.bincount(cell[has_cell & ~usable], minlength=ncell).reshape(n, n)
+    cnt = np.bincount(cell[usable], minlength=ncell).astype(float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean_a = per_cell(iv.active, usable) / cnt
+        mean_p = per_cell(iv.passive, usable) / cnt
+        mean_c = per_cell(log.cost, usable) / cnt
+        ei_mean = per_cell(ei, usable) / cnt
+        dev = np.zeros(len(log))
+        dev[usable] = ei[usable] - ei_mean[cell[usable]]
+        ei_std = np.sqrt(per_cell(dev**2, usable) / (cnt - 1))
+        ratio = (mean_a + w * mean_c) / (mean_a + mean_p)
+        # Delta method for the ratio of means: residuals (num - r den) / mean den.
+        resid = np.zeros(len(log))
+        u = usable
+        resid[u] = (
+            iv.active[u] + w * log.cost[u] - ratio[cell[u]] * (iv.active[u] + iv.passive[u])
+        ) / (mean_a + mean_p)[cell[u]]
+        ratio_se = np.sqrt(per_cell(resid**2, usable) / (cnt - 1) / cnt)
+        tq = stats.t.ppf(0.975, np.maximum(cnt - 1, 1))
+        ei_half = tq * ei_std / np.sqrt(cnt)
+        ratio_half = tq * ratio_se
+    few = cnt < 2  # no interval from fewer than two values
+    ei_half[few] = np.inf
+    ratio_half[few] = np.inf
+    ei_std[few] = np.nan
+    empty = cnt == 0
     arrays = {
-        k: np.full(shape, np.nan)
-        for k in (
-            "mean_active",
-            "mean_passive",
-            "mean_cost",
-            "ei_mean",
-            "ei_std",
-            "ei_ci_low",
-            "ei_ci_high",
-            "ei_ratio",
-            "ei_ratio_ci_low",
-            "ei_ratio_ci_high",
-        )
+        "mean_active": mean_a,
+        "mean_passive": mean_p,
+        "mean_cost": mean_c,
+        "ei_mean": ei_mean,
+        "ei_std": ei_std,
+        "ei_ci_low": ei_mean - ei_half,
+        "ei_ci_high": ei_mean + ei_half,
+        "ei_ratio": ratio,
+        "ei_ratio_ci_low": ratio - ratio_half,
+        "ei_ratio_ci_high": ratio + ratio_half,
     }
-    count = np.zeros(shape, dtype=int)
-    censored = np.zeros(shape, dtype=int)
-    samples = {}
-    for i in range(n):
-        for j in range(n):
-            in_cell = has_cell & (own == i) & (opp == j)
-            sel = in_cell & usable
-            censored[i, j] = int(np.sum(in_cell & ~usable))
-            a, p, c = iv.active[sel], iv.passive[sel], log.cost[sel]
-            samples[(i, j)] = ei[sel].copy()
-            s = summarize(ei[sel])
-            count[i, j] = s.count
-            if s.count == 0:
-                continue
-            arrays["mean_active"][i, j] = a.mean()
-            arrays["mean_passive"][i, j] = p.mean()
-            arrays["mean_cost"][i, j] = c.mean()
-            arrays["ei_mean"][i, j] = s.mean
-            arrays["ei_std"][i, j] = s.std
-            arrays["ei_ci_low"][i, j] = s.ci_low
-            arrays["ei_ci_high"][i, j] = s.ci_high
-            arrays["ei_ratio"][i, j] = (a.mean() + w * c.mean()) / (a.mean() + p.mean())
-            lo, hi = _ratio_ci(a, p, c, w)
-            arrays["ei_ratio_ci_low"][i, j] = lo
-            arrays["ei_ratio_ci_high"][i, j] = hi
+    for k, v in arrays.items():
+        v = np.where(empty, np.nan, v).reshape(n, n)
+        arrays[k] = v
+    count = cnt.astype(int).reshape(n, n)
+    rows = np.flatnonzero(usable)
+    rows = rows[np.argsort(cell[rows], kind="stable")]
+    bounds = np.searchsorted(cell[rows], np.arange(ncell + 1))
+    samples = {(c // n, c % n): ei[rows[bounds[c] : bounds[c + 1]]] for c in range(ncell)}
     horizon = float(np.nanmean(log.horizon)) if log.has("horizon") else np.nan
     for arr in (*arrays.values(), count, censored):
         arr.setflags(write=False)

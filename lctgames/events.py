@@ -252,19 +252,23 @@ class EventLog:
                 "start",
             )
         # Horizon and group size must be constant within a trial.
+        group = np.concatenate([[0], np.cumsum(t[1:] != t[:-1])])
         for field in ("horizon", "group_size"):
             vals = c[field][order]
-            known = np.isfinite(vals)
-            for trial in np.unique(t[known]):
-                sel = known & (t == trial)
-                v = vals[sel]
-                if v.size and np.any(v != v[0]):
-                    k = np.flatnonzero(sel)[np.flatnonzero(v != v[0])[0]]
-                    self._fail(
-                        f"differs within trial {str(trial)!r}: {vals[k]:g} vs {v[0]:g}",
-                        order[k],
-                        field,
-                    )
+            known = np.flatnonzero(np.isfinite(vals))
+            if known.size == 0:
+                continue
+            g = group[known]
+            _, first, inverse = np.unique(g, return_index=True, return_inverse=True)
+            ref = vals[known][first][inverse]
+            bad = np.flatnonzero(vals[known] != ref)
+            if bad.size:
+                k = known[bad[0]]
+                self._fail(
+                    f"differs within trial {str(t[k])!r}: {vals[k]:g} vs {ref[bad[0]]:g}",
+                    order[k],
+                    field,
+                )
         opp = c["opponent"]
         has = opp != ""
         if np.any(has):

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from scipy import stats
 
 from lctgames.ei import cell_stats, event_ei, method_stats, summarize
 from lctgames.equilibria import compare_games, nash_equilibria
@@ -168,3 +169,28 @@ def test_mixed_equilibrium_of_default_model_is_found_in_data(long_log):
     true = nash_equilibria(lct_games_from_model(model, 1.0)).ess()
     assert len(est) == len(true) == 1
     np.testing.assert_allclose(est[0].p, true[0].p, atol=0.08)
+
+
+def test_vectorized_cell_stats_equal_a_per_cell_reference_loop():
+    from lctgames.events import intervals
+
+    log = synthesize(robots=5, horizon=900, trials=3, seed=4)
+    cs = cell_stats(log, weight=0.3)
+    iv = intervals(log)
+    ei = event_ei(log, 0.3)
+    for i, a in enumerate(cs.methods):
+        for j, b in enumerate(cs.methods):
+            sel = (log.method == a) & (log.opponent_method == b)
+            s = summarize(ei[sel])
+            assert cs.count[i, j] == s.count
+            assert cs.ei_mean[i, j] == pytest.approx(s.mean)
+            assert cs.ei_std[i, j] == pytest.approx(s.std)
+            assert cs.ei_ci_low[i, j] == pytest.approx(s.ci_low)
+            np.testing.assert_allclose(np.sort(cs.samples(i, j)), np.sort(ei[sel]))
+            ia, ip, c = iv.active[sel], iv.passive[sel], log.cost[sel]
+            r = (ia.mean() + 0.3 * c.mean()) / (ia.mean() + ip.mean())
+            assert cs.ei_ratio[i, j] == pytest.approx(r)
+            # delta-method standard error of the ratio estimator
+            resid = (ia + 0.3 * c - r * (ia + ip)) / (ia + ip).mean()
+            half = stats.t.ppf(0.975, s.count - 1) * resid.std(ddof=1) / np.sqrt(s.count)
+            assert cs.ei_ratio_ci_high[i, j] == pytest.approx(r + half)
