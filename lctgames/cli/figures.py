@@ -1,0 +1,43 @@
+"""``lctgames figures``: regenerate every paper figure (PDF and PNG)."""
+
+from __future__ import annotations
+
+import sys
+
+HELP = "regenerate the paper figures (vector PDF and PNG) into a folder"
+
+
+def register(sub) -> None:
+    from lctgames.figures import FAMILIES
+
+    listing = "; ".join(f"{k}: {v}" for k, v in FAMILIES.items())
+    p = sub.add_parser("figures", help=HELP, description=f"{HELP}. Families: {listing}.")
+    p.add_argument("--out", "-o", required=True, metavar="DIR", help="output folder")
+    p.add_argument(
+        "--quick", action="store_true", help="small sizes (seconds per family) for checks and CI"
+    )
+    p.add_argument(
+        "--only",
+        metavar="FAMILY",
+        action="append",
+        choices=list(FAMILIES),
+        help="make only this family (repeatable)",
+    )
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    import time
+
+    from lctgames.figures import make_all
+
+    t0 = time.perf_counter()
+    made = make_all(
+        args.out, quick=args.quick, only=args.only, log=lambda msg: print(msg, file=sys.stderr)
+    )
+    n = sum(len(p) for p, _ in made.values())
+    print(
+        f"wrote {n} files for {len(made)} figure families to {args.out} "
+        f"in {time.perf_counter() - t0:.1f} s"
+    )
+    return 0

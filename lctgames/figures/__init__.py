@@ -1,0 +1,42 @@
+"""Paper figures: one module per figure family, each with ``make(out_dir, quick)``.
+
+``make(out_dir, quick)`` computes its data (small sizes when ``quick``), draws in the
+paper style and returns the paths it wrote (PDF and PNG per figure).  The scripts in
+``paper_figures/`` and ``lctgames figures`` call them.
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+from pathlib import Path
+
+__all__ = ["FAMILIES", "make_family", "make_all"]
+
+#: Figure family -> one-line description (the module is ``lctgames.figures.<family>``).
+FAMILIES = {
+    "game_heatmap": "the -EI matrix measured from data as a heatmap, equilibria marked",
+    "game_tree": "a small LCT game tree with information sets (thesis Figure 5.1 style)",
+}
+
+
+def make_family(name: str, out_dir: str | Path, quick: bool = False) -> list[Path]:
+    """Make one figure family; returns the files written."""
+    if name not in FAMILIES:
+        raise ValueError(f"unknown figure family {name!r}; choose from {', '.join(FAMILIES)}")
+    from lctgames.plotting import paper_style
+
+    module = importlib.import_module(f"lctgames.figures.{name}")
+    with paper_style():
+        return module.make(Path(out_dir), quick=quick)
+
+
+def make_all(out_dir: str | Path, quick: bool = False, only=None, log=print) -> dict:
+    """Make every family (or those in ``only``); returns ``{family: (paths, seconds)}``."""
+    out = {}
+    for name in only or FAMILIES:
+        t0 = time.perf_counter()
+        paths = make_family(name, out_dir, quick)
+        out[name] = (paths, time.perf_counter() - t0)
+        log(f"{name}: {len(paths)} files in {out[name][1]:.1f} s")
+    return out

@@ -1,0 +1,39 @@
+"""The −EI game measured from conflict-event data, as a heatmap with equilibria marked."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from lctgames.ei import cell_stats
+from lctgames.equilibria import nash_equilibria
+from lctgames.lct import lct_games
+from lctgames.plotting import COLUMN_WIDTH, game_heatmap, save_figure
+
+
+def data_log(quick: bool, seed: int = 0):
+    """The event log the figure is made from: foraging data when the simulator is
+    available, else the built-in synthetic model."""
+    try:
+        from lctgames.sim.foraging import default_demo_events
+    except ImportError:
+        default_demo_events = None
+    if default_demo_events is not None:
+        return default_demo_events(seed=seed), "foraging"
+    from lctgames.synth import synthesize
+
+    return synthesize(robots=10, trials=5 if quick else 30, horizon=1200, seed=seed), "synthetic"
+
+
+def make(out_dir: Path, quick: bool = False) -> list[Path]:
+    import matplotlib.pyplot as plt
+
+    log, kind = data_log(quick)
+    games = lct_games(cell_stats(log))
+    fig, axes = plt.subplots(1, 2, figsize=(2 * COLUMN_WIDTH, COLUMN_WIDTH * 0.85))
+    for ax, game, label in (
+        (axes[0], games.neg_ei, "-EI game"),
+        (axes[1], games.payoff, "payoff game K(Ip - wC)"),
+    ):
+        game_heatmap(game, nash_equilibria(game), ax=ax, title=f"{label} ({kind} data)")
+    fig.tight_layout()
+    return save_figure(fig, out_dir, "game_heatmap")

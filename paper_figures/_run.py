@@ -1,0 +1,23 @@
+"""Shared command line of the figure scripts in this folder."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def main(family: str | None = None) -> None:
+    """Parse ``--out`` and ``--quick`` and make one family (or all when ``family`` is None)."""
+    from lctgames.figures import FAMILIES, make_all
+
+    desc = FAMILIES[family] if family else "all paper figures"
+    ap = argparse.ArgumentParser(description=f"Make {desc}.")
+    ap.add_argument("--out", "-o", default="figures", help="output folder (default figures/)")
+    ap.add_argument("--quick", action="store_true", help="small sizes, for checks")
+    args = ap.parse_args()
+    make_all(
+        args.out,
+        quick=args.quick,
+        only=[family] if family else None,
+        log=lambda m: print(m, file=sys.stderr),
+    )
