@@ -11,15 +11,59 @@ def register(sub) -> None:
     p = sub.add_parser(
         "demo",
         help=HELP,
-        description=HELP + ". The data are synthetic conflict events "
-        "drawn from the built-in three-method model (noise, aggression, repel).",
+        description=HELP + ". By default the data come from the built-in foraging "
+        "simulator: 10 robots choosing noise, aggression or repel at random at each "
+        "conflict (4 trials of 5 simulated minutes); --data synthetic draws them from the "
+        "built-in synthetic three-method model instead.",
+    )
+    p.add_argument(
+        "--data",
+        choices=("foraging", "synthetic"),
+        default="foraging",
+        help="where the conflict events come from (default foraging)",
     )
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    p.add_argument("--robots", type=int, default=10, help="robots per trial (default 10)")
-    p.add_argument("--trials", type=int, default=20, help="trials (default 20)")
-    p.add_argument("--minutes", type=float, default=20.0, help="trial length (default 20)")
+    p.add_argument(
+        "--weight",
+        type=float,
+        default=1.0,
+        metavar="W",
+        help="cost weight w in EI = (Ia + w*C)/(Ia + Ip) (default 1)",
+    )
+    p.add_argument(
+        "--robots", type=int, default=10, help="robots per trial, synthetic data (default 10)"
+    )
+    p.add_argument("--trials", type=int, default=20, help="trials, synthetic data (default 20)")
+    p.add_argument(
+        "--minutes",
+        type=float,
+        default=20.0,
+        help="trial length in minutes, synthetic data (default 20)",
+    )
     p.add_argument("--out", metavar="EVENTS.csv", help="also write the event log here")
     p.set_defaults(func=run)
+
+
+def demo_events(args):
+    """The demo's event log and a one-line description of where it came from."""
+    from lctgames.errors import LctInputError
+
+    if args.data == "foraging":
+        from lctgames.sim.foraging import default_demo_events
+
+        return (
+            default_demo_events(seed=args.seed),
+            "foraging simulation, 10 robots, random method per conflict",
+        )
+    from lctgames.synth import synthesize
+
+    try:
+        log = synthesize(
+            robots=args.robots, trials=args.trials, horizon=args.minutes * 60, seed=args.seed
+        )
+    except ValueError as exc:
+        raise LctInputError(str(exc)) from None
+    return log, (f"synthetic model, {args.robots} robots x {args.minutes:g} min")
 
 
 def run(args) -> int:
@@ -30,41 +74,37 @@ def run(args) -> int:
     from lctgames.events import write_events
     from lctgames.lct import lct_games
     from lctgames.report import format_method_stats
-    from lctgames.synth import synthesize
 
     t0 = time.perf_counter()
-    try:
-        log = synthesize(
-            robots=args.robots, trials=args.trials, horizon=args.minutes * 60, seed=args.seed
-        )
-    except ValueError as exc:
-        raise LctInputError(str(exc)) from None
+    log, what = demo_events(args)
     if args.out:
         write_events(log, args.out)
-    cells = cell_stats(log)
-    games = lct_games(cells)
+    try:
+        cells = cell_stats(log, weight=args.weight)
+        games = lct_games(cells)
+    except ValueError as exc:
+        raise LctInputError(str(exc)) from None
     print(
-        f"lctgames demo: {len(log)} conflict events, {args.trials} trials x {args.robots} "
-        f"robots x {args.minutes:g} min (synthetic, seed {args.seed})\n"
+        f"lctgames demo: {len(log)} conflict events in {len(log.trials)} trials ({what}; "
+        f"seed {args.seed}); cost weight w = {args.weight:g}\n"
     )
     print("Effectiveness Index per method (lower is better):")
-    print(format_method_stats(method_stats(log)))
+    print(format_method_stats(method_stats(log, weight=args.weight)))
     print()
     gi = GameInput(games.neg_ei, "<demo>", "neg-ei", games.payoff, cells, games, log)
     text, data = analyse(gi)
     print(text)
-    ess = [e for e in data["equilibria"] if e["ess"]]
     print()
-    if ess:
-        for e in ess:
-            mix = ", ".join(
-                f"{m} {x:.0%}" for m, x in zip(data["methods"], e["p"], strict=True) if x > 0
-            )
-            print(
-                f"=> evolutionarily stable population mix: {mix}. Stateless learners "
-                "matched at random should settle near it."
-            )
-    else:
+    ess = [e for e in data["equilibria"] if e["ess"]]
+    for e in ess:
+        mix = ", ".join(
+            f"{m} {x:.0%}" for m, x in zip(data["methods"], e["p"], strict=True) if x > 0
+        )
+        print(
+            f"=> evolutionarily stable population mix: {mix}. Stateless learners matched "
+            "at random should settle near it (check it with `lctgames check`)."
+        )
+    if not ess:
         print("=> no ESS: a population of learners need not settle on any equilibrium.")
     print(f"(done in {time.perf_counter() - t0:.1f} s)")
     return 0
