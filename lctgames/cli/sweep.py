@@ -1,0 +1,121 @@
+"""``lctgames sweep``: run a parameter grid from a config file, resumably."""
+
+from __future__ import annotations
+
+import json
+
+from lctgames.errors import LctInputError
+
+HELP = "run a parameter sweep (grid of task runs) from a JSON/TOML config, resumably"
+
+
+def _workers(text: str) -> int:
+    import argparse
+
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {n}")
+    return n
+
+
+def register(sub) -> None:
+    from lctgames.sweep import task_names
+
+    p = sub.add_parser(
+        "sweep",
+        help=HELP,
+        description=HELP + ". Each finished run is appended to the output (JSON Lines, one "
+        "record per run) at once, so rerunning an interrupted sweep only runs what is missing. "
+        "A manifest <out>.manifest.json records package versions, the config, seeds and "
+        f"times. Built-in tasks: {', '.join(task_names())}.",
+    )
+    p.add_argument("config", metavar="CONFIG", help="sweep config (.json or .toml)")
+    p.add_argument(
+        "--out", "-o", metavar="PATH", help="output JSON Lines file (default: the config's 'out')"
+    )
+    p.add_argument(
+        "--workers",
+        "-j",
+        type=_workers,
+        default=None,
+        metavar="N",
+        help="local worker processes (default: the number of CPUs; 0 = in this process)",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on the Dask distributed cluster at ADDRESS (e.g. tcp://host:8786); "
+        "needs the 'dask' extra",
+    )
+    p.add_argument(
+        "--dry-run", action="store_true", help="list the runs (done or pending) and exit"
+    )
+    p.add_argument(
+        "--progress",
+        action="store_true",
+        default=None,
+        help="show the progress bar even when stderr is not a terminal",
+    )
+    p.set_defaults(func=run)
+
+
+def _dry_run(config, out) -> int:
+    from pathlib import Path
+
+    from lctgames.sweep import _scan, expand_runs
+
+    runs = expand_runs(config)
+    done = set()
+    if out is not None and Path(out).exists():
+        from lctgames.sweep import record_key
+
+        records, _, truncated = _scan(Path(out).read_bytes(), str(out))
+        done = {record_key(r) for r in records}
+    axes = " x ".join(f"{k}({len(v)})" for k, v in config.grid.items()) or "no axes"
+    print(
+        f"task {config.task.name}: {config.points} grid points [{axes}] x "
+        f"{config.replicates} replicates = {len(runs)} runs, base seed {config.base_seed}"
+    )
+    print(f"output: {out if out is not None else '(none: set out or --out)'}")
+    print(f"{'run':>5} {'rep':>3} {'seed':>20}  status   params")
+    n_done = 0
+    for r in runs:
+        status = "done" if r.key in done else "pending"
+        n_done += status == "done"
+        params = json.dumps({k: r.params[k] for k in config.grid} or r.params)
+        print(f"{r.index:>5} {r.replicate:>3} {r.seed:>20}  {status:<8} {params}")
+    print(f"{n_done} done, {len(runs) - n_done} pending")
+    return 0
+
+
+def run(args) -> int:
+    from pathlib import Path
+
+    from lctgames.sweep import load_config, run_sweep
+
+    config = load_config(args.config)
+    out = Path(args.out) if args.out else config.out
+    if args.dry_run:
+        return _dry_run(config, out)
+    if args.scheduler is not None and args.workers is not None:
+        raise LctInputError("--workers applies to local runs; a Dask cluster has its own workers")
+    result = run_sweep(
+        config, out=out, workers=args.workers, scheduler=args.scheduler, progress=args.progress
+    )
+    print(
+        f"sweep {config.task.name}: {result.total} runs, {result.skipped} already recorded, "
+        f"{result.ran} ran, {len(result.failed)} failed in {result.elapsed:.1f} s "
+        f"({result.backend})"
+    )
+    print(f"wrote {result.out} and {result.manifest}")
+    if result.failed:
+        run0, err = result.failed[0]
+        print(
+            f"{len(result.failed)} run(s) failed (first: run {run0.index}, {err}); rerun to "
+            "retry them"
+        )
+        return 1
+    return 0
