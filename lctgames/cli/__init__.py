@@ -15,7 +15,7 @@ import sys
 from lctgames.errors import LctInputError
 
 # Subcommand modules, in the order ``--help`` lists them.
-COMMANDS = ["demo", "build", "equilibria", "forage"]
+COMMANDS = ["demo", "build", "equilibria", "forage", "sweep"]
 
 
 def build_parser() -> argparse.ArgumentParser:
