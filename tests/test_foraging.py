@@ -250,12 +250,16 @@ def test_method_timing():
 
 
 def test_noise_resolves_when_clear():
-    cfg = small(n_robots=10, methods="noise")
+    # with conflicts all around (not only ahead) a resolved noise conflict leaves no robot
+    # within the conflict distance
+    cfg = small(n_robots=10, methods="noise", conflict_ahead=False)
     res = simulate(cfg, "noise", trials=1, seed=2, trace_every=1)
     c = res.columns
     thr = (2 + cfg.conflict_distance) * cfg.robot_radius
     pos = res.trace[0]
-    for i in np.nonzero(c["resolved"] < min(c["horizon"][0], cfg.max_conflict))[0][:50]:
+    done = (c["resolved"] < c["horizon"]) & (c["resolved"] - c["start"] < cfg.max_conflict - 1e-6)
+    assert done.sum() > 20
+    for i in np.nonzero(done)[0]:
         k = int(round(c["resolved"][i] / cfg.dt))  # resolved at the start of tick k
         p = pos[k - 1]  # positions at the start of tick k
         d = np.linalg.norm(p - p[c["robot"][i]], axis=1)

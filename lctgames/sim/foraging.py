@@ -16,11 +16,12 @@ Movement: a robot moves ``speed * dt`` along its desired direction, clipped to t
 (it slides along walls).  A move that would bring two discs closer than two radii is
 undone (iterated until no overlap remains), so robots never pass through each other.
 
-Conflicts: a robot doing its task is in conflict when another robot's disc is within the
-conflict distance (default 2 robot radii, measured between the disc edges).  Its selector
+Conflicts: a robot doing its task is in conflict when another robot's disc ahead of it
+(within 90 degrees of its task heading: an imminent collision) is within the conflict
+distance (default 2 robot radii, measured between the disc edges).  Its selector
 then picks a coordination method (:mod:`lctgames.sim.coordination`), which runs until it
-declares the conflict resolved: noise when no robot is within the conflict distance any
-more; aggression and repel when their timed phases end.  Any method is cut off after
+declares the conflict resolved: noise when no robot ahead is within the conflict distance
+any more; aggression and repel when their timed phases end.  Any method is cut off after
 ``max_conflict`` seconds.  Each conflict becomes one event-log row: start, resolved, method,
 opponent (the nearest robot at the start), the opponent's method at that moment ("" if the
 opponent was not coordinating), the reported fuel spent during the conflict (``cost``),
@@ -141,6 +142,9 @@ class ForagingConfig:
         Robot disc radius, speed and the range within which it sees pucks.
     conflict_distance : float
         Edge-to-edge distance, in robot radii, within which another robot is a conflict.
+    conflict_ahead : bool
+        Count only robots ahead of the robot (within 90 degrees of its task heading): a
+        conflict is an imminent collision (default True).
     fuel_limit : float
         Fuel per robot (``inf`` = unlimited; the thesis's 500 cycles are 50 here).
     fuel_rate : float
@@ -174,6 +178,7 @@ class ForagingConfig:
     speed: float = 0.508
     vision: float = 0.6
     conflict_distance: float = 2.0
+    conflict_ahead: bool = True
     fuel_limit: float = math.inf
     fuel_rate: float = 1.0
     task_fuel: bool = False
@@ -227,6 +232,7 @@ class ForagingConfig:
         )
         s(self, "fuel_rate", _num("fuel_rate", self.fuel_rate, lo=0))
         s(self, "task_fuel", bool(self.task_fuel))
+        s(self, "conflict_ahead", bool(self.conflict_ahead))
         leaks = dict(self.leaks.items() if isinstance(self.leaks, dict) else self.leaks)
         norm = []
         for label, value in leaks.items():
@@ -523,13 +529,40 @@ def simulate(
 
     for k in range(n_ticks):
         now = k * dt
+        # task direction: goal when carrying, else nearest visible free puck, else wander
+        carrying = carry >= 0
+        pdx = px[:, None, :] - x[:, :, None]
+        pdy = py[:, None, :] - y[:, :, None]
+        pd2 = pdx * pdx + pdy * pdy
+        pd2 = np.where((pstate == 0)[:, None, :], pd2, np.inf)
+        if P:
+            pj = np.argmin(pd2, axis=2)
+            pdmin2 = np.take_along_axis(pd2, pj[:, :, None], axis=2)[:, :, 0]
+        else:
+            pj = np.zeros((T, N), dtype=np.int64)
+            pdmin2 = np.full((T, N), np.inf)
+        see = ~carrying & (pdmin2 <= cfg.vision**2)
+        wander = ~carrying & ~see
+        head = head + np.where(wander, rng.normal(0.0, wander_sd, size=(T, N)), 0.0)
+        tx = np.where(carrying, gx - x, np.where(see, px[tidx, pj] - x, np.cos(head)))
+        ty = np.where(carrying, gy - y, np.where(see, py[tidx, pj] - y, np.sin(head)))
+        tn = np.hypot(tx, ty)
+        tn = np.where(tn > 1e-12, tn, 1.0)
+        ux, uy = tx / tn, ty / tn
+
         # pairwise robot distances, all trials at once
         dx = x[:, :, None] - x[:, None, :]
         dy = y[:, :, None] - y[:, None, :]
         d = np.sqrt(dx * dx + dy * dy)
         d[:, diag, diag] = np.inf
-        jmin = np.argmin(d, axis=2)
-        dmin = np.take_along_axis(d, jmin[:, :, None], axis=2)[:, :, 0]
+        if cfg.conflict_ahead:
+            # only robots ahead (within 90 degrees of the task heading) are about to collide
+            ahead = dx * ux[:, :, None] + dy * uy[:, :, None] < 0
+            dcf = np.where(ahead, d, np.inf)
+        else:
+            dcf = d
+        jmin = np.argmin(dcf, axis=2)
+        dmin = np.take_along_axis(dcf, jmin[:, :, None], axis=2)[:, :, 0]
 
         # conflicts that end at the start of this tick
         incf = cf >= 0
@@ -566,27 +599,6 @@ def simulate(
             cf_ax[ti, ri] = (x[ti, ri] - x[ti, opp]) / dd
             cf_ay[ti, ri] = (y[ti, ri] - y[ti, opp]) / dd
             cf_oppm[ti, ri] = cf[ti, opp]
-
-        # task direction: goal when carrying, else nearest visible free puck, else wander
-        carrying = carry >= 0
-        pdx = px[:, None, :] - x[:, :, None]
-        pdy = py[:, None, :] - y[:, :, None]
-        pd2 = pdx * pdx + pdy * pdy
-        pd2 = np.where((pstate == 0)[:, None, :], pd2, np.inf)
-        if P:
-            pj = np.argmin(pd2, axis=2)
-            pdmin2 = np.take_along_axis(pd2, pj[:, :, None], axis=2)[:, :, 0]
-        else:
-            pj = np.zeros((T, N), dtype=np.int64)
-            pdmin2 = np.full((T, N), np.inf)
-        see = ~carrying & (pdmin2 <= cfg.vision**2)
-        wander = ~carrying & ~see
-        head = head + np.where(wander, rng.normal(0.0, wander_sd, size=(T, N)), 0.0)
-        tx = np.where(carrying, gx - x, np.where(see, px[tidx, pj] - x, np.cos(head)))
-        ty = np.where(carrying, gy - y, np.where(see, py[tidx, pj] - y, np.sin(head)))
-        tn = np.hypot(tx, ty)
-        tn = np.where(tn > 1e-12, tn, 1.0)
-        ux, uy = tx / tn, ty / tn
 
         # coordination overrides the task direction
         vx, vy = ux.copy(), uy.copy()
