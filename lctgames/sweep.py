@@ -43,7 +43,9 @@ import json
 import math
 import os
 import platform
+import signal
 import sys
+import threading
 import time
 import warnings
 from collections.abc import Callable, Iterable, Mapping
@@ -99,6 +101,9 @@ class Task:
     defaults : dict or None
         Default value of every parameter the task accepts; None accepts any parameter.
     description : str
+    preload : tuple of str
+        Modules the task imports, imported once in the parent before local worker
+        processes are forked so that each worker does not import them again.
     """
 
     name: str
@@ -106,12 +111,19 @@ class Task:
     ref: str | None = None
     defaults: Mapping | None = None
     description: str = ""
+    preload: tuple[str, ...] = ()
 
 
 _REGISTRY: dict[str, Task] = {}
 
 
-def register_task(name: str, *, defaults: Mapping | None = None, description: str | None = None):
+def register_task(
+    name: str,
+    *,
+    defaults: Mapping | None = None,
+    description: str | None = None,
+    preload: Iterable[str] = (),
+):
     """Decorator registering ``func(params: dict, seed: int) -> dict`` as sweep task ``name``.
 
     Parameters
@@ -124,6 +136,9 @@ def register_task(name: str, *, defaults: Mapping | None = None, description: st
         rejected.  Without it, any parameter is passed through.
     description : str, optional
         One line for listings; default: the first line of the function's docstring.
+    preload : iterable of str, optional
+        Modules the task imports lazily; a local sweep imports them before starting its
+        worker processes (which then share them instead of importing them each).
 
     Returns
     -------
@@ -149,6 +164,7 @@ def register_task(name: str, *, defaults: Mapping | None = None, description: st
             None,
             None if defaults is None else dict(defaults),
             description if description is not None else (doc[0] if doc else ""),
+            tuple(preload),
         )
         return func
 
@@ -202,7 +218,10 @@ def _resolve_ref(name: str, ref: str, where: str) -> Task:
         raise LctInputError(f"{where}: task {name!r}: {ref} is not a function")
     defaults = getattr(obj, "sweep_defaults", None)
     doc = (obj.__doc__ or "").strip().splitlines()
-    return Task(name, obj, ref, None if defaults is None else dict(defaults), doc[0] if doc else "")
+    return Task(
+        name, obj, ref, None if defaults is None else dict(defaults), doc[0] if doc else "",
+        tuple(getattr(obj, "sweep_preload", ())),
+    )  # fmt: skip
 
 
 def get_task(name: str, where: str = "<config>") -> Task:
@@ -228,7 +247,10 @@ def get_task(name: str, where: str = "<config>") -> Task:
     if task.func is None:
         resolved = _resolve_ref(name, task.ref, where)
         if resolved.ref is not None:  # keep the lazy entry lazy in the registry
-            return Task(name, resolved.func, task.ref, resolved.defaults, resolved.description)
+            return Task(
+                name, resolved.func, task.ref, resolved.defaults, resolved.description,
+                resolved.preload,
+            )  # fmt: skip
         return resolved
     return task
 
@@ -520,11 +542,26 @@ def _execute(func: Callable, params: dict, seed: int) -> tuple[dict, float]:
     return _jsonable(result), wall
 
 
-def _ignore_sigint() -> None:
-    # Ctrl-C goes to the whole process group; only the parent handles it.
-    import signal
+def _worker_init(parent: int) -> None:
+    """Initialise a local worker process.
 
+    Ctrl-C goes to the whole process group: only the parent handles it.  A worker whose
+    parent died (killed) exits too, instead of running on unrecorded as an orphan.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="lctgames-sweep-orphan-watch", daemon=True).start()
+
+
+def _interrupt(signum, frame):
+    # SIGTERM stops a sweep like Ctrl-C: workers stopped, manifest marked interrupted.
+    raise KeyboardInterrupt(f"signal {signum}")
 
 
 # ---------------------------------------------------------------------------------------
@@ -685,6 +722,7 @@ def _manifest(config, out, runs_total, sessions, records, status) -> dict:
         "task_ref": config.task.ref
         or f"{config.task.func.__module__}:{config.task.func.__qualname__}",
         "out": str(out),
+        "task_defaults": config.task.defaults,
         "grid_axes": {k: len(v) for k, v in config.grid.items()},
         "grid_points": config.points,
         "replicates": config.replicates,
@@ -713,7 +751,8 @@ def _previous_sessions(path: Path) -> list:
 # Backends
 
 
-def _run_local(func, defaults, todo, workers, handle):
+def _run_local(task, defaults, todo, workers, handle):
+    func = task.func
     if workers == 0:  # in this process, one after another
         for run in todo:
             try:
@@ -726,7 +765,11 @@ def _run_local(func, defaults, todo, workers, handle):
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
 
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
+    for module in task.preload:  # forked workers inherit what the parent imported
+        importlib.import_module(module)
+    pool = ProcessPoolExecutor(
+        max_workers=min(workers, len(todo)) or 1, initializer=_worker_init, initargs=(os.getpid(),)
+    )
     pending = {}
     it = iter(todo)
     try:
@@ -757,9 +800,11 @@ def _run_local(func, defaults, todo, workers, handle):
     except BaseException:
         for fut in pending:
             fut.cancel()
-        for proc in list(getattr(pool, "_processes", {}).values()):
+        # Stop the workers now (their runs are lost anyway: nothing half-done is written),
+        # then let the executor notice and shut down cleanly.
+        for proc in list((getattr(pool, "_processes", None) or {}).values()):
             proc.terminate()
-        pool.shutdown(wait=False, cancel_futures=True)
+        pool.shutdown(wait=True, cancel_futures=True)
         raise
     pool.shutdown(wait=True)
 
@@ -976,6 +1021,9 @@ def run_sweep(
             bar.update()
 
         status = "interrupted"
+        old_term = None
+        if threading.current_thread() is threading.main_thread():
+            old_term = signal.signal(signal.SIGTERM, _interrupt)
         try:
             with Progress(len(runs), f"sweep {task_name}", progress, initial=skipped) as bar:
                 emit = bar.write if bar.enabled else log
@@ -983,9 +1031,11 @@ def run_sweep(
                 if client is not None:
                     _run_dask(config.task.func, defaults, todo, client, handle)
                 else:
-                    _run_local(config.task.func, defaults, todo, workers, handle)
+                    _run_local(config.task, defaults, todo, workers, handle)
             status = "complete" if not failed else "incomplete"
         finally:
+            if old_term is not None:
+                signal.signal(signal.SIGTERM, old_term)
             session["finished"] = _now()
             session["failed"] = len(failed)
             session["status"] = status
@@ -1022,7 +1072,10 @@ def _mix(p, methods) -> dict:
     return {m: float(x) for m, x in zip(methods, p, strict=True)}
 
 
-@register_task("synth-game", defaults=SYNTH_GAME_DEFAULTS)
+_GAME_MODULES = ("lctgames.ei", "lctgames.equilibria", "lctgames.lct", "lctgames.synth")
+
+
+@register_task("synth-game", defaults=SYNTH_GAME_DEFAULTS, preload=_GAME_MODULES)
 def synth_game_task(params: dict, seed: int) -> dict:
     """Synthetic events -> per-cell EI -> LCT game -> its equilibria and ESS.
 
@@ -1098,7 +1151,7 @@ def synth_game_task(params: dict, seed: int) -> dict:
 EQUILIBRIA_RANDOM_DEFAULTS = {"n": 3, "payoffs": "normal"}
 
 
-@register_task("equilibria-random", defaults=EQUILIBRIA_RANDOM_DEFAULTS)
+@register_task("equilibria-random", defaults=EQUILIBRIA_RANDOM_DEFAULTS, preload=_GAME_MODULES)
 def equilibria_random_task(params: dict, seed: int) -> dict:
     """A random symmetric n x n game -> its numbers of equilibria and ESS.
 

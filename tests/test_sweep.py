@@ -71,6 +71,22 @@ def task_dir(tmp_path):
     sys.modules.pop("sweep_slow_task", None)
 
 
+def live_group_members(pgid: int) -> list[int]:
+    """Pids of the running (not zombie) processes of a process group."""
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+        except OSError:
+            continue
+        fields = stat[stat.rfind(")") + 2 :].split()
+        if fields[0] != "Z" and int(fields[2]) == pgid:
+            pids.append(int(entry.name))
+    return pids
+
+
 def sweep_cli(*args, env_path=None, **kw):
     env = dict(os.environ)
     if env_path is not None:
@@ -103,17 +119,28 @@ def test_killed_sweep_resumes_to_the_records_of_a_clean_run(tmp_path, task_dir):
     assert len(clean_records) == 40
 
     out = tmp_path / "killed.jsonl"
-    # Own session, so that SIGKILL to the group takes the workers down with the parent
-    # (like a machine losing power), not just the parent.
+    # Its own process group, to find its workers (and clean up whatever is left).
     p = sweep_cli(cfg, "--out", out, "--workers", "2", env_path=task_dir, start_new_session=True)
-    deadline = time.monotonic() + 30
-    while time.monotonic() < deadline:
-        if out.exists() and out.read_bytes().count(b"\n") >= 6:
-            break
-        time.sleep(0.01)
-    os.killpg(p.pid, signal.SIGKILL)
-    p.wait(timeout=10)
-    assert p.returncode == -signal.SIGKILL
+    try:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            if out.exists() and out.read_bytes().count(b"\n") >= 6:
+                break
+            time.sleep(0.01)
+        assert len(live_group_members(p.pid)) == 3  # the parent and two workers
+        os.kill(p.pid, signal.SIGKILL)  # the parent only, as `kill -9 PID` does
+        p.wait(timeout=10)
+        assert p.returncode == -signal.SIGKILL
+        # The orphaned workers notice and exit instead of running on.
+        deadline = time.monotonic() + 5
+        while live_group_members(p.pid) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert live_group_members(p.pid) == []
+    finally:
+        try:
+            os.killpg(p.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
     partial = read_records(out)
     assert 6 <= len(partial) < 40, "the kill must land midway"
     assert manifest_path(out).exists()
@@ -412,3 +439,33 @@ def test_progress_flag_draws_the_bar(tmp_path, cli):
     assert code == 0 and "3/3 100%" in err
     code, _, err = cli("sweep", cfg, "--out", tmp_path / "o2.jsonl", "--workers", "0")
     assert "%" not in err  # not a terminal
+
+
+def test_sigterm_stops_the_sweep_cleanly(tmp_path, task_dir):
+    cfg = write_config(
+        tmp_path / "slow.json",
+        task="slow-square",
+        imports=["sweep_slow_task"],
+        fixed={"delay": 0.1},
+        grid={"x": list(range(30))},
+    )
+    out = tmp_path / "t.jsonl"
+    p = sweep_cli(cfg, "--out", out, "--workers", "2", env_path=task_dir, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 30
+        while not (out.exists() and out.read_bytes().count(b"\n") >= 2):
+            assert time.monotonic() < deadline
+            time.sleep(0.01)
+        os.kill(p.pid, signal.SIGTERM)
+        _, err = p.communicate(timeout=20)
+        assert p.returncode == 130
+        assert err.strip().endswith("interrupted") and "Traceback" not in err
+        assert live_group_members(p.pid) == []
+    finally:
+        try:
+            os.killpg(p.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    man = json.loads(manifest_path(out).read_text())
+    assert man["status"] == "interrupted"
+    assert 2 <= len(read_records(out)) < 30
