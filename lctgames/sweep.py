@@ -78,6 +78,7 @@ __all__ = [
     "record_key",
     "run_sweep",
     "manifest_path",
+    "SweepAborted",
 ]
 
 MANIFEST_SUFFIX = ".manifest.json"
@@ -115,6 +116,10 @@ class Task:
 
 
 _REGISTRY: dict[str, Task] = {}
+
+
+class SweepAborted(RuntimeError):
+    """The sweep could not go on (a worker process died); finished runs are recorded."""
 
 
 def register_task(
@@ -765,6 +770,8 @@ def _run_local(task, defaults, todo, workers, handle):
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
 
+    if not todo:
+        return
     for module in task.preload:  # forked workers inherit what the parent imported
         importlib.import_module(module)
     pool = ProcessPoolExecutor(
@@ -791,7 +798,11 @@ def _run_local(task, defaults, todo, workers, handle):
                 try:
                     outcome = fut.result()
                 except BrokenProcessPool:
-                    raise
+                    raise SweepAborted(
+                        f"a worker process died (crashed or killed, e.g. out of memory) while "
+                        f"running run {run.index} {canonical_json(run.params)} seed {run.seed}; "
+                        "the finished runs are recorded, rerun to resume"
+                    ) from None
                 except Exception as exc:  # noqa: BLE001
                     handle(run, None, exc)
                 else:
@@ -906,6 +917,11 @@ def run_sweep(
     LctInputError
         No output path, its folder missing, the output holds another task's records or
         is corrupt, another sweep is writing it, or Dask is missing or unreachable.
+    SweepAborted
+        A local worker process died (the finished runs are recorded).
+    KeyboardInterrupt
+        On Ctrl-C or SIGTERM (the finished runs are recorded; the manifest says
+        "interrupted").
 
     Notes
     -----

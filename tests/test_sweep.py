@@ -14,6 +14,7 @@ import pytest
 from lctgames.errors import LctInputError
 from lctgames.progress import Progress
 from lctgames.sweep import (
+    SweepAborted,
     _Output,
     canonical_json,
     expand_runs,
@@ -469,3 +470,19 @@ def test_sigterm_stops_the_sweep_cleanly(tmp_path, task_dir):
     man = json.loads(manifest_path(out).read_text())
     assert man["status"] == "interrupted"
     assert 2 <= len(read_records(out)) < 30
+
+
+@register_task("crash-test", defaults={"x": 0})
+def crash_task(params, seed):
+    if params["x"] == 3:
+        os._exit(1)  # a segfault or the OOM killer, as the pool sees it
+    return {"x": params["x"]}
+
+
+def test_dead_worker_aborts_with_a_clear_error_and_keeps_records(tmp_path):
+    cfg = parse_config({"task": "crash-test", "grid": {"x": [0, 1, 2, 3]}})
+    out = tmp_path / "c.jsonl"
+    with pytest.raises(SweepAborted, match="worker process died.*run 3"):
+        run_sweep(cfg, out=out, workers=1, log=lambda m: None)
+    assert sorted(r["result"]["x"] for r in read_records(out)) == [0, 1, 2]
+    assert json.loads(manifest_path(out).read_text())["status"] == "interrupted"

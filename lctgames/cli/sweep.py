@@ -92,9 +92,10 @@ def _dry_run(config, out) -> int:
 
 
 def run(args) -> int:
+    import sys
     from pathlib import Path
 
-    from lctgames.sweep import load_config, run_sweep
+    from lctgames.sweep import SweepAborted, load_config, run_sweep
 
     config = load_config(args.config)
     out = Path(args.out) if args.out else config.out
@@ -102,9 +103,13 @@ def run(args) -> int:
         return _dry_run(config, out)
     if args.scheduler is not None and args.workers is not None:
         raise LctInputError("--workers applies to local runs; a Dask cluster has its own workers")
-    result = run_sweep(
-        config, out=out, workers=args.workers, scheduler=args.scheduler, progress=args.progress
-    )
+    try:
+        result = run_sweep(
+            config, out=out, workers=args.workers, scheduler=args.scheduler, progress=args.progress
+        )
+    except SweepAborted as exc:
+        print(f"lctgames sweep: error: {exc}", file=sys.stderr)
+        return 1
     print(
         f"sweep {config.task.name}: {result.total} runs, {result.skipped} already recorded, "
         f"{result.ran} ran, {len(result.failed)} failed in {result.elapsed:.1f} s "
