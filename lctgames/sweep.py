@@ -76,6 +76,7 @@ __all__ = [
     "expand_runs",
     "read_records",
     "record_key",
+    "records_table",
     "run_sweep",
     "manifest_path",
     "SweepAborted",
@@ -622,6 +623,47 @@ def read_records(path: str | Path) -> list[dict]:
     if truncated:
         warnings.warn(f"{path}: ignoring a truncated last line", stacklevel=2)
     return records
+
+
+def _flatten(d: Mapping, prefix: str, out: dict) -> None:
+    for k, v in d.items():
+        name = f"{prefix}{k}"
+        if isinstance(v, Mapping) and v:
+            _flatten(v, name + ".", out)
+        else:
+            out[name] = v
+
+
+def records_table(records) -> dict[str, list]:
+    """Sweep records as columns, for analysis and plots.
+
+    Parameters
+    ----------
+    records : path or iterable of dict
+        A sweep output file (read with :func:`read_records`) or its records.
+
+    Returns
+    -------
+    dict of str to list
+        One equally long list per field, in record order; nested tables become dotted
+        names (``"params.robots"``, ``"result.n_ess"``; a result's ``{"ess": [...]}``
+        stays a list value).  A field missing from a record is None there.
+
+    Examples
+    --------
+    >>> t = records_table([{"params": {"n": 2}, "seed": 1, "result": {"k": 3}}])
+    >>> t["params.n"], t["result.k"]
+    ([2], [3])
+    """
+    if isinstance(records, str | os.PathLike):
+        records = read_records(records)
+    rows = []
+    for rec in records:
+        flat = {}
+        _flatten(rec, "", flat)
+        rows.append(flat)
+    names = list(dict.fromkeys(k for row in rows for k in row))
+    return {k: [row.get(k) for row in rows] for k in names}
 
 
 def _versions(extra: Iterable[str] = ()) -> dict:
@@ -1206,9 +1248,7 @@ def equilibria_random_task(params: dict, seed: int) -> dict:
 
 
 # Tasks of modules built elsewhere, imported only when a sweep uses them.
-register_lazy_task(
-    "forage", "lctgames.sim.foraging:sweep_task", "foraging simulator runs (lctgames.sim)"
-)
+register_lazy_task("forage", "lctgames.sim.foraging:sweep_task", "foraging simulator runs")
 register_lazy_task(
     "check", "lctgames.convergence:sweep_task", "population-learning convergence checks"
 )

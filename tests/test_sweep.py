@@ -24,6 +24,7 @@ from lctgames.sweep import (
     parse_config,
     read_records,
     record_key,
+    records_table,
     register_lazy_task,
     register_task,
     run_seed,
@@ -486,3 +487,21 @@ def test_dead_worker_aborts_with_a_clear_error_and_keeps_records(tmp_path):
         run_sweep(cfg, out=out, workers=1, log=lambda m: None)
     assert sorted(r["result"]["x"] for r in read_records(out)) == [0, 1, 2]
     assert json.loads(manifest_path(out).read_text())["status"] == "interrupted"
+
+
+def test_records_table(tmp_path):
+    cfg = parse_config({"task": "equilibria-random", "grid": {"n": [2, 3]}, "replicates": 2})
+    out = tmp_path / "t.jsonl"
+    run_sweep(cfg, out=out, workers=0, log=lambda m: None)
+    t = records_table(out)
+    assert len(t["seed"]) == 4 and sorted(t["params.n"]) == [2, 2, 3, 3]
+    assert all(isinstance(v, int) for v in t["result.n_ess"])
+    assert {"task", "replicate", "result.degenerate", "wall_time"} <= set(t)
+
+
+def test_scheduler_without_dask_is_an_input_error(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import fails
+    cfg = parse_config({"task": "equilibria-random"})
+    with pytest.raises(LctInputError, match=r"lctgames\[dask\]"):
+        run_sweep(cfg, out=tmp_path / "o.jsonl", scheduler="tcp://127.0.0.1:1")
+    assert not (tmp_path / "o.jsonl").exists()

@@ -21,8 +21,39 @@ def _workers(text: str) -> int:
     return n
 
 
+EPILOG = """\
+config (TOML; JSON with the same keys also works):
+  task = "synth-game"        # a task below, or "package.module:function"
+  out = "sweep.jsonl"        # relative to the config file; --out overrides
+  seed = 1                   # base seed; run seeds derive from it and the run's params
+  replicates = 3             # seeds per grid point
+  imports = []               # modules to import first (they may register tasks)
+  [fixed]                    # parameters of every run
+  trials = 2
+  [grid]                     # axes: every combination is run
+  robots = [4, 8, 16]
+
+tasks:
+"""
+
+
+def _task_lines() -> str:
+    from lctgames.sweep import _REGISTRY
+
+    lines = []
+    for name in sorted(_REGISTRY):
+        t = _REGISTRY[name]
+        what = (t.description or "").rstrip(".")
+        if t.func is None:
+            what += f" (from {t.ref}, when available)"
+        elif t.defaults:
+            what += f"; parameters: {', '.join(t.defaults)}"
+        lines.append(f"  {name:<18} {what}")
+    return "\n".join(lines)
+
+
 def register(sub) -> None:
-    from lctgames.sweep import task_names
+    import argparse
 
     p = sub.add_parser(
         "sweep",
@@ -30,7 +61,9 @@ def register(sub) -> None:
         description=HELP + ". Each finished run is appended to the output (JSON Lines, one "
         "record per run) at once, so rerunning an interrupted sweep only runs what is missing. "
         "A manifest <out>.manifest.json records package versions, the config, seeds and "
-        f"times. Built-in tasks: {', '.join(task_names())}.",
+        "times.",
+        epilog=EPILOG + _task_lines(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("config", metavar="CONFIG", help="sweep config (.json or .toml)")
     p.add_argument(
