@@ -62,7 +62,12 @@ def _selector(name: str, table):
 
 def run_job(job: dict, table) -> dict:
     """One (figure, selector, group size) cell: a batch of trials."""
-    cfg = ForagingConfig(n_robots=job["size"], minutes=job["minutes"], fuel_limit=job["fuel_limit"])
+    cfg = ForagingConfig(
+        n_robots=job["size"],
+        minutes=job["minutes"],
+        fuel_limit=job["fuel_limit"],
+        arena=tuple(job["arena"]),
+    )
     seed = np.random.SeedSequence([job["seed"], job["index"]])
     t0 = time.perf_counter()
     res = simulate(cfg, _selector(job["selector"], table), trials=job["trials"], seed=seed)
@@ -161,6 +166,7 @@ def main(argv=None) -> None:
         help="fuel limits (s of coordinating motion) for Figs 4.2-4.4, comma-separated; "
         f"the thesis's 500 cycles are {THESIS_FUEL_LIMIT:g}",
     )
+    ap.add_argument("--arena", default="25,25", help="arena width,height in metres")
     ap.add_argument("--out", default="analysis/out")
     args = ap.parse_args(argv)
     sizes = tuple(int(s) for s in args.sizes.split(","))
@@ -169,7 +175,8 @@ def main(argv=None) -> None:
     out.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
 
-    base = ForagingConfig(minutes=args.minutes)
+    arena = tuple(float(v) for v in args.arena.split(","))
+    base = ForagingConfig(minutes=args.minutes, arena=arena)
     t0 = time.perf_counter()
     acim = train_acim(
         base,
@@ -198,6 +205,7 @@ def main(argv=None) -> None:
                         trials=args.trials,
                         minutes=args.minutes,
                         fuel_limit=fuel,
+                        arena=arena,
                         seed=args.seed,
                         index=len(jobs),
                     )
@@ -224,8 +232,8 @@ def main(argv=None) -> None:
     wall = time.perf_counter() - t_start
 
     lines = [
-        f"# Foraging reproduction ({args.trials} trials, {args.minutes:g} min, seed "
-        f"{args.seed}, wall {wall:.0f} s)",
+        f"# Foraging reproduction ({args.trials} trials, {args.minutes:g} min, arena "
+        f"{arena[0]:g} x {arena[1]:g} m, seed {args.seed}, wall {wall:.0f} s)",
         "",
         "ACIM lowest-CCC method by density bin (0..): t:1,f:0 -> " + ", ".join(best_t),
         "",

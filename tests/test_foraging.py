@@ -481,3 +481,18 @@ def test_cli_forage_bad_options_exit_2(argv, capsys):
     assert main(["forage", "--minutes", "0.1", "--trials", "1"] + argv) == 2
     err = capsys.readouterr().err
     assert "error" in err and "Traceback" not in err
+
+
+def test_conflicts_start_with_the_opponent_within_the_conflict_distance(runs):
+    res = runs["rnd"]
+    cfg = res.config
+    c = res.columns
+    thr = (2 + cfg.conflict_distance) * cfg.robot_radius
+    k = np.rint(c["start"] / cfg.dt).astype(int)
+    ok = k >= 1
+    pos = res.trace[c["trial"][ok], k[ok] - 1]  # positions at the start of tick k
+    me = pos[np.arange(ok.sum()), c["robot"][ok]]
+    opp = pos[np.arange(ok.sum()), c["opponent"][ok]]
+    dist = np.linalg.norm(me - opp, axis=1)
+    assert ok.sum() > 20
+    assert np.all(dist < thr + 1e-9)

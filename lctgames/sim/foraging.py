@@ -23,7 +23,7 @@ then picks a coordination method (:mod:`lctgames.sim.coordination`), which runs 
 declares the conflict resolved: noise when no robot ahead is within the conflict distance
 any more; aggression and repel when their timed phases end.  Any method is cut off after
 ``max_conflict`` seconds.  Each conflict becomes one event-log row: start, resolved, method,
-opponent (the nearest robot at the start), the opponent's method at that moment ("" if the
+opponent (the nearest robot ahead at the start), the opponent's method at that moment ("" if the
 opponent was not coordinating), the reported fuel spent during the conflict (``cost``),
 the horizon and the group size.
 
@@ -522,6 +522,8 @@ def simulate(
         cf_done[ti, ri] = False
 
     diag = np.arange(N)
+    upper = np.triu(np.ones((N, N), dtype=bool), 1)[None]
+    near_lim = min_c + 2 * v * dt + 1e-9
     n_samples = n_ticks // rec_every
     curve = np.zeros((T, n_samples), dtype=np.int64)
     tidx = np.arange(T)[:, None]
@@ -553,16 +555,16 @@ def simulate(
         # pairwise robot distances, all trials at once
         dx = x[:, :, None] - x[:, None, :]
         dy = y[:, :, None] - y[:, None, :]
-        d = np.sqrt(dx * dx + dy * dy)
-        d[:, diag, diag] = np.inf
+        d2 = dx * dx + dy * dy  # squared: the square root only where needed
+        d2[:, diag, diag] = np.inf
         if cfg.conflict_ahead:
             # only robots ahead (within 90 degrees of the task heading) are about to collide
             ahead = dx * ux[:, :, None] + dy * uy[:, :, None] < 0
-            dcf = np.where(ahead, d, np.inf)
+            dcf = np.where(ahead, d2, np.inf)
         else:
-            dcf = d
+            dcf = d2
         jmin = np.argmin(dcf, axis=2)
-        dmin = np.take_along_axis(dcf, jmin[:, :, None], axis=2)[:, :, 0]
+        dmin = np.sqrt(np.take_along_axis(dcf, jmin[:, :, None], axis=2)[:, :, 0])
 
         # conflicts that end at the start of this tick
         incf = cf >= 0
@@ -580,7 +582,7 @@ def simulate(
         cand = alive & (cf < 0) & (dmin < thr)
         if cand.any():
             ti, ri = np.nonzero(cand)
-            dens = np.sum(d[ti, ri] < cfg.density_radius, axis=1)
+            dens = np.sum(d2[ti, ri] < cfg.density_radius**2, axis=1)
             m = np.asarray(state.choose(ti * N + ri, now, dens, rng), dtype=np.int64)
             opp = jmin[ti, ri]
             cf[ti, ri] = m
@@ -613,7 +615,7 @@ def simulate(
             spd = np.where((kind_now == _AGGR) & (cf_phase == 0), 0.0, spd)
             ni, nr = np.nonzero(kind_now == _NOISE)
             if len(ni):
-                dn = d[ni, nr]
+                dn = np.sqrt(d2[ni, nr])
                 wgt = np.where(dn < thr, 1.0 - (dn - min_c) / max(thr - min_c, 1e-12), 0.0)
                 wgt = np.clip(wgt, 0.0, 1.0) / dn
                 rx = np.sum(wgt * dx[ni, nr], axis=1)
@@ -662,13 +664,19 @@ def simulate(
         head = np.where(hit_x, np.pi - head, head)
         head = np.where(hit_y, -head, head)
         moved = moving.copy()
-        while True:
-            ddx = nx[:, :, None] - nx[:, None, :]
-            ddy = ny[:, :, None] - ny[:, None, :]
-            dd2 = ddx * ddx + ddy * ddy
-            dd2[:, diag, diag] = np.inf
-            bad = moved & np.any(dd2 < min_c * min_c * (1 - 1e-9), axis=2)
-            if not bad.any():
+        # only pairs closer than 2r + 2 steps before the move can overlap after it
+        qt, qi, qj = np.nonzero((d2 < near_lim * near_lim) & upper)
+        while len(qt):
+            ddx = nx[qt, qi] - nx[qt, qj]
+            ddy = ny[qt, qi] - ny[qt, qj]
+            hit = ddx * ddx + ddy * ddy < min_c * min_c * (1 - 1e-9)
+            if not hit.any():
+                break
+            bad = np.zeros((T, N), dtype=bool)
+            bad[qt[hit], qi[hit]] = True
+            bad[qt[hit], qj[hit]] = True
+            bad &= moved
+            if not bad.any():  # pragma: no cover - the state before the move had no overlap
                 break
             nx = np.where(bad, x, nx)
             ny = np.where(bad, y, ny)
