@@ -1034,6 +1034,7 @@ def run_sweep(
             "started": _now(),
             "finished": None,
             "backend": backend,
+            "config_sha256": hashlib.sha256(canonical_json(config.raw).encode()).hexdigest(),
             "host": platform.node(),
             "versions": _versions(extra),
             "skipped": skipped,

@@ -314,6 +314,13 @@ def test_manifest_contents(tmp_path):
     assert set(versions) >= {"lctgames", "numpy", "scipy", "nashpy", "python"}
     assert versions["numpy"] == np.__version__
     assert man["started"] <= man["finished"]
+    # A resumed session with a changed config shows up in the history.
+    cfg_path.write_text(cfg_path.read_text().replace("[2, 3]", "[2, 3, 4]"))
+    run_sweep(load_config(cfg_path), workers=0, log=lambda m: None)
+    man = json.loads(res.manifest.read_text())
+    assert [s["skipped"] for s in man["sessions"]] == [0, 12]
+    assert man["sessions"][0]["config_sha256"] != man["sessions"][1]["config_sha256"]
+    assert man["runs"] == man["records"] == 18
 
 
 def test_second_writer_is_refused(tmp_path):
