@@ -1,0 +1,153 @@
+"""Path choice (thesis §6.3): travel-time model, congestion equilibria, learning, logs."""
+
+import itertools
+
+import numpy as np
+import pytest
+
+from lctgames.errors import LctInputError
+from lctgames.learners import ei_q_update, epsilon_greedy, init_q
+from lctgames.sim.paths import (
+    PathConfig,
+    congestion_equilibria,
+    path_events,
+    simulate_paths,
+    travel_times,
+)
+
+
+def test_travel_time_model():
+    cfg = PathConfig(n_agents=4, lengths=(10, 11), crowding=0.4, exponent=1.0)
+    T, counts = travel_times(cfg, np.array([[0, 0, 0, 1], [1, 1, 1, 1], [0, 1, 0, 1]]))
+    np.testing.assert_allclose(T[0], [10.8, 10.8, 10.8, 11.0])
+    np.testing.assert_allclose(T[1], [12.2] * 4)
+    np.testing.assert_allclose(T[2], [10.4, 11.4, 10.4, 11.4])
+    np.testing.assert_array_equal(counts, [[3, 1], [0, 4], [2, 2]])
+    sq = PathConfig(n_agents=4, crowding=0.5, exponent=2.0)
+    np.testing.assert_allclose(travel_times(sq, np.array([0, 0, 0, 1]))[0], [12, 12, 12, 11])
+    # speed factors divide; never faster than free flow
+    speed = np.array([0.5, 1.0, 0.8, 1.0])
+    Ts, _ = travel_times(cfg, np.array([0, 0, 0, 1]), speed)
+    np.testing.assert_allclose(Ts, T[0] / speed)
+    r = simulate_paths(PathConfig(jitter=0.1), 50, seed=1)
+    base, _ = travel_times(r.config, r.choices)
+    ratio = r.times / base
+    assert np.all(ratio >= 1.0) and np.all(ratio < 1 / 0.9)
+    # delay rises with the number of agents on the path
+    for n in range(1, 4):
+        assert cfg.delay(n + 1) > cfg.delay(n)
+
+
+def _ne_python(cfg):
+    K, P = cfg.n_agents, cfg.n_paths
+    L = cfg.lengths
+    out = []
+    for prof in itertools.product(range(P), repeat=K):
+        n = [prof.count(p) for p in range(P)]
+        ok = True
+        for i in range(K):
+            mine = L[prof[i]] + float(cfg.delay(n[prof[i]]))
+            for q in range(P):
+                if q != prof[i] and L[q] + float(cfg.delay(n[q] + 1)) < mine - 1e-12:
+                    ok = False
+        if ok:
+            out.append(prof)
+    return out
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        dict(),
+        dict(crowding=0.2),
+        dict(crowding=1.5),
+        dict(n_agents=5, lengths=(10, 10.5, 12), crowding=0.7),
+        dict(n_agents=6, lengths=(5, 6), crowding=0.3, exponent=2),
+    ],
+)
+def test_congestion_equilibria_enumeration(kw):
+    cfg = PathConfig(**kw)
+    eq = congestion_equilibria(cfg)
+    assert eq.n_profiles == cfg.n_paths**cfg.n_agents
+    assert sorted(map(tuple, eq.profiles.tolist())) == sorted(_ne_python(cfg))
+    assert len(eq.profiles) >= 1  # Rosenthal: a pure equilibrium exists
+
+
+def test_known_equilibrium_split():
+    # c in (1/3, 1): exactly the 3-on-path-1 profiles (4 of them)
+    eq = congestion_equilibria(PathConfig(crowding=0.4))
+    assert eq.splits == ((3, 1),) and len(eq.profiles) == 4
+    # c < 1/3: all four on path 1
+    assert congestion_equilibria(PathConfig(crowding=0.3)).splits == ((4, 0),)
+    # c > 1: two on each path
+    assert congestion_equilibria(PathConfig(crowding=1.5)).splits == ((2, 2),)
+
+
+def test_learning_matches_algorithm_1_by_hand():
+    """One repetition replayed with the shared rule and the same random numbers."""
+    cfg = PathConfig(runs=8, beta=0.3)
+    res = simulate_paths(cfg, 1, seed=42)
+    rng = np.random.default_rng(42)
+    Q = init_q(4, 2, rng)
+    R, Lmin = cfg.period, min(cfg.lengths)
+    for j in range(cfg.runs):
+        c = epsilon_greedy(Q, cfg.beta, rng)
+        speed = 1 - cfg.jitter * rng.random((1, 4))
+        T = (np.array(cfg.lengths)[c] + cfg.delay(np.bincount(c, minlength=2)[c])) / speed[0]
+        np.testing.assert_array_equal(res.choices[0, j], c)
+        np.testing.assert_allclose(res.times[0, j], T)
+        np.testing.assert_allclose(res.ei[0, j], (T - Lmin) / R)
+        ei_q_update(Q, np.arange(4), c, -(T - Lmin) / R, cfg.rho, cfg.gamma)
+        rng.integers(0, 3, size=(1, 4))  # the opponent draw
+    np.testing.assert_allclose(res.Q[0], Q)
+
+
+def test_figure_6_7_shape():
+    """Three agents mostly on path 1, the fourth alternating (many repetitions)."""
+    res = simulate_paths(PathConfig(), 400, seed=7)
+    ranked = np.sort(res.path_counts()[..., 0], axis=1)[:, ::-1].mean(axis=0)
+    assert ranked[2] > 14 and 6 < ranked[3] < 14
+    # the modal split of the late runs is the equilibrium split (3, 1)
+    late = res.splits()[:, 10:, 0].ravel()
+    assert np.argmax(np.bincount(late, minlength=5)) == 3
+
+
+def test_same_seed_and_events():
+    cfg = PathConfig(runs=5)
+    a, b = simulate_paths(cfg, 3, seed=9), simulate_paths(cfg, 3, seed=9)
+    np.testing.assert_array_equal(a.choices, b.choices)
+    np.testing.assert_array_equal(a.times, b.times)
+    c = simulate_paths(cfg, 3, seed=10)
+    assert not np.array_equal(a.times, c.times)
+    log = path_events(a)
+    assert len(log) == 3 * 5 * 4
+    assert set(log.methods) == {"path1", "path2"}
+    from lctgames.ei import event_ei
+
+    # EI of the log = EI the learners saw
+    ei = event_ei(log, weight=1.0)
+    order = np.lexsort((log.start, log.robot.astype(int), log.trial.astype(int)))
+    want = np.transpose(a.ei, (0, 2, 1)).ravel()
+    np.testing.assert_allclose(ei[order], want)
+    from lctgames.ei import cell_stats
+    from lctgames.lct import lct_games
+
+    assert lct_games(cell_stats(path_events(simulate_paths(cfg, 20, seed=1)))).neg_ei.shape == (
+        2,
+        2,
+    )
+    assert a.summary()["agents"] == 4
+
+
+def test_bad_config():
+    with pytest.raises(LctInputError, match="n_agents"):
+        PathConfig(n_agents=1)
+    with pytest.raises(LctInputError, match="lengths"):
+        PathConfig(lengths=(10,))
+    with pytest.raises(LctInputError, match="period"):
+        PathConfig(period=1.0)
+    with pytest.raises(LctInputError, match="selector"):
+        PathConfig(selector="best")
+    with pytest.raises(LctInputError, match="1..2"):
+        PathConfig(selector="fixed:3")
+    assert np.all(simulate_paths(PathConfig(selector="fixed:2"), 2, seed=0).choices == 1)
