@@ -1,0 +1,148 @@
+"""Benchmark: population learning under random anonymous matching.
+
+Times :func:`lctgames.matching.simulate` for 10^6 agents and |M| = 3 (agent-updates
+per second: agents in a conflict x rounds / wall time) beside the per-agent
+pure-Python loop :func:`lctgames.matching.simulate_reference` of the same learner in
+the same process (timed on fewer agents and scaled per update), prints the ratio,
+and measures the peak memory of a 10^6-agent run with ``tracemalloc`` (every numpy
+buffer is traced) and the process's maximum resident set size.
+
+Targets (issue 4): >= 3e7 agent-updates/s, >= 100x the loop, peak < 500 MB.
+
+Usage::
+
+    python analysis/bench_matching.py [--agents 1000000] [--rounds 30] [--check]
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+import resource
+import sys
+import time
+import tracemalloc
+
+from lctgames.games import MatrixGame
+from lctgames.learners import ErevRoth, FictitiousPlay, QLearner
+from lctgames.matching import simulate, simulate_reference
+
+# A 3-method symmetric game (Hawk-Dove-Retaliator-like payoffs; the values do not
+# affect the speed).
+GAME = MatrixGame.symmetric(
+    [[-0.5, 2.0, -0.5], [0.0, 1.0, 0.9], [-0.5, 1.1, 1.0]], ["hawk", "dove", "retaliator"]
+)
+
+
+def rate_vectorized(learner, agents, rounds, replicates=1, seed=0, repeats=3):
+    """Best of ``repeats`` runs (the machine may be shared), in agent-updates/s."""
+    simulate(GAME, learner, agents=agents, rounds=2, replicates=replicates, seed=seed)
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        simulate(GAME, learner, agents=agents, rounds=rounds, replicates=replicates, seed=seed)
+        best = min(best, time.perf_counter() - t0)
+    return agents * replicates * rounds / best
+
+
+def plain_python_q(A, agents, rounds, rho, gamma, beta, seed=0):
+    """Thesis Algorithm 1 in a population, written as a plain per-agent Python loop
+    (stdlib ``random``, lists): the baseline the issue asks for."""
+    rnd = random.Random(seed)
+    A = [list(map(float, row)) for row in A]
+    m = len(A)
+    Q = [[rnd.random() for _ in range(m)] for _ in range(agents)]
+    order = list(range(agents))
+    act = [0] * agents
+    for _ in range(rounds):
+        for i in range(agents):
+            q = Q[i]
+            if rnd.random() < beta:
+                act[i] = rnd.randrange(m)
+            else:
+                act[i] = max(range(m), key=q.__getitem__)
+        rnd.shuffle(order)
+        for j in range(0, agents - 1, 2):
+            a, b = order[j], order[j + 1]
+            ia, ib = act[a], act[b]
+            qa, qb = Q[a], Q[b]
+            qa[ia] += rho * (A[ia][ib] - gamma * qa[ia])
+            qb[ib] += rho * (A[ib][ia] - gamma * qb[ib])
+    return Q
+
+
+def rate_plain(agents, rounds, rho=0.1, gamma=1.0, beta=0.1):
+    t0 = time.perf_counter()
+    plain_python_q(GAME.A, agents, rounds, rho, gamma, beta)
+    return agents * rounds / (time.perf_counter() - t0)
+
+
+def rate_loop(learner, agents, rounds, seed=0):
+    t0 = time.perf_counter()
+    simulate_reference(GAME, learner, agents=agents, rounds=rounds, seed=seed)
+    return agents * rounds / (time.perf_counter() - t0)
+
+
+def peak_memory(learner, agents, rounds):
+    tracemalloc.start()
+    simulate(GAME, learner, agents=agents, rounds=rounds, seed=1)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    return peak
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--agents", type=int, default=1_000_000)
+    ap.add_argument("--rounds", type=int, default=30)
+    ap.add_argument("--loop-agents", type=int, default=2000)
+    ap.add_argument("--loop-rounds", type=int, default=5)
+    ap.add_argument("--check", action="store_true", help="exit 1 if a target is missed")
+    args = ap.parse_args(argv)
+
+    learners = [
+        ("q (eps-greedy, thesis Alg. 1)", QLearner(rho=0.1, gamma=1.0, beta=0.1)),
+        ("erev-roth", ErevRoth()),
+        ("fp", FictitiousPlay()),
+    ]
+    print(f"game: |M| = {GAME.shape[0]}, agents = {args.agents:,}, rounds = {args.rounds}")
+    print("agent-updates per second; 'reference' is simulate_reference (per-agent Python")
+    print("choice/pairing/update on numpy's bulk random draws, step-for-step equal)")
+    print(f"{'learner':32s} {'vectorized':>12s} {'reference':>12s} {'ratio':>7s}")
+    ok = True
+    for label, learner in learners:
+        vec = rate_vectorized(learner, args.agents, args.rounds)
+        loop = rate_loop(learner, args.loop_agents, args.loop_rounds)
+        print(f"{label:32s} {vec:12.3e} {loop:12.3e} {vec / loop:7.0f}")
+        if learner.name == "q":
+            q_vec, q_ref = vec, loop
+    plain = rate_plain(args.loop_agents, args.loop_rounds)
+    q_ratio = q_vec / plain
+    print(
+        f"q, plain Python loop (stdlib random, lists), {args.loop_agents} agents: "
+        f"{plain:.3e}/s; vectorized / plain = {q_ratio:.0f}x "
+        f"(vs reference {q_vec / q_ref:.0f}x)"
+    )
+    batch = rate_vectorized(QLearner(), 100_000, args.rounds, replicates=10)
+    small = rate_vectorized(QLearner(), 10, 200, replicates=1)
+    print(f"q, 10 replicates x 100,000 agents: {batch:.3e} agent-updates/s")
+    print(f"q, 10 agents (overhead-bound):     {small:.3e} agent-updates/s")
+
+    peak = peak_memory(QLearner(), args.agents, 5)
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    print(f"peak traced memory, q, {args.agents:,} agents: {peak / 2**20:.1f} MiB")
+    print(f"max resident set size of this process:  {rss / 2**20:.1f} MiB")
+
+    checks = [
+        ("q agent-updates/s >= 3e7", q_vec >= 3e7),
+        ("q ratio vs plain Python loop >= 100", q_ratio >= 100),
+        ("peak traced memory < 500 MB", peak < 500e6),
+    ]
+    for name, passed in checks:
+        print(f"  [{'ok' if passed else 'MISSED'}] {name}")
+        ok &= passed
+    return 0 if (ok or not args.check) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

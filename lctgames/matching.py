@@ -1,0 +1,530 @@
+"""Population learning under randomized anonymous matching.
+
+Every round, in each of ``K`` independent replicate populations of ``N`` agents, the
+agents are paired at random (a fresh uniform permutation per replicate; consecutive
+entries form the pairs), optionally only a random fraction of them being in a
+conflict.  Each agent chooses a method with its learner, gets a reward from the
+reward model (the game's matrix, optionally with noise, or EI resampled from the
+events of a measured cell), and updates.  Neither agent knows who its opponent is.
+
+Per round the simulation records, for every replicate: the mix of realised actions
+(among the agents in a conflict), the mix of greedy intentions (over all agents), the
+mean reward, and (through :class:`Trajectory`) the distance of the realised mix to
+each equilibrium of the game.
+
+The random numbers of a round are drawn in bulk, in a fixed order (choice uniforms,
+pairing permutations, reward noise), so the per-agent reference loop
+:func:`simulate_reference` consumes the same numbers and agrees step for step.
+
+References
+----------
+Hopkins (1999), "Learning, matching, and aggregation", GEB 26:79–110 (random
+anonymous matching of a large population); thesis §5.3.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from lctgames.errors import LctInputError
+from lctgames.games import MatrixGame
+from lctgames.learners import Context
+
+__all__ = [
+    "MatrixRewards",
+    "EmpiricalEIRewards",
+    "Trajectory",
+    "simulate",
+    "simulate_reference",
+    "tv_distance",
+    "random_pairing",
+]
+
+
+# ---------------------------------------------------------------------------
+# Reward models: values(own, opp, z) with z = noise(shape, rng) drawn in bulk.
+
+
+@dataclass(frozen=True, eq=False)
+class MatrixRewards:
+    """Rewards ``A[own, opp]`` of a symmetric game, plus optional Gaussian noise.
+
+    Parameters
+    ----------
+    A : array_like, shape (M, M)
+        Own payoff against each opponent method.
+    noise_sd : float
+        Standard deviation of independent Gaussian noise added to every reward.
+    """
+
+    A: np.ndarray
+    noise_sd: float = 0.0
+
+    def __post_init__(self):
+        A = np.array(self.A, dtype=float)
+        A.setflags(write=False)
+        object.__setattr__(self, "A", A)
+        if not (self.noise_sd >= 0 and math.isfinite(self.noise_sd)):
+            raise LctInputError(f"noise_sd must be a finite number >= 0, got {self.noise_sd}")
+
+    @property
+    def low(self) -> float:
+        """A lower bound of the rewards (the smallest payoff, 4 s.d. below with noise)."""
+        return float(self.A.min() - 4.0 * self.noise_sd)
+
+    def noise(self, shape, rng):
+        if self.noise_sd == 0.0:
+            return None
+        return rng.standard_normal(shape)
+
+    def values(self, own, opp, z):
+        m = self.A.shape[0]
+        r = self.A.ravel()[own * m + opp]
+        if z is not None:
+            r = r + self.noise_sd * z
+        return r
+
+    def ref_value(self, own: int, opp: int, z) -> float:
+        r = float(self.A[own, opp])
+        return r + self.noise_sd * float(z) if z is not None else r
+
+
+@dataclass(frozen=True, eq=False)
+class EmpiricalEIRewards:
+    """Reward ``-EI`` resampled from the measured events of the joint cell.
+
+    An agent using ``own`` against ``opp`` gets ``-e`` for an EI value ``e`` drawn
+    uniformly from the EI values of the events of cell ``(own, opp)`` (the game is
+    played with its real variability).  A cell without events falls back to the
+    fixed reward ``fallback[own, opp]`` (e.g. the −EI game's entry); without a
+    fallback an empty cell is an error.
+
+    Build it with :meth:`from_cell_stats`.
+    """
+
+    values_flat: np.ndarray
+    offsets: np.ndarray
+    counts: np.ndarray
+    fallback: np.ndarray
+
+    @classmethod
+    def from_cell_stats(cls, cells, fallback=None) -> EmpiricalEIRewards:
+        """From :class:`lctgames.ei.CellStats` (``cells.samples(i, j)``).
+
+        Raises
+        ------
+        LctInputError
+            If a cell has no EI values and ``fallback`` is None.
+        """
+        m = len(cells.methods)
+        chunks, counts = [], np.zeros(m * m, dtype=np.intp)
+        fb = np.zeros((m, m)) if fallback is None else np.asarray(fallback, dtype=float)
+        for i in range(m):
+            for j in range(m):
+                s = np.asarray(cells.samples(i, j), dtype=float)
+                s = s[np.isfinite(s)]
+                if s.size == 0 and fallback is None:
+                    raise LctInputError(
+                        f"cell ({cells.methods[i]}, {cells.methods[j]}) has no EI values to "
+                        "resample; give a fallback game"
+                    )
+                chunks.append(s)
+                counts[i * m + j] = s.size
+        offsets = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
+        vals = np.concatenate(chunks) if chunks else np.zeros(0)
+        return cls(vals, offsets, counts, fb)
+
+    @property
+    def low(self) -> float:
+        lows = [-float(self.values_flat.max())] if self.values_flat.size else []
+        empty = self.counts.reshape(self.fallback.shape) == 0
+        if empty.any():
+            lows.append(float(self.fallback[empty].min()))
+        return min(lows)
+
+    def noise(self, shape, rng):
+        return rng.random(shape)
+
+    def values(self, own, opp, z):
+        m = self.fallback.shape[0]
+        cell = own * m + opp
+        cnt = self.counts[cell]
+        k = self.offsets[cell] + (z * cnt).astype(np.intp)
+        k = np.minimum(k, max(self.values_flat.size - 1, 0))
+        if self.values_flat.size == 0:
+            return self.fallback.ravel()[cell].copy()
+        return np.where(cnt > 0, -self.values_flat[k], self.fallback.ravel()[cell])
+
+    def ref_value(self, own: int, opp: int, z) -> float:
+        m = self.fallback.shape[0]
+        cell = own * m + opp
+        cnt = int(self.counts[cell])
+        if cnt == 0:
+            return float(self.fallback[own, opp])
+        return -float(self.values_flat[int(self.offsets[cell]) + int(float(z) * cnt)])
+
+
+# ---------------------------------------------------------------------------
+# Trajectory.
+
+
+def tv_distance(x: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Total-variation distance ``0.5 * sum |x - p|`` over the last axis."""
+    return 0.5 * np.abs(np.asarray(x) - np.asarray(p)).sum(axis=-1)
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """Per-round record of a population-learning run.
+
+    Attributes
+    ----------
+    methods : tuple of str
+    rounds : ndarray, shape (T,)
+        Round numbers (1-based) of the records.
+    actions : ndarray, shape (T, K, M)
+        Share of the agents in a conflict that used each method (realised actions).
+    greedy : ndarray, shape (T, K, M)
+        Share of all agents whose greedy intention is each method.
+    payoff : ndarray, shape (T, K)
+        Mean reward of the agents in a conflict.
+    state_rounds, state : ndarray, shapes (S,), (S, K, M)
+        A coarser record of the learner's mean internal state (mean Q values, choice
+        probabilities or beliefs), used as stationarity evidence.
+    equilibria : ndarray, shape (E, M)
+        Symmetric equilibrium profiles the distances refer to.
+    info : dict
+        Game name, learner name and parameters, agents, replicates, conflict
+        fraction, seed.
+    """
+
+    methods: tuple
+    rounds: np.ndarray
+    actions: np.ndarray
+    greedy: np.ndarray
+    payoff: np.ndarray
+    state_rounds: np.ndarray
+    state: np.ndarray
+    equilibria: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    info: dict = field(default_factory=dict)
+
+    @property
+    def distances(self) -> np.ndarray:
+        """TV distance of the realised mix to each equilibrium, shape (T, K, E)."""
+        if self.equilibria.size == 0:
+            return np.zeros((*self.actions.shape[:2], 0))
+        return tv_distance(self.actions[:, :, None, :], self.equilibria[None, None])
+
+    def with_equilibria(self, profiles) -> Trajectory:
+        """The same record with distances to ``profiles`` (shape (E, M))."""
+        prof = np.asarray(profiles, dtype=float).reshape(-1, len(self.methods))
+        return Trajectory(
+            self.methods,
+            self.rounds,
+            self.actions,
+            self.greedy,
+            self.payoff,
+            self.state_rounds,
+            self.state,
+            prof,
+            dict(self.info),
+        )
+
+    def rows(self) -> list[dict]:
+        """Long-format rows (one per round and replicate) for CSV/JSON output."""
+        out = []
+        dist = self.distances
+        for t, rnd in enumerate(self.rounds.tolist()):
+            for k in range(self.actions.shape[1]):
+                row = {"round": rnd, "replicate": k}
+                for j, m in enumerate(self.methods):
+                    row[f"mix_{m}"] = float(self.actions[t, k, j])
+                for j, m in enumerate(self.methods):
+                    row[f"greedy_{m}"] = float(self.greedy[t, k, j])
+                row["mean_payoff"] = float(self.payoff[t, k])
+                for e in range(dist.shape[2]):
+                    row[f"dist_eq{e}"] = float(dist[t, k, e])
+                out.append(row)
+        return out
+
+
+# ---------------------------------------------------------------------------
+# Simulation.
+
+
+def random_pairing(rng: np.random.Generator, replicates: int, agents: int) -> np.ndarray:
+    """A uniformly random permutation of ``range(agents)`` per replicate, shape (K, N).
+
+    Consecutive entries ``(perm[2j], perm[2j + 1])`` are the pairs of the round: every
+    perfect matching is equally likely.  The permutation is ``argsort`` of uniform
+    float64 keys (ties, which would be broken by index, have probability about
+    ``N**2 / 2**54`` per round).  Sorting releases the GIL, which lets
+    :func:`simulate` draw the next round's pairing in a second thread.
+    """
+    return np.argsort(rng.random((replicates, agents)), axis=1)
+
+
+# Below this many agents in all, the worker thread costs more than it saves.
+_THREAD_MIN = 50_000
+
+
+class _Pairings:
+    """Pairings drawn ahead, in a worker thread, from their own generator.
+
+    ``next()`` returns ``(perm, opp)``: the permutation and, when every agent is in a
+    conflict, each agent's opponent as a flat index (else None).
+    """
+
+    def __init__(self, rng, K: int, N: int, full: bool, threaded: bool):
+        self.rng, self.K, self.N, self.full = rng, K, N, full
+        self.offsets = (np.arange(K, dtype=np.intp) * N)[:, None]
+        self.rows = np.arange(K, dtype=np.intp)[:, None]
+        self.pool = ThreadPoolExecutor(1) if threaded else None
+        self.pending = self.pool.submit(self._make) if self.pool else None
+
+    def _make(self):
+        perm = random_pairing(self.rng, self.K, self.N)
+        if not self.full:
+            return perm, None
+        opp = np.empty((self.K, self.N), dtype=np.intp)
+        first, second = perm[:, 0::2], perm[:, 1::2]
+        opp[self.rows, first] = second + self.offsets
+        opp[self.rows, second] = first + self.offsets
+        return perm, opp
+
+    def next(self):
+        if self.pool is None:
+            return self._make()
+        out = self.pending.result()
+        self.pending = self.pool.submit(self._make)
+        return out
+
+    def close(self):
+        if self.pool is not None:
+            self.pending.cancel()
+            self.pool.shutdown(wait=True)
+
+
+def _setup(game, learner, agents, rounds, replicates, conflict_fraction, rewards, init_mix):
+    if not isinstance(game, MatrixGame):
+        game = MatrixGame.symmetric(game)
+    if not game.is_symmetric:
+        raise LctInputError(
+            "population matching needs a symmetric game (B = A.T): every agent plays "
+            f"both roles; game {game.name or ''} is not symmetric".replace("  ", " ")
+        )
+    for name, v, lo in (
+        ("agents", agents, 2),
+        ("rounds", rounds, 1),
+        ("replicates", replicates, 1),
+    ):
+        if int(v) != v or v < lo:
+            raise LctInputError(f"{name} must be an integer >= {lo}, got {v}")
+    f = float(conflict_fraction)
+    if not 0.0 < f <= 1.0:
+        raise LctInputError(f"conflict_fraction must be in (0, 1], got {conflict_fraction}")
+    n_pair = 2 * int(f * agents // 2)
+    if n_pair < 2:
+        raise LctInputError(f"conflict_fraction {f} of {agents} agents leaves no pair in conflict")
+    m = game.A.shape[0]
+    if rewards is None:
+        rewards = MatrixRewards(game.A)
+    if init_mix is not None:
+        p = np.asarray(init_mix, dtype=float)
+        if p.shape != (m,) or np.any(p < 0) or not np.isclose(p.sum(), 1.0):
+            raise LctInputError(
+                f"init_mix must be {m} nonnegative shares summing to 1, got {init_mix}"
+            )
+        init_mix = p / p.sum()
+    ctx = Context(np.array(game.A, dtype=float), float(rewards.low))
+    return game, ctx, rewards, n_pair, init_mix
+
+
+def _info(game, learner, agents, replicates, conflict_fraction, seed, rewards, init_mix):
+    return {
+        "game": game.name,
+        "learner": learner.name,
+        "params": dict(learner.params),
+        "agents": int(agents),
+        "replicates": int(replicates),
+        "conflict_fraction": float(conflict_fraction),
+        "seed": seed if isinstance(seed, int | None) else repr(seed),
+        "rewards": type(rewards).__name__,
+        "init_mix": None if init_mix is None else [float(x) for x in init_mix],
+    }
+
+
+def simulate(
+    game,
+    learner,
+    *,
+    agents: int,
+    rounds: int,
+    replicates: int = 1,
+    seed=None,
+    conflict_fraction: float = 1.0,
+    rewards=None,
+    init_mix=None,
+    equilibria=None,
+    state_records: int = 200,
+    progress: Callable[[int, int], None] | None = None,
+    return_state: bool = False,
+):
+    """Simulate ``replicates`` populations of learners under random anonymous matching.
+
+    Parameters
+    ----------
+    game : MatrixGame or array_like
+        A symmetric game (a square array is taken as ``A`` of one).
+    learner : a learner of :mod:`lctgames.learners`
+    agents, rounds, replicates : int
+        Population size ``N`` (>= 2), rounds, and independent replicate populations.
+    seed : int, Generator or None
+        Source of all randomness (``numpy.random.default_rng(seed)``).
+    conflict_fraction : float in (0, 1]
+        Share of the agents in a conflict each round (the first ``2*floor(f N / 2)``
+        of the round's random permutation); the others neither play nor update.
+    rewards : MatrixRewards or EmpiricalEIRewards, optional
+        Reward model; default: the game's matrix without noise.
+    init_mix : array_like, optional
+        Starting population mix (see each learner's ``init_state``).
+    equilibria : array_like, shape (E, M), optional
+        Profiles to measure the distance to (see :attr:`Trajectory.distances`).
+    state_records : int
+        About how many times to record the learner's mean state.
+    progress : callable(done, total), optional
+        Called after every round (for a progress bar).
+    return_state : bool
+        Also return the final learner state array ``(K, N, M)``.
+
+    Returns
+    -------
+    Trajectory, or (Trajectory, ndarray) with ``return_state``.
+
+    Raises
+    ------
+    LctInputError
+        For a non-symmetric game or a bad size, fraction or initial mix.
+    """
+    game, ctx, rewards, n_pair, init_mix = _setup(
+        game, learner, agents, rounds, replicates, conflict_fraction, rewards, init_mix
+    )
+    rng = np.random.default_rng(seed)
+    pair_rng = rng.spawn(1)[0]
+    N, K, R, m = int(agents), int(replicates), int(rounds), ctx.A.shape[0]
+    state = learner.init_state(ctx, (K, N), rng, init_mix)
+    full = n_pair == N
+    if full:
+        ctx = ctx._replace(rows=np.arange(K * N, dtype=np.intp) * m)
+    offsets = (np.arange(K, dtype=np.intp) * N)[:, None]
+    stride = max(1, R // max(1, state_records))
+
+    actions_rec = np.empty((R, K, m))
+    greedy_rec = np.empty((R, K, m))
+    payoff_rec = np.empty((R, K))
+    s_rounds, s_rec = [], []
+
+    pairings = _Pairings(pair_rng, K, N, full, threaded=K * N >= _THREAD_MIN)
+    try:
+        for t in range(R):
+            u = rng.random((K, N))
+            act, grd = learner.choose(ctx, state, u)
+            z = rewards.noise((K, N), rng)
+            perm, opp_idx = pairings.next()
+            if full:
+                own = act
+                opp = act.reshape(-1)[opp_idx]
+                r = rewards.values(own, opp, z)
+                agents_idx = None
+            else:
+                idx = perm[:, :n_pair] + offsets
+                own = act.reshape(-1)[idx]
+                opp = own.reshape(K, n_pair // 2, 2)[:, :, ::-1].reshape(K, n_pair)
+                r = rewards.values(own, opp, None if z is None else z.reshape(-1)[idx])
+                agents_idx = idx.reshape(-1)
+            learner.update(ctx, state, agents_idx, own.reshape(-1), r.reshape(-1), opp.reshape(-1))
+            for j in range(m):
+                actions_rec[t, :, j] = np.count_nonzero(own == j, axis=1)
+                greedy_rec[t, :, j] = np.count_nonzero(grd == j, axis=1)
+            payoff_rec[t] = r.mean(axis=1)
+            if (t + 1) % stride == 0 or t == R - 1:
+                s_rounds.append(t + 1)
+                s_rec.append(learner.mix_state(state))
+            if progress is not None:
+                progress(t + 1, R)
+    finally:
+        pairings.close()
+
+    actions_rec /= n_pair
+    greedy_rec /= N
+    eq = np.zeros((0, m)) if equilibria is None else np.asarray(equilibria, float).reshape(-1, m)
+    traj = Trajectory(
+        tuple(game.methods),
+        np.arange(1, R + 1),
+        actions_rec,
+        greedy_rec,
+        payoff_rec,
+        np.asarray(s_rounds),
+        np.asarray(s_rec).reshape(-1, K, m),
+        eq,
+        _info(game, learner, N, K, conflict_fraction, seed, rewards, init_mix),
+    )
+    return (traj, state) if return_state else traj
+
+
+def simulate_reference(
+    game,
+    learner,
+    *,
+    agents: int,
+    rounds: int,
+    replicates: int = 1,
+    seed=None,
+    conflict_fraction: float = 1.0,
+    rewards=None,
+    init_mix=None,
+):
+    """Slow per-agent reference of :func:`simulate` (pure Python loops over agents).
+
+    Draws the same random numbers as :func:`simulate` (in bulk, in the same order)
+    and then chooses, pairs, rewards and updates one agent at a time with the
+    learner's ``ref_choose`` / ``ref_update``.  For tests and benchmarks only.
+
+    Returns
+    -------
+    actions : list of ndarray, one (K, N) array of realised actions per round
+    state : ndarray, shape (K, N, M)
+        The final learner state.
+    """
+    game, ctx, rewards, n_pair, init_mix = _setup(
+        game, learner, agents, rounds, replicates, conflict_fraction, rewards, init_mix
+    )
+    rng = np.random.default_rng(seed)
+    pair_rng = rng.spawn(1)[0]
+    N, K = int(agents), int(replicates)
+    state0 = learner.init_state(ctx, (K, N), rng, init_mix)
+    rows = [[list(map(float, state0[k, i])) for i in range(N)] for k in range(K)]
+    history = []
+    for _ in range(int(rounds)):
+        u = rng.random((K, N))
+        act = np.empty((K, N), dtype=np.intp)
+        for k in range(K):
+            for i in range(N):
+                act[k, i] = learner.ref_choose(ctx, rows[k][i], float(u[k, i]))[0]
+        z = rewards.noise((K, N), rng)
+        perm = random_pairing(pair_rng, K, N)
+        for k in range(K):
+            for j in range(0, n_pair, 2):
+                a, b = int(perm[k, j]), int(perm[k, j + 1])
+                ia, ib = int(act[k, a]), int(act[k, b])
+                ra = rewards.ref_value(ia, ib, None if z is None else z[k, a])
+                rb = rewards.ref_value(ib, ia, None if z is None else z[k, b])
+                learner.ref_update(ctx, rows[k][a], ia, ra, ib)
+                learner.ref_update(ctx, rows[k][b], ib, rb, ia)
+        history.append(act)
+    return history, np.array(rows, dtype=float).reshape(K, N, -1)
