@@ -220,3 +220,22 @@ def test_summary_and_q_carry_over():
     assert r1.Q.shape == (2, 5, len(STATE_LABELS), 4)
     r2 = simulate_maze(cfg, 2, seed=2, Q0=r1.Q)
     assert r2.Q.shape == r1.Q.shape
+
+
+def test_cli_maze(tmp_path, capsys):
+    import json
+
+    from lctgames.cli import main
+    from lctgames.events import read_events
+
+    out = tmp_path / "ev.csv"
+    args = ["maze", "--agents", "6", "--steps", "150", "--trials", "2", "--learner", "msl2"]
+    assert main(args + ["--out", str(out), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    log = read_events(out)
+    assert len(log) == round(summary["conflicts_mean"] * 2)
+    assert log.has("state") and log.has("opponent_method")
+    assert main(["build", str(out), "-o", str(tmp_path / "g.json")]) == 0
+    assert main(["maze", "--agents", "25"]) == 2
+    assert main(["maze", "--methods", "wait,fly"]) == 2
+    assert "error" in capsys.readouterr().err

@@ -151,3 +151,18 @@ def test_bad_config():
     with pytest.raises(LctInputError, match="1..2"):
         PathConfig(selector="fixed:3")
     assert np.all(simulate_paths(PathConfig(selector="fixed:2"), 2, seed=0).choices == 1)
+
+
+def test_cli_paths(tmp_path, capsys):
+    import json
+
+    from lctgames.cli import main
+    from lctgames.events import read_events
+
+    out = tmp_path / "p.jsonl"
+    assert main(["paths", "--reps", "5", "--out", str(out), "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["equilibrium_splits"] == [[3, 1]]
+    assert len(read_events(out)) == 5 * 21 * 4
+    assert main(["equilibria", str(out)]) == 0
+    assert main(["paths", "--agents", "1"]) == 2

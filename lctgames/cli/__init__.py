@@ -15,7 +15,7 @@ import sys
 from lctgames.errors import LctInputError
 
 # Subcommand modules, in the order ``--help`` lists them.
-COMMANDS = ["demo", "build", "equilibria", "forage", "sweep"]
+COMMANDS = ["demo", "build", "equilibria", "forage", "sweep", "figures", "maze", "paths"]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -49,6 +49,10 @@ def main(argv: list[str] | None = None) -> int:
             msg = f"{exc.filename}: {exc.strerror}"
         print(f"lctgames {args.command}: error: {msg}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        # The reader went away (``lctgames ... | head``): stop quietly.
+        sys.stderr.close()
+        return 0
     except KeyboardInterrupt:
         print(f"lctgames {args.command}: interrupted", file=sys.stderr)
         return 130

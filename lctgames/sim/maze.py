@@ -233,12 +233,12 @@ class Maze:
         return int(self.free.sum())
 
     def to_text(self, positions=None) -> str:
-        """The map as ASCII (``A``-``T`` for agents at flat ``positions`` if given)."""
+        """The map as ASCII (``a``-``t`` for agents at flat ``positions`` if given)."""
         g = np.where(self.free, ".", "#").astype("<U1").ravel()
         g[self.goals] = "G"
         if positions is not None:
             for k, p in enumerate(np.asarray(positions)):
-                g[int(p)] = chr(ord("A") + k % 26)
+                g[int(p)] = chr(ord("a") + k % 26)
         H, W = self.shape
         return "\n".join("".join(g[r * W : (r + 1) * W]) for r in range(H))
 

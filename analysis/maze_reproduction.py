@@ -1,0 +1,146 @@
+"""Reproduce thesis Figures 6.4 and 6.5: goals reached in the maze against group size.
+
+Figure 6.4: goals reached by the group in ``--steps`` (thesis: 1000) steps against the
+number of agents, for multi-state EI learning (MSL1, MSL2), single-state EI learning
+(SSL, thesis Algorithm 1), random method selection (RND) and each fixed method, on both
+maps.  Figure 6.5: the learners with discount γ = 1.0 against γ = 0.2 (two-goal map).
+
+Every table cell is the mean over ``--trials`` independent trials (± its standard
+error); each trial starts from random Q values.  The verdict lines are computed from the
+numbers printed above them.
+
+Usage::
+
+    python analysis/maze_reproduction.py                 # full (a few minutes)
+    python analysis/maze_reproduction.py --trials 10 --agents 5,10,20 --steps 500
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+
+import numpy as np
+
+from lctgames.sim.maze import DEFAULT_METHODS, MazeConfig, simulate_maze
+
+LEARNERS = ("msl1", "msl2", "ssl")
+
+
+def run_cell(maze, n, steps, selector, trials, seed, **kw):
+    res = simulate_maze(MazeConfig(maze, n, steps, selector=selector, **kw), trials, seed=seed)
+    g = res.goals.astype(float)
+    return g.mean(), g.std(ddof=1) / math.sqrt(g.size) if g.size > 1 else 0.0
+
+
+def table(title, rows, cols, cells):
+    print(f"\n{title}")
+    head = "agents " + " ".join(f"{c:>13}" for c in cols)
+    print(head)
+    print("-" * len(head))
+    for n in rows:
+        print(f"{n:6d} " + " ".join(f"{cells[n, c][0]:7.1f}±{cells[n, c][1]:<5.1f}" for c in cols))
+
+
+def verdict(label, cells, rows, a, b, min_n=1):
+    """Count group sizes where a beats b by more than 2 standard errors."""
+    sizes = [n for n in rows if n >= min_n]
+    wins = [
+        n
+        for n in sizes
+        if cells[n, a][0] - cells[n, b][0] > 2 * math.hypot(cells[n, a][1], cells[n, b][1])
+    ]
+    losses = [
+        n
+        for n in sizes
+        if cells[n, b][0] - cells[n, a][0] > 2 * math.hypot(cells[n, a][1], cells[n, b][1])
+    ]
+    print(
+        f"  {label}: {a} > {b} (by > 2 SE) at {len(wins)}/{len(sizes)} sizes {wins}; "
+        f"{a} < {b} at {losses}"
+    )
+    return len(wins), len(losses), len(sizes)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    p.add_argument("--trials", type=int, default=40)
+    p.add_argument("--steps", type=int, default=1000)
+    p.add_argument("--agents", default="2,4,6,8,10,12,14,16,18,20")
+    p.add_argument("--maps", default="two,five")
+    p.add_argument("--seed", type=int, default=2026)
+    p.add_argument("--weight", type=float, default=1.0, help="EI cost weight (default 1)")
+    p.add_argument("--skip-65", action="store_true", help="only Figure 6.4")
+    args = p.parse_args(argv)
+    sizes = [int(x) for x in args.agents.split(",")]
+    maps = [m.strip() for m in args.maps.split(",")]
+    sels = LEARNERS + ("rnd",) + DEFAULT_METHODS
+    t0 = time.perf_counter()
+    print(
+        f"Figure 6.4: goals reached in {args.steps} steps, mean ± SE over {args.trials} "
+        f"trials; beta=0.2 rho=0.8 gamma=1.0, cost weight {args.weight:g}"
+    )
+    for mz in maps:
+        cells = {}
+        for i, n in enumerate(sizes):
+            for j, s in enumerate(sels):
+                cells[n, s] = run_cell(
+                    mz,
+                    n,
+                    args.steps,
+                    s,
+                    args.trials,
+                    [args.seed, i, j, len(mz)],
+                    weight=args.weight,
+                )
+            print(f"  [{mz}] {n} agents done ({time.perf_counter() - t0:.0f} s)", file=sys.stderr)
+        table(f"map {mz!r}", sizes, sels, cells)
+        print("verdicts:")
+        verdict("multi-state vs single-state", cells, sizes, "msl1", "ssl", 4)
+        verdict("multi-state vs single-state", cells, sizes, "msl2", "ssl", 4)
+        verdict("MSL1 vs MSL2", cells, sizes, "msl1", "msl2", 4)
+        verdict("learning vs random", cells, sizes, "msl1", "rnd", 4)
+        verdict("learning vs random", cells, sizes, "ssl", "rnd", 4)
+        best = {n: max(DEFAULT_METHODS, key=lambda s: cells[n, s][0]) for n in sizes}
+        print("  best fixed method per size: " + ", ".join(f"{n}:{best[n]}" for n in sizes))
+        wins = [n for n in sizes if cells[n, "msl1"][0] >= cells[n, best[n]][0]]
+        print(f"  MSL1 at least as good as the best fixed method at sizes {wins}")
+    if not args.skip_65:
+        print(f"\nFigure 6.5: gamma = 1.0 against gamma = 0.2 (map 'two', {args.trials} trials)")
+        cells = {}
+        cols = []
+        for s in LEARNERS:
+            for g in (1.0, 0.2):
+                cols.append(f"{s}/g{g:g}")
+        for i, n in enumerate(sizes):
+            for j, s in enumerate(LEARNERS):
+                for k, g in enumerate((1.0, 0.2)):
+                    cells[n, f"{s}/g{g:g}"] = run_cell(
+                        "two",
+                        n,
+                        args.steps,
+                        s,
+                        args.trials,
+                        [args.seed, 65, i, j, k],
+                        gamma=g,
+                        weight=args.weight,
+                    )
+            print(f"  [6.5] {n} agents done ({time.perf_counter() - t0:.0f} s)", file=sys.stderr)
+        table("map 'two'", sizes, cols, cells)
+        print("verdicts:")
+        for s in LEARNERS:
+            verdict(f"{s} discount", cells, sizes, f"{s}/g1", f"{s}/g0.2", 4)
+        diff = np.mean(
+            [cells[n, f"{s}/g1"][0] - cells[n, f"{s}/g0.2"][0] for n in sizes for s in LEARNERS]
+        )
+        print(f"  mean goals(gamma=1) - goals(gamma=0.2) over sizes and learners: {diff:+.1f}")
+    print(f"\ntotal time {time.perf_counter() - t0:.0f} s", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

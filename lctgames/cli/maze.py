@@ -1,0 +1,148 @@
+"""``lctgames maze``: run the corridor-maze simulator (thesis §6.2) and write its events."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from lctgames.errors import LctInputError
+
+HELP = "simulate agents walking between goals in a corridor maze (SSL / MSL1 / MSL2 EI learning)"
+
+DESCRIPTION = (
+    HELP + ". Up to 20 agents move N/S/E/W on a grid of walls and narrow corridors, each "
+    "walking a shortest path to a random goal and then to another. When its next cell is "
+    "blocked by another agent it is in conflict and its selector picks a grid coordination "
+    "method (wait:K, aside:K, back:K, random:K). Selectors: ssl (thesis Algorithm 1), msl1, "
+    "msl2 (thesis Algorithm 2; the state is corridor/open x head-on/cross/queue), rnd, or a "
+    "method name (fixed). Every conflict becomes one event-log row with its state (feeds "
+    "'lctgames build')."
+)
+
+
+class ProgressBar:
+    """A one-line text progress bar on stderr (shown when ``enabled``)."""
+
+    def __init__(self, label: str, enabled: bool, width: int = 30):
+        self.label, self.enabled, self.width = label, enabled, width
+        self.t0 = time.perf_counter()
+        self.last = -1
+
+    def __call__(self, frac: float) -> None:
+        if not self.enabled:
+            return
+        k = int(round(frac * self.width))
+        if k == self.last and frac < 1.0:
+            return
+        self.last = k
+        el = time.perf_counter() - self.t0
+        bar = "#" * k + "-" * (self.width - k)
+        end = "\n" if frac >= 1.0 else ""
+        print(f"\r{self.label} [{bar}] {frac:4.0%} {el:5.1f} s", end=end, file=sys.stderr)
+        sys.stderr.flush()
+
+
+def register(sub) -> None:
+    p = sub.add_parser("maze", help=HELP, description=DESCRIPTION)
+    p.add_argument(
+        "--map", default="two", help="built-in map 'two' or 'five', or a text file (default two)"
+    )
+    p.add_argument("--agents", type=int, default=10, help="agents per trial, 1..20 (default 10)")
+    p.add_argument("--steps", type=int, default=1000, help="steps per trial (default 1000)")
+    p.add_argument("--trials", type=int, default=10, help="independent trials (default 10)")
+    p.add_argument(
+        "--learner",
+        "--selector",
+        dest="learner",
+        default="msl1",
+        help="ssl, msl1, msl2, rnd, or a method name for a fixed method (default msl1)",
+    )
+    p.add_argument(
+        "--methods",
+        default="wait:5,aside:2,back:3,random:2",
+        help="comma-separated grid methods KIND[:STEPS] (default wait:5,aside:2,back:3,random:2)",
+    )
+    p.add_argument("--beta", type=float, default=0.2, help="exploration (default 0.2)")
+    p.add_argument("--rho", type=float, default=0.8, help="learning rate (default 0.8)")
+    p.add_argument("--gamma", type=float, default=1.0, help="discount (default 1.0)")
+    p.add_argument(
+        "--weight", type=float, default=1.0, help="EI cost weight of the moves (default 1)"
+    )
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--out", "-o", metavar="EVENTS.csv", help="write the event log (.csv/.jsonl)")
+    p.add_argument("--json", action="store_true", help="print a JSON summary instead of a table")
+    p.add_argument("--progress", action="store_true", help="progress bar even if not a TTY")
+    p.add_argument("--show", action="store_true", help="print the map with the final positions")
+    p.set_defaults(func=run)
+
+
+def _load_map(text: str):
+    from pathlib import Path
+
+    from lctgames.sim.maze import MAPS, parse_maze
+
+    if text in MAPS:
+        return text
+    path = Path(text)
+    if not path.exists():
+        raise LctInputError(
+            f"--map: {text!r} is neither a built-in map ({', '.join(MAPS)}) nor a file"
+        )
+    try:
+        return parse_maze(path.read_text(), path.stem)
+    except LctInputError as exc:
+        raise LctInputError(f"{text}: {exc}") from None
+
+
+def run(args) -> int:
+    from lctgames.cli.common import print_json
+    from lctgames.events import write_events
+    from lctgames.sim.maze import MazeConfig, maze_events, simulate_maze
+
+    if args.trials < 1:
+        raise LctInputError(f"--trials must be >= 1, got {args.trials}")
+    cfg = MazeConfig(
+        maze=_load_map(args.map),
+        n_agents=args.agents,
+        steps=args.steps,
+        methods=args.methods,
+        selector=args.learner,
+        beta=args.beta,
+        rho=args.rho,
+        gamma=args.gamma,
+        weight=args.weight,
+    )
+    show = args.progress or sys.stderr.isatty()
+    t0 = time.perf_counter()
+    res = simulate_maze(
+        cfg,
+        args.trials,
+        seed=args.seed,
+        record_events=bool(args.out),
+        progress=ProgressBar("maze", show),
+    )
+    wall = time.perf_counter() - t0
+    if args.out:
+        write_events(maze_events(res), args.out)
+    summary = res.summary()
+    summary.update(out=args.out, wall_seconds=wall, goals=res.goals.tolist())
+    if args.json:
+        print_json(summary)
+        return 0
+    print(
+        f"lctgames maze: map {cfg.maze.name!r}, {cfg.n_agents} agents, learner "
+        f"{cfg.selector.label}, methods {', '.join(cfg.labels)}, {cfg.steps} steps x "
+        f"{args.trials} trials, seed {args.seed} ({wall:.1f} s)"
+    )
+    print(f"\n{'trial':>5}  {'goals':>6}  {'conflicts':>9}")
+    for t in range(args.trials):
+        print(f"{t:>5}  {int(res.goals[t]):>6}  {int(res.conflicts[t]):>9}")
+    print(f"\ngoals per trial: {summary['goals_mean']:.1f} ± {summary['goals_sem']:.1f} (SE)")
+    share = ", ".join(f"{k} {v:.0%}" for k, v in summary["method_share"].items())
+    print(f"method use: {share}")
+    if args.out:
+        print(f"events written to {args.out}")
+    if args.show:
+        print()
+        print(cfg.maze.to_text(res.positions[0]))
+    return 0

@@ -1,0 +1,120 @@
+"""``lctgames paths``: task-oriented EI for choosing a path (thesis §6.3, Figure 6.7)."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from lctgames.errors import LctInputError
+
+HELP = "simulate agents choosing between paths with crowding delays, learning by EI"
+
+DESCRIPTION = (
+    HELP + ". K agents repeat a trip to a target; before each run each picks a path "
+    "(EI learning, thesis Algorithm 1, with Q values carried over between runs). Travel "
+    "time = (base length + crowding * (agents on the path - 1)^exponent) / speed, speed "
+    "uniform in (1 - jitter, 1]. Active interval = travel time minus the free-flow time of "
+    "the shortest path; a run lasts the fixed period R. Prints per-agent path counts and the "
+    "pure equilibria of the congestion game; --out writes the runs as an event log."
+)
+
+
+def register(sub) -> None:
+    p = sub.add_parser("paths", help=HELP, description=DESCRIPTION)
+    p.add_argument("--agents", type=int, default=4, help="agents, 2..12 (default 4)")
+    p.add_argument("--lengths", default="10,11", help="free-flow time of each path (default 10,11)")
+    p.add_argument(
+        "--crowding", type=float, default=0.4, help="delay per extra agent (default 0.4)"
+    )
+    p.add_argument("--exponent", type=float, default=1.0, help="delay exponent (default 1)")
+    p.add_argument("--jitter", type=float, default=0.05, help="speed jitter (default 0.05)")
+    p.add_argument("--runs", type=int, default=21, help="runs per experiment (default 21)")
+    p.add_argument("--reps", type=int, default=1, help="independent experiments (default 1)")
+    p.add_argument("--selector", default="ei", help="ei, rnd or fixed:<path number> (default ei)")
+    p.add_argument("--beta", type=float, default=0.2, help="exploration (default 0.2)")
+    p.add_argument("--rho", type=float, default=0.8, help="learning rate (default 0.8)")
+    p.add_argument("--gamma", type=float, default=1.0, help="discount (default 1.0)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--out", "-o", metavar="EVENTS.csv", help="write the event log (.csv/.jsonl)")
+    p.add_argument("--json", action="store_true", help="print a JSON summary instead of a table")
+    p.add_argument("--progress", action="store_true", help="progress bar even if not a TTY")
+    p.set_defaults(func=run)
+
+
+def _lengths(text: str):
+    try:
+        return tuple(float(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise LctInputError(f"--lengths expects comma-separated numbers, got {text!r}") from None
+
+
+def run(args) -> int:
+    import numpy as np
+
+    from lctgames.cli.common import print_json
+    from lctgames.cli.maze import ProgressBar
+    from lctgames.events import write_events
+    from lctgames.sim.paths import PathConfig, congestion_equilibria, path_events, simulate_paths
+
+    if args.reps < 1:
+        raise LctInputError(f"--reps must be >= 1, got {args.reps}")
+    cfg = PathConfig(
+        n_agents=args.agents,
+        lengths=_lengths(args.lengths),
+        crowding=args.crowding,
+        exponent=args.exponent,
+        jitter=args.jitter,
+        runs=args.runs,
+        selector=args.selector,
+        beta=args.beta,
+        rho=args.rho,
+        gamma=args.gamma,
+    )
+    show = args.progress or sys.stderr.isatty()
+    t0 = time.perf_counter()
+    res = simulate_paths(cfg, args.reps, seed=args.seed, progress=ProgressBar("paths", show))
+    eq = congestion_equilibria(cfg)
+    wall = time.perf_counter() - t0
+    if args.out:
+        write_events(path_events(res), args.out)
+    counts = res.path_counts()  # (reps, K, P)
+    mean_counts = counts.mean(axis=0)
+    late = res.splits()[:, cfg.runs // 2 :, :]
+    splits, freq = np.unique(late.reshape(-1, cfg.n_paths), axis=0, return_counts=True)
+    split_share = {
+        ",".join(str(int(x)) for x in s): float(f / freq.sum())
+        for s, f in zip(splits, freq, strict=True)
+    }
+    summary = res.summary()
+    summary.update(
+        path_runs_per_agent=mean_counts.tolist(),
+        equilibrium_splits=[list(s) for s in eq.splits],
+        n_equilibrium_profiles=len(eq.profiles),
+        optimum_split=list(eq.optimum_split),
+        late_split_share=split_share,
+        seed=args.seed,
+        out=args.out,
+        wall_seconds=wall,
+    )
+    if args.json:
+        print_json(summary)
+        return 0
+    print(
+        f"lctgames paths: {cfg.n_agents} agents, paths {cfg.lengths}, crowding {cfg.crowding:g}, "
+        f"{cfg.runs} runs x {args.reps} experiments, selector {cfg.selector}, seed {args.seed}"
+    )
+    head = "agent  " + "  ".join(f"{lab:>6}" for lab in cfg.labels)
+    print(f"\nruns on each path (mean over experiments)\n{head}")
+    for k in range(cfg.n_agents):
+        print(f"{chr(65 + k):>5}  " + "  ".join(f"{x:6.1f}" for x in mean_counts[k]))
+    print(
+        f"\npure Nash equilibria ({eq.n_profiles} profiles): splits {eq.splits}, "
+        f"{len(eq.profiles)} profiles; least total time {eq.optimum_split}"
+    )
+    print(
+        "splits in the second half of the runs: "
+        + ", ".join(f"({k}) {v:.0%}" for k, v in split_share.items())
+    )
+    if args.out:
+        print(f"events written to {args.out}")
+    return 0
