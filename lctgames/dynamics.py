@@ -1,0 +1,281 @@
+"""Mean (deterministic) dynamics of a large randomly matched population.
+
+For a symmetric game with payoff matrix ``A`` and population mix ``x`` (share using
+each method), the payoff of method ``a`` is ``(A x)_a``.  The dynamics here are the
+mean-field limits of the learners of :mod:`lctgames.learners`:
+
+* replicator dynamics ``dx_a/dt = x_a ((A x)_a - x·A x)`` — the aggregate dynamics
+  of stimulus–response (Erev–Roth) learners, up to a change of time scale
+  (Hopkins 1999, Börgers and Sarin 1997);
+* logit dynamics ``dx/dt = softmax(A x / T) - x`` — stochastic fictitious play and
+  Boltzmann Q-learning; its rest points are the logit quantal-response equilibria;
+* (perturbed) best-response dynamics ``dx/dt = (1 - β) BR(x) + β/M - x`` —
+  fictitious play (β = 0) and ε-greedy choice; ``BR`` splits ties evenly;
+* :func:`erev_roth_mean_field` — the exact mean ODE of a homogeneous Erev–Roth
+  population in round time (propensities ``dS_a/dt = x_a ((A x)_a - low + shift)``),
+  to compare with a simulation round by round.
+
+All are integrated with :func:`scipy.integrate.solve_ivp` except the discontinuous
+best-response dynamics (explicit Euler, see :func:`best_response_dynamics`).
+
+References
+----------
+Taylor and Jonker (1978); Hofbauer and Sigmund (1998), *Evolutionary Games and
+Population Dynamics*, ch. 7 (replicator) and §8 (best response); Fudenberg and Levine
+(1998), ch. 4 (logit); Hopkins (1999), "Learning, matching, and aggregation".
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from lctgames.errors import LctInputError
+
+__all__ = [
+    "DynamicsResult",
+    "replicator_rhs",
+    "logit_rhs",
+    "best_response_rhs",
+    "best_response",
+    "integrate",
+    "replicator",
+    "logit_dynamics",
+    "best_response_dynamics",
+    "erev_roth_mean_field",
+    "rest_point",
+    "learner_dynamics",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class DynamicsResult:
+    """A trajectory of a mean dynamics.
+
+    Attributes
+    ----------
+    kind : str
+        ``"replicator"``, ``"logit"``, ``"best-response"`` or ``"erev-roth"``.
+    t : ndarray, shape (T,)
+    x : ndarray, shape (T, M)
+        Population mix at each time.
+    params : dict
+        Temperature, exploration and solver settings.
+    """
+
+    kind: str
+    t: np.ndarray
+    x: np.ndarray
+    params: dict = field(default_factory=dict)
+
+
+def _matrix(A) -> np.ndarray:
+    A = np.asarray(getattr(A, "A", A), dtype=float)
+    if A.ndim != 2 or A.shape[0] != A.shape[1] or not np.all(np.isfinite(A)):
+        raise LctInputError(f"dynamics need a finite square payoff matrix, got shape {A.shape}")
+    return A
+
+
+def _simplex_point(x0, m: int) -> np.ndarray:
+    x = np.asarray(x0, dtype=float)
+    if x.shape != (m,) or np.any(x < -1e-12) or not np.isclose(x.sum(), 1.0, atol=1e-9):
+        raise LctInputError(f"x0 must be {m} nonnegative shares summing to 1, got {x0}")
+    return np.clip(x, 0.0, None) / np.clip(x, 0.0, None).sum()
+
+
+def replicator_rhs(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``x * (A x - x·A x)``."""
+    f = A @ x
+    return x * (f - x @ f)
+
+
+def _softmax(v: np.ndarray, temperature: float) -> np.ndarray:
+    z = v / temperature
+    e = np.exp(z - z.max())
+    return e / e.sum()
+
+
+def logit_rhs(A: np.ndarray, x: np.ndarray, temperature: float) -> np.ndarray:
+    """``softmax(A x / T) - x``."""
+    return _softmax(A @ x, temperature) - x
+
+
+def best_response(A: np.ndarray, x: np.ndarray, tol: float = 1e-12) -> np.ndarray:
+    """Mixed best response to ``x``, ties (within ``tol``) split evenly."""
+    f = A @ x
+    best = f >= f.max() - tol * max(1.0, abs(f.max()))
+    return best / best.sum()
+
+
+def best_response_rhs(A: np.ndarray, x: np.ndarray, beta: float = 0.0) -> np.ndarray:
+    """``(1 - β) BR(x) + β/M - x``."""
+    m = x.size
+    return (1.0 - beta) * best_response(A, x) + beta / m - x
+
+
+def integrate(rhs, x0, t, *, method="LSODA", rtol=1e-9, atol=1e-11, max_step=np.inf):
+    """Integrate ``dx/dt = rhs(x)`` from ``x0`` and return ``x`` at the times ``t``."""
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size < 1 or np.any(np.diff(t) < 0):
+        raise LctInputError("t must be a non-empty increasing 1-D array of times")
+    if t.size == 1 or t[-1] == t[0]:
+        return np.repeat(np.asarray(x0, float)[None], t.size, axis=0)
+    sol = solve_ivp(
+        lambda _t, y: rhs(y),
+        (t[0], t[-1]),
+        np.asarray(x0, dtype=float),
+        t_eval=t,
+        method=method,
+        rtol=rtol,
+        atol=atol,
+        max_step=max_step,
+    )
+    if not sol.success:  # pragma: no cover - solver failure is exceptional
+        raise RuntimeError(f"solve_ivp failed: {sol.message}")
+    return sol.y.T
+
+
+def replicator(A, x0, t, *, rtol=1e-9, atol=1e-11) -> DynamicsResult:
+    """Replicator dynamics ``dx_a/dt = x_a ((A x)_a - x·A x)`` of the symmetric game ``A``.
+
+    Parameters
+    ----------
+    A : array_like (M, M) or MatrixGame
+    x0 : array_like (M,)
+        Initial mix.
+    t : array_like (T,)
+        Increasing times at which to report the mix (``t[0]`` is the start).
+
+    References
+    ----------
+    Taylor and Jonker (1978); Hofbauer and Sigmund (1998), ch. 7.
+    """
+    A = _matrix(A)
+    x0 = _simplex_point(x0, A.shape[0])
+    x = integrate(lambda y: replicator_rhs(A, y), x0, t, rtol=rtol, atol=atol)
+    return DynamicsResult("replicator", np.asarray(t, float), x, {"rtol": rtol})
+
+
+def logit_dynamics(A, x0, t, temperature: float) -> DynamicsResult:
+    """Logit dynamics ``dx/dt = softmax(A x / T) - x`` (rest points: logit QRE).
+
+    References
+    ----------
+    Fudenberg and Levine (1998), ch. 4; McKelvey and Palfrey (1995).
+    """
+    A = _matrix(A)
+    if not temperature > 0:
+        raise LctInputError(f"temperature must be > 0, got {temperature}")
+    x0 = _simplex_point(x0, A.shape[0])
+    x = integrate(lambda y: logit_rhs(A, y, temperature), x0, t)
+    return DynamicsResult("logit", np.asarray(t, float), x, {"temperature": temperature})
+
+
+def best_response_dynamics(A, x0, t, beta: float = 0.0, *, dt: float | None = None):
+    """(Perturbed) best-response dynamics ``dx/dt = (1-β) BR(x) + β/M - x``.
+
+    The right-hand side jumps where best responses switch, and an adaptive solver
+    stalls chattering around a mixed rest point; so this one is integrated by
+    explicit Euler steps of ``dt`` (default: 1/1000 of the span, at most 0.01), which
+    converge to the Filippov solution as ``dt -> 0``.  Ties split evenly.
+
+    References
+    ----------
+    Gilboa and Matsui (1991); Hofbauer and Sigmund (1998), §8.
+    """
+    A = _matrix(A)
+    x = _simplex_point(x0, A.shape[0])
+    t = np.asarray(t, float)
+    if t.ndim != 1 or t.size < 1 or np.any(np.diff(t) < 0):
+        raise LctInputError("t must be a non-empty increasing 1-D array of times")
+    span = float(t[-1] - t[0])
+    h = dt if dt is not None else min(0.01, span / 1000.0) if span > 0 else 0.01
+    out = np.empty((t.size, x.size))
+    now, k = float(t[0]), 0
+    while k < t.size:
+        if now >= t[k] - 1e-12:
+            out[k] = x
+            k += 1
+            continue
+        step = min(h, t[k] - now)
+        x = x + step * best_response_rhs(A, x, beta)
+        now += step
+    return DynamicsResult("best-response", t, out, {"beta": beta, "dt": h})
+
+
+def erev_roth_mean_field(A, rounds, *, s0=1.0, shift=0.1, low=None, init_mix=None):
+    """Mean ODE of a homogeneous Erev–Roth population, in rounds.
+
+    Every agent holds the same propensities ``S``; per round the method ``a`` is used
+    with probability ``x_a = S_a / sum S`` and reinforced by its expected shifted
+    payoff, so ``dS_a/dt = x_a ((A x)_a - low + shift)``.  The mix follows the
+    replicator dynamics slowed by ``sum S`` (which grows linearly): the mean-field
+    prediction for :class:`lctgames.learners.ErevRoth` round by round.
+
+    Parameters
+    ----------
+    A : (M, M) array_like or MatrixGame
+    rounds : array_like
+        Round numbers at which to report the mix (0 = the start).
+    s0, shift : float
+        As in :class:`~lctgames.learners.ErevRoth`.
+    low : float, optional
+        Reward lower bound (default: the smallest payoff, as the simulator uses).
+    init_mix : array_like, optional
+        Initial choice probabilities (default uniform).
+
+    References
+    ----------
+    Erev and Roth (1998); Hopkins (1999), §4; Beggs (2005).
+    """
+    A = _matrix(A)
+    m = A.shape[0]
+    low = float(A.min()) if low is None else float(low)
+    p = np.full(m, 1.0 / m) if init_mix is None else _simplex_point(init_mix, m)
+    S0 = s0 * m * p
+
+    def rhs(S):
+        x = S / S.sum()
+        return x * (A @ x - low + shift)
+
+    t = np.asarray(rounds, dtype=float)
+    S = integrate(rhs, S0, t, method="LSODA", rtol=1e-10, atol=1e-12)
+    x = S / S.sum(axis=1, keepdims=True)
+    return DynamicsResult("erev-roth", t, x, {"s0": s0, "shift": shift, "low": low})
+
+
+def rest_point(A, x0, kind: str = "replicator", *, temperature=None, beta=0.0, horizon=200.0):
+    """Where the mean dynamics ``kind`` started at ``x0`` settles (integrated to ``horizon``).
+
+    For ``"logit"`` started at an equilibrium this is the nearby logit QRE (the
+    equilibrium shifted by the logit noise); for ``"best-response"`` with ``beta`` it
+    is the β-perturbed rest point.
+    """
+    t = np.array([0.0, float(horizon)])
+    if kind == "replicator":
+        return replicator(A, x0, t).x[-1]
+    if kind == "logit":
+        return logit_dynamics(A, x0, t, temperature).x[-1]
+    if kind == "best-response":
+        return best_response_dynamics(A, x0, t, beta).x[-1]
+    raise LctInputError(f"unknown dynamics {kind!r}")
+
+
+def learner_dynamics(learner) -> tuple[str, dict]:
+    """The mean dynamics that fits a learner, with its parameters.
+
+    ``erev-roth`` → replicator (time-rescaled); ``sfp`` and Boltzmann ``q`` → logit at
+    the learner's temperature; ``fp`` and ε-greedy ``q`` → best response perturbed by
+    the exploration β (for Q-learning this is the small-ρ limit: with a constant step
+    the noisy, stale estimates shift the population off it — DESIGN.md §4).
+    """
+    name = getattr(learner, "name", "")
+    if name == "erev-roth":
+        return "replicator", {}
+    if name == "sfp" or (name == "q" and learner.choice == "boltzmann"):
+        return "logit", {"temperature": learner.temperature}
+    if name in ("fp", "q"):
+        return "best-response", {"beta": learner.beta}
+    raise LctInputError(f"no mean dynamics known for learner {name!r}")
