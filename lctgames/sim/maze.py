@@ -663,35 +663,32 @@ def simulate_maze(
 
 def _step_vectorized(maze, pos_l, gpos, goal, coord, kind, phase, avoid, occ, u, B, C):
     """Targets of all agents for one step (vectorized)."""
-    nb = maze.nbr[pos_l]  # (A, 4)
+    nb = maze.nbr[pos_l]  # (A, 4), -1 = wall
     valid = nb >= 0
-    base = (gpos - pos_l)[:, None]
-    occ_nb = np.where(valid, occ[np.where(valid, nb, 0) + base], 0)
-    free_nb = valid & (occ_nb < 0)
-    dist_goal = maze.dist[goal]  # (A, n_cells)
-    d_here = np.take_along_axis(dist_goal, pos_l[:, None], axis=1)[:, 0]
-    d_nb = np.where(valid, np.take_along_axis(dist_goal, np.where(valid, nb, 0), axis=1), -9)
-    closer = valid & (d_nb == d_here[:, None] - 1)
-    farther = valid & (d_nb == d_here[:, None] + 1)
-    A = pos_l.size
-    mask = np.zeros((A, 4), dtype=bool)
-    rows = np.arange(A)
-    # on task: shortest-path step, free cells preferred
-    task = ~coord
+    nbc = np.where(valid, nb, pos_l[:, None])
+    free_nb = valid & (occ[nbc + (gpos - pos_l)[:, None]] < 0)
+    dflat = maze.dist.reshape(-1)
+    g0 = goal * C
+    d_here = dflat[g0 + pos_l][:, None]
+    d_nb = dflat[g0[:, None] + nbc]
+    closer = valid & (d_nb == d_here - 1)
+    farther = valid & (d_nb == d_here + 1)
     cf = closer & free_nb
-    mask[task] = np.where(cf[task].any(axis=1)[:, None], cf[task], closer[task])
-    # aside, first step only: a free neighbour other than the blocked cell
-    asd = coord & (kind == 1) & (phase == 0)
-    mask[asd] = free_nb[asd] & (nb[asd] != avoid[asd][:, None])
-    bck = coord & (kind == 2)
     ff = farther & free_nb
-    mask[bck] = np.where(ff[bck].any(axis=1)[:, None], ff[bck], farther[bck])
+    # on task: shortest-path step, free cells preferred
+    task = np.where(cf.any(axis=1)[:, None], cf, closer)
+    # back off: a cell farther from the goal, free ones preferred
+    back = np.where(ff.any(axis=1)[:, None], ff, farther)
+    # aside, first step only: a free neighbour other than the blocked cell
+    aside = free_nb & (nb != avoid[:, None])
+    mode = np.where(coord, np.where((kind == 1) & (phase == 0), 1, np.where(kind == 2, 2, 3)), 0)
+    m = mode[:, None]
+    mask = np.where(m == 0, task, np.where(m == 1, aside, back & (m == 2)))
     col = _pick(mask, u[0])
     rnd = coord & (kind == 3)
-    col[rnd] = np.minimum((u[0][rnd] * 4).astype(np.int64), 3)
-    tgt_l = np.where(col >= 0, nb[rows, np.maximum(col, 0)], -1)
-    tgt_l = np.where(tgt_l >= 0, tgt_l, pos_l)
-    return tgt_l
+    col = np.where(rnd, np.minimum((u[0] * 4).astype(np.int64), 3), col)
+    tgt = np.take_along_axis(nb, np.maximum(col, 0)[:, None], axis=1)[:, 0]
+    return np.where((col >= 0) & (tgt >= 0), tgt, pos_l)
 
 
 def _run(config, trials, seed, record_events, Q0, progress, step_fn, resolve_fn, observer=None):
@@ -801,8 +798,8 @@ def _run(config, trials, seed, record_events, Q0, progress, step_fn, resolve_fn,
             c_state[new] = st
             c_oppm[new] = np.where(coord[o], meth[o], -1)
             n_conf[new] += 1
-            np.add.at(mcount, (new, choice), 1)
-            np.add.at(scount, (new, st), 1)
+            mcount[new, choice] += 1  # agents are distinct
+            scount[new, st] += 1
         if observer is not None:
             pv, gv = pos_l.reshape(B, N).view(), goal.reshape(B, N).view()
             pv.flags.writeable = gv.flags.writeable = False
