@@ -1,0 +1,334 @@
+"""Symbolic derivation of the reduced LCT payoff and its relation to −EI (sympy).
+
+Under Assumption 1 a play that repeats the joint choice ``(α, β)`` has
+``K = T / (I^a + I^p)`` identical cycles, each worth ``u = gain(I^p) − w·C`` to the robot,
+so the reduced game's individual payoff is ``K·u`` (thesis eq. 5.2).  :func:`derive_payoff`
+derives it from these definitions for a gain function and rewrites it against
+``EI_w = (I^a + w·C) / (I^a + I^p)``.  For every gain ``g`` the exact identity is
+
+    K·u = T·(1 − EI_w) − T·ρ,        ρ = (I^p − g(I^p)) / (I^a + I^p),
+
+where ``ρ`` is the *gain-deficit rate* (how much task time fails to turn into gain, per
+unit of cycle).  So:
+
+- ``g(x) = x``: ``ρ = 0`` and ``K·u = T·(1 − EI)`` (thesis eqs. 5.3–5.7): the payoff game
+  is a positive affine transform of the −EI game; same best replies, same equilibria.
+- ``g(x) = k·x``: ``K·u = k·T·(1 − EI_{w/k})``: the payoff game is the −EI game of the
+  cost weight ``w/k``, not ``w``.
+- ``g(x) = k·x + c``: ``K·u = k·T·(1 − EI_{w/k}) + c·K``: a bonus per cycle that rewards
+  methods that cause *more* conflicts.
+- concave ``g`` (power ``x^γ``, ``γ < 1``; ``log``; saturating): ``ρ`` depends on ``I^p``
+  non-linearly.
+
+**Ordering condition.**  For two cells ``i, j`` (e.g. two own methods against the same
+opponent method), ordering by −EI agrees with ordering by payoff exactly when
+``ΔEI·(ΔEI + Δρ) > 0`` (or both differences are 0), with ``Δ`` the difference ``i − j``.
+A sufficient condition is ``|Δρ| < |ΔEI|``; for ``g = k·x`` it reads
+``(Δe + w·Δκ)(Δe + (w/k)·Δκ) > 0`` with ``e = I^a/I`` (time share) and ``κ = C/I`` (cost
+rate): it holds for every ``k`` when ``Δe`` and ``Δκ`` have the same sign or there are no
+costs, and can fail otherwise — so the thesis's remark that the step holds for linear
+gains "with a coefficient greater than 1" needs ``C = 0`` (or ``k = 1``).
+
+:func:`ordering_agreement` checks the condition numerically on a model's cells.
+
+References
+----------
+thesis §5.2, eqs. 5.1–5.8, Tables 5.2–5.3.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import sympy as sp
+
+from lctgames.errors import LctInputError
+from lctgames.extensive import Gain
+
+__all__ = [
+    "SYMBOLS",
+    "gain_expression",
+    "Derivation",
+    "derive_payoff",
+    "ordering_condition",
+    "ordering_agreement",
+    "OrderingReport",
+]
+
+Ia, Ip, C, T, w = sp.symbols("I^a I^p C T w", positive=True)
+x = sp.Symbol("x", nonnegative=True)
+k, c, gamma, s = sp.symbols("k c gamma s", positive=True)
+
+#: The symbols used in every derivation.
+SYMBOLS = {
+    "Ia": Ia,
+    "Ip": Ip,
+    "C": C,
+    "T": T,
+    "w": w,
+    "x": x,
+    "k": k,
+    "c": c,
+    "gamma": gamma,
+    "s": s,
+}
+
+_FAMILIES = {
+    "linear": lambda p: p["k"] * x,
+    "affine": lambda p: p["k"] * x + p["c"],
+    "power": lambda p: p["k"] * x ** p["gamma"],
+    "log": lambda p: p["k"] * sp.log(1 + x / p["s"]),
+    "saturating": lambda p: p["k"] * (1 - sp.exp(-x / p["s"])),
+}
+
+
+def gain_expression(gain: Any = "identity", numeric: bool = False) -> sp.Expr:
+    """The gain as a sympy expression in ``x``.
+
+    Parameters
+    ----------
+    gain : str or Gain or dict
+        ``"identity"`` (``x``), a family name (``"linear"``, ``"affine"``, ``"power"``,
+        ``"log"``, ``"saturating"``) with symbolic parameters ``k, c, gamma, s``, or a
+        :class:`~lctgames.extensive.Gain` / gain dict whose parameters are used.
+    numeric : bool
+        With a family name, use the default numeric parameters instead of symbols.
+    """
+    if isinstance(gain, str) and gain in ("identity", "x"):
+        return x
+    if isinstance(gain, str) and gain in _FAMILIES and not numeric:
+        return _FAMILIES[gain]({"k": k, "c": c, "gamma": gamma, "s": s})
+    g = Gain.from_spec(gain if not isinstance(gain, str) or ":" in gain else {"type": gain})
+    params = {key: _exact(v) for key, v in g.params.items()}
+    return _FAMILIES[g.kind]({"k": 1, "c": 0, "gamma": 1, "s": 1, **params})
+
+
+def _exact(v: float) -> sp.Expr:
+    """Short decimals (0.5, 2.25) become rationals; other floats stay floats (a rational
+    with a huge denominator as an exponent makes simplification crawl)."""
+    text = repr(float(v))
+    return sp.Rational(text) if len(text) <= 8 else sp.Float(v)
+
+
+@dataclass(frozen=True)
+class Derivation:
+    """The reduced payoff ``K·u`` for one gain function, and its relation to −EI.
+
+    Attributes
+    ----------
+    gain : sympy expression in ``x``
+    K, u, payoff, ei : sympy expressions
+        ``T/(I^a+I^p)``, ``g(I^p) − w·C``, ``K·u``, ``(I^a + w·C)/(I^a + I^p)``.
+    deficit_rate : sympy expression
+        ``ρ = (I^p − g(I^p)) / (I^a + I^p)``; ``payoff = T·(1 − EI) − T·ρ`` exactly.
+    residual : sympy expression
+        ``simplify(payoff − T·(1 − EI))``: 0 exactly when the payoff is ``T·(1 − EI)``.
+    closed_form : sympy expression
+        The payoff written with ``EI``-like terms (see the module docstring).
+    steps : tuple of (str, sympy expression)
+        The derivation, step by step (thesis eqs. 5.2–5.7 for the identity gain).
+    """
+
+    gain: sp.Expr
+    K: sp.Expr
+    u: sp.Expr
+    payoff: sp.Expr
+    ei: sp.Expr
+    deficit_rate: sp.Expr
+    residual: sp.Expr
+    closed_form: sp.Expr
+    steps: tuple
+
+    @property
+    def equals_T_one_minus_ei(self) -> bool:
+        """True when ``payoff = T·(1 − EI)`` identically."""
+        return self.residual == 0
+
+    def latex(self, environment: str = "align*") -> str:
+        """The derivation as a LaTeX ``align*`` block (one line per step)."""
+        lines = []
+        for i, (label, expr) in enumerate(self.steps):
+            lhs = r"K\,u" if i == 0 else ""
+            lines.append(f"{lhs} &= {sp.latex(expr)} && {label}")
+        body = " \\\\\n".join(lines)
+        return f"\\begin{{{environment}}}\n{body}\n\\end{{{environment}}}"
+
+
+def derive_payoff(gain: Any = "identity") -> Derivation:
+    """Derive the reduced game's individual payoff from the definitions.
+
+    ``K`` identical cycles (``Σ_{j=1}^{K} u = K·u``) with ``K = T/(I^a + I^p)`` and
+    ``u = gain(I^p) − w·C``; then compared with ``T·(1 − EI_w)``.
+
+    Parameters
+    ----------
+    gain : str, Gain or dict
+        See :func:`gain_expression`.
+
+    Returns
+    -------
+    Derivation
+
+    Examples
+    --------
+    >>> d = derive_payoff("identity")
+    >>> d.residual
+    0
+    >>> derive_payoff("linear").equals_T_one_minus_ei
+    False
+
+    References
+    ----------
+    thesis §5.2, eqs. 5.2–5.7.
+    """
+    g = gain_expression(gain)
+    gI = g.subs(x, Ip)
+    cycle = Ia + Ip
+    K = T / cycle
+    u = gI - w * C
+    j, n = sp.symbols("j n", integer=True, positive=True)
+    total = sp.summation(u, (j, 1, n)).subs(n, K)  # K identical cycles
+    payoff = sp.simplify(total)
+    ei = (Ia + w * C) / cycle
+    rho = (Ip - gI) / cycle
+    residual = sp.simplify(payoff - T * (1 - ei))
+    EI = sp.Symbol("EI")
+    kk = sp.Wild("kk", exclude=[x])
+    cc = sp.Wild("cc", exclude=[x])
+    match = sp.expand(g).match(kk * x + cc)
+    if match is not None and match[kk] != 0:
+        ei_scaled = (Ia + w / match[kk] * C) / cycle
+        closed = match[kk] * T * (1 - sp.Symbol(r"EI_{w/k}")) + match[cc] * sp.Symbol("K")
+        check = sp.simplify(match[kk] * T * (1 - ei_scaled) + match[cc] * K - payoff)
+        if check != 0:  # pragma: no cover - a failed identity would be a bug in sympy use
+            raise AssertionError(f"affine-gain identity failed: {check}")
+        if match[kk] == 1:
+            closed = T * (1 - EI) + match[cc] * sp.Symbol("K")
+        closed = sp.simplify(closed)
+    else:
+        closed = T * (1 - EI) - T * sp.Symbol(r"\rho")
+    deficit = sp.simplify(Ip - gI)
+    num = [cycle, sp.Mul(-1, Ia + w * C, evaluate=False)]
+    if deficit != 0:
+        num.append(sp.Mul(-1, deficit, evaluate=False))
+    U = sp.UnevaluatedExpr
+    steps = [
+        (r"\text{$K$ identical cycles (eq. 5.2)}", U(K) * U(u)),
+        (r"\text{(eq. 5.3)}", T * U((gI - w * C) / cycle)),
+        (r"\text{add and subtract $I^a$ (eq. 5.4)}", T * U(sp.Add(*num, evaluate=False) / cycle)),
+        (r"\text{(eqs. 5.5--5.6)}", T * U(1 - ei - rho) if deficit != 0 else T * U(1 - ei)),
+    ]
+    if residual == 0:
+        steps.append((r"\text{$\rho = 0$ (eq. 5.7)}", T * (1 - EI)))
+    else:
+        steps.append((r"\text{with } \rho = \frac{I^p - g(I^p)}{I^a + I^p}", closed))
+    # every step must equal the payoff
+    for label, expr in steps[:-1]:
+        diff = sp.simplify(expr.doit() - payoff)
+        if diff != 0:  # pragma: no cover
+            raise AssertionError(f"derivation step {label!r} is not an identity: {diff}")
+    return Derivation(g, K, u, payoff, ei, sp.simplify(rho), residual, closed, tuple(steps))
+
+
+def ordering_condition(gain: Any = "identity") -> tuple[sp.Expr, sp.Expr]:
+    """The exact condition for −EI and payoff to order two cells the same way.
+
+    Returns ``(condition, rho)``: ``condition`` is ``ΔEI·(ΔEI + Δρ)`` in the cell symbols
+    ``I^a_i, I^p_i, C_i, I^a_j, I^p_j, C_j`` (ordering agrees when it is > 0, or when both
+    differences vanish), ``rho`` the gain-deficit rate in ``I^a, I^p``.
+    """
+    d = derive_payoff(gain)
+    cells = {}
+    for tag in ("i", "j"):
+        cells[tag] = sp.symbols(f"I^a_{tag} I^p_{tag} C_{tag}", positive=True)
+
+    def at(expr, tag):
+        a, p, cc_ = cells[tag]
+        return expr.subs({Ia: a, Ip: p, C: cc_}, simultaneous=True)
+
+    dei = at(d.ei, "i") - at(d.ei, "j")
+    drho = at(d.deficit_rate, "i") - at(d.deficit_rate, "j")
+    return sp.simplify(dei * (dei + drho)), d.deficit_rate
+
+
+@dataclass(frozen=True)
+class OrderingReport:
+    """Where ordering own methods by −EI disagrees with ordering them by payoff.
+
+    ``disagreements``: ``(i, j, opponent)`` triples — own methods ``i`` and ``j`` against
+    opponent method ``opponent`` are ranked differently by −EI and by ``K·u``.
+    """
+
+    methods: tuple[str, ...]
+    disagreements: list
+    best_reply_changes: list
+
+    @property
+    def agree(self) -> bool:
+        return not self.disagreements
+
+    def summary(self) -> str:
+        m = self.methods
+        if self.agree:
+            return "ordering by -EI agrees with ordering by payoff in every column"
+        lines = [f"{len(self.disagreements)} pair(s) ordered differently by -EI and by payoff:"]
+        for i, j, o in self.disagreements:
+            lines.append(f"  vs {m[o]}: {m[i]} / {m[j]}")
+        for o, a, b in self.best_reply_changes:
+            lines.append(f"  best reply to {m[o]}: -EI says {m[a]}, payoff says {m[b]}")
+        return "\n".join(lines)
+
+
+def ordering_agreement(
+    active: Any,
+    passive: Any,
+    cost: Any,
+    gain: Any = None,
+    weight: float = 1.0,
+    methods: Any = None,
+    tol: float = 1e-12,
+) -> OrderingReport:
+    """Compare −EI and the reduced payoff ``K·u`` cell by cell (one robot's tables).
+
+    Parameters
+    ----------
+    active, passive, cost : array_like, shape (n, n)
+        ``[own method, opponent method]`` means (as in :class:`lctgames.ei.CellStats`).
+    gain : Gain, dict or str, optional
+        Default ``gain(x) = x``.
+    weight : float
+    methods : sequence of str, optional
+    tol : float
+        Differences smaller than this (relative) count as ties.
+
+    Returns
+    -------
+    OrderingReport
+    """
+    a, p, cst = (np.asarray(v, dtype=float) for v in (active, passive, cost))
+    if a.ndim != 2 or a.shape[0] != a.shape[1] or a.shape != p.shape or a.shape != cst.shape:
+        raise LctInputError("active, passive and cost must be (n, n) tables of the same shape")
+    g = Gain.from_spec(gain)
+    cycle = a + p
+    neg_ei = -(a + weight * cst) / cycle
+    pay = (np.asarray(g(p)) - weight * cst) / cycle  # K*u / T
+    n = a.shape[0]
+    methods = tuple(methods) if methods is not None else tuple(f"s{i}" for i in range(n))
+    bad = []
+    for o in range(n):
+        for i in range(n):
+            for j in range(i + 1, n):
+                d1 = neg_ei[i, o] - neg_ei[j, o]
+                d2 = pay[i, o] - pay[j, o]
+                s1 = 0 if abs(d1) <= tol * max(1.0, abs(neg_ei).max()) else np.sign(d1)
+                s2 = 0 if abs(d2) <= tol * max(1.0, abs(pay).max()) else np.sign(d2)
+                if s1 != s2:
+                    bad.append((i, j, o))
+    changes = [
+        (o, int(np.argmax(neg_ei[:, o])), int(np.argmax(pay[:, o])))
+        for o in range(n)
+        if np.argmax(neg_ei[:, o]) != np.argmax(pay[:, o])
+    ]
+    return OrderingReport(methods, bad, changes)
