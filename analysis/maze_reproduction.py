@@ -105,6 +105,24 @@ def main(argv=None) -> int:
         verdict("MSL1 vs MSL2", cells, sizes, "msl1", "msl2", 4)
         verdict("learning vs random", cells, sizes, "msl1", "rnd", 4)
         verdict("learning vs random", cells, sizes, "ssl", "rnd", 4)
+        ctrl = {}
+        for i, n in enumerate(sizes):
+            for s in ("msl1", "msl2"):
+                ctrl[n, s] = run_cell(
+                    mz,
+                    n,
+                    args.steps,
+                    s,
+                    args.trials,
+                    [args.seed, i, 99, len(mz)],
+                    weight=args.weight,
+                    random_states=True,
+                )
+        print("  control, learners told random states (same sizes):")
+        for s in ("msl1", "msl2"):
+            vals = " ".join(f"{ctrl[n, s][0]:6.1f}" for n in sizes)
+            gap = np.mean([cells[n, s][0] - ctrl[n, s][0] for n in sizes])
+            print(f"    {s}-random-states: {vals}   mean(observed - random) {gap:+.1f}")
         best = {n: max(DEFAULT_METHODS, key=lambda s: cells[n, s][0]) for n in sizes}
         print("  best fixed method per size: " + ", ".join(f"{n}:{best[n]}" for n in sizes))
         wins = [n for n in sizes if cells[n, "msl1"][0] >= cells[n, best[n]][0]]

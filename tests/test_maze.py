@@ -239,3 +239,14 @@ def test_cli_maze(tmp_path, capsys):
     assert main(["maze", "--agents", "25"]) == 2
     assert main(["maze", "--methods", "wait,fly"]) == 2
     assert "error" in capsys.readouterr().err
+
+
+def test_random_states_control():
+    cfg = MazeConfig("two", 8, 200, selector="msl1", random_states=True)
+    a = simulate_maze(cfg, 2, seed=4, record_events=True)
+    b = simulate_maze(cfg, 2, seed=4, record_events=True)
+    np.testing.assert_array_equal(a.goals, b.goals)
+    # observed states are still what the log records
+    obs = simulate_maze(MazeConfig("two", 8, 200, selector="msl1"), 2, seed=4, record_events=True)
+    assert set(a.events["state"].tolist()) <= set(range(len(STATE_LABELS)))
+    assert not np.array_equal(a.Q, obs.Q)

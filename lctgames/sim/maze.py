@@ -414,6 +414,10 @@ class MazeConfig:
         Cost weight ``w`` of EI (default 1: a move costs as much as a step of time).
     back_stop : bool
         End ``back`` early when the agent reaches an open cell (degree >= 3).
+    random_states : bool
+        Control experiment: the learners are told a uniformly random state instead of
+        the observed one (the event log still records the observed state).  If MSL does
+        as well with random states, its edge over SSL does not come from the states.
     """
 
     maze: object = "two"
@@ -426,6 +430,7 @@ class MazeConfig:
     gamma: float = 1.0
     weight: float = 1.0
     back_stop: bool = False
+    random_states: bool = False
 
     def __post_init__(self):
         mz = self.maze if isinstance(self.maze, Maze) else load_maze(self.maze)
@@ -785,7 +790,8 @@ def _run(config, trials, seed, record_events, Q0, progress, step_fn, resolve_fn,
             headon = gtgt[o] == gpos[new]
             rel = np.where(headon, 0, np.where(lost[new], 1, 2))
             st = place * 3 + rel
-            choice = np.asarray(selector.conflict(new, st, t, rng), dtype=np.int64)
+            told = rng.integers(0, N_STATES, new.size) if config.random_states else st
+            choice = np.asarray(selector.conflict(new, told, t, rng), dtype=np.int64)
             coord[new] = True
             meth[new] = choice
             kind[new] = kinds[choice]
