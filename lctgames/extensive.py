@@ -217,12 +217,20 @@ class Gain:
 
     @classmethod
     def from_spec(cls, spec: Any, source: str = "gain") -> Gain:
-        """A gain from a dict (model file), a ``Gain``, or a string ``"power:k=2,gamma=0.5"``."""
+        """A gain from a dict (model file), a ``Gain``, or a string.
+
+        Strings: ``"power:k=2,gamma=0.5"`` (family and parameters), or the names that
+        :func:`lctgames.lct.parse_gain` reads: ``identity``, ``linear:K``,
+        ``affine:K,C``, ``sqrt``, ``log1p``, ``power:E``.
+        """
         if isinstance(spec, Gain):
             return spec
         if spec is None:
             return cls()
         if isinstance(spec, str):
+            legacy = _legacy_gain(spec.strip())
+            if legacy is not None:
+                return legacy
             kind, _, rest = spec.partition(":")
             params: dict[str, float] = {}
             for item in filter(None, (s.strip() for s in rest.split(","))):
@@ -248,6 +256,24 @@ class Gain:
     def __str__(self) -> str:
         args = ", ".join(f"{k}={v:g}" for k, v in self.params.items())
         return f"{self.kind}({args})"
+
+
+def _legacy_gain(spec: str) -> Gain | None:
+    """The gain names of :func:`lctgames.lct.parse_gain` as :class:`Gain` objects."""
+    fixed = {"identity": Gain(), "sqrt": Gain("power", {"gamma": 0.5}), "log1p": Gain("log")}
+    if spec in fixed:
+        return fixed[spec]
+    name, _, arg = spec.partition(":")
+    if name not in ("linear", "affine", "power") or not arg or "=" in arg:
+        return None
+    try:
+        vals = [float(v) for v in arg.split(",")]
+    except ValueError:
+        raise LctInputError(f"gain {spec!r}: expected numbers after '{name}:'") from None
+    keys = {"linear": ["k"], "affine": ["k", "c"], "power": ["gamma"]}[name]
+    if len(vals) != len(keys):
+        raise LctInputError(f"gain {spec!r}: '{name}' takes {len(keys)} number(s)")
+    return Gain(name, dict(zip(keys, vals, strict=True)))
 
 
 # --------------------------------------------------------------------------- cycle model

@@ -15,7 +15,10 @@ import sys
 from lctgames.errors import LctInputError
 
 # Subcommand modules, in the order ``--help`` lists them.
-COMMANDS = ["demo", "build", "equilibria", "forage", "sweep", "figures", "maze", "paths"]
+COMMANDS = [
+    "demo", "build", "equilibria", "forage", "sweep", "figures", "maze", "paths",
+    "tree", "export",
+]  # fmt: skip
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,207 @@
+"""``lctgames tree``: the LCT extensive-form game of a cycle model or an event log, its
+summary and the Assumption-1 reduction check."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from lctgames.errors import LctInputError
+
+HELP = "build the LCT extensive-form game tree and check the Assumption-1 reduction"
+
+EVENT_SUFFIXES = (".csv", ".jsonl", ".ndjson")
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "tree",
+        help=HELP,
+        description=HELP + ". INPUT is a cycle-model JSON file (methods; active, passive "
+        "and cost per joint choice; optional per-conflict schedule and gain; see "
+        "lctgames.extensive) or an event log, whose per-cell means become a stationary "
+        "model. Prints depth, node, leaf and information-set counts, and compares the "
+        "tree's stationary payoffs with the matrix K*u (difference, equilibria). Trees "
+        "beyond --max-nodes are not built; the check then simulates the stationary paths.",
+    )
+    p.add_argument("input", metavar="MODEL.json|EVENTS", help="cycle model (.json) or event log")
+    p.add_argument(
+        "--horizon",
+        type=float,
+        default=None,
+        metavar="T",
+        help="task duration T (default: the model's 'horizon' or the log's horizon column)",
+    )
+    p.add_argument(
+        "--observed",
+        action="store_true",
+        help="robots observe the joint choice after each cycle (default: never, as in the thesis)",
+    )
+    p.add_argument("--efg", metavar="OUT.efg", default=None, help="write the tree as a Gambit .efg")
+    p.add_argument(
+        "--basis",
+        choices=("mean", "first"),
+        default="mean",
+        help="fixed values Assumption 1 assumes for a non-stationary model: the mean over "
+        "the schedule (default) or the first conflict's",
+    )
+    p.add_argument(
+        "--max-nodes",
+        type=int,
+        default=2_000_000,
+        metavar="N",
+        help="largest tree to build (default 2000000)",
+    )
+    g = p.add_argument_group("model from events")
+    g.add_argument(
+        "--weight", type=float, default=1.0, metavar="W", help="cost weight w (default 1)"
+    )
+    g.add_argument(
+        "--gain",
+        default=None,
+        help="gain of passive time: identity, linear:K, affine:K,C, sqrt, log1p, power:E or "
+        "FAMILY:key=value,... (default: the model's gain, else identity)",
+    )
+    p.add_argument("--json", action="store_true", help="print the results as JSON")
+    p.set_defaults(func=run)
+
+
+def _load(args):
+    from lctgames.extensive import Gain, load_model, model_from_cells
+
+    path = Path(args.input)
+    if not path.exists():
+        raise LctInputError(f"{args.input}: no such file")
+    if path.is_dir():
+        raise LctInputError(f"{args.input}: is a directory, expected a file")
+    suffix = path.suffix.lower()
+    notes = []
+    if suffix == ".json":
+        model, horizon = load_model(path)
+        if args.gain is not None:
+            from dataclasses import replace
+
+            model = replace(model, gain=Gain.from_spec(args.gain, "--gain"))
+        return model, horizon, notes, None
+    if suffix not in EVENT_SUFFIXES:
+        raise LctInputError(
+            f"{args.input}: unknown input type {suffix!r}: expected a cycle model (.json) or an "
+            f"event log ({', '.join(EVENT_SUFFIXES)})"
+        )
+    from lctgames.ei import cell_stats
+    from lctgames.events import read_events
+
+    log = read_events(path)
+    if len(log) == 0:
+        raise LctInputError(f"{args.input}: the event log has no rows")
+    cells = cell_stats(log, weight=args.weight)
+    try:
+        model = model_from_cells(
+            cells, Gain.from_spec(args.gain, "--gain"), args.weight, name=path.stem
+        )
+    except LctInputError as exc:
+        raise LctInputError(f"{args.input}: {exc}") from None
+    notes.append(
+        f"{len(log)} events, {int(cells.censored.sum())} censored; per-cell means as a "
+        "stationary model"
+    )
+    if model.cycle_adjustment > 0:
+        notes.append(
+            "the two robots' mean cycles differ per joint choice; reconciled to their mean "
+            f"(largest passive-time change {model.cycle_adjustment:.4g})"
+        )
+    horizon = cells.horizon if cells.horizon == cells.horizon else None  # NaN: unknown
+    return model, horizon, notes, cells
+
+
+def run(args) -> int:
+    from lctgames.extensive import build_tree, reduction_check
+
+    model, file_horizon, notes, cells = _load(args)
+    T = args.horizon if args.horizon is not None else file_horizon
+    if T is None:
+        raise LctInputError(
+            f"{args.input}: no horizon: pass --horizon T (the input has no horizon field)"
+        )
+    if not (T > 0 and T != float("inf")):
+        raise LctInputError(f"--horizon must be a positive finite number, got {T}")
+    if args.max_nodes < 1:
+        raise LctInputError(f"--max-nodes must be >= 1, got {args.max_nodes}")
+    tree = None
+    try:
+        tree = build_tree(model, T, observed=args.observed, max_nodes=args.max_nodes)
+    except LctInputError as exc:
+        if "would exceed" not in str(exc) or args.efg:
+            raise
+        notes.append(
+            f"tree not built: {exc}; the reduction check simulates each stationary path instead"
+        )
+    rep = reduction_check(model, T, tree=tree, basis=args.basis)
+    if args.efg:
+        from lctgames.interop import write_efg
+
+        write_efg(tree, args.efg)
+        notes.append(f"wrote {args.efg}")
+    if args.json:
+        from lctgames.cli.common import print_json
+
+        s = tree.summary() if tree is not None else None
+        print_json(
+            {
+                "input": args.input,
+                "methods": list(model.methods),
+                "horizon": T,
+                "observed": args.observed,
+                "stationary": model.is_stationary,
+                "tree": None
+                if s is None
+                else {
+                    "nodes": s.n_nodes,
+                    "leaves": s.n_leaves,
+                    "decision_nodes": s.n_decision,
+                    "depth": s.depth,
+                    "leaves_by_depth": s.leaves_by_depth,
+                    "infosets": s.infosets_by_player,
+                    "max_infoset_size": s.max_infoset_size,
+                    "conflicts": list(s.n_conflicts),
+                },
+                "reduction": {
+                    "basis": rep.basis,
+                    "source": rep.source,
+                    "tree_A": rep.tree_game.A,
+                    "tree_B": rep.tree_game.B,
+                    "reduced_A": rep.reduced_game.A,
+                    "reduced_B": rep.reduced_game.B,
+                    "max_abs_difference": rep.max_abs_difference,
+                    "relative_difference": rep.relative_difference,
+                    "within_truncation": rep.within_truncation,
+                    "pure_tree": [[model.methods[i], model.methods[j]] for i, j in rep.pure_tree],
+                    "pure_reduced": [
+                        [model.methods[i], model.methods[j]] for i, j in rep.pure_reduced
+                    ],
+                    "equilibria_changed": rep.equilibria_changed,
+                },
+                "notes": notes,
+            }
+        )
+        return 0
+    kind = "observed after each cycle" if args.observed else "unobserved (thesis)"
+    print(
+        f"LCT game of {args.input}: methods {', '.join(model.methods)}; horizon T = {T:g}; "
+        f"choices {kind}; gain {model.gain}; cost weight {model.weight:g}; "
+        + (
+            "stationary model"
+            if model.is_stationary
+            else f"schedule of {model.n_schedule} conflict indices"
+        )
+    )
+    for note in notes:
+        if not note.startswith("wrote"):
+            print(f"  {note}")
+    if tree is not None:
+        print(str(tree.summary()))
+    print()
+    print(rep.summary())
+    for note in notes:
+        if note.startswith("wrote"):
+            print(f"\n{note}")
+    return 0
