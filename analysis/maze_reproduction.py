@@ -64,6 +64,30 @@ def verdict(label, cells, rows, a, b, min_n=1):
     return len(wins), len(losses), len(sizes)
 
 
+def ei_by_state(args, n=10):
+    """Mean EI per observed state and method under RND (all methods sampled everywhere)."""
+    from lctgames.events import intervals
+    from lctgames.sim.maze import STATE_LABELS, maze_events
+
+    cfg = MazeConfig("two", n, args.steps, selector="rnd", weight=args.weight)
+    res = simulate_maze(cfg, max(args.trials // 4, 5), seed=[args.seed, 7], record_events=True)
+    log = maze_events(res)
+    iv = intervals(log)
+    ei = (iv.active + args.weight * log.cost) / (iv.active + iv.passive)
+    ok = ~iv.censored
+    print(
+        f"\nEI (cost weight {args.weight:g}) per state and method under RND, map 'two', {n} agents"
+    )
+    print(f"{'state':18s} " + " ".join(f"{m:>13}" for m in cfg.labels) + "   share of conflicts")
+    for s in STATE_LABELS:
+        row = []
+        for m in cfg.labels:
+            sel = ok & (log.state == s) & (log.method == m)
+            row.append(f"{ei[sel].mean():5.2f}±{ei[sel].std():4.2f}  " if sel.any() else " " * 13)
+        share = np.mean(log.state == s)
+        print(f"{s:18s} " + " ".join(f"{x:>13}" for x in row) + f"   {share:.2f}")
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -127,6 +151,7 @@ def main(argv=None) -> int:
         print("  best fixed method per size: " + ", ".join(f"{n}:{best[n]}" for n in sizes))
         wins = [n for n in sizes if cells[n, "msl1"][0] >= cells[n, best[n]][0]]
         print(f"  MSL1 at least as good as the best fixed method at sizes {wins}")
+    ei_by_state(args)
     if not args.skip_65:
         print(f"\nFigure 6.5: gamma = 1.0 against gamma = 0.2 (map 'two', {args.trials} trials)")
         cells = {}
