@@ -1,0 +1,190 @@
+"""Convergence verdicts: known outcomes, and never "converged" on rock-paper-scissors."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from lctgames.convergence import (
+    VERDICTS,
+    ConvergenceResult,
+    check,
+    convergence_verdict,
+    default_tolerance,
+    expected_point,
+    mix_regret,
+)
+from lctgames.games import MatrixGame
+from lctgames.learners import ErevRoth, FictitiousPlay, QLearner, StochasticFictitiousPlay
+
+HD = MatrixGame.symmetric([[-0.5, 2.0], [0.0, 1.0]], ["hawk", "dove"], name="hawk-dove")
+COORD = MatrixGame.symmetric([[2.0, 0.0], [0.0, 1.0]], ["a", "b"])
+PD = MatrixGame.symmetric([[3.0, 0.0], [5.0, 1.0]], ["C", "D"])
+RPS_UNSTABLE = MatrixGame.symmetric([[0, -2, 1], [1, 0, -2], [-2, 1, 0.0]], ["R", "P", "S"])
+RPS_ZERO = MatrixGame.symmetric([[0, -1, 1], [1, 0, -1], [-1, 1, 0.0]], ["R", "P", "S"])
+
+
+def eq_index(eqs, p):
+    for i, e in enumerate(eqs.equilibria):
+        if e.symmetric and np.allclose(e.p, p, atol=1e-9):
+            return i
+    raise AssertionError(f"no symmetric equilibrium {p}")
+
+
+@pytest.mark.parametrize(
+    "learner,rounds,init",
+    [
+        (FictitiousPlay(), 2000, None),
+        (ErevRoth(), 2000, [0.5, 0.3, 0.2]),
+        (ErevRoth(), 2000, None),  # starts at the unstable NE and slowly leaves it
+        (QLearner(rho=0.1, beta=0.1), 1500, None),
+        (StochasticFictitiousPlay(temperature=0.1), 1500, None),
+    ],
+    ids=["fp", "erev-roth", "erev-roth-centre", "q", "sfp"],
+)
+def test_unstable_rps_is_not_converged(learner, rounds, init):
+    res, _, eqs = check(
+        RPS_UNSTABLE, learner, agents=600, rounds=rounds, replicates=2, seed=1, init_mix=init
+    )
+    assert res.verdict == "not-converged", res.summary()
+    assert res.equilibrium is None
+    assert eqs[res.nearest_equilibrium].stability == "unstable"
+    assert res.consistent  # no stable equilibrium: non-convergence is what theory says
+
+
+def test_hawk_dove_erev_roth_still_approaching_is_not_called_elsewhere():
+    # cumulative steps: flat late windows off the NE are not rest points
+    res, _, eqs = check(HD, ErevRoth(), agents=1000, rounds=1000, replicates=2, seed=3)
+    assert res.verdict in ("converged", "not-converged")
+    if res.verdict == "not-converged":
+        assert res.nearest_equilibrium == eq_index(eqs, [2 / 3, 1 / 3])
+
+
+def test_zero_sum_rps_replicator_like_learner_not_converged():
+    res, _, _ = check(
+        RPS_ZERO,
+        ErevRoth(),
+        agents=600,
+        rounds=2000,
+        replicates=2,
+        seed=2,
+        init_mix=[0.5, 0.3, 0.2],
+    )
+    assert res.verdict == "not-converged"
+
+
+def test_flat_fictitious_play_phase_is_not_convergence():
+    """DESIGN.md §4: FP on the unstable RPS sits on one pure profile for hundreds of
+    rounds.  Flat, yet its beliefs lag the realised mix: not converged."""
+    res, traj, _ = check(
+        RPS_UNSTABLE, FictitiousPlay(), agents=2000, rounds=4000, seed=0, window=400
+    )
+    assert res.window_range == 0.0 and res.drift == 0.0  # perfectly flat window
+    assert max(res.final_mix) == 1.0  # on a pure profile
+    assert res.regret == pytest.approx(1.0)  # the winning reply earns 1 more
+    assert res.verdict == "not-converged"
+    assert res.velocity > res.tolerance
+    assert any("velocity" in e for e in res.evidence)
+
+
+def test_hawk_dove_fictitious_play_converges_to_the_mixed_ess():
+    res, traj, eqs = check(HD, FictitiousPlay(), agents=1000, rounds=1500, replicates=3, seed=3)
+    k = eq_index(eqs, [2 / 3, 1 / 3])
+    assert res.verdict == "converged" and res.equilibrium == k
+    assert res.stability == "stable" and res.consistent
+    assert res.replicate_equilibria == (k, k, k)
+    assert res.final_mix_ci_low[0] <= res.final_mix[0] <= res.final_mix_ci_high[0]
+    assert abs(res.final_mix[0] - 2 / 3) <= res.tolerance
+    assert res.entered_round is not None and 0 < res.entered_round < 1500
+    lo, hi = res.entered_round_range
+    assert lo <= res.entered_round <= hi
+    assert res.regret < 0.05
+
+
+def test_constant_step_q_learning_settles_off_the_ne():
+    """DESIGN.md §4: rho = 0.8 (the thesis's maze setting) sits near 0.2 hawks: a stable
+    point that exploration does not explain."""
+    res, _, eqs = check(
+        HD, QLearner(rho=0.8, gamma=1.0, beta=0.2), agents=1000, rounds=1500, replicates=2, seed=4
+    )
+    assert res.verdict == "converged-elsewhere"
+    assert res.final_mix[0] < 0.35
+    assert res.nearest_equilibrium == eq_index(eqs, [2 / 3, 1 / 3])
+    assert res.within_expected_shift is False
+    assert not res.consistent  # a stable equilibrium exists and was not reached
+    assert res.regret > 0.3
+
+
+def test_prisoners_dilemma_q_learning_within_exploration_shift():
+    beta = 0.1
+    res, _, eqs = check(
+        PD, QLearner(rho=0.1, beta=beta), agents=2000, rounds=400, replicates=2, seed=5
+    )
+    k = eq_index(eqs, [0.0, 1.0])
+    assert res.verdict == "converged-elsewhere" and res.nearest_equilibrium == k
+    row = [i for i, e in enumerate(eqs.equilibria) if e.symmetric].index(k)
+    np.testing.assert_allclose(res.expected_points[row], [beta / 2, 1 - beta / 2])
+    assert res.expected_shifts[row] == pytest.approx(beta / 2)
+    assert res.within_expected_shift is True and res.consistent
+
+
+def test_prisoners_dilemma_fp_converges_to_defection():
+    res, _, eqs = check(PD, FictitiousPlay(), agents=500, rounds=300, replicates=2, seed=6)
+    assert res.verdict == "converged" and res.equilibrium == eq_index(eqs, [0.0, 1.0])
+
+
+def test_coordination_verdict_depends_on_the_start():
+    out = {}
+    for start in ([0.7, 0.3], [0.1, 0.9]):
+        res, _, eqs = check(
+            COORD, ErevRoth(), agents=500, rounds=600, replicates=2, seed=7, init_mix=start
+        )
+        assert res.verdict == "converged"
+        out[tuple(start)] = res.equilibrium
+    assert out[(0.7, 0.3)] == eq_index(eqs, [1.0, 0.0])
+    assert out[(0.1, 0.9)] == eq_index(eqs, [0.0, 1.0])
+
+
+def test_sfp_settles_at_the_logit_qre():
+    L = StochasticFictitiousPlay(temperature=0.2)
+    res, _, eqs = check(HD, L, agents=2000, rounds=1500, replicates=2, seed=8)
+    row = [i for i, e in enumerate(eqs.equilibria) if e.symmetric].index(
+        eq_index(eqs, [2 / 3, 1 / 3])
+    )
+    qre = np.array(res.expected_points[row])
+    f = HD.A @ qre
+    np.testing.assert_allclose(qre, np.exp(f / 0.2) / np.exp(f / 0.2).sum(), atol=1e-6)
+    assert np.abs(np.array(res.final_mix) - qre).sum() / 2 <= res.tolerance
+    assert res.verdict in ("converged-elsewhere", "converged")
+    if res.verdict == "converged-elsewhere":
+        assert res.within_expected_shift
+
+
+def test_result_records_its_provenance_and_serializes():
+    res, traj, _ = check(HD, ErevRoth(s0=2.0), agents=200, rounds=100, replicates=2, seed=9)
+    assert isinstance(res, ConvergenceResult) and res.verdict in VERDICTS
+    assert res.learner == "erev-roth" and res.params["s0"] == 2.0
+    assert res.seed == 9 and res.agents == 200 and res.rounds == 100 and res.replicates == 2
+    assert res.game["name"] == "hawk-dove" and res.methods == ("hawk", "dove")
+    with pytest.raises(AttributeError):
+        res.verdict = "converged"  # frozen
+    d = json.loads(json.dumps(res.to_dict()))
+    assert d["verdict"] == res.verdict and len(d["final_mix"]) == 2
+    assert "verdict:" in res.summary()
+    # the verdict can be recomputed from the trajectory alone
+    again = convergence_verdict(traj, HD)
+    assert again.verdict == res.verdict and again.final_mix == res.final_mix
+
+
+def test_helpers():
+    assert default_tolerance(10_000) == 0.02
+    assert default_tolerance(100) == pytest.approx(0.1)
+    assert mix_regret(HD.A, np.array([2 / 3, 1 / 3])) == pytest.approx(0.0, abs=1e-12)
+    assert mix_regret(PD.A, np.array([1.0, 0.0])) == pytest.approx(2.0)
+    # interior equilibria are not shifted by epsilon-greedy exploration; pure ones are
+    q = QLearner(beta=0.3)
+    np.testing.assert_allclose(expected_point(HD.A, [2 / 3, 1 / 3], q), [2 / 3, 1 / 3])
+    np.testing.assert_allclose(expected_point(PD.A, [0, 1], q), [0.15, 0.85])
+    np.testing.assert_allclose(expected_point(PD.A, [0, 1], ErevRoth()), [0, 1])
