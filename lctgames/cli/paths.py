@@ -111,9 +111,10 @@ def run(args) -> int:
         f"\npure Nash equilibria ({eq.n_profiles} profiles): splits {eq.splits}, "
         f"{len(eq.profiles)} profiles; least total time {eq.optimum_split}"
     )
+    top = sorted(split_share.items(), key=lambda kv: -kv[1])[:8]
     print(
-        "splits in the second half of the runs: "
-        + ", ".join(f"({k}) {v:.0%}" for k, v in split_share.items())
+        "most common splits (agents per path) in the second half of the runs: "
+        + ", ".join(f"({k}) {v:.0%}" for k, v in top)
     )
     if args.out:
         print(f"events written to {args.out}")
