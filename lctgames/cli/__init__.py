@@ -17,7 +17,7 @@ from lctgames.errors import LctInputError
 # Subcommand modules, in the order ``--help`` lists them.
 COMMANDS = [
     "demo", "build", "equilibria", "forage", "sweep", "figures", "maze", "paths",
-    "tree", "export",
+    "tree", "export", "check",
 ]  # fmt: skip
 
 

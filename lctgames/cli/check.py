@@ -1,0 +1,289 @@
+"""``lctgames check``: does a randomly matched population of learners reach an equilibrium?"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from lctgames.cli.common import add_game_options, load_game_input, print_json
+from lctgames.errors import LctInputError
+
+HELP = "simulate a population of learners under random anonymous matching and judge convergence"
+
+LEARNER_OPTIONS = ("rho", "gamma", "beta", "choice", "temperature", "s0", "shift", "phi", "w0")
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "check",
+        help=HELP,
+        description=HELP + ". Every round the agents of each replicate population are "
+        "paired at random and anonymously, choose a method with their learner, get a "
+        "reward from the game (or -EI resampled from the events of the joint cell) and "
+        "update. Prints the equilibria and the verdict: converged (to which equilibrium, "
+        "when), converged-elsewhere (a stable point off every equilibrium, with the "
+        "shift expected from exploration) or not-converged (with the evidence).",
+    )
+    p.add_argument(
+        "input",
+        metavar="GAME.json|EVENTS",
+        help="a symmetric JSON (or .nfg) game, or an event log (.csv, .jsonl): its -EI game",
+    )
+    add_game_options(p)
+    r = p.add_argument_group("run")
+    r.add_argument(
+        "--learner",
+        choices=("q", "erev-roth", "fp", "sfp"),
+        default="q",
+        help="q: EI stateless Q-learning (thesis Alg. 1); erev-roth: cumulative "
+        "proportional reinforcement; fp / sfp: (stochastic) fictitious play (default q)",
+    )
+    r.add_argument(
+        "--agents", type=int, default=1000, metavar="N", help="population size (default 1000)"
+    )
+    r.add_argument("--rounds", type=int, default=2000, metavar="R", help="rounds (default 2000)")
+    r.add_argument(
+        "--replicates", type=int, default=4, metavar="K", help="independent populations (default 4)"
+    )
+    r.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
+    r.add_argument(
+        "--conflict-fraction",
+        type=float,
+        default=1.0,
+        metavar="F",
+        help="share of the agents in a conflict each round (default 1)",
+    )
+    r.add_argument(
+        "--init-mix",
+        default=None,
+        metavar="P1,P2,...",
+        help="starting population mix, one share per method (default: the learner's random start)",
+    )
+    r.add_argument(
+        "--noise",
+        type=float,
+        default=0.0,
+        metavar="SD",
+        help="Gaussian reward noise s.d. (default 0)",
+    )
+    r.add_argument(
+        "--resample-ei",
+        action="store_true",
+        help="for an event log: reward -EI drawn from the events of the joint cell "
+        "(the game's real variability) instead of the cell's mean",
+    )
+    lp = p.add_argument_group("learner parameters (defaults: the learner's)")
+    lp.add_argument("--rho", type=float, help="q: learning rate (default 0.1)")
+    lp.add_argument("--gamma", type=float, help="q: discount (default 1)")
+    lp.add_argument(
+        "--beta", type=float, help="q, fp: exploration probability (q default 0.1, fp 0)"
+    )
+    lp.add_argument(
+        "--choice", choices=("epsilon", "boltzmann"), help="q: choice rule (default epsilon)"
+    )
+    lp.add_argument(
+        "--temperature", type=float, help="q (boltzmann), sfp: logit temperature (default 0.1)"
+    )
+    lp.add_argument("--s0", type=float, help="erev-roth: initial propensity (default 1)")
+    lp.add_argument(
+        "--shift",
+        type=float,
+        help="erev-roth: reinforcement floor above the lowest reward (default 0.1)",
+    )
+    lp.add_argument("--phi", type=float, help="erev-roth: forgetting (default 0)")
+    lp.add_argument("--w0", type=float, help="fp, sfp: weight of the initial belief (default 1)")
+    v = p.add_argument_group("verdict and output")
+    v.add_argument(
+        "--tol", type=float, default=None, help="TV tolerance (default max(0.02, 1/sqrt(N)))"
+    )
+    v.add_argument(
+        "--window", type=int, default=None, help="rounds judged at the end (default R/5)"
+    )
+    v.add_argument("--out", default=None, metavar="traj.csv|traj.json", help="write the trajectory")
+    v.add_argument(
+        "--every",
+        type=int,
+        default=None,
+        metavar="n",
+        help="write every n-th round (default: at most 2000 rounds)",
+    )
+    v.add_argument("--plot", default=None, metavar="FILE.png", help="plot the population mix")
+    v.add_argument("--json", action="store_true", help="print the result as JSON for scripts")
+    v.add_argument(
+        "--progress", action="store_true", help="progress bar even if stderr is not a TTY"
+    )
+    p.set_defaults(func=run)
+
+
+def _parse_mix(text: str, m: int) -> np.ndarray:
+    try:
+        vals = np.array([float(x) for x in text.split(",")], dtype=float)
+    except ValueError:
+        raise LctInputError(f"--init-mix must be comma-separated numbers, got {text!r}") from None
+    if vals.size != m or np.any(vals < 0) or not np.isfinite(vals).all() or vals.sum() <= 0:
+        raise LctInputError(f"--init-mix needs {m} nonnegative shares, got {text!r}")
+    return vals / vals.sum()
+
+
+def _learner(args):
+    from lctgames.learners import make_learner
+
+    params = {k: getattr(args, k) for k in LEARNER_OPTIONS if getattr(args, k) is not None}
+    return make_learner(args.learner, **params)
+
+
+def _rewards(gi, args):
+    from lctgames.matching import EmpiricalEIRewards, MatrixRewards
+
+    if args.resample_ei:
+        if gi.cells is None or gi.kind != "neg-ei":
+            raise LctInputError("--resample-ei needs an event log and the -EI game (--game neg-ei)")
+        if args.noise:
+            raise LctInputError("--resample-ei and --noise cannot be combined")
+        return EmpiricalEIRewards.from_cell_stats(gi.cells, fallback=gi.game.A)
+    return MatrixRewards(gi.game.A, noise_sd=args.noise)
+
+
+def _check_args(args) -> None:
+    for name in ("agents", "rounds", "replicates"):
+        if getattr(args, name) < (2 if name == "agents" else 1):
+            raise LctInputError(f"--{name} must be at least {2 if name == 'agents' else 1}")
+    if args.every is not None and args.every < 1:
+        raise LctInputError("--every must be at least 1")
+    for path, exts in ((args.out, (".csv", ".json")), (args.plot, (".png", ".pdf", ".svg"))):
+        if path is not None:
+            p = Path(path)
+            if p.suffix.lower() not in exts:
+                raise LctInputError(f"{path}: expected a {' or '.join(exts)} file")
+            if not p.parent.exists():
+                raise LctInputError(f"{path}: folder {p.parent} does not exist")
+
+
+def trajectory_text(traj, path: str, every: int, result: dict | None = None) -> str:
+    """The trajectory (every ``every``-th round) as CSV or JSON text."""
+    rows = [r for r in traj.rows() if (r["round"] % every == 0 or r["round"] == traj.rounds[-1])]
+    if path.lower().endswith(".json"):
+        return json.dumps({"result": result, "trajectory": rows}, indent=1, allow_nan=False) + "\n"
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows)
+    return buf.getvalue()
+
+
+def plot_trajectory(traj, result, path: str) -> None:
+    """Mix of each method over rounds (mean and range over replicates), equilibria dashed."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from lctgames.io import atomic_write_bytes
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    t = traj.rounds
+    for j, m in enumerate(traj.methods):
+        x = traj.actions[:, :, j]
+        (line,) = ax.plot(t, x.mean(axis=1), label=f"{m} (realised)", lw=1.2)
+        ax.fill_between(t, x.min(axis=1), x.max(axis=1), color=line.get_color(), alpha=0.2, lw=0)
+        ax.plot(t, traj.greedy[:, :, j].mean(axis=1), color=line.get_color(), lw=0.8, ls=":")
+        for p in traj.equilibria:
+            ax.axhline(p[j], color=line.get_color(), ls="--", lw=0.6, alpha=0.6)
+    ax.set_xlabel("round")
+    ax.set_ylabel("share of the population")
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_title(
+        f"{result.learner}, {result.agents} agents x {result.replicates}: {result.verdict}"
+    )
+    ax.legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format=Path(path).suffix.lstrip(".").lower(), dpi=120)
+    plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def run(args) -> int:
+    from lctgames.convergence import check
+    from lctgames.equilibria import nash_equilibria
+    from lctgames.io import atomic_write_text
+    from lctgames.progress import Progress
+    from lctgames.report import format_equilibria
+
+    _check_args(args)
+    gi = load_game_input(args.input, args)
+    game = gi.game
+    if not game.is_symmetric:
+        raise LctInputError(
+            f"{args.input}: population matching needs a symmetric game (B = A.T); this one is not"
+        )
+    learner = _learner(args)
+    m = game.shape[0]
+    init = _parse_mix(args.init_mix, m) if args.init_mix is not None else None
+    rewards = _rewards(gi, args)
+    eqs = nash_equilibria(game)
+
+    show = args.progress or sys.stderr.isatty()
+    with Progress(args.rounds, f"check {learner.name}", enabled=show) as bar:
+        res, traj, _ = check(
+            game,
+            learner,
+            agents=args.agents,
+            rounds=args.rounds,
+            replicates=args.replicates,
+            seed=args.seed,
+            tol=args.tol,
+            window=args.window,
+            equilibria=eqs,
+            conflict_fraction=args.conflict_fraction,
+            rewards=rewards,
+            init_mix=init,
+            progress=lambda done, total: bar.update(),
+        )
+    every = args.every or max(1, args.rounds // 2000)
+    data = res.to_dict()
+    if args.out:
+        atomic_write_text(args.out, trajectory_text(traj, args.out, every, data))
+    if args.plot:
+        plot_trajectory(traj, res, args.plot)
+
+    if args.json:
+        out = {
+            "verdict": res.verdict,
+            "equilibrium": res.equilibrium,
+            "final_mix": list(res.final_mix),
+            "methods": list(game.methods),
+            "source": gi.source,
+            "equilibria": eqs.to_dict()["equilibria"],
+            "rewards": type(rewards).__name__,
+            **{
+                k: v
+                for k, v in data.items()
+                if k not in ("verdict", "equilibrium", "final_mix", "methods")
+            },
+        }
+        if args.out:
+            out["out"] = args.out
+        if args.plot:
+            out["plot"] = args.plot
+        print_json(out)
+        return 0
+    print(f"game: {gi.source} ({gi.kind}), methods {', '.join(game.methods)}")
+    print(format_equilibria(eqs))
+    params = ", ".join(f"{k}={v}" for k, v in learner.params.items())
+    print(
+        f"learner {learner.name} ({params}); {args.agents} agents x {args.replicates} "
+        f"replicate(s), {args.rounds} rounds, seed {args.seed}"
+        + (", EI resampled per cell" if args.resample_ei else "")
+    )
+    print(res.summary())
+    if args.out:
+        print(f"trajectory written to {args.out}")
+    if args.plot:
+        print(f"plot written to {args.plot}")
+    return 0

@@ -1,0 +1,159 @@
+"""``lctgames check``: verdicts for scripts, trajectory and plot files, user errors."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from lctgames.cli import COMMANDS
+from lctgames.events import write_events
+from lctgames.games import MatrixGame, save_game
+from lctgames.synth import synthesize
+
+
+@pytest.fixture
+def hd(tmp_path):
+    path = tmp_path / "hd.json"
+    save_game(MatrixGame.symmetric([[-0.5, 2.0], [0.0, 1.0]], ["hawk", "dove"]), path)
+    return path
+
+
+@pytest.fixture
+def rps(tmp_path):
+    path = tmp_path / "rps.json"
+    save_game(MatrixGame.symmetric([[0, -2, 1], [1, 0, -2], [-2, 1, 0]], ["R", "P", "S"]), path)
+    return path
+
+
+@pytest.fixture
+def events(tmp_path):
+    path = tmp_path / "events.csv"
+    write_events(synthesize(robots=8, trials=4, horizon=1500, seed=2), path)
+    return path
+
+
+def test_registered():
+    assert "check" in COMMANDS
+
+
+def test_json_verdict_hawk_dove_fp(cli, hd):
+    code, out, err = cli(
+        "check",
+        hd,
+        "--learner",
+        "fp",
+        "--agents",
+        600,
+        "--rounds",
+        600,
+        "--replicates",
+        2,
+        "--seed",
+        1,
+        "--json",
+    )
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["verdict"] == "converged" and d["equilibrium"] == 0
+    assert d["methods"] == ["hawk", "dove"]
+    assert d["final_mix"][0] == pytest.approx(2 / 3, abs=d["tolerance"])
+    assert d["equilibria"][0]["stability"] == "stable"
+    assert d["learner"] == "fp" and d["seed"] == 1 and d["replicates"] == 2
+
+
+def test_rps_not_converged_text(cli, rps):
+    code, out, err = cli(
+        "check", rps, "--learner", "fp", "--agents", 500, "--rounds", 1500, "--replicates", 2
+    )
+    assert code == 0, err
+    assert "Nash equilibri" in out  # equilibria are printed
+    assert "verdict: not-converged" in out
+    assert "verdict: converged" not in out
+
+
+def test_same_seed_same_json(cli, hd):
+    args = (
+        "check",
+        hd,
+        "--learner",
+        "q",
+        "--rho",
+        0.2,
+        "--agents",
+        200,
+        "--rounds",
+        200,
+        "--seed",
+        5,
+        "--json",
+    )
+    a, b = cli(*args)[1], cli(*args)[1]
+    assert json.loads(a)["final_mix"] == json.loads(b)["final_mix"]
+
+
+def test_events_with_ei_resampling_and_outputs(cli, events, tmp_path):
+    out_csv, out_json, png = tmp_path / "t.csv", tmp_path / "t.json", tmp_path / "mix.png"
+    code, out, err = cli(
+        "check", events, "--learner", "erev-roth", "--agents", 300, "--rounds", 120,
+        "--replicates", 2, "--resample-ei", "--out", out_csv, "--plot", png, "--json",
+        "--every", 10,
+    )  # fmt: skip
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["rewards"] == "EmpiricalEIRewards"
+    assert len(d["methods"]) == len(d["final_mix"]) == 3
+    assert d["verdict"] in ("converged", "converged-elsewhere", "not-converged")
+    rows = list(csv.DictReader(out_csv.open()))
+    assert len(rows) == (120 // 10) * 2
+    assert {"round", "replicate", "mean_payoff"} | {f"mix_{m}" for m in d["methods"]} <= set(
+        rows[0]
+    )
+    shares = np.array([[float(r[f"mix_{m}"]) for m in d["methods"]] for r in rows])
+    np.testing.assert_allclose(shares.sum(axis=1), 1.0)
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    code, _, err = cli("check", events, "--agents", 100, "--rounds", 20, "--out", out_json)
+    assert code == 0, err
+    j = json.loads(out_json.read_text())
+    assert j["result"]["rounds"] == 20 and len(j["trajectory"]) == 20 * 4
+
+
+def test_progress_bar_on_stderr(cli, hd):
+    code, out, err = cli("check", hd, "--agents", 50, "--rounds", 30, "--progress")
+    assert code == 0
+    assert "30/30" in err and "30/30" not in out
+
+
+@pytest.mark.parametrize(
+    "extra,message",
+    [
+        (("--learner", "fp", "--rho", "0.1"), "takes no parameter rho"),
+        (("--rho", "0"), "rho must be"),
+        (("--init-mix", "1,2,3"), "--init-mix"),
+        (("--agents", "1"), "--agents"),
+        (("--resample-ei",), "--resample-ei needs an event log"),
+        (("--out", "traj.txt"), "expected a .csv or .json"),
+        (("--conflict-fraction", "0"), "conflict_fraction"),
+    ],
+)
+def test_user_errors_exit_2(cli, hd, extra, message):
+    code, out, err = cli("check", hd, "--rounds", 5, "--agents", 10, *extra)
+    assert code == 2
+    assert message in err and "Traceback" not in err
+
+
+def test_non_symmetric_game_and_missing_file(cli, tmp_path):
+    path = tmp_path / "bimatrix.json"
+    save_game(MatrixGame([[1, 0], [0, 1]], [[0, 1], [1, 0]]), path)
+    code, _, err = cli("check", path, "--rounds", 5)
+    assert code == 2 and "symmetric" in err
+    code, _, err = cli("check", tmp_path / "nope.json")
+    assert code == 2 and "no such file" in err
+
+
+def test_no_partial_output_on_error(cli, hd, tmp_path):
+    out = tmp_path / "t.csv"
+    code, _, _ = cli("check", hd, "--rounds", 5, "--agents", 10, "--out", out, "--init-mix", "x")
+    assert code == 2 and not out.exists()
