@@ -7,7 +7,7 @@ minutes) on one core and on two worker processes.
 
 Usage::
 
-    python analysis/bench_foraging.py [--minutes 2] [--selector rnd] [--seed 0]
+    python analysis/bench_foraging.py [--minutes 20] [--selector rnd] [--seed 0] [--repeat 2]
 """
 
 from __future__ import annotations
@@ -20,21 +20,32 @@ from lctgames.sim.foraging import ForagingConfig, simulate
 GROUP_SIZES = (3, 5, 15, 25, 35, 45)
 
 
+REPEAT = 2
+
+
 def rate(n_robots: int, trials: int, minutes: float, selector: str, seed: int):
-    """Wall time of one run and its simulated robot-seconds per wall second."""
+    """Best-of-REPEAT wall time of one run and its simulated robot-seconds per wall second.
+
+    The machine is shared, so the fastest repetition is the least disturbed one.
+    """
     cfg = ForagingConfig(n_robots=n_robots, minutes=minutes)
-    t0 = time.perf_counter()
-    simulate(cfg, selector, trials=trials, seed=seed)
-    wall = time.perf_counter() - t0
+    wall = float("inf")
+    for _ in range(REPEAT):
+        t0 = time.perf_counter()
+        simulate(cfg, selector, trials=trials, seed=seed)
+        wall = min(wall, time.perf_counter() - t0)
     return wall, n_robots * trials * cfg.horizon / wall
 
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--minutes", type=float, default=2.0, help="simulated minutes per run")
+    ap.add_argument("--minutes", type=float, default=20.0, help="simulated minutes per run")
     ap.add_argument("--selector", default="rnd")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--repeat", type=int, default=2, help="repetitions (best is kept)")
     args = ap.parse_args(argv)
+    global REPEAT
+    REPEAT = max(1, args.repeat)
 
     m = args.minutes
     print(f"foraging benchmark: {m:g} simulated minutes per run, selector {args.selector}")
@@ -45,7 +56,7 @@ def main(argv=None) -> None:
     print(f"45 robots, 30 trials: {w30:7.2f} s wall, {r30:12,.0f} robot-s / wall-s")
     print(f"batching speed-up (30-trial batch vs single trial): {r30 / r1:.1f}x")
     print()
-    print("one 30-trial batch per group size (extrapolated to 20 simulated minutes):")
+    print("one 30-trial batch per group size (scaled to 20 simulated minutes):")
     total = 0.0
     for g in GROUP_SIZES:
         w, r = rate(g, 30, m, args.selector, args.seed)

@@ -77,6 +77,8 @@ def run_job(job: dict, table) -> dict:
         **job,
         "fuel_limit": None if np.isinf(job["fuel_limit"]) else job["fuel_limit"],
         "delivered": res.delivered.tolist(),
+        # pucks at half time: a run of half the length (nothing depends on the horizon)
+        "delivered_half": res.delivered_curve[:, res.delivered_curve.shape[1] // 2 - 1].tolist(),
         "dead": res.dead.tolist(),
         "conflicts": int(len(c["trial"])),
         "method_use": use,
@@ -243,6 +245,11 @@ def main(argv=None) -> None:
         "",
         table(results, "4.1", FIG41, sizes, "delivered"),
         "",
+        f"## Figure 4.6 analogue: pucks delivered in the first {args.minutes / 2:g} min, "
+        "unlimited fuel",
+        "",
+        table(results, "4.1", FIG41, sizes, "delivered_half"),
+        "",
     ]
     for f in fuel_limits:
         fig = f"4.2@{f:g}"
@@ -251,6 +258,11 @@ def main(argv=None) -> None:
             f"motion ({10 * f:g} TeamBots cycles)",
             "",
             table(results, fig, FIG42, sizes, "delivered"),
+            "",
+            f"## Figure 4.7 analogue: pucks in the first {args.minutes / 2:g} min, fuel limited "
+            f"to {f:g} s",
+            "",
+            table(results, fig, FIG42, sizes, "delivered_half"),
             "",
             f"## Figure 4.4: dead robots at the end, fuel limited to {f:g} s",
             "",
