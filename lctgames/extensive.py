@@ -122,6 +122,7 @@ __all__ = [
     "model_from_dict",
     "load_model",
     "model_from_cells",
+    "model_from_events",
     "DEFAULT_MAX_NODES",
 ]
 
@@ -485,12 +486,23 @@ class CycleModel:
             self.gain_scale[s] * np.asarray(self.gain(self.passive[s])) - self.weight * self.cost[s]
         )
 
-    def basis(self, how: str = "mean") -> CycleModel:
+    def basis(self, how: Any = "mean") -> CycleModel:
         """The stationary model Assumption 1 would assume.
 
-        ``how="mean"``: every quantity averaged over the schedule entries (what per-cell
-        means of measured events estimate); ``"first"``: the first conflict's values.
+        ``how="mean"``: every quantity averaged over the schedule entries; ``"first"``:
+        the first conflict's values; a stationary :class:`CycleModel` with the same
+        methods is used as it is (e.g. the all-events cell means of a log whose schedule
+        was drawn per conflict index).  A stationary model is its own basis.
         """
+        if isinstance(how, CycleModel):
+            if how.methods != self.methods or how.n_schedule != 1:
+                raise LctInputError(
+                    "a basis model must be stationary and have the same methods, got "
+                    f"{how.n_schedule} schedule entries and methods {list(how.methods)}"
+                )
+            return how
+        if self.n_schedule == 1 and how in ("mean", "first"):
+            return self
         if how == "first":
             sl = slice(0, 1)
             pick = (self.active[sl], self.passive[sl], self.cost[sl], self.gain_scale[sl])
@@ -696,6 +708,85 @@ def model_from_cells(cells: Any, gain=None, weight: float = 1.0, name: str = "")
     return CycleModel.symmetric(
         cells.methods, *arrays, gain=gain, weight=weight, cycle="mean", name=name
     )
+
+
+def model_from_events(
+    log: Any,
+    *,
+    weight: float = 1.0,
+    gain=None,
+    schedule: int | None = None,
+    name: str = "",
+) -> CycleModel:
+    """A symmetric cycle model from a conflict-event log.
+
+    Parameters
+    ----------
+    log : lctgames.events.EventLog
+        Needs ``opponent_method`` (joint cells).
+    weight : float
+        Cost weight ``w``.
+    gain : Gain, dict or str, optional
+    schedule : int, optional
+        ``None``: a stationary model from the per-cell means (:func:`model_from_cells`).
+        ``S``: a schedule drawn from the data: entry ``j < S - 1`` holds the per-cell
+        means over the events that are their robot's ``j``-th conflict of the trial
+        (``j = 0`` first), entry ``S - 1`` those of every later conflict.  A cell with no
+        usable event at some index takes that cell's overall mean; the model's ``name``
+        then says how many schedule cells were filled.  The two robots' cycles are
+        reconciled with ``cycle="mean"`` as in :func:`model_from_cells`.
+    name : str
+
+    Raises
+    ------
+    LctInputError
+        Missing joint cells, a cell without any usable event, bad ``schedule``.
+    """
+    from lctgames.ei import cell_stats
+    from lctgames.events import intervals
+
+    try:
+        cells = cell_stats(log, weight=weight)
+    except ValueError as exc:
+        raise LctInputError(str(exc)) from None
+    base = model_from_cells(cells, gain, weight, name)
+    if schedule is None:
+        return base
+    if isinstance(schedule, bool) or not isinstance(schedule, int) or schedule < 1:
+        raise LctInputError(f"schedule must be a whole number >= 1, got {schedule!r}")
+    methods = cells.methods
+    n = len(methods)
+    index = {m: i for i, m in enumerate(methods)}
+    own = np.array([index.get(m, -1) for m in log.method])
+    opp = np.array([index.get(m, -1) for m in log.opponent_method])
+    iv = intervals(log)
+    usable = (own >= 0) & (opp >= 0) & ~iv.censored
+    order = np.lexsort((log.start, log.robot, log.trial))
+    t, r = log.trial[order], log.robot[order]
+    new_group = np.ones(len(log), dtype=bool)
+    new_group[1:] = (t[1:] != t[:-1]) | (r[1:] != r[:-1])
+    starts = np.flatnonzero(new_group)
+    rank = np.arange(len(log)) - np.repeat(starts, np.diff(np.r_[starts, len(log)]))
+    conflict = np.empty(len(log), dtype=np.int64)
+    conflict[order] = np.minimum(rank, schedule - 1)
+    key = (conflict * n + own) * n + opp
+    size = schedule * n * n
+    rows = np.flatnonzero(usable)
+    cnt = np.bincount(key[rows], minlength=size).astype(float)
+    tabs = []
+    fills = 0
+    overall = (cells.mean_active, cells.mean_passive, cells.mean_cost)
+    for values, fallback in zip((iv.active, iv.passive, log.cost), overall, strict=True):
+        tot = np.bincount(key[rows], weights=np.asarray(values, dtype=float)[rows], minlength=size)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mean = (tot / cnt).reshape(schedule, n, n)
+        empty = (cnt == 0).reshape(schedule, n, n)
+        fills = int(empty.sum())
+        tabs.append(np.where(empty, fallback[None], mean))
+    label = name or "events"
+    if fills:
+        label += f" ({fills} of {size} schedule cells had no events: overall cell means used)"
+    return CycleModel.symmetric(methods, *tabs, gain=gain, weight=weight, cycle="mean", name=label)
 
 
 def _check_horizon(horizon: Any, where: str = "horizon") -> float:
@@ -1242,17 +1333,18 @@ def path_payoffs(model: CycleModel, horizon: float) -> tuple[np.ndarray, np.ndar
     return total, count
 
 
-def assumption1_game(model: CycleModel, horizon: float, basis: str = "mean") -> MatrixGame:
+def assumption1_game(model: CycleModel, horizon: float, basis: Any = "mean") -> MatrixGame:
     """The Assumption-1 matrix game ``K(α,β)·u_r(α,β)`` with ``K = T / (I^a + I^p)``.
 
-    Uses :meth:`CycleModel.basis` (``"mean"`` or ``"first"``) for a non-stationary model.
+    Uses :meth:`CycleModel.basis` (``"mean"``, ``"first"`` or a stationary model) for a
+    non-stationary model.
 
     References
     ----------
     thesis §5.2, Table 5.2, eq. 5.2.
     """
     T = _check_horizon(horizon)
-    base = model.basis(basis) if model.n_schedule > 1 else model
+    base = model.basis(basis)
     K = T / base.cycle_length[0]
     u = base.cycle_payoffs(0)
     return MatrixGame(
@@ -1339,7 +1431,7 @@ class ReductionReport:
         lines = [
             f"Reduction check (Assumption 1), horizon T = {self.horizon:g}, "
             f"{'stationary' if self.stationary else 'NON-stationary'} model"
-            + ("" if self.stationary else f" (Assumption-1 basis: {self.basis} of the schedule)")
+            + ("" if self.stationary else f" (Assumption-1 basis: {self.basis})")
             + f"; tree payoffs from {self.source}",
             f"  max |tree - K*u| = {self.max_abs_difference:.6g} "
             f"(relative {self.relative_difference:.3g}); "
@@ -1403,7 +1495,7 @@ def reduction_check(
     horizon: float,
     *,
     tree: LctTree | None = None,
-    basis: str = "mean",
+    basis: Any = "mean",
     equilibria: bool = True,
     tol: float = 1e-6,
 ) -> ReductionReport:
@@ -1416,8 +1508,9 @@ def reduction_check(
     tree : LctTree, optional
         When given, stationary payoffs are read from the tree (:func:`induced_matrix`);
         otherwise each stationary path is simulated (:func:`path_payoffs`; same numbers).
-    basis : {"mean", "first"}
-        Which fixed values Assumption 1 assumes for a non-stationary model.
+    basis : {"mean", "first"} or CycleModel
+        Which fixed values Assumption 1 assumes for a non-stationary model (see
+        :meth:`CycleModel.basis`).
     equilibria : bool
         Also compare the full equilibrium sets (:func:`lctgames.equilibria.nash_equilibria`);
         pure equilibria are always compared.
@@ -1444,7 +1537,7 @@ def reduction_check(
         source = "stationary paths"
     reduced = assumption1_game(model, T, basis)
     diff = np.stack([tree_game.A - reduced.A, tree_game.B - reduced.B])
-    base = model.basis(basis) if model.n_schedule > 1 else model
+    base = model.basis(basis)
     bound = (
         np.abs(base.gain_scale[0] * np.asarray(base.gain(base.passive[0])))
         + abs(base.weight) * base.cost[0]
@@ -1467,7 +1560,7 @@ def reduction_check(
     return ReductionReport(
         model=model,
         horizon=T,
-        basis=basis,
+        basis=basis if isinstance(basis, str) else (basis.name or "given stationary model"),
         tree_game=tree_game,
         reduced_game=reduced,
         difference=diff,

@@ -158,3 +158,13 @@ def test_export_errors(tmp_path, cli):
     bad.write_text('NFG 1 R "t" { "a" "b" }\n{ 2 2 }\n1 2')
     code, _, err = cli("export", bad, "--json", tmp_path / "o.json")
     assert code == 2 and "line 3" in err
+
+
+def test_tree_schedule_from_events(cli, events, tmp_path):
+    code, text, err = cli("tree", events, "--schedule", "3", "--horizon", "60")
+    assert code == 0, err
+    assert "schedule of 3" in text and "per-cell means over all events" in text
+    model = tmp_path / "m.json"
+    model.write_text(json.dumps(PUCKS))
+    code, _, err = cli("tree", model, "--schedule", "3")
+    assert code == 2 and "--schedule applies to event logs" in err

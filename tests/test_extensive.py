@@ -378,3 +378,46 @@ def test_gain_families():
     assert Gain.from_spec("power:k=2,gamma=0.25") == Gain("power", {"k": 2, "gamma": 0.25})
     with pytest.raises(LctInputError):
         Gain.from_spec("power:k")
+
+
+# ----------------------------------------------------------------------------- from events
+
+
+def test_model_from_events_schedule_matches_loop():
+    from lctgames.events import intervals
+    from lctgames.extensive import model_from_events
+    from lctgames.synth import synthesize
+
+    log = synthesize(robots=6, trials=3, horizon=400, seed=4)
+    S = 3
+    model = model_from_events(log, schedule=S, weight=0.5)
+    stationary = model_from_events(log, weight=0.5)
+    assert stationary.n_schedule == 1 and model.n_schedule == S
+    iv = intervals(log)
+    methods = list(model.methods)
+    # slow reference: conflict index by sorting each robot's events by start
+    groups: dict = {}
+    for i in range(len(log)):
+        groups.setdefault((log.trial[i], log.robot[i]), []).append(i)
+    sums: dict = {}
+    for rows in groups.values():
+        for rank, i in enumerate(sorted(rows, key=lambda i: log.start[i])):
+            if iv.censored[i]:
+                continue
+            key = (
+                min(rank, S - 1),
+                methods.index(log.method[i]),
+                methods.index(log.opponent_method[i]),
+            )
+            acc = sums.setdefault(key, [0, 0.0, 0.0])
+            acc[0] += 1
+            acc[1] += iv.active[i]
+            acc[2] += log.cost[i]
+    for (j, a, b), (cnt, act, cst) in sums.items():
+        assert model.active[j, 0, a, b] == pytest.approx(act / cnt)
+        assert model.cost[j, 0, a, b] == pytest.approx(cst / cnt)
+        assert model.active[j, 1, b, a] == pytest.approx(act / cnt)  # robot 2: transposed
+    rep = reduction_check(model, 60.0, basis=stationary, equilibria=False)
+    assert rep.basis == stationary.name or rep.basis == "given stationary model"
+    with pytest.raises(LctInputError, match="schedule"):
+        model_from_events(log, schedule=0)

@@ -53,6 +53,15 @@ def register(sub) -> None:
     )
     g = p.add_argument_group("model from events")
     g.add_argument(
+        "--schedule",
+        type=int,
+        default=None,
+        metavar="S",
+        help="draw a per-conflict-index schedule from the log: means over each robot's "
+        "j-th conflict for j < S-1, and over all later ones for the last entry (default: "
+        "one stationary model from all events)",
+    )
+    g.add_argument(
         "--weight", type=float, default=1.0, metavar="W", help="cost weight w (default 1)"
     )
     g.add_argument(
@@ -66,7 +75,7 @@ def register(sub) -> None:
 
 
 def _load(args):
-    from lctgames.extensive import Gain, load_model, model_from_cells
+    from lctgames.extensive import Gain, load_model, model_from_events
 
     path = Path(args.input)
     if not path.exists():
@@ -76,6 +85,8 @@ def _load(args):
     suffix = path.suffix.lower()
     notes = []
     if suffix == ".json":
+        if args.schedule is not None:
+            raise LctInputError("--schedule applies to event logs; a model file has its own")
         model, horizon = load_model(path)
         if args.gain is not None:
             from dataclasses import replace
@@ -93,17 +104,24 @@ def _load(args):
     log = read_events(path)
     if len(log) == 0:
         raise LctInputError(f"{args.input}: the event log has no rows")
-    cells = cell_stats(log, weight=args.weight)
     try:
-        model = model_from_cells(
-            cells, Gain.from_spec(args.gain, "--gain"), args.weight, name=path.stem
+        cells = cell_stats(log, weight=args.weight)
+        model = model_from_events(
+            log,
+            weight=args.weight,
+            gain=Gain.from_spec(args.gain, "--gain"),
+            schedule=args.schedule,
+            name=path.stem,
         )
-    except LctInputError as exc:
-        raise LctInputError(f"{args.input}: {exc}") from None
-    notes.append(
-        f"{len(log)} events, {int(cells.censored.sum())} censored; per-cell means as a "
-        "stationary model"
+    except (LctInputError, ValueError) as exc:
+        msg = str(exc)
+        raise LctInputError(msg if msg.startswith(args.input) else f"{args.input}: {msg}") from None
+    what = (
+        "per-cell means as a stationary model"
+        if args.schedule is None
+        else f"per-cell means per conflict index as a schedule of {args.schedule} ({model.name})"
     )
+    notes.append(f"{len(log)} events, {int(cells.censored.sum())} censored; {what}")
     if model.cycle_adjustment > 0:
         notes.append(
             "the two robots' mean cycles differ per joint choice; reconciled to their mean "
@@ -135,7 +153,14 @@ def run(args) -> int:
         notes.append(
             f"tree not built: {exc}; the reduction check simulates each stationary path instead"
         )
-    rep = reduction_check(model, T, tree=tree, basis=args.basis)
+    basis = args.basis
+    if cells is not None and args.schedule is not None:
+        # Assumption 1 applied to these data: the all-events cell means
+        from lctgames.extensive import model_from_cells
+
+        basis = model_from_cells(cells, model.gain, args.weight, name="all events")
+        notes.append("Assumption-1 basis: the per-cell means over all events")
+    rep = reduction_check(model, T, tree=tree, basis=basis)
     if args.efg:
         from lctgames.interop import write_efg
 
