@@ -496,3 +496,12 @@ def test_conflicts_start_with_the_opponent_within_the_conflict_distance(runs):
     dist = np.linalg.norm(me - opp, axis=1)
     assert ok.sum() > 20
     assert np.all(dist < thr + 1e-9)
+
+
+def test_edge_cases_one_robot_and_no_pucks():
+    res = simulate(small(n_robots=1, minutes=0.5), "ei", trials=2, seed=0)
+    assert len(res.columns["trial"]) == 0  # nobody to meet
+    assert len(res.event_log()) == 0
+    res = simulate(small(n_robots=6, n_pucks=0, n_moving=0, minutes=0.5), "rnd", trials=1, seed=0)
+    assert res.delivered.tolist() == [0] and res.in_play.tolist() == [0]
+    res.event_log()

@@ -546,8 +546,10 @@ def simulate(
         see = ~carrying & (pdmin2 <= cfg.vision**2)
         wander = ~carrying & ~see
         head = head + np.where(wander, rng.normal(0.0, wander_sd, size=(T, N)), 0.0)
-        tx = np.where(carrying, gx - x, np.where(see, px[tidx, pj] - x, np.cos(head)))
-        ty = np.where(carrying, gy - y, np.where(see, py[tidx, pj] - y, np.sin(head)))
+        tpx = px[tidx, pj] if P else x
+        tpy = py[tidx, pj] if P else y
+        tx = np.where(carrying, gx - x, np.where(see, tpx - x, np.cos(head)))
+        ty = np.where(carrying, gy - y, np.where(see, tpy - y, np.sin(head)))
         tn = np.hypot(tx, ty)
         tn = np.where(tn > 1e-12, tn, 1.0)
         ux, uy = tx / tn, ty / tn
@@ -709,8 +711,6 @@ def simulate(
             np.add.at(delivered, ti, 1)
             carry[ti, ri] = -1
         if P:
-            tpx = px[tidx, pj]
-            tpy = py[tidx, pj]
             reach = (r + 0.1) ** 2
             pick = task & see & ((tpx - x) ** 2 + (tpy - y) ** 2 <= reach)
             if pick.any():
