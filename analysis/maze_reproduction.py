@@ -24,15 +24,9 @@ import time
 
 import numpy as np
 
-from lctgames.sim.maze import DEFAULT_METHODS, MazeConfig, simulate_maze
+from lctgames.sim.maze import DEFAULT_METHODS, MazeConfig, goals_sweep, simulate_maze
 
 LEARNERS = ("msl1", "msl2", "ssl")
-
-
-def run_cell(maze, n, steps, selector, trials, seed, **kw):
-    res = simulate_maze(MazeConfig(maze, n, steps, selector=selector, **kw), trials, seed=seed)
-    g = res.goals.astype(float)
-    return g.mean(), g.std(ddof=1) / math.sqrt(g.size) if g.size > 1 else 0.0
 
 
 def table(title, rows, cols, cells):
@@ -108,20 +102,17 @@ def main(argv=None) -> int:
         f"Figure 6.4: goals reached in {args.steps} steps, mean ± SE over {args.trials} "
         f"trials; beta=0.2 rho=0.8 gamma=1.0, cost weight {args.weight:g}"
     )
-    for mz in maps:
-        cells = {}
-        for i, n in enumerate(sizes):
-            for j, s in enumerate(sels):
-                cells[n, s] = run_cell(
-                    mz,
-                    n,
-                    args.steps,
-                    s,
-                    args.trials,
-                    [args.seed, i, j, len(mz)],
-                    weight=args.weight,
-                )
-            print(f"  [{mz}] {n} agents done ({time.perf_counter() - t0:.0f} s)", file=sys.stderr)
+    for k, mz in enumerate(maps):
+        cells = goals_sweep(
+            mz,
+            sizes,
+            sels,
+            trials=args.trials,
+            steps=args.steps,
+            seed=args.seed * 10 + k,
+            weight=args.weight,
+        )
+        print(f"  [{mz}] done ({time.perf_counter() - t0:.0f} s)", file=sys.stderr)
         table(f"map {mz!r}", sizes, sels, cells)
         print("verdicts:")
         verdict("multi-state vs single-state", cells, sizes, "msl1", "ssl", 4)
@@ -129,19 +120,16 @@ def main(argv=None) -> int:
         verdict("MSL1 vs MSL2", cells, sizes, "msl1", "msl2", 4)
         verdict("learning vs random", cells, sizes, "msl1", "rnd", 4)
         verdict("learning vs random", cells, sizes, "ssl", "rnd", 4)
-        ctrl = {}
-        for i, n in enumerate(sizes):
-            for s in ("msl1", "msl2"):
-                ctrl[n, s] = run_cell(
-                    mz,
-                    n,
-                    args.steps,
-                    s,
-                    args.trials,
-                    [args.seed, i, 99, len(mz)],
-                    weight=args.weight,
-                    random_states=True,
-                )
+        ctrl = goals_sweep(
+            mz,
+            sizes,
+            ("msl1", "msl2"),
+            trials=args.trials,
+            steps=args.steps,
+            seed=args.seed * 10 + k + 5,
+            weight=args.weight,
+            random_states=True,
+        )
         print("  control, learners told random states (same sizes):")
         for s in ("msl1", "msl2"):
             vals = " ".join(f"{ctrl[n, s][0]:6.1f}" for n in sizes)
@@ -155,24 +143,21 @@ def main(argv=None) -> int:
     if not args.skip_65:
         print(f"\nFigure 6.5: gamma = 1.0 against gamma = 0.2 (map 'two', {args.trials} trials)")
         cells = {}
-        cols = []
-        for s in LEARNERS:
-            for g in (1.0, 0.2):
-                cols.append(f"{s}/g{g:g}")
-        for i, n in enumerate(sizes):
-            for j, s in enumerate(LEARNERS):
-                for k, g in enumerate((1.0, 0.2)):
-                    cells[n, f"{s}/g{g:g}"] = run_cell(
-                        "two",
-                        n,
-                        args.steps,
-                        s,
-                        args.trials,
-                        [args.seed, 65, i, j, k],
-                        gamma=g,
-                        weight=args.weight,
-                    )
-            print(f"  [6.5] {n} agents done ({time.perf_counter() - t0:.0f} s)", file=sys.stderr)
+        cols = [f"{s}/g{g:g}" for s in LEARNERS for g in (1.0, 0.2)]
+        for k, g in enumerate((1.0, 0.2)):
+            part = goals_sweep(
+                "two",
+                sizes,
+                LEARNERS,
+                trials=args.trials,
+                steps=args.steps,
+                seed=args.seed * 10 + 65 + k,
+                gamma=g,
+                weight=args.weight,
+            )
+            for (n, s), v in part.items():
+                cells[n, f"{s}/g{g:g}"] = v
+        print(f"  [6.5] done ({time.perf_counter() - t0:.0f} s)", file=sys.stderr)
         table("map 'two'", sizes, cols, cells)
         print("verdicts:")
         for s in LEARNERS:

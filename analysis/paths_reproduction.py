@@ -24,10 +24,6 @@ import numpy as np
 from lctgames.sim.paths import PathConfig, congestion_equilibria, simulate_paths
 
 
-def ranked_counts(res):
-    return np.sort(res.path_counts()[..., 0], axis=1)[:, ::-1]
-
-
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -40,7 +36,7 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     cfg = PathConfig(runs=args.runs, crowding=args.crowding)
     res = simulate_paths(cfg, args.reps, seed=args.seed)
-    rc = ranked_counts(res)
+    rc = res.ranked_path_counts()
     eq = congestion_equilibria(cfg)
     print(
         f"Figure 6.7: {cfg.n_agents} agents, paths of free-flow time {cfg.lengths}, crowding "
@@ -80,9 +76,8 @@ def main(argv=None) -> int:
     print("crowding  equilibrium splits    A     B     C     D")
     for c in (0.2, 0.3, 0.4, 0.5, 0.7, 1.0, 1.5):
         cc = PathConfig(runs=args.runs, crowding=c)
-        r = ranked_counts(
-            simulate_paths(cc, max(args.reps // 4, 50), seed=[args.seed, int(c * 100)])
-        )
+        reps = max(args.reps // 4, 50)
+        r = simulate_paths(cc, reps, seed=[args.seed, int(c * 100)]).ranked_path_counts()
         e = congestion_equilibria(cc)
         print(f"  {c:5.2f}   {str(e.splits):18s} " + " ".join(f"{x:5.1f}" for x in r.mean(axis=0)))
     print(f"\ntotal time {time.perf_counter() - t0:.1f} s", file=sys.stderr)

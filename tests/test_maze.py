@@ -250,3 +250,12 @@ def test_random_states_control():
     obs = simulate_maze(MazeConfig("two", 8, 200, selector="msl1"), 2, seed=4, record_events=True)
     assert set(a.events["state"].tolist()) <= set(range(len(STATE_LABELS)))
     assert not np.array_equal(a.Q, obs.Q)
+
+
+def test_goals_sweep_cells():
+    from lctgames.sim.maze import goals_sweep
+
+    cells = goals_sweep("two", [3, 5], ["ssl", "rnd"], trials=2, steps=60, seed=1)
+    assert set(cells) == {(3, "ssl"), (3, "rnd"), (5, "ssl"), (5, "rnd")}
+    direct = simulate_maze(MazeConfig("two", 5, 60, selector="rnd"), 2, seed=[1, 1, 1])
+    assert cells[5, "rnd"][0] == direct.goals.mean()

@@ -166,3 +166,10 @@ def test_cli_paths(tmp_path, capsys):
     assert len(read_events(out)) == 5 * 21 * 4
     assert main(["equilibria", str(out)]) == 0
     assert main(["paths", "--agents", "1"]) == 2
+
+
+def test_ranked_path_counts():
+    r = simulate_paths(PathConfig(runs=7), 4, seed=2)
+    rc = r.ranked_path_counts()
+    assert rc.shape == (4, 4) and np.all(np.diff(rc, axis=1) <= 0)
+    np.testing.assert_array_equal(np.sort(rc, axis=1), np.sort(r.path_counts()[..., 0], axis=1))

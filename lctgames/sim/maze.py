@@ -142,6 +142,7 @@ __all__ = [
     "simulate_maze",
     "simulate_maze_reference",
     "maze_events",
+    "goals_sweep",
 ]
 
 MAPS = {
@@ -978,3 +979,54 @@ def maze_events(result: MazeResult, trial_offset: int = 0):
         group_size=np.full(n, N),
         source=f"maze:{cfg.maze.name}",
     )
+
+
+# ---------------------------------------------------------------------------
+# Sweeps (Figures 6.4 and 6.5)
+
+
+def goals_sweep(
+    maze,
+    sizes,
+    selectors,
+    *,
+    trials: int = 40,
+    steps: int = 1000,
+    seed: int = 0,
+    progress: Callable[[float], None] | None = None,
+    **config,
+) -> dict:
+    """Goals reached against group size for several selectors (thesis Figures 6.4, 6.5).
+
+    Parameters
+    ----------
+    maze : str or Maze
+    sizes : sequence of int
+        Group sizes.
+    selectors : sequence of str
+        Selector names (``msl1``, ``ssl``, ``rnd``, a method label, ...).
+    trials, steps, seed : int
+        Independent trials per cell, steps per trial, base seed (cell ``(i, j)`` uses
+        the seed sequence ``[seed, i, j]``).
+    progress : callable, optional
+        Called with the fraction of cells done.
+    **config
+        Further :class:`MazeConfig` fields (``gamma``, ``weight``, ``random_states`` ...).
+
+    Returns
+    -------
+    dict
+        ``{(n, selector): (mean goals, standard error)}`` over the trials.
+    """
+    out = {}
+    sizes, selectors = list(sizes), list(selectors)
+    total = len(sizes) * len(selectors)
+    for i, n in enumerate(sizes):
+        for j, sel in enumerate(selectors):
+            cfg = MazeConfig(maze, n, steps, selector=sel, **config)
+            g = simulate_maze(cfg, trials, seed=[seed, i, j]).goals.astype(float)
+            sem = g.std(ddof=1) / math.sqrt(g.size) if g.size > 1 else 0.0
+            out[n, sel] = (float(g.mean()), float(sem))
+            if progress is not None:
+                progress((i * len(selectors) + j + 1) / total)
+    return out

@@ -278,6 +278,11 @@ class PathResult:
         P = self.config.n_paths
         return (self.choices[..., None] == np.arange(P)).sum(axis=1)
 
+    def ranked_path_counts(self, path: int = 0) -> np.ndarray:
+        """Runs on ``path`` per agent, sorted descending within each repetition, shape
+        (reps, K): rank 0 is the agent that chose it most (Figure 6.7, agents A-D)."""
+        return np.sort(self.path_counts()[..., path], axis=1)[:, ::-1]
+
     def splits(self) -> np.ndarray:
         """Agents per path in each run, shape (reps, runs, P)."""
         P = self.config.n_paths
