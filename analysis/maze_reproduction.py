@@ -80,6 +80,25 @@ def ei_by_state(args, n=10):
             row.append(f"{ei[sel].mean():5.2f}±{ei[sel].std():4.2f}  " if sel.any() else " " * 13)
         share = np.mean(log.state == s)
         print(f"{s:18s} " + " ".join(f"{x:>13}" for x in row) + f"   {share:.2f}")
+    # the per-state lowest-EI method, used by every agent as a fixed policy
+    best = []
+    for s in STATE_LABELS:
+        means = [ei[ok & (log.state == s) & (log.method == m)].mean() for m in cfg.labels]
+        best.append(cfg.labels[int(np.nanargmin(means))])
+    pol = "policy:" + ";".join(best)
+    sizes = (6, 12, 20)
+    cells = goals_sweep(
+        "two",
+        sizes,
+        [pol, "rnd"],
+        trials=max(args.trials // 2, 5),
+        steps=args.steps,
+        seed=args.seed * 10 + 33,
+        weight=args.weight,
+    )
+    print(f"per-state lowest-EI policy ({'; '.join(best)}) used by all, goals:")
+    for n in sizes:
+        print(f"  {n:2d} agents: policy {cells[n, pol][0]:6.1f}   rnd {cells[n, 'rnd'][0]:6.1f}")
 
 
 def main(argv=None) -> int:

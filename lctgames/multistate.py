@@ -53,6 +53,7 @@ __all__ = [
     "EILearner",
     "RandomChooser",
     "FixedChooser",
+    "PolicyChooser",
     "SelectorSpec",
     "parse_selector",
 ]
@@ -246,9 +247,27 @@ class FixedChooser:
         pass
 
 
+class PolicyChooser:
+    """A fixed per-state policy: method ``table[s]`` in state ``s`` (a baseline)."""
+
+    def __init__(self, table, label: str):
+        self.table = np.asarray(table, dtype=np.int64)
+        self.name = label
+
+    def conflict(self, agents, states, now, rng):
+        return self.table[np.asarray(states, dtype=np.int64)]
+
+    def resolved(self, agents, now, cost):
+        pass
+
+
 @dataclass(frozen=True)
 class SelectorSpec:
-    """What a user asks for: ``kind`` in ``ssl, msl1, msl2, rnd, fixed`` (+ method label)."""
+    """What a user asks for: ``kind`` in ``ssl, msl1, msl2, rnd, fixed, policy``.
+
+    ``method`` is the method label of ``fixed``, or for ``policy`` the method label of
+    each state in order, separated by ``;``.
+    """
 
     kind: str
     method: str = ""
@@ -258,14 +277,18 @@ class SelectorSpec:
     weight: float = 1.0
 
     def __post_init__(self):
-        if self.kind not in VARIANTS + ("rnd", "fixed"):
+        if self.kind not in VARIANTS + ("rnd", "fixed", "policy"):
             raise LctInputError(f"unknown selector kind {self.kind!r}")
         for n in ("beta", "rho", "gamma"):
             _check_unit(n, getattr(self, n))
 
     @property
     def label(self) -> str:
-        return self.method if self.kind == "fixed" else self.kind
+        if self.kind == "fixed":
+            return self.method
+        if self.kind == "policy":
+            return f"policy:{self.method}"
+        return self.kind
 
     def make(self, n_agents: int, n_states: int, labels, rng, Q=None):
         """The mutable selector for ``n_agents`` flat agents over methods ``labels``."""
@@ -285,6 +308,18 @@ class SelectorSpec:
             )
         if self.kind == "rnd":
             return RandomChooser(len(labels))
+        if self.kind == "policy":
+            names = self.method.split(";")
+            if len(names) != n_states:
+                raise LctInputError(
+                    f"a policy needs one method per state ({n_states}), got {len(names)}"
+                )
+            bad = [m for m in names if m not in labels]
+            if bad:
+                raise LctInputError(
+                    f"policy method {bad[0]!r} is not among the methods {', '.join(labels)}"
+                )
+            return PolicyChooser([labels.index(m) for m in names], self.label)
         if self.method not in labels:
             raise LctInputError(
                 f"fixed method {self.method!r} is not among the methods {', '.join(labels)}"
@@ -293,7 +328,8 @@ class SelectorSpec:
 
 
 def parse_selector(text: str, *, canonical=None, **params) -> SelectorSpec:
-    """Parse ``ssl``, ``msl1``, ``msl2``, ``rnd``, ``fixed:<method>`` or a bare method label.
+    """Parse ``ssl``, ``msl1``, ``msl2``, ``rnd``, ``fixed:<method>``, a bare method label,
+    or ``policy:<method of state 0>;<method of state 1>;...`` (a fixed per-state policy).
 
     Parameters
     ----------
@@ -316,6 +352,11 @@ def parse_selector(text: str, *, canonical=None, **params) -> SelectorSpec:
     if s in ("rnd", "random-selection"):
         return SelectorSpec("rnd", **params)
     head, sep, rest = s.partition(":")
+    if head == "policy" and sep:
+        names = [m.strip() for m in rest.split(";")]
+        if canonical is not None:
+            names = [canonical(m) for m in names]
+        return SelectorSpec("policy", ";".join(names), **params)
     name = rest.strip() if head == "fixed" and sep else s
     if canonical is not None:
         name = canonical(name)

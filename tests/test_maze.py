@@ -259,3 +259,13 @@ def test_goals_sweep_cells():
     assert set(cells) == {(3, "ssl"), (3, "rnd"), (5, "ssl"), (5, "rnd")}
     direct = simulate_maze(MazeConfig("two", 5, 60, selector="rnd"), 2, seed=[1, 1, 1])
     assert cells[5, "rnd"][0] == direct.goals.mean()
+
+
+def test_policy_in_the_maze():
+    pol = "policy:back;back;back;aside;aside;wait"
+    res = simulate_maze(MazeConfig("two", 6, 150, selector=pol), 2, seed=2, record_events=True)
+    ev = res.events
+    want = np.array([2, 2, 2, 1, 1, 0])  # indices into the default methods
+    np.testing.assert_array_equal(ev["method"], want[ev["state"]])
+    with pytest.raises(LctInputError, match="one method per state"):
+        MazeConfig("two", 6, selector="policy:back;wait")

@@ -140,3 +140,19 @@ def test_bad_input():
     assert parse_selector("MSL2").kind == "msl2"
     assert parse_selector("fixed:wait").method == "wait"
     assert parse_selector("rnd").kind == "rnd"
+
+
+def test_policy_selector():
+    from lctgames.multistate import PolicyChooser
+
+    spec = parse_selector("policy:a;b;a")
+    assert spec.kind == "policy" and spec.label == "policy:a;b;a"
+    ch = spec.make(4, 3, ("a", "b"), np.random.default_rng(0))
+    assert isinstance(ch, PolicyChooser)
+    np.testing.assert_array_equal(
+        ch.conflict(np.arange(4), np.array([0, 1, 2, 1]), 0, None), [0, 1, 0, 1]
+    )
+    with pytest.raises(LctInputError, match="one method per state"):
+        spec.make(4, 2, ("a", "b"), None)
+    with pytest.raises(LctInputError, match="not among"):
+        parse_selector("policy:a;c;a").make(4, 3, ("a", "b"), None)

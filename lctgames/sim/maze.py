@@ -82,10 +82,10 @@ moves obey the same no-overlap rule; a refused coordination move just leaves the
 in place (it is not a new conflict).  The **cost** of a conflict (event column ``cost``)
 is the number of cells the agent moved while coordinating (the ``Cost`` of thesis
 Algorithm 2: moves spend energy).  EI is ``(I^a + w C) / (I^a + I^p)`` with default
-cost weight ``w = 1``.  With ``w = 0`` (time only) backing off looks cheap — its moves
-back and forth count as passive time on the way back — and every learner drifts to
-the same mix: measured on ``two`` with 10 agents (20 trials), MSL1 / MSL2 / SSL reach
-about 74 / 71 / 64 goals with ``w = 0`` against 55 / 41 / 25 with ``w = 1``.
+cost weight ``w = 1``.  The weight matters (``analysis/maze_reproduction.py``): with
+``w = 1`` MSL1 > MSL2 > SSL by wide margins but no learner beats RND; with ``w = 0``
+(time only; backing off then looks cheap, since the cells walked back are re-walked as
+passive time) all three learners beat RND and are close to each other.
 
 Coordination methods (:func:`parse_maze_method`)
 ------------------------------------------------
@@ -99,9 +99,16 @@ Coordination methods (:func:`parse_maze_method`)
 ``random:k``   ``k`` random moves (default 2): a uniformly random direction each step,
                refused into walls or agents.
 
-Which method is good depends on the state: in a corridor there is no cell to step
-aside to and only backing off clears a head-on block; in the open, stepping aside is
-cheap; in a queue waiting is.  That is what multi-state learning can exploit.
+The set was designed so that the right method depends on the state: in a corridor
+there is no cell to step aside to and only backing off clears a head-on block; in the
+open, stepping aside is cheap; in a queue waiting is.  Measured under RND (10 agents,
+``two``, ``w = 1``), the lowest mean EI is aside/random in corridor states and wait in
+open states.  Yet that per-state choice, used by everyone, jams the maze (measured:
+about 4 goals in 1000 steps for 6 to 20 agents): the conflicts are symmetric
+coordination games, and two agents that both wait at a head-on block stay blocked.
+Individually cheap choices are collectively bad here; backing off (individually the
+most expensive, ``back:3`` has the highest EI in every state) is the best fixed method
+from 8 agents up.
 
 Randomness: one ``numpy.random.Generator`` per call; per step one array of uniforms
 ``(3, agents)`` (next-cell tie-break and coordination moves, claim priority, next goal)
@@ -408,7 +415,8 @@ class MazeConfig:
     methods : str or sequence
         Coordination methods (default :data:`DEFAULT_METHODS`).
     selector : str or SelectorSpec
-        ``ssl``, ``msl1``, ``msl2``, ``rnd``, ``fixed:<method>`` or a method name.
+        ``ssl``, ``msl1``, ``msl2``, ``rnd``, ``fixed:<method>`` or a method name, or
+        ``policy:<m0>;<m1>;...`` (one method per state of :data:`STATE_LABELS`).
     beta, rho, gamma : float
         Learner parameters (thesis: 0.2, 0.8, 1.0).
     weight : float
@@ -457,6 +465,8 @@ class MazeConfig:
             )
         object.__setattr__(self, "selector", sel)
         labels = [m.label for m in self.methods]
+        if sel.kind == "policy":
+            sel.make(1, N_STATES, labels, None)  # validates the table
         if sel.kind == "fixed" and sel.method not in labels:
             raise LctInputError(
                 f"fixed method {sel.method!r} is not among the methods {', '.join(labels)}"
