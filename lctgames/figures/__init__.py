@@ -17,6 +17,7 @@ __all__ = ["FAMILIES", "make_family", "make_all"]
 FAMILIES = {
     "game_heatmap": "the -EI matrix measured from data as a heatmap, equilibria marked",
     "game_tree": "a small LCT game tree with information sets (thesis Figure 5.1 style)",
+    "population": "population-mix trajectories with 95% bands against the mean dynamics",
 }
 
 
