@@ -17,6 +17,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import os
 import random
 import resource
 import sys
@@ -34,15 +35,20 @@ GAME = MatrixGame.symmetric(
 )
 
 
-def rate_vectorized(learner, agents, rounds, replicates=1, seed=0, repeats=3):
-    """Best of ``repeats`` runs (the machine may be shared), in agent-updates/s."""
-    simulate(GAME, learner, agents=agents, rounds=2, replicates=replicates, seed=seed)
-    best = float("inf")
+def rate_vectorized(learner, agents, rounds, replicates=1, seed=0, repeats=3, pairing="auto"):
+    """Best of ``repeats`` runs (the machine may be shared), in agent-updates/s of wall
+    time, and the process CPU time per agent-update of that run."""
+    kw = dict(agents=agents, replicates=replicates, seed=seed, pairing=pairing)
+    simulate(GAME, learner, rounds=2, **kw)
+    best, cpu = float("inf"), float("nan")
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        simulate(GAME, learner, agents=agents, rounds=rounds, replicates=replicates, seed=seed)
-        best = min(best, time.perf_counter() - t0)
-    return agents * replicates * rounds / best
+        t0, c0 = time.perf_counter(), time.process_time()
+        simulate(GAME, learner, rounds=rounds, **kw)
+        wall, c = time.perf_counter() - t0, time.process_time() - c0
+        if wall < best:
+            best, cpu = wall, c
+    n = agents * replicates * rounds
+    return n / best, cpu / n
 
 
 def plain_python_q(A, agents, rounds, rho, gamma, beta, seed=0):
@@ -108,14 +114,24 @@ def main(argv=None) -> int:
     print(f"game: |M| = {GAME.shape[0]}, agents = {args.agents:,}, rounds = {args.rounds}")
     print("agent-updates per second; 'reference' is simulate_reference (per-agent Python")
     print("choice/pairing/update on numpy's bulk random draws, step-for-step equal)")
-    print(f"{'learner':32s} {'vectorized':>12s} {'reference':>12s} {'ratio':>7s}")
+    print(f"load average before: {os.getloadavg()[0]:.2f} (2 cores; other jobs slow this down)")
+    print(
+        f"{'learner':30s} {'pairing':8s} {'vectorized':>11s} {'cpu ns/upd':>10s} "
+        f"{'reference':>11s} {'ratio':>6s}"
+    )
     ok = True
+    q_vec = 0.0
     for label, learner in learners:
-        vec = rate_vectorized(learner, args.agents, args.rounds)
         loop = rate_loop(learner, args.loop_agents, args.loop_rounds)
-        print(f"{label:32s} {vec:12.3e} {loop:12.3e} {vec / loop:7.0f}")
-        if learner.name == "q":
-            q_vec, q_ref = vec, loop
+        for pairing in ("shuffle", "sort"):
+            vec, cpu = rate_vectorized(learner, args.agents, args.rounds, pairing=pairing)
+            shown = "sort+thr" if pairing == "sort" else pairing
+            print(
+                f"{label:30s} {shown:8s} {vec:11.3e} {cpu * 1e9:10.1f} {loop:11.3e} "
+                f"{vec / loop:6.0f}"
+            )
+            if learner.name == "q" and vec > q_vec:
+                q_vec, q_ref = vec, loop
     plain = rate_plain(args.loop_agents, args.loop_rounds)
     q_ratio = q_vec / plain
     print(
@@ -123,8 +139,8 @@ def main(argv=None) -> int:
         f"{plain:.3e}/s; vectorized / plain = {q_ratio:.0f}x "
         f"(vs reference {q_vec / q_ref:.0f}x)"
     )
-    batch = rate_vectorized(QLearner(), 100_000, args.rounds, replicates=10)
-    small = rate_vectorized(QLearner(), 10, 200, replicates=1)
+    batch = rate_vectorized(QLearner(), 100_000, args.rounds, replicates=10)[0]
+    small = rate_vectorized(QLearner(), 10, 200, replicates=1)[0]
     print(f"q, 10 replicates x 100,000 agents: {batch:.3e} agent-updates/s")
     print(f"q, 10 agents (overhead-bound):     {small:.3e} agent-updates/s")
 
@@ -132,6 +148,7 @@ def main(argv=None) -> int:
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     print(f"peak traced memory, q, {args.agents:,} agents: {peak / 2**20:.1f} MiB")
     print(f"max resident set size of this process:  {rss / 2**20:.1f} MiB")
+    print(f"load average after: {os.getloadavg()[0]:.2f}")
 
     checks = [
         ("q agent-updates/s >= 3e7", q_vec >= 3e7),

@@ -14,8 +14,13 @@ belief counts).  A round of play calls
   ``(replicates, agents)``), returning the realised actions and the greedy intentions
   (the method each agent currently rates best, before exploration);
 * ``update(ctx, state, agents, actions, rewards, opp_actions)`` for the agents that
-  were in a conflict (``agents`` are flat indices into ``state.reshape(-1, M)``, or
-  ``None`` for all).
+  were in a conflict (``agents`` are flat agent indices ``k * N + i``, or ``None`` for
+  all).
+
+The state arrays have shape ``(replicates, agents, methods)`` but are stored
+method-major (each method's values of all agents contiguous, see :func:`new_state`):
+the per-method passes of the choice kernels then read contiguous memory, which is
+several times faster than a reduction over a short last axis.
 
 A single uniform per agent drives the choice (inverse-CDF sampling; for ε-greedy
 ``u < β`` explores and ``u / β`` picks the random method), so the vectorized code and
@@ -65,6 +70,8 @@ __all__ = [
     "epsilon_greedy_choice",
     "boltzmann_choice",
     "softmax",
+    "new_state",
+    "planes",
 ]
 
 
@@ -148,14 +155,20 @@ def argmax_last(X: np.ndarray) -> np.ndarray:
 def sample_categorical(weights: np.ndarray, u: np.ndarray) -> np.ndarray:
     """Inverse-CDF draw from nonnegative ``weights`` (last axis) with uniforms ``u``.
 
-    Returns the first index ``k`` with ``cumsum(w)[k] > u * sum(w)``.
+    Returns the first index ``k`` with ``cumsum(w)[k] > u * sum(w)`` (the running sums
+    are accumulated left to right, as in the per-agent reference).
     """
-    cs = np.cumsum(weights, axis=-1)
-    thresh = u * cs[..., -1]
     m = weights.shape[-1]
+    total = weights[..., 0].copy()
+    for k in range(1, m):
+        total += weights[..., k]
+    thresh = u * total
     a = np.zeros(u.shape, dtype=action_dtype(m))
+    acc = weights[..., 0].copy()
     for k in range(m - 1):
-        a += cs[..., k] <= thresh
+        if k:
+            acc += weights[..., k]
+        a += acc <= thresh
     return a
 
 
@@ -243,8 +256,7 @@ class Context(NamedTuple):
         A lower bound of the rewards the reward model can produce (for the positive
         shift of Erev–Roth).
     rows : ndarray or None
-        ``arange(K * N) * M`` (flat offset of each agent's row), cached by the caller
-        for updates of the whole population.
+        ``arange(K * N)``, cached by the caller for updates of the whole population.
     """
 
     A: np.ndarray
@@ -283,13 +295,47 @@ def _favoured(init_mix, shape, rng) -> np.ndarray:
     return sample_categorical(np.broadcast_to(p, (*shape, p.size)), rng.random(shape))
 
 
-def _flat_update_index(ctx, agents, actions, m: int) -> np.ndarray:
+def new_state(shape, m: int, values=None) -> np.ndarray:
+    """A ``(*shape, m)`` float array stored method-major (``moveaxis(state, -1, 0)`` is
+    C-contiguous), optionally filled with ``values``."""
+    P = np.empty((m, *shape))
+    state = np.moveaxis(P, 0, -1)
+    if values is not None:
+        state[...] = values
+    return state
+
+
+def planes(state: np.ndarray) -> np.ndarray | None:
+    """The method-major storage ``(m, K * N)`` of a state (a view), or None when the
+    state is an ordinary C-ordered array (then ``state.reshape(-1, m)`` is the view)."""
+    P = np.moveaxis(state, -1, 0)
+    if P.flags.c_contiguous:
+        return P.reshape(P.shape[0], -1)
+    if not state.flags.c_contiguous:
+        raise ValueError("learner state must be C-ordered or allocated by new_state")
+    return None
+
+
+def _flat(state: np.ndarray):
+    """``(flat view, agent stride, method stride)`` of a state in either layout."""
+    P = planes(state)
+    if P is not None:
+        return P.reshape(-1), 1, P.shape[1]
+    return state.reshape(-1), state.shape[-1], 1
+
+
+def _flat_update_index(ctx, agents, actions, state):
+    """``(flat view, flat indices)`` of the (agent, action) pairs of an update."""
+    flat, sa, sm = _flat(state)
+    idx = np.multiply(actions, sm, dtype=np.intp)
     if agents is None:
         rows = ctx.rows
         if rows is None or rows.size != actions.size:
-            rows = np.arange(actions.size, dtype=np.intp) * m
-        return rows + actions
-    return agents * m + actions
+            rows = np.arange(actions.size, dtype=np.intp)
+        idx += rows if sa == 1 else rows * sa
+    else:
+        idx += agents if sa == 1 else agents * sa
+    return flat, idx
 
 
 @dataclass(frozen=True)
@@ -361,7 +407,7 @@ class QLearner:
             top = Qf[rows, cur.ravel()].copy()
             Qf[rows, cur.ravel()] = Qf[rows, fav.ravel()]
             Qf[rows, fav.ravel()] = top
-        return Q
+        return new_state(shape, m, Q)
 
     def choose(self, ctx: Context, state: np.ndarray, u: np.ndarray):
         if self.choice == "epsilon":
@@ -369,15 +415,14 @@ class QLearner:
         return boltzmann_choice(state, self.temperature, u)
 
     def update(self, ctx, state, agents, actions, rewards, opp_actions) -> None:
-        flat = state.reshape(-1)
-        idx = _flat_update_index(ctx, agents, actions, state.shape[-1])
+        flat, idx = _flat_update_index(ctx, agents, actions, state)
         q = np.take(flat, idx)
-        # q + rho * (r - gamma * q), in place (same rounding as the reference)
-        t = np.multiply(q, self.gamma)
-        np.subtract(rewards, t, out=t)
+        # q + rho * (r - gamma * q), in place (same rounding as the reference;
+        # gamma * q == q exactly when gamma == 1)
+        t = np.subtract(rewards, q) if self.gamma == 1.0 else rewards - self.gamma * q
         t *= self.rho
         t += q
-        np.put(flat, idx, t)
+        flat[idx] = t
 
     def ref_choose(self, ctx, row, u):
         if self.choice == "epsilon":
@@ -442,26 +487,27 @@ class ErevRoth:
         base = np.full(m, self.s0, dtype=float)
         if init_mix is not None:
             base = self.s0 * m * np.asarray(init_mix, dtype=float)
-        return np.broadcast_to(base, (*shape, m)).copy()
+        return new_state(shape, m, base)
 
     def choose(self, ctx, state, u):
         return sample_categorical(state, u), argmax_last(state)
 
     def update(self, ctx, state, agents, actions, rewards, opp_actions) -> None:
-        m = state.shape[-1]
-        flat = state.reshape(-1)
         if self.phi > 0.0:
             if agents is None:
                 state *= 1.0 - self.phi
             else:
-                rows = state.reshape(-1, m)
-                rows[agents] *= 1.0 - self.phi
-        idx = _flat_update_index(ctx, agents, actions, m)
+                P = planes(state)
+                if P is None:
+                    state.reshape(-1, state.shape[-1])[agents] *= 1.0 - self.phi
+                else:
+                    P[:, agents] *= 1.0 - self.phi
+        flat, idx = _flat_update_index(ctx, agents, actions, state)
         inc = np.subtract(rewards, ctx.low)
         inc += self.shift
         np.maximum(inc, 0.0, out=inc)
         inc += np.take(flat, idx)
-        np.put(flat, idx, inc)
+        flat[idx] = inc
 
     def ref_choose(self, ctx, row, u):
         return _ref_sample(row, u), _ref_argmax(row)
@@ -485,7 +531,17 @@ def _fp_init(ctx, shape, rng, init_mix, w0):
     g = rng.standard_gamma(np.broadcast_to(m * p, (*shape, m)))
     s = g.sum(axis=-1, keepdims=True)
     s[s == 0] = 1.0
-    return w0 * g / s
+    return new_state(shape, m, w0 * g / s)
+
+
+def _expected_payoffs(A: np.ndarray, C: np.ndarray) -> np.ndarray:
+    """``C @ A.T`` (payoff of each method against belief counts ``C``), method-major."""
+    PC = planes(C)
+    if PC is None:
+        return C @ A.T
+    V = new_state(C.shape[:-1], A.shape[0])
+    planes(V)[...] = A @ PC
+    return V
 
 
 @dataclass(frozen=True)
@@ -521,11 +577,11 @@ class FictitiousPlay:
         return _fp_init(ctx, shape, rng, init_mix, self.w0)
 
     def choose(self, ctx, state, u):
-        return epsilon_greedy_choice(state @ ctx.A.T, self.beta, u)
+        return epsilon_greedy_choice(_expected_payoffs(ctx.A, state), self.beta, u)
 
     def update(self, ctx, state, agents, actions, rewards, opp_actions) -> None:
-        idx = _flat_update_index(ctx, agents, opp_actions, state.shape[-1])
-        state.reshape(-1)[idx] += 1.0
+        flat, idx = _flat_update_index(ctx, agents, opp_actions, state)
+        flat[idx] += 1.0
 
     def _ref_values(self, ctx, row):
         m = len(row)
@@ -569,7 +625,7 @@ class StochasticFictitiousPlay(FictitiousPlay):
         return {"w0": self.w0, "temperature": self.temperature}
 
     def choose(self, ctx, state, u):
-        v = (state @ ctx.A.T) / state.sum(axis=-1, keepdims=True)
+        v = _expected_payoffs(ctx.A, state) / state.sum(axis=-1, keepdims=True)
         return boltzmann_choice(v, self.temperature, u)
 
     def ref_choose(self, ctx, row, u):

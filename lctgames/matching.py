@@ -25,6 +25,7 @@ anonymous matching of a large population); thesis §5.3.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -43,6 +44,8 @@ __all__ = [
     "simulate_reference",
     "tv_distance",
     "random_pairing",
+    "pairing_method",
+    "PAIRINGS",
 ]
 
 
@@ -257,45 +260,62 @@ class Trajectory:
 # Simulation.
 
 
-def random_pairing(rng: np.random.Generator, replicates: int, agents: int) -> np.ndarray:
-    """A uniformly random permutation of ``range(agents)`` per replicate, shape (K, N).
+PAIRINGS = ("auto", "shuffle", "sort")
 
-    Consecutive entries ``(perm[2j], perm[2j + 1])`` are the pairs of the round: every
-    perfect matching is equally likely.  The permutation is ``argsort`` of uniform
-    float64 keys (ties, which would be broken by index, have probability about
-    ``N**2 / 2**54`` per round).  Sorting releases the GIL, which lets
-    :func:`simulate` draw the next round's pairing in a second thread.
-    """
-    return np.argsort(rng.random((replicates, agents)), axis=1)
-
-
-# Below this many agents in all, the worker thread costs more than it saves.
+# From this many agents in all, "sort" pairings are drawn ahead in a worker thread.
 _THREAD_MIN = 50_000
 
 
-class _Pairings:
-    """Pairings drawn ahead, in a worker thread, from their own generator.
-
-    ``next()`` returns ``(perm, opp)``: the permutation and, when every agent is in a
-    conflict, each agent's opponent as a flat index (else None).
+def pairing_method(pairing: str, replicates: int, agents: int) -> str:
+    """Resolve ``"auto"`` to ``"shuffle"`` (exact and the least CPU work; ``"sort"``
+    only pays off when a second core is idle).  Never machine-dependent, so a seed
+    gives the same run everywhere.
     """
+    if pairing not in PAIRINGS:
+        raise LctInputError(f"pairing must be one of {', '.join(PAIRINGS)}, got {pairing!r}")
+    return "shuffle" if pairing == "auto" else pairing
 
-    def __init__(self, rng, K: int, N: int, full: bool, threaded: bool):
-        self.rng, self.K, self.N, self.full = rng, K, N, full
+
+def random_pairing(
+    rng: np.random.Generator, replicates: int, agents: int, method: str = "shuffle"
+) -> np.ndarray:
+    """A uniformly random permutation of ``range(agents)`` per replicate, shape (K, N).
+
+    Consecutive entries ``(perm[2j], perm[2j + 1])`` are the pairs of the round: every
+    perfect matching is equally likely.
+
+    ``method="shuffle"``: Fisher–Yates per row (``Generator.permuted``; exact, the
+    least work, but it holds the GIL).  ``method="sort"``: ``argsort`` of uniform
+    float64 keys (ties, broken by index, have probability about ``N**2 / 2**54`` per
+    round); sorting releases the GIL, so :func:`simulate` draws the next round's
+    pairing in a worker thread while the learners update (faster when a second core
+    is free).
+    """
+    if method == "sort":
+        return np.argsort(rng.random((replicates, agents)), axis=1)
+    return rng.permuted(
+        np.broadcast_to(np.arange(agents, dtype=np.intp), (replicates, agents)), axis=1
+    )
+
+
+class _Pairings:
+    """Pairings drawn from their own generator (ahead, in a worker thread, for
+    ``"sort"``).  ``next()`` returns the round's permutations as flat agent indices
+    ``k * N + i``, shape (K, N)."""
+
+    def __init__(self, rng, K: int, N: int, full: bool, method: str):
+        self.rng, self.K, self.N, self.full, self.method = rng, K, N, full, method
+        threaded = method == "sort" and K * N >= _THREAD_MIN and (os.cpu_count() or 1) > 1
         self.offsets = (np.arange(K, dtype=np.intp) * N)[:, None]
         self.rows = np.arange(K, dtype=np.intp)[:, None]
         self.pool = ThreadPoolExecutor(1) if threaded else None
         self.pending = self.pool.submit(self._make) if self.pool else None
 
     def _make(self):
-        perm = random_pairing(self.rng, self.K, self.N)
-        if not self.full:
-            return perm, None
-        opp = np.empty((self.K, self.N), dtype=np.intp)
-        first, second = perm[:, 0::2], perm[:, 1::2]
-        opp[self.rows, first] = second + self.offsets
-        opp[self.rows, second] = first + self.offsets
-        return perm, opp
+        perm = random_pairing(self.rng, self.K, self.N, self.method)
+        if self.K > 1:
+            perm += self.offsets  # flat agent indices
+        return perm
 
     def next(self):
         if self.pool is None:
@@ -374,6 +394,7 @@ def simulate(
     state_records: int = 200,
     progress: Callable[[int, int], None] | None = None,
     return_state: bool = False,
+    pairing: str = "auto",
 ):
     """Simulate ``replicates`` populations of learners under random anonymous matching.
 
@@ -401,6 +422,10 @@ def simulate(
         Called after every round (for a progress bar).
     return_state : bool
         Also return the final learner state array ``(K, N, M)``.
+    pairing : {"auto", "shuffle", "sort"}
+        How the random pairing is drawn (:func:`random_pairing`); ``"auto"`` is
+        ``"shuffle"``; ``"sort"`` draws the pairings in a worker thread from 50,000
+        agents on.  Different methods give different (equally valid) random streams.
 
     Returns
     -------
@@ -420,8 +445,7 @@ def simulate(
     state = learner.init_state(ctx, (K, N), rng, init_mix)
     full = n_pair == N
     if full:
-        ctx = ctx._replace(rows=np.arange(K * N, dtype=np.intp) * m)
-    offsets = (np.arange(K, dtype=np.intp) * N)[:, None]
+        ctx = ctx._replace(rows=np.arange(K * N, dtype=np.intp))
     stride = max(1, R // max(1, state_records))
 
     actions_rec = np.empty((R, K, m))
@@ -429,20 +453,27 @@ def simulate(
     payoff_rec = np.empty((R, K))
     s_rounds, s_rec = [], []
 
-    pairings = _Pairings(pair_rng, K, N, full, threaded=K * N >= _THREAD_MIN)
+    pairings = _Pairings(pair_rng, K, N, full, pairing_method(pairing, K, N))
     try:
         for t in range(R):
             u = rng.random((K, N))
             act, grd = learner.choose(ctx, state, u)
             z = rewards.noise((K, N), rng)
-            perm, opp_idx = pairings.next()
+            perm = pairings.next()
             if full:
+                # opponents' actions in agent order: gather along the permutation,
+                # swap within pairs, scatter back (cheaper than an opponent-index map)
+                pairs = perm.reshape(-1, 2)
+                acts_p = act.reshape(-1)[perm.reshape(-1)].reshape(-1, 2)
+                opp = np.empty_like(act)
+                opp_flat = opp.reshape(-1)
+                opp_flat[pairs[:, 0]] = acts_p[:, 1]
+                opp_flat[pairs[:, 1]] = acts_p[:, 0]
                 own = act
-                opp = act.reshape(-1)[opp_idx]
                 r = rewards.values(own, opp, z)
                 agents_idx = None
             else:
-                idx = perm[:, :n_pair] + offsets
+                idx = perm[:, :n_pair]
                 own = act.reshape(-1)[idx]
                 opp = own.reshape(K, n_pair // 2, 2)[:, :, ::-1].reshape(K, n_pair)
                 r = rewards.values(own, opp, None if z is None else z.reshape(-1)[idx])
@@ -488,6 +519,7 @@ def simulate_reference(
     conflict_fraction: float = 1.0,
     rewards=None,
     init_mix=None,
+    pairing: str = "auto",
 ):
     """Slow per-agent reference of :func:`simulate` (pure Python loops over agents).
 
@@ -517,7 +549,7 @@ def simulate_reference(
             for i in range(N):
                 act[k, i] = learner.ref_choose(ctx, rows[k][i], float(u[k, i]))[0]
         z = rewards.noise((K, N), rng)
-        perm = random_pairing(pair_rng, K, N)
+        perm = random_pairing(pair_rng, K, N, pairing_method(pairing, K, N))
         for k in range(K):
             for j in range(0, n_pair, 2):
                 a, b = int(perm[k, j]), int(perm[k, j + 1])

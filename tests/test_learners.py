@@ -186,3 +186,36 @@ def test_seed_zero_is_a_seed():
     a = simulate(HD, L, agents=40, rounds=5, seed=0)
     b = simulate(HD, L, agents=40, rounds=5, seed=0)
     np.testing.assert_array_equal(a.actions, b.actions)
+
+
+@pytest.mark.parametrize("pairing", ["sort", "shuffle"])
+def test_reference_equality_for_both_pairings(pairing):
+    L = FictitiousPlay(beta=0.2)
+    kw = dict(agents=24, rounds=12, replicates=2, seed=5, pairing=pairing)
+    _, ref = simulate_reference(RPS3, L, **kw)
+    _, vec = simulate(RPS3, L, return_state=True, **kw)
+    np.testing.assert_array_equal(vec, ref)
+
+
+@pytest.mark.parametrize("learner", LEARNERS, ids=lambda L: L.name)
+def test_method_major_and_c_ordered_states_update_alike(learner):
+    """The learners store states method-major; a plain C-ordered array of the same
+    values must choose and update identically."""
+    game = RPS3
+    ctx = Context(game, game.min())
+    rng = np.random.default_rng(4)
+    s1 = learner.init_state(ctx, (2, 9), rng)
+    s2 = np.ascontiguousarray(s1)
+    assert np.moveaxis(s1, -1, 0).flags.c_contiguous and s2.flags.c_contiguous
+    u = rng.random((2, 9))
+    a1, g1 = learner.choose(ctx, s1, u)
+    a2, g2 = learner.choose(ctx, s2, u)
+    np.testing.assert_array_equal(a1, a2)
+    np.testing.assert_array_equal(g1, g2)
+    agents = np.array([0, 3, 10, 17])
+    acts = a1.reshape(-1)[agents]
+    r = rng.random(4)
+    opp = acts[::-1].copy()
+    learner.update(ctx, s1, agents, acts, r, opp)
+    learner.update(ctx, s2, agents, acts, r, opp)
+    np.testing.assert_array_equal(s1, s2)
