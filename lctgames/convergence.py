@@ -43,6 +43,7 @@ __all__ = [
     "VERDICTS",
     "ConvergenceResult",
     "default_tolerance",
+    "settling_rounds",
     "expected_point",
     "mix_regret",
     "convergence_verdict",
@@ -250,6 +251,25 @@ def _mean_velocity(A, traj, learner, W) -> float | None:
     return None
 
 
+def settling_rounds(learner, m: int) -> tuple[int, int]:
+    """``(window, run)``: rounds a constant-step learner needs before a flat window
+    means a stationary state — the window must span the memory of an exploited
+    estimate (``1/ρ`` updates; ``1/φ`` for Erev–Roth with forgetting) and the run
+    must let a rarely explored estimate refresh (``M / (ρ β)`` rounds under ε-greedy).
+    ``(0, 0)`` for 1/t-step learners (judged by their mean-dynamics velocity).
+    """
+    name = getattr(learner, "name", "")
+    if name == "q":
+        w = math.ceil(1.0 / learner.rho)
+        if learner.choice == "epsilon" and learner.beta > 0:
+            return w, math.ceil(m / (learner.rho * learner.beta))
+        return w, w
+    if name == "erev-roth" and getattr(learner, "phi", 0.0) > 0:
+        w = math.ceil(1.0 / learner.phi)
+        return w, w
+    return 0, 0
+
+
 def _entered(dist: np.ndarray, tol: float) -> int | None:
     """First index after which every value of ``dist`` is <= tol (None if never)."""
     out = np.flatnonzero(dist > tol)
@@ -342,12 +362,15 @@ def convergence_verdict(
 
         learner = make_learner(info["learner"], **info.get("params", {}))
     velocity = _mean_velocity(A, traj, learner, W)
+    need_w, need_r = settling_rounds(learner, m) if learner is not None else (0, 0)
+    too_short = W < need_w or R < need_r
     dist_k = tv_distance(xk[:, None, :], profiles[None]) if len(sym) else np.zeros((K, 0))
     stationary = (
         window_range <= 2 * tol
         and drift <= tol / 2
         and state_drift <= tol / 2
         and (velocity is None or velocity <= tol)
+        and not too_short
     )
 
     rep_eq: list[int | None] = []
@@ -443,6 +466,11 @@ def convergence_verdict(
             )
         elif n_conv:
             evidence.append(f"only {n_conv} of {K} replicates converged")
+        if too_short:
+            evidence.append(
+                f"too short to judge this learner: a flat window must span {need_w} rounds "
+                f"(has {W}) and the run {need_r} rounds (has {R}) for its estimates to settle"
+            )
         if stationary and decreasing and not all_in:
             evidence.append(
                 "flat only because the step size falls like 1/t: the point is no rest point "

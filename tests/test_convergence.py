@@ -15,6 +15,7 @@ from lctgames.convergence import (
     default_tolerance,
     expected_point,
     mix_regret,
+    settling_rounds,
 )
 from lctgames.games import MatrixGame
 from lctgames.learners import ErevRoth, FictitiousPlay, QLearner, StochasticFictitiousPlay
@@ -188,3 +189,14 @@ def test_helpers():
     np.testing.assert_allclose(expected_point(HD.A, [2 / 3, 1 / 3], q), [2 / 3, 1 / 3])
     np.testing.assert_allclose(expected_point(PD.A, [0, 1], q), [0.15, 0.85])
     np.testing.assert_allclose(expected_point(PD.A, [0, 1], ErevRoth()), [0, 1])
+
+
+def test_too_short_a_run_is_not_judged_stationary():
+    # Q-learning with rho = 0.1, beta = 0.1 needs M/(rho beta) = 200 rounds before a
+    # rarely explored estimate has refreshed; 30 rounds cannot show a rest point.
+    assert settling_rounds(QLearner(rho=0.1, beta=0.1), 2) == (10, 200)
+    res, _, _ = check(HD, QLearner(rho=0.1, beta=0.1), agents=20_000, rounds=30, seed=1)
+    assert res.verdict == "not-converged"
+    assert any("too short" in e for e in res.evidence)
+    assert settling_rounds(ErevRoth(), 2) == (0, 0)
+    assert settling_rounds(ErevRoth(phi=0.01), 2) == (100, 100)
