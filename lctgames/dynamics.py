@@ -47,6 +47,7 @@ __all__ = [
     "erev_roth_mean_field",
     "rest_point",
     "learner_dynamics",
+    "simulation_mean_field",
 ]
 
 
@@ -279,3 +280,28 @@ def learner_dynamics(learner) -> tuple[str, dict]:
     if name in ("fp", "q"):
         return "best-response", {"beta": learner.beta}
     raise LctInputError(f"no mean dynamics known for learner {name!r}")
+
+
+def simulation_mean_field(traj, A, learner, low=None):
+    """The mean-field prediction for a simulated run, round by round, where one exists.
+
+    For Erev–Roth without forgetting this is :func:`erev_roth_mean_field` at the run's
+    rounds (from its initial mix); other learners have no round-time mean field here
+    (their mean dynamics live on another clock), so None.
+
+    Returns
+    -------
+    (DynamicsResult, float) or None
+        The prediction and the largest TV gap between it and the replicate-mean mix
+        after the first 10% of the rounds.
+    """
+    if getattr(learner, "name", "") != "erev-roth" or learner.phi != 0.0:
+        return None
+    init = traj.info.get("init_mix")
+    rounds = np.concatenate([[0.0], np.asarray(traj.rounds, float)])
+    mf = erev_roth_mean_field(A, rounds, s0=learner.s0, shift=learner.shift, low=low, init_mix=init)
+    mf = DynamicsResult(mf.kind, mf.t[1:], mf.x[1:], mf.params)
+    x = traj.actions.mean(axis=1)
+    start = len(x) // 10
+    gap = float(0.5 * np.abs(x[start:] - mf.x[start:]).sum(axis=1).max()) if len(x) else 0.0
+    return mf, gap

@@ -104,6 +104,7 @@ def test_events_with_ei_resampling_and_outputs(cli, events, tmp_path):
     assert code == 0, err
     d = json.loads(out)
     assert d["rewards"] == "EmpiricalEIRewards"
+    assert "mean_field_gap" not in d  # no round-time mean field for resampled EI
     assert len(d["methods"]) == len(d["final_mix"]) == 3
     assert d["verdict"] in ("converged", "converged-elsewhere", "not-converged")
     rows = list(csv.DictReader(out_csv.open()))
@@ -118,6 +119,24 @@ def test_events_with_ei_resampling_and_outputs(cli, events, tmp_path):
     assert code == 0, err
     j = json.loads(out_json.read_text())
     assert j["result"]["rounds"] == 20 and len(j["trajectory"]) == 20 * 4
+
+
+def test_erev_roth_reports_mean_field_gap(cli, hd):
+    code, out, err = cli(
+        "check",
+        hd,
+        "--learner",
+        "erev-roth",
+        "--s0",
+        20,
+        "--agents",
+        1000,
+        "--rounds",
+        300,
+        "--json",
+    )
+    assert code == 0, err
+    assert 0 <= json.loads(out)["mean_field_gap"] < 0.06
 
 
 def test_progress_bar_on_stderr(cli, hd):

@@ -124,3 +124,15 @@ def test_dynamics_bad_input():
         logit_dynamics(HD, [0.5, 0.5], [0, 1], 0.0)
     with pytest.raises(LctInputError, match="increasing"):
         replicator(HD, [0.5, 0.5], [1, 0])
+
+
+def test_simulation_mean_field_only_for_erev_roth():
+    from lctgames.dynamics import simulation_mean_field
+
+    L = ErevRoth(s0=30.0)
+    traj = simulate(HD, L, agents=1000, rounds=300, replicates=2, seed=1, init_mix=[0.3, 0.7])
+    mf, gap = simulation_mean_field(traj, HD, L)
+    assert mf.x.shape == (300, 2) and gap < 0.05
+    assert mf.x[0, 0] > 0.3  # starts from the run's initial mix, one round in
+    assert simulation_mean_field(traj, HD, QLearner()) is None
+    assert simulation_mean_field(traj, HD, ErevRoth(phi=0.1)) is None

@@ -176,8 +176,9 @@ def trajectory_text(traj, path: str, every: int, result: dict | None = None) -> 
     return buf.getvalue()
 
 
-def plot_trajectory(traj, result, path: str) -> None:
-    """Mix of each method over rounds (mean and range over replicates), equilibria dashed."""
+def plot_trajectory(traj, result, path: str, mean_field=None) -> None:
+    """Mix of each method over rounds (mean and range over replicates), greedy
+    intentions dotted, equilibria dashed, the mean-field prediction dash-dotted."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -191,9 +192,25 @@ def plot_trajectory(traj, result, path: str) -> None:
         x = traj.actions[:, :, j]
         (line,) = ax.plot(t, x.mean(axis=1), label=f"{m} (realised)", lw=1.2)
         ax.fill_between(t, x.min(axis=1), x.max(axis=1), color=line.get_color(), alpha=0.2, lw=0)
-        ax.plot(t, traj.greedy[:, :, j].mean(axis=1), color=line.get_color(), lw=0.8, ls=":")
+        ax.plot(
+            t,
+            traj.greedy[:, :, j].mean(axis=1),
+            color=line.get_color(),
+            lw=0.8,
+            ls=":",
+            label=f"{m} (greedy intention)",
+        )
         for p in traj.equilibria:
             ax.axhline(p[j], color=line.get_color(), ls="--", lw=0.6, alpha=0.6)
+        if mean_field is not None:
+            ax.plot(
+                mean_field.t,
+                mean_field.x[:, j],
+                color="k",
+                ls="-.",
+                lw=0.8,
+                label="mean field" if j == 0 else None,
+            )
     ax.set_xlabel("round")
     ax.set_ylabel("share of the population")
     ax.set_ylim(-0.02, 1.02)
@@ -245,12 +262,19 @@ def run(args) -> int:
             init_mix=init,
             progress=lambda done, total: bar.update(),
         )
+    from lctgames.dynamics import simulation_mean_field
+
     every = args.every or max(1, args.rounds // 2000)
     data = res.to_dict()
+    mf = None
+    if rewards.__class__.__name__ == "MatrixRewards" and not args.noise:
+        found = simulation_mean_field(traj, game.A, learner, low=rewards.low)
+        if found is not None:
+            mf, data["mean_field_gap"] = found
     if args.out:
         atomic_write_text(args.out, trajectory_text(traj, args.out, every, data))
     if args.plot:
-        plot_trajectory(traj, res, args.plot)
+        plot_trajectory(traj, res, args.plot, mf)
 
     if args.json:
         out = {
@@ -282,6 +306,11 @@ def run(args) -> int:
         + (", EI resampled per cell" if args.resample_ei else "")
     )
     print(res.summary())
+    if "mean_field_gap" in data:
+        print(
+            "mean-field (replicator in round time) prediction vs simulated mix: largest "
+            f"gap {data['mean_field_gap']:.3g} (TV) after the first 10% of rounds"
+        )
     if args.out:
         print(f"trajectory written to {args.out}")
     if args.plot:
