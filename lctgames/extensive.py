@@ -114,6 +114,8 @@ __all__ = [
     "build_tree",
     "expected_payoffs",
     "stationary_behaviour",
+    "best_response",
+    "tree_regret",
     "stationary_payoffs",
     "induced_matrix",
     "path_payoffs",
@@ -1255,6 +1257,91 @@ def expected_payoffs(tree: GameTree, sigma: Any) -> np.ndarray:
     return reach[leaves] @ tree.payoffs[leaves]
 
 
+def _reach_without(tree: GameTree, sigma: np.ndarray, player: int) -> np.ndarray:
+    """Reach probabilities counting everyone's moves except ``player``'s."""
+    reach = np.empty(tree.n_nodes)
+    reach[0] = 1.0
+    if tree.n_nodes == 1:
+        return reach
+    par = tree.parent[1:]
+    pl = tree.player[par]
+    iset = np.where(pl >= 0, tree.infoset[par], 0)
+    step = np.where(
+        pl >= 0, sigma[iset, np.minimum(tree.action[1:], sigma.shape[1] - 1)], tree.edge_prob[1:]
+    )
+    step = np.where(pl == player, 1.0, step)
+    off = tree.level_offsets
+    for d in range(1, len(off) - 1):
+        lo, hi = off[d], off[d + 1]
+        reach[lo:hi] = reach[tree.parent[lo:hi]] * step[lo - 1 : hi - 1]
+    return reach
+
+
+def best_response(tree: GameTree, sigma: Any, player: int) -> tuple[float, np.ndarray]:
+    """A pure best response of ``player`` to the others' behaviour strategies in ``sigma``.
+
+    Bottom-up over the levels: at the player's information set ``I`` the action
+    maximizing ``Σ_{h ∈ I} π_{-i}(h) v(h·a)`` (the others' reach probability times the
+    continuation value) is chosen; with perfect recall this is a best response.
+
+    Returns
+    -------
+    (value, sigma_br)
+        The player's expected payoff when best-responding, and ``sigma`` with the
+        player's rows replaced by the pure best response.
+    """
+    sig = _check_sigma(tree, sigma)
+    if not 0 <= player < len(tree.players):
+        raise LctInputError(f"player must be in 0..{len(tree.players) - 1}, got {player}")
+    width = sig.shape[1]
+    reach_o = _reach_without(tree, sig, player)
+    v = tree.payoffs[:, player].astype(float).copy()
+    best = np.zeros(tree.n_infosets, dtype=np.int64)
+    off = tree.level_offsets
+    for d in range(len(off) - 3, -1, -1):
+        lo, hi, nxt = off[d], off[d + 1], off[d + 2]
+        nodes = np.arange(lo, hi)
+        inner = tree.n_children[lo:hi] > 0
+        if not inner.any():
+            continue
+        kids = np.arange(hi, nxt)
+        par = tree.parent[kids]
+        ppl = tree.player[par]
+        own = ppl == player
+        # others' and chance nodes: expectation over their moves
+        step = np.where(
+            ppl >= 0,
+            sig[np.where(ppl >= 0, tree.infoset[par], 0), np.minimum(tree.action[kids], width - 1)],
+            tree.edge_prob[kids],
+        )
+        contrib = np.where(own, 0.0, step * v[kids])
+        v[lo:hi][inner] = np.add.reduceat(contrib, tree.first_child[nodes[inner]] - hi)
+        if own.any():
+            key = tree.infoset[par[own]] * width + tree.action[kids[own]]
+            score = np.bincount(
+                key, weights=reach_o[par[own]] * v[kids[own]], minlength=tree.n_infosets * width
+            ).reshape(-1, width)
+            nact = np.array([len(a) for a in tree.infoset_actions])
+            score = np.where(np.arange(width)[None, :] < nact[:, None], score, -np.inf)
+            isets = np.unique(tree.infoset[par[own]])
+            best[isets] = np.argmax(score[isets], axis=1)
+            mine = np.flatnonzero(tree.player[lo:hi] == player) + lo
+            v[mine] = v[tree.first_child[mine] + best[tree.infoset[mine]]]
+    out = sig.copy()
+    rows = np.flatnonzero(tree.infoset_player == player)
+    out[rows] = 0.0
+    out[rows, best[rows]] = 1.0
+    return float(v[0]), out
+
+
+def tree_regret(tree: GameTree, sigma: Any) -> np.ndarray:
+    """Per player, the gain from a best response in the extensive game (0 at a Nash
+    equilibrium of the tree)."""
+    sig = _check_sigma(tree, sigma)
+    u = expected_payoffs(tree, sig)
+    return np.array([best_response(tree, sig, i)[0] - u[i] for i in range(len(tree.players))])
+
+
 def stationary_behaviour(tree: GameTree, p: Any, q: Any) -> np.ndarray:
     """The behaviour profile where robot 1 plays ``p`` and robot 2 ``q`` at every infoset."""
     p = np.asarray(p, dtype=float)
@@ -1388,6 +1475,11 @@ class ReductionReport:
     equilibria_tree, equilibria_reduced : EquilibriumSet or None
         From :func:`lctgames.equilibria.nash_equilibria` (None if unavailable).
     equilibria_changed : bool
+    extensive_regrets : list of (str, Equilibrium, ndarray)
+        When a tree was given: for each equilibrium of the K·u game ("K*u") and of the
+        tree's stationary game ("tree"), the per-robot regret of playing it stationarily
+        in the extensive game (:func:`tree_regret`; 0 means it is a Nash equilibrium of
+        the tree, where robots could also play non-stationary strategies).
     """
 
     model: CycleModel
@@ -1407,6 +1499,7 @@ class ReductionReport:
     unmatched_tree: list
     unmatched_reduced: list
     source: str
+    extensive_regrets: list = field(default_factory=list)
 
     @property
     def max_abs_difference(self) -> float:
@@ -1472,6 +1565,19 @@ class ReductionReport:
                 for eq in eqs:
                     p, q = np.round(eq.p, 4).tolist(), np.round(eq.q, 4).tolist()
                     lines.append(f"    {label}: p = {p}, q = {q}")
+        if self.extensive_regrets:
+            lines.append("  stationary play in the extensive game (regret of a best response):")
+            scale = max(1.0, float(np.abs(self.tree_game.A).max()))
+            for label, eq, reg in self.extensive_regrets:
+                p, q = np.round(eq.p, 4).tolist(), np.round(eq.q, 4).tolist()
+                verdict = (
+                    "an equilibrium of the tree"
+                    if reg.max() <= 1e-9 * scale
+                    else "NOT an equilibrium of the tree"
+                )
+                lines.append(
+                    f"    {label} p = {p}, q = {q}: regret {reg[0]:.4g}, {reg[1]:.4g} ({verdict})"
+                )
         lines.append(
             "  EQUILIBRIA CHANGE: the reduction does not preserve the equilibria"
             if self.equilibria_changed
@@ -1557,6 +1663,13 @@ def reduction_check(
         un_t = _match(eq_t.equilibria, eq_r.equilibria, tol)
         un_r = _match(eq_r.equilibria, eq_t.equilibria, tol)
         changed = changed or bool(un_t or un_r)
+    regrets = []
+    if tree is not None and eq_t is not None:
+        for label, eqs in (("K*u", eq_r), ("tree", eq_t)):
+            for eq in eqs.equilibria:
+                regrets.append(
+                    (label, eq, tree_regret(tree, stationary_behaviour(tree, eq.p, eq.q)))
+                )
     return ReductionReport(
         model=model,
         horizon=T,
@@ -1575,6 +1688,7 @@ def reduction_check(
         unmatched_tree=un_t,
         unmatched_reduced=un_r,
         source=source,
+        extensive_regrets=regrets,
     )
 
 

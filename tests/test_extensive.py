@@ -421,3 +421,52 @@ def test_model_from_events_schedule_matches_loop():
     assert rep.basis == stationary.name or rep.basis == "given stationary model"
     with pytest.raises(LctInputError, match="schedule"):
         model_from_events(log, schedule=0)
+
+
+# ----------------------------------------------------------------------------- regret
+
+
+def test_best_response_beats_every_pure_deviation_and_regret_nonnegative():
+    from lctgames.extensive import best_response, tree_regret
+
+    rng = np.random.default_rng(8)
+    model = random_model(rng, 2, schedule=2, symmetric=False)
+    tree = build_tree(model, 6.0)
+    sigma = rng.dirichlet([1, 1], size=tree.n_infosets)
+    for player in (0, 1):
+        value, br = best_response(tree, sigma, player)
+        assert value == pytest.approx(expected_payoffs(tree, br)[player])
+        # no pure strategy of this player does better (enumerate all of them)
+        rows = np.flatnonzero(tree.infoset_player == player)
+        for choice in itertools.product(range(2), repeat=rows.size):
+            s = sigma.copy()
+            s[rows] = np.eye(2)[list(choice)]
+            assert expected_payoffs(tree, s)[player] <= value + 1e-12
+    assert np.all(tree_regret(tree, sigma) >= -1e-12)
+
+
+def test_equal_cycle_lengths_make_stationary_payoffs_bilinear():
+    # K is the same in every cell: E[payoff] = p^T (K u) q
+    rng = np.random.default_rng(6)
+    act = rng.uniform(0.1, 0.9, (3, 3))
+    model = CycleModel.symmetric("abc", act, 1.0 - act, rng.uniform(0, 0.2, (3, 3)))
+    tree = build_tree(model, 3.0)
+    G = induced_matrix(tree)
+    p, q = rng.dirichlet(np.ones(3)), rng.dirichlet(np.ones(3))
+    np.testing.assert_allclose(stationary_payoffs(tree, p, q), G.payoffs(p, q), rtol=1e-12)
+
+
+def test_unequal_cycles_break_bilinearity_and_mixed_reduced_equilibrium():
+    # exact reduction (T a multiple of every cycle), yet the mixed equilibrium of K*u is
+    # not an equilibrium of the tree: mixing makes the number of conflicts random
+    L = np.array([[1.0, 2.0], [2.0, 1.0]])
+    act = np.array([[0.8, 0.2], [0.2, 0.7]])  # anti-coordination: a mixed equilibrium
+    model = CycleModel.symmetric(["x", "y"], act, L - act, np.zeros((2, 2)))
+    tree = build_tree(model, 4.0)
+    rep = reduction_check(model, 4.0, tree=tree)
+    assert rep.max_abs_difference < 1e-12
+    mixed = [r for lab, e, r in rep.extensive_regrets if lab == "K*u" and not e.pure]
+    pure = [r for lab, e, r in rep.extensive_regrets if lab == "K*u" and e.pure]
+    assert mixed and max(r.max() for r in mixed) > 1e-3
+    assert pure and max(r.max() for r in pure) < 1e-12
+    assert "NOT an equilibrium of the tree" in rep.summary()

@@ -200,3 +200,25 @@ def test_lct_games_solved_by_gambit_agree():
         assert compare_with_gambit(game, "enummixed").agree
     # the tree's game is Hawk-Dove-like: Gambit also finds three equilibria
     assert len(gambit_equilibria(rep.tree_game)) == 3
+
+
+@pytest.mark.parametrize("observed,horizon", [(False, 5.0), (True, 2.8)])
+def test_tree_regret_equals_gambit_max_regret(observed, horizon):
+    from lctgames.extensive import tree_regret
+
+    tree = build_tree(model(1, seed=3), horizon, observed=observed)
+    g = to_pygambit(tree)
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        sigma = rng.dirichlet([1.0, 1.0], size=tree.n_infosets)
+        prof = _sigma_to_gambit(tree, g, sigma)
+        assert tree_regret(tree, sigma).max() == pytest.approx(prof.max_regret(), rel=1e-9)
+    # Gambit's own equilibrium of the tree has zero regret by our computation
+    eq = gbt.nash.lcp_solve(g, rational=False).equilibria[0]
+    sigma = np.zeros((tree.n_infosets, 2))
+    for p_idx, player in enumerate(g.players):
+        ids = np.flatnonzero(tree.infoset_player == p_idx)
+        for iset in player.infosets:
+            sigma[ids[_local(iset)]] = [float(eq[a]) for a in iset.actions]
+    sigma /= sigma.sum(axis=1, keepdims=True)
+    assert tree_regret(tree, sigma).max() < 1e-9
