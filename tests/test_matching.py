@@ -290,3 +290,22 @@ def test_large_population_runs_threaded_and_reproducibly():
     b = simulate(HD, QLearner(), agents=60_000, rounds=3, seed=9)
     np.testing.assert_array_equal(a.actions, b.actions)
     np.testing.assert_array_equal(a.greedy, b.greedy)
+
+
+def test_hawk_dove_boltzmann_q_approaches_the_logit_qre_as_rho_shrinks():
+    """Boltzmann Q-learning (temperature T = 0.1): every method keeps being played, so as
+    rho -> 0 each Q value tracks its expected payoff and the rest point is the logit QRE
+    at T (which itself tends to the NE as T -> 0, see test_dynamics).  Finite rho adds
+    noise whose bias shrinks with rho."""
+    from lctgames.dynamics import rest_point
+
+    T = 0.1
+    qre = rest_point(HD, [X_STAR, 1 - X_STAR], "logit", temperature=T)[0]
+    assert 0.6 < qre < X_STAR
+    err = {}
+    for rho, rounds in ((0.02, 2500), (0.005, 6000)):
+        L = QLearner(rho=rho, choice="boltzmann", temperature=T)
+        traj = simulate(HD, L, agents=1000, rounds=rounds, replicates=2, seed=6)
+        err[rho] = abs(traj.actions[-rounds // 5 :, :, 0].mean() - qre)
+    assert err[0.005] < 0.5 * err[0.02]
+    assert err[0.005] < sampling_band(qre, 1000)
