@@ -3,8 +3,9 @@
 For |M| = 3 and horizons of 4, 5 and 6 conflicts (about 10^4, 10^5 and 10^6 nodes) it
 prints the vectorized builder's rate (nodes per second), the time to evaluate all n²
 stationary pure profiles (one pass over the tree, and through the general behaviour-
-profile evaluator once per profile), the time of one mixed stationary profile, and the
-.efg writing rate.  The baseline, run in the same process, is the plain recursive Python
+profile evaluator once per profile), the time of one mixed stationary profile, of both
+robots' best responses to it (its regret in the extensive game), and the .efg writing
+rate.  The baseline, run in the same process, is the plain recursive Python
 builder (:func:`lctgames.extensive.reference_tree`, one dict per node) and a Python loop
 over its leaves for the same evaluations, on the sizes given by ``--baseline-up-to``.
 
@@ -26,6 +27,7 @@ from lctgames.extensive import (
     reference_tree,
     stationary_behaviour,
     stationary_payoffs,
+    tree_regret,
 )
 from lctgames.interop import efg_text
 
@@ -93,10 +95,11 @@ def bench_size(model, k, p, q, repeat, baseline) -> str:
     t_mixed, mixed = best_of(lambda: stationary_payoffs(tree, p, q), repeat)
     t_efg, text = best_of(lambda: efg_text(tree), 1)
     size = len(text) / 1e6
+    t_reg, _ = best_of(lambda: tree_regret(tree, stationary_behaviour(tree, p, q)), repeat)
     line = (
         f"{k:>2} {tree.n_nodes:>9} {t_build * 1e3:>7.1f}ms {tree.n_nodes / t_build:>10.3g} "
         f"{t_pass * 1e3:>15.2f}ms {t_eval * 1e3:>13.1f}ms {t_mixed * 1e3:>7.1f}ms "
-        f"{size / t_efg:>9.1f}"
+        f"{t_reg * 1e3:>7.1f}ms {size / t_efg:>9.1f}"
     )
     if not baseline:
         return line + " | (baseline skipped)"
@@ -132,8 +135,8 @@ def main(argv=None) -> None:
     print(f"|M| = {n}, cycle length 1, horizon T = k conflicts; best of {args.repeat}")
     head = (
         f"{'k':>2} {'nodes':>9} {'build':>9} {'nodes/s':>10} {'pure n² (1 pass)':>17} "
-        f"{'pure n² (eval)':>15} {'mixed':>9} {'efg MB/s':>9} | {'py build':>9} {'ratio':>7} "
-        f"{'py pure':>9} {'ratio':>7} {'py mixed':>9} {'ratio':>7}"
+        f"{'pure n² (eval)':>15} {'mixed':>9} {'regret':>9} {'efg MB/s':>9} | "
+        f"{'py build':>9} {'ratio':>7} {'py pure':>9} {'ratio':>7} {'py mixed':>9} {'ratio':>7}"
     )
     print(head)
     for k in (int(s) for s in args.conflicts.split(",")):

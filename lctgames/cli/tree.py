@@ -204,6 +204,10 @@ def run(args) -> int:
                         [model.methods[i], model.methods[j]] for i, j in rep.pure_reduced
                     ],
                     "equilibria_changed": rep.equilibria_changed,
+                    "extensive_regrets": [
+                        {"from": label, "p": eq.p, "q": eq.q, "regret": reg}
+                        for label, eq, reg in rep.extensive_regrets
+                    ],
                 },
                 "notes": notes,
             }
