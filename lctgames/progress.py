@@ -131,3 +131,19 @@ class Progress:
         sys.stderr.write("\r" + text.ljust(self._last_len))
         self._last_len = len(text)
         sys.stderr.flush()
+
+
+def fraction_bar(label: str, enabled: bool | None = None, steps: int = 1000):
+    """A progress callback taking the fraction done (0..1), drawn as a :class:`Progress`.
+
+    For simulators that report progress as a fraction (``progress=fraction_bar("maze")``).
+    The bar's line ends when the fraction reaches 1.
+    """
+    bar = Progress(steps, label, enabled)
+
+    def update(frac: float) -> None:
+        bar.update(int(round(min(max(frac, 0.0), 1.0) * steps)) - bar.done)
+        if frac >= 1.0:
+            bar.close()
+
+    return update

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import sys
 import time
 
 from lctgames.errors import LctInputError
@@ -18,28 +17,6 @@ DESCRIPTION = (
     "method name (fixed). Every conflict becomes one event-log row with its state (feeds "
     "'lctgames build')."
 )
-
-
-class ProgressBar:
-    """A one-line text progress bar on stderr (shown when ``enabled``)."""
-
-    def __init__(self, label: str, enabled: bool, width: int = 30):
-        self.label, self.enabled, self.width = label, enabled, width
-        self.t0 = time.perf_counter()
-        self.last = -1
-
-    def __call__(self, frac: float) -> None:
-        if not self.enabled:
-            return
-        k = int(round(frac * self.width))
-        if k == self.last and frac < 1.0:
-            return
-        self.last = k
-        el = time.perf_counter() - self.t0
-        bar = "#" * k + "-" * (self.width - k)
-        end = "\n" if frac >= 1.0 else ""
-        print(f"\r{self.label} [{bar}] {frac:4.0%} {el:5.1f} s", end=end, file=sys.stderr)
-        sys.stderr.flush()
 
 
 def register(sub) -> None:
@@ -112,14 +89,16 @@ def run(args) -> int:
         gamma=args.gamma,
         weight=args.weight,
     )
-    show = args.progress or sys.stderr.isatty()
+    from lctgames.progress import fraction_bar
+
+    show = True if args.progress else None
     t0 = time.perf_counter()
     res = simulate_maze(
         cfg,
         args.trials,
         seed=args.seed,
         record_events=bool(args.out),
-        progress=ProgressBar("maze", show),
+        progress=fraction_bar("maze", show),
     )
     wall = time.perf_counter() - t0
     if args.out:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import sys
 import time
 
 from lctgames.errors import LctInputError
@@ -52,8 +51,8 @@ def run(args) -> int:
     import numpy as np
 
     from lctgames.cli.common import print_json
-    from lctgames.cli.maze import ProgressBar
     from lctgames.events import write_events
+    from lctgames.progress import fraction_bar
     from lctgames.sim.paths import PathConfig, congestion_equilibria, path_events, simulate_paths
 
     if args.reps < 1:
@@ -70,9 +69,9 @@ def run(args) -> int:
         rho=args.rho,
         gamma=args.gamma,
     )
-    show = args.progress or sys.stderr.isatty()
+    show = True if args.progress else None
     t0 = time.perf_counter()
-    res = simulate_paths(cfg, args.reps, seed=args.seed, progress=ProgressBar("paths", show))
+    res = simulate_paths(cfg, args.reps, seed=args.seed, progress=fraction_bar("paths", show))
     eq = congestion_equilibria(cfg)
     wall = time.perf_counter() - t0
     if args.out:
