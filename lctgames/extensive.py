@@ -884,8 +884,7 @@ class GameTree:
             or np.any(parent[1:] >= np.arange(1, N))
         ):
             raise ValueError("parent must start with -1 (root) and satisfy 0 <= parent[i] < i")
-        depth = np.zeros(N, dtype=np.int64)
-        # parents precede children, so one pass over levels (found below) fixes depths
+        # parents are non-decreasing in breadth-first order: children are contiguous
         if N > 1:
             if np.any(np.diff(parent[1:]) < 0):
                 raise ValueError("nodes must be in breadth-first order (children contiguous)")
@@ -897,6 +896,7 @@ class GameTree:
         else:
             fc = np.full(1, -1, dtype=np.int64)
             nc = np.zeros(1, dtype=np.int64)
+        # level d+1 is the children of level d, contiguous right after it
         offsets = [0, 1]
         lo, hi = 0, 1
         while hi < N:
@@ -906,7 +906,6 @@ class GameTree:
             nxt = int(kids[-1] + nc[lo:hi][fc[lo:hi] >= 0][-1])
             if int(kids[0]) != hi:
                 raise ValueError("nodes must be sorted by depth (breadth-first order)")
-            depth[hi:nxt] = len(offsets) - 1
             lo, hi = hi, nxt
             offsets.append(hi)
         if hi != N:
@@ -1049,6 +1048,29 @@ def _first_appearance_ids(keys: np.ndarray) -> tuple[np.ndarray, int]:
     return rank[inv.ravel()], int(first.size)
 
 
+def _cycle_outcome(model: CycleModel, j: int, R: np.ndarray, eps: float):
+    """Payoffs of the cycle at conflict ``j`` with time ``R`` left before ``T``.
+
+    ``R`` broadcasts against ``(n, n)``; returns ``(u, complete)`` with ``u`` of shape
+    ``R.shape[:-2] + (2, n, n)``: the full cycle's payoff where it fits
+    (``R >= L − eps``), else the truncated one (module docstring, *Truncation*).
+    """
+    s = min(j, model.n_schedule - 1)
+    L = model.cycle_length[s]
+    complete = np.broadcast_to(R >= L - eps, np.broadcast_shapes(np.shape(R), L.shape))
+    lead = complete.shape[:-2]
+    u = np.broadcast_to(model.cycle_payoffs(j), (*lead, 2, *L.shape))
+    if complete.all():
+        return u, complete
+    act, pas, cst = model.active[s], model.passive[s], model.cost[s]
+    Rb = np.asarray(R)[..., None, :, :]
+    frac = np.where(act > 0, np.minimum(act, Rb) / np.where(act > 0, act, 1.0), 1.0)
+    pas_eff = np.clip(Rb - act, 0.0, pas)
+    gain_eff = np.where(pas_eff > 0, model.gain_scale[s] * np.asarray(model.gain(pas_eff)), 0.0)
+    partial = gain_eff - model.weight * cst * frac
+    return np.where(complete[..., None, :, :], u, partial), complete
+
+
 def build_tree(
     model: CycleModel,
     horizon: float,
@@ -1087,7 +1109,6 @@ def build_tree(
     T = _check_horizon(horizon)
     n = model.n
     eps = _CLOCK_EPS * T
-    w = model.weight
     # per-level pieces, concatenated at the end
     P, A, PL, IS, U, TM, CF = (
         [np.array([-1])],
@@ -1130,21 +1151,9 @@ def build_tree(
         n_inf += c2
         n_nodes += F * n
         # outcome nodes (k, a, b): the cycle of joint choice (a, b) is played
-        s = min(j, model.n_schedule - 1)
-        L = model.cycle_length[s]
+        L = model.cycle_length[min(j, model.n_schedule - 1)]
         R = T - t
-        u = np.broadcast_to(model.cycle_payoffs(j), (F, 2, n, n))
-        complete = R[:, None, None] >= L[None] - eps
-        if not complete.all():
-            act, pas, cst = model.active[s], model.passive[s], model.cost[s]
-            Rb = R[:, None, None, None]
-            frac = np.where(act > 0, np.minimum(act, Rb) / np.where(act > 0, act, 1.0), 1.0)
-            pas_eff = np.clip(Rb - act, 0.0, pas)
-            gain_eff = np.where(
-                pas_eff > 0, model.gain_scale[s] * np.asarray(model.gain(pas_eff)), 0.0
-            )
-            partial = gain_eff - w * cst * frac
-            u = np.where(complete[:, None], u, partial)
+        u, complete = _cycle_outcome(model, j, R[:, None, None], eps)
         t_next = t[:, None, None] + L[None]
         live = (complete & (R[:, None, None] - L[None] > eps)).ravel()
         cum_next = (cum[:, :, None, None] + u).transpose(0, 2, 3, 1).reshape(F * n * n, 2)
@@ -1401,17 +1410,9 @@ def path_payoffs(model: CycleModel, horizon: float) -> tuple[np.ndarray, np.ndar
     live = np.ones((n, n), dtype=bool)
     j = 0
     while live.any():
-        s = min(j, model.n_schedule - 1)
-        L = model.cycle_length[s]
+        L = model.cycle_length[min(j, model.n_schedule - 1)]
         R = T - t
-        complete = R >= L - eps
-        u = model.cycle_payoffs(j)
-        act, pas, cst = model.active[s], model.passive[s], model.cost[s]
-        frac = np.where(act > 0, np.minimum(act, R) / np.where(act > 0, act, 1.0), 1.0)
-        pas_eff = np.clip(R - act, 0.0, pas)
-        part = np.where(pas_eff > 0, model.gain_scale[s] * np.asarray(model.gain(pas_eff)), 0.0)
-        part = part - model.weight * cst * frac
-        u = np.where(complete, u, part)
+        u, complete = _cycle_outcome(model, j, R, eps)
         total += np.where(live, u, 0.0)
         count += live
         live = live & complete & (R - L > eps)

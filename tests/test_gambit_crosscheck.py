@@ -85,6 +85,16 @@ def _local(iset) -> int:
     return int(iset.label.rsplit(" ", 1)[1]) - 1
 
 
+def _sigma_from_gambit(tree, g, eq):
+    """Our behaviour-profile array from a pygambit behaviour profile."""
+    sigma = np.zeros((tree.n_infosets, 2))
+    for p_idx, player in enumerate(g.players):
+        ids = np.flatnonzero(tree.infoset_player == p_idx)
+        for iset in player.infosets:
+            sigma[ids[_local(iset)]] = [float(eq[a]) for a in iset.actions]
+    return sigma / sigma.sum(axis=1, keepdims=True)
+
+
 def _sigma_to_gambit(tree, g, sigma):
     prof = g.mixed_behavior_profile(rational=False)
     for p_idx, player in enumerate(g.players):
@@ -110,12 +120,7 @@ def test_gambit_tree_equilibrium_evaluated_by_lctgames():
     tree = build_tree(model(1, seed=2), 3.5)
     g = to_pygambit(tree)
     eq = gbt.nash.lcp_solve(g, rational=False).equilibria[0]
-    sigma = np.zeros((tree.n_infosets, 2))
-    for p_idx, player in enumerate(g.players):
-        ids = np.flatnonzero(tree.infoset_player == p_idx)
-        for iset in player.infosets:
-            sigma[ids[_local(iset)]] = [float(eq[a]) for a in iset.actions]
-    sigma /= sigma.sum(axis=1, keepdims=True)
+    sigma = _sigma_from_gambit(tree, g, eq)
     np.testing.assert_allclose(
         expected_payoffs(tree, sigma), [eq.payoff(p) for p in g.players], rtol=1e-9
     )
@@ -215,10 +220,5 @@ def test_tree_regret_equals_gambit_max_regret(observed, horizon):
         assert tree_regret(tree, sigma).max() == pytest.approx(prof.max_regret(), rel=1e-9)
     # Gambit's own equilibrium of the tree has zero regret by our computation
     eq = gbt.nash.lcp_solve(g, rational=False).equilibria[0]
-    sigma = np.zeros((tree.n_infosets, 2))
-    for p_idx, player in enumerate(g.players):
-        ids = np.flatnonzero(tree.infoset_player == p_idx)
-        for iset in player.infosets:
-            sigma[ids[_local(iset)]] = [float(eq[a]) for a in iset.actions]
-    sigma /= sigma.sum(axis=1, keepdims=True)
+    sigma = _sigma_from_gambit(tree, g, eq)
     assert tree_regret(tree, sigma).max() < 1e-9
