@@ -1249,7 +1249,6 @@ def equilibria_random_task(params: dict, seed: int) -> dict:
 
 
 # Tasks of modules built elsewhere, imported only when a sweep uses them.
-register_lazy_task("forage", "lctgames.sim.foraging:sweep_task", "foraging simulator runs")
-register_lazy_task(
-    "check", "lctgames.convergence:sweep_task", "population-learning convergence checks"
-)
+register_lazy_task("forage", "lctgames.sweep_tasks:forage_task", "foraging simulator runs")
+register_lazy_task("check", "lctgames.sweep_tasks:check_task", "population learning verdicts")
+register_lazy_task("maze", "lctgames.sweep_tasks:maze_task", "corridor-maze runs")

@@ -1,0 +1,144 @@
+"""Sweep tasks for the simulators and the population check (registered lazily).
+
+Each task is ``task(params, seed) -> dict`` of JSON-ready results (see
+:mod:`lctgames.sweep`); ``sweep_defaults`` lists the parameters it takes, so a config
+that names an unknown parameter is refused.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lctgames.errors import LctInputError
+
+__all__ = ["forage_task", "check_task", "maze_task"]
+
+
+def forage_task(params: dict, seed: int) -> dict:
+    """Foraging trials: pucks delivered and dead robots per trial (thesis Figs 4.1-4.4).
+
+    Parameters (see :class:`lctgames.sim.foraging.ForagingConfig`): ``robots``,
+    ``selector`` (``rnd``, ``ei``, ``ei:W``, ``acim``, ``acim:WT,WF`` or a method; an
+    ACIM table is trained first, with ``acim_trials`` RND trials per group size),
+    ``methods``, ``minutes``, ``trials``, ``fuel_limit`` (null = unlimited).
+    """
+    import math
+
+    from lctgames.sim.foraging import ForagingConfig, simulate, train_acim
+    from lctgames.sim.selectors import parse_selector
+
+    fuel = params["fuel_limit"]
+    cfg = ForagingConfig(
+        n_robots=int(params["robots"]),
+        methods=params["methods"],
+        minutes=float(params["minutes"]),
+        fuel_limit=math.inf if fuel is None else float(fuel),
+    )
+    rng = np.random.default_rng(seed)
+    sel = str(params["selector"])
+    table = None
+    if sel.startswith("acim"):
+        table = train_acim(cfg, trials=int(params["acim_trials"]), seed=rng)
+    res = simulate(cfg, parse_selector(sel, table), trials=int(params["trials"]), seed=rng)
+    return {
+        "delivered": res.delivered.tolist(),
+        "mean_delivered": float(res.delivered.mean()),
+        "dead": res.dead.tolist(),
+        "conflicts": int(len(res.columns["trial"])),
+    }
+
+
+forage_task.sweep_defaults = {
+    "robots": 10,
+    "selector": "rnd",
+    "methods": "noise,aggression,repel",
+    "minutes": 20.0,
+    "trials": 1,
+    "fuel_limit": None,
+    "acim_trials": 2,
+}
+forage_task.sweep_preload = ("lctgames.sim.foraging",)
+
+
+def check_task(params: dict, seed: int) -> dict:
+    """Population learning on an example game or a JSON game file, with its verdict.
+
+    Parameters: ``game`` (``hawk-dove``, ``coordination``, ``rps``,
+    ``prisoners-dilemma`` or a path to a JSON game file), ``learner`` (``q``,
+    ``erev-roth``, ``fp``, ``sfp``), ``learner_params`` (dict), ``agents``, ``rounds``,
+    ``replicates``.
+    """
+    from lctgames import examples
+    from lctgames.convergence import check
+    from lctgames.games import load_game
+    from lctgames.learners import make_learner
+
+    named = {
+        "hawk-dove": examples.hawk_dove,
+        "coordination": examples.coordination,
+        "rps": examples.rock_paper_scissors,
+        "prisoners-dilemma": examples.prisoners_dilemma,
+    }
+    g = params["game"]
+    game = named[g]() if g in named else load_game(g)
+    learner = make_learner(params["learner"], **(params["learner_params"] or {}))
+    res, _, _ = check(
+        game,
+        learner,
+        agents=int(params["agents"]),
+        rounds=int(params["rounds"]),
+        replicates=int(params["replicates"]),
+        seed=seed,
+    )
+    return {
+        "verdict": res.verdict,
+        "equilibrium": res.equilibrium,
+        "final_mix": list(res.final_mix),
+        "methods": list(res.methods),
+        "regret": res.regret,
+    }
+
+
+check_task.sweep_defaults = {
+    "game": "hawk-dove",
+    "learner": "q",
+    "learner_params": None,
+    "agents": 1000,
+    "rounds": 2000,
+    "replicates": 1,
+}
+
+
+def maze_task(params: dict, seed: int) -> dict:
+    """Maze trials: goals reached in ``steps`` steps (thesis Figs 6.4-6.5).
+
+    Parameters: ``map`` (``two`` or ``five``), ``agents``, ``steps``, ``selector``
+    (``ssl``, ``msl1``, ``msl2``, ``rnd`` or a method), ``gamma``, ``weight``, ``trials``.
+    """
+    from lctgames.sim.maze import MazeConfig, simulate_maze
+
+    try:
+        cfg = MazeConfig(
+            params["map"],
+            int(params["agents"]),
+            int(params["steps"]),
+            selector=params["selector"],
+            gamma=float(params["gamma"]),
+            weight=float(params["weight"]),
+        )
+    except (TypeError, ValueError) as exc:
+        raise LctInputError(f"maze task: {exc}") from None
+    res = simulate_maze(cfg, int(params["trials"]), seed=seed)
+    goals = res.goals.astype(float)
+    return {"goals": goals.tolist(), "mean_goals": float(goals.mean())}
+
+
+maze_task.sweep_defaults = {
+    "map": "two",
+    "agents": 10,
+    "steps": 1000,
+    "selector": "msl1",
+    "gamma": 1.0,
+    "weight": 1.0,
+    "trials": 1,
+}
