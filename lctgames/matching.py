@@ -284,7 +284,7 @@ def random_pairing(
     Consecutive entries ``(perm[2j], perm[2j + 1])`` are the pairs of the round: every
     perfect matching is equally likely.
 
-    ``method="shuffle"``: Fisher–Yates per row (``Generator.permuted``; exact, the
+    ``method="shuffle"``: Fisher–Yates per row (``Generator.permutation``; exact, the
     least work, but it holds the GIL).  ``method="sort"``: ``argsort`` of uniform
     float64 keys (ties, broken by index, have probability about ``N**2 / 2**54`` per
     round); sorting releases the GIL, so :func:`simulate` draws the next round's
@@ -293,9 +293,10 @@ def random_pairing(
     """
     if method == "sort":
         return np.argsort(rng.random((replicates, agents)), axis=1)
-    return rng.permuted(
-        np.broadcast_to(np.arange(agents, dtype=np.intp), (replicates, agents)), axis=1
-    )
+    out = np.empty((replicates, agents), dtype=np.intp)
+    for k in range(replicates):  # 1-D permutations: numpy's fastest shuffle path
+        out[k] = rng.permutation(agents)
+    return out
 
 
 class _Pairings:
@@ -479,9 +480,11 @@ def simulate(
                 r = rewards.values(own, opp, None if z is None else z.reshape(-1)[idx])
                 agents_idx = idx.reshape(-1)
             learner.update(ctx, state, agents_idx, own.reshape(-1), r.reshape(-1), opp.reshape(-1))
-            for j in range(m):
+            for j in range(m - 1):  # the last count is what is left
                 actions_rec[t, :, j] = np.count_nonzero(own == j, axis=1)
                 greedy_rec[t, :, j] = np.count_nonzero(grd == j, axis=1)
+            actions_rec[t, :, m - 1] = n_pair - actions_rec[t, :, : m - 1].sum(axis=1)
+            greedy_rec[t, :, m - 1] = N - greedy_rec[t, :, : m - 1].sum(axis=1)
             payoff_rec[t] = r.mean(axis=1)
             if (t + 1) % stride == 0 or t == R - 1:
                 s_rounds.append(t + 1)
