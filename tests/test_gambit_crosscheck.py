@@ -222,3 +222,23 @@ def test_tree_regret_equals_gambit_max_regret(observed, horizon):
     eq = gbt.nash.lcp_solve(g, rational=False).equilibria[0]
     sigma = _sigma_from_gambit(tree, g, eq)
     assert tree_regret(tree, sigma).max() < 1e-9
+
+
+def test_chance_tree_round_trip_through_pygambit():
+    from test_interop import BAYES
+
+    from lctgames.interop import efg_text, parse_efg
+
+    tree = parse_efg(BAYES, "bayes.efg")
+    g = gbt.read_efg(io.StringIO(efg_text(tree)))
+    g0 = gbt.read_efg(io.StringIO(BAYES))
+    rng = np.random.default_rng(2)
+    sigma = rng.dirichlet([1.0, 1.0], size=tree.n_infosets)
+    for game in (g, g0):
+        prof = game.mixed_behavior_profile(rational=False)
+        for p_idx, player in enumerate(game.players):
+            ids = np.flatnonzero(tree.infoset_player == p_idx)
+            for k, iset in enumerate(player.infosets):
+                prof[iset] = [float(x) for x in sigma[ids[k]]]
+        want = [prof.payoff(p) for p in game.players]
+        np.testing.assert_allclose(expected_payoffs(tree, sigma), want, rtol=1e-12)
