@@ -537,10 +537,22 @@ def _fp_init(ctx, shape, rng, init_mix, w0):
 def _expected_payoffs(A: np.ndarray, C: np.ndarray) -> np.ndarray:
     """``C @ A.T`` (payoff of each method against belief counts ``C``), method-major."""
     PC = planes(C)
+    m = A.shape[0]
     if PC is None:
         return C @ A.T
-    V = new_state(C.shape[:-1], A.shape[0])
-    planes(V)[...] = A @ PC
+    V = new_state(C.shape[:-1], m)
+    PV = planes(V)
+    if m > 8:
+        PV[...] = A @ PC
+        return V
+    # plane by plane, summed left to right like the per-agent reference (and about
+    # twice as fast as a 3 x 3 by 3 x n matrix product)
+    tmp = np.empty_like(PC[0])
+    for a in range(m):
+        np.multiply(PC[0], A[a, 0], out=PV[a])
+        for b in range(1, m):
+            np.multiply(PC[b], A[a, b], out=tmp)
+            PV[a] += tmp
     return V
 
 
