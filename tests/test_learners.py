@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
@@ -219,3 +219,21 @@ def test_method_major_and_c_ordered_states_update_alike(learner):
     learner.update(ctx, s1, agents, acts, r, opp)
     learner.update(ctx, s2, agents, acts, r, opp)
     np.testing.assert_array_equal(s1, s2)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    A=arrays(float, (3, 3), elements=st.floats(-2, 2, allow_subnormal=False)),
+    which=st.integers(0, len(LEARNERS) - 1),
+    seed=st.integers(0, 2**32 - 1),
+    agents=st.integers(2, 9),
+    fraction=st.sampled_from([1.0, 0.5]),
+)
+def test_vectorized_equals_reference_on_arbitrary_games(A, which, seed, agents, fraction):
+    learner = LEARNERS[which]
+    if 2 * int(fraction * agents // 2) < 2:
+        fraction = 1.0
+    kw = dict(agents=agents, rounds=6, replicates=2, seed=seed, conflict_fraction=fraction)
+    _, ref = simulate_reference(A, learner, **kw)
+    _, vec = simulate(A, learner, return_state=True, **kw)
+    np.testing.assert_array_equal(vec, ref)
