@@ -55,6 +55,9 @@ __all__ = [
     "ordering_condition",
     "ordering_agreement",
     "OrderingReport",
+    "ThesisTables",
+    "thesis_tables",
+    "symbolic_tables",
 ]
 
 Ia, Ip, C, T, w = sp.symbols("I^a I^p C T w", positive=True)
@@ -332,3 +335,129 @@ def ordering_agreement(
         if np.argmax(neg_ei[:, o]) != np.argmax(pay[:, o])
     ]
     return OrderingReport(methods, bad, changes)
+
+
+# --------------------------------------------------------------------------- Tables 5.1-5.3
+
+
+@dataclass(frozen=True, eq=False)
+class ThesisTables:
+    """The three matrix games of thesis §5.2 for one model.
+
+    Attributes
+    ----------
+    methods : tuple of str
+    team : ndarray, shape (n, n)
+        Table 5.1: team payoff ``K(α, β)·(u_1 + u_2)``.
+    individual : ndarray, shape (2, n, n)
+        Table 5.2: ``K·u_r`` per robot.
+    neg_ei : ndarray, shape (2, n, n)
+        Table 5.3: ``−EI_r`` per robot.
+    horizon : float
+    """
+
+    methods: tuple[str, ...]
+    team: np.ndarray
+    individual: np.ndarray
+    neg_ei: np.ndarray
+    horizon: float
+
+    def latex(self, digits: int = 3) -> str:
+        """Three ``tabular`` blocks (Tables 5.1, 5.2 and 5.3 of the thesis, with numbers)."""
+        m = [str(x).replace("_", r"\_") for x in self.methods]
+        n = len(m)
+
+        def fmt(v: float) -> str:
+            return f"{v:.{digits}g}"
+
+        def table(caption: str, cell) -> str:
+            head = " & ".join(["robot 1 \\textbackslash{} robot 2", *m])
+            rows = [" & ".join([m[i], *(cell(i, j) for j in range(n))]) + r" \\" for i in range(n)]
+            body = "\n".join(rows)
+            cols = "l" + "c" * n
+            return (
+                f"% {caption}\n\\begin{{tabular}}{{{cols}}}\n\\hline\n{head} \\\\\n\\hline\n"
+                f"{body}\n\\hline\n\\end{{tabular}}"
+            )
+
+        return "\n\n".join(
+            [
+                table(
+                    f"Table 5.1: team payoffs K(a,b)(u_1 + u_2), T = {self.horizon:g}",
+                    lambda i, j: fmt(self.team[i, j]),
+                ),
+                table(
+                    f"Table 5.2: individual payoffs K(a,b) u_r, T = {self.horizon:g}",
+                    lambda i, j: (
+                        f"{fmt(self.individual[0, i, j])}, {fmt(self.individual[1, i, j])}"
+                    ),
+                ),
+                table(
+                    "Table 5.3: -EI game",
+                    lambda i, j: f"{fmt(self.neg_ei[0, i, j])}, {fmt(self.neg_ei[1, i, j])}",
+                ),
+            ]
+        )
+
+
+def thesis_tables(model: Any, horizon: float, basis: Any = "mean") -> ThesisTables:
+    """Tables 5.1–5.3 (team payoffs, individual payoffs, −EI game) of a cycle model.
+
+    Parameters
+    ----------
+    model : lctgames.extensive.CycleModel
+        A non-stationary model is first reduced with :meth:`CycleModel.basis`.
+    horizon : float
+    basis : {"mean", "first"} or CycleModel
+
+    References
+    ----------
+    thesis §5.2, Tables 5.1–5.3.
+    """
+    from lctgames.extensive import assumption1_game
+
+    game = assumption1_game(model, horizon, basis)
+    base = model.basis(basis)
+    L = base.cycle_length[0]
+    neg_ei = -(base.active[0] + base.weight * base.cost[0]) / L[None]
+    individual = np.stack([game.A, game.B])
+    return ThesisTables(model.methods, individual.sum(axis=0), individual, neg_ei, float(horizon))
+
+
+def symbolic_tables(n: int = 2, gain: Any = "identity") -> dict:
+    """Tables 5.1–5.3 with symbolic cells, and the check that ``K·u_r = T(1 − EI_r)``
+    entry by entry for the identity gain.
+
+    Returns a dict with sympy matrices ``team``, ``individual`` (a pair), ``neg_ei`` (a
+    pair) and ``residual`` (``individual_r − T(1 − EI_r)``, simplified; zero matrices for
+    ``gain(x) = x``).
+    """
+    g = gain_expression(gain)
+    mats: dict[str, list] = {"K": [], "u1": [], "u2": [], "e1": [], "e2": []}
+    for i in range(1, n + 1):
+        rowK, rowu1, rowu2, rowe1, rowe2 = [], [], [], [], []
+        for j in range(1, n + 1):
+            a1, a2, L_, c1, c2 = (
+                sp.Symbol(f"{name}_{{{tag}{i}{j}}}", positive=True)
+                for name, tag in (("I^a", "1,"), ("I^a", "2,"), ("L", ""), ("C", "1,"), ("C", "2,"))
+            )
+            rowK.append(T / L_)
+            rowu1.append(g.subs(x, L_ - a1) - w * c1)
+            rowu2.append(g.subs(x, L_ - a2) - w * c2)
+            rowe1.append(-(a1 + w * c1) / L_)
+            rowe2.append(-(a2 + w * c2) / L_)
+        for key, row in zip(mats, (rowK, rowu1, rowu2, rowe1, rowe2), strict=True):
+            mats[key].append(row)
+    K, u1, u2, e1, e2 = (sp.Matrix(mats[k]) for k in ("K", "u1", "u2", "e1", "e2"))
+    ind1 = K.multiply_elementwise(u1)
+    ind2 = K.multiply_elementwise(u2)
+    residual = (
+        (ind1 - T * (sp.ones(n, n) + e1)).applyfunc(sp.simplify),
+        (ind2 - T * (sp.ones(n, n) + e2)).applyfunc(sp.simplify),
+    )
+    return {
+        "team": (ind1 + ind2).applyfunc(sp.simplify),
+        "individual": (ind1, ind2),
+        "neg_ei": (e1, e2),
+        "residual": residual,
+    }

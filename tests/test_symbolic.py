@@ -136,3 +136,23 @@ def test_latex_output():
 def test_gain_expression_numeric_parameters():
     assert gain_expression(Gain("power", {"k": 2, "gamma": 0.5})) == 2 * sp.sqrt(SYMBOLS["x"])
     assert gain_expression("identity") == SYMBOLS["x"]
+
+
+def test_thesis_tables_numeric_and_symbolic():
+    from lctgames.symbolic import symbolic_tables, thesis_tables
+
+    rng = np.random.default_rng(3)
+    L = rng.uniform(2, 5, (2, 2, 2))
+    act = rng.uniform(0.1, 1.5, (2, 2, 2, 2))
+    model = CycleModel(
+        ["noise", "repel"], act, L[:, None] - act, rng.uniform(0, 1, (2, 2, 2, 2)), weight=0.3
+    )
+    tabs = thesis_tables(model, 50.0)  # two schedule entries: the mean basis
+    np.testing.assert_allclose(tabs.team, tabs.individual.sum(axis=0))
+    np.testing.assert_allclose(tabs.individual, 50.0 * (1 + tabs.neg_ei), rtol=1e-12)
+    tex = tabs.latex()
+    assert tex.count("\\begin{tabular}") == 3 and "Table 5.3" in tex
+    sym = symbolic_tables(2)
+    assert all(r == sp.zeros(2, 2) for r in sym["residual"])
+    lin = symbolic_tables(2, "linear")
+    assert any(r != sp.zeros(2, 2) for r in lin["residual"])
