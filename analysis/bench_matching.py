@@ -1,13 +1,24 @@
 """Benchmark: population learning under random anonymous matching.
 
 Times :func:`lctgames.matching.simulate` for 10^6 agents and |M| = 3 (agent-updates
-per second: agents in a conflict x rounds / wall time) beside the per-agent
-pure-Python loop :func:`lctgames.matching.simulate_reference` of the same learner in
-the same process (timed on fewer agents and scaled per update), prints the ratio,
-and measures the peak memory of a 10^6-agent run with ``tracemalloc`` (every numpy
-buffer is traced) and the process's maximum resident set size.
+per second: agents in a conflict x rounds / wall time, best of 3 runs, with the
+process CPU time per update) for both pairings (exact Fisher–Yates "shuffle", the
+default, and "sort", drawn ahead in a worker thread), beside two per-agent
+pure-Python loops of the same learner in the same process, timed on fewer agents and
+scaled per update:
 
-Targets (issue 4): >= 3e7 agent-updates/s, >= 100x the loop, peak < 500 MB.
+* "reference": :func:`lctgames.matching.simulate_reference`, the step-for-step
+  equal loop (per-agent choice, pairing and update on numpy's bulk random draws);
+* "plain": Algorithm 1 written directly with the stdlib ``random`` and lists (the
+  leanest Python loop).
+
+It prints the ratios and measures the peak memory of a 10^6-agent run with
+``tracemalloc`` (every numpy buffer is traced) and the maximum resident set size.
+The machine may be shared: the load average is printed before and after.
+
+Targets (issue 4): >= 3e7 agent-updates/s, >= 100x the loop, peak < 500 MB.  The
+plain loop runs about 1e6 updates/s, so 100x it would be 1e8/s: above what one
+random permutation of 10^6 agents per round (about 8 ms of CPU in numpy) allows.
 
 Usage::
 
@@ -77,16 +88,27 @@ def plain_python_q(A, agents, rounds, rho, gamma, beta, seed=0):
     return Q
 
 
+def _best_rate(run, updates, repeats=3):
+    """Best of ``repeats`` timings (like the vectorized runs), in updates/s."""
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        run()
+        best = min(best, time.perf_counter() - t0)
+    return updates / best
+
+
 def rate_plain(agents, rounds, rho=0.1, gamma=1.0, beta=0.1):
-    t0 = time.perf_counter()
-    plain_python_q(GAME.A, agents, rounds, rho, gamma, beta)
-    return agents * rounds / (time.perf_counter() - t0)
+    return _best_rate(
+        lambda: plain_python_q(GAME.A, agents, rounds, rho, gamma, beta), agents * rounds
+    )
 
 
 def rate_loop(learner, agents, rounds, seed=0):
-    t0 = time.perf_counter()
-    simulate_reference(GAME, learner, agents=agents, rounds=rounds, seed=seed)
-    return agents * rounds / (time.perf_counter() - t0)
+    return _best_rate(
+        lambda: simulate_reference(GAME, learner, agents=agents, rounds=rounds, seed=seed),
+        agents * rounds,
+    )
 
 
 def peak_memory(learner, agents, rounds):
@@ -102,7 +124,7 @@ def main(argv=None) -> int:
     ap.add_argument("--agents", type=int, default=1_000_000)
     ap.add_argument("--rounds", type=int, default=30)
     ap.add_argument("--loop-agents", type=int, default=2000)
-    ap.add_argument("--loop-rounds", type=int, default=5)
+    ap.add_argument("--loop-rounds", type=int, default=10)
     ap.add_argument("--check", action="store_true", help="exit 1 if a target is missed")
     args = ap.parse_args(argv)
 
@@ -152,6 +174,7 @@ def main(argv=None) -> int:
 
     checks = [
         ("q agent-updates/s >= 3e7", q_vec >= 3e7),
+        ("q ratio vs reference loop >= 100", q_vec / q_ref >= 100),
         ("q ratio vs plain Python loop >= 100", q_ratio >= 100),
         ("peak traced memory < 500 MB", peak < 500e6),
     ]
