@@ -439,6 +439,139 @@ def write_efg(tree: GameTree, path: str | Path, title: str | None = None) -> Non
     atomic_write_text(path, efg_text(tree, title))
 
 
+_Q = r'"((?:[^"\\]|\\.)*)"'  # a quoted label, captured
+_S = r'"(?:[^"\\]|\\.)*"'  # a quoted label
+_EFG_HEAD = re.compile(r"\s*EFG\s+2\s+R\s+" + _Q + r"\s*\{((?:\s*" + _S + r")*)\s*\}\s*$")
+_EFG_P = re.compile(
+    r"p\s+" + _S + r"\s+(\d+)\s+(\d+)(?:\s+" + _S + r"\s*\{((?:\s*" + _S + r")*)\s*\})?"
+    r"\s+(\d+)(?:\s+" + _S + r"\s*\{([^}]*)\})?\s*$"
+)
+_EFG_T = re.compile(r"t\s+" + _S + r"\s+(\d+)(?:\s+" + _S + r"\s*\{([^}]*)\})?\s*$")
+_LABELS = re.compile(_Q)
+
+
+def _unescape(label: str) -> str:
+    return re.sub(r"\\(.)", r"\1", label, flags=re.S) if "\\" in label else label
+
+
+def _parse_efg_lines(text: str) -> GameTree | None:
+    """Fast path for the common layout (header line, optional comment line, one node per
+    line, no chance nodes).  Returns None whenever anything is unusual or wrong, so that
+    the token parser handles the file and reports errors with line numbers."""
+    lines = text.splitlines()
+    if not lines:
+        return None
+    head = _EFG_HEAD.match(lines[0])
+    if head is None:
+        return None
+    title = _unescape(head.group(1))
+    players = [_unescape(x) for x in _LABELS.findall(head.group(2))]
+    P = len(players)
+    body = [ln for ln in lines[1:] if ln.strip()]
+    if body and body[0].lstrip().startswith('"'):
+        if not re.fullmatch(r"\s*" + _Q + r"\s*", body[0]):
+            return None
+        body = body[1:]
+    if not body or P == 0:
+        return None
+    infosets: dict = {}
+    outcomes: dict = {0: (0.0,) * P}
+    iset_actions: list = []
+    iset_player: list = []
+    ptype, parent, action, ikey, inc = [], [], [], [], []
+    stack: list[list[int]] = []
+    label_cache: dict[str, tuple] = {}
+
+    def payoff_tuple(raw: str):
+        vals = raw.replace(",", " ").split()
+        if len(vals) != P:
+            return None
+        try:
+            return tuple(float(Fraction(v)) if "/" in v else float(v) for v in vals)
+        except (ValueError, ZeroDivisionError):
+            return None
+
+    for node, ln in enumerate(body):
+        if not stack and node:
+            return None  # trailing nodes
+        ln = ln.strip()
+        kind = ln[:1]
+        if kind == "p":
+            m = _EFG_P.match(ln)
+            if m is None:
+                return None
+            pl, num, acts, out, pay = m.groups()
+            pl, num, out = int(pl), int(num), int(out)
+            if not 1 <= pl <= P or num < 1:
+                return None
+            key = (pl, num)
+            if acts is not None:
+                labels = label_cache.get(acts)
+                if labels is None:
+                    labels = tuple(_unescape(a) for a in _LABELS.findall(acts))
+                    label_cache[acts] = labels
+                if not labels:
+                    return None
+                if key in infosets:
+                    if infosets[key][1] != labels:
+                        return None
+                else:
+                    infosets[key] = (len(iset_actions), labels)
+                    iset_actions.append(labels)
+                    iset_player.append(pl - 1)
+            elif key not in infosets:
+                return None
+            iid, labels = infosets[key]
+            typ, nkids = pl - 1, len(labels)
+        elif kind == "t":
+            m = _EFG_T.match(ln)
+            if m is None:
+                return None
+            out, pay = m.groups()
+            out, iid, typ, nkids = int(out), -1, -1, 0
+        else:
+            return None
+        if pay is not None:
+            vals = payoff_tuple(pay)
+            if vals is None or out == 0 or outcomes.get(out, vals) != vals:
+                return None
+            outcomes[out] = vals
+        elif out not in outcomes:
+            return None
+        if stack:
+            top = stack[-1]
+            parent.append(top[0])
+            action.append(top[1])
+            top[1] += 1
+        else:
+            parent.append(-1)
+            action.append(-1)
+        ptype.append(typ)
+        ikey.append(iid)
+        inc.append(outcomes[out])
+        if nkids:
+            stack.append([node, 0, nkids])
+        while stack and stack[-1][1] == stack[-1][2]:
+            stack.pop()
+    if stack:
+        return None
+    try:
+        return _bfs_tree(
+            players,
+            title,
+            ptype,
+            parent,
+            action,
+            ikey,
+            inc,
+            [1.0] * len(ptype),
+            iset_actions,
+            iset_player,
+        )
+    except GameFileError:
+        return None
+
+
 def parse_efg(text: str, source: str = "<efg>") -> GameTree:
     """Parse .efg text into a :class:`GameTree` (breadth-first order).
 
@@ -453,6 +586,9 @@ def parse_efg(text: str, source: str = "<efg>") -> GameTree:
         that does not match, wrong payoff count, probabilities not summing to 1,
         truncated tree, trailing text).
     """
+    fast = _parse_efg_lines(text)
+    if fast is not None:
+        return fast
     toks = _Tokens(text, source)
     title, players = _prologue(toks, "EFG", "2")
     P = len(players)

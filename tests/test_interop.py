@@ -256,3 +256,21 @@ def test_nfg_text_lists_player1_fastest():
     game = MatrixGame([[1, 2], [3, 4]], [[5, 6], [7, 8]], ["a", "b"])
     body = nfg_text(game).split("{\n", 1)[1]
     assert body.index('"" 1, 5') < body.index('"" 3, 7') < body.index('"" 2, 6')
+
+
+def test_efg_fast_line_path_equals_token_parser():
+    from lctgames import interop
+
+    tree = build_tree(lct_model(2), 5.0)
+    text = efg_text(tree)
+    fast = interop._parse_efg_lines(text)
+    assert fast is not None
+    # whitespace is not significant: one node split over two lines takes the token parser
+    lines = text.splitlines()
+    lines[3] = lines[3].replace(" {", "\n{", 1)
+    split = "\n".join(lines)
+    assert interop._parse_efg_lines(split) is None
+    slow = parse_efg(split)
+    for key in ("parent", "action", "player", "infoset", "infoset_player", "payoffs"):
+        np.testing.assert_array_equal(getattr(fast, key), getattr(slow, key), err_msg=key)
+    assert fast.infoset_actions == slow.infoset_actions and fast.title == slow.title
