@@ -151,13 +151,13 @@ def test_nfg_both_ways_with_pygambit():
     np.testing.assert_array_equal(back.B, game.B)
 
 
-def random_games(count=120, seed=2024):
+def random_games(count=200, seed=2024):
     """Small games: uniform payoffs (nondegenerate) and integer payoffs in a small
     range (ties, degenerate), bimatrix and symmetric."""
     rng = np.random.default_rng(seed)
     games = []
     for k in range(count):
-        m, n = (int(v) for v in rng.integers(2, 5, 2))
+        m, n = (int(v) for v in rng.integers(2, 6, 2))
         kind = k % 4
         if kind == 0:
             A, B = rng.uniform(size=(m, n)), rng.uniform(size=(m, n))
