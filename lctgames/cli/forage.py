@@ -66,30 +66,6 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-class _Bar:
-    """A one-line text progress bar on stderr."""
-
-    def __init__(self, label: str, enabled: bool):
-        self.label = label
-        self.enabled = enabled
-        self.t0 = time.perf_counter()
-        self.last = -1
-
-    def __call__(self, frac: float) -> None:
-        if not self.enabled:
-            return
-        pct = int(frac * 100)
-        if pct == self.last:
-            return
-        self.last = pct
-        n = pct // 4
-        el = time.perf_counter() - self.t0
-        sys.stderr.write(f"\r{self.label} [{'#' * n}{'.' * (25 - n)}] {pct:3d}% {el:6.1f}s")
-        if pct >= 100:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
-
-
 def _parse_leaks(items) -> dict:
     leaks = {}
     for item in items:
@@ -117,6 +93,7 @@ def run(args) -> int:
 
     from lctgames.cli.common import print_json
     from lctgames.events import write_events
+    from lctgames.progress import fraction_bar
     from lctgames.sim.foraging import ForagingConfig, simulate, train_acim
     from lctgames.sim.selectors import parse_selector
 
@@ -141,11 +118,13 @@ def run(args) -> int:
             cfg,
             trials=args.acim_trials,
             seed=rng,
-            progress=_Bar("training ACIM", show),
+            progress=fraction_bar("training ACIM", show),
         )
     selector = parse_selector(args.selector, table)
     t0 = time.perf_counter()
-    res = simulate(cfg, selector, trials=args.trials, seed=rng, progress=_Bar("foraging", show))
+    res = simulate(
+        cfg, selector, trials=args.trials, seed=rng, progress=fraction_bar("foraging", show)
+    )
     wall = time.perf_counter() - t0
     log = res.event_log()
     if args.out:
