@@ -742,7 +742,7 @@ def simulate(
             trace.append(np.stack([x, y], axis=-1))
         if (k + 1) % rec_every == 0 and (k + 1) // rec_every <= n_samples:
             curve[:, (k + 1) // rec_every - 1] = delivered
-        if progress is not None and (k + 1) % prog_every == 0:
+        if progress is not None and (k + 1) % prog_every == 0 and k + 1 < n_ticks:
             progress((k + 1) / n_ticks)
 
     horizon = n_ticks * dt
