@@ -168,3 +168,10 @@ def test_tree_schedule_from_events(cli, events, tmp_path):
     model.write_text(json.dumps(PUCKS))
     code, _, err = cli("tree", model, "--schedule", "3")
     assert code == 2 and "--schedule applies to event logs" in err
+
+
+def test_tree_latex_tables_and_derivation(cli, model_file):
+    code, text, err = cli("tree", model_file, "--latex")
+    assert code == 0, err
+    assert text.count("\\begin{tabular}") == 3
+    assert "\\begin{align*}" in text and "EI" in text

@@ -70,6 +70,12 @@ def register(sub) -> None:
         help="gain of passive time: identity, linear:K, affine:K,C, sqrt, log1p, power:E or "
         "FAMILY:key=value,... (default: the model's gain, else identity)",
     )
+    p.add_argument(
+        "--latex",
+        action="store_true",
+        help="also print the thesis's Tables 5.1-5.3 for this model and the derivation of "
+        "K*u for its gain, as LaTeX",
+    )
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.set_defaults(func=run)
 
@@ -230,6 +236,15 @@ def run(args) -> int:
         print(str(tree.summary()))
     print()
     print(rep.summary())
+    if args.latex:
+        from lctgames.extensive import Gain
+        from lctgames.symbolic import derive_payoff, thesis_tables
+
+        print()
+        print(thesis_tables(model, T, basis).latex())
+        if isinstance(model.gain, Gain):
+            print()
+            print(derive_payoff(model.gain).latex())
     for note in notes:
         if note.startswith("wrote"):
             print(f"\n{note}")
