@@ -141,6 +141,20 @@ def main(argv=None) -> None:
     print(head)
     for k in (int(s) for s in args.conflicts.split(",")):
         print(bench_size(model, k, p, q, args.repeat, k <= args.baseline_up_to), flush=True)
+    # an irregular tree: cycle lengths 0.7..1.6, leaves at many depths (Figure 5.1)
+    rng = np.random.default_rng(args.seed + 1)
+    L = rng.uniform(0.7, 1.6, (n, n))
+    L = (L + L.T) / 2
+    act = rng.uniform(0.1, 0.5, (n, n))
+    irregular = CycleModel.symmetric(model.methods, act, L - act, np.zeros((n, n)))
+    for T in (4.5, 5.6):
+        t_build, tree = best_of(lambda T=T: build_tree(irregular, T), args.repeat)
+        s = tree.summary()
+        print(
+            f"irregular T = {T:g}: {tree.n_nodes} nodes, leaves at depths "
+            f"{min(s.leaves_by_depth)}..{max(s.leaves_by_depth)}, built in "
+            f"{t_build * 1e3:.1f} ms ({tree.n_nodes / t_build:.3g} nodes/s)"
+        )
 
 
 if __name__ == "__main__":
