@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lctgames.errors import LctInputError
 from lctgames.events import EventLog, read_events, write_events
@@ -505,3 +507,28 @@ def test_edge_cases_one_robot_and_no_pucks():
     res = simulate(small(n_robots=6, n_pucks=0, n_moving=0, minutes=0.5), "rnd", trials=1, seed=0)
     assert res.delivered.tolist() == [0] and res.in_play.tolist() == [0]
     res.event_log()
+
+
+@settings(max_examples=8, deadline=None)
+@given(
+    n_robots=st.integers(2, 14),
+    selector=st.sampled_from(["rnd", "ei", "ei:1", "noise", "aggression", "repel:2"]),
+    fuel_limit=st.sampled_from([math.inf, 3.0, 10.0]),
+    leak=st.sampled_from([0.0, 0.2, 1.0]),
+    seed=st.integers(0, 2**16),
+)
+def test_invariants_on_random_worlds(n_robots, selector, fuel_limit, leak, seed):
+    cfg = small(
+        n_robots=n_robots,
+        minutes=0.4,
+        methods="noise,aggression,repel:2",
+        fuel_limit=fuel_limit,
+        leaks={"aggression": leak, "noise": leak / 2},
+    )
+    res = simulate(cfg, selector, trials=2, seed=seed)
+    c = res.columns
+    assert np.all(res.delivered + res.in_play == cfg.n_pucks)
+    np.testing.assert_allclose(res.fuel, _per_robot_sum(res, c["true_cost"]), atol=1e-9)
+    np.testing.assert_allclose(res.fuel_reported, _per_robot_sum(res, c["cost"]), atol=1e-9)
+    assert np.all(res.fuel <= fuel_limit + 1e-9)
+    res.event_log()  # validates
