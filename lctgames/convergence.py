@@ -417,6 +417,11 @@ def convergence_verdict(
         np.all(tv_distance(xk[:, None, :], expected[None]).min(axis=1) <= tol)
     )
     decreasing = velocity is not None
+    # in a degenerate game a zero-regret mix off the listed extreme points may be an
+    # equilibrium of a continuum: a rest point of every payoff-monotone dynamics
+    approx_eq = bool(equilibria.degenerate) and all(
+        mix_regret(A, xk[k]) <= tol * span for k in range(K)
+    )
 
     if all_in and eqs[reached].stability != "unstable":
         verdict = "converged"
@@ -432,7 +437,7 @@ def convergence_verdict(
         stability = eqs[equilibrium].stability
         consistent = True
         evidence.append(f"analytic stability of equilibrium {equilibrium}: {stability}")
-    elif stationary and not all_in and (not decreasing or near_expected):
+    elif stationary and not all_in and (not decreasing or near_expected or approx_eq):
         verdict = "converged-elsewhere"
         stability = eqs[nearest].stability if nearest is not None else None
         within = near_expected if r is not None else None
@@ -449,6 +454,16 @@ def convergence_verdict(
                 + " it"
             )
         consistent = bool(within) and stability != "unstable"
+        if regret_final <= tol * span:
+            evidence.append(
+                f"the point is itself an approximate equilibrium (regret {regret_final:.3g})"
+                + (
+                    ": the game is degenerate, so it may lie on a continuum of equilibria "
+                    "between the listed extreme points"
+                    if equilibria.degenerate
+                    else ""
+                )
+            )
         if not within:
             evidence.append(
                 "a stable point not explained by exploration: constant-step learners "

@@ -155,6 +155,8 @@ def test_progress_bar_on_stderr(cli, hd):
         (("--resample-ei",), "--resample-ei needs an event log"),
         (("--out", "traj.txt"), "expected a .csv or .json"),
         (("--conflict-fraction", "0"), "conflict_fraction"),
+        (("--window", "0"), "--window"),
+        (("--tol", "-1"), "--tol"),
     ],
 )
 def test_user_errors_exit_2(cli, hd, extra, message):

@@ -200,3 +200,17 @@ def test_too_short_a_run_is_not_judged_stationary():
     assert any("too short" in e for e in res.evidence)
     assert settling_rounds(ErevRoth(), 2) == (0, 0)
     assert settling_rounds(ErevRoth(phi=0.01), 2) == (100, 100)
+
+
+def test_degenerate_continuum_point_flagged_as_approximate_equilibrium():
+    # Every profile is an equilibrium of a constant game; the population stays where
+    # it starts, off the listed extreme points, and the evidence says so.
+    flat = MatrixGame.symmetric([[1.0, 1.0], [1.0, 1.0]])
+    res, _, eqs = check(
+        flat, ErevRoth(), agents=2000, rounds=200, replicates=2, seed=1, init_mix=[0.5, 0.5]
+    )
+    assert res.regret == pytest.approx(0.0, abs=1e-12)
+    if res.verdict == "converged-elsewhere":
+        assert any("approximate equilibrium" in e for e in res.evidence)
+    else:
+        assert res.verdict == "converged"

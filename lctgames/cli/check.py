@@ -155,6 +155,10 @@ def _check_args(args) -> None:
             raise LctInputError(f"--{name} must be at least {2 if name == 'agents' else 1}")
     if args.every is not None and args.every < 1:
         raise LctInputError("--every must be at least 1")
+    if args.window is not None and not 1 <= args.window <= args.rounds:
+        raise LctInputError(f"--window must be between 1 and --rounds ({args.rounds})")
+    if args.tol is not None and not args.tol > 0:
+        raise LctInputError(f"--tol must be a positive number, got {args.tol}")
     for path, exts in ((args.out, (".csv", ".json")), (args.plot, (".png", ".pdf", ".svg"))):
         if path is not None:
             p = Path(path)
