@@ -67,6 +67,8 @@ def run_job(job: dict, table) -> dict:
         minutes=job["minutes"],
         fuel_limit=job["fuel_limit"],
         arena=tuple(job["arena"]),
+        speed=job["speed"],
+        goal_radius=job["goal_radius"],
     )
     seed = np.random.SeedSequence([job["seed"], job["index"]])
     t0 = time.perf_counter()
@@ -169,6 +171,8 @@ def main(argv=None) -> None:
         f"the thesis's 500 cycles are {THESIS_FUEL_LIMIT:g}",
     )
     ap.add_argument("--arena", default="25,25", help="arena width,height in metres")
+    ap.add_argument("--speed", type=float, default=0.508, help="robot speed, m/s")
+    ap.add_argument("--goal-radius", type=float, default=0.5, help="goal radius, m")
     ap.add_argument("--out", default="analysis/out")
     args = ap.parse_args(argv)
     sizes = tuple(int(s) for s in args.sizes.split(","))
@@ -178,7 +182,8 @@ def main(argv=None) -> None:
     t_start = time.perf_counter()
 
     arena = tuple(float(v) for v in args.arena.split(","))
-    base = ForagingConfig(minutes=args.minutes, arena=arena)
+    world = dict(arena=arena, speed=args.speed, goal_radius=args.goal_radius)
+    base = ForagingConfig(minutes=args.minutes, **world)
     t0 = time.perf_counter()
     acim = train_acim(
         base,
@@ -207,7 +212,7 @@ def main(argv=None) -> None:
                         trials=args.trials,
                         minutes=args.minutes,
                         fuel_limit=fuel,
-                        arena=arena,
+                        **world,
                         seed=args.seed,
                         index=len(jobs),
                     )
@@ -235,7 +240,8 @@ def main(argv=None) -> None:
 
     lines = [
         f"# Foraging reproduction ({args.trials} trials, {args.minutes:g} min, arena "
-        f"{arena[0]:g} x {arena[1]:g} m, seed {args.seed}, wall {wall:.0f} s)",
+        f"{arena[0]:g} x {arena[1]:g} m, speed {args.speed:g} m/s, goal radius "
+        f"{args.goal_radius:g} m, seed {args.seed}, wall {wall:.0f} s)",
         "",
         "ACIM lowest-CCC method by density bin (0..): t:1,f:0 -> " + ", ".join(best_t),
         "",
