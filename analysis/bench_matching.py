@@ -35,8 +35,17 @@ import sys
 import time
 import tracemalloc
 
+import numpy as np
+
 from lctgames.games import MatrixGame
-from lctgames.learners import ErevRoth, FictitiousPlay, QLearner
+from lctgames.learners import (
+    ErevRoth,
+    FictitiousPlay,
+    QLearner,
+    ei_q_update,
+    epsilon_greedy,
+    init_q,
+)
 from lctgames.matching import simulate, simulate_reference
 
 # A 3-method symmetric game (Hawk-Dove-Retaliator-like payoffs; the values do not
@@ -88,6 +97,25 @@ def plain_python_q(A, agents, rounds, rho, gamma, beta, seed=0):
     return Q
 
 
+def numpy_per_agent_q(A, agents, rounds, rho, gamma, beta, seed=0):
+    """The same learner as a per-agent loop over the shared single-population helpers
+    (``epsilon_greedy`` / ``ei_q_update`` called on one agent's row at a time): the
+    loop a user of those helpers would write first."""
+    rng = np.random.default_rng(seed)
+    A = np.asarray(A, dtype=float)
+    Q = init_q(agents, A.shape[0], rng)
+    act = np.zeros(agents, dtype=np.intp)
+    for _ in range(rounds):
+        for i in range(agents):
+            act[i] = epsilon_greedy(Q[i : i + 1], beta, rng)[0]
+        order = rng.permutation(agents)
+        for j in range(0, agents - 1, 2):
+            a, b = order[j], order[j + 1]
+            ei_q_update(Q, np.array([a]), act[[a]], np.array([A[act[a], act[b]]]), rho, gamma)
+            ei_q_update(Q, np.array([b]), act[[b]], np.array([A[act[b], act[a]]]), rho, gamma)
+    return Q
+
+
 def _best_rate(run, updates, repeats=3):
     """Best of ``repeats`` timings (like the vectorized runs), in updates/s."""
     best = float("inf")
@@ -101,6 +129,12 @@ def _best_rate(run, updates, repeats=3):
 def rate_plain(agents, rounds, rho=0.1, gamma=1.0, beta=0.1):
     return _best_rate(
         lambda: plain_python_q(GAME.A, agents, rounds, rho, gamma, beta), agents * rounds
+    )
+
+
+def rate_numpy_loop(agents, rounds, rho=0.1, gamma=1.0, beta=0.1):
+    return _best_rate(
+        lambda: numpy_per_agent_q(GAME.A, agents, rounds, rho, gamma, beta), agents * rounds
     )
 
 
@@ -155,11 +189,17 @@ def main(argv=None) -> int:
             if learner.name == "q" and vec > q_vec:
                 q_vec, q_ref = vec, loop
     plain = rate_plain(args.loop_agents, args.loop_rounds)
+    per_agent_np = rate_numpy_loop(args.loop_agents // 4, args.loop_rounds)
     q_ratio = q_vec / plain
     print(
         f"q, plain Python loop (stdlib random, lists), {args.loop_agents} agents: "
         f"{plain:.3e}/s; vectorized / plain = {q_ratio:.0f}x "
         f"(vs reference {q_vec / q_ref:.0f}x)"
+    )
+    print(
+        f"q, per-agent loop over the numpy helpers (epsilon_greedy/ei_q_update per row), "
+        f"{args.loop_agents // 4} agents: {per_agent_np:.3e}/s; vectorized / that = "
+        f"{q_vec / per_agent_np:.0f}x"
     )
     batch = rate_vectorized(QLearner(), 100_000, args.rounds, replicates=10)[0]
     small = rate_vectorized(QLearner(), 10, 200, replicates=1)[0]
@@ -176,6 +216,7 @@ def main(argv=None) -> int:
         ("q agent-updates/s >= 3e7", q_vec >= 3e7),
         ("q ratio vs reference loop >= 100", q_vec / q_ref >= 100),
         ("q ratio vs plain Python loop >= 100", q_ratio >= 100),
+        ("q ratio vs per-agent numpy-helper loop >= 100", q_vec / per_agent_np >= 100),
         ("peak traced memory < 500 MB", peak < 500e6),
     ]
     for name, passed in checks:
