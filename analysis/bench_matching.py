@@ -10,7 +10,9 @@ scaled per update:
 * "reference": :func:`lctgames.matching.simulate_reference`, the step-for-step
   equal loop (per-agent choice, pairing and update on numpy's bulk random draws);
 * "plain": Algorithm 1 written directly with the stdlib ``random`` and lists (the
-  leanest Python loop).
+  leanest Python loop);
+* "numpy helpers": a per-agent loop calling the shared single-population helpers
+  (``epsilon_greedy`` / ``ei_q_update``) on one row at a time.
 
 It prints the ratios and measures the peak memory of a 10^6-agent run with
 ``tracemalloc`` (every numpy buffer is traced) and the maximum resident set size.
