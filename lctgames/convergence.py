@@ -5,8 +5,10 @@ evidence whether the population mix
 
 * **converged** to equilibrium ``k``: in every replicate the mix of the last window is
   within ``tol`` (total-variation distance) of the symmetric equilibrium ``p_k``, it
-  entered that band and stayed, it is stationary, and its regret is that of an
-  equilibrium up to the tolerance;
+  entered that band and stayed, it is stationary, its regret is that of an
+  equilibrium up to the tolerance, and ``p_k`` is not analytically unstable or neutral
+  (a population resting at such a point, e.g. the centre of zero-sum
+  rock-paper-scissors, sits at a rest point that attracts nothing);
 * **converged-elsewhere**: stationary (mix and learner state both flat over the
   window) but off every equilibrium — e.g. shifted by constant exploration.  The
   result reports, for the nearest equilibrium, the expected shift for the learner
@@ -423,7 +425,10 @@ def convergence_verdict(
         mix_regret(A, xk[k]) <= tol * span for k in range(K)
     )
 
-    if all_in and eqs[reached].stability != "unstable":
+    # A population sitting at an unstable or neutral rest point has not converged to it:
+    # under the mean dynamics it is no attractor (zero-sum RPS: closed orbits around it).
+    attractor = all_in and eqs[reached].stability not in ("unstable", "neutral")
+    if attractor:
         verdict = "converged"
         equilibrium = reached
         if np.count_nonzero(counts) > 1:
@@ -474,9 +479,15 @@ def convergence_verdict(
         stability = eqs[nearest].stability if nearest is not None else None
         n_conv = sum(r_ is not None for r_ in rep_eq)
         if all_in:
+            kind = eqs[reached].stability
+            why = (
+                "unstable"
+                if kind == "unstable"
+                else "neutral (closed orbits around it under the replicator dynamics)"
+            )
             evidence.append(
                 f"the mix sits within {tol:.3g} of equilibrium {reached}, which is "
-                "analytically unstable: a rest point (here the start, or not yet left), "
+                f"analytically {why}: a rest point (here the start, or not yet left), "
                 "not an attractor"
             )
         elif n_conv:

@@ -214,3 +214,19 @@ def test_degenerate_continuum_point_flagged_as_approximate_equilibrium():
         assert any("approximate equilibrium" in e for e in res.evidence)
     else:
         assert res.verdict == "converged"
+
+
+@pytest.mark.parametrize("learner", ["erev-roth", "sfp", "fp", "q"])
+@pytest.mark.parametrize("win,loss", [(1, 1), (1, 2)])
+def test_rock_paper_scissors_is_never_called_converged(learner, win, loss):
+    # Zero-sum RPS (neutral: closed replicator orbits) and the unstable RPS: a population
+    # that starts at, or hovers near, the centre must not be called converged.
+    from lctgames.examples import rock_paper_scissors
+    from lctgames.learners import make_learner
+
+    game = rock_paper_scissors(win, loss)
+    res, _, eqs = check(
+        game, make_learner(learner), agents=400, rounds=800, replicates=2, seed=win * 10 + loss
+    )
+    assert eqs[0].stability in ("neutral", "unstable")
+    assert res.verdict != "converged"
