@@ -16,8 +16,8 @@ from lctgames.errors import LctInputError
 
 # Subcommand modules, in the order ``--help`` lists them.
 COMMANDS = [
-    "demo", "build", "equilibria", "forage", "sweep", "figures", "maze", "paths",
-    "tree", "export", "check",
+    "demo", "build", "equilibria", "tree", "export", "check",
+    "forage", "maze", "paths", "sweep", "figures",
 ]  # fmt: skip
 
 
