@@ -13,53 +13,15 @@ depend on (own method, opponent method) only, ``B = A.T``.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from lctgames.ei import CellStats
+from lctgames.gains import Gain
 from lctgames.games import MatrixGame
 
-__all__ = ["LCTGames", "lct_games", "GAINS", "parse_gain"]
-
-
-def _identity(x):
-    return x
-
-
-#: Named gain functions of the passive interval; ``parse_gain`` also reads "linear:k",
-#: "affine:k,c", "sqrt", "log1p", "power:e".
-GAINS: dict[str, Callable] = {"identity": _identity, "sqrt": np.sqrt, "log1p": np.log1p}
-
-
-def parse_gain(spec: str | Callable | None) -> tuple[str, Callable]:
-    """A gain function from a name such as ``identity``, ``linear:2``, ``affine:1,0.5``,
-    ``sqrt``, ``log1p`` or ``power:0.5``.  Returns ``(name, function)``."""
-    if spec is None:
-        return "identity", _identity
-    if callable(spec):
-        return getattr(spec, "__name__", "custom"), spec
-    name, _, arg = str(spec).partition(":")
-    try:
-        if name in GAINS and not arg:
-            return name, GAINS[name]
-        if name == "linear":
-            k = float(arg)
-            return spec, lambda x: k * x
-        if name == "affine":
-            k, c = (float(v) for v in arg.split(","))
-            return spec, lambda x: k * x + c
-        if name == "power":
-            e = float(arg)
-            if not 0 < e:
-                raise ValueError
-            return spec, lambda x: np.power(x, e)
-    except ValueError:
-        pass
-    raise ValueError(
-        f"unknown gain {spec!r}: use identity, linear:K, affine:K,C, sqrt, log1p or power:E"
-    )
+__all__ = ["LCTGames", "lct_games"]
 
 
 @dataclass(frozen=True)
@@ -85,8 +47,9 @@ def lct_games(
         Per-cell means (``lctgames.ei.cell_stats``).
     horizon : float, optional
         Task duration ``T``; default: the mean horizon recorded in the log.
-    gain : str or callable, optional
-        Gain of the passive interval (see :func:`parse_gain`); identity by default.
+    gain : str, dict or Gain, optional
+        Gain of the passive interval (see :meth:`lctgames.gains.Gain.from_spec`);
+        identity by default.
     weight : float, optional
         Cost weight ``w``; default: the weight the cells were computed with.
 
@@ -116,19 +79,19 @@ def lct_games(
             f"so pass one (got {T})"
         )
     w = cells.weight if weight is None else float(weight)
-    gain_name, g = parse_gain(gain)
+    g = Gain.from_spec(gain)
     cycle = cells.mean_active + cells.mean_passive
     if np.any(cycle <= 0):
         raise ValueError("a joint cell has a mean cycle of zero length")
     K = T / cycle
-    payoff = K * (np.asarray(g(cells.mean_passive), dtype=float) - w * cells.mean_cost)
+    payoff = K * (g(cells.mean_passive) - w * cells.mean_cost)
     neg_ei = -(cells.mean_active + w * cells.mean_cost) / cycle
-    meta = {"horizon": T, "gain": gain_name, "weight": w}
+    meta = {"horizon": T, "gain": str(g), "weight": w}
     return LCTGames(
         payoff=MatrixGame.symmetric(payoff, cells.methods, "LCT payoff game", meta),
         neg_ei=MatrixGame.symmetric(neg_ei, cells.methods, "-EI game", meta),
         K=K,
         horizon=T,
-        gain=gain_name,
+        gain=str(g),
         weight=w,
     )

@@ -1150,8 +1150,9 @@ def synth_game_task(params: dict, seed: int) -> dict:
 
     from lctgames.ei import cell_stats
     from lctgames.equilibria import nash_equilibria
+    from lctgames.gains import Gain
     from lctgames.games import MatrixGame
-    from lctgames.lct import lct_games, parse_gain
+    from lctgames.lct import lct_games
     from lctgames.synth import default_model, synthesize
 
     model = default_model()
@@ -1181,9 +1182,9 @@ def synth_game_task(params: dict, seed: int) -> dict:
     if params["game"] == "neg-ei":
         true_A = -model.true_ei(weight)
     else:
-        _, g = parse_gain(params["gain"])
+        g = Gain.from_spec(params["gain"])
         cycle = model.active + model.passive
-        true_A = horizon / cycle * (np.asarray(g(model.passive), float) - weight * model.cost)
+        true_A = horizon / cycle * (g(model.passive) - weight * model.cost)
     true_eqs = nash_equilibria(MatrixGame.symmetric(true_A, model.methods))
     ess = [e.p for e in eqs.ess()]
     true_ess = [e.p for e in true_eqs.ess()]

@@ -45,7 +45,7 @@ import numpy as np
 import sympy as sp
 
 from lctgames.errors import LctInputError
-from lctgames.extensive import Gain
+from lctgames.gains import Gain
 
 __all__ = [
     "SYMBOLS",

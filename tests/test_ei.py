@@ -9,7 +9,8 @@ from scipy import stats
 from lctgames.ei import cell_stats, event_ei, method_stats, summarize
 from lctgames.equilibria import compare_games, nash_equilibria
 from lctgames.events import EventLog
-from lctgames.lct import lct_games, parse_gain
+from lctgames.gains import Gain
+from lctgames.lct import lct_games
 from lctgames.synth import SynthModel, default_model, synthesize
 
 
@@ -155,11 +156,12 @@ def test_games_need_every_cell_and_a_horizon():
 
 
 def test_gain_parsing():
-    assert parse_gain("linear:2")[1](3.0) == 6.0
-    assert parse_gain("affine:2,1")[1](3.0) == 7.0
-    assert parse_gain("power:0.5")[1](4.0) == 2.0
-    with pytest.raises(ValueError, match="unknown gain"):
-        parse_gain("cubic")
+    assert Gain.from_spec("linear:2")(3.0) == 6.0
+    assert Gain.from_spec("affine:2,1")(3.0) == 7.0
+    assert Gain.from_spec("power:0.5")(4.0) == 2.0
+    assert Gain.from_spec("sqrt")(4.0) == 2.0 and Gain.from_spec("identity").is_identity
+    with pytest.raises(ValueError, match="gain type must be one of"):
+        Gain.from_spec("cubic")
 
 
 def test_mixed_equilibrium_of_default_model_is_found_in_data(long_log):

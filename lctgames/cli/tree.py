@@ -81,7 +81,8 @@ def register(sub) -> None:
 
 
 def _load(args):
-    from lctgames.extensive import Gain, load_model, model_from_events
+    from lctgames.extensive import load_model, model_from_events
+    from lctgames.gains import Gain
 
     path = Path(args.input)
     if not path.exists():
@@ -237,7 +238,7 @@ def run(args) -> int:
     print()
     print(rep.summary())
     if args.latex:
-        from lctgames.extensive import Gain
+        from lctgames.gains import Gain
         from lctgames.symbolic import derive_payoff, thesis_tables
 
         print()
