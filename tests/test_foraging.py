@@ -475,6 +475,8 @@ def test_cli_forage(tmp_path, capsys):
         ["--leak", "noise=x"],
         ["--arena", "5"],
         ["--fuel-limit", "-1"],
+        ["--speed", "0"],
+        ["--goal-radius", "-1"],
     ],
 )
 def test_cli_forage_bad_options_exit_2(argv, capsys):

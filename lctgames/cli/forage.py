@@ -53,6 +53,10 @@ def register(sub) -> None:
         metavar="W,H",
         help="arena width and height in metres (default 25,25)",
     )
+    p.add_argument("--speed", type=float, default=0.508, help="robot speed in m/s (default 0.508)")
+    p.add_argument(
+        "--goal-radius", type=float, default=0.5, help="goal region radius in m (default 0.5)"
+    )
     p.add_argument("--dt", type=float, default=0.2, help="tick length in seconds (default 0.2)")
     p.add_argument(
         "--acim-trials",
@@ -106,6 +110,8 @@ def run(args) -> int:
         methods=args.methods,
         minutes=args.minutes,
         dt=args.dt,
+        speed=args.speed,
+        goal_radius=args.goal_radius,
         arena=_parse_arena(args.arena),
         fuel_limit=args.fuel_limit,
         leaks=_parse_leaks(args.leak),

@@ -51,7 +51,9 @@ Thesis §2.1 and §4.2 (foraging, methods, fuel, leaks, RND/ACIM/EI); Balch & Ar
 TeamBots ``SimpleN150`` (radius 0.247 m, max speed 0.508 m/s, 0.1 s cycle).  The thesis's
 arena size is illegible in the OCR text; the default 25 m x 25 m arena, 0.6 m puck vision
 and 0.5 m goal radius were chosen so that small groups are search-limited (3 robots deliver
-about 30 of the 40 pucks in 20 minutes) and large groups crowd the goal.
+about 30 of the 40 pucks in 20 minutes) and large groups crowd the goal.  A slower world
+(``speed=0.2, goal_radius=0.35``: 3 robots deliver about 13 pucks) keeps the 20-minute
+totals below the 40-puck ceiling up to large groups, so the methods' differences show.
 """
 
 from __future__ import annotations
