@@ -93,7 +93,6 @@ thesis §5.1–5.2, Figure 5.1, Assumption 1, Tables 5.1–5.3, eqs. 5.1–5.8.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -530,15 +529,10 @@ def model_from_dict(data: Any, source: str = "<model>") -> CycleModel:
 
 def load_model(path: str | Path) -> tuple[CycleModel, float | None]:
     """Read a model JSON file; returns the model and its ``horizon`` field (or None)."""
+    from lctgames.io import read_json_file
+
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise LctInputError(f"{path}: cannot read model file: {exc.strerror}") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise LctInputError(f"{path}, line {exc.lineno}: not valid JSON: {exc.msg}") from None
+    data = read_json_file(path, "model file")
     model = model_from_dict(data, str(path))
     horizon = data.get("horizon")
     if horizon is not None:

@@ -230,16 +230,9 @@ def load_game(path: str | Path) -> MatrixGame:
         If the file cannot be read, is not JSON, or its fields are invalid; the message
         names the file and the field.
     """
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise GameFileError(f"{path}: cannot read game file: {exc.strerror}") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise GameFileError(f"{path}, line {exc.lineno}: not valid JSON: {exc.msg}") from None
-    return game_from_dict(data, str(path))
+    from lctgames.io import read_json_file
+
+    return game_from_dict(read_json_file(path, "game file", GameFileError), str(path))
 
 
 def save_game(game: MatrixGame, path: str | Path) -> None:

@@ -56,7 +56,7 @@ from pathlib import Path
 import numpy as np
 
 from lctgames.errors import LctInputError
-from lctgames.io import atomic_write_text
+from lctgames.io import atomic_write_text, read_json_file
 from lctgames.progress import Progress
 
 __all__ = [
@@ -480,13 +480,11 @@ def load_config(path: str | Path) -> SweepConfig:
             with open(path, "rb") as fh:
                 data = tomllib.load(fh)
         elif suffix == ".json":
-            data = json.loads(path.read_text(encoding="utf-8"))
+            data = read_json_file(path, "sweep config")
         else:
             raise LctInputError(f"{path}: unknown config type {suffix!r}: expected .json or .toml")
     except UnicodeDecodeError as exc:
         raise LctInputError(f"{path}: not UTF-8 text ({exc.reason})") from None
-    except json.JSONDecodeError as exc:
-        raise LctInputError(f"{path}: bad JSON at line {exc.lineno}: {exc.msg}") from None
     except ValueError as exc:  # tomllib.TOMLDecodeError
         if isinstance(exc, LctInputError):
             raise
