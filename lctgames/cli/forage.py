@@ -15,21 +15,47 @@ DESCRIPTION = (
     "conflict is resolved by a coordination method picked by the selector and written as one "
     "event-log row (feeds 'lctgames build'). Selectors: rnd, ei, ei:W (EI learning with fuel "
     "weight W), acim, acim:WT,WF (ACIM baseline, trained off-line before the run), or a "
-    "method name (fixed). Methods: noise[:gain], aggression[:p_meek], repel[:radii]. Fuel is "
-    "counted in seconds of coordinating motion (the thesis's 500 TeamBots cycles = 50)."
+    "method name (fixed). Methods: noise[:gain], aggression[:p_meek], repel[:radii], each "
+    "optionally with its own conflict distance in robot radii after '@' (thesis 6.1), e.g. "
+    "--methods repel@2,repel@8,aggression@2,aggression@8 --selector ei learns over the "
+    "product M x R (a robot declares a conflict at the distance of the combination it chose "
+    "at its previous conflict). Fuel is counted in seconds of coordinating motion (the "
+    "thesis's 500 TeamBots cycles = 50). --preset aibo is the three-robot AIBO setting of "
+    "thesis 4.3 (3 robots, 2 m x 2 m, 4 pucks removed on delivery, goal in a corner, up to "
+    "10 minutes, noise and repel); explicit options override the preset."
 )
+
+#: Defaults of the world options without a preset (the preset's own values otherwise).
+_PLAIN = {
+    "robots": 15,
+    "methods": "noise,aggression,repel",
+    "minutes": 20.0,
+    "arena": "25,25",
+    "speed": 0.508,
+    "goal_radius": 0.5,
+    "dt": 0.2,
+}
 
 
 def register(sub) -> None:
     p = sub.add_parser("forage", help=HELP, description=DESCRIPTION)
-    p.add_argument("--robots", type=int, default=15, help="robots per trial, 1..50 (default 15)")
+    p.add_argument(
+        "--preset",
+        choices=("aibo",),
+        help="a documented world: 'aibo' = thesis 4.3 (other world options override it)",
+    )
+    p.add_argument("--robots", type=int, help="robots per trial, 1..50 (default 15; aibo preset 3)")
     p.add_argument("--selector", default="ei", help="method selector (default ei)")
     p.add_argument(
         "--methods",
-        default="noise,aggression,repel",
-        help="comma-separated coordination methods (default noise,aggression,repel)",
+        help="comma-separated coordination methods, METHOD[:PARAM][@RADII] (default "
+        "noise,aggression,repel; aibo preset noise,repel)",
     )
-    p.add_argument("--minutes", type=float, default=20.0, help="trial length (default 20)")
+    p.add_argument(
+        "--minutes",
+        type=float,
+        help="trial length (default 20; aibo preset 10, ends early when all pucks are in)",
+    )
     p.add_argument("--trials", type=int, default=10, help="independent trials (default 10)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--out", "-o", metavar="EVENTS.csv", help="write the event log (.csv/.jsonl)")
@@ -49,15 +75,32 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--arena",
-        default="25,25",
         metavar="W,H",
-        help="arena width and height in metres (default 25,25)",
+        help="arena width and height in metres (default 25,25; aibo preset 2,2)",
     )
-    p.add_argument("--speed", type=float, default=0.508, help="robot speed in m/s (default 0.508)")
     p.add_argument(
-        "--goal-radius", type=float, default=0.5, help="goal region radius in m (default 0.5)"
+        "--speed", type=float, help="robot speed in m/s (default 0.508; aibo preset 0.1)"
     )
-    p.add_argument("--dt", type=float, default=0.2, help="tick length in seconds (default 0.2)")
+    p.add_argument("--goal-radius", type=float, help="goal region radius in m (default 0.5)")
+    p.add_argument("--dt", type=float, help="tick length in seconds (default 0.2)")
+    p.add_argument(
+        "--q-init",
+        metavar="Q.json",
+        help="EI only: start from these Q tables (a --q-out file: 'q' of shape robots x "
+        "methods, or trials x robots x methods with 1 or --trials rows)",
+    )
+    p.add_argument(
+        "--q-out",
+        metavar="Q.json",
+        help="write the final Q tables (learned -EI per method per robot) as JSON",
+    )
+    p.add_argument(
+        "--pretrain",
+        type=float,
+        metavar="MIN",
+        help="EI only: first learn for MIN simulated minutes (chained trials with fresh "
+        "pucks, thesis 4.3's 15-minute preliminary run) and start every trial from that Q",
+    )
     p.add_argument(
         "--acim-trials",
         type=int,
@@ -105,19 +148,30 @@ def run(args) -> int:
         raise LctInputError(f"--trials must be >= 1, got {args.trials}")
     if args.acim_trials < 1:
         raise LctInputError(f"--acim-trials must be >= 1, got {args.acim_trials}")
-    cfg = ForagingConfig(
-        n_robots=args.robots,
-        methods=args.methods,
-        minutes=args.minutes,
-        dt=args.dt,
-        speed=args.speed,
-        goal_radius=args.goal_radius,
-        arena=_parse_arena(args.arena),
-        fuel_limit=args.fuel_limit,
-        leaks=_parse_leaks(args.leak),
-    )
+    given = {k: getattr(args, k) for k in _PLAIN if getattr(args, k) is not None}
+    if args.preset is None:
+        given = {**_PLAIN, **given}
+    names = {"robots": "n_robots"}
+    kw = {names.get(k, k): v for k, v in given.items()}
+    if "arena" in kw:
+        kw["arena"] = _parse_arena(kw["arena"])
+    kw.update(fuel_limit=args.fuel_limit, leaks=_parse_leaks(args.leak))
+    cfg = ForagingConfig.aibo(**kw) if args.preset == "aibo" else ForagingConfig(**kw)
     show = args.progress or sys.stderr.isatty()
     rng = np.random.default_rng(args.seed)
+    q_init = None
+    if args.q_init is not None:
+        q_init = _read_q(args.q_init, cfg.methods)
+    if args.pretrain is not None:
+        if args.q_init is not None:
+            raise LctInputError("give either --q-init or --pretrain, not both")
+        from lctgames.sim.foraging import aibo_preliminary_q
+
+        if not args.selector.strip().lower().startswith("ei"):
+            raise LctInputError(f"--pretrain is for the ei selector, not {args.selector!r}")
+        q_init = aibo_preliminary_q(
+            cfg, minutes=args.pretrain, selector=parse_selector(args.selector), seed=rng
+        )
     table = None
     if args.selector.strip().lower().startswith("acim"):
         table = train_acim(
@@ -127,14 +181,28 @@ def run(args) -> int:
             progress=fraction_bar("training ACIM", show),
         )
     selector = parse_selector(args.selector, table)
+    from lctgames.sim.selectors import EISelector
+
+    if (args.q_out or q_init is not None) and not isinstance(selector, EISelector):
+        opt = "--q-out" if args.q_out else "--q-init"
+        raise LctInputError(f"{opt} is for the ei selector, not {args.selector!r}")
     t0 = time.perf_counter()
     res = simulate(
-        cfg, selector, trials=args.trials, seed=rng, progress=fraction_bar("foraging", show)
+        cfg,
+        selector,
+        trials=args.trials,
+        seed=rng,
+        progress=fraction_bar("foraging", show),
+        q_init=q_init,
     )
     wall = time.perf_counter() - t0
     log = res.event_log()
     if args.out:
         write_events(log, args.out)
+    if args.q_out:
+        if res.q is None:
+            raise LctInputError(f"--q-out: selector {res.selector!r} has no Q tables")
+        _write_q(args.q_out, res)
 
     c = res.columns
     per_trial = []
@@ -147,6 +215,8 @@ def run(args) -> int:
                 "dead": int(res.dead[t]),
                 "conflicts": int(sel.sum()),
                 "mean_fuel": float(res.fuel[t].mean()),
+                "minutes": float(res.trial_time[t] / 60.0),
+                "pucks_per_minute": float(res.delivered[t] / (res.trial_time[t] / 60.0)),
             }
         )
     usage = {m: int(np.sum(c["method"] == m)) for m in cfg.methods}
@@ -165,6 +235,8 @@ def run(args) -> int:
                 "mean_delivered": float(res.delivered.mean()),
                 "mean_dead": float(res.dead.mean()),
                 "method_use": usage,
+                "preset": args.preset,
+                "q": None if res.q is None else res.q.tolist(),
                 "wall_seconds": wall,
             }
         )
@@ -176,11 +248,15 @@ def run(args) -> int:
         f"{fuel_txt}, seed {args.seed} ({wall:.1f} s)"
     )
     print()
-    print(f"{'trial':>5}  {'delivered':>9}  {'dead':>4}  {'conflicts':>9}  {'mean fuel':>9}")
+    print(
+        f"{'trial':>5}  {'delivered':>9}  {'dead':>4}  {'conflicts':>9}  {'mean fuel':>9}  "
+        f"{'minutes':>7}  {'pucks/min':>9}"
+    )
     for row in per_trial:
         print(
             f"{row['trial']:>5}  {row['delivered']:>9}  {row['dead']:>4}  "
-            f"{row['conflicts']:>9}  {row['mean_fuel']:>9.1f}"
+            f"{row['conflicts']:>9}  {row['mean_fuel']:>9.1f}  {row['minutes']:>7.2f}  "
+            f"{row['pucks_per_minute']:>9.2f}"
         )
     d = res.delivered
     sd = float(d.std(ddof=1)) if len(d) > 1 else 0.0
@@ -188,6 +264,52 @@ def run(args) -> int:
     total = max(1, sum(usage.values()))
     print()
     print("method use: " + ", ".join(f"{m} {100 * k / total:.1f}%" for m, k in usage.items()))
+    if res.q is not None:
+        print(
+            "learned -EI (Q, mean over trials): "
+            + "; ".join(
+                f"robot {i}: "
+                + ", ".join(f"{m} {v:.3f}" for m, v in zip(cfg.methods, row, strict=True))
+                for i, row in enumerate(res.q.mean(axis=0))
+            )
+        )
     if args.out:
         print(f"wrote {len(log)} events to {args.out}")
+    if args.q_out:
+        print(f"wrote Q tables to {args.q_out}")
     return 0
+
+
+def _read_q(path: str, methods) -> list:
+    """Q tables from a --q-out JSON file, checked against the run's methods."""
+    import json
+
+    try:
+        with open(path, encoding="utf-8") as fh:
+            data = json.load(fh)
+    except OSError as e:
+        raise LctInputError(f"--q-init {path}: cannot read ({e.strerror})") from None
+    except json.JSONDecodeError as e:
+        raise LctInputError(f"--q-init {path}: not JSON ({e.msg}, line {e.lineno})") from None
+    if not isinstance(data, dict) or "q" not in data:
+        raise LctInputError(f"--q-init {path}: expected an object with 'methods' and 'q'")
+    if "methods" in data and list(data["methods"]) != list(methods):
+        raise LctInputError(
+            f"--q-init {path}: Q tables are for methods {', '.join(map(str, data['methods']))}, "
+            f"but the run uses {', '.join(methods)}"
+        )
+    return data["q"]
+
+
+def _write_q(path: str, res) -> None:
+    import json
+
+    from lctgames.io import atomic_write_text
+
+    doc = {
+        "methods": list(res.config.methods),
+        "selector": res.selector,
+        "note": "Q[trial][robot][method] = learned -EI (thesis Algorithm 1)",
+        "q": res.q.tolist(),
+    }
+    atomic_write_text(path, json.dumps(doc, indent=1) + "\n")

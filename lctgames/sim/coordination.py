@@ -13,13 +13,24 @@ A method is named by a string, optionally with one numeric parameter after a col
     Back away from the opponent for ``d`` robot radii (default 3; the thesis uses
     1, 2, 3, 5, 7 and 10), then resume the task (Rosenfeld et al. 2008).
 
+Conflict distance as part of the method (thesis §6.1): a suffix ``@x`` gives the method its
+own conflict distance ``x`` in robot radii (edge to edge, like
+``ForagingConfig.conflict_distance``), e.g. ``repel@8``, ``aggression:0.3@2`` or
+``noise:2@4``.  A set such as ``repel@2,repel@8,aggression@2,aggression@8`` is the product
+M x R of methods and conflict definitions, and every selector (fixed, RND, EI, ACIM) works on
+it unchanged.  A method without ``@`` uses the world's ``conflict_distance``.  How the
+simulator decides *when* to declare a conflict when the radii differ is documented in
+:mod:`lctgames.sim.foraging` (a robot watches at the radius of the combination it holds:
+the one chosen at its previous conflict).
+
 The label written into event logs is the name as given, lower-cased (``"repel"`` and
 ``"repel:5"`` are different labels; ``"repel"`` and ``"repel:3"`` are the same method and
-may not both appear in one method set).
+may not both appear in one method set; ``"repel@8"`` and ``"repel:3@8"`` likewise).
 
 References
 ----------
-Thesis §2.1 (the three method families) and §4.2 (their use in TeamBots foraging).
+Thesis §2.1 (the three method families), §4.2 (their use in TeamBots foraging) and §6.1
+(conflict definitions folded into the methods: ``m_x`` is method ``m`` at distance ``x``).
 """
 
 from __future__ import annotations
@@ -56,11 +67,19 @@ class MethodSpec:
         One of :data:`KINDS`.
     param : float
         Noise gain, meek probability, or repel distance in robot radii.
+    radius : float or None
+        The method's own conflict distance in robot radii (``@x``), or None to use the
+        world's ``conflict_distance``.
     """
 
     label: str
     kind: str
     param: float
+    radius: float | None = None
+
+    def conflict_distance(self, default: float) -> float:
+        """The conflict distance (robot radii) this method declares conflicts at."""
+        return default if self.radius is None else self.radius
 
     @property
     def code(self) -> int:
@@ -69,7 +88,8 @@ class MethodSpec:
 
 
 def parse_method(text: str) -> MethodSpec:
-    """Parse one method name such as ``"noise"``, ``"repel:5"`` or ``"aggression:0.3"``.
+    """Parse one method name such as ``"noise"``, ``"repel:5"``, ``"aggression:0.3"`` or,
+    with its own conflict distance in robot radii, ``"repel@8"`` / ``"repel:5@8"``.
 
     Raises
     ------
@@ -79,6 +99,27 @@ def parse_method(text: str) -> MethodSpec:
     if not isinstance(text, str):
         raise LctInputError(f"method name must be a string, got {text!r}")
     label = text.strip().lower()
+    body, at, rad_text = label.partition("@")
+    radius = None
+    if at:
+        try:
+            radius = float(rad_text)
+        except ValueError:
+            raise LctInputError(
+                f"method {text!r}: conflict distance {rad_text!r} after '@' is not a number "
+                "(expected robot radii in [0, 100], e.g. 'repel@8')"
+            ) from None
+        if not (math.isfinite(radius) and 0.0 <= radius <= 100.0):
+            raise LctInputError(
+                f"method {text!r}: conflict distance {radius:g} out of range (expected [0, 100])"
+            )
+        base = parse_method(body)
+        return MethodSpec(
+            label=f"{base.label}@{rad_text.strip()}",
+            kind=base.kind,
+            param=base.param,
+            radius=radius,
+        )
     kind, sep, rest = label.partition(":")
     kind = kind.strip()
     if kind not in KINDS:
@@ -118,9 +159,9 @@ def parse_methods(methods) -> tuple[MethodSpec, ...]:
     if not items:
         raise LctInputError("at least one coordination method is needed, got none")
     specs = tuple(m if isinstance(m, MethodSpec) else parse_method(m) for m in items)
-    seen: dict[tuple[str, float], str] = {}
+    seen: dict[tuple, str] = {}
     for s in specs:
-        key = (s.kind, s.param)
+        key = (s.kind, s.param, s.radius)
         if key in seen:
             raise LctInputError(
                 f"coordination method {s.label!r} given twice (same as {seen[key]!r})"

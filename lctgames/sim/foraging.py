@@ -27,6 +27,34 @@ opponent (the nearest robot ahead at the start), the opponent's method at that m
 opponent was not coordinating), the reported fuel spent during the conflict (``cost``),
 the horizon and the group size.
 
+Conflict distance as part of the method (thesis §6.1): a method may carry its own conflict
+distance (``repel@8``, see :mod:`lctgames.sim.coordination`), so that a method set such as
+``repel@2,repel@8,aggression@2,aggression@8`` is the product M x R and every selector works
+on it unchanged.  A robot must decide that a conflict exists *before* it selects how to
+resolve it, so the rule is: **a robot watches for conflicts at the distance of the
+combination it currently holds** — the one chosen at its previous conflict (before its first
+conflict, the selector's ``initial`` choice: fixed its method, RND uniform at random, EI
+epsilon-greedy on its initial Q).  A noise conflict ends when no robot ahead is within that
+same distance.  Why this rule: the choice made at a conflict then governs the whole
+EI cycle that follows it — how the conflict is resolved (active interval) *and* how soon the
+next conflict is declared (passive interval) — so the EI of a combination measures both parts
+of the combination, and a fixed ``repel@8`` robot declares every conflict at 8 radii.  When
+all methods share one distance nothing changes (no extra random draws: results of plain
+method sets are the same as before).  The event column ``distance`` records the edge
+distance (robot radii) to the nearest robot ahead when the conflict was declared.
+
+Goal position and early end: ``goal`` puts the goal disc anywhere (default the arena
+centre; the AIBO preset uses a corner).  With ``stop_when_done=True`` a trial ends when its
+last puck is delivered: its robots stop, its open conflicts close at that moment, and the
+event-log horizon of that trial is its finish time (``ForagingResult.finish_time``,
+``ForagingResult.trial_time``).
+
+The AIBO setting (thesis §4.3): :meth:`ForagingConfig.aibo` — 3 robots in a 2 m x 2 m
+arena, 4 stationary pucks removed on delivery, the goal in a corner, trials of up to 10
+minutes ending early when all pucks are in; EI starts from Q tables learned in a 15-minute
+preliminary run (:func:`aibo_preliminary_q`; :func:`simulate` takes ``q_init`` and returns
+the final tables in ``ForagingResult.q``).
+
 Fuel (thesis §4.2, Figures 4.2–4.12): the thesis charges one unit per TeamBots cycle
 (0.1 s) of motion and gives each robot 500 units.  Here the unit is **one second of
 motion** (``fuel_rate`` units per second, default 1), so that the event ``cost`` is
@@ -82,6 +110,7 @@ __all__ = [
     "simulate",
     "train_acim",
     "default_demo_events",
+    "aibo_preliminary_q",
     "parse_selector",
     "FixedSelector",
     "RandomSelector",
@@ -137,13 +166,18 @@ class ForagingConfig:
     dt : float
         Tick length (default 0.2 s).
     arena : (float, float)
-        Width and height; the goal is a disc of radius ``goal_radius`` at the centre.
+        Width and height; the goal is a disc of radius ``goal_radius`` at ``goal``.
+    goal : (float, float) or None
+        Centre of the goal disc (None: the arena centre); it may lie on a wall or corner.
+    stop_when_done : bool
+        End a trial when all its pucks are delivered (default False: run to ``minutes``).
     n_pucks, n_moving : int
         Pucks in total and how many of them move at random (speed ``puck_speed``).
     robot_radius, speed, vision : float
         Robot disc radius, speed and the range within which it sees pucks.
     conflict_distance : float
-        Edge-to-edge distance, in robot radii, within which another robot is a conflict.
+        Edge-to-edge distance, in robot radii, within which another robot is a conflict
+        (methods with an ``@x`` suffix use their own distance ``x``).
     conflict_ahead : bool
         Count only robots ahead of the robot (within 90 degrees of its task heading): a
         conflict is an imminent collision (default True).
@@ -192,6 +226,8 @@ class ForagingConfig:
     aggression_push: float = 2.0
     wander_turn: float = 1.0
     record_every: float = 10.0
+    goal: tuple | None = None
+    stop_when_done: bool = False
     specs: tuple = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -212,6 +248,21 @@ class ForagingConfig:
         s(self, "robot_radius", _num("robot_radius", self.robot_radius, lo=0, lo_open=True))
         r = self.robot_radius
         s(self, "goal_radius", _num("goal_radius", self.goal_radius, lo=0, lo_open=True))
+        if self.goal is not None:
+            try:
+                gx, gy = self.goal
+            except (TypeError, ValueError):
+                raise LctInputError(f"goal must be (x, y) or None, got {self.goal!r}") from None
+            s(self, "goal", (_num("goal x", gx, lo=0, hi=w), _num("goal y", gy, lo=0, hi=h)))
+            gx, gy = self.goal
+            # a robot centre stays r from the walls: it must be able to enter the goal disc
+            cx, cy = min(max(gx, r), w - r), min(max(gy, r), h - r)
+            if math.hypot(cx - gx, cy - gy) >= self.goal_radius:
+                raise LctInputError(
+                    f"goal {self.goal!r} with radius {self.goal_radius:g} cannot be reached by "
+                    f"a robot of radius {r:g} (its centre stays {r:g} m from the walls)"
+                )
+        s(self, "stop_when_done", bool(self.stop_when_done))
         if 2 * (self.goal_radius + 2 * r) >= min(w, h):
             raise LctInputError(
                 f"goal_radius {self.goal_radius:g} is too large for a {w:g} x {h:g} arena"
@@ -256,6 +307,50 @@ class ForagingConfig:
             raise LctInputError(
                 f"{self.n_robots} robots of radius {r:g} m do not fit in a {w:g} x {h:g} arena"
             )
+
+    @classmethod
+    def aibo(cls, **overrides) -> ForagingConfig:
+        """The three-robot AIBO setting of thesis §4.3 (Figures 4.13–4.16).
+
+        3 robots in a 2 m x 2 m arena with 4 stationary pucks (weighted cans) that are
+        removed when delivered, the goal a quarter disc of radius 0.5 m in the corner
+        (0, 0), trials of up to 10 minutes that end when all pucks are in, and the methods
+        noise and repel.  Robot size and speed are AIBO-like, not TeamBots': radius 0.15 m,
+        0.1 m/s (a walking AIBO leading a can); pucks are seen up to 1 m (its camera).
+        Anything can be overridden by keyword.
+
+        Returns
+        -------
+        ForagingConfig
+
+        References
+        ----------
+        Thesis §4.3 (2 m x 2 m, three AIBOs, four cans taken out of the arena once in the
+        blue corner goal, up to 10 minutes, methods Noise, Repel and EI).
+        """
+        kw = dict(
+            n_robots=3,
+            methods=("noise", "repel"),
+            minutes=10.0,
+            arena=(2.0, 2.0),
+            goal=(0.0, 0.0),
+            goal_radius=0.5,
+            n_pucks=4,
+            n_moving=0,
+            robot_radius=0.15,
+            speed=0.1,
+            vision=1.0,
+            stop_when_done=True,
+        )
+        kw.update(overrides)
+        return cls(**kw)
+
+    @property
+    def goal_xy(self) -> tuple[float, float]:
+        """Centre of the goal disc."""
+        if self.goal is None:
+            return (self.arena[0] / 2.0, self.arena[1] / 2.0)
+        return self.goal
 
     @property
     def n_ticks(self) -> int:
@@ -306,6 +401,11 @@ class ForagingResult:
         ``method_index`` (position of the method in ``config.methods``).
     trace : ndarray, shape (trials, snapshots, robots, 2), or None
         Robot positions after every ``trace_every``-th tick, if asked for.
+    q : ndarray, shape (trials, robots, methods), or None
+        The EI selector's final Q tables (learned -EI per method per robot); None for
+        selectors without Q tables.
+    finish_time : ndarray, shape (trials,), or None
+        Time (s) the last puck was delivered, NaN if some were left.
     """
 
     config: ForagingConfig
@@ -321,10 +421,21 @@ class ForagingResult:
     death_time: np.ndarray
     columns: dict
     trace: np.ndarray | None = None
+    q: np.ndarray | None = None
+    finish_time: np.ndarray | None = None
 
     @property
     def trials(self) -> int:
         return len(self.delivered)
+
+    @property
+    def trial_time(self) -> np.ndarray:
+        """Length (s) of each trial: its finish time if it ended early
+        (``config.stop_when_done``), else the horizon."""
+        h = np.full(self.trials, self.config.horizon)
+        if self.config.stop_when_done and self.finish_time is not None:
+            h = np.where(np.isnan(self.finish_time), h, self.finish_time)
+        return h
 
     @property
     def dead(self) -> np.ndarray:
@@ -389,6 +500,7 @@ def simulate(
     seed=None,
     progress: Callable[[float], None] | None = None,
     trace_every: int | None = None,
+    q_init=None,
 ) -> ForagingResult:
     """Run ``trials`` independent foraging trials at once.
 
@@ -408,6 +520,9 @@ def simulate(
     trace_every : int, optional
         Keep robot positions every this many ticks (``ForagingResult.trace``), for
         checks and plots.
+    q_init : array_like, shape (robots, methods) or (trials, robots, methods), optional
+        Initial Q tables of the EI selector (e.g. ``result.q[0]`` of a preliminary run,
+        thesis §4.3); default: uniform random (thesis Algorithm 1).
 
     Returns
     -------
@@ -416,7 +531,8 @@ def simulate(
     Raises
     ------
     LctInputError
-        Bad trial count or selector.
+        Bad trial count, selector, or ``q_init`` (wrong shape, not finite, or given to a
+        selector without Q tables).
 
     References
     ----------
@@ -431,7 +547,7 @@ def simulate(
     N, P = cfg.n_robots, cfg.n_pucks
     r, dt, v = cfg.robot_radius, cfg.dt, cfg.speed
     W, H = cfg.arena
-    gx, gy = W / 2.0, H / 2.0
+    gx, gy = cfg.goal_xy
     specs: tuple[MethodSpec, ...] = cfg.specs
     M = len(specs)
     kinds = np.array([s.code for s in specs], dtype=np.int64)
@@ -440,7 +556,9 @@ def simulate(
     leak_m = np.array([cfg.leak_of(s.label) for s in specs]) * dt
     limit = cfg.fuel_limit
     finite_fuel = math.isfinite(limit)
-    thr = 2 * r + cfg.conflict_distance * r  # centre distance of a conflict
+    # centre distance of a conflict, per method (§6.1: methods may carry their own)
+    thr_m = 2 * r + np.array([sp.conflict_distance(cfg.conflict_distance) for sp in specs]) * r
+    multi_r = bool(np.ptp(thr_m) > 0)
     min_c = 2 * r  # centre distance below which discs overlap
     n_ticks = cfg.n_ticks
     max_ticks = max(1, int(round(cfg.max_conflict / dt)))
@@ -455,6 +573,8 @@ def simulate(
     if trace_every is not None:
         trace_every = _int("trace_every", trace_every, 1, 10**9)
     state = sel.make_state(T * N, specs, rng)
+    if q_init is not None:
+        _set_q(state, q_init, T, N, M)
     trace = []
 
     # --- initial world -------------------------------------------------------------
@@ -472,6 +592,17 @@ def simulate(
     fuel_rep = np.zeros((T, N))
     task_fuel = np.zeros((T, N))
     death = np.full((T, N), np.nan)
+    finish = np.full(T, np.nan)
+    frozen = np.zeros(T, dtype=bool)  # trial over: all pucks in (stop_when_done)
+    # the combination each robot holds; its distance is where it declares a conflict
+    if multi_r:
+        if hasattr(state, "initial"):
+            held = np.asarray(state.initial(T * N, rng), dtype=np.int64).reshape(T, N)
+        else:
+            held = rng.integers(0, M, size=(T, N))
+        thr = thr_m[held]
+    else:
+        thr = np.full((T, N), thr_m[0])
 
     cf = np.full((T, N), -1, dtype=np.int64)  # method index, -1 = doing the task
     cf_start = np.zeros((T, N), dtype=np.int64)
@@ -486,6 +617,7 @@ def simulate(
     cf_true = np.zeros((T, N))
     cf_moves = np.zeros((T, N), dtype=np.int64)
     cf_dens = np.zeros((T, N), dtype=np.int64)
+    cf_dist = np.zeros((T, N))
 
     ev: dict[str, list] = {
         k: []
@@ -501,6 +633,7 @@ def simulate(
             "true_cost",
             "motion_ticks",
             "density",
+            "distance",
         )
     }
 
@@ -519,6 +652,7 @@ def simulate(
         ev["true_cost"].append(cf_true[ti, ri])
         ev["motion_ticks"].append(cf_moves[ti, ri])
         ev["density"].append(cf_dens[ti, ri])
+        ev["distance"].append(cf_dist[ti, ri])
         state.resolved(ti * N + ri, t_end, cf_cost[ti, ri])
         cf[ti, ri] = -1
         cf_done[ti, ri] = False
@@ -533,6 +667,7 @@ def simulate(
 
     for k in range(n_ticks):
         now = k * dt
+        run = alive & ~frozen[:, None]
         # task direction: goal when carrying, else nearest visible free puck, else wander
         carrying = carry >= 0
         pdx = px[:, None, :] - x[:, :, None]
@@ -576,14 +711,14 @@ def simulate(
             kind_now = np.where(incf, kinds[np.maximum(cf, 0)], -1)
             fin = incf & (
                 cf_done
-                | ~alive
+                | ~run
                 | (k - cf_start >= max_ticks)
                 | ((kind_now == _NOISE) & (dmin >= thr) & (k > cf_start))
             )
             close(fin, now)
 
         # conflicts that start now
-        cand = alive & (cf < 0) & (dmin < thr)
+        cand = run & (cf < 0) & (dmin < thr)
         if cand.any():
             ti, ri = np.nonzero(cand)
             dens = np.sum(d2[ti, ri] < cfg.density_radius**2, axis=1)
@@ -596,6 +731,10 @@ def simulate(
             cf_true[ti, ri] = 0.0
             cf_moves[ti, ri] = 0
             cf_dens[ti, ri] = dens
+            cf_dist[ti, ri] = (dmin[ti, ri] - min_c) / r
+            if multi_r:
+                held[ti, ri] = m
+                thr[ti, ri] = thr_m[m]
             cf_phase[ti, ri] = 0
             km = kinds[m]
             cf_timer[ti, ri] = np.where(
@@ -608,7 +747,7 @@ def simulate(
 
         # coordination overrides the task direction
         vx, vy = ux.copy(), uy.copy()
-        spd = np.where(alive, v, 0.0)
+        spd = np.where(run, v, 0.0)
         incf = cf >= 0
         if incf.any():
             mi = np.maximum(cf, 0)
@@ -620,7 +759,8 @@ def simulate(
             ni, nr = np.nonzero(kind_now == _NOISE)
             if len(ni):
                 dn = np.sqrt(d2[ni, nr])
-                wgt = np.where(dn < thr, 1.0 - (dn - min_c) / max(thr - min_c, 1e-12), 0.0)
+                th = thr[ni, nr][:, None]
+                wgt = np.where(dn < th, 1.0 - (dn - min_c) / np.maximum(th - min_c, 1e-12), 0.0)
                 wgt = np.clip(wgt, 0.0, 1.0) / dn
                 rx = np.sum(wgt * dx[ni, nr], axis=1)
                 ry = np.sum(wgt * dy[ni, nr], axis=1)
@@ -693,7 +833,7 @@ def simulate(
         incf = cf >= 0
         if incf.any():
             kind_now = np.where(incf, kinds[np.maximum(cf, 0)], -1)
-            timed = alive & ((kind_now == _REPEL) | (kind_now == _AGGR))
+            timed = run & ((kind_now == _REPEL) | (kind_now == _AGGR))
             cf_timer -= timed
             expired = timed & (cf_timer <= 0)
             to_phase = expired & (kind_now == _AGGR) & (cf_phase == 0)
@@ -705,13 +845,19 @@ def simulate(
             cf_done |= expired & ~to_phase
 
         # pick up and drop: the gripper works whatever the robot's coordination state
-        task = alive
+        task = run
         drop = task & carrying & ((x - gx) ** 2 + (y - gy) ** 2 <= cfg.goal_radius**2)
         if drop.any():
             ti, ri = np.nonzero(drop)
             pstate[ti, carry[ti, ri]] = 2
             np.add.at(delivered, ti, 1)
             carry[ti, ri] = -1
+            if P:
+                newly = ~frozen & (delivered >= P)
+                finish[newly] = now + dt
+                if cfg.stop_when_done and newly.any():
+                    close((cf >= 0) & newly[:, None], now + dt)
+                    frozen |= newly
         if P:
             reach = (r + 0.1) ** 2
             pick = task & see & ((tpx - x) ** 2 + (tpy - y) ** 2 <= reach)
@@ -746,6 +892,9 @@ def simulate(
             curve[:, (k + 1) // rec_every - 1] = delivered
         if progress is not None and (k + 1) % prog_every == 0 and k + 1 < n_ticks:
             progress((k + 1) / n_ticks)
+        if frozen.all() and trace_every is None:
+            curve[:, (k + 1) // rec_every :] = delivered[:, None]
+            break
 
     horizon = n_ticks * dt
     close(cf >= 0, horizon)
@@ -761,11 +910,14 @@ def simulate(
     cols["method"] = labels[cols["method"].astype(np.int64)].astype(str)
     om = cols["opponent_method"].astype(np.int64)
     cols["opponent_method"] = labels[np.where(om < 0, M, om)].astype(str)
-    for key in ("start", "resolved", "cost", "true_cost"):
+    for key in ("start", "resolved", "cost", "true_cost", "distance"):
         cols[key] = np.asarray(cols[key], dtype=float)
     for key in ("trial", "robot", "opponent", "motion_ticks", "density"):
         cols[key] = np.asarray(cols[key], dtype=np.int64)
-    cols["horizon"] = np.full(len(cols["trial"]), horizon)
+    trial_h = np.full(T, horizon)
+    if cfg.stop_when_done:
+        trial_h = np.where(np.isnan(finish), trial_h, np.round(finish, 9))
+    cols["horizon"] = trial_h[cols["trial"]]
     cols["group_size"] = np.full(len(cols["trial"]), N, dtype=np.int64)
     cols["start"] = np.round(cols["start"], 9)
     cols["resolved"] = np.round(cols["resolved"], 9)
@@ -786,7 +938,29 @@ def simulate(
         death_time=death,
         columns=cols,
         trace=np.stack(trace, axis=1) if trace else None,
+        q=state.Q.reshape(T, N, M).copy() if hasattr(state, "Q") else None,
+        finish_time=finish,
     )
+
+
+def _set_q(state, q_init, T: int, N: int, M: int) -> None:
+    """Install initial Q tables into a selector state (EI) after checking their shape."""
+    if not hasattr(state, "Q"):
+        raise LctInputError("q_init is only for a learning selector with Q tables (ei)")
+    try:
+        q = np.array(q_init, dtype=float)
+    except (TypeError, ValueError):
+        raise LctInputError("q_init must be an array of numbers") from None
+    if q.shape == (N, M) or q.shape == (1, N, M):
+        q = np.broadcast_to(q.reshape(N, M), (T, N, M))
+    if q.shape != (T, N, M):
+        raise LctInputError(
+            f"q_init must have shape (robots, methods) = ({N}, {M}) or "
+            f"(trials, robots, methods) = ({T}, {N}, {M}), got {q.shape}"
+        )
+    if not np.all(np.isfinite(q)):
+        raise LctInputError("q_init must be finite")
+    state.Q[...] = q.reshape(T * N, M)
 
 
 def train_acim(
@@ -887,6 +1061,57 @@ def train_acim(
         count=cnt,
         meta={"group_sizes": sizes, "trials": trials, "density_radius": config.density_radius},
     )
+
+
+def aibo_preliminary_q(
+    config: ForagingConfig | None = None,
+    *,
+    minutes: float = 15.0,
+    selector=None,
+    seed=None,
+) -> np.ndarray:
+    """Q tables learned in a preliminary EI run of the AIBO setting (thesis §4.3).
+
+    The thesis's robots could not learn within one 10-minute trial, so EI learned for about
+    15 minutes first and every trial started from those Q values.  Here the preliminary run
+    is a chain of trials of ``config`` (default :meth:`ForagingConfig.aibo`) whose lengths
+    add up to ``minutes``: each starts with fresh pucks (the cans put back) and the Q tables
+    the previous one ended with; a trial stops early when all pucks are in.
+
+    Parameters
+    ----------
+    config : ForagingConfig, optional
+        The world (default the AIBO preset).
+    minutes : float
+        Total simulated learning time (default 15).
+    selector : EISelector, optional
+        The learner (default ``EISelector()``, thesis parameters).
+    seed : int, Generator or None
+
+    Returns
+    -------
+    ndarray, shape (robots, methods)
+        Final Q tables (learned -EI per method per robot), for ``simulate(q_init=...)``.
+
+    References
+    ----------
+    Thesis §4.3 (preliminary learning of about 15 minutes; its Q values start each trial).
+    """
+    from dataclasses import replace
+
+    cfg = ForagingConfig.aibo() if config is None else config
+    sel = EISelector() if selector is None else _make_selector(selector)
+    left = _num("minutes", minutes, lo=0, lo_open=True, hi=10000) * 60.0
+    rng = np.random.default_rng(seed)
+    q = None
+    while left > 0.5 * cfg.dt:
+        c = replace(cfg, minutes=min(cfg.minutes, left / 60.0))
+        res = simulate(c, sel, trials=1, seed=rng, q_init=q)
+        if res.q is None:
+            raise LctInputError(f"selector {res.selector!r} has no Q tables to learn")
+        q = res.q[0]
+        left -= float(res.trial_time[0])
+    return q
 
 
 def default_demo_events(seed=0):

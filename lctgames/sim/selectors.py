@@ -8,7 +8,11 @@ robots of all trials (flat robot index ``trial * n_robots + robot``).  The simul
   flat indices, ``now`` the start time in seconds, ``density`` the number of other robots
   within the density radius) and gets one method index per agent;
 * ``state.resolved(agents, end, cost)`` when they end, with the *reported* cost (fuel that
-  a leaky method spends without reporting it is not seen here).
+  a leaky method spends without reporting it is not seen here);
+* ``state.initial(n, rng)`` once at the start, only when the methods carry different
+  conflict distances (``repel@2,repel@8``): the combination each robot holds before its
+  first conflict, which sets the distance at which that conflict is declared (fixed: its
+  method; RND: uniform; EI: epsilon-greedy on the initial Q; ACIM: its choice at density 0).
 
 Selector specs are parsed from strings by :func:`parse_selector`: ``fixed:<method>``
 (or just a method name), ``rnd``, ``ei`` / ``ei:<w>`` (cost weight ``w``), and
@@ -61,13 +65,13 @@ class FixedSelector:
 
     def make_state(self, n_agents: int, specs, rng: np.random.Generator):
         want = parse_method(self.method)
-        keys = [(s.kind, s.param) for s in specs]
-        if (want.kind, want.param) not in keys:
+        keys = [(s.kind, s.param, s.radius) for s in specs]
+        if (want.kind, want.param, want.radius) not in keys:
             raise LctInputError(
                 f"fixed selector method {self.method!r} is not among the simulated methods "
                 f"{', '.join(s.label for s in specs)}"
             )
-        return _FixedState(keys.index((want.kind, want.param)))
+        return _FixedState(keys.index((want.kind, want.param, want.radius)))
 
 
 class _FixedState:
@@ -76,6 +80,9 @@ class _FixedState:
 
     def choose(self, agents, now, density, rng):
         return np.full(len(agents), self.index, dtype=np.int64)
+
+    def initial(self, n, rng):
+        return np.full(n, self.index, dtype=np.int64)
 
     def resolved(self, agents, end, cost):
         pass
@@ -97,6 +104,9 @@ class _RandomState:
 
     def choose(self, agents, now, density, rng):
         return rng.integers(0, self.m, size=len(agents))
+
+    def initial(self, n, rng):
+        return rng.integers(0, self.m, size=n)
 
     def resolved(self, agents, end, cost):
         pass
@@ -155,6 +165,9 @@ class _EIState:
         self.prev_method[agents] = choice
         self.prev_start[agents] = now
         return choice
+
+    def initial(self, n, rng):
+        return epsilon_greedy(self.Q, self.spec.beta, rng)
 
     def resolved(self, agents, end, cost):
         self.prev_end[agents] = end
@@ -243,6 +256,9 @@ class _AcimState:
     def choose(self, agents, now, density, rng):
         b = np.minimum(np.asarray(density, dtype=np.int64), len(self.best) - 1)
         return self.best[b]
+
+    def initial(self, n, rng):
+        return np.full(n, self.best[0], dtype=np.int64)
 
     def resolved(self, agents, end, cost):
         pass
