@@ -187,3 +187,18 @@ class _nothing:
 
     def __exit__(self, *exc):
         return False
+
+
+def test_aibo_experiment_shapes_and_bookkeeping():
+    from lctgames.sim.foraging import aibo_experiment
+
+    r = aibo_experiment(trials=3, prelim_minutes=2.0, seed=5)
+    assert r["q_init"].shape == (3, 2) and r["methods"] == ("noise", "repel")
+    for s in ("ei", "noise", "repel"):
+        d = r[s]
+        assert d["delivered"].shape == d["minutes"].shape == d["conflicts"].shape == (3,)
+        assert np.all((d["minutes"] > 0) & (d["minutes"] <= 10.0 + 1e-9))
+        assert np.allclose(d["pucks_per_minute"], d["delivered"] / d["minutes"])
+    assert r["ei"]["q"].shape == (3, 3, 2) and r["noise"]["q"] is None
+    with pytest.raises(LctInputError, match="repel"):
+        aibo_experiment(ForagingConfig.aibo(methods=("noise", "aggression")), trials=1)

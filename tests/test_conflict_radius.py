@@ -152,3 +152,18 @@ def test_forage_help_documents_the_syntax(capsys):
         main(["forage", "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert "repel@2,repel@8" in text and "@RADII" in text
+
+
+def test_group_sweep_does_not_depend_on_workers():
+    from lctgames.sim.foraging import group_sweep
+
+    cfg = _cfg(minutes=0.5)
+    a = group_sweep(cfg, ["rnd", "repel@8"], [3, 6], trials=2, seed=1, workers=1)
+    b = group_sweep(cfg, ["rnd", "repel@8"], [3, 6], trials=2, seed=1, workers=2)
+    assert set(a) == {(3, "rnd"), (6, "rnd"), (3, "repel@8"), (6, "repel@8")}
+    for k in a:
+        for field in ("delivered", "conflicts", "trial_time", "method_use"):
+            assert a[k][field] == b[k][field], (k, field)
+    assert a[(6, "repel@8")]["method_use"]["repel@8"] == 1.0
+    with pytest.raises(LctInputError):
+        group_sweep(cfg, ["bogus@"], [3], trials=1)

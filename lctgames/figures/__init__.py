@@ -21,6 +21,10 @@ FAMILIES = {
     "foraging": "pucks vs group size per selector (Fig. 4.1), fuel-limited runs (4.2-4.4)",
     "maze": "goals reached vs agents for MSL1/MSL2/SSL/RND/fixed (Fig. 6.4) and gamma (6.5)",
     "paths": "runs on the shorter path per agent, 4 agents and 2 paths (thesis Fig. 6.7)",
+    "conflict_radius": "conflict distance as part of the method: 2 vs 8 radii (Fig. 6.1), "
+    "EI/RND over M x R (6.2)",
+    "aibo": "three-robot AIBO setting: pucks/min (Fig. 4.14), conflicts (4.15), learned -EI "
+    "per method per robot (4.16)",
 }
 
 

@@ -111,6 +111,8 @@ __all__ = [
     "train_acim",
     "default_demo_events",
     "aibo_preliminary_q",
+    "aibo_experiment",
+    "group_sweep",
     "parse_selector",
     "FixedSelector",
     "RandomSelector",
@@ -1112,6 +1114,172 @@ def aibo_preliminary_q(
         q = res.q[0]
         left -= float(res.trial_time[0])
     return q
+
+
+def aibo_experiment(
+    config: ForagingConfig | None = None,
+    *,
+    trials: int = 10,
+    prelim_minutes: float = 15.0,
+    seed: int = 0,
+) -> dict:
+    """The AIBO experiment of thesis §4.3: EI (from preliminary Q), noise and repel.
+
+    EI first learns for ``prelim_minutes`` (:func:`aibo_preliminary_q`); then ``trials``
+    trials each of EI (every trial starting from those Q values), fixed noise and fixed
+    repel.  Seeds derive from ``seed`` and the method, so each method's trials are the same
+    whatever else is run.
+
+    Parameters
+    ----------
+    config : ForagingConfig, optional
+        Default :meth:`ForagingConfig.aibo`; its methods must include ``noise`` and
+        ``repel`` (the fixed baselines).
+    trials : int
+        Trials per method (the thesis kept 10 EI, 8 noise and 9 repel trials).
+    prelim_minutes : float
+        Length of the preliminary learning run.
+    seed : int
+
+    Returns
+    -------
+    dict
+        ``q_init`` (robots x methods), ``methods``, and per selector (``"ei"``, ``"noise"``,
+        ``"repel"``) a dict with arrays ``delivered``, ``minutes`` (trial length: until the
+        last puck or the time limit), ``pucks_per_minute``, ``conflicts`` (per trial) and,
+        for EI, ``q`` (trials x robots x methods: final learned -EI).
+
+    References
+    ----------
+    Thesis §4.3, Figures 4.14 (pucks per minute), 4.15 (conflicts), 4.16 (learned -EI).
+    """
+    cfg = ForagingConfig.aibo() if config is None else config
+    for m in ("noise", "repel"):
+        if m not in cfg.methods:
+            raise LctInputError(f"the AIBO experiment needs method {m!r} among the methods")
+    q0 = aibo_preliminary_q(
+        cfg, minutes=prelim_minutes, seed=np.random.SeedSequence([int(seed), 0])
+    )
+    out = {"q_init": q0, "methods": cfg.methods}
+    for i, sel in enumerate(("ei", "noise", "repel")):
+        res = simulate(
+            cfg,
+            sel,
+            trials=trials,
+            seed=np.random.SeedSequence([int(seed), 1 + i]),
+            q_init=q0 if sel == "ei" else None,
+        )
+        minutes = res.trial_time / 60.0
+        out[sel] = {
+            "delivered": res.delivered,
+            "minutes": minutes,
+            "pucks_per_minute": res.delivered / minutes,
+            "conflicts": np.bincount(res.columns["trial"], minlength=trials),
+            "q": res.q,
+        }
+    return out
+
+
+def _summary(res: ForagingResult) -> dict:
+    """Small, picklable per-cell summary of a batch (for sweeps and figures)."""
+    c = res.columns
+    return {
+        "delivered": res.delivered.tolist(),
+        "conflicts": np.bincount(c["trial"], minlength=res.trials).tolist(),
+        "trial_time": res.trial_time.tolist(),
+        "method_use": {
+            m: float(np.mean(c["method"] == m)) if len(c["method"]) else 0.0
+            for m in res.config.methods
+        },
+        "q_mean": None if res.q is None else res.q.mean(axis=0).tolist(),
+    }
+
+
+def _sweep_cell(job):
+    cfg, selector, trials, seed = job
+    from time import perf_counter
+
+    t0 = perf_counter()
+    out = _summary(simulate(cfg, selector, trials=trials, seed=seed))
+    out["wall"] = perf_counter() - t0
+    return out
+
+
+def group_sweep(
+    config: ForagingConfig,
+    selectors,
+    sizes,
+    *,
+    trials: int,
+    seed: int = 0,
+    workers: int = 1,
+    on_result: Callable[[int, str, dict], None] | None = None,
+) -> dict:
+    """Run every (group size, selector) cell of a pucks-vs-group-size figure.
+
+    Each cell is a batch of ``trials`` trials of ``config`` with ``n_robots`` set to the
+    size, seeded by ``SeedSequence([seed, selector position, size])``, so the result
+    does not depend on ``workers`` or on the order the cells finish in.
+
+    Parameters
+    ----------
+    config : ForagingConfig
+        The world and methods (``n_robots`` is overridden).
+    selectors : sequence of str
+        Selector names (see :func:`parse_selector`; ``acim`` needs a table and is not
+        accepted here).
+    sizes : sequence of int
+        Group sizes.
+    trials : int
+        Trials per cell.
+    seed : int
+    workers : int
+        Worker processes (1 = in this process).
+    on_result : callable, optional
+        Called as ``on_result(size, selector, summary)`` as each cell finishes.
+
+    Returns
+    -------
+    dict
+        ``{(size, selector): summary}`` with lists ``delivered``, ``conflicts`` and
+        ``trial_time`` (one value per trial), ``method_use`` (fraction of conflicts per
+        method), ``q_mean`` (mean final Q per robot and method, or None) and ``wall`` (s).
+
+    References
+    ----------
+    Thesis §4.2 and §6.1 (Figures 4.1, 6.1 and 6.2: pucks against group size).
+    """
+    from dataclasses import replace
+
+    sels = [str(x) for x in selectors]
+    for sel in sels:
+        parse_selector(sel)  # fail early on a bad name
+    _int("trials", trials, 1, 100000)
+    jobs, keys = [], []
+    for i, sel in enumerate(sels):
+        for n in sizes:
+            n = _int("group size", n, 1, 50)
+            cfg = replace(config, n_robots=n)
+            jobs.append((cfg, sel, trials, np.random.SeedSequence([int(seed), i, n])))
+            keys.append((n, sel))
+    # big groups first keeps the workers busy to the end
+    order = sorted(range(len(jobs)), key=lambda j: -keys[j][0])
+    out = {}
+    if workers <= 1:
+        for j in order:
+            out[keys[j]] = _sweep_cell(jobs[j])
+            if on_result is not None:
+                on_result(*keys[j], out[keys[j]])
+        return out
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futs = {pool.submit(_sweep_cell, jobs[j]): keys[j] for j in order}
+        for f in as_completed(futs):
+            out[futs[f]] = f.result()
+            if on_result is not None:
+                on_result(*futs[f], out[futs[f]])
+    return out
 
 
 def default_demo_events(seed=0):
