@@ -534,3 +534,16 @@ def test_invariants_on_random_worlds(n_robots, selector, fuel_limit, leak, seed)
     np.testing.assert_allclose(res.fuel_reported, _per_robot_sum(res, c["cost"]), atol=1e-9)
     assert np.all(res.fuel <= fuel_limit + 1e-9)
     res.event_log()  # validates
+
+
+def test_opponent_without_rows_of_its_own_is_unknown_in_the_log():
+    """Robot 1 of trial 1 is hit but never declares a conflict itself (hypothesis found it)."""
+    cfg = small(n_robots=2, minutes=0.4, methods="noise,aggression,repel:2")
+    res = simulate(cfg, "rnd", trials=2, seed=1)
+    c = res.columns
+    log = res.event_log()  # validates
+    pairs = set(zip(c["trial"].tolist(), c["robot"].tolist(), strict=True))
+    for i in range(len(c["trial"])):
+        known = (int(c["trial"][i]), int(c["opponent"][i])) in pairs
+        assert log.columns["opponent"][i] == (str(c["opponent"][i]) if known else "")
+    assert "" in set(log.columns["opponent"].tolist())  # the case is really exercised

@@ -445,10 +445,20 @@ class ForagingResult:
         return np.sum(~np.isnan(self.death_time), axis=1)
 
     def event_log(self):
-        """The conflicts as an :class:`lctgames.events.EventLog` (validated)."""
+        """The conflicts as an :class:`lctgames.events.EventLog` (validated).
+
+        The event schema only knows robots that have rows of their own, so an opponent
+        that never declared a conflict itself in that trial (it was hit, but never had a
+        robot ahead within its conflict distance) is written as "" (unknown).
+        """
         from lctgames.events import EventLog
 
         c = self.columns
+        n = self.config.n_robots
+        has_rows = np.zeros(self.trials * n, dtype=bool)
+        has_rows[c["trial"] * n + c["robot"]] = True
+        known = has_rows[c["trial"] * n + c["opponent"]]
+        opponent = np.where(known, c["opponent"].astype(str), "")
         return EventLog(
             trial=c["trial"],
             robot=c["robot"],
@@ -456,7 +466,7 @@ class ForagingResult:
             resolved=c["resolved"],
             method=c["method"],
             cost=c["cost"],
-            opponent=c["opponent"],
+            opponent=opponent,
             opponent_method=c["opponent_method"],
             horizon=c["horizon"],
             group_size=c["group_size"],
