@@ -65,7 +65,7 @@ def main(argv=None) -> None:
         f"{cfg.speed:g} m/s; {args.trials} trials per method, {args.repeats} repetitions, "
         f"{args.prelim_minutes:g}-min preliminary EI run, seed {args.seed}, wall {wall:.1f} s",
         "",
-        "## Figure 4.14: median pucks per minute (all four pucks delivered in % of trials)",
+        "## Figure 4.14: median pucks per minute (mean; trials with all pucks delivered)",
         "",
         "| repetition | EI | noise | repel |",
         "|---|---|---|---|",
@@ -79,7 +79,8 @@ def main(argv=None) -> None:
             p = np.median(r[s]["pucks_per_minute"])
             ppm[s].append(p)
             full = 100 * np.mean(r[s]["delivered"] == cfg.n_pucks)
-            cells.append(f"{p:.2f} ({full:.0f}%)")
+            mean = np.mean(r[s]["pucks_per_minute"])
+            cells.append(f"{p:.2f} ({mean:.2f}; {full:.0f}%)")
         lines.append(f"| {k} | " + " | ".join(cells) + " |")
     lines.append("| mean | " + " | ".join(f"{np.mean(ppm[s]):.2f}" for s in SELECTORS) + " |")
     lines += [
