@@ -9,49 +9,27 @@ the differences between them.
 
 from __future__ import annotations
 
-import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from lctgames.plotting import PAGE_WIDTH, method_colors, save_figure
-from lctgames.sim.foraging import THESIS_FUEL_LIMIT, ForagingConfig, simulate, train_acim
-from lctgames.sim.selectors import AcimSelector, EISelector, parse_selector
+from lctgames.sim.foraging import THESIS_FUEL_LIMIT, ForagingConfig, group_sweep, train_acim
 
 WORLD = {"speed": 0.2, "goal_radius": 0.35}
 FIG41 = ("noise", "aggression", "repel", "rnd", "ei")
-FUEL = ("ei", "ei:0.3", "rnd", "acim t:1,f:0", "acim t:.7,f:.3")
+FUEL = ("ei", "ei:0.3", "rnd", "acim:1,0", "acim:0.7,0.3")
 
 
 def _sizes(quick: bool):
     return (3, 15, 45) if quick else (3, 5, 15, 25, 35, 45)
 
 
-def _selector(name: str, table):
-    if name.startswith("acim"):
-        wt, wf = (1.0, 0.0) if "t:1" in name else (0.7, 0.3)
-        return AcimSelector(table, wt, wf)
-    if name == "ei:0.3":
-        return EISelector(weight=0.3)
-    return parse_selector(name)
-
-
-def sweep(selectors, sizes, *, trials, minutes, fuel_limit=math.inf, seed=0, table=None):
-    """``{(selector, size): ForagingResult}`` for a grid of selectors and group sizes."""
-    out = {}
-    for i, sel in enumerate(selectors):
-        for j, n in enumerate(sizes):
-            cfg = ForagingConfig(n_robots=n, minutes=minutes, fuel_limit=fuel_limit, **WORLD)
-            out[sel, n] = simulate(
-                cfg, _selector(sel, table), trials=trials, seed=np.random.SeedSequence([seed, i, j])
-            )
-    return out
-
-
 def _errorbars(ax, results, selectors, sizes, value):
     colors = method_colors(selectors)
     for sel in selectors:
-        vals = [value(results[sel, n]) for n in sizes]
+        vals = [np.asarray(results[n, sel][value], dtype=float) for n in sizes]
         mean = np.array([v.mean() for v in vals])
         sem = np.array([v.std(ddof=1) / np.sqrt(v.size) if v.size > 1 else 0.0 for v in vals])
         ax.errorbar(sizes, mean, yerr=sem, marker="o", capsize=2, label=sel, color=colors[sel])
@@ -64,30 +42,24 @@ def make(out_dir: Path, quick: bool = False) -> list[Path]:
     sizes = _sizes(quick)
     trials, minutes = (2, 4.0) if quick else (30, 20.0)
     paths = []
-    res = sweep(FIG41, sizes, trials=trials, minutes=minutes, seed=41)
+    world = ForagingConfig(minutes=minutes, **WORLD)
+    res = group_sweep(world, FIG41, sizes, trials=trials, seed=41)
     fig, ax = plt.subplots(figsize=(PAGE_WIDTH / 2, 2.5))
-    _errorbars(ax, res, FIG41, sizes, lambda r: r.delivered.astype(float))
+    _errorbars(ax, res, FIG41, sizes, "delivered")
     ax.set_ylabel(f"pucks delivered in {minutes:g} min")
     ax.set_title("unlimited fuel (Fig. 4.1 style)")
     ax.legend(fontsize=6)
     fig.tight_layout()
     paths += save_figure(fig, out_dir, "foraging__fig4_1")
 
-    base = ForagingConfig(minutes=minutes, **WORLD)
-    table = train_acim(base, group_sizes=sizes, trials=1 if quick else 4, minutes=minutes, seed=7)
-    res = sweep(
-        FUEL,
-        sizes,
-        trials=trials,
-        minutes=minutes,
-        fuel_limit=THESIS_FUEL_LIMIT,
-        seed=42,
-        table=table,
-    )
+    # ACIM is trained off-line as if fuel were free (train_acim ignores the limit).
+    table = train_acim(world, group_sizes=sizes, trials=1 if quick else 4, seed=7)
+    limited = replace(world, fuel_limit=THESIS_FUEL_LIMIT)
+    res = group_sweep(limited, FUEL, sizes, trials=trials, seed=42, table=table)
     fig, axes = plt.subplots(1, 2, figsize=(PAGE_WIDTH, 2.5))
-    _errorbars(axes[0], res, FUEL, sizes, lambda r: r.delivered.astype(float))
+    _errorbars(axes[0], res, FUEL, sizes, "delivered")
     axes[0].set_ylabel(f"pucks delivered in {minutes:g} min")
-    _errorbars(axes[1], res, FUEL, sizes, lambda r: r.dead.astype(float))
+    _errorbars(axes[1], res, FUEL, sizes, "dead")
     axes[1].plot(sizes, sizes, color="0.7", lw=0.8, ls=":", label="whole group")
     axes[1].set_ylabel("robots out of fuel")
     for ax in axes:

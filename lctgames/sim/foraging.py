@@ -1195,6 +1195,7 @@ def _summary(res: ForagingResult) -> dict:
     c = res.columns
     return {
         "delivered": res.delivered.tolist(),
+        "dead": res.dead.tolist(),
         "conflicts": np.bincount(c["trial"], minlength=res.trials).tolist(),
         "trial_time": res.trial_time.tolist(),
         "method_use": {
@@ -1224,6 +1225,7 @@ def group_sweep(
     seed: int = 0,
     workers: int = 1,
     on_result: Callable[[int, str, dict], None] | None = None,
+    table: AcimTable | None = None,
 ) -> dict:
     """Run every (group size, selector) cell of a pucks-vs-group-size figure.
 
@@ -1236,8 +1238,7 @@ def group_sweep(
     config : ForagingConfig
         The world and methods (``n_robots`` is overridden).
     selectors : sequence of str
-        Selector names (see :func:`parse_selector`; ``acim`` needs a table and is not
-        accepted here).
+        Selector names (see :func:`parse_selector`; ``acim`` selectors need ``table``).
     sizes : sequence of int
         Group sizes.
     trials : int
@@ -1247,11 +1248,13 @@ def group_sweep(
         Worker processes (1 = in this process).
     on_result : callable, optional
         Called as ``on_result(size, selector, summary)`` as each cell finishes.
+    table : AcimTable, optional
+        The off-line table of the ``acim`` selectors (:func:`train_acim`).
 
     Returns
     -------
     dict
-        ``{(size, selector): summary}`` with lists ``delivered``, ``conflicts`` and
+        ``{(size, selector): summary}`` with lists ``delivered``, ``dead``, ``conflicts`` and
         ``trial_time`` (one value per trial), ``method_use`` (fraction of conflicts per
         method), ``q_mean`` (mean final Q per robot and method, or None) and ``wall`` (s).
 
@@ -1262,15 +1265,14 @@ def group_sweep(
     from dataclasses import replace
 
     sels = [str(x) for x in selectors]
-    for sel in sels:
-        parse_selector(sel)  # fail early on a bad name
+    parsed = [parse_selector(sel, table) for sel in sels]  # fails early on a bad name
     _int("trials", trials, 1, 100000)
     jobs, keys = [], []
     for i, sel in enumerate(sels):
         for n in sizes:
             n = _int("group size", n, 1, 50)
             cfg = replace(config, n_robots=n)
-            jobs.append((cfg, sel, trials, np.random.SeedSequence([int(seed), i, n])))
+            jobs.append((cfg, parsed[i], trials, np.random.SeedSequence([int(seed), i, n])))
             keys.append((n, sel))
     # big groups first keeps the workers busy to the end
     order = sorted(range(len(jobs)), key=lambda j: -keys[j][0])
