@@ -30,8 +30,10 @@ def main(argv=None) -> None:
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
     rng = np.random.default_rng(args.seed)
-    print(f"{'n':>3} {'lctgames':>10} {'nashpy vertex':>14} {'ratio':>7} "
-          f"{'nashpy support':>15} {'ratio':>7}  equilibria (lct / vertex / support)")
+    print(
+        f"{'n':>3} {'lctgames':>10} {'nashpy vertex':>14} {'ratio':>7} "
+        f"{'nashpy support':>15} {'ratio':>7}  equilibria (lct / vertex / support)"
+    )
     for n in (int(s) for s in args.sizes.split(",")):
         t_l, t_v, t_s, counts = [], [], [], []
         for _ in range(args.games):
@@ -41,15 +43,18 @@ def main(argv=None) -> None:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 tv, v = timed(lambda ng=ng: list(ng.vertex_enumeration()))
-                ts, s = (timed(lambda ng=ng: list(ng.support_enumeration()))
-                         if n <= 8 else (np.nan, []))
+                ts, s = (
+                    timed(lambda ng=ng: list(ng.support_enumeration())) if n <= 8 else (np.nan, [])
+                )
             t_l.append(tl)
             t_v.append(tv)
             t_s.append(ts)
             counts.append(f"{len(eq)}/{len(v)}/{len(s)}")
         ml, mv, ms = np.median(t_l), np.median(t_v), np.median(t_s)
-        print(f"{n:>3} {ml * 1e3:>8.2f}ms {mv * 1e3:>12.2f}ms {mv / ml:>6.1f}x "
-              f"{ms * 1e3:>13.2f}ms {ms / ml:>6.1f}x  {' '.join(counts)}")
+        print(
+            f"{n:>3} {ml * 1e3:>8.2f}ms {mv * 1e3:>12.2f}ms {mv / ml:>6.1f}x "
+            f"{ms * 1e3:>13.2f}ms {ms / ml:>6.1f}x  {' '.join(counts)}"
+        )
 
 
 if __name__ == "__main__":

@@ -14,8 +14,9 @@ def hawk_dove(V: float = 2.0, C: float = 3.0) -> MatrixGame:
 
     ``A = [[(V - C)/2, V], [0, V/2]]`` (Maynard Smith 1982).
     """
-    return MatrixGame.symmetric([[(V - C) / 2, V], [0.0, V / 2]], ["hawk", "dove"],
-                                f"Hawk-Dove V={V:g} C={C:g}")
+    return MatrixGame.symmetric(
+        [[(V - C) / 2, V], [0.0, V / 2]], ["hawk", "dove"], f"Hawk-Dove V={V:g} C={C:g}"
+    )
 
 
 def prisoners_dilemma(T: float = 5, R: float = 3, P: float = 1, S: float = 0) -> MatrixGame:
@@ -32,8 +33,9 @@ def coordination(n: int = 3, payoffs=None) -> MatrixGame:
     pure ones are ESS.
     """
     d = np.ones(n) if payoffs is None else np.asarray(payoffs, dtype=float)
-    return MatrixGame.symmetric(np.diag(d), [f"c{i}" for i in range(len(d))],
-                                f"{len(d)}x{len(d)} coordination")
+    return MatrixGame.symmetric(
+        np.diag(d), [f"c{i}" for i in range(len(d))], f"{len(d)}x{len(d)} coordination"
+    )
 
 
 def rock_paper_scissors(win: float = 1.0, loss: float = 1.0) -> MatrixGame:
@@ -43,5 +45,8 @@ def rock_paper_scissors(win: float = 1.0, loss: float = 1.0) -> MatrixGame:
     unstable when ``win < loss``, neutral (zero-sum, closed replicator orbits) when equal.
     """
     w, l = float(win), float(loss)
-    return MatrixGame.symmetric([[0, -l, w], [w, 0, -l], [-l, w, 0]],
-                                ["rock", "paper", "scissors"], f"RPS win={w:g} loss={l:g}")
+    return MatrixGame.symmetric(
+        [[0, -l, w], [w, 0, -l], [-l, w, 0]],
+        ["rock", "paper", "scissors"],
+        f"RPS win={w:g} loss={l:g}",
+    )

@@ -21,10 +21,12 @@ def test_notebook_runs_end_to_end(path, tmp_path, monkeypatch):
     nb = nbformat.read(path, as_version=4)
     # Stored notebooks carry no outputs (no bulky diffs).
     assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), path
-    client = NotebookClient(nb, timeout=300, kernel_name="python3",
-                            resources={"metadata": {"path": str(tmp_path)}})
+    client = NotebookClient(
+        nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}
+    )
     client.execute()
-    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs
-              if o.output_type == "error"]
+    errors = [
+        o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"
+    ]
     assert not errors
     assert os.environ.get("LCTGAMES_QUICK") == "1"
