@@ -54,7 +54,6 @@ REQUIRED_COLUMNS = ("trial", "robot", "start", "resolved", "method", "cost")
 OPTIONAL_COLUMNS = ("opponent", "opponent_method", "horizon", "state", "group_size")
 ALL_COLUMNS = REQUIRED_COLUMNS + OPTIONAL_COLUMNS
 _STRING = ("trial", "robot", "method", "opponent", "opponent_method", "state")
-_FLOAT = ("start", "resolved", "cost", "horizon")
 
 
 def _float_column(values: Any, name: str, n: int, source: str, lines) -> np.ndarray:
@@ -80,12 +79,15 @@ def _float_column(values: Any, name: str, n: int, source: str, lines) -> np.ndar
 def _string_column(values: Any, name: str, n: int) -> np.ndarray:
     if values is None:
         return np.full(n, "", dtype=str)
-    arr = np.asarray(["" if v is None else str(v) for v in np.asarray(values, dtype=object)])
+    if isinstance(values, np.ndarray) and values.dtype.kind == "U":
+        arr = values.reshape(-1)
+    else:
+        arr = np.array(["" if v is None else str(v) for v in values], dtype=str)
     if arr.shape[0] != n:
         raise EventDataError(
             f"column has {arr.shape[0]} values, expected {n}", "<events>", None, name
         )
-    return arr.astype(str) if n else np.zeros(0, dtype=str)
+    return arr.copy()
 
 
 def _line(lines, i: int):
