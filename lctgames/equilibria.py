@@ -6,10 +6,11 @@ bases of each polytope are solved in vectorized batches, vertices are labelled w
 tolerance, and completely labelled pairs are equilibria.  Degenerate games (ties, which
 −EI matrices built from rounded data can have) are handled: every extreme equilibrium is
 found and the result is flagged ``degenerate`` (convex combinations of extreme equilibria
-in one component are then equilibria too).  When the number of bases is too large the
-enumeration falls back to equal-size support enumeration, which is complete only for
-nondegenerate games, and says so (``complete=False`` when the game is degenerate).
-Every reported profile is checked to have zero regret.
+in one component are then equilibria too).  When the number of bases is too large for
+enumeration (games of about 13 x 13 and more), it falls back to every pure equilibrium
+plus Lemke-Howson paths from every starting label, and flags the result incomplete
+(``complete=False``).  Equal-size support enumeration is available on request (complete
+for nondegenerate games).  Every reported profile is checked to have zero regret.
 
 For symmetric games (``B = A.T``), each symmetric equilibrium ``(p, p)`` also gets the ESS
 test (Maynard Smith's conditions, decided exactly on the cone of alternative best
@@ -53,7 +54,7 @@ __all__ = [
     "compare_games",
 ]
 
-#: Above this many bases per polytope, fall back to equal-size support enumeration.
+#: Above this many bases per polytope, fall back to pure equilibria plus Lemke-Howson.
 MAX_BASES = 3_000_000
 
 
@@ -293,6 +294,107 @@ def _support_enumeration(game: MatrixGame, tol: float):
     return pairs
 
 
+def _pure_equilibria(game: MatrixGame, tol: float):
+    """Every pure equilibrium (each player's strategy a best reply to the other's)."""
+    eps = tol * _scale(game)
+    rows = game.A >= game.A.max(axis=0, keepdims=True) - eps
+    cols = game.B >= game.B.max(axis=1, keepdims=True) - eps
+    m, n = game.shape
+    return [(np.eye(m)[i], np.eye(n)[j]) for i, j in np.argwhere(rows & cols)]
+
+
+def _pivot(T: np.ndarray, basis: list, col: int, eps: float) -> int | None:
+    """Ratio test and pivot on column ``col``; returns the leaving variable (or None)."""
+    rows = np.flatnonzero(T[:, col] > eps)
+    if rows.size == 0:
+        return None
+    ratios = T[rows, -1] / T[rows, col]
+    row = int(rows[np.argmin(ratios)])
+    T[row] /= T[row, col]
+    others = np.arange(T.shape[0]) != row
+    T[others] -= np.outer(T[others, col], T[row])
+    leaving, basis[row] = basis[row], col
+    return leaving
+
+
+def _lemke_howson(A: np.ndarray, B: np.ndarray, label: int, max_pivots: int):
+    """One Lemke-Howson path dropping ``label`` (A, B positive), or None if it fails.
+
+    Tableaux ``B.T x + r = 1`` and ``A y + s = 1``; in both, variable index = label
+    (x_i and s_i carry label i, r_j and y_j label m + j).  Complementary pivoting
+    alternates between them until the dropped label is picked up again.
+    """
+    m, n = A.shape
+    eps = 1e-12
+    tabs = [
+        np.hstack([B.T, np.eye(n), np.ones((n, 1))]),
+        np.hstack([np.eye(m), A, np.ones((m, 1))]),
+    ]
+    bases = [list(range(m, m + n)), list(range(m))]
+    side = 0 if label < m else 1
+    entering = label
+    for _ in range(max_pivots):
+        leaving = _pivot(tabs[side], bases[side], entering, eps)
+        if leaving is None:
+            return None
+        if leaving == label:
+            break
+        entering, side = leaving, 1 - side
+    else:
+        return None
+    x, y = np.zeros(m), np.zeros(n)
+    for row, var in enumerate(bases[0]):
+        if var < m:
+            x[var] = tabs[0][row, -1]
+    for row, var in enumerate(bases[1]):
+        if var >= m:
+            y[var - m] = tabs[1][row, -1]
+    if x.sum() <= 0 or y.sum() <= 0:
+        return None
+    return x / x.sum(), y / y.sum()
+
+
+def _symmetric_lemke(A: np.ndarray, label: int, max_pivots: int):
+    """A symmetric equilibrium ``(x, x)`` of the symmetric game ``A`` (A positive).
+
+    Complementary pivoting on the single polytope ``A x + s = 1``: ``x_i`` and ``s_i``
+    both carry label ``i``; after the dropped label's ``x`` enters, the complement of
+    each leaving variable enters next, until label ``label`` is picked up again.
+    """
+    m = A.shape[0]
+    T = np.hstack([A, np.eye(m), np.ones((m, 1))])
+    basis = list(range(m, 2 * m))
+    entering = label
+    for _ in range(max_pivots):
+        leaving = _pivot(T, basis, entering, 1e-12)
+        if leaving is None:
+            return None
+        if leaving % m == label:
+            break
+        entering = (leaving + m) % (2 * m)
+    else:
+        return None
+    x = np.zeros(m)
+    for row, var in enumerate(basis):
+        if var < m:
+            x[var] = T[row, -1]
+    return None if x.sum() <= 0 else (x / x.sum(), x / x.sum())
+
+
+def _lemke_howson_paths(game: MatrixGame):
+    """Lemke-Howson from every initial dropped label; paths that fail are skipped.
+
+    Finds at least one equilibrium of a nondegenerate game, usually several, but never
+    guarantees all of them (Lemke & Howson 1964; von Stengel 2002, §3).
+    """
+    A, B = _normalised(game.A), _normalised(game.B)
+    m, n = game.shape
+    out = [_lemke_howson(A, B, k, 50 * (m + n)) for k in range(m + n)]
+    if game.is_symmetric:  # symmetric paths guarantee a symmetric equilibrium
+        out += [_symmetric_lemke(A, k, 100 * m) for k in range(m)]
+    return [pq for pq in out if pq is not None]
+
+
 def _indifference(M: np.ndarray, tol: float):
     """Mixed strategy ``y`` on the columns of ``M`` making all rows of ``M y`` equal."""
     k = M.shape[0]
@@ -474,10 +576,13 @@ def nash_equilibria(game: MatrixGame, *, tol: float = 1e-9, method: str = "auto"
     tol : float
         Tolerance relative to the payoff range, used for labels, ties and the final
         zero-regret check.
-    method : {"auto", "vertex", "support"}
+    method : {"auto", "vertex", "support", "lemke-howson"}
         "vertex": vertex enumeration (complete, degenerate games included);
         "support": equal-size support enumeration (complete for nondegenerate games);
-        "auto": vertex enumeration unless the number of bases exceeds ``MAX_BASES``.
+        "lemke-howson": all pure equilibria plus Lemke-Howson from every starting label
+        (fast, incomplete);
+        "auto": vertex enumeration unless the number of bases exceeds ``MAX_BASES``,
+        then "lemke-howson".
 
     Returns
     -------
@@ -494,30 +599,44 @@ def nash_equilibria(game: MatrixGame, *, tol: float = 1e-9, method: str = "auto"
         raise TypeError(f"game must be a MatrixGame, got {type(game).__name__}")
     if not (tol > 0 and math.isfinite(tol)):
         raise ValueError(f"tol must be a small positive number, got {tol!r}")
-    if method not in ("auto", "vertex", "support"):
-        raise ValueError(f"method must be 'auto', 'vertex' or 'support', got {method!r}")
+    if method not in ("auto", "vertex", "support", "lemke-howson"):
+        raise ValueError(
+            f"method must be 'auto', 'vertex', 'support' or 'lemke-howson', got {method!r}"
+        )
     m, n = game.shape
     notes = []
     bases = math.comb(m + n, m)
-    use_vertex = method == "vertex" or (method == "auto" and bases <= MAX_BASES)
-    if method == "auto" and not use_vertex:
-        notes.append(f"{bases} bases exceed {MAX_BASES}: fell back to support enumeration")
+    if method == "auto":
+        method = "vertex" if bases <= MAX_BASES else "lemke-howson"
+        if method != "vertex":
+            notes.append(
+                f"{bases} bases exceed {MAX_BASES}: fell back to pure equilibria plus "
+                "Lemke-Howson from every label, which may miss equilibria"
+            )
     # Labels use a slightly looser tolerance than the regret check, so that vertices
     # computed with rounding error still match; the regret check rejects false pairs.
     label_tol = 10 * tol
-    if use_vertex:
+    if method == "vertex":
         pairs, degenerate = _vertex_enumeration(game, label_tol)
-        name = "vertex-enumeration"
-    else:
+        complete = True
+    elif method == "support":
         pairs = _support_enumeration(game, label_tol)
         degenerate = _looks_degenerate(game, pairs, label_tol)
-        name = "support-enumeration"
-    complete = use_vertex or not degenerate
+        complete = not degenerate
+    else:
+        pairs = _pure_equilibria(game, label_tol) + _lemke_howson_paths(game)
+        degenerate = _looks_degenerate(game, pairs, label_tol)
+        complete = False
+    name = {
+        "vertex": "vertex-enumeration",
+        "support": "support-enumeration",
+        "lemke-howson": "pure+lemke-howson",
+    }[method]
     if degenerate:
         notes.append(
             "degenerate game: equilibria may form continua; their extreme points are listed"
         )
-        if not complete:
+        if method == "support":
             notes.append("support enumeration may miss equilibria of degenerate games")
     scale = _scale(game)
     symmetric_game = game.is_symmetric

@@ -251,3 +251,29 @@ def test_bad_arguments():
         nash_equilibria(hawk_dove(), tol=0)
     with pytest.raises(ValueError, match="method"):
         nash_equilibria(hawk_dove(), method="magic")
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_lemke_howson_finds_a_subset_of_the_complete_enumeration(seed):
+    rng = np.random.default_rng(300 + seed)
+    m, n = rng.integers(2, 6, size=2)
+    g = MatrixGame(rng.random((m, n)), rng.random((m, n)))
+    lh = nash_equilibria(g, method="lemke-howson")
+    assert not lh.complete and len(lh) >= 1
+    assert set(profiles(lh)) <= set(profiles(nash_equilibria(g)))
+
+
+@given(matrices)
+def test_lemke_howson_fallback_keeps_a_symmetric_equilibrium(A):
+    eqs = nash_equilibria(MatrixGame.symmetric(A), method="lemke-howson")
+    assert eqs.symmetric_equilibria()
+    assert_all_equilibria(eqs)
+
+
+def test_large_games_fall_back_and_say_so():
+    g = MatrixGame.symmetric(np.random.default_rng(9).random((20, 20)))
+    eqs = nash_equilibria(g)
+    assert eqs.method == "pure+lemke-howson" and not eqs.complete
+    assert any("may miss" in note for note in eqs.notes)
+    assert eqs.symmetric_equilibria()
+    assert_all_equilibria(eqs)
