@@ -9,9 +9,10 @@ motion, ``--fuel-limits 50,150`` adds a looser limit):
 EI without and with fuel in its reward (w = 0.3), RND, ACIM(t:1,f:0) (trained as if fuel
 were free) and ACIM(t:.7,f:.3), and the fixed methods; pucks delivered and dead robots.
 
-ACIM's table is trained off-line (RND runs, unlimited fuel) before the sweep.  Jobs run in
-worker processes; each job has its own seed derived from ``--seed`` and the job, so the
-results do not depend on the number of workers.  Every job's result is appended to
+ACIM's table is trained off-line (RND runs, unlimited fuel) before the sweep.  Cells run
+through :func:`lctgames.sim.foraging.group_sweep` in worker processes; each cell has its
+own seed derived from ``--seed``, the figure and the cell, so the results do not depend
+on the number of workers.  Every job's result is appended to
 ``<out>/foraging_results.jsonl`` as it finishes; the tables go to stdout and
 ``<out>/foraging_tables.md``.
 
@@ -27,65 +28,31 @@ import argparse
 import json
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from lctgames.io import atomic_write_text
-from lctgames.sim.foraging import THESIS_FUEL_LIMIT, ForagingConfig, simulate, train_acim
-from lctgames.sim.selectors import AcimSelector, EISelector, parse_selector
+from lctgames.sim.foraging import THESIS_FUEL_LIMIT, ForagingConfig, group_sweep, train_acim
 
-FIG41 = ("noise", "aggression", "repel", "rnd", "ei", "acim(t:1,f:0)")
+FIG41 = ("noise", "aggression", "repel", "rnd", "ei", "acim:1,0")
 FIG42 = (
     "ei",
     "ei:0.3",
     "rnd",
-    "acim(t:1,f:0)",
-    "acim(t:0.7,f:0.3)",
+    "acim:1,0",
+    "acim:0.7,0.3",
     "noise",
     "aggression",
     "repel",
 )
-LABELS = {"ei": "EI (no fuel)", "ei:0.3": "EI (with fuel, w=.3)"}
-
-
-def _selector(name: str, table):
-    if name == "acim(t:1,f:0)":
-        return AcimSelector(table, 1.0, 0.0)
-    if name == "acim(t:0.7,f:0.3)":
-        return AcimSelector(table, 0.7, 0.3)
-    if name == "ei:0.3":
-        return EISelector(weight=0.3)
-    return parse_selector(name)
-
-
-def run_job(job: dict, table) -> dict:
-    """One (figure, selector, group size) cell: a batch of trials."""
-    cfg = ForagingConfig(
-        n_robots=job["size"],
-        minutes=job["minutes"],
-        fuel_limit=job["fuel_limit"],
-        arena=tuple(job["arena"]),
-        speed=job["speed"],
-        goal_radius=job["goal_radius"],
-    )
-    seed = np.random.SeedSequence([job["seed"], job["index"]])
-    t0 = time.perf_counter()
-    res = simulate(cfg, _selector(job["selector"], table), trials=job["trials"], seed=seed)
-    c = res.columns
-    use = {m: float(np.mean(c["method"] == m)) if len(c["method"]) else 0.0 for m in cfg.methods}
-    return {
-        **job,
-        "fuel_limit": None if np.isinf(job["fuel_limit"]) else job["fuel_limit"],
-        "delivered": res.delivered.tolist(),
-        # pucks at half time: a run of half the length (nothing depends on the horizon)
-        "delivered_half": res.delivered_curve[:, res.delivered_curve.shape[1] // 2 - 1].tolist(),
-        "dead": res.dead.tolist(),
-        "conflicts": int(len(c["trial"])),
-        "method_use": use,
-        "wall": time.perf_counter() - t0,
-    }
+LABELS = {
+    "ei": "EI (no fuel)",
+    "ei:0.3": "EI (with fuel, w=.3)",
+    "acim:1,0": "ACIM(t:1,f:0)",
+    "acim:0.7,0.3": "ACIM(t:.7,f:.3)",
+}
 
 
 def _fmt(values) -> str:
@@ -144,13 +111,13 @@ def shape_checks(results, sizes, fuel_limits) -> list[str]:
         for a, b in (
             ("ei:0.3", "rnd"),
             ("ei", "rnd"),
-            ("acim(t:1,f:0)", "rnd"),
-            ("acim(t:0.7,f:0.3)", "rnd"),
-            ("ei:0.3", "acim(t:1,f:0)"),
+            ("acim:1,0", "rnd"),
+            ("acim:0.7,0.3", "rnd"),
+            ("ei:0.3", "acim:1,0"),
         ):
             wins = [mean_of(results, fig, a, s) > mean_of(results, fig, b, s) for s in sizes]
             out.append(f"{fig} {a} delivers more than {b} at {sum(wins)} of {len(sizes)} sizes")
-        for sel in ("ei", "ei:0.3", "rnd", "acim(t:1,f:0)", "acim(t:0.7,f:0.3)"):
+        for sel in ("ei", "ei:0.3", "rnd", "acim:1,0", "acim:0.7,0.3"):
             d = [mean_of(results, fig, sel, s, "dead") for s in sizes]
             out.append(f"{fig} {sel}: dead robots by size {', '.join(f'{v:.1f}' for v in d)}")
     return out
@@ -199,43 +166,36 @@ def main(argv=None) -> None:
     best_t = [acim.methods[i] for i in np.argmin(acim.ccc(1, 0), axis=0)]
     best_tf = [acim.methods[i] for i in np.argmin(acim.ccc(0.7, 0.3), axis=0)]
 
-    jobs = []
     figs = [("4.1", FIG41, np.inf)] + [(f"4.2@{f:g}", FIG42, f) for f in fuel_limits]
-    for fig, sels, fuel in figs:
-        for sel in sels:
-            for s in sizes:
-                jobs.append(
-                    dict(
-                        fig=fig,
-                        selector=sel,
-                        size=s,
-                        trials=args.trials,
-                        minutes=args.minutes,
-                        fuel_limit=fuel,
-                        **world,
-                        seed=args.seed,
-                        index=len(jobs),
-                    )
-                )
-    # big groups first keeps both workers busy to the end
-    jobs.sort(key=lambda j: -j["size"])
+    total = sum(len(sels) * len(sizes) for _, sels, _ in figs)
     results = []
     log_path = out / "foraging_results.jsonl"
     log_path.write_text("")
-    with ProcessPoolExecutor(max_workers=args.workers) as pool:
-        futs = [pool.submit(run_job, j, acim) for j in jobs]
-        for i, f in enumerate(as_completed(futs)):
-            r = f.result()
+    for k, (fig, sels, fuel) in enumerate(figs):
+
+        def record(size, selector, summary, fig=fig):
+            r = {"fig": fig, "selector": selector, "size": size, **summary}
             results.append(r)
             with log_path.open("a") as fh:
                 fh.write(json.dumps(r) + "\n")
             print(
-                f"[{i + 1}/{len(jobs)}] fig {r['fig']} {r['selector']:>18} n={r['size']:2d}: "
+                f"[{len(results)}/{total}] fig {fig} {selector:>14} n={size:2d}: "
                 f"{np.mean(r['delivered']):5.1f} pucks, {np.mean(r['dead']):4.1f} dead "
                 f"({r['wall']:.1f} s)",
                 file=sys.stderr,
                 flush=True,
             )
+
+        group_sweep(
+            replace(base, fuel_limit=fuel),
+            sels,
+            sizes,
+            trials=args.trials,
+            seed=args.seed * 100 + k,
+            workers=args.workers,
+            on_result=record,
+            table=acim,
+        )
     wall = time.perf_counter() - t_start
 
     lines = [

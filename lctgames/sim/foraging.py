@@ -1193,8 +1193,11 @@ def aibo_experiment(
 def _summary(res: ForagingResult) -> dict:
     """Small, picklable per-cell summary of a batch (for sweeps and figures)."""
     c = res.columns
+    # pucks delivered by half the trial (thesis Figs 4.6/4.7 read runs at 10 of 20 min)
+    half = max(int(np.searchsorted(res.times, res.times[-1] / 2, side="right")) - 1, 0)
     return {
         "delivered": res.delivered.tolist(),
+        "delivered_half": res.delivered_curve[:, half].tolist(),
         "dead": res.dead.tolist(),
         "conflicts": np.bincount(c["trial"], minlength=res.trials).tolist(),
         "trial_time": res.trial_time.tolist(),
@@ -1254,7 +1257,8 @@ def group_sweep(
     Returns
     -------
     dict
-        ``{(size, selector): summary}`` with lists ``delivered``, ``dead``, ``conflicts`` and
+        ``{(size, selector): summary}`` with lists ``delivered``, ``delivered_half`` (by half
+        the trial length), ``dead``, ``conflicts`` and
         ``trial_time`` (one value per trial), ``method_use`` (fraction of conflicts per
         method), ``q_mean`` (mean final Q per robot and method, or None) and ``wall`` (s).
 
