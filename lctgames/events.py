@@ -120,7 +120,7 @@ class EventLog:
         On any invalid value; the message names the source, the row and the field.
     """
 
-    __slots__ = ("_cols", "source", "lines", "_methods")
+    __slots__ = ("_cols", "source", "lines", "_methods", "_order")
 
     def __init__(
         self,
@@ -230,11 +230,19 @@ class EventLog:
     def _validate_structure(self) -> None:
         c = self._cols
         n = len(c["trial"])
+        self._order = np.zeros(0, dtype=np.intp)
         if n == 0:
             return
-        order = np.lexsort((c["start"], c["robot"], c["trial"]))
+        # Integer codes for the string identifiers: sorting and matching on them is much
+        # faster than on strings.  Robots and opponents share one code space.
+        tc = np.unique(c["trial"], return_inverse=True)[1]
+        names, ids = np.unique(np.concatenate([c["robot"], c["opponent"]]), return_inverse=True)
+        rc, oc = ids[:n], ids[n:]
+        order = np.lexsort((c["start"], rc, tc))
+        self._order = order
         t, r, s, e = c["trial"][order], c["robot"][order], c["start"][order], c["resolved"][order]
-        same = (t[1:] == t[:-1]) & (r[1:] == r[:-1])
+        tco, rco = tc[order], rc[order]
+        same = (tco[1:] == tco[:-1]) & (rco[1:] == rco[:-1])
         dup = np.flatnonzero(same & (s[1:] == s[:-1]))
         if dup.size:
             first, second = order[dup[0]], order[dup[0] + 1]
@@ -254,7 +262,7 @@ class EventLog:
                 "start",
             )
         # Horizon and group size must be constant within a trial.
-        group = np.concatenate([[0], np.cumsum(t[1:] != t[:-1])])
+        group = np.concatenate([[0], np.cumsum(tco[1:] != tco[:-1])])
         for field in ("horizon", "group_size"):
             vals = c[field][order]
             known = np.flatnonzero(np.isfinite(vals))
@@ -274,9 +282,8 @@ class EventLog:
         opp = c["opponent"]
         has = opp != ""
         if np.any(has):
-            keys = np.char.add(np.char.add(c["trial"], "\x1f"), c["robot"])
-            okeys = np.char.add(np.char.add(c["trial"], "\x1f"), opp)
-            missing = np.flatnonzero(has & ~np.isin(okeys, keys))
+            width = len(names)
+            missing = np.flatnonzero(has & ~np.isin(tc * width + oc, tc * width + rc))
             if missing.size:
                 i = missing[0]
                 self._fail(
@@ -284,7 +291,7 @@ class EventLog:
                     i,
                     "opponent",
                 )
-            selfish = np.flatnonzero(has & (opp == c["robot"]))
+            selfish = np.flatnonzero(has & (oc == rc))
             if selfish.size:
                 self._fail(
                     f"robot {str(opp[selfish[0]])!r} cannot be its own opponent",
@@ -391,7 +398,7 @@ def intervals(log: EventLog) -> Intervals:
     active = log.resolved - log.start
     passive = np.empty(n)
     if n:
-        order = np.lexsort((log.start, log.robot, log.trial))
+        order = log._order  # sorted by (trial, robot, start) during validation
         t, r = log.trial[order], log.robot[order]
         nxt = np.empty(n)
         nxt[:-1] = log.start[order][1:]
