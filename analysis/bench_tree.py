@@ -24,6 +24,7 @@ from lctgames.extensive import (
     build_tree,
     expected_payoffs,
     induced_matrix,
+    reference_stationary_payoffs,
     reference_tree,
     stationary_behaviour,
     stationary_payoffs,
@@ -64,18 +65,6 @@ def python_stationary_pure(nodes, n):
     return out
 
 
-def python_mixed(nodes, p, q):
-    """Baseline: expected payoff of a stationary mixed profile, leaf by leaf."""
-    total = np.zeros(2)
-    for d in nodes:
-        if d["player"] == -1:
-            prob = 1.0
-            for ply, a in enumerate(d["path"]):
-                prob *= p[a] if ply % 2 == 0 else q[a]
-            total += prob * np.asarray(d["payoffs"])
-    return total
-
-
 def bench_size(model, k, p, q, repeat, baseline) -> str:
     """One table row: horizon of ``k`` conflicts."""
     n = model.n
@@ -107,7 +96,7 @@ def bench_size(model, k, p, q, repeat, baseline) -> str:
     assert len(nodes) == tree.n_nodes
     t_pp, pure = best_of(lambda: python_stationary_pure(nodes, n), 1)
     np.testing.assert_allclose(pure[0], G.A, atol=1e-9)
-    t_pm, pm = best_of(lambda: python_mixed(nodes, p, q), 1)
+    t_pm, pm = best_of(lambda: reference_stationary_payoffs(nodes, p, q), 1)
     np.testing.assert_allclose(pm, mixed, rtol=1e-9)
     return line + (
         f" | {t_py * 1e3:>7.0f}ms {t_py / t_build:>6.0f}x {t_pp * 1e3:>7.0f}ms "

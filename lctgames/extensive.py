@@ -1597,3 +1597,19 @@ def reference_tree(model: CycleModel, horizon: float, *, observed: bool = False)
     grow([], 0, 0.0, [0.0, 0.0], [], [])
     nodes.sort(key=lambda d: (len(d["path"]), d["path"]))
     return nodes
+
+
+def reference_stationary_payoffs(nodes: list[dict], p, q) -> np.ndarray:
+    """Slow reference: expected payoffs of the stationary profile ``(p, q)``, leaf by leaf.
+
+    ``nodes`` come from :func:`reference_tree`; robot 1 moves at even plies, robot 2 at
+    odd ones.
+    """
+    total = np.zeros(2)
+    for d in nodes:
+        if d["player"] == -1:
+            prob = 1.0
+            for ply, a in enumerate(d["path"]):
+                prob *= p[a] if ply % 2 == 0 else q[a]
+            total += prob * np.asarray(d["payoffs"], dtype=float)
+    return total

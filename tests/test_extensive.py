@@ -22,6 +22,7 @@ from lctgames.extensive import (
     model_from_dict,
     path_payoffs,
     reduction_check,
+    reference_stationary_payoffs,
     reference_tree,
     stationary_payoffs,
 )
@@ -143,15 +144,7 @@ def test_variable_depth_leaves_and_truncation():
 
 def brute_force_stationary(model, T, p, q):
     """Expected payoff by enumerating every path of the reference tree."""
-    ref = reference_tree(model, T)
-    total = np.zeros(2)
-    for d in ref:
-        if d["player"] == -1:
-            prob = 1.0
-            for ply, a in enumerate(d["path"]):
-                prob *= p[a] if ply % 2 == 0 else q[a]
-            total += prob * np.array(d["payoffs"])
-    return total
+    return reference_stationary_payoffs(reference_tree(model, T), p, q)
 
 
 @settings(max_examples=25, deadline=None)
