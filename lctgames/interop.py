@@ -454,6 +454,19 @@ def _unescape(label: str) -> str:
     return re.sub(r"\\(.)", r"\1", label, flags=re.S) if "\\" in label else label
 
 
+def _attach(stack: list, parent: list, action: list) -> None:
+    """Record the next node read in preorder as the next child of the open node on top
+    of ``stack`` (or as the root)."""
+    if stack:
+        top = stack[-1]
+        parent.append(top[0])
+        action.append(top[1])
+        top[1] += 1
+    else:
+        parent.append(-1)
+        action.append(-1)
+
+
 def _parse_efg_lines(text: str) -> GameTree | None:
     """Fast path for the common layout (header line, optional comment line, one node per
     line, no chance nodes).  Returns None whenever anything is unusual or wrong, so that
@@ -538,14 +551,7 @@ def _parse_efg_lines(text: str) -> GameTree | None:
             outcomes[out] = vals
         elif out not in outcomes:
             return None
-        if stack:
-            top = stack[-1]
-            parent.append(top[0])
-            action.append(top[1])
-            top[1] += 1
-        else:
-            parent.append(-1)
-            action.append(-1)
+        _attach(stack, parent, action)
         ptype.append(typ)
         ikey.append(iid)
         inc.append(outcomes[out])
@@ -653,14 +659,7 @@ def parse_efg(text: str, source: str = "<efg>") -> GameTree:
             raise toks.error(f"expected a node type 'p', 'c' or 't', got {kind.value!r}", kind.line)
         toks.string("node name")
         node = len(ptype)
-        if stack:
-            top = stack[-1]
-            parent.append(top[0])
-            action.append(top[1])
-            top[1] += 1
-        else:
-            parent.append(-1)
-            action.append(-1)
+        _attach(stack, parent, action)
         eprob.append(1.0)
         if kind.value == "p":
             pl = toks.integer("the player number", minimum=1)
