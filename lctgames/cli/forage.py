@@ -13,8 +13,12 @@ DESCRIPTION = (
     HELP + ". Robots search for pucks and carry them to a central goal; every spatial "
     "conflict is resolved by a coordination method picked by the selector and written as one "
     "event-log row (feeds 'lctgames build'). Selectors: rnd, ei, ei:W (EI learning with fuel "
-    "weight W), acim, acim:WT,WF (ACIM baseline, trained off-line before the run), or a "
-    "method name (fixed). Methods: noise[:gain], aggression[:p_meek], repel[:radii], each "
+    "weight W), ei-team (learns from the pair's total EI of each conflict, -(EI_i + EI_j)), "
+    "aei (aligned EI: -(EI_i + EI_j) + a counterfactual baseline, see --baseline); with "
+    "':est' the opponent's EI is the robot's own estimate from its EI and the opponent's "
+    "announced method instead of the simulator's exact value (e.g. aei:est,0.3); acim, "
+    "acim:WT,WF (ACIM baseline, trained off-line before the run), or a method name "
+    "(fixed). Methods: noise[:gain], aggression[:p_meek], repel[:radii], each "
     "optionally with its own conflict distance in robot radii after '@' (thesis 6.1), e.g. "
     "--methods repel@2,repel@8,aggression@2,aggression@8 --selector ei learns over the "
     "product M x R (a robot declares a conflict at the distance of the combination it chose "
@@ -47,7 +51,14 @@ def register(sub) -> None:
     p.add_argument(
         "--selector",
         default="ei",
-        help="method selector: rnd, ei, ei:W, acim, acim:WT,WF or a method name (default ei)",
+        help="method selector: rnd, ei, ei:W, ei-team, aei (options :est, :W, :est,W), "
+        "acim, acim:WT,WF or a method name (default ei)",
+    )
+    p.add_argument(
+        "--baseline",
+        metavar="SPEC",
+        help="aei only: the counterfactual replacing the robot's method: mix (uniform, "
+        "default), mix:P1,P2,..., default:METHOD or population (the opponents' methods seen)",
     )
     p.add_argument(
         "--methods",
@@ -168,7 +179,7 @@ def run(args) -> int:
         kw["arena"] = _parse_arena(kw["arena"])
     kw.update(fuel_limit=args.fuel_limit, leaks=_parse_leaks(args.leak))
     cfg = ForagingConfig.aibo(**kw) if args.preset == "aibo" else ForagingConfig(**kw)
-    selector = parse_selector(args.selector, "forage", methods=cfg.methods)
+    selector = parse_selector(args.selector, "forage", methods=cfg.methods, baseline=args.baseline)
     for opt, given_opt in (("--q-out", args.q_out), ("--q-init", args.q_init)):
         if given_opt is not None and not selector.learns:
             raise LctInputError(f"{opt} is for the ei selector, not {args.selector!r}")

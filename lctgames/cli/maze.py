@@ -14,8 +14,12 @@ DESCRIPTION = (
     "blocked by another agent it is in conflict and its selector picks a grid coordination "
     "method (wait:K, aside:K, back:K, random:K). Selectors: ssl (thesis Algorithm 1), msl1, "
     "msl2 (thesis Algorithm 2; the state is corridor/open x head-on/cross/queue), rnd, or a "
-    "method name (fixed). Every conflict becomes one event-log row with its state (feeds "
-    "'lctgames build')."
+    "method name (fixed); ei-team / msl1-team / msl2-team learn from the pair's total EI of "
+    "each conflict, -(EI_i + EI_j), and aei / msl1-aei / msl2-aei from the aligned EI "
+    "-(EI_i + EI_j) + a counterfactual baseline (--baseline); with ':est' the opponent's EI "
+    "is the agent's own estimate from its EI and the opponent's announced method instead of "
+    "the simulator's exact value (e.g. msl1-aei:est). Every conflict becomes one event-log "
+    "row with its state (feeds 'lctgames build')."
 )
 
 
@@ -30,8 +34,15 @@ def register(sub) -> None:
     p.add_argument(
         "--selector",
         default="msl1",
-        help="ssl (= ei), msl1, msl2, rnd, policy:M0;...;M5, or a method name for a fixed "
+        help="ssl (= ei), msl1, msl2, ei-team, aei, msl1-team, msl1-aei, msl2-team, msl2-aei "
+        "(options :est, :W, :est,W), rnd, policy:M0;...;M5, or a method name for a fixed "
         "method (default msl1)",
+    )
+    p.add_argument(
+        "--baseline",
+        metavar="SPEC",
+        help="aligned selectors only: the counterfactual replacing the agent's method: mix "
+        "(uniform, default), mix:P1,P2,..., default:METHOD or population",
     )
     p.add_argument(
         "--methods",
@@ -98,6 +109,7 @@ def run(args) -> int:
         rho=args.rho,
         gamma=args.gamma,
         weight=args.weight,
+        baseline=args.baseline,
     )
     t0 = time.perf_counter()
     with ProgressBar("maze", args.progress, unit="step") as bar:

@@ -139,10 +139,22 @@ class SelectorState(Protocol):
         ...
 
     def conflict(
-        self, agents: np.ndarray, states: np.ndarray, now, rng: np.random.Generator
+        self,
+        agents: np.ndarray,
+        states: np.ndarray,
+        now,
+        rng: np.random.Generator,
+        opponents: np.ndarray | None = None,
     ) -> np.ndarray:
         """Conflicts of ``agents`` begin at ``now`` in observed ``states`` (ints in
-        ``0..n_states-1``); returns the method index chosen for each."""
+        ``0..n_states-1``); returns the method index chosen for each.
+
+        ``opponents`` (optional) is the flat index of each agent's opponent in the same
+        batch (the other robot of the conflict, as the event log's ``opponent``; -1 for
+        none).  A simulator that knows its conflicts' opponents passes them; selectors
+        with a team reward need them (:mod:`lctgames.sim.pair_rewards`), the others
+        ignore them.  All agents of one call choose simultaneously: an opponent whose
+        conflict begins in the same call is coordinating, with the method it chooses."""
         ...
 
     def resolved(self, agents: np.ndarray, now, cost) -> None:
@@ -246,7 +258,9 @@ class SimulatorInfo:
         One line for listings.
     selectors : tuple of str
         Selector kinds it accepts (see :data:`lctgames.sim.selectors.SELECTOR_SYNTAX`):
-        ``"rnd"``, ``"fixed"``, ``"ei"``, ``"msl1"``, ``"msl2"``, ``"policy"``, ``"acim"``.
+        ``"rnd"``, ``"fixed"``, ``"ei"``, ``"msl1"``, ``"msl2"``, ``"policy"``, ``"acim"``,
+        and the team rewards ``"ei-team"`` and ``"aei"`` (only for a simulator that passes
+        ``opponents`` to :meth:`SelectorState.conflict`).
     method_key : callable
         Parses one of its method names into the method's identity (see
         :attr:`ChoiceSpace.key`); raises :class:`LctInputError` for other names.

@@ -37,6 +37,16 @@ the choice with the shared rule of :mod:`lctgames.learners`
 :func:`~lctgames.learners.init_q`) on the table flattened to ``(agents * S, methods)``:
 row ``agent * S + state``.
 
+Rewards
+-------
+By default each closed cycle updates Q with ``-EI`` (selfish EI).  With a
+:class:`~lctgames.sim.pair_rewards.TeamReward` the learner pairs each cycle with the
+opponent's cycle of the same conflict (the simulator passes the opponents to
+``conflict``) and learns from the pair's team reward ``-(EI_i + EI_j)`` or the aligned
+reward ``-(EI_i + EI_j) + b_i`` (:mod:`lctgames.sim.pair_rewards`); an oracle update may
+wait for the opponent's cycle to close, so updates can arrive after the agent's next
+choice.  The random stream is the same for every reward.
+
 Two choices where the simulators' earlier, separate learners differed: the initial Q
 values are always drawn (uniform in [0, 1), Algorithm 1), also when ``q_init`` replaces
 them, so the random stream — and with it the simulated world — does not depend on
@@ -57,6 +67,7 @@ import numpy as np
 
 from lctgames.errors import LctInputError
 from lctgames.learners import ei_q_update, epsilon_greedy, init_q
+from lctgames.sim.pair_rewards import PairRewards, TeamReward
 
 __all__ = ["VARIANTS", "EILearner", "check_learner_params"]
 
@@ -111,6 +122,12 @@ class EILearner:
         Start from these Q values instead (copied), e.g. carried over from an earlier run;
         for SSL also shape ``(n_agents, n_methods)``.  The random initial values are still
         drawn (see the module notes).
+    reward : TeamReward, optional
+        Learn from the team or aligned reward of each cycle instead of ``-EI``
+        (:mod:`lctgames.sim.pair_rewards`; the simulator must name the opponents).
+    labels, key : optional
+        The method labels and the domain's method key, to find a default-method
+        baseline of ``reward``.
 
     Attributes
     ----------
@@ -140,6 +157,9 @@ class EILearner:
         weight: float = 0.0,
         rng: np.random.Generator,
         q_init: np.ndarray | None = None,
+        reward: TeamReward | None = None,
+        labels=None,
+        key=None,
     ):
         if variant not in VARIANTS:
             raise LctInputError(f"unknown EI variant {variant!r}; choose one of {VARIANTS}")
@@ -176,6 +196,15 @@ class EILearner:
         self._updates = self.n_updates.reshape(-1)
         # the cell of each agent's conflict in progress (set at conflict, used at resolved)
         self._open_cell = np.zeros(n_agents, dtype=np.int64)
+        self.reward = reward
+        self.pairs = None
+        if reward is not None:
+            labels = tuple(labels) if labels is not None else tuple(map(str, range(n_methods)))
+            if len(labels) != n_methods:
+                raise LctInputError(f"need {n_methods} method labels, got {len(labels)}")
+            self.pairs = PairRewards(
+                reward, n_agents, n_agents * slots, n_methods, reward.weights(labels, key)
+            )
 
     def _check_q(self, q_init, n_agents: int) -> np.ndarray:
         want = (n_agents, self.S, self.n_methods)
@@ -215,10 +244,24 @@ class EILearner:
         a = cell // self.slots
         row = self._row(a, self._cstate[cell])
         act = self._method[cell]
-        ei_q_update(self._Qf, row, act, -ei, self.rho, self.gamma)
-        self._updates[row * self.n_methods + act] += 1
+        if self.pairs is None:
+            ei_q_update(self._Qf, row, act, -ei, self.rho, self.gamma)
+            self._updates[row * self.n_methods + act] += 1
+        else:
+            self._apply(*self.pairs.closed(cell, a, row, act, ei))
 
-    def conflict(self, agents, states, now, rng: np.random.Generator) -> np.ndarray:
+    def _apply(self, rows, acts, rewards) -> None:
+        """Q updates in the order given; one entry updated twice gets both, in turn."""
+        flat = rows * self.n_methods + acts
+        while flat.size:
+            _, first = np.unique(flat, return_index=True)
+            ei_q_update(self._Qf, rows[first], acts[first], rewards[first], self.rho, self.gamma)
+            np.add.at(self._updates, flat[first], 1)
+            rest = np.ones(flat.size, dtype=bool)
+            rest[first] = False
+            flat, rows, acts, rewards = flat[rest], rows[rest], acts[rest], rewards[rest]
+
+    def conflict(self, agents, states, now, rng: np.random.Generator, opponents=None) -> np.ndarray:
         """Close the tracked cycle of each agent (if any), then choose its method.
 
         Parameters
@@ -231,6 +274,9 @@ class EILearner:
             Time of the conflict (``EndCycleTime`` of the closed cycle).
         rng : numpy.random.Generator
             For the ε-greedy choice.
+        opponents : ndarray of int, shape (k,), optional
+            Flat index of each agent's opponent (-1: none); used by a team reward
+            (:mod:`lctgames.sim.pair_rewards`), ignored by selfish learning.
 
         Returns
         -------
@@ -243,6 +289,8 @@ class EILearner:
             return np.zeros(0, dtype=np.int64)
         if self.S > 1 and np.any((states < 0) | (states >= self.n_states)):
             raise LctInputError(f"state out of range 0..{self.n_states - 1}")
+        if self.pairs is not None:
+            self.pairs.check(agents, opponents)
         cell = agents * self.slots + states if self.slots > 1 else agents
         now = np.broadcast_to(np.asarray(now, dtype=float), agents.shape)
         has = self._count[cell] > 0
@@ -254,13 +302,18 @@ class EILearner:
         choice = epsilon_greedy(self._Qf[self._row(agents, states)], self.beta, rng)
         self._method[cell] = choice
         self._open_cell[agents] = cell
+        if self.pairs is not None:
+            self.pairs.begin(agents, cell, choice, opponents)
         return choice
 
     def resolved(self, agents, now, cost) -> None:
         """Record the solving time and the cost of each agent's conflict in progress."""
-        cell = self._open_cell[np.asarray(agents, dtype=np.int64)]
+        agents = np.asarray(agents, dtype=np.int64)
+        cell = self._open_cell[agents]
         self._solving[cell] = now
         self._cost[cell] = cost
+        if self.pairs is not None:
+            self.pairs.end(agents)
 
     def initial(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """ε-greedy choice on the initial Q (state 0) of agents ``0..n-1``."""
@@ -275,3 +328,5 @@ class EILearner:
             cell = agents[a] * self.slots + sl
             self._learn(cell, np.broadcast_to(np.asarray(now, dtype=float), cell.shape))
             self._count[cell] = 0
+        if self.pairs is not None:
+            self._apply(*self.pairs.flush(agents))

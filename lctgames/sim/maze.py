@@ -516,7 +516,7 @@ def _begin_conflicts(a, maze, new, opp, lost, tgt_l, gtgt, t, ctx) -> None:
     rel = np.where(headon, 0, np.where(lost[new], 1, 2))
     st = place * 3 + rel
     told = rng.integers(0, N_STATES, new.size) if random_states else st
-    choice = np.asarray(selector.conflict(new, told, t, rng), dtype=np.int64)
+    choice = np.asarray(selector.conflict(new, told, t, rng, opponents=o), dtype=np.int64)
     a.coord[new] = True
     a.meth[new] = choice
     a.kind[new] = kinds[choice]
@@ -665,7 +665,7 @@ SIMULATOR = register_simulator(
     SimulatorInfo(
         name="maze",
         description="agents walking between goals in a corridor maze (thesis §6.2)",
-        selectors=("rnd", "ei", "msl1", "msl2", "policy", "fixed"),
+        selectors=("rnd", "ei", "msl1", "msl2", "ei-team", "aei", "policy", "fixed"),
         method_key=method_key,
         default_selector="msl1",
         simulate=simulate_maze,

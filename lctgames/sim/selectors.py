@@ -5,10 +5,11 @@ asks for); :meth:`make_state` turns it into the mutable state of one batch of tr
 (:class:`~lctgames.sim.contract.SelectorState`), vectorised over all agents of all trials
 (flat agent index ``trial * n_agents + agent``).  The simulator calls
 
-* ``state.conflict(agents, states, now, rng)`` when conflicts start (``agents`` distinct
-  flat indices, ``states`` the observed state of each — the maze's corridor/open x
-  head-on/cross/queue, the foraging density — and ``now`` the start time) and gets one
-  method index per agent;
+* ``state.conflict(agents, states, now, rng, opponents=None)`` when conflicts start
+  (``agents`` distinct flat indices, ``states`` the observed state of each — the maze's
+  corridor/open x head-on/cross/queue, the foraging density — ``now`` the start time and
+  ``opponents`` the flat index of each one's opponent, -1 for none, where the simulator
+  knows them) and gets one method index per agent;
 * ``state.resolved(agents, now, cost)`` when they end, with the *reported* cost (fuel that
   a leaky method spends without reporting it is not seen here);
 * ``state.initial(n, rng)`` when a simulator needs the method each agent holds before its
@@ -28,6 +29,13 @@ is part of its registration (:class:`~lctgames.sim.contract.SimulatorInfo`):
     single-state EI learning, thesis Algorithm 1, with cost weight ``w``;
 ``msl1`` / ``msl2`` (``:<w>`` optional)
     multi-state EI learning, thesis Algorithm 2 (:mod:`lctgames.sim.ei_learner`);
+``ei-team`` / ``aei`` (and ``msl1-team``, ``msl1-aei``, ``msl2-team``, ``msl2-aei``;
+options ``:est``, ``:<w>``, ``:est,<w>``)
+    the same learners with the pair's team reward ``-(EI_i + EI_j)`` or the aligned
+    (difference) reward ``-(EI_i + EI_j) + b_i`` (:mod:`lctgames.sim.pair_rewards`); the
+    opponent's EI is the oracle's actual one, or with ``est`` the robot's own estimate
+    from its EI and the opponent's announced method; the aligned baseline is the
+    ``baseline`` keyword of :func:`parse_selector` (default the uniform mix);
 ``policy:<m0>;<m1>;...``
     a fixed per-state policy (method ``m_s`` in state ``s``);
 ``acim`` / ``acim:<wt>,<wf>``
@@ -52,6 +60,8 @@ import numpy as np
 from lctgames.errors import LctInputError
 from lctgames.sim.contract import ChoiceSpace, SimulatorInfo, get_simulator
 from lctgames.sim.ei_learner import VARIANTS, EILearner, check_learner_params
+from lctgames.sim.pair_rewards import TeamReward
+from lctgames.team import Baseline
 
 __all__ = [
     "SELECTOR_SYNTAX",
@@ -71,10 +81,16 @@ SELECTOR_SYNTAX = {
     "ei": "ei, ei:W (W = EI cost weight)",
     "msl1": "msl1[:W]",
     "msl2": "msl2[:W]",
+    "ei-team": "ei-team[:est][,W] (pair's total EI; msl1-team, msl2-team with msl1/msl2)",
+    "aei": "aei[:est][,W] (aligned EI; msl1-aei, msl2-aei with msl1/msl2)",
     "policy": "policy:M0;M1;... (one method per state)",
     "acim": "acim, acim:WT,WF",
     "fixed": "fixed:METHOD or a method name",
 }
+
+
+#: Name suffix of a team reward after a variant (``msl1-team``, ``msl1-aei``).
+_REWARD_SUFFIX = {"team": "-team", "aligned": "-aei"}
 
 
 def _no_q(selector, q_init) -> None:
@@ -117,7 +133,7 @@ class _FixedState(_Stateless):
     def __init__(self, index: int):
         self.index = index
 
-    def conflict(self, agents, states, now, rng):
+    def conflict(self, agents, states, now, rng, opponents=None):
         return np.full(len(agents), self.index, dtype=np.int64)
 
     def initial(self, n, rng):
@@ -140,7 +156,7 @@ class _RandomState(_Stateless):
     def __init__(self, m: int):
         self.m = m
 
-    def conflict(self, agents, states, now, rng):
+    def conflict(self, agents, states, now, rng, opponents=None):
         return rng.integers(0, self.m, size=len(agents))
 
     def initial(self, n, rng):
@@ -165,8 +181,13 @@ class EISelector:
     beta, rho, gamma : float in [0, 1]
     name : str, optional
         The label; default ``"ei"`` / ``"ei:<w>"`` for SSL (``w`` shown when not 0) and
-        the variant (with ``:<w>`` when not 0) otherwise.  :func:`parse_selector` keeps the
-        name as written (``"ssl"`` stays ``"ssl"``).
+        the variant (with ``:<w>`` when not 0) otherwise, ``-team`` / ``-aei`` for a team
+        reward (``ei-team``, ``aei``, ``msl1-aei:est``).  :func:`parse_selector` keeps the
+        name as written (``"ssl"`` stays ``"ssl"``); a baseline other than the uniform
+        mix is appended (``aei[default:wait:5]``).
+    reward : TeamReward, optional
+        Learn from the pair's team reward or the aligned reward instead of ``-EI``
+        (:mod:`lctgames.sim.pair_rewards`); needs a simulator that names the opponents.
     """
 
     variant: str = "ssl"
@@ -175,6 +196,7 @@ class EISelector:
     rho: float = 0.8
     gamma: float = 1.0
     name: str = ""
+    reward: TeamReward | None = None
     learns = True
 
     def __post_init__(self):
@@ -183,13 +205,26 @@ class EISelector:
         b, r, g, w = check_learner_params(self.beta, self.rho, self.gamma, self.weight)
         for k, v in (("beta", b), ("rho", r), ("gamma", g), ("weight", w)):
             object.__setattr__(self, k, v)
+        if self.reward is not None and not isinstance(self.reward, TeamReward):
+            raise LctInputError(f"reward must be a TeamReward, got {self.reward!r}")
 
     @property
     def label(self) -> str:
+        tail = "" if self.reward is None else self.reward.suffix()
         if self.name:
-            return self.name
+            return self.name + tail
         head = "ei" if self.variant == "ssl" else self.variant
-        return head if self.weight == 0 else f"{head}:{self.weight:g}"
+        opts = []
+        if self.reward is not None:
+            head = {
+                ("ssl", "aligned"): "aei",
+                ("ssl", "team"): "ei-team",
+            }.get((self.variant, self.reward.kind), head + _REWARD_SUFFIX[self.reward.kind])
+            if self.reward.partner == "estimated":
+                opts.append("est")
+        if self.weight != 0:
+            opts.append(f"{self.weight:g}")
+        return head + (":" + ",".join(opts) if opts else "") + tail
 
     def make_state(self, space: ChoiceSpace, n_agents: int, rng, *, q_init=None) -> EILearner:
         return EILearner(
@@ -203,6 +238,9 @@ class EISelector:
             weight=self.weight,
             rng=rng,
             q_init=q_init,
+            reward=self.reward,
+            labels=space.labels,
+            key=space.key,
         )
 
 
@@ -235,7 +273,7 @@ class _PolicyState(_Stateless):
     def __init__(self, table: np.ndarray):
         self.table = table
 
-    def conflict(self, agents, states, now, rng):
+    def conflict(self, agents, states, now, rng, opponents=None):
         return self.table[np.asarray(states, dtype=np.int64)]
 
     def initial(self, n, rng):
@@ -331,7 +369,7 @@ class _AcimState(_Stateless):
     def __init__(self, best: np.ndarray):
         self.best = best
 
-    def conflict(self, agents, states, now, rng):
+    def conflict(self, agents, states, now, rng, opponents=None):
         b = np.minimum(np.asarray(states, dtype=np.int64), len(self.best) - 1)
         return self.best[b]
 
@@ -360,15 +398,17 @@ def parse_selector(
     rho: float | None = None,
     gamma: float | None = None,
     weight: float | None = None,
+    baseline=None,
 ):
     """Parse a selector name for ``simulator`` (see the module notes for the names).
 
     Parameters
     ----------
     text : str
-        ``rnd``, ``ei``, ``ei:<w>``, ``ssl``, ``msl1``, ``msl2``, ``policy:<m0>;...``,
-        ``acim``, ``acim:<wt>,<wf>``, ``fixed:<method>`` or a bare method name — those
-        of the kinds the simulator accepts.
+        ``rnd``, ``ei``, ``ei:<w>``, ``ssl``, ``msl1``, ``msl2``, ``ei-team``, ``aei``,
+        ``msl1-team``, ``msl1-aei`` (..., with options ``:est``, ``:<w>``, ``:est,<w>``),
+        ``policy:<m0>;...``, ``acim``, ``acim:<wt>,<wf>``, ``fixed:<method>`` or a bare
+        method name — those of the kinds the simulator accepts.
     simulator : str or SimulatorInfo
         ``"forage"``, ``"maze"``, ``"paths"`` or a registered simulator.
     methods : sequence of str, optional
@@ -379,6 +419,10 @@ def parse_selector(
     beta, rho, gamma, weight : float, optional
         Learner parameters (default: the thesis's 0.2, 0.8, 1.0 and the simulator's
         cost weight); a weight in the name (``ei:0.3``) wins over ``weight``.
+    baseline : str or Baseline, optional
+        Counterfactual of an aligned selector (``aei``, ``msl1-aei``, ...):
+        ``mix`` (uniform, the default), ``mix:P1,P2,...``, ``default:METHOD`` or
+        ``population`` (:class:`lctgames.team.Baseline`); refused for other selectors.
 
     Returns
     -------
@@ -403,17 +447,30 @@ def parse_selector(
 
     if not s:
         raise refuse("empty selector name")
-    kind = {"ssl": "ei"}.get(head, head)
+    kind, team = _reward_kind(head)
     if kind in ("rnd", "ei", "msl1", "msl2", "policy", "acim", "fixed") and (
-        kind not in info.selectors
+        kind not in info.selectors or (team is not None and _TEAM_KIND[team] not in info.selectors)
     ):
         raise refuse(f"{info.name} has no selector {text!r}")
+    if baseline is not None and team != "aligned":
+        raise LctInputError(
+            f"a baseline only applies to the aligned selectors (aei, msl1-aei, msl2-aei), "
+            f"not {text!r}"
+        )
     if kind == "rnd" and not sep:
         return RandomSelector()
     if kind in ("ei", "msl1", "msl2"):
-        w = _weight(text, rest) if sep else (info.default_weight if weight is None else weight)
+        w, partner = _ei_options(text, rest if sep else None, team is not None)
+        if w is None:
+            w = info.default_weight if weight is None else weight
         variant = "ssl" if kind == "ei" else kind
         defaults = EISelector()
+        reward = None
+        if team is not None:
+            b = None if team == "team" else Baseline.parse(baseline)
+            if b is not None and b.kind == "default":
+                b = Baseline("default", method=_method(info, b.method, methods, refuse))
+            reward = TeamReward(team, partner, b)
         return EISelector(
             variant,
             w,
@@ -421,6 +478,7 @@ def parse_selector(
             rho=defaults.rho if rho is None else rho,
             gamma=defaults.gamma if gamma is None else gamma,
             name=s,
+            reward=reward,
         )
     if kind == "acim":
         wt, wf = 1.0, 0.0
@@ -443,6 +501,45 @@ def parse_selector(
     if "fixed" not in info.selectors:
         raise refuse(f"unknown selector {text!r}")
     return FixedSelector(_method(info, s, methods, refuse, bare=True))
+
+
+#: The registered selector kind of each team reward.
+_TEAM_KIND = {"team": "ei-team", "aligned": "aei"}
+
+
+def _reward_kind(head: str) -> tuple[str, str | None]:
+    """``(EI kind, team reward or None)`` of a selector name's head: ``aei`` ->
+    ``("ei", "aligned")``, ``msl1-team`` -> ``("msl1", "team")``; other heads unchanged."""
+    if head == "aei":
+        return "ei", "aligned"
+    variant, dash, tail = head.rpartition("-")
+    variant = {"ssl": "ei"}.get(variant, variant)
+    if dash and tail in ("team", "aei") and variant in ("ei", "msl1", "msl2"):
+        return variant, "team" if tail == "team" else "aligned"
+    return {"ssl": "ei"}.get(head, head), None
+
+
+def _ei_options(text: str, rest: str | None, team: bool) -> tuple[float | None, str]:
+    """The weight (None: not given) and the partner term of an EI selector's options:
+    ``W`` for every EI selector, and ``est`` / ``oracle`` (comma-separated) for a team
+    reward."""
+    if rest is None:
+        return None, "oracle"
+    if not team:
+        return _weight(text, rest), "oracle"
+    w, partner = None, None
+    for tok in (t.strip() for t in rest.split(",")):
+        word = {"est": "estimated", "estimated": "estimated", "oracle": "oracle"}.get(tok)
+        if word is not None and partner is None:
+            partner = word
+        elif word is None and w is None:
+            w = _weight(text, tok)
+        else:
+            raise LctInputError(
+                f"selector {text!r}: options are at most one of est/oracle and one weight, "
+                f"comma-separated (e.g. 'aei:est,0.3')"
+            )
+    return w, partner or "oracle"
 
 
 def _method(info: SimulatorInfo, name: str, methods, refuse, bare: bool = False) -> str:

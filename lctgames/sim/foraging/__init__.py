@@ -127,7 +127,7 @@ SIMULATOR = register_simulator(
     SimulatorInfo(
         name="forage",
         description="TeamBots-style multi-robot foraging (thesis §4.2, §4.3, §6.1)",
-        selectors=("rnd", "ei", "acim", "fixed"),
+        selectors=("rnd", "ei", "ei-team", "aei", "acim", "fixed"),
         method_key=method_key,
         default_selector="rnd",
         simulate=simulate,

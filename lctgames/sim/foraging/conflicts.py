@@ -146,15 +146,19 @@ def start_conflicts(
     c: Conflicts, w: World, nb: Neighbours, k: int, now: float, running, rng
 ) -> None:
     """Start a conflict for every running robot on task with a robot ahead within its
-    conflict distance; the selector picks each one's method (its state: the density)."""
+    conflict distance; the selector picks each one's method (its state: the density;
+    its opponent: the nearest robot ahead)."""
     run = c.run
     cand = running & (c.cf < 0) & (nb.dmin < c.thr)
     if not cand.any():
         return
     ti, ri = np.nonzero(cand)
     dens = np.sum(nb.d2[ti, ri] < run.cfg.density_radius**2, axis=1)
-    m = np.asarray(c.state.conflict(ti * run.N + ri, dens, now, rng), dtype=np.int64)
     opp = nb.jmin[ti, ri]
+    m = np.asarray(
+        c.state.conflict(ti * run.N + ri, dens, now, rng, opponents=ti * run.N + opp),
+        dtype=np.int64,
+    )
     c.cf[ti, ri] = m
     c.start[ti, ri] = k
     c.opp[ti, ri] = opp
