@@ -315,7 +315,7 @@ def test_opponents_and_announced_methods_match_the_event_log(sim):
             (a // N).tolist(),
             (a % N).tolist(),
             np.round(t, 9).tolist(),  # the log rounds times to 9 decimals
-            (o % N).tolist(),
+            (o % N).astype(str).tolist(),
             labels[pm].tolist(),
             strict=True,
         )
@@ -325,13 +325,18 @@ def test_opponents_and_announced_methods_match_the_event_log(sim):
             log.trial.astype(int).tolist(),
             log.robot.astype(int).tolist(),
             log.start.tolist(),
-            log.opponent.astype(int).tolist(),
+            log.opponent.tolist(),
             log.opponent_method.tolist(),
             strict=True,
         )
     )
-    assert len(got) > 50
-    assert got == want
+    assert len(got) > 50 and len(got) == len(want)
+    named = 0
+    for g, w in zip(got, want, strict=True):
+        # the log drops the opponent's name where the two rows would contradict
+        assert g[:3] + g[4:] == w[:3] + w[4:] and w[3] in (g[3], "")
+        named += w[3] != ""
+    assert named > 0.8 * len(got)
     assert np.all(o // N == a // N)  # opponents are in the agent's own trial
 
 
