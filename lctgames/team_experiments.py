@@ -1,0 +1,252 @@
+"""Selfish against team and aligned EI in the simulators: team output side by side, and
+the prices of anarchy of the games measured from their logs.
+
+Two questions of issue 17, answered on simulator data:
+
+* **Is selfish EI's equilibrium worse for the team than the team optimum?**
+  :func:`data_game_prices` runs a simulator (RND by default: every joint cell gets data),
+  builds the −EI game from its event log exactly as ``lctgames build`` does
+  (:func:`lctgames.ei.cell_stats`, :func:`lctgames.lct.lct_games`) and reports its
+  equilibria, ESS, team optimum and prices (:func:`lctgames.team.team_analysis`).
+* **Does aligned EI recover team output?**  :func:`compare_selectors` runs several
+  selectors on the same world with the same seeds (``ei``, ``ei-team``, ``aei`` and their
+  estimated variants, baselines such as ``rnd`` or a fixed method) and summarises per
+  trial the team output (pucks delivered in foraging, goals reached in the maze), the
+  team EI (mean EI per conflict over the whole team, with the learners' cost weight) and
+  the method shares, with Student-t 95% intervals over the trials
+  (:func:`lctgames.ei.summarize`), and, for the oracle team selectors, how their
+  estimated partner term compares with the exact one
+  (:meth:`lctgames.sim.pair_rewards.PairRewards.stats`).
+
+The analysis script ``analysis/aligned_ei_experiments.py``, the figure family
+:mod:`lctgames.figures.team` and notebook 04 call these two functions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from lctgames.ei import cell_stats, event_ei, summarize
+from lctgames.errors import LctInputError
+from lctgames.lct import lct_games
+from lctgames.sim.contract import get_simulator
+from lctgames.sim.selectors import as_selector, parse_selector
+from lctgames.team import team_analysis
+
+__all__ = ["OUTPUT", "SelectorOutcome", "compare_selectors", "data_game_prices"]
+
+#: The team output of each simulator: its summary key and what it counts.
+OUTPUT = {"forage": ("delivered", "pucks delivered"), "maze": ("goals", "goals reached")}
+
+#: Simulate keywords a simulator needs so that its result has an event log.
+_LOG_KW = {"maze": {"record_events": True}}
+
+
+class _Capture:
+    """A selector that keeps the state it makes (to read a team reward's statistics)."""
+
+    def __init__(self, inner):
+        self.inner, self.label, self.learns = inner, inner.label, inner.learns
+        self.state = None
+
+    def make_state(self, space, n_agents, rng, *, q_init=None):
+        self.state = self.inner.make_state(space, n_agents, rng, q_init=q_init)
+        return self.state
+
+
+@dataclass(frozen=True, eq=False)
+class SelectorOutcome:
+    """One selector's trials on one world.
+
+    Attributes
+    ----------
+    selector : str
+        Its label.
+    output : ndarray, shape (trials,)
+        Team output per trial (:data:`OUTPUT`).
+    team_ei : ndarray, shape (trials,)
+        Mean EI per conflict over the team, per trial (what the learners average).
+    overhead : ndarray, shape (trials,)
+        The team's coordination overhead: ``Σ (I^a + w C) / (N T)`` over all its
+        conflicts, the fraction of robot time (plus weighted costs) spent coordinating —
+        each robot's EI over the whole task (its cycles' EI weighted by their lengths),
+        averaged over the team.
+    conflicts : ndarray, shape (trials,)
+    shares : dict
+        Fraction of all conflicts per method.
+    pair_stats : dict or None
+        :meth:`~lctgames.sim.pair_rewards.PairRewards.stats` of a team selector.
+    """
+
+    selector: str
+    output: np.ndarray
+    team_ei: np.ndarray
+    overhead: np.ndarray
+    conflicts: np.ndarray
+    shares: dict
+    pair_stats: dict | None
+
+    def to_dict(self) -> dict:
+        """Plain-JSON form: per-trial lists and their summaries (mean, 95% CI)."""
+        return {
+            "selector": self.selector,
+            "trials": int(self.output.size),
+            "output": self.output.tolist(),
+            "output_summary": summarize(self.output).to_dict(),
+            "team_ei": self.team_ei.tolist(),
+            "team_ei_summary": summarize(self.team_ei).to_dict(),
+            "overhead": self.overhead.tolist(),
+            "overhead_summary": summarize(self.overhead).to_dict(),
+            "conflicts": self.conflicts.tolist(),
+            "shares": dict(self.shares),
+            "pair_stats": self.pair_stats,
+        }
+
+
+def _per_trial(log, weight: float, trials: int, n_agents: int):
+    """Per trial: mean EI per conflict, coordination overhead, number of conflicts."""
+    ei = event_ei(log, weight=weight)
+    trial = log.trial.astype(np.int64)
+    ok = np.isfinite(ei)
+    n = np.bincount(trial[ok], minlength=trials)
+    s = np.bincount(trial[ok], weights=ei[ok], minlength=trials)
+    spent = (log.resolved - log.start) + weight * log.cost
+    horizon = np.zeros(trials)
+    horizon[trial] = log.horizon
+    tot = np.bincount(trial, weights=spent, minlength=trials)
+    over = np.divide(tot, n_agents * horizon, out=np.zeros(trials), where=horizon > 0)
+    mean_ei = np.where(n > 0, s / np.maximum(n, 1), np.nan)
+    return mean_ei, over, np.bincount(trial, minlength=trials)
+
+
+def compare_selectors(
+    simulator: str,
+    config,
+    selectors,
+    *,
+    trials: int,
+    seed: int = 0,
+    weight: float | None = None,
+    baseline=None,
+    progress=None,
+) -> list[SelectorOutcome]:
+    """Run ``selectors`` on one world, each with the same ``trials`` and ``seed``.
+
+    Parameters
+    ----------
+    simulator : {"forage", "maze"}
+    config : ForagingConfig or MazeConfig
+    selectors : sequence of str or Selector
+        Names (parsed with the simulator's default cost weight, or ``weight``) or specs.
+    trials, seed : int
+        Every selector runs ``trials`` trials from ``seed`` (common random numbers for
+        the world's start; the runs diverge as the selectors choose differently).
+    weight : float, optional
+        Cost weight of the learners and of the team EI (default: the simulator's).
+    baseline : str, optional
+        Baseline of the aligned selectors given by name.
+    progress : callable, optional
+        ``progress(done, total)`` in selectors.
+
+    Returns
+    -------
+    list of SelectorOutcome
+
+    Raises
+    ------
+    LctInputError
+        A simulator without a team output, or a bad selector name.
+    """
+    if simulator not in OUTPUT:
+        raise LctInputError(
+            f"team output is defined for {', '.join(OUTPUT)}, not {simulator!r}"
+        )
+    info = get_simulator(simulator)
+    w = info.default_weight if weight is None else float(weight)
+    methods = info.choice_space(config).labels
+    key = OUTPUT[simulator][0]
+    out = []
+    selectors = list(selectors)
+    if progress is not None:
+        progress(0, len(selectors))
+    for k, sel in enumerate(selectors):
+        if isinstance(sel, str):
+            head = sel.split(":")[0]
+            b = baseline if (head == "aei" or head.endswith("-aei")) else None
+            sel = parse_selector(sel, simulator, methods=methods, weight=w, baseline=b)
+        cap = _Capture(as_selector(sel, simulator, methods))
+        res = info.simulate(config, cap, trials=trials, seed=seed, **_LOG_KW.get(simulator, {}))
+        log = res.event_log()
+        team_ei, overhead, conflicts = _per_trial(log, w, trials, config.n_agents)
+        labels, counts = np.unique(log.method, return_counts=True)
+        share = dict.fromkeys(methods, 0.0)
+        share.update(zip(labels.tolist(), (counts / max(counts.sum(), 1)).tolist(), strict=True))
+        pairs = getattr(cap.state, "pairs", None)
+        out.append(
+            SelectorOutcome(
+                res.selector,
+                np.asarray(res.summary()[key], dtype=float),
+                team_ei,
+                overhead,
+                conflicts,
+                share,
+                None if pairs is None else pairs.stats(),
+            )
+        )
+        if progress is not None:
+            progress(k + 1, len(selectors))
+    return out
+
+
+def data_game_prices(
+    simulator: str,
+    config,
+    selector: str = "rnd",
+    *,
+    trials: int,
+    seed: int = 0,
+    weight: float | None = None,
+) -> dict:
+    """The −EI game measured from a simulator's log, its equilibria and team prices.
+
+    Parameters
+    ----------
+    simulator : str
+    config : world config
+    selector : str
+        Who generates the data (default ``rnd``: every joint cell is visited).
+    trials, seed : int
+    weight : float, optional
+        EI cost weight of the game (default: the simulator's learners' weight).
+
+    Returns
+    -------
+    dict
+        ``game`` (the :class:`~lctgames.games.MatrixGame`), ``analysis``
+        (:class:`~lctgames.team.TeamAnalysis`), ``equilibria`` (the equilibrium set),
+        ``events`` (number of conflicts) and ``weight``.
+
+    Raises
+    ------
+    LctInputError
+        A joint cell without data (:func:`lctgames.lct.lct_games`).
+    """
+    from lctgames.equilibria import nash_equilibria
+
+    info = get_simulator(simulator)
+    w = info.default_weight if weight is None else float(weight)
+    methods = info.choice_space(config).labels
+    sel = parse_selector(selector, simulator, methods=methods, weight=w)
+    res = info.simulate(config, sel, trials=trials, seed=seed, **_LOG_KW.get(simulator, {}))
+    log = res.event_log()
+    game = lct_games(cell_stats(log, weight=w)).neg_ei
+    eqs = nash_equilibria(game)
+    return {
+        "game": game,
+        "analysis": team_analysis(game, eqs),
+        "equilibria": eqs,
+        "events": len(log),
+        "weight": w,
+    }
