@@ -18,8 +18,15 @@ Two questions of issue 17, answered on simulator data:
   estimated partner term compares with the exact one
   (:meth:`lctgames.sim.pair_rewards.PairRewards.stats`).
 
+A third, :func:`pairwise_world`, is the stationary world of the game itself, driven
+through the simulator contract: every round the robots are matched at random in pairs
+that meet in a mutual conflict whose cycle has exactly the game's EI.  There the
+population-level claim of :mod:`lctgames.team` (aligned learners reach the team optimum,
+selfish ones the equilibrium) can be checked on the simulators' own learner, with its
+cycle bookkeeping, its delayed oracle updates and its estimates.
+
 The analysis script ``analysis/aligned_ei_experiments.py``, the figure family
-:mod:`lctgames.figures.team` and notebook 04 call these two functions.
+:mod:`lctgames.figures.team` and notebook 04 call these functions.
 """
 
 from __future__ import annotations
@@ -35,7 +42,14 @@ from lctgames.sim.contract import get_simulator
 from lctgames.sim.selectors import as_selector, parse_selector
 from lctgames.team import team_analysis
 
-__all__ = ["OUTPUT", "SelectorOutcome", "compare_selectors", "data_game_prices"]
+__all__ = [
+    "OUTPUT",
+    "SelectorOutcome",
+    "compare_selectors",
+    "data_game_prices",
+    "PairwiseRun",
+    "pairwise_world",
+]
 
 #: The team output of each simulator: its summary key and what it counts.
 OUTPUT = {"forage": ("delivered", "pucks delivered"), "maze": ("goals", "goals reached")}
@@ -250,3 +264,94 @@ def data_game_prices(
         "events": len(log),
         "weight": w,
     }
+
+
+@dataclass(frozen=True, eq=False)
+class PairwiseRun:
+    """What :func:`pairwise_world` returns.
+
+    Attributes
+    ----------
+    selector : str
+    shares : ndarray, shape (rounds, methods)
+        The population's method shares in each round.
+    team_ei : ndarray, shape (rounds,)
+        Mean EI per conflict in each round.
+    pair_stats : dict or None
+        The team reward's statistics (:meth:`PairRewards.stats`).
+    """
+
+    selector: str
+    shares: np.ndarray
+    team_ei: np.ndarray
+    pair_stats: dict | None
+
+
+def pairwise_world(
+    selector,
+    ei,
+    methods,
+    *,
+    agents: int = 20,
+    rounds: int = 300,
+    period: float = 10.0,
+    noise: float = 0.0,
+    seed=None,
+) -> PairwiseRun:
+    """EI learners in the stationary world of a −EI game, through the simulator contract.
+
+    Each round ``k`` the ``agents`` (an even number) are matched at random in pairs; each
+    pair has a mutual conflict at ``period * k`` (one ``conflict`` call for everyone,
+    with the partners as ``opponents``) that is resolved after
+    ``period * ei[a, b] + noise * U(0, 1)`` (``a`` the agent's method, ``b`` its
+    partner's), at no cost; the next round closes the cycle, so its EI is
+    ``ei[a, b] + noise * U / period`` (thesis Assumption 1 holds exactly).
+
+    Parameters
+    ----------
+    selector : Selector
+        A spec (e.g. ``EISelector(reward=TeamReward())``).
+    ei : array_like, shape (m, m)
+        ``EI(own | opponent)``, in [0, 1).
+    methods : sequence of str
+    agents, rounds : int
+    period, noise : float
+    seed : int or Generator
+
+    Returns
+    -------
+    PairwiseRun
+
+    Raises
+    ------
+    LctInputError
+        An odd number of agents, or EI values outside [0, 1).
+    """
+    E = np.asarray(ei, dtype=float)
+    m = len(methods)
+    if E.shape != (m, m) or not np.all((E >= 0) & (E < 1)):
+        raise LctInputError(f"ei must be an ({m}, {m}) array of values in [0, 1)")
+    if agents < 2 or agents % 2:
+        raise LctInputError(f"agents must be an even number >= 2, got {agents}")
+    if not (period > 0 and 0 <= noise and period * E.max() + noise <= period):
+        raise LctInputError("need period > 0 and period * max(ei) + noise <= period")
+    from lctgames.sim.contract import ChoiceSpace
+
+    rng = np.random.default_rng(seed)
+    st = selector.make_state(ChoiceSpace(tuple(methods)), agents, rng)
+    who = np.arange(agents)
+    shares = np.zeros((rounds, m))
+    team = np.zeros(rounds)
+    for k in range(rounds):
+        perm = rng.permutation(agents)
+        opp = np.empty(agents, dtype=np.int64)
+        opp[perm[0::2]], opp[perm[1::2]] = perm[1::2], perm[0::2]
+        a = np.asarray(
+            st.conflict(who, np.zeros(agents, np.int64), period * k, rng, opponents=opp)
+        )
+        ta = E[a, a[opp]] * period + noise * rng.random(agents)
+        st.resolved(who, period * k + ta, np.zeros(agents))
+        shares[k] = np.bincount(a, minlength=m) / agents
+        team[k] = ta.mean() / period
+    pairs = getattr(st, "pairs", None)
+    return PairwiseRun(selector.label, shares, team, None if pairs is None else pairs.stats())

@@ -19,6 +19,7 @@ from lctgames.sim.ei_learner import EILearner
 from lctgames.sim.pair_rewards import TeamReward
 from lctgames.sim.selectors import EISelector, parse_selector
 from lctgames.team import team_analysis, team_optimum
+from lctgames.team_experiments import pairwise_world
 
 NONE = 2  # the "opponent not coordinating" column with two methods
 
@@ -196,25 +197,11 @@ def test_selfish_learning_ignores_opponents():
 DILEMMA = np.array([[0.3, 0.8], [0.2, 0.7]])
 
 
-def _drive(spec, *, n=20, rounds=300, seed=0, noise=0.0, period=10.0):
-    """Random perfect matchings; every pair has a mutual conflict at ``period * k``,
-    resolved after ``period * EI(a | b)`` (+ noise), so each cycle's EI is the game's.
-    Returns the state and the method share over the last 50 rounds."""
-    rng = np.random.default_rng(seed)
-    space = ChoiceSpace(("yield", "push"))
-    st = spec.make_state(space, n, rng)
-    shares = []
-    agents = np.arange(n)
-    for k in range(rounds):
-        perm = rng.permutation(n)
-        opp = np.empty(n, dtype=np.int64)
-        opp[perm[0::2]], opp[perm[1::2]] = perm[1::2], perm[0::2]
-        m = st.conflict(agents, np.zeros(n, np.int64), period * k, rng, opponents=opp)
-        ta = DILEMMA[m, m[opp]] * period + noise * rng.random(n)
-        st.resolved(agents, period * k + ta, np.zeros(n))
-        if k >= rounds - 50:
-            shares.append(np.bincount(m, minlength=2) / n)
-    return st, np.mean(shares, axis=0)
+def _drive(spec, *, rounds=300, seed=0, noise=0.0):
+    """The stationary world of DILEMMA (lctgames.team_experiments.pairwise_world): the
+    state's statistics and the method share over the last 50 rounds."""
+    run = pairwise_world(spec, DILEMMA, ("yield", "push"), rounds=rounds, noise=noise, seed=seed)
+    return run, run.shares[-50:].mean(axis=0)
 
 
 def test_aligned_learners_reach_the_team_optimum_where_selfish_ones_do_not():
@@ -245,11 +232,11 @@ def test_aligned_learners_reach_the_team_optimum_where_selfish_ones_do_not():
 
 def test_estimate_converges_to_the_oracle_on_a_stationary_world():
     spec = EISelector("ssl", 0.0, beta=1.0, reward=TeamReward("team", "oracle"))
-    st, _ = _drive(spec, rounds=60)
-    early = st.pairs.stats()
+    run, _ = _drive(spec, rounds=60)
+    early = run.pair_stats
     assert early["imputed"] == 0 and early["compared"] > 1000
-    st2, _ = _drive(spec, rounds=400)  # the same world and draws, longer
-    late = st2.pairs.stats()
+    run2, _ = _drive(spec, rounds=400)  # the same world and draws, longer
+    late = run2.pair_stats
     # without noise a cell's EI is exact: the estimate is wrong only before i saw the
     # cell, so all of the error is in the first rounds
     assert early["mean_abs_diff"] > 0.01
@@ -257,8 +244,8 @@ def test_estimate_converges_to_the_oracle_on_a_stationary_world():
     assert late["mean_abs_diff"] * late["compared"] == pytest.approx(abs_early)
     assert late["correlation"] > 0.95
     # with noise the estimate is the cell mean: unbiased, its error the noise's spread
-    st3, _ = _drive(spec, rounds=400, noise=2.0)
-    s3 = st3.pairs.stats()
+    run3, _ = _drive(spec, rounds=400, noise=2.0)
+    s3 = run3.pair_stats
     assert s3["estimate_mean"] == pytest.approx(s3["oracle_mean"], abs=0.01)
     assert 0.02 < s3["mean_abs_diff"] < 0.08  # mean |U - mean| of 0.2 * uniform noise: 0.05
 
