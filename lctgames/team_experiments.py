@@ -44,12 +44,19 @@ from lctgames.team import team_analysis
 
 __all__ = [
     "OUTPUT",
+    "SOCIAL_DILEMMA",
     "SelectorOutcome",
     "compare_selectors",
     "data_game_prices",
     "PairwiseRun",
     "pairwise_world",
 ]
+
+#: EI(own | opponent) of two methods, "yield" and "push": pushing is dominant for the
+#: pusher (0.2 < 0.3, 0.7 < 0.8), everyone yielding is best for the pair (pair EI 0.6
+#: against 1.4 when both push) — a Prisoner's Dilemma in −EI, price of anarchy 7/3.
+SOCIAL_DILEMMA = np.array([[0.3, 0.8], [0.2, 0.7]])
+SOCIAL_DILEMMA.setflags(write=False)
 
 #: The team output of each simulator: its summary key and what it counts.
 OUTPUT = {"forage": ("delivered", "pucks delivered"), "maze": ("goals", "goals reached")}
@@ -174,9 +181,7 @@ def compare_selectors(
         A simulator without a team output, or a bad selector name.
     """
     if simulator not in OUTPUT:
-        raise LctInputError(
-            f"team output is defined for {', '.join(OUTPUT)}, not {simulator!r}"
-        )
+        raise LctInputError(f"team output is defined for {', '.join(OUTPUT)}, not {simulator!r}")
     info = get_simulator(simulator)
     w = info.default_weight if weight is None else float(weight)
     methods = info.choice_space(config).labels
@@ -346,9 +351,7 @@ def pairwise_world(
         perm = rng.permutation(agents)
         opp = np.empty(agents, dtype=np.int64)
         opp[perm[0::2]], opp[perm[1::2]] = perm[1::2], perm[0::2]
-        a = np.asarray(
-            st.conflict(who, np.zeros(agents, np.int64), period * k, rng, opponents=opp)
-        )
+        a = np.asarray(st.conflict(who, np.zeros(agents, np.int64), period * k, rng, opponents=opp))
         ta = E[a, a[opp]] * period + noise * rng.random(agents)
         st.resolved(who, period * k + ta, np.zeros(agents))
         shares[k] = np.bincount(a, minlength=m) / agents

@@ -19,7 +19,7 @@ from lctgames.sim.ei_learner import EILearner
 from lctgames.sim.pair_rewards import TeamReward
 from lctgames.sim.selectors import EISelector, parse_selector
 from lctgames.team import team_analysis, team_optimum
-from lctgames.team_experiments import pairwise_world
+from lctgames.team_experiments import SOCIAL_DILEMMA, pairwise_world
 
 NONE = 2  # the "opponent not coordinating" column with two methods
 
@@ -192,9 +192,7 @@ def test_selfish_learning_ignores_opponents():
 # Through the contract on a stationary world: a social dilemma
 
 
-#: EI(own | opponent) of "yield" (0) and "push" (1): pushing is dominant for the pusher,
-#: yielding is best for the pair (a Prisoner's Dilemma in -EI).
-DILEMMA = np.array([[0.3, 0.8], [0.2, 0.7]])
+DILEMMA = SOCIAL_DILEMMA  # yield / push: a Prisoner's Dilemma in -EI
 
 
 def _drive(spec, *, rounds=300, seed=0, noise=0.0):
@@ -207,7 +205,7 @@ def _drive(spec, *, rounds=300, seed=0, noise=0.0):
 def test_aligned_learners_reach_the_team_optimum_where_selfish_ones_do_not():
     game = MatrixGame(-DILEMMA, methods=("yield", "push"))
     opt = team_optimum(game)
-    assert opt.mix.tolist() == [1.0, 0.0]  # everyone yields
+    assert opt.mix.tolist() == [1.0, 0.0]  # everyone yields (the matrix is known: by hand)
     ta = team_analysis(game)
     assert ta.anarchy["symmetric"].ratio == pytest.approx(1.4 / 0.6)  # all push
     for name, want in (

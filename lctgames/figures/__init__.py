@@ -33,6 +33,8 @@ FAMILIES = {
     "(their Fig. 2), r, gamma max Q and Q (their Figs 3-4), the team's division of labour",
     "multiforage": "learning multi-foraging teams (Balch 1999): performance, policy changes "
     "and social entropy vs team size per reward (his Figs 2-4), diversity vs performance",
+    "team": "selfish vs team vs aligned EI: a social dilemma's learning curves, team output "
+    "per selector in the maze and foraging, overhead against output",
 }
 
 

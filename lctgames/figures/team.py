@@ -1,0 +1,171 @@
+"""Selfish against team and aligned EI (issue 17): a social dilemma in the stationary world
+of its game, and team output of the selectors side by side in the maze and in foraging.
+
+``team__dilemma``
+    Share of robots yielding per round (mean over seeds, 95% band) for selfish EI, the
+    team reward and the aligned reward (oracle and estimated partner term), on a
+    Prisoner's-Dilemma-like −EI game
+    (:data:`lctgames.team_experiments.SOCIAL_DILEMMA`): selfish EI settles on the
+    equilibrium, the others on the team optimum.
+``team__output``
+    Team output (goals reached, pucks delivered) per selector with 95% intervals over the
+    trials, one panel per world; marks: references (RND, fixed methods) grey, selfish EI
+    blue, team reward orange, aligned green, estimated variants hollow.
+``team__ei_vs_output``
+    The same runs: the team's coordination overhead against its output.  Lower overhead
+    is not more output: where EI and output disagree, a reward aligned with team EI
+    cannot recover output.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from lctgames.ei import summarize
+from lctgames.plotting import PAGE_WIDTH, save_figure
+from lctgames.sim.foraging import ForagingConfig
+from lctgames.sim.maze import MazeConfig
+from lctgames.sim.pair_rewards import TeamReward
+from lctgames.sim.selectors import EISelector
+from lctgames.team_experiments import (
+    OUTPUT,
+    SOCIAL_DILEMMA,
+    compare_selectors,
+    pairwise_world,
+)
+
+_GROUP_COLOR = {"ref": "0.55", "selfish": "#0072B2", "team": "#E69F00", "aligned": "#009E73"}
+
+
+def _group(label: str) -> str:
+    head = label.split(":")[0].split("[")[0]
+    if head.endswith("-team"):
+        return "team"
+    if head == "aei" or head.endswith("-aei"):
+        return "aligned"
+    if head in ("ei", "ssl", "msl1", "msl2"):
+        return "selfish"
+    return "ref"
+
+
+def _xerr(s):
+    """Error bar half-widths of a 95% interval (None when it is undefined)."""
+    return [[s.mean - s.ci_low], [s.ci_high - s.mean]] if np.isfinite(s.ci_low) else None
+
+
+def _dilemma(out_dir: Path, quick: bool) -> list[Path]:
+    import matplotlib.pyplot as plt
+
+    rounds, seeds = (150, 3) if quick else (400, 20)
+    specs = [("ei", None)] + [
+        (name, TeamReward(kind, partner))
+        for name, kind, partner in (
+            ("ei-team", "team", "oracle"),
+            ("aei", "aligned", "oracle"),
+            ("aei:est", "aligned", "estimated"),
+        )
+    ]
+    fig, axes = plt.subplots(1, 2, figsize=(PAGE_WIDTH, 2.3))
+    for name, reward in specs:
+        spec = EISelector("ssl", 0.0, beta=0.1, rho=0.2, reward=reward)
+        runs = [
+            pairwise_world(spec, SOCIAL_DILEMMA, ("yield", "push"), rounds=rounds, seed=[5, s])
+            for s in range(seeds)
+        ]
+        color = _GROUP_COLOR[_group(name)]
+        ls = "--" if name.endswith(":est") else "-"
+        for ax, series in zip(
+            axes, ([r.shares[:, 0] for r in runs], [r.team_ei for r in runs]), strict=True
+        ):
+            y = np.array(series)
+            m = y.mean(axis=0)
+            ax.plot(np.arange(rounds), m, color=color, ls=ls, lw=1.2, label=name)
+            if seeds > 1:
+                half = 1.96 * y.std(axis=0, ddof=1) / np.sqrt(seeds)
+                ax.fill_between(np.arange(rounds), m - half, m + half, color=color, alpha=0.2)
+    axes[0].set_ylabel("share yielding")
+    axes[0].set_ylim(0, 1)
+    axes[0].axhline(1.0, color="0.6", lw=0.8, ls=":")
+    axes[1].set_ylabel("team EI per conflict")
+    axes[1].axhline(0.3, color="0.6", lw=0.8, ls=":", label="team optimum")
+    axes[1].axhline(0.7, color="0.3", lw=0.8, ls=":", label="equilibrium")
+    for ax in axes:
+        ax.set_xlabel("round")
+    axes[0].set_title(f"20 robots, {seeds} seeds (95% band of the mean)", fontsize=7)
+    axes[1].legend(fontsize=6, ncol=2, loc="center right")
+    fig.tight_layout()
+    return save_figure(fig, out_dir, "team__dilemma")
+
+
+def _worlds(quick: bool):
+    if quick:
+        return [
+            ("maze", "maze two, 8 agents", MazeConfig("two", 8, 200), 4),
+            ("forage", "foraging, 8 robots", ForagingConfig(n_agents=8, minutes=1.0), 3),
+        ]
+    return [
+        ("maze", "maze two, 16 agents", MazeConfig("two", 16, 1000), 40),
+        ("maze", "maze five, 12 agents", MazeConfig("five", 12, 1000), 40),
+        ("forage", "foraging, 10 robots", ForagingConfig(n_agents=10, minutes=20.0), 16),
+        ("forage", "foraging, 30 robots", ForagingConfig(n_agents=30, minutes=20.0), 16),
+    ]
+
+
+SELECTORS = {
+    "maze": ("rnd", "back:3", "ssl", "ei-team", "aei", "aei:est", "msl1", "msl1-aei"),
+    "forage": ("rnd", "noise", "repel", "ei", "ei-team", "aei", "aei:est"),
+}
+
+
+def make(out_dir: Path, quick: bool = False) -> list[Path]:
+    import matplotlib.pyplot as plt
+
+    paths = _dilemma(out_dir, quick)
+    worlds = _worlds(quick)
+    results = []
+    for sim, title, cfg, trials in worlds:
+        sels = SELECTORS[sim][:5] if quick else SELECTORS[sim]
+        results.append((sim, title, compare_selectors(sim, cfg, sels, trials=trials, seed=11)))
+
+    k = len(results)
+    fig, axes = plt.subplots(1, k, figsize=(PAGE_WIDTH, 2.6), squeeze=False)
+    fig2, axes2 = plt.subplots(1, k, figsize=(PAGE_WIDTH, 2.4), squeeze=False)
+    for ax, ax2, (sim, title, res) in zip(axes[0], axes2[0], results, strict=True):
+        y = np.arange(len(res))[::-1]
+        for yi, o in zip(y, res, strict=True):
+            s = summarize(o.output)
+            v = summarize(o.overhead)
+            c = _GROUP_COLOR[_group(o.selector)]
+            face = "white" if o.selector.endswith(":est") else c
+            err = _xerr(s)
+            ax.errorbar(s.mean, yi, xerr=err, fmt="o", color=c, mfc=face, ms=4, capsize=2)
+            ax2.errorbar(
+                v.mean, s.mean, xerr=_xerr(v), yerr=err, fmt="o", color=c, mfc=face, ms=4,
+                capsize=2,
+            )  # fmt: skip
+            ax2.annotate(o.selector, (v.mean, s.mean), fontsize=5, xytext=(2, 2),
+                         textcoords="offset points")  # fmt: skip
+        ax.set_yticks(y, [o.selector for o in res], fontsize=6)
+        ax.set_xlabel(OUTPUT[sim][1])
+        ax.set_title(f"{title}, {res[0].output.size} trials", fontsize=7)
+        ax2.set_xlabel("coordination overhead (share of robot time)")
+        ax2.set_ylabel(OUTPUT[sim][1])
+        ax2.set_title(title, fontsize=7)
+    from matplotlib.lines import Line2D
+
+    names = (("ref", "RND / fixed"), ("selfish", "selfish EI"), ("team", "team"),
+             ("aligned", "aligned"))  # fmt: skip
+    handles = [Line2D([], [], marker="o", ls="", color=_GROUP_COLOR[g], label=t) for g, t in names]
+    handles.append(Line2D([], [], marker="o", ls="", color="0.3", mfc="white", label="estimated"))
+    fig.legend(handles=handles, loc="lower center", ncol=5, fontsize=6, frameon=False)
+    fig.suptitle("team output per selector, mean and 95% interval over trials", fontsize=8)
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    paths += save_figure(fig, out_dir, "team__output")
+    fig2.tight_layout()
+    paths += save_figure(fig2, out_dir, "team__ei_vs_output")
+    return paths
+
+
+__all__ = ["SELECTORS", "make"]
