@@ -163,6 +163,27 @@ def test_patience_zero_imputes_with_the_estimate():
     assert lr.pairs.stats()["imputed"] == 1
 
 
+def test_close_at_the_horizon_settles_the_waiting_updates():
+    lr = _learner("team")
+    assert _conflict(lr, [0, 1], 0, [1, 0]) == [0, 1]
+    _resolve(lr, 0, 2, 1)
+    _resolve(lr, 1, 3, 0)
+    _conflict(lr, [0], 10, [1])  # robot 0's cycle 0 (EI 0.3) waits for robot 1's
+    _resolve(lr, 0, 11, 0)
+    # end of task at 15 for robot 0 only: its cycle 1 (EI 1/5) closes; robot 1's cycle 0
+    # is still open, so both of robot 0's updates use the estimate (its own mean EI)
+    lr.close(np.array([0]), 15)
+    st = lr.pairs.stats()
+    assert st["imputed"] == 2 and st["pending"] == 0 and st["rewards"] == 2
+    # both in one call, with the estimates as of its start (no history: the EI itself):
+    # cycle 0 -> -(0.3 + 0.3), then cycle 1 (m0 again) -> -(0.2 + 0.2), in that order
+    assert lr.q[0, 0, 0] == pytest.approx(-0.4)
+    assert lr.n_updates[0, 0, 0] == 2
+    # robot 1 ends at 20: its cycle 0 (EI 3/20) was paired with robot 0's cycle 0 (0.3)
+    lr.close(np.array([1]), 20)
+    assert lr.q[1, 0, 1] == pytest.approx(-(3 / 20 + 0.3))
+
+
 def test_updates_of_one_entry_in_one_call_are_applied_in_turn():
     lr = EILearner(
         "ssl", 2, 1, 2, rho=0.5, gamma=1.0, rng=np.random.default_rng(0), reward=TeamReward()
