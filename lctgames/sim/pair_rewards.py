@@ -190,6 +190,9 @@ class PairRewards:
         self.own_sum = np.zeros((n, M, M + 1))
         self.pair_n = np.zeros((n, M, M + 1))
         self.pair_sum = np.zeros((n, M, M + 1))
+        # per agent totals over all its cells (the fallbacks of the estimate and baseline)
+        self.own_tot = np.zeros((n, 2))  # count, sum of own EI
+        self.pair_tot = np.zeros((n, 2))  # count, sum of pair totals
         self.pending = {k: np.zeros(0, dtype=float if k == "ei" else np.int64) for k in _REC}
         self._stats = dict.fromkeys(
             ("rewards", "solo", "waited", "imputed", "n", "abs", "o", "e", "oo", "ee", "oe"), 0.0
@@ -329,8 +332,7 @@ class PairRewards:
 
     def _estimate(self, ag, a, b, e) -> np.ndarray:
         """The opponent's EI as ``i`` can estimate it: its own mean EI in cell (b, a)."""
-        n_all = self.own_n[ag].sum(axis=(1, 2))
-        s_all = self.own_sum[ag].sum(axis=(1, 2))
+        n_all, s_all = self.own_tot[ag].T
         mean_all = np.where(n_all > 0, s_all / np.maximum(n_all, 1), e)
         coord = b < self.M
         bb = np.where(coord, b, 0)
@@ -342,8 +344,8 @@ class PairRewards:
         """``b_i = Σ_k w_k T̂_i[k, b]`` (see the module notes)."""
         n_col = self.pair_n[ag, :, b]  # (k, M)
         s_col = self.pair_sum[ag, :, b]
-        n_all = self.pair_n[ag].sum(axis=(1, 2))
-        fill = np.where(n_all > 0, self.pair_sum[ag].sum(axis=(1, 2)) / np.maximum(n_all, 1), 0.0)
+        n_all, s_all = self.pair_tot[ag].T
+        fill = np.where(n_all > 0, s_all / np.maximum(n_all, 1), 0.0)
         T = np.where(n_col > 0, s_col / np.maximum(n_col, 1), fill[:, None])
         if self.w is not None:
             w = np.broadcast_to(self.w, T.shape)
@@ -359,6 +361,8 @@ class PairRewards:
         np.add.at(self.own_sum, idx, e)
         np.add.at(self.pair_n, idx, 1.0)
         np.add.at(self.pair_sum, idx, total)
+        np.add.at(self.own_tot, ag, np.stack([np.ones_like(e), e], axis=1))
+        np.add.at(self.pair_tot, ag, np.stack([np.ones_like(e), total], axis=1))
 
     # -- what happened --------------------------------------------------------------
 
