@@ -22,6 +22,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from scipy.special import stdtrit
 
 from lctgames.ei import summarize
 from lctgames.plotting import PAGE_WIDTH, save_figure
@@ -83,19 +84,32 @@ def _dilemma(out_dir: Path, quick: bool) -> list[Path]:
             m = y.mean(axis=0)
             ax.plot(np.arange(rounds), m, color=color, ls=ls, lw=1.2, label=name)
             if seeds > 1:
-                half = 1.96 * y.std(axis=0, ddof=1) / np.sqrt(seeds)
+                t = float(stdtrit(seeds - 1, 0.975))  # Student t: few seeds
+                half = t * y.std(axis=0, ddof=1) / np.sqrt(seeds)
                 ax.fill_between(np.arange(rounds), m - half, m + half, color=color, alpha=0.2)
     axes[0].set_ylabel("share yielding")
-    axes[0].set_ylim(0, 1)
-    axes[0].axhline(1.0, color="0.6", lw=0.8, ls=":")
+    axes[0].set_ylim(0, 1.02)
     axes[1].set_ylabel("team EI per conflict")
-    axes[1].axhline(0.3, color="0.6", lw=0.8, ls=":", label="team optimum")
-    axes[1].axhline(0.7, color="0.3", lw=0.8, ls=":", label="equilibrium")
+    axes[1].axhline(0.3, color="0.6", lw=0.8, ls=":", label="team optimum (EI 0.3)")
+    axes[1].axhline(0.7, color="0.3", lw=0.8, ls="-.", label="equilibrium (EI 0.7)")
     for ax in axes:
         ax.set_xlabel("round")
-    axes[0].set_title(f"20 robots, {seeds} seeds (95% band of the mean)", fontsize=7)
-    axes[1].legend(fontsize=6, ncol=2, loc="center right")
-    fig.tight_layout()
+    axes[0].set_title("method mix", fontsize=7)
+    axes[1].set_title("team EI", fontsize=7)
+    handles, labels = axes[0].get_legend_handles_labels()
+    h1, l1 = axes[1].get_legend_handles_labels()
+    n = len(specs)
+    fig.legend(
+        handles + h1[n:],
+        [*labels, *l1[n:]],
+        loc="lower center",
+        ncol=6,
+        fontsize=6,
+        frameon=False,
+        title=f"20 robots, mean and 95% CI over {seeds} seeds",
+        title_fontsize=6,
+    )
+    fig.tight_layout(rect=(0, 0.13, 1, 1))
     return save_figure(fig, out_dir, "team__dilemma")
 
 
@@ -148,10 +162,10 @@ def make(out_dir: Path, quick: bool = False) -> list[Path]:
             ax2.annotate(o.selector, (v.mean, s.mean), fontsize=5, xytext=(2, 2),
                          textcoords="offset points")  # fmt: skip
         ax.set_yticks(y, [o.selector for o in res], fontsize=6)
-        ax.set_xlabel(OUTPUT[sim][1])
+        ax.set_xlabel(OUTPUT[sim][1] + " (mean, 95% CI)")
         ax.set_title(f"{title}, {res[0].output.size} trials", fontsize=7)
-        ax2.set_xlabel("coordination overhead (share of robot time)")
-        ax2.set_ylabel(OUTPUT[sim][1])
+        ax2.set_xlabel("coordination overhead (mean, 95% CI)")
+        ax2.set_ylabel(OUTPUT[sim][1] + " (mean, 95% CI)")
         ax2.set_title(title, fontsize=7)
     from matplotlib.lines import Line2D
 
@@ -160,7 +174,7 @@ def make(out_dir: Path, quick: bool = False) -> list[Path]:
     handles = [Line2D([], [], marker="o", ls="", color=_GROUP_COLOR[g], label=t) for g, t in names]
     handles.append(Line2D([], [], marker="o", ls="", color="0.3", mfc="white", label="estimated"))
     fig.legend(handles=handles, loc="lower center", ncol=5, fontsize=6, frameon=False)
-    fig.suptitle("team output per selector, mean and 95% interval over trials", fontsize=8)
+    fig.suptitle("team output per selector (mean and 95% CI over the trials)", fontsize=8)
     fig.tight_layout(rect=(0, 0.08, 1, 1))
     paths += save_figure(fig, out_dir, "team__output")
     fig2.tight_layout()
@@ -168,4 +182,16 @@ def make(out_dir: Path, quick: bool = False) -> list[Path]:
     return paths
 
 
-__all__ = ["SELECTORS", "make"]
+#: The figures of this family and what each shows (file stem -> caption).
+FIGURES = {
+    "team__dilemma": "a −EI social dilemma driven through the simulators' EI learner: share "
+    "of robots yielding and team EI per round for selfish EI, the team reward and the "
+    "aligned reward (oracle and estimated); mean and 95% CI over seeds",
+    "team__output": "team output (goals, pucks) per selector in the maze and foraging: "
+    "references, selfish EI, team and aligned rewards (estimated variants hollow); mean "
+    "and 95% CI over the trials",
+    "team__ei_vs_output": "the same runs: coordination overhead (share of robot time spent "
+    "coordinating) against team output; mean and 95% CI over the trials",
+}
+
+__all__ = ["FIGURES", "SELECTORS", "make"]
