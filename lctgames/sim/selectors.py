@@ -81,8 +81,10 @@ SELECTOR_SYNTAX = {
     "ei": "ei, ei:W (W = EI cost weight)",
     "msl1": "msl1[:W]",
     "msl2": "msl2[:W]",
-    "ei-team": "ei-team[:est][,W] (pair's total EI; msl1-team, msl2-team with msl1/msl2)",
-    "aei": "aei[:est][,W] (aligned EI; msl1-aei, msl2-aei with msl1/msl2)",
+    "ei-team": "ei-team, ei-team:est, ei-team:W, ei-team:est,W (the pair's total EI; also "
+    "msl1-team, msl2-team where msl1/msl2 exist)",
+    "aei": "aei, aei:est, aei:W, aei:est,W (aligned EI; also msl1-aei, msl2-aei where "
+    "msl1/msl2 exist)",
     "policy": "policy:M0;M1;... (one method per state)",
     "acim": "acim, acim:WT,WF",
     "fixed": "fixed:METHOD or a method name",
