@@ -37,6 +37,10 @@ from lctgames.team_experiments import (
     pairwise_world,
 )
 
+#: Labels the overhead-vs-output panels leave to the legend (colour: team or aligned;
+#: hollow: estimated).
+_BY_COLOUR = ("ei-team", "aei", "ei-team:est", "aei:est")
+
 _GROUP_COLOR = {"ref": "0.55", "selfish": "#0072B2", "team": "#E69F00", "aligned": "#009E73"}
 
 
@@ -159,25 +163,28 @@ def make(out_dir: Path, quick: bool = False) -> list[Path]:
                 v.mean, s.mean, xerr=_xerr(v), yerr=err, fmt="o", color=c, mfc=face, ms=4,
                 capsize=2,
             )  # fmt: skip
-            ax2.annotate(o.selector, (v.mean, s.mean), fontsize=5, xytext=(2, 2),
-                         textcoords="offset points")  # fmt: skip
+            if o.selector not in _BY_COLOUR:  # the SSL team variants: colour and fill say
+                ax2.annotate(o.selector, (v.mean, s.mean), fontsize=5, xytext=(3, 2),
+                             textcoords="offset points")  # fmt: skip
         ax.set_yticks(y, [o.selector for o in res], fontsize=6)
-        ax.set_xlabel(OUTPUT[sim][1] + " (mean, 95% CI)")
+        ax.set_xlabel(OUTPUT[sim][1])
         ax.set_title(f"{title}, {res[0].output.size} trials", fontsize=7)
-        ax2.set_xlabel("coordination overhead (mean, 95% CI)")
-        ax2.set_ylabel(OUTPUT[sim][1] + " (mean, 95% CI)")
-        ax2.set_title(title, fontsize=7)
+        ax2.set_xlabel("coordination overhead")
+        ax2.set_ylabel(OUTPUT[sim][1])
+        ax2.set_title(f"{title}, {res[0].output.size} trials", fontsize=7)
     from matplotlib.lines import Line2D
 
-    names = (("ref", "RND / fixed"), ("selfish", "selfish EI"), ("team", "team"),
-             ("aligned", "aligned"))  # fmt: skip
+    names = (("ref", "RND / fixed"), ("selfish", "selfish EI"), ("team", "ei-team (team)"),
+             ("aligned", "aei (aligned)"))  # fmt: skip
     handles = [Line2D([], [], marker="o", ls="", color=_GROUP_COLOR[g], label=t) for g, t in names]
-    handles.append(Line2D([], [], marker="o", ls="", color="0.3", mfc="white", label="estimated"))
-    fig.legend(handles=handles, loc="lower center", ncol=5, fontsize=6, frameon=False)
-    fig.suptitle("team output per selector (mean and 95% CI over the trials)", fontsize=8)
-    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    handles.append(Line2D([], [], marker="o", ls="", color="0.3", mfc="white", label=":est"))
+    for f in (fig, fig2):
+        f.legend(
+            handles=handles, loc="lower center", ncol=5, fontsize=6, frameon=False,
+            title="mean and 95% CI over the trials", title_fontsize=6,
+        )  # fmt: skip
+        f.tight_layout(rect=(0, 0.12, 1, 1))
     paths += save_figure(fig, out_dir, "team__output")
-    fig2.tight_layout()
     paths += save_figure(fig2, out_dir, "team__ei_vs_output")
     return paths
 
