@@ -1,8 +1,8 @@
 """Team and aligned (difference) EI rewards for the simulators' EI learner.
 
 Selfish EI learning (thesis Algorithm 1) rewards robot ``i`` with ``−EI_i`` of its
-conflict cycle.  The team measure of a conflict is the pair's total (DESIGN.md §8,
-:mod:`lctgames.team`).  This module turns the cycles an
+conflict cycle.  The team measure of a conflict is the pair's total (docs/pipeline.md
+§6, :mod:`lctgames.team`).  This module turns the cycles an
 :class:`~lctgames.sim.ei_learner.EILearner` closes into the rewards
 
 * **team** (selectors ``ei-team``, ``msl1-team``, ...): ``r_i = −(EI_i + EI_j)``;
@@ -42,7 +42,7 @@ never applied (as the last cycle of Algorithm 1, which ends with no next conflic
 ``partner="estimated"``: only what ``i`` observes — its own EI and the announced method.
 For identical robots the opponent playing ``b`` against ``i``'s ``a`` is in the cell
 ``(b, a)`` that ``i`` itself experiences when it plays ``b`` against ``a`` (the symmetric
-game ``B = Aᵀ`` of DESIGN.md §4), so the estimate is ``i``'s running mean of its own EI
+game ``B = Aᵀ`` of docs/pipeline.md §3), so the estimate is ``i``'s running mean of its own EI
 in cell ``(own b, opponent a)``; against a non-coordinating opponent, or for a cell ``i``
 has not yet seen, ``i``'s mean EI over all its cycles; with no history, ``EI_i`` itself.
 No waiting.  The estimate is biased where the symmetry fails (heterogeneous robots,
