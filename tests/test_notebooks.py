@@ -50,8 +50,10 @@ def problems(nb) -> list[str]:
     return out
 
 
-def test_there_are_notebooks():
-    assert len(NOTEBOOKS) == 3
+def test_there_are_notebooks_and_the_readme_names_each():
+    readme = (Path(__file__).parent.parent / "README.md").read_text()
+    assert len(NOTEBOOKS) >= 4
+    assert [p.stem for p in NOTEBOOKS if f"`{p.stem}`" not in readme] == []
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
