@@ -23,6 +23,8 @@ from __future__ import annotations
 import contextlib
 import io
 import os
+from collections.abc import Callable, Iterator
+from contextvars import ContextVar
 from pathlib import Path
 
 import numpy as np
@@ -127,6 +129,26 @@ def write_figure(fig, path: str | Path, dpi: float | None = None) -> Path:
     return path
 
 
+#: Called with the file stem after :func:`save_figure` wrote a figure (see
+#: :func:`observe_saved_figures`); a context variable, so nested or threaded runs of the
+#: figure families do not see each other's figures.
+_SAVED: ContextVar[Callable[[str], None] | None] = ContextVar("figure_saved", default=None)
+
+
+@contextlib.contextmanager
+def observe_saved_figures(callback: Callable[[str], None]) -> Iterator[None]:
+    """Call ``callback(name)`` each time :func:`save_figure` writes a figure in this block.
+
+    This is how :func:`lctgames.figures.make_all` counts a family's progress without every
+    family passing a callback through its plotting code.
+    """
+    token = _SAVED.set(callback)
+    try:
+        yield
+    finally:
+        _SAVED.reset(token)
+
+
 def save_figure(fig, out_dir: str | Path, name: str) -> list[Path]:
     """Write ``fig`` as ``name.pdf`` and ``name.png`` in ``out_dir`` (atomically,
     reproducibly).  Returns the paths written; the figure is closed afterwards."""
@@ -136,6 +158,9 @@ def save_figure(fig, out_dir: str | Path, name: str) -> list[Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = [write_figure(fig, out_dir / f"{name}.{ext}") for ext in ("pdf", "png")]
     plt.close(fig)
+    observer = _SAVED.get()
+    if observer is not None:
+        observer(name)
     return paths
 
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
 
 def main(family: str | None = None) -> None:
@@ -12,15 +11,18 @@ def main(family: str | None = None) -> None:
 
     matplotlib.use("Agg")  # files only
     from lctgames.figures import FAMILIES, make_all
+    from lctgames.progress import ProgressBar
 
     desc = FAMILIES[family] if family else "all paper figures"
     ap = argparse.ArgumentParser(description=f"Make {desc}.")
     ap.add_argument("--out", "-o", default="figures", help="output folder (default figures/)")
     ap.add_argument("--quick", action="store_true", help="small sizes, for checks")
     args = ap.parse_args()
-    make_all(
-        args.out,
-        quick=args.quick,
-        only=[family] if family else None,
-        log=lambda m: print(m, file=sys.stderr),
-    )
+    with ProgressBar("figures", unit="figure") as bar:  # drawn on a terminal only
+        make_all(
+            args.out,
+            quick=args.quick,
+            only=[family] if family else None,
+            log=bar.write,
+            progress=bar,
+        )

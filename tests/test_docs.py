@@ -57,8 +57,7 @@ def _links(path: Path) -> list[str]:
 def test_readme_links_every_doc_and_every_link_resolves():
     linked = {(README.parent / t).resolve() for t in _links(README)}
     for doc in DOCS.glob("*.md"):
-        if doc.name != "architecture.md":  # written separately, linked by its author
-            assert doc.resolve() in linked, f"README does not link {doc.name}"
+        assert doc.resolve() in linked, f"README does not link {doc.name}"
     for path in [README, *DOCS.glob("*.md")]:
         for target in _links(path):
             assert (path.parent / target).exists(), f"{path.name}: broken link {target}"

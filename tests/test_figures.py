@@ -91,11 +91,15 @@ def captured(monkeypatch):
 def test_quick_figures_write_every_documented_figure_and_state_their_error_bars(
     tmp_path, cli, captured
 ):
-    code, out, err = cli("figures", "--out", tmp_path, "--quick")
+    code, out, err = cli("figures", "--out", tmp_path, "--quick", "--progress")
     assert code == 0, err
     for family in FAMILIES:
         assert f"{family}:" in err
     documented = set(figure_captions())
+    # one bar over all documented figures, advanced as each is written (inside families)
+    n = len(documented)
+    assert "figures: 100%" in err and f" {n}/{n} " in err, err[-300:]
+    assert re.search(rf" [1-9][0-9]*/{n} ", err.replace(f" {n}/{n} ", "")), "no partial count"
     listed = set(re.findall(r"^\| `([a-z0-9_]+)` \|", DOCS.read_text(), flags=re.M))
     assert listed == documented, "docs/figures.md and the FIGURES registries disagree"
     files = sorted(p.name for p in tmp_path.iterdir())

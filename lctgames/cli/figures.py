@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import sys
-
 HELP = "regenerate the paper figures (vector PDF and PNG) into a folder"
 
 
@@ -23,6 +21,11 @@ def register(sub) -> None:
         choices=list(FAMILIES),
         help="make only this family (repeatable)",
     )
+    p.add_argument(
+        "--progress",
+        action="store_true",
+        help="draw a progress bar in figures even when stderr is not a terminal",
+    )
     p.set_defaults(func=run)
 
 
@@ -34,13 +37,13 @@ def run(args) -> int:
     matplotlib.use("Agg")  # files only: no window, and no display needed
     from lctgames.figures import make_all
     from lctgames.outputs import plan_outputs
+    from lctgames.progress import ProgressBar
 
     # every file of the run is staged in the folder and committed together at the end
     plan = plan_outputs("figures", folders={"--out": args.out})
     t0 = time.perf_counter()
-    made = make_all(
-        args.out, quick=args.quick, only=args.only, log=lambda msg: print(msg, file=sys.stderr)
-    )
+    with ProgressBar("figures", True if args.progress else None, unit="figure") as bar:
+        made = make_all(args.out, quick=args.quick, only=args.only, log=bar.write, progress=bar)
     plan.commit()
     n = sum(len(p) for p, _ in made.values())
     print(

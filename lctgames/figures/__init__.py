@@ -14,6 +14,8 @@ import importlib
 import time
 from pathlib import Path
 
+from lctgames.progress import ProgressCallback
+
 __all__ = ["FAMILIES", "figure_captions", "make_family", "make_all"]
 
 #: Figure family -> one-line description (the module is ``lctgames.figures.<family>``).
@@ -57,12 +59,54 @@ def make_family(name: str, out_dir: str | Path, quick: bool = False) -> list[Pat
         return module.make(Path(out_dir), quick=quick)
 
 
-def make_all(out_dir: str | Path, quick: bool = False, only=None, log=print) -> dict:
-    """Make every family (or those in ``only``); returns ``{family: (paths, seconds)}``."""
+def make_all(
+    out_dir: str | Path,
+    quick: bool = False,
+    only=None,
+    log=print,
+    progress: ProgressCallback | None = None,
+) -> dict:
+    """Make every family (or those in ``only``); returns ``{family: (paths, seconds)}``.
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        Folder for the PDF and PNG files.
+    quick : bool
+        Small sizes (seconds per family).
+    only : list of str, optional
+        Families to make, in this order; default all of :data:`FAMILIES`.
+    log : callable
+        Called with one line when a family starts and when it is done.
+    progress : ProgressCallback, optional
+        ``progress(done, total)`` in figures: ``total`` is the number of figures the
+        families document (their ``FIGURES``), and ``done`` advances each time a figure is
+        written, so a long family shows progress inside it too.
+    """
+    from lctgames.plotting import observe_saved_figures
+
+    names = list(only or FAMILIES)
+    counts = [len(importlib.import_module(f"lctgames.figures.{n}").FIGURES) for n in names]
+    total, before = sum(counts), 0
     out = {}
-    for name in only or FAMILIES:
+    if progress is not None:
+        progress(0, total)
+    for name, count in zip(names, counts, strict=True):
+        log(f"{name}: making {count} figure{'s' * (count != 1)} ...")
+        saved = 0
+
+        def one_saved(_stem: str, base: int = before, count: int = count) -> None:
+            nonlocal saved
+            saved += 1
+            if progress is not None:
+                progress(base + min(saved, count), total)
+
         t0 = time.perf_counter()
-        paths = make_family(name, out_dir, quick)
+        with observe_saved_figures(one_saved):
+            paths = make_family(name, out_dir, quick)
         out[name] = (paths, time.perf_counter() - t0)
+        before += count
+        if progress is not None:
+            progress(before, total)
         log(f"{name}: {len(paths)} files in {out[name][1]:.1f} s")
     return out
