@@ -16,10 +16,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.special import stdtrit  # Student t quantile; scipy.stats costs 45 MB to import
 
-from lctgames.errors import LctInputError
+from lctgames.errors import EventDataError, LctInputError
 from lctgames.events import EventLog, intervals
 from lctgames.io import json_ready
-from lctgames.validation import check_nonnegative
+from lctgames.validation import MAX_MAGNITUDE, check_nonnegative
 
 __all__ = [
     "event_ei",
@@ -50,8 +50,21 @@ def event_ei(log: EventLog, weight: float = 1.0) -> np.ndarray:
     w = check_nonnegative("cost weight w", weight)
     iv = intervals(log)
     cycle = iv.active + iv.passive
-    with np.errstate(invalid="ignore", divide="ignore"):
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         ei = np.where(cycle > 0, (iv.active + w * log.cost) / cycle, np.nan)
+    # a huge weighted cost over a tiny cycle: refuse it here, before means and variances
+    # of such values overflow (EI <= MAX_MAGNITUDE keeps every statistic finite)
+    big = np.flatnonzero(ei > MAX_MAGNITUDE)
+    if big.size:
+        i = int(big[0])
+        raise EventDataError(
+            f"EI = (active + w * cost) / cycle = {ei[i]:g} exceeds {MAX_MAGNITUDE:g} (cost "
+            f"weight {w:g}, cost {log.cost[i]:g}, cycle {cycle[i]:g}); use other units or a "
+            "smaller weight",
+            log.source,
+            log._line(i),
+            "cost",
+        )
     return ei
 
 
@@ -308,7 +321,11 @@ def cell_stats(
     rows = rows[np.argsort(key, kind="stable")]
     bounds = np.searchsorted(cell[rows], np.arange(ncell + 1))
     samples = {(c // n, c % n): ei[rows[bounds[c] : bounds[c + 1]]] for c in range(ncell)}
-    horizon = float(np.nanmean(log.horizon)) if log.has("horizon") else np.nan
+    horizon = np.nan
+    if log.has("horizon"):
+        h = log.horizon[np.isfinite(log.horizon)]
+        # one horizon for all trials is kept exactly (a mean may round it up)
+        horizon = float(h[0]) if np.all(h == h[0]) else float(np.mean(h))
     for arr in (*arrays.values(), count, censored):
         arr.setflags(write=False)
     return CellStats(

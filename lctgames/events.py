@@ -91,6 +91,7 @@ from typing import Any
 import numpy as np
 
 from lctgames.errors import EventDataError, LctInputError
+from lctgames.validation import MAX_MAGNITUDE, POSITIVE
 
 __all__ = [
     "REQUIRED_COLUMNS",
@@ -443,6 +444,13 @@ class EventLog:
 # Validation (vectorized over the integer codes)
 
 
+def _too_large(value: float) -> str:
+    return (
+        f"must be at most {MAX_MAGNITUDE:g} (larger values overflow double precision in "
+        f"the EI and payoff computations; use larger units), got {value:g}"
+    )
+
+
 def _validate(log: EventLog) -> None:
     c, codes, labels = log._nums, log._codes, log._labels
     n = len(c["start"])
@@ -471,6 +479,10 @@ def _validate(log: EventLog) -> None:
                 lambda i: f"resolution before start: resolved {resolved[i]} < start {start[i]}",
             ),
             (horizon <= 0, "horizon", lambda i: f"horizon must be positive, got {horizon[i]}"),
+            *(
+                (c[k] > MAX_MAGNITUDE, k, lambda i, k=k: _too_large(c[k][i]))
+                for k in ("start", "resolved", "cost", "horizon")
+            ),
             (
                 horizon < resolved,
                 "horizon",
@@ -890,9 +902,7 @@ def with_horizon(log: EventLog, horizon: float, option: str = "--horizon") -> Ev
         If a conflict is resolved after it (naming the first such row's line and the
         option).
     """
-    T = float(horizon)
-    if not (math.isfinite(T) and T > 0):
-        raise LctInputError(f"{option} must be a positive finite number, got {horizon!r}")
+    T = POSITIVE.check(option, horizon)
     late = np.flatnonzero(log.resolved > T)
     if late.size:
         i = int(late[0])

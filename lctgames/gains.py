@@ -12,13 +12,13 @@ thesis §5.2, eq. 5.1 (``gain(I^p)``).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from lctgames.errors import LctInputError
+from lctgames.validation import FINITE, POSITIVE
 
 __all__ = ["Gain"]
 
@@ -48,7 +48,8 @@ class Gain:
     Raises
     ------
     LctInputError
-        Unknown kind or parameter, non-finite value, ``gamma <= 0`` or ``s <= 0``.
+        Unknown kind or parameter, a value that is no finite number, or a gain that
+        would not increase with passive time: ``k``, ``gamma`` and ``s`` must be > 0.
 
     References
     ----------
@@ -69,15 +70,10 @@ class Gain:
                 raise LctInputError(
                     f"gain {self.kind!r} has parameters {sorted(full)}, got unknown {key!r}"
                 )
-            ok = isinstance(value, int | float) and not isinstance(value, bool)
-            if not ok or not math.isfinite(value):
-                raise LctInputError(
-                    f"gain parameter {key!r} must be a finite number, got {value!r}"
-                )
-            full[key] = float(value)
-        for key in ("gamma", "s"):
-            if key in full and full[key] <= 0:
-                raise LctInputError(f"gain parameter {key!r} must be > 0, got {full[key]}")
+            # the scale k and the shapes gamma, s must be > 0 for the gain to increase
+            # with passive time (thesis §5.2); the offset c may be any number
+            rule = FINITE if key == "c" else POSITIVE
+            full[key] = rule.check(f"gain {self.kind!r}: parameter {key!r}", value)
         object.__setattr__(self, "params", full)
 
     def __call__(self, x: Any) -> np.ndarray:

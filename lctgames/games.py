@@ -18,7 +18,6 @@ and column strategies may add ``"col_methods"``.  Extra keys (``lctgames build``
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,6 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from lctgames.errors import GameFileError, LctInputError
+from lctgames.validation import check_magnitudes, check_number
 
 if TYPE_CHECKING:
     import nashpy
@@ -38,13 +38,14 @@ __all__ = ["MatrixGame", "load_game", "save_game", "game_from_dict"]
 def _as_matrix(values: ArrayLike, name: str) -> np.ndarray:
     try:
         arr = np.array(values, dtype=float)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise LctInputError(f"{name} must be a 2-D array of numbers: {exc}") from None
     if arr.ndim != 2 or arr.shape[0] == 0 or arr.shape[1] == 0:
         raise LctInputError(f"{name} must be a non-empty 2-D matrix, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
         raise LctInputError(f"{name} must be finite, got {arr[bad]} at {name}{list(bad)}")
+    check_magnitudes(name, arr)  # payoffs are multiplied and summed: keep them in range
     arr.setflags(write=False)
     return arr
 
@@ -106,13 +107,14 @@ class MatrixGame:
     meta: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        A = _as_matrix(self.A, "A")
+        named = f"{self.name}: " if self.name else ""  # which game, when it has a name
+        A = _as_matrix(self.A, f"{named}A")
         if self.B is None:
             if A.shape[0] != A.shape[1]:
                 raise LctInputError(f"a symmetric game needs a square A, got shape {A.shape}")
             B = A.T
         else:
-            B = _as_matrix(self.B, "B")
+            B = _as_matrix(self.B, f"{named}B")
             if B.shape != A.shape:
                 raise LctInputError(
                     f"A and B must have the same shape, got {A.shape} and {B.shape}"
@@ -235,11 +237,10 @@ def _check_rows(matrix: Any, key: str, source: str) -> None:
         raise GameFileError(f"{source}: field '{key}' must be a list of rows (lists of numbers)")
     for i, row in enumerate(matrix):
         for j, v in enumerate(row):
-            ok = isinstance(v, int | float) and not isinstance(v, bool)
-            if not ok or not math.isfinite(v):
-                raise GameFileError(
-                    f"{source}: field '{key}' row {i} column {j} must be a finite number, got {v!r}"
-                )
+            try:
+                check_number(f"field '{key}' row {i} column {j}", v)
+            except LctInputError as exc:
+                raise GameFileError(f"{source}: {exc}") from None
         if len(row) != len(matrix[0]):
             raise GameFileError(
                 f"{source}: field '{key}' row {i} has {len(row)} entries, "

@@ -29,7 +29,7 @@ from lctgames.ei import CellStats
 from lctgames.errors import LctInputError
 from lctgames.gains import Gain
 from lctgames.games import MatrixGame
-from lctgames.validation import check_nonnegative, check_positive
+from lctgames.validation import MAX_MAGNITUDE, check_nonnegative, check_positive
 
 __all__ = ["LCTGames", "lct_games", "reduced_payoff"]
 
@@ -147,9 +147,19 @@ def lct_games(
     if np.any(cycle <= 0):
         a, b = (cells.methods[int(i)] for i in np.argwhere(cycle <= 0)[0])
         raise LctInputError(f"{src}: joint cell ({a}, {b}) has a mean cycle of zero length")
-    K = T / cycle
-    payoff = reduced_payoff(T, cycle, cells.mean_passive, cells.mean_cost, gain=g, weight=w)
-    neg_ei = -(cells.mean_active + w * cells.mean_cost) / cycle
+    with np.errstate(over="ignore", invalid="ignore"):  # checked just below
+        K = T / cycle
+        payoff = reduced_payoff(T, cycle, cells.mean_passive, cells.mean_cost, gain=g, weight=w)
+        neg_ei = -(cells.mean_active + w * cells.mean_cost) / cycle
+    for what, values in (("cycle count K = T / cycle", K), ("payoff K * (gain - w C)", payoff)):
+        bad = ~(np.abs(values) <= MAX_MAGNITUDE)
+        if bad.any():
+            a, b = (cells.methods[int(i)] for i in np.argwhere(bad)[0])
+            raise LctInputError(
+                f"{src}: joint cell ({a}, {b}): the {what} exceeds {MAX_MAGNITUDE:g} (horizon "
+                f"{T:g}, mean cycle {cycle[np.argwhere(bad)[0][0], np.argwhere(bad)[0][1]]:g}); "
+                "the log's times or costs span too many orders of magnitude"
+            )
     meta = {"horizon": T, "gain": str(g), "weight": w}
     return LCTGames(
         payoff=MatrixGame.symmetric(payoff, cells.methods, "LCT payoff game", meta),

@@ -38,12 +38,20 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from lctgames import budget
 from lctgames.errors import LctInputError
 from lctgames.games import MatrixGame
 from lctgames.learners import Context
 from lctgames.progress import ProgressCallback
 from lctgames.team import BoundRewardRule, RewardRule
-from lctgames.validation import SeedLike, check_nonnegative, check_unit, concrete_seed
+from lctgames.validation import (
+    COUNT,
+    Rule,
+    SeedLike,
+    check_nonnegative,
+    check_unit,
+    concrete_seed,
+)
 
 if TYPE_CHECKING:
     from lctgames.ei import CellStats
@@ -376,13 +384,11 @@ def _setup(
             "population matching needs a symmetric game (B = A.T): every agent plays "
             f"both roles; game {game.name or ''} is not symmetric".replace("  ", " ")
         )
-    for name, v, lo in (
-        ("agents", agents, 2),
-        ("rounds", rounds, 1),
-        ("replicates", replicates, 1),
-    ):
-        if int(v) != v or v < lo:
-            raise LctInputError(f"{name} must be an integer >= {lo}, got {v}")
+    Rule(integer=True, low=2).check("agents", agents)
+    COUNT.check("rounds", rounds)
+    COUNT.check("replicates", replicates)
+    # before anything is allocated: a billion agents or 1e12 rounds stop here
+    budget.matching(agents, rounds, replicates, game.A.shape[0]).require()
     f = check_unit("conflict_fraction", conflict_fraction, open_low=True)
     n_pair = 2 * int(f * agents // 2)
     if n_pair < 2:

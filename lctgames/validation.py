@@ -1,9 +1,36 @@
-"""Checks of the scalar values that cross the library's boundary, and run seeds.
+"""Checks of the values that cross the library's boundary, and run seeds.
 
-Every public function that takes a probability, a rate, a horizon or a weight checks it
-here, once, and raises :class:`lctgames.errors.LctInputError` naming the parameter, the
-bad value and the valid range (the CLI prints that line and exits 2).  Inner kernels
-never re-check.
+One :class:`Rule` per kind of parameter says which values it may take (type and range),
+and the same rule checks a value wherever it enters: a library function's argument
+(:meth:`Rule.check`), a command-line option (:func:`lctgames.cli.types.option`), a sweep
+config key (:class:`lctgames.sweep.Param`).  The named rules below are the project's
+conventions, so that, e.g., a learning rate means the same thing in ``check``, ``maze``
+and ``paths``:
+
+===================  ===========================  ===========================================
+rule                 values                       for
+===================  ===========================  ===========================================
+``PROBABILITY``      number in [0, 1]             exploration β, discount γ, forgetting φ
+``LEARNING_RATE``    number in (0, 1]             learning rate ρ (0 never learns)
+``SHARE``            number in (0, 1]             a non-empty share (conflict fraction)
+``WEIGHT``           number >= 0                  cost weights w (EI), ACIM weights
+``NON_NEGATIVE``     number >= 0                  noise levels, crowding delays
+``POSITIVE``         number > 0                   horizons, durations, temperatures, scales
+``FINITE``           any finite number            offsets, payoffs
+``COUNT``            integer >= 1                 agents, trials, rounds, replicates, steps
+``NON_NEGATIVE_INT`` integer >= 0                 bootstrap replicates, workers
+``SEED``             integer >= 0                 every random seed
+===================  ===========================  ===========================================
+
+Every real number is also bounded in magnitude by :data:`MAX_MAGNITUDE` (``1e100``):
+a value from a file or an option is multiplied by another (a weight by a cost, a count
+of cycles by a payoff) or squared (variances); below the bound no such product
+overflows double precision, so a huge but finite value gives one clean line instead of
+overflow warnings and a misleading result.
+
+Every error is an :class:`lctgames.errors.LctInputError` naming the parameter, the bad
+value and the valid range (the CLI prints that line and exits 2).  Inner kernels never
+re-check.
 
 :func:`concrete_seed` turns any accepted ``seed`` into the integer a result records, so
 that a recorded seed always reproduces the run.
@@ -15,19 +42,24 @@ Examples
 >>> check_unit("rho", 0.0, open_low=True)
 Traceback (most recent call last):
     ...
-lctgames.errors.LctInputError: rho must be in (0, 1], got 0.0
+lctgames.errors.LctInputError: rho must be a number in (0, 1], got 0.0
 >>> check_positive("horizon", 50)
 50.0
 >>> check_nonnegative("cost weight w", -1)
 Traceback (most recent call last):
     ...
-lctgames.errors.LctInputError: cost weight w must be a finite number >= 0, got -1
+lctgames.errors.LctInputError: cost weight w must be a number >= 0, got -1
+>>> COUNT.check("agents", 0)
+Traceback (most recent call last):
+    ...
+lctgames.errors.LctInputError: agents must be an integer >= 1, got 0
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any, TypeAlias
 
 import numpy as np
@@ -36,12 +68,30 @@ from lctgames.errors import LctInputError
 
 __all__ = [
     "SeedLike",
+    "MAX_MAGNITUDE",
+    "Rule",
+    "FINITE",
+    "PROBABILITY",
+    "LEARNING_RATE",
+    "SHARE",
+    "WEIGHT",
+    "NON_NEGATIVE",
+    "POSITIVE",
+    "COUNT",
+    "NON_NEGATIVE_INT",
+    "SEED",
     "check_number",
     "check_unit",
     "check_positive",
     "check_nonnegative",
+    "check_magnitudes",
     "concrete_seed",
 ]
+
+#: Largest magnitude of a real number accepted from a user (option, file field, config).
+#: Products of two such numbers (1e200), and sums of the squares of a billion of them,
+#: stay far below the largest double (1.8e308).
+MAX_MAGNITUDE = 1e100
 
 #: What a ``seed`` argument accepts (anything :func:`numpy.random.default_rng` takes).
 SeedLike: TypeAlias = (
@@ -55,8 +105,21 @@ SeedLike: TypeAlias = (
 )
 
 
+def _fmt(x: float) -> str:
+    return f"{x:g}"
+
+
+def _too_large(name: str, value: Any) -> LctInputError:
+    shown = value if isinstance(value, str) else repr(value)
+    return LctInputError(
+        f"{name} must be at most {MAX_MAGNITUDE:g} in magnitude (larger values overflow "
+        f"double precision in products and squares), got {shown}"
+    )
+
+
 def check_number(name: str, value: Any) -> float:
-    """``value`` as a finite float; a bool, a string, a non-number or NaN/inf is an error.
+    """``value`` as a finite float of magnitude at most :data:`MAX_MAGNITUDE`; a bool, a
+    string, a non-number, NaN or infinity is an error.
 
     >>> check_number("weight", 3)
     3.0
@@ -65,44 +128,167 @@ def check_number(name: str, value: Any) -> float:
         raise LctInputError(f"{name} must be a number, got {value!r}")
     try:
         x = float(value)
+    except OverflowError:  # an integer beyond the float range
+        raise _too_large(name, f"{value:.3e}") from None
     except (TypeError, ValueError):
-        raise LctInputError(f"{name} must be a number, got {value!r}") from None
+        raise LctInputError(f"{name} must be a number, got {value!r:.60}") from None
     if not math.isfinite(x):
         raise LctInputError(f"{name} must be a finite number, got {value!r}")
+    if abs(x) > MAX_MAGNITUDE:
+        raise _too_large(name, value)
     return x
 
 
-def _in_range(name: str, value: Any, ok: Callable[[float], bool], requirement: str) -> float:
-    """``value`` as a float if it is a number and ``ok`` of it, else an error
-    ``"NAME must be REQUIREMENT, got VALUE"``."""
+def check_magnitudes(name: str, values: Any) -> np.ndarray:
+    """``values`` as a float array whose entries are finite numbers of magnitude at most
+    :data:`MAX_MAGNITUDE`; the error names the first bad entry (``name[i, j]``).
+
+    >>> check_magnitudes("A", [[1, 2], [3, 1e200]])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    lctgames.errors.LctInputError: A[1, 1] must be at most 1e+100 in magnitude (...), got 1e+200
+    """
     try:
-        x = check_number(name, value)
-    except LctInputError:
-        x = math.nan
-    if not ok(x):  # NaN fails every comparison
-        raise LctInputError(f"{name} must be {requirement}, got {value!r}")
-    return x
+        arr = np.asarray(values, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise LctInputError(f"{name} must hold numbers only") from None
+    with np.errstate(invalid="ignore"):
+        bad = ~(np.abs(arr) <= MAX_MAGNITUDE)  # NaN fails the comparison
+    if bad.any():
+        idx = tuple(int(i) for i in np.argwhere(bad)[0])
+        where = f"{name}[{', '.join(map(str, idx))}]" if idx else name
+        v = float(arr[idx])
+        if not math.isfinite(v):
+            raise LctInputError(f"{where} must be a finite number, got {v}")
+        raise _too_large(where, v)
+    return arr
+
+
+@dataclass(frozen=True)
+class Rule:
+    """The values one parameter may take: a number or an integer, within a range.
+
+    Parameters
+    ----------
+    integer : bool
+        Whole numbers only (an ``int`` or numpy integer; a bool is no integer).
+    low, high : float, optional
+        Bounds (None: unbounded on that side; real numbers are always bounded in
+        magnitude by :data:`MAX_MAGNITUDE`).
+    low_open, high_open : bool
+        Whether the bound itself is excluded.
+
+    Examples
+    --------
+    >>> LEARNING_RATE.what
+    'a number in (0, 1]'
+    >>> LEARNING_RATE.check("rho", 0.8)
+    0.8
+    >>> Rule(integer=True, low=2, high=12).check("agents", 13)
+    Traceback (most recent call last):
+        ...
+    lctgames.errors.LctInputError: agents must be an integer in [2, 12], got 13
+    """
+
+    integer: bool = False
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+
+    @property
+    def what(self) -> str:
+        """The rule in words: ``"a number in (0, 1]"``, ``"an integer >= 1"``..."""
+        kind = "an integer" if self.integer else "a number"
+        lo, hi = self.low, self.high
+        if lo is not None and hi is not None:
+            a, b = "(" if self.low_open else "[", ")" if self.high_open else "]"
+            return f"{kind} in {a}{_fmt(lo)}, {_fmt(hi)}{b}"
+        if lo is not None:
+            return f"{kind} {'>' if self.low_open else '>='} {_fmt(lo)}"
+        if hi is not None:
+            return f"{kind} {'<' if self.high_open else '<='} {_fmt(hi)}"
+        return kind if self.integer else "a finite number"
+
+    def contains(self, x: float) -> bool:
+        """Whether the number ``x`` (already of the right type) is in the range."""
+        if self.low is not None and (x < self.low or (self.low_open and x == self.low)):
+            return False
+        if self.high is not None and (x > self.high or (self.high_open and x == self.high)):
+            return False
+        return True
+
+    def check(self, name: str, value: Any) -> Any:
+        """``value`` as an ``int`` or ``float`` if the rule allows it.
+
+        Raises
+        ------
+        LctInputError
+            ``"NAME must be WHAT, got VALUE"`` (or why the number itself is refused:
+            not finite, too large in magnitude).
+        """
+        if self.integer:
+            if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
+                raise LctInputError(f"{name} must be {self.what}, got {value!r:.60}")
+            x = int(value)
+        else:
+            try:
+                x = check_number(name, value)
+            except LctInputError:
+                if not isinstance(value, int | float | np.number) or isinstance(value, bool):
+                    raise LctInputError(f"{name} must be {self.what}, got {value!r:.60}") from None
+                try:  # a number out of this rule's range says the range
+                    out = math.isfinite(float(value)) and not self.contains(float(value))
+                except OverflowError:
+                    out = False
+                if out:
+                    raise LctInputError(f"{name} must be {self.what}, got {value!r}") from None
+                raise
+        if not self.contains(x):
+            raise LctInputError(f"{name} must be {self.what}, got {value!r}")
+        return x
+
+
+#: Any finite number (of magnitude at most MAX_MAGNITUDE).
+FINITE = Rule()
+#: A probability: exploration β, discount γ, forgetting φ (thesis Algorithm 1).
+PROBABILITY = Rule(low=0.0, high=1.0)
+#: A learning rate ρ in (0, 1]: ρ = 0 would never learn (thesis Algorithm 1).
+LEARNING_RATE = Rule(low=0.0, high=1.0, low_open=True)
+#: A share in (0, 1] of something that must not be empty.
+SHARE = Rule(low=0.0, high=1.0, low_open=True)
+#: A finite number >= 0: noise levels, delays, exponents.
+NON_NEGATIVE = Rule(low=0.0)
+#: A cost weight w >= 0 (EI's ``(I^a + w C)/(I^a + I^p)``, ACIM's weights).
+WEIGHT = NON_NEGATIVE
+#: A number > 0: horizons, durations, temperatures, scales.
+POSITIVE = Rule(low=0.0, low_open=True)
+#: A whole number >= 1: agents, trials, rounds, replicates, steps.
+COUNT = Rule(integer=True, low=1)
+#: A whole number >= 0.
+NON_NEGATIVE_INT = Rule(integer=True, low=0)
+#: A random seed: what ``numpy.random.default_rng`` accepts as an int.
+SEED = NON_NEGATIVE_INT
 
 
 def check_unit(name: str, value: Any, *, open_low: bool = False) -> float:
-    """``value`` as a float in ``[0, 1]`` (``(0, 1]`` with ``open_low``).
+    """``value`` as a float in ``[0, 1]`` (``(0, 1]`` with ``open_low``): :data:`PROBABILITY`
+    or :data:`LEARNING_RATE`.
 
     For probabilities and rates: exploration β, learning rate ρ, discount γ (thesis
     Algorithm 1).
     """
-    if open_low:
-        return _in_range(name, value, lambda x: 0.0 < x <= 1.0, "in (0, 1]")
-    return _in_range(name, value, lambda x: 0.0 <= x <= 1.0, "in [0, 1]")
+    return (LEARNING_RATE if open_low else PROBABILITY).check(name, value)
 
 
 def check_positive(name: str, value: Any) -> float:
     """``value`` as a positive finite float (a horizon ``T``, a temperature, a scale)."""
-    return _in_range(name, value, lambda x: x > 0.0, "a positive finite number")
+    return POSITIVE.check(name, value)
 
 
 def check_nonnegative(name: str, value: Any) -> float:
     """``value`` as a finite float ``>= 0`` (a cost weight ``w``, a noise level)."""
-    return _in_range(name, value, lambda x: x >= 0.0, "a finite number >= 0")
+    return NON_NEGATIVE.check(name, value)
 
 
 def concrete_seed(seed: SeedLike) -> int | None:

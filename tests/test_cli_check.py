@@ -210,7 +210,7 @@ def test_progress_bar_on_stderr(cli, hd):
     "extra,message",
     [
         (("--learner", "fp", "--rho", "0.1"), "takes no parameter rho"),
-        (("--rho", "0"), "rho must be"),
+        (("--rho", "0"), "--rho: expected a number in (0, 1]"),
         (("--init-mix", "1,2,3"), "--init-mix"),
         (("--agents", "1"), "--agents"),
         (("--resample-ei",), "--resample-ei needs an event log"),

@@ -39,7 +39,7 @@ def test_event_ei_by_hand():
 
 def test_negative_weight_is_rejected():
     for bad in (-1, float("nan"), float("inf")):
-        with pytest.raises(LctInputError, match="cost weight w must be a finite number >= 0"):
+        with pytest.raises(LctInputError, match="cost weight w must be a (finite )?number"):
             event_ei(tiny_log(), weight=bad)
         with pytest.raises(LctInputError, match="cost weight"):
             cell_stats(tiny_log(), weight=bad)

@@ -497,12 +497,10 @@ def test_cli_forage(tmp_path, capsys):
         ["--goal-radius", "-1"],
     ],
 )
-def test_cli_forage_bad_options_exit_2(argv, capsys):
-    from lctgames.cli import main
-
-    assert main(["forage", "--minutes", "0.1", "--trials", "1"] + argv) == 2
-    err = capsys.readouterr().err
-    assert "error" in err and "Traceback" not in err
+def test_cli_forage_bad_options_exit_2(argv, cli):
+    code, _, err = cli("forage", "--minutes", "0.1", "--trials", "1", *argv)
+    assert code == 2
+    assert "error" in err and "Traceback" not in err and err.count("\n") == 1
 
 
 def test_conflicts_start_with_the_opponent_within_the_conflict_distance(runs):

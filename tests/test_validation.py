@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from lctgames.errors import LctInputError
 from lctgames.validation import (
+    MAX_MAGNITUDE,
     check_nonnegative,
     check_number,
     check_positive,
@@ -28,13 +29,13 @@ def test_unit_accepts_exactly_the_closed_or_half_open_interval(x):
             assert check_unit("beta", x, open_low=open_low) == x
         else:
             interval = r"\(0, 1\]" if open_low else r"\[0, 1\]"
-            with pytest.raises(LctInputError, match=f"beta must be in {interval}"):
+            with pytest.raises(LctInputError, match=f"beta must be (a number in {interval}|a f)"):
                 check_unit("beta", x, open_low=open_low)
 
 
 @given(ANY_FLOAT)
 def test_positive_and_nonnegative_accept_finite_numbers_in_range(x):
-    finite = math.isfinite(x)
+    finite = math.isfinite(x) and abs(x) <= MAX_MAGNITUDE
     for check, inside in (
         (check_positive, finite and x > 0),
         (check_nonnegative, finite and x >= 0),

@@ -8,6 +8,7 @@ import json
 
 import numpy as np
 
+from lctgames import budget
 from lctgames.cli import types
 from lctgames.cli.common import add_game_options, load_game_input, print_json
 from lctgames.errors import LctInputError
@@ -21,11 +22,11 @@ def add_learner_options(p) -> None:
     """The learner-parameter options (``--rho``, ``--beta``, ...; :data:`LEARNER_OPTIONS`),
     shared with ``lctgames map``."""
     lp = p.add_argument_group("learner parameters (defaults: the learner's)")
-    lp.add_argument("--rho", type=types.finite_float, help="q: learning rate (default 0.1)")
-    lp.add_argument("--gamma", type=types.finite_float, help="q: discount (default 1)")
+    lp.add_argument("--rho", type=types.learning_rate, help="q: learning rate (default 0.1)")
+    lp.add_argument("--gamma", type=types.unit_interval, help="q: discount (default 1)")
     lp.add_argument(
         "--beta",
-        type=types.finite_float,
+        type=types.unit_interval,
         help="q, fp: exploration probability (q default 0.1, fp 0)",
     )
     lp.add_argument(
@@ -33,20 +34,20 @@ def add_learner_options(p) -> None:
     )
     lp.add_argument(
         "--temperature",
-        type=types.finite_float,
+        type=types.positive_float,
         help="q (boltzmann), sfp: logit temperature (default 0.1)",
     )
     lp.add_argument(
-        "--s0", type=types.finite_float, help="erev-roth: initial propensity (default 1)"
+        "--s0", type=types.positive_float, help="erev-roth: initial propensity (default 1)"
     )
     lp.add_argument(
         "--shift",
-        type=types.finite_float,
+        type=types.positive_float,
         help="erev-roth: reinforcement floor above the lowest reward (default 0.1)",
     )
-    lp.add_argument("--phi", type=types.finite_float, help="erev-roth: forgetting (default 0)")
+    lp.add_argument("--phi", type=types.unit_interval, help="erev-roth: forgetting (default 0)")
     lp.add_argument(
-        "--w0", type=types.finite_float, help="fp, sfp: weight of the initial belief (default 1)"
+        "--w0", type=types.positive_float, help="fp, sfp: weight of the initial belief (default 1)"
     )
 
 
@@ -104,6 +105,7 @@ def register(sub) -> None:
     )
     r.add_argument(
         "--init-mix",
+        type=types.number_list(types.NON_NEGATIVE, what="shares"),
         default=None,
         metavar="P1,P2,...",
         help="starting population mix, one share per method (default: the learner's random start)",
@@ -180,13 +182,13 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _parse_mix(text: str, m: int) -> np.ndarray:
-    try:
-        vals = np.array([float(x) for x in text.split(",")], dtype=float)
-    except ValueError:
-        raise LctInputError(f"--init-mix must be comma-separated numbers, got {text!r}") from None
-    if vals.size != m or np.any(vals < 0) or not np.isfinite(vals).all() or vals.sum() <= 0:
-        raise LctInputError(f"--init-mix needs {m} nonnegative shares, got {text!r}")
+def _parse_mix(shares: tuple, m: int) -> np.ndarray:
+    vals = np.asarray(shares, dtype=float)
+    if vals.size != m or vals.sum() <= 0:
+        raise LctInputError(
+            f"--init-mix needs {m} nonnegative shares, not all zero (one per method), got "
+            + ",".join(f"{v:g}" for v in vals)
+        )
     return vals / vals.sum()
 
 
@@ -222,15 +224,9 @@ def _reward_rule(args, game):
 
 
 def _check_args(args) -> None:
-    for name in ("agents", "rounds", "replicates"):
-        if getattr(args, name) < (2 if name == "agents" else 1):
-            raise LctInputError(f"--{name} must be at least {2 if name == 'agents' else 1}")
-    if args.every is not None and args.every < 1:
-        raise LctInputError("--every must be at least 1")
+    # the option types checked each value; what is left relates two options
     if args.window is not None and not 1 <= args.window <= args.rounds:
         raise LctInputError(f"--window must be between 1 and --rounds ({args.rounds})")
-    if args.tol is not None and not args.tol > 0:
-        raise LctInputError(f"--tol must be a positive number, got {args.tol}")
 
 
 def _team_line(team: dict, methods) -> str:
@@ -291,8 +287,11 @@ def run(args) -> int:
         raise LctInputError(
             f"{args.input}: population matching needs a symmetric game (B = A.T); this one is not"
         )
-    learner = _learner(args)
     m = game.shape[0]
+    # the run's size, before the learner's prediction or any allocation
+    names = budget.options("agents", "rounds", "replicates")
+    budget.matching(args.agents, args.rounds, args.replicates, m, names).require()
+    learner = _learner(args)
     init = _parse_mix(args.init_mix, m) if args.init_mix is not None else None
     rewards = _rewards(gi, args)
     rule = _reward_rule(args, game)

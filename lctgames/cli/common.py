@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -13,6 +15,7 @@ from lctgames.errors import LctInputError
 from lctgames.outputs import EVENT_SUFFIXES
 
 __all__ = [
+    "as_options",
     "GameInput",
     "load_game_input",
     "load_event_log",
@@ -22,6 +25,33 @@ __all__ = [
 ]
 
 GAME_KINDS = ("neg-ei", "payoff")
+
+
+@contextmanager
+def as_options(names: dict[str, str]) -> Iterator[None]:
+    """Errors of the library, re-worded in the command's terms: a message that starts with
+    a parameter's name (``"n_agents must be in 1..50, got 80"``) starts with the option's
+    instead (``"--agents must be in 1..50, got 80"``).
+
+    The library checks the value (one rule, one place); the command only says which of
+    its options the parameter came from.
+
+    >>> from lctgames.errors import LctInputError
+    >>> try:
+    ...     with as_options({"n_agents": "--agents"}):
+    ...         raise LctInputError("n_agents must be in 1..50, got 80")
+    ... except LctInputError as exc:
+    ...     print(exc)
+    --agents must be in 1..50, got 80
+    """
+    try:
+        yield
+    except LctInputError as exc:
+        msg = str(exc)
+        for param in sorted(names, key=len, reverse=True):  # "leak of" before "leak"
+            if msg.startswith(param + " ") or msg.startswith(param + ":"):
+                raise LctInputError(names[param] + msg[len(param) :]) from None
+        raise
 
 
 @dataclass
@@ -70,6 +100,7 @@ def add_game_options(p: argparse.ArgumentParser) -> None:
     )
     g.add_argument(
         "--gain",
+        type=types.gain,
         default=None,
         help="gain of passive time: identity, linear:K, affine:K,C, sqrt, log1p, "
         "power:E (default identity)",

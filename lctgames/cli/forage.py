@@ -4,7 +4,11 @@ from __future__ import annotations
 
 import math
 import time
+from argparse import ArgumentTypeError
 
+from lctgames import budget
+from lctgames.cli import types
+from lctgames.cli.common import as_options
 from lctgames.errors import LctInputError
 
 HELP = "simulate TeamBots-style multi-robot foraging and write the conflict-event log"
@@ -33,7 +37,7 @@ _PLAIN = {
     "agents": 15,
     "methods": "noise,aggression,repel",
     "minutes": 20.0,
-    "arena": "25,25",
+    "arena": (25.0, 25.0),
     "speed": 0.508,
     "goal_radius": 0.5,
     "dt": 0.2,
@@ -47,7 +51,11 @@ def register(sub) -> None:
         choices=("aibo",),
         help="a documented world: 'aibo' = thesis 4.3 (other world options override it)",
     )
-    p.add_argument("--agents", type=int, help="robots per trial, 1..50 (default 15; aibo preset 3)")
+    p.add_argument(
+        "--agents",
+        type=types.positive_int,
+        help="robots per trial, 1..50 (default 15; aibo preset 3)",
+    )
     p.add_argument(
         "--selector",
         default="ei",
@@ -67,15 +75,17 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--minutes",
-        type=float,
+        type=types.positive_float,
         help="trial length (default 20; aibo preset 10, ends early when all pucks are in)",
     )
-    p.add_argument("--trials", type=int, default=10, help="independent trials (default 10)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument(
+        "--trials", type=types.positive_int, default=10, help="independent trials (default 10)"
+    )
+    p.add_argument("--seed", type=types.seed, default=0, help="random seed >= 0 (default 0)")
     p.add_argument("--out", "-o", metavar="EVENTS.csv", help="write the event log (.csv/.jsonl)")
     p.add_argument(
         "--fuel-limit",
-        type=float,
+        type=types.positive_float,
         default=math.inf,
         metavar="F",
         help="fuel per robot in seconds of coordinating motion (default unlimited)",
@@ -89,14 +99,19 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--arena",
+        type=types.number_list(types.POSITIVE, min_len=2, max_len=2, what="sizes"),
         metavar="W,H",
         help="arena width and height in metres (default 25,25; aibo preset 2,2)",
     )
     p.add_argument(
-        "--speed", type=float, help="robot speed in m/s (default 0.508; aibo preset 0.1)"
+        "--speed",
+        type=types.positive_float,
+        help="robot speed in m/s (default 0.508; aibo preset 0.1)",
     )
-    p.add_argument("--goal-radius", type=float, help="goal region radius in m (default 0.5)")
-    p.add_argument("--dt", type=float, help="tick length in seconds (default 0.2)")
+    p.add_argument(
+        "--goal-radius", type=types.positive_float, help="goal region radius in m (default 0.5)"
+    )
+    p.add_argument("--dt", type=types.positive_float, help="tick length in seconds (default 0.2)")
     p.add_argument(
         "--q-init",
         metavar="Q.json",
@@ -110,14 +125,14 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--pretrain",
-        type=float,
+        type=types.positive_float,
         metavar="MIN",
         help="EI only: first learn for MIN simulated minutes (chained trials with fresh "
         "pucks, thesis 4.3's 15-minute preliminary run) and start every trial from that Q",
     )
     p.add_argument(
         "--acim-trials",
-        type=int,
+        type=types.positive_int,
         default=2,
         metavar="K",
         help="trials per group size for training the ACIM table (default 2)",
@@ -133,22 +148,28 @@ def _parse_leaks(items) -> dict:
     leaks = {}
     for item in items:
         name, sep, val = item.partition("=")
-        if not sep:
+        if not sep or not name.strip():
             raise LctInputError(f"--leak expects METHOD=L, got {item!r}")
         try:
-            leaks[name.strip().lower()] = float(val)
-        except ValueError:
-            raise LctInputError(f"--leak {item!r}: {val!r} is not a number") from None
+            leaks[name.strip().lower()] = types.non_negative_float(val)
+        except ArgumentTypeError as exc:
+            raise LctInputError(f"--leak {item!r}: {exc}") from None
     return leaks
 
 
-def _parse_arena(text: str):
-    parts = text.split(",")
-    try:
-        w, h = (float(p) for p in parts)
-    except ValueError:
-        raise LctInputError(f"--arena expects W,H in metres, got {text!r}") from None
-    return (w, h)
+#: The library's names of the world options, as this command spells them.
+_OPTION_NAMES = {
+    "n_agents": "--agents",
+    "minutes": "--minutes",
+    "arena width": "--arena width",
+    "arena height": "--arena height",
+    "arena": "--arena",
+    "speed": "--speed",
+    "goal_radius": "--goal-radius",
+    "dt": "--dt",
+    "fuel_limit": "--fuel-limit",
+    "leak of": "--leak of",
+}
 
 
 def run(args) -> int:
@@ -166,19 +187,20 @@ def run(args) -> int:
         inputs={"--q-init": args.q_init},
         files={"--out": (args.out, EVENT_SUFFIXES), "--q-out": (args.q_out, JSON_SUFFIXES)},
     )
-    if args.trials < 1:
-        raise LctInputError(f"--trials must be >= 1, got {args.trials}")
-    if args.acim_trials < 1:
-        raise LctInputError(f"--acim-trials must be >= 1, got {args.acim_trials}")
     given = {k: getattr(args, k) for k in _PLAIN if getattr(args, k) is not None}
     if args.preset is None:
         given = {**_PLAIN, **given}
     names = {"agents": "n_agents"}
     kw = {names.get(k, k): v for k, v in given.items()}
-    if "arena" in kw:
-        kw["arena"] = _parse_arena(kw["arena"])
     kw.update(fuel_limit=args.fuel_limit, leaks=_parse_leaks(args.leak))
-    cfg = ForagingConfig.aibo(**kw) if args.preset == "aibo" else ForagingConfig(**kw)
+    with as_options(_OPTION_NAMES):
+        cfg = ForagingConfig.aibo(**kw) if args.preset == "aibo" else ForagingConfig(**kw)
+    # the run's size before anything is simulated (or trained, or pretrained)
+    opts = budget.options("agents", "trials", "minutes")
+    budget.foraging(cfg.n_agents, args.trials, cfg.minutes, cfg.dt, opts).require()
+    if args.pretrain is not None:
+        names = {"minutes": "--pretrain"}
+        budget.foraging(cfg.n_agents, 1, args.pretrain, cfg.dt, names).require()
     selector = parse_selector(args.selector, "forage", methods=cfg.methods, baseline=args.baseline)
     for opt, given_opt in (("--q-out", args.q_out), ("--q-init", args.q_init)):
         if given_opt is not None and not selector.learns:

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import time
 
+from lctgames import budget
+from lctgames.cli import types
+from lctgames.cli.common import as_options
 from lctgames.errors import LctInputError
 
 HELP = "simulate agents walking between goals in a corridor maze (SSL / MSL1 / MSL2 EI learning)"
@@ -28,9 +31,15 @@ def register(sub) -> None:
     p.add_argument(
         "--map", default="two", help="built-in map 'two' or 'five', or a text file (default two)"
     )
-    p.add_argument("--agents", type=int, default=10, help="agents per trial, 1..20 (default 10)")
-    p.add_argument("--steps", type=int, default=1000, help="steps per trial (default 1000)")
-    p.add_argument("--trials", type=int, default=10, help="independent trials (default 10)")
+    p.add_argument(
+        "--agents", type=types.positive_int, default=10, help="agents per trial, 1..20 (default 10)"
+    )
+    p.add_argument(
+        "--steps", type=types.positive_int, default=1000, help="steps per trial (default 1000)"
+    )
+    p.add_argument(
+        "--trials", type=types.positive_int, default=10, help="independent trials (default 10)"
+    )
     p.add_argument(
         "--selector",
         default="msl1",
@@ -49,13 +58,17 @@ def register(sub) -> None:
         default="wait:5,aside:2,back:3,random:2",
         help="comma-separated grid methods KIND[:STEPS] (default wait:5,aside:2,back:3,random:2)",
     )
-    p.add_argument("--beta", type=float, default=0.2, help="exploration (default 0.2)")
-    p.add_argument("--rho", type=float, default=0.8, help="learning rate (default 0.8)")
-    p.add_argument("--gamma", type=float, default=1.0, help="discount (default 1.0)")
     p.add_argument(
-        "--weight", type=float, default=1.0, help="EI cost weight of the moves (default 1)"
+        "--beta", type=types.unit_interval, default=0.2, help="exploration (default 0.2)"
     )
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument(
+        "--rho", type=types.learning_rate, default=0.8, help="learning rate (default 0.8)"
+    )
+    p.add_argument("--gamma", type=types.unit_interval, default=1.0, help="discount (default 1.0)")
+    p.add_argument(
+        "--weight", type=types.weight, default=1.0, help="EI cost weight of the moves (default 1)"
+    )
+    p.add_argument("--seed", type=types.seed, default=0, help="random seed >= 0 (default 0)")
     p.add_argument("--out", "-o", metavar="EVENTS.csv", help="write the event log (.csv/.jsonl)")
     p.add_argument("--json", action="store_true", help="print a JSON summary instead of a table")
     p.add_argument(
@@ -96,11 +109,11 @@ def run(args) -> int:
     from lctgames.sim.selectors import parse_selector
 
     plan_outputs("maze", inputs={"--map": args.map}, files={"--out": (args.out, EVENT_SUFFIXES)})
-    if args.trials < 1:
-        raise LctInputError(f"--trials must be >= 1, got {args.trials}")
-    cfg = MazeConfig(
-        maze=_load_map(args.map), n_agents=args.agents, steps=args.steps, methods=args.methods
-    )
+    maze = _load_map(args.map)
+    with as_options({"n_agents": "--agents", "steps": "--steps"}):
+        cfg = MazeConfig(maze=maze, n_agents=args.agents, steps=args.steps, methods=args.methods)
+    opts = budget.options("agents", "trials", "steps")
+    budget.maze(cfg.n_agents, args.trials, cfg.steps, bool(args.out), opts).require()
     selector = parse_selector(
         args.selector,
         "maze",

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import time
 
-from lctgames.errors import LctInputError
+from lctgames import budget
+from lctgames.cli import types
+from lctgames.cli.common import as_options
 
 HELP = "simulate agents choosing between paths with crowding delays, learning by EI"
 
@@ -20,33 +22,49 @@ DESCRIPTION = (
 
 def register(sub) -> None:
     p = sub.add_parser("paths", help=HELP, description=DESCRIPTION)
-    p.add_argument("--agents", type=int, default=4, help="agents, 2..12 (default 4)")
-    p.add_argument("--lengths", default="10,11", help="free-flow time of each path (default 10,11)")
+    p.add_argument("--agents", type=types.positive_int, default=4, help="agents, 2..12 (default 4)")
     p.add_argument(
-        "--crowding", type=float, default=0.4, help="delay per extra agent (default 0.4)"
+        "--lengths",
+        type=types.number_list(types.POSITIVE, min_len=2, max_len=6, what="times"),
+        default=(10.0, 11.0),
+        help="free-flow time of each path (default 10,11)",
     )
-    p.add_argument("--exponent", type=float, default=1.0, help="delay exponent (default 1)")
-    p.add_argument("--jitter", type=float, default=0.05, help="speed jitter (default 0.05)")
-    p.add_argument("--runs", type=int, default=21, help="runs per experiment (default 21)")
-    p.add_argument("--trials", type=int, default=1, help="independent experiments (default 1)")
+    p.add_argument(
+        "--crowding",
+        type=types.non_negative_float,
+        default=0.4,
+        help="delay per extra agent (default 0.4)",
+    )
+    p.add_argument(
+        "--exponent", type=types.non_negative_float, default=1.0, help="delay exponent (default 1)"
+    )
+    p.add_argument(
+        "--jitter",
+        type=types.float_range(0, 1, high_open=True),
+        default=0.05,
+        help="speed jitter (default 0.05)",
+    )
+    p.add_argument(
+        "--runs", type=types.positive_int, default=21, help="runs per experiment (default 21)"
+    )
+    p.add_argument(
+        "--trials", type=types.positive_int, default=1, help="independent experiments (default 1)"
+    )
     p.add_argument("--selector", default="ei", help="ei, rnd or fixed:<path number> (default ei)")
-    p.add_argument("--beta", type=float, default=0.2, help="exploration (default 0.2)")
-    p.add_argument("--rho", type=float, default=0.8, help="learning rate (default 0.8)")
-    p.add_argument("--gamma", type=float, default=1.0, help="discount (default 1.0)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument(
+        "--beta", type=types.unit_interval, default=0.2, help="exploration (default 0.2)"
+    )
+    p.add_argument(
+        "--rho", type=types.learning_rate, default=0.8, help="learning rate (default 0.8)"
+    )
+    p.add_argument("--gamma", type=types.unit_interval, default=1.0, help="discount (default 1.0)")
+    p.add_argument("--seed", type=types.seed, default=0, help="random seed >= 0 (default 0)")
     p.add_argument("--out", "-o", metavar="EVENTS.csv", help="write the event log (.csv/.jsonl)")
     p.add_argument("--json", action="store_true", help="print a JSON summary instead of a table")
     p.add_argument(
         "--progress", action="store_true", default=None, help="progress bar even if not a TTY"
     )
     p.set_defaults(func=run)
-
-
-def _lengths(text: str):
-    try:
-        return tuple(float(x) for x in text.split(",") if x.strip())
-    except ValueError:
-        raise LctInputError(f"--lengths expects comma-separated numbers, got {text!r}") from None
 
 
 def run(args) -> int:
@@ -65,16 +83,21 @@ def run(args) -> int:
     from lctgames.sim.selectors import parse_selector
 
     plan_outputs("paths", files={"--out": (args.out, EVENT_SUFFIXES)})
-    if args.trials < 1:
-        raise LctInputError(f"--trials must be >= 1, got {args.trials}")
-    cfg = PathConfig(
-        n_agents=args.agents,
-        lengths=_lengths(args.lengths),
-        crowding=args.crowding,
-        exponent=args.exponent,
-        jitter=args.jitter,
-        runs=args.runs,
-    )
+    names = {
+        "n_agents": "--agents",
+        "lengths, crowding, exponent": "--lengths, --crowding, --exponent",
+    }
+    with as_options(names):
+        cfg = PathConfig(
+            n_agents=args.agents,
+            lengths=args.lengths,
+            crowding=args.crowding,
+            exponent=args.exponent,
+            jitter=args.jitter,
+            runs=args.runs,
+        )
+    opts = budget.options("agents", "trials", "runs")
+    budget.paths(cfg.n_agents, args.trials, cfg.runs, cfg.n_paths, opts).require()
     selector = parse_selector(
         args.selector, "paths", methods=cfg.labels, beta=args.beta, rho=args.rho, gamma=args.gamma
     )

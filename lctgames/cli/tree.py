@@ -78,6 +78,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     g.add_argument(
         "--gain",
+        type=types.gain,
         default=None,
         help="gain of passive time: identity, linear:K, affine:K,C, sqrt, log1p, power:E or "
         "FAMILY:key=value,... (default: the model's gain, else identity)",

@@ -6,8 +6,10 @@ CLI's parser prints it as one line naming the option::
 
     lctgames build: error: --weight: expected a number >= 0, got '-1'
 
-Use them as ``type=`` of ``add_argument``.  The factories (:func:`float_range`,
-:func:`int_range`) build new ones for other ranges.
+Use them as ``type=`` of ``add_argument``.  Each is built from a rule of
+:mod:`lctgames.validation` with :func:`option`, so an option takes exactly what the library
+takes for the same parameter; :func:`float_range`, :func:`int_range` and
+:func:`number_list` build types for other ranges.
 """
 
 from __future__ import annotations
@@ -16,7 +18,29 @@ import argparse
 import math
 from collections.abc import Callable
 
+from lctgames.validation import (
+    COUNT,
+    FINITE,
+    LEARNING_RATE,
+    MAX_MAGNITUDE,
+    NON_NEGATIVE,
+    NON_NEGATIVE_INT,
+    POSITIVE,
+    PROBABILITY,
+    SEED,
+    SHARE,
+    WEIGHT,
+    Rule,
+)
+
 __all__ = [
+    "NON_NEGATIVE",
+    "POSITIVE",
+    "option",
+    "number_list",
+    "gain",
+    "weight",
+    "learning_rate",
     "finite_float",
     "positive_float",
     "non_negative_float",
@@ -53,8 +77,43 @@ def _number(text: str) -> float:
     return value
 
 
-def _fmt(x: float) -> str:
-    return f"{x:g}"
+def _integer(text: str) -> int:
+    try:
+        return int(text)
+    except (TypeError, ValueError):
+        try:
+            f = float(text)
+        except (TypeError, ValueError):
+            f = math.nan
+        if not (math.isfinite(f) and f == int(f)):
+            _fail("an integer", text)
+        return int(f)
+
+
+def option(rule: Rule) -> Callable[[str], float | int]:
+    """The argparse type of a :class:`lctgames.validation.Rule`: the option takes exactly
+    the values the library takes for that parameter, and says so in the same words.
+
+    Integers may be written as float literals with an integral value (``1e6``), since
+    that is how large counts are often written.
+
+    >>> option(LEARNING_RATE)("0.8")
+    0.8
+    >>> option(COUNT)("1e3")
+    1000
+    """
+
+    def parse(text: str):
+        value = _integer(text) if rule.integer else _number(text)
+        if not rule.contains(value):
+            _fail(rule.what, text)
+        if not rule.integer and abs(value) > MAX_MAGNITUDE:  # the library's bound too
+            _fail(f"a number of magnitude at most {MAX_MAGNITUDE:g}", text)
+        return value
+
+    parse.__name__ = "integer" if rule.integer else "number"
+    parse.__doc__ = f"{rule.what[0].upper()}{rule.what[1:]}."
+    return parse
 
 
 def float_range(
@@ -69,90 +128,79 @@ def float_range(
     >>> float_range(0, 1, low_open=True)("0.5")
     0.5
     """
-    if low is not None and high is not None:
-        lo = "(" if low_open else "["
-        hi = ")" if high_open else "]"
-        what = f"a number in {lo}{_fmt(low)}, {_fmt(high)}{hi}"
-    elif low is not None:
-        what = f"a number {'>' if low_open else '>='} {_fmt(low)}"
-    elif high is not None:
-        what = f"a number {'<' if high_open else '<='} {_fmt(high)}"
-    else:
-        what = "a finite number"
-
-    def parse(text: str) -> float:
-        value = _number(text)
-        if low is not None and (value < low or (low_open and value == low)):
-            _fail(what, text)
-        if high is not None and (value > high or (high_open and value == high)):
-            _fail(what, text)
-        return value
-
-    parse.__name__ = "number"
-    return parse
+    return option(Rule(False, low, high, low_open, high_open))
 
 
 def int_range(low: int | None = None, high: int | None = None) -> Callable[[str], int]:
     """A type for whole numbers in ``[low, high]`` (``None``: unbounded).
 
-    Integer literals are accepted, and so is a float literal with an integral value
-    (``1e6``), since that is how large counts are often written.
-
     >>> int_range(1)("1e3")
     1000
     """
-    if low is not None and high is not None:
-        what = f"an integer in [{low}, {high}]"
-    elif low is not None:
-        what = f"an integer >= {low}"
-    elif high is not None:
-        what = f"an integer <= {high}"
+    return option(Rule(True, low, high))
+
+
+def number_list(
+    rule: Rule = FINITE, *, min_len: int = 1, max_len: int | None = None, what: str = "numbers"
+) -> Callable[[str], tuple]:
+    """A type for comma-separated values of one rule, e.g. ``--lengths 10,11``.
+
+    >>> number_list(POSITIVE, min_len=2)("10, 11")
+    (10.0, 11.0)
+    """
+    if max_len == min_len:
+        count = f"{min_len} "
+    elif max_len is None:
+        count = f"{min_len} or more " if min_len > 1 else ""
     else:
-        what = "an integer"
+        count = f"{min_len} to {max_len} "
+    desc = f"{count}comma-separated {what}, each {rule.what}"
+    one = option(rule)
 
-    def parse(text: str) -> int:
+    def parse(text: str) -> tuple:
+        parts = [t.strip() for t in str(text).split(",")]
+        if not (min_len <= len(parts) <= (max_len or len(parts))) or "" in parts:
+            _fail(desc, text)
         try:
-            value = int(text)
-        except (TypeError, ValueError):
-            try:
-                f = float(text)
-            except (TypeError, ValueError):
-                f = math.nan
-            if not (math.isfinite(f) and f == int(f)):
-                _fail("an integer", text)
-            value = int(f)
-        if (low is not None and value < low) or (high is not None and value > high):
-            _fail(what, text)
-        return value
+            return tuple(one(t) for t in parts)
+        except argparse.ArgumentTypeError:
+            _fail(desc, text)
 
-    parse.__name__ = "integer"
+    parse.__name__ = "list"
     return parse
 
 
+def gain(text: str):
+    """A gain of passive time (:meth:`lctgames.gains.Gain.from_spec`), checked at once."""
+    from lctgames.errors import LctInputError
+    from lctgames.gains import Gain
+
+    try:
+        return Gain.from_spec(text, "gain")
+    except LctInputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 #: Any finite number.
-finite_float = float_range()
-finite_float.__doc__ = "A finite number (no nan or inf)."
+finite_float = option(FINITE)
 #: A finite number > 0.
-positive_float = float_range(0, low_open=True)
-positive_float.__doc__ = "A finite number > 0."
+positive_float = option(POSITIVE)
 #: A finite number >= 0.
-non_negative_float = float_range(0)
-non_negative_float.__doc__ = "A finite number >= 0."
-#: A probability or rate in [0, 1].
-unit_interval = float_range(0, 1)
-unit_interval.__doc__ = "A number in [0, 1] (probabilities, learning rates, discounts)."
+non_negative_float = option(NON_NEGATIVE)
+#: A cost weight w >= 0 (the same rule as the library's).
+weight = option(WEIGHT)
+#: A probability or rate in [0, 1] (exploration beta, discount gamma).
+unit_interval = option(PROBABILITY)
+#: A learning rate rho in (0, 1].
+learning_rate = option(LEARNING_RATE)
 #: A share in (0, 1].
-fraction = float_range(0, 1, low_open=True)
-fraction.__doc__ = "A share in (0, 1] (a fraction of something that must not be empty)."
+fraction = option(SHARE)
 #: A whole number >= 0.
-non_negative_int = int_range(0)
-non_negative_int.__doc__ = "A whole number >= 0."
+non_negative_int = option(NON_NEGATIVE_INT)
 #: A whole number >= 1.
-positive_int = int_range(1)
-positive_int.__doc__ = "A whole number >= 1."
+positive_int = option(COUNT)
 #: A random seed: what ``numpy.random.default_rng`` accepts as an int (>= 0).
-seed = int_range(0)
-seed.__doc__ = "A random seed: a whole number >= 0 (numpy.random.default_rng rejects negatives)."
+seed = option(SEED)
 #: A payoff tolerance relative to the game's payoff range.
 relative_tolerance = float_range(*TOLERANCE_RANGE)
 relative_tolerance.__doc__ = (

@@ -53,6 +53,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from lctgames import budget
 from lctgames.errors import TreeTooLargeError
 from lctgames.extensive.cycle_model import CycleModel
 from lctgames.extensive.gametree import GameTree, TreeSummary
@@ -260,6 +261,12 @@ def build_tree(
                 max_nodes=max_nodes,
                 conflict=j + 1,
             )
+        try:  # a raised max_nodes must still fit in memory
+            budget.tree_nodes(
+                lv.n_nodes + F * n + F * n * n, f"the tree at conflict {j + 1} (horizon {T:g})"
+            ).require()
+        except budget.BudgetError as exc:
+            raise TreeTooLargeError(str(exc), max_nodes=max_nodes, conflict=j + 1) from None
         # robot-2 nodes (k, a): one per robot-1 node and robot-1 action
         if observed:
             inf2, c2 = np.arange(F, dtype=np.int64), F
@@ -352,6 +359,12 @@ def path_payoffs(model: CycleModel, horizon: float) -> tuple[np.ndarray, np.ndar
     T = check_positive("horizon", horizon)
     eps = CLOCK_EPS * T
     n = model.n
+    shortest = float(model.cycle_length.min())
+    with np.errstate(over="ignore", divide="ignore"):
+        conflicts = T / shortest if shortest > 0 else np.inf
+    budget.tree_paths(
+        conflicts, n, f"horizon {T:g} with a shortest cycle of {shortest:g}"
+    ).require()
     t = np.zeros((n, n))
     total = np.zeros((2, n, n))
     count = np.zeros((n, n), dtype=np.int64)

@@ -61,13 +61,12 @@ defaults beta = 0.2, rho = 0.8, gamma = 1.0 (thesis §4.2, §6.2).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from lctgames.errors import LctInputError
 from lctgames.learners import ei_q_update, epsilon_greedy, init_q
 from lctgames.sim.pair_rewards import PairRewards, TeamReward
+from lctgames.validation import LEARNING_RATE, PROBABILITY, WEIGHT
 
 __all__ = ["VARIANTS", "EILearner", "check_learner_params"]
 
@@ -76,7 +75,9 @@ VARIANTS = ("ssl", "msl1", "msl2")
 
 
 def check_learner_params(beta, rho, gamma, weight) -> tuple[float, float, float, float]:
-    """Validate EI learner parameters: ``beta, rho, gamma`` in [0, 1], ``weight`` >= 0.
+    """Validate EI learner parameters with the shared rules of :mod:`lctgames.validation`:
+    ``beta`` and ``gamma`` in [0, 1], the learning rate ``rho`` in (0, 1] (``rho = 0``
+    would never learn), the cost ``weight`` >= 0.
 
     Returns them as floats.
 
@@ -85,22 +86,12 @@ def check_learner_params(beta, rho, gamma, weight) -> tuple[float, float, float,
     LctInputError
         A value that is not a number or out of range (the message names it).
     """
-    out = []
-    for name, value, hi in (("beta", beta, 1.0), ("rho", rho, 1.0), ("gamma", gamma, 1.0)):
-        out.append(_number(name, value, hi))
-    out.append(_number("EI cost weight", weight, math.inf))
-    return tuple(out)
-
-
-def _number(name: str, value, hi: float) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise LctInputError(f"{name} must be a number, got {value!r}") from None
-    if not (math.isfinite(v) and 0.0 <= v <= hi):
-        rng = "[0, 1]" if hi == 1.0 else "a finite number >= 0"
-        raise LctInputError(f"{name} must be {'in ' if hi == 1.0 else ''}{rng}, got {value!r}")
-    return v
+    return (
+        PROBABILITY.check("beta", beta),
+        LEARNING_RATE.check("rho", rho),
+        PROBABILITY.check("gamma", gamma),
+        WEIGHT.check("EI cost weight", weight),
+    )
 
 
 class EILearner:
@@ -112,8 +103,9 @@ class EILearner:
     n_agents, n_states, n_methods : int
         Flat number of agents (all trials), observed states, coordination methods.
         SSL ignores the states (its table has one row per agent).
-    beta, rho, gamma : float in [0, 1]
-        Exploration, learning rate and discount (thesis: 0.2, 0.8, 1.0).
+    beta, rho, gamma : float
+        Exploration in [0, 1], learning rate in (0, 1] and discount in [0, 1] (thesis:
+        0.2, 0.8, 1.0).
     weight : float >= 0
         Cost weight ``w`` in ``EI = (t_a + w * Cost) / (t_a + t_p)``.
     rng : numpy.random.Generator

@@ -135,6 +135,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lctgames import budget
 from lctgames.errors import LctInputError
 from lctgames.progress import ProgressCallback
 from lctgames.sim.contract import (
@@ -165,6 +166,7 @@ from lctgames.sim.maze_world import (
     step_targets,
 )
 from lctgames.sim.selectors import as_selector, parse_selector
+from lctgames.validation import COUNT, Rule
 
 __all__ = [
     "MAPS",
@@ -227,14 +229,10 @@ class MazeConfig:
         mz = self.maze if isinstance(self.maze, Maze) else load_maze(self.maze)
         object.__setattr__(self, "maze", mz)
         object.__setattr__(self, "methods", parse_maze_methods(self.methods))
-        n = int(self.n_agents)
         cap = min(MAX_AGENTS, mz.n_free - mz.goals.size)
-        if not 1 <= n <= cap:
-            raise LctInputError(f"n_agents must be in 1..{cap}, got {self.n_agents}")
+        n = Rule(integer=True, low=1, high=cap).check("n_agents", self.n_agents)
         object.__setattr__(self, "n_agents", n)
-        if int(self.steps) < 1:
-            raise LctInputError(f"steps must be >= 1, got {self.steps}")
-        object.__setattr__(self, "steps", int(self.steps))
+        object.__setattr__(self, "steps", COUNT.check("steps", self.steps))
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -550,6 +548,7 @@ def run_maze(
     ``resolve_fn``: the vectorised ones, or the per-agent references of
     :mod:`lctgames.testing`, which must give the same result)."""
     B = check_trials(trials)
+    budget.maze(config.n_agents, B, config.steps, record_events).require()
     sel = as_selector(selector, "maze", config.labels)
     rng = np.random.default_rng(seed)
     maze = config.maze

@@ -54,6 +54,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lctgames import budget
 from lctgames.errors import LctInputError
 from lctgames.progress import ProgressCallback
 from lctgames.sim.contract import (
@@ -65,6 +66,7 @@ from lctgames.sim.contract import (
     register_simulator,
 )
 from lctgames.sim.selectors import as_selector
+from lctgames.validation import COUNT, MAX_MAGNITUDE, NON_NEGATIVE, POSITIVE, Rule
 
 __all__ = [
     "SIMULATOR",
@@ -111,30 +113,40 @@ class PathConfig:
     period: float | None = None
 
     def __post_init__(self):
-        K = int(self.n_agents)
-        if not 2 <= K <= 12:
-            raise LctInputError(f"n_agents must be in 2..12, got {self.n_agents}")
+        K = Rule(integer=True, low=2, high=12).check("n_agents", self.n_agents)
         object.__setattr__(self, "n_agents", K)
-        L = tuple(float(x) for x in self.lengths)
-        if len(L) < 2 or len(L) > 6 or not all(math.isfinite(x) and x > 0 for x in L):
+        try:
+            L = tuple(POSITIVE.check("lengths", x) for x in self.lengths)
+        except TypeError:
+            raise LctInputError(
+                f"lengths must be a sequence of numbers, got {self.lengths!r}"
+            ) from None
+        if not 2 <= len(L) <= 6:
             raise LctInputError(f"lengths must be 2..6 positive numbers, got {self.lengths}")
         object.__setattr__(self, "lengths", L)
         for n in ("crowding", "exponent"):
-            v = float(getattr(self, n))
-            if not (math.isfinite(v) and v >= 0):
-                raise LctInputError(f"{n} must be a finite number >= 0, got {v!r}")
-        j = float(self.jitter)
-        if not (math.isfinite(j) and 0 <= j < 1):
-            raise LctInputError(f"jitter must be in [0, 1), got {self.jitter!r}")
-        if int(self.runs) < 1:
-            raise LctInputError(f"runs must be >= 1, got {self.runs}")
-        object.__setattr__(self, "runs", int(self.runs))
-        worst = self.worst_time
-        R = 2.0 * worst if self.period is None else float(self.period)
-        if not (math.isfinite(R) and R >= worst):
+            object.__setattr__(self, n, NON_NEGATIVE.check(n, getattr(self, n)))
+        j = Rule(low=0.0, high=1.0, high_open=True).check("jitter", self.jitter)
+        object.__setattr__(self, "jitter", j)
+        object.__setattr__(self, "runs", COUNT.check("runs", self.runs))
+        try:
+            worst = self.worst_time
+        except OverflowError:
+            worst = math.inf
+        if not worst <= MAX_MAGNITUDE:
             raise LctInputError(
-                f"period must be at least the worst-case travel time {worst:g}, got {self.period}"
+                "lengths, crowding, exponent: the worst-case travel time (longest length + "
+                f"crowding * (n_agents - 1)^exponent) / (1 - jitter) is too large ({worst:g}); "
+                "shorten the paths or lower the crowding delay or its exponent"
             )
+        if self.period is None:
+            R = 2.0 * worst
+        else:
+            R = POSITIVE.check("period", self.period)
+            if R < worst:
+                raise LctInputError(
+                    f"period must be at least the worst-case travel time {worst:g}, got {R:g}"
+                )
         object.__setattr__(self, "period", R)
 
     @property
@@ -410,6 +422,7 @@ def simulate_paths(
     Thesis §6.3; thesis Algorithm 1 for the EI learner.
     """
     trials = check_trials(trials)
+    budget.paths(config.n_agents, trials, config.runs, config.n_paths).require()
     sel = as_selector(selector, "paths", config.labels)
     rng = np.random.default_rng(seed)
     K, P, J = config.n_agents, config.n_paths, config.runs

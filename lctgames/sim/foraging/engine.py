@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from lctgames import budget
 from lctgames.errors import LctInputError
 from lctgames.progress import ProgressCallback
 from lctgames.sim.contract import ChoiceSpace, check_trials
@@ -121,6 +122,7 @@ def simulate(
     if not isinstance(config, ForagingConfig):
         raise LctInputError(f"config must be a ForagingConfig, got {type(config).__name__}")
     T = check_trials(trials)
+    budget.foraging(config.n_agents, T, config.minutes, config.dt).require()
     sel = as_selector(selector, "forage", config.methods)
     if trace_every is not None:
         trace_every = _int("trace_every", trace_every, 1, 10**9)
