@@ -541,10 +541,30 @@ def convergence_verdict(
         mix_regret(A, xk[k]) <= tol * span for k in range(K)
     )
 
+    # A trivial game (one method, or every method earning the same against each
+    # opponent: all-zero payoffs) has every mix as an equilibrium, so wherever the
+    # population is, it is at one: the answer needs no dynamics.
+    trivial = m == 1 or bool(np.ptp(A, axis=0).max() <= 1e-9 * span)
     # A population sitting at an unstable or neutral rest point has not converged to it:
     # under the mean dynamics it is no attractor (zero-sum RPS: closed orbits around it).
     attractor = all_in and eqs[reached].stability not in ("unstable", "neutral")
-    if attractor:
+    if trivial:
+        verdict = "converged"
+        if all_in:
+            equilibrium = reached
+        elif nearest is not None and dist_all[nearest] <= tol:
+            equilibrium = nearest
+        stability = eqs[equilibrium].stability if equilibrium is not None else "neutral"
+        consistent = True
+        evidence.append(
+            "the game has one method: its only mix is the equilibrium"
+            if m == 1
+            else "every method earns the same against each opponent, so every mix is an "
+            "equilibrium (the whole simplex, a continuum of neutral rest points); the "
+            f"final mix [{', '.join(f'{v:.3f}' for v in xbar)}] is one, regret "
+            f"{regret_final:.3g}"
+        )
+    elif attractor:
         verdict = "converged"
         equilibrium = reached
         if np.count_nonzero(counts) > 1:
@@ -643,6 +663,8 @@ def convergence_verdict(
 
     if prediction is not None:
         near_p = profiles[nearest_row] if nearest_row is not None else None
+        if trivial and prediction.mix is not None:
+            near_p = np.asarray(prediction.mix)  # every mix, the predicted one too, is one
         evidence.insert(
             0, _prediction_text(prediction, xbar, tuple(traj.methods), near_p, tol, verdict)
         )

@@ -151,10 +151,17 @@ def symmetric_stability(A, p, tol: float = 1e-9) -> str:
     (e.g. zero-sum rock-paper-scissors: closed orbits), "indefinite" otherwise (the test
     does not decide).  Boundary equilibria: "stable" when ``p`` is an ESS (an ESS is
     asymptotically stable under the replicator dynamics), "unstable" when the
-    form is positive definite on its support face, "indefinite" otherwise.
+    form is positive definite on its support face, "indefinite" otherwise.  Trivial
+    games: a one-method game's only equilibrium is "stable"; in a game where every
+    method earns the same against each opponent (every mix an equilibrium and a rest
+    point) every equilibrium is "neutral".
     """
     A = np.asarray(A, dtype=float)
     p = np.asarray(p, dtype=float)
+    if len(p) == 1:
+        return "stable"  # the simplex is this one point: every path starts and stays there
+    if np.ptp(A, axis=0).max() <= tol * _span(A):
+        return "neutral"  # each method earns the same against any opponent: all rest
     support = np.flatnonzero(p > tol)
     interior = len(support) == len(p)
     if not interior and is_ess(A, p, tol):

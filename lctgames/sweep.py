@@ -52,14 +52,23 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from lctgames.errors import LctInputError
 from lctgames.io import atomic_write_text, json_ready, read_json_file, require_file
 from lctgames.progress import ProgressCallback
+from lctgames.validation import COUNT, NON_NEGATIVE, POSITIVE, WEIGHT, Rule
 
 __all__ = [
+    "Param",
+    "one_of",
+    "text",
+    "flag",
+    "table",
+    "list_of",
+    "estimate_sweep",
     "Task",
     "SweepConfig",
     "Run",
@@ -89,6 +98,110 @@ _CONFIG_KEYS = ("task", "out", "seed", "replicates", "fixed", "grid", "imports",
 # Task registry
 
 
+def _kind(rule) -> str:
+    return rule.what if isinstance(rule, Rule) else getattr(rule, "what", "a valid value")
+
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter of a sweep task: its default and the values it may take.
+
+    A config's value for it is checked when the config loads, so a string where a number
+    belongs, a count of 0 or an unknown choice is refused, naming the config file and the
+    key, before any run, record or manifest.
+
+    Parameters
+    ----------
+    default : object
+        The value a run gets when the config does not set it.
+    rule : Rule or callable
+        A :class:`lctgames.validation.Rule` (type and range; the project's rules, so a
+        sweep takes what the library and the CLI take), or ``rule(name, value)`` raising
+        :class:`~lctgames.errors.LctInputError` (see :func:`one_of`, :func:`text`,
+        :func:`flag`, :func:`list_of`, :func:`table`).
+    nullable : bool
+        ``None`` (null in JSON, omitted in TOML) is allowed: the task's own choice.
+    """
+
+    default: Any
+    rule: Any
+    nullable: bool = False
+
+    def check(self, name: str, value: Any) -> None:
+        """Raise :class:`~lctgames.errors.LctInputError` ``"NAME must be ..."`` for a value
+        the parameter does not take."""
+        if value is None:
+            if not self.nullable:
+                raise LctInputError(f"{name} must be {_kind(self.rule)}, got null")
+            return
+        if isinstance(self.rule, Rule):
+            self.rule.check(name, value)
+        else:
+            self.rule(name, value)
+
+    @property
+    def what(self) -> str:
+        """The values in words (for listings)."""
+        return _kind(self.rule) + (" or null" if self.nullable else "")
+
+
+def _checker(what: str, ok: Callable[[Any], bool]):
+    def check(name, value):
+        if not ok(value):
+            raise LctInputError(f"{name} must be {what}, got {value!r:.80}")
+
+    check.what = what
+    return check
+
+
+def one_of(*choices):
+    """A rule: one of these values (strings, numbers).
+
+    >>> one_of("q", "fp")("key 'fixed.learner'", "sarsa")
+    Traceback (most recent call last):
+        ...
+    lctgames.errors.LctInputError: key 'fixed.learner' must be one of 'q', 'fp', got 'sarsa'
+    """
+    return _checker("one of " + ", ".join(map(repr, choices)), lambda v: v in choices)
+
+
+def text(what: str = "a string", parse: Callable[[str], Any] | None = None):
+    """A rule: a non-empty string; with ``parse`` (e.g. a selector or gain parser) the
+    string must also parse (its error is reported under the key)."""
+    base = _checker(what, lambda v: isinstance(v, str) and bool(v.strip()))
+
+    def check(name, value):
+        base(name, value)
+        if parse is not None:
+            try:
+                parse(value)
+            except LctInputError as exc:
+                raise LctInputError(f"{name}: {exc}") from None
+
+    check.what = what
+    return check
+
+
+#: A rule: true or false.
+flag = _checker("true or false", lambda v: isinstance(v, bool))
+#: A rule: a table (a JSON object) of named values.
+table = _checker("a table of named values", lambda v: isinstance(v, Mapping))
+
+
+def list_of(rule, min_len: int = 1):
+    """A rule: a list of at least ``min_len`` values, each taken by ``rule``."""
+    what = f"a list of {min_len} or more values, each {_kind(rule)}"
+
+    def check(name, value):
+        if not isinstance(value, list) or len(value) < min_len:
+            raise LctInputError(f"{name} must be {what}, got {value!r:.80}")
+        for i, v in enumerate(value):
+            Param(None, rule).check(f"{name}[{i}]", v)
+
+    check.what = what
+    return check
+
+
 @dataclass(frozen=True)
 class Task:
     """A named sweep task.
@@ -106,6 +219,16 @@ class Task:
     preload : tuple of str
         Modules the task imports, imported once in the parent before local worker
         processes are forked so that each worker does not import them again.
+    params : dict of str to Param, or None
+        The task's parameter schema (defaults, types, ranges); None: only
+        ``defaults``, whose values are not checked.
+    check : callable or None
+        ``check(params)`` for one run's full parameters: builds what the task would
+        build (configs, selectors) without running, raising
+        :class:`~lctgames.errors.LctInputError` for combinations the keys' rules cannot
+        see (a selector naming a method the run does not simulate).
+    estimate : callable or None
+        ``estimate(params)`` -> :class:`lctgames.budget.Estimate` of one run.
     """
 
     name: str
@@ -114,6 +237,9 @@ class Task:
     defaults: Mapping | None = None
     description: str = ""
     preload: tuple[str, ...] = ()
+    params: Mapping[str, Param] | None = None
+    check: Callable[[dict], Any] | None = None
+    estimate: Callable[[dict], Any] | None = None
 
 
 _REGISTRY: dict[str, Task] = {}
@@ -126,9 +252,12 @@ class SweepAborted(RuntimeError):
 def register_task(
     name: str,
     *,
+    params: Mapping[str, Param] | None = None,
     defaults: Mapping | None = None,
     description: str | None = None,
     preload: Iterable[str] = (),
+    check: Callable[[dict], Any] | None = None,
+    estimate: Callable[[dict], Any] | None = None,
 ):
     """Decorator registering ``func(params: dict, seed: int) -> dict`` as sweep task ``name``.
 
@@ -136,15 +265,24 @@ def register_task(
     ----------
     name : str
         The name a config's ``task`` key uses.
+    params : mapping of str to Param, optional
+        The task's parameters: default and rule of each (:class:`Param`).  The task
+        receives the defaults updated with the run's parameters; a config naming any
+        other parameter, or a value a rule refuses, is rejected when it loads.
     defaults : mapping, optional
-        Default of every parameter the task accepts.  The task receives the defaults
-        updated with the run's parameters, and a config naming any other parameter is
-        rejected.  Without it, any parameter is passed through.
+        Defaults only, without rules (older form; ``params`` wins).  Without either, any
+        parameter is passed through.
     description : str, optional
         One line for listings; default: the first line of the function's docstring.
     preload : iterable of str, optional
         Modules the task imports lazily; a local sweep imports them before starting its
         worker processes (which then share them instead of importing them each).
+    check : callable, optional
+        ``check(params)``: validate one run's full parameters without running it
+        (:attr:`Task.check`).
+    estimate : callable, optional
+        ``estimate(params)``: memory and time of one run (:attr:`Task.estimate`), so a
+        sweep too large for the limits of :mod:`lctgames.budget` stops before it starts.
 
     Returns
     -------
@@ -153,7 +291,8 @@ def register_task(
 
     Examples
     --------
-    >>> @register_task("square-demo", defaults={"x": 1.0})
+    >>> from lctgames.validation import POSITIVE
+    >>> @register_task("square-demo", params={"x": Param(1.0, POSITIVE)})
     ... def square(params, seed):
     ...     return {"y": params["x"] ** 2}
     >>> get_task("square-demo").defaults
@@ -164,17 +303,27 @@ def register_task(
         if not callable(func):
             raise TypeError(f"a sweep task must be callable, got {type(func).__name__}")
         doc = (func.__doc__ or "").strip().splitlines()
-        _REGISTRY[name] = Task(
-            name,
-            func,
-            None,
-            None if defaults is None else dict(defaults),
-            description if description is not None else (doc[0] if doc else ""),
-            tuple(preload),
+        desc = description if description is not None else (doc[0] if doc else "")
+        _REGISTRY[name] = _make_task(
+            name, func, None, desc, preload, params, defaults, check, estimate
         )
         return func
 
     return decorate
+
+
+def _make_task(name, func, ref, description, preload, params, defaults, check, estimate):
+    """A :class:`Task`; with a schema its defaults come from the schema."""
+    if params is not None:
+        params = dict(params)
+        for key, par in params.items():
+            if not isinstance(par, Param):
+                raise TypeError(f"sweep task {name!r}: parameter {key!r} must be a Param")
+        defaults = {k: par.default for k, par in params.items()}
+    return Task(
+        name, func, ref, None if defaults is None else dict(defaults), description,
+        tuple(preload), params, check, estimate,
+    )  # fmt: skip
 
 
 def register_lazy_task(name: str, ref: str, description: str = "") -> None:
@@ -182,8 +331,10 @@ def register_lazy_task(name: str, ref: str, description: str = "") -> None:
 
     The module is imported only when a sweep uses the task.  If importing it registers a
     task of the same name (with :func:`register_task`), that registration is used;
-    otherwise the attribute is the task function, whose optional ``sweep_defaults``
-    attribute (a dict) declares its parameters.
+    otherwise the attribute is the task function, whose optional attributes declare what
+    :func:`register_task` takes: ``sweep_params`` (a dict of :class:`Param`; or
+    ``sweep_defaults``, defaults only), ``sweep_check``, ``sweep_estimate`` and
+    ``sweep_preload``.
     """
     _check_ref(ref)
     _REGISTRY[name] = Task(name, None, ref, None, description)
@@ -222,11 +373,11 @@ def _resolve_ref(name: str, ref: str, where: str) -> Task:
             )
     if not callable(obj):
         raise LctInputError(f"{where}: task {name!r}: {ref} is not a function")
-    defaults = getattr(obj, "sweep_defaults", None)
     doc = (obj.__doc__ or "").strip().splitlines()
-    return Task(
-        name, obj, ref, None if defaults is None else dict(defaults), doc[0] if doc else "",
-        tuple(getattr(obj, "sweep_preload", ())),
+    return _make_task(
+        name, obj, ref, doc[0] if doc else "", getattr(obj, "sweep_preload", ()),
+        getattr(obj, "sweep_params", None), getattr(obj, "sweep_defaults", None),
+        getattr(obj, "sweep_check", None), getattr(obj, "sweep_estimate", None),
     )  # fmt: skip
 
 
@@ -253,10 +404,9 @@ def get_task(name: str, where: str = "<config>") -> Task:
     if task.func is None:
         resolved = _resolve_ref(name, task.ref, where)
         if resolved.ref is not None:  # keep the lazy entry lazy in the registry
-            return Task(
-                name, resolved.func, task.ref, resolved.defaults, resolved.description,
-                resolved.preload,
-            )  # fmt: skip
+            from dataclasses import replace
+
+            return replace(resolved, name=name, ref=task.ref)
         return resolved
     return task
 
@@ -421,6 +571,8 @@ def parse_config(data: Mapping, source: str = "<config>", base_dir: Path | None 
             canonical_json(value)
         except (TypeError, ValueError) as exc:
             raise LctInputError(f"{where}: not JSON data ({exc})") from None
+        if task.params is not None:
+            task.params[name].check(where, value)
 
     for name, value in fixed.items():
         check_param("fixed", name, value)
@@ -451,9 +603,91 @@ def parse_config(data: Mapping, source: str = "<config>", base_dir: Path | None 
     desc = data.get("description", "")
     if not isinstance(desc, str):
         raise LctInputError(f"{source}: key 'description' must be a string")
-    return SweepConfig(
+    config = SweepConfig(
         source, task, dict(fixed), axes, int(seed), int(replicates), out, tuple(imports), dict(data)
     )
+    if task.check is not None:
+        _check_points(config)
+    return config
+
+
+def _check_run(task: Task, params: dict) -> str | None:
+    """The message of the task's check for one run's full parameters, or None if valid."""
+    try:
+        task.check(params)
+    except (LctInputError, TypeError, ValueError, KeyError) as exc:
+        return str(exc)
+    return None
+
+
+def _check_points(config: SweepConfig) -> None:
+    """Every grid point through the task's check (:attr:`Task.check`), naming the key at
+    fault: the one whose value, put back to its default, makes the point valid."""
+    task = config.task
+    defaults = dict(task.defaults or {})
+    names = list(config.grid)
+    seen: set[str] = set()
+    for values in itertools.product(*(config.grid[n] for n in names)):
+        given = {**config.fixed, **dict(zip(names, values, strict=True))}
+        params = {**defaults, **given}
+        msg = _check_run(task, params)
+        if msg is None:
+            continue
+        for key, value in given.items():
+            if key in defaults and _check_run(task, {**params, key: defaults[key]}) is None:
+                section = "grid" if key in config.grid else "fixed"
+                raise LctInputError(
+                    f"{config.source}: key '{section}.{key}' = {canonical_json(value)}: {msg}"
+                )
+        point = canonical_json(given)
+        if point not in seen:
+            raise LctInputError(f"{config.source}: the run with {point}: {msg}")
+        seen.add(point)
+
+
+#: Memory of one expanded run (its Run record, parameters and key), measured ~0.6 kB.
+_RUN_BYTES = 1000.0
+
+
+def estimate_sweep(config: SweepConfig, workers: int = 1, recorded: Iterable[Mapping] = ()):
+    """Memory and time of a sweep's runs not yet recorded, ``workers`` at a time.
+
+    The task's per-run estimate (:attr:`Task.estimate`; none: only the memory of the run
+    list) of every grid point, times its replicates still to do (``recorded``: the
+    output's records), added up with :func:`lctgames.budget.total`.  Grid points are
+    visited, not runs, so a billion replicates are estimated without listing them.
+
+    Returns
+    -------
+    lctgames.budget.Estimate
+    """
+    from lctgames import budget
+
+    done: dict[str, int] = {}
+    for rec in recorded:
+        key = canonical_json(rec.get("params", {}))
+        done[key] = done.get(key, 0) + 1
+    defaults = dict(config.task.defaults or {})
+    names = list(config.grid)
+    seconds, biggest, todo = 0.0, [], 0.0
+    p = max(1, int(workers))
+    for values in itertools.product(*(config.grid[n] for n in names)):
+        params = {**config.fixed, **dict(zip(names, values, strict=True))}
+        left = max(0, config.replicates - done.get(canonical_json(params), 0))
+        if not left:
+            continue
+        todo += left
+        if config.task.estimate is not None:
+            one = config.task.estimate({**defaults, **params})
+            seconds += one.seconds * left
+            biggest = sorted([*biggest, *[one.bytes] * min(left, p)], reverse=True)[:p]
+    what = (
+        f"{config.source}: {config.size} run(s) of task {config.task.name!r}"
+        + (f" ({todo:.0f} to do)" if todo < config.size else "")
+        + (f", {p} at a time" if p > 1 else "")
+    )
+    memory = sum(biggest) + _RUN_BYTES * config.size
+    return budget.Estimate(what, memory, seconds / p, f"{todo:.3g} runs")
 
 
 def load_config(path: str | Path) -> SweepConfig:
@@ -938,6 +1172,9 @@ def run_sweep(
     LctInputError
         No output path, its folder missing, the output holds another task's records or
         is corrupt, another sweep is writing it, or Dask is missing or unreachable.
+    lctgames.budget.BudgetError
+        The runs still to do would need more memory or time than the limits of
+        :mod:`lctgames.budget` allow (for a task with an estimate; nothing is written).
     SweepAborted
         A local worker process died (the finished runs are recorded).
     KeyboardInterrupt
@@ -979,6 +1216,10 @@ def run_sweep(
     else:
         backend = "in-process" if workers == 0 else f"local:{workers}"
 
+    # the runs still to do must fit the limits, before they are listed and before a file
+    # is created or touched
+    recorded = _scan(out.read_bytes(), str(out))[0] if out.is_file() else []
+    estimate_sweep(config, workers or 1, recorded).require()
     runs = expand_runs(config)
     keys = {r.key for r in runs}
     mpath = manifest_path(out)
@@ -1102,17 +1343,61 @@ def run_sweep(
 # ---------------------------------------------------------------------------------------
 # Built-in tasks
 
-SYNTH_GAME_DEFAULTS = {
-    "robots": 10,
-    "trials": 1,
-    "minutes": 20.0,
-    "weight": 1.0,
-    "game": "neg-ei",
-    "gain": "identity",
-    "family": None,
-    "cv": None,
-    "strategy": None,
+
+def _is_list(v) -> bool:
+    return isinstance(v, list)
+
+
+def _family(name: str):
+    from lctgames.synth import Dist
+
+    return Dist(name, 1.0, 0.0)
+
+
+def _gain_spec(text: str):
+    from lctgames.gains import Gain
+
+    return Gain.from_spec(text)
+
+
+#: Parameters of the synth-game task.
+SYNTH_GAME_PARAMS = {
+    "robots": Param(10, Rule(integer=True, low=2)),
+    "trials": Param(1, COUNT),
+    "minutes": Param(20.0, POSITIVE),
+    "weight": Param(1.0, WEIGHT),
+    "game": Param("neg-ei", one_of("neg-ei", "payoff")),
+    "gain": Param("identity", text("a gain (identity, linear:K, power:E, ...)", _gain_spec)),
+    "family": Param(None, text("a distribution family (lctgames.synth.Dist)", _family), True),
+    "cv": Param(None, NON_NEGATIVE, nullable=True),
+    # a list of method probabilities, or one per robot: checked by _synth_setup
+    "strategy": Param(None, _checker("a list of method probabilities", _is_list), True),
 }
+SYNTH_GAME_DEFAULTS = {k: par.default for k, par in SYNTH_GAME_PARAMS.items()}
+
+
+def _synth_setup(params: dict):
+    """The synth-game run's model and horizon (what the task and its check build)."""
+    from dataclasses import replace
+
+    from lctgames.synth import _strategy_matrix, default_model
+
+    model = default_model()
+    if params["family"] is not None:
+        model = replace(model, family=params["family"])
+    if params["cv"] is not None:
+        model = replace(model, cv=float(params["cv"]))
+    if params["strategy"] is not None:
+        _strategy_matrix(params["strategy"], int(params["robots"]), len(model.methods))
+    return model, 60.0 * float(params["minutes"])
+
+
+def _synth_estimate(params: dict):
+    from lctgames import budget
+
+    model, horizon = _synth_setup(params)
+    cycle = float((model.active + model.passive).min())
+    return budget.synthetic_log(params["robots"], params["trials"], horizon, cycle)
 
 
 def _mix(p, methods) -> dict:
@@ -1122,7 +1407,13 @@ def _mix(p, methods) -> dict:
 _GAME_MODULES = ("lctgames.ei", "lctgames.equilibria", "lctgames.lct", "lctgames.synth")
 
 
-@register_task("synth-game", defaults=SYNTH_GAME_DEFAULTS, preload=_GAME_MODULES)
+@register_task(
+    "synth-game",
+    params=SYNTH_GAME_PARAMS,
+    preload=_GAME_MODULES,
+    check=_synth_setup,
+    estimate=_synth_estimate,
+)
 def synth_game_task(params: dict, seed: int) -> dict:
     """Synthetic events -> per-cell EI -> LCT game -> its equilibria and ESS.
 
@@ -1134,24 +1425,15 @@ def synth_game_task(params: dict, seed: int) -> dict:
     total-variation distance from a true ESS to the nearest estimated one (null when
     either set is empty).
     """
-    from dataclasses import replace
-
     from lctgames.ei import cell_stats
     from lctgames.equilibria import nash_equilibria
     from lctgames.games import MatrixGame
     from lctgames.lct import lct_games, reduced_payoff
-    from lctgames.synth import default_model, synthesize
+    from lctgames.synth import synthesize
 
-    model = default_model()
-    if params["family"] is not None:
-        model = replace(model, family=params["family"])
-    if params["cv"] is not None:
-        model = replace(model, cv=float(params["cv"]))
-    if params["game"] not in ("neg-ei", "payoff"):
-        raise LctInputError(
-            f"parameter 'game' must be 'neg-ei' or 'payoff', got {params['game']!r}"
-        )
-    horizon = 60.0 * float(params["minutes"])
+    for key in ("game", "weight"):  # library callers skip parse_config
+        SYNTH_GAME_PARAMS[key].check(f"parameter {key!r}", params[key])
+    model, horizon = _synth_setup(params)
     weight = float(params["weight"])
     log = synthesize(
         model,
@@ -1196,10 +1478,15 @@ def synth_game_task(params: dict, seed: int) -> dict:
     }
 
 
-EQUILIBRIA_RANDOM_DEFAULTS = {"n": 3, "payoffs": "normal"}
+#: Parameters of the equilibria-random task.
+EQUILIBRIA_RANDOM_PARAMS = {
+    "n": Param(3, COUNT),
+    "payoffs": Param("normal", one_of("normal", "uniform", "integers")),
+}
+EQUILIBRIA_RANDOM_DEFAULTS = {k: par.default for k, par in EQUILIBRIA_RANDOM_PARAMS.items()}
 
 
-@register_task("equilibria-random", defaults=EQUILIBRIA_RANDOM_DEFAULTS, preload=_GAME_MODULES)
+@register_task("equilibria-random", params=EQUILIBRIA_RANDOM_PARAMS, preload=_GAME_MODULES)
 def equilibria_random_task(params: dict, seed: int) -> dict:
     """A random symmetric n x n game -> its numbers of equilibria and ESS.
 
@@ -1209,21 +1496,17 @@ def equilibria_random_task(params: dict, seed: int) -> dict:
     from lctgames.equilibria import nash_equilibria
     from lctgames.games import MatrixGame
 
+    for key, par in EQUILIBRIA_RANDOM_PARAMS.items():  # library callers skip parse_config
+        par.check(f"parameter {key!r}", params[key])
     n = params["n"]
-    if not _is_int(n) or n < 1:
-        raise LctInputError(f"parameter 'n' must be an integer >= 1, got {n!r}")
     rng = np.random.default_rng(seed)
     kind = params["payoffs"]
     if kind == "normal":
         A = rng.standard_normal((n, n))
     elif kind == "uniform":
         A = rng.random((n, n))
-    elif kind == "integers":
-        A = rng.integers(-5, 6, (n, n)).astype(float)
     else:
-        raise LctInputError(
-            f"parameter 'payoffs' must be 'normal', 'uniform' or 'integers', got {kind!r}"
-        )
+        A = rng.integers(-5, 6, (n, n)).astype(float)
     eqs = nash_equilibria(MatrixGame.symmetric(A))
     ess = eqs.ess()
     return {

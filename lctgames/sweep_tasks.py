@@ -1,17 +1,41 @@
 """Sweep tasks for the simulators and the population check (registered lazily).
 
 Each task is ``task(params, seed) -> dict`` of JSON-ready results (see
-:mod:`lctgames.sweep`); ``sweep_defaults`` lists the parameters it takes, so a config
-that names an unknown parameter is refused.
+:mod:`lctgames.sweep`).  Its attributes declare, once, what :func:`lctgames.sweep.register_task`
+takes: ``sweep_params`` (the parameters, their defaults and rules: a config naming an
+unknown parameter or a value the rule refuses is rejected when it loads),
+``sweep_check`` (builds a run's configs and selector without running, so a bad
+combination is refused before any run) and ``sweep_estimate`` (memory and time of a run,
+for the limits of :mod:`lctgames.budget`).  The task and its check build the run with the
+same setup function, so the two cannot disagree.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from lctgames.errors import LctInputError
+from lctgames.sweep import Param, one_of, table, text
+from lctgames.validation import COUNT, POSITIVE, PROBABILITY, WEIGHT, Rule
 
 __all__ = ["forage_task", "check_task", "maze_task", "patrol_task", "multiforage_task"]
+
+
+def _forage_setup(params: dict):
+    """The foraging run's config and selector (an ACIM selector still without its table)."""
+    from lctgames.sim.foraging import ForagingConfig
+    from lctgames.sim.selectors import parse_selector
+
+    fuel = params["fuel_limit"]
+    cfg = ForagingConfig(
+        n_agents=params["agents"],
+        methods=params["methods"],
+        minutes=float(params["minutes"]),
+        fuel_limit=math.inf if fuel is None else float(fuel),
+    )
+    return cfg, parse_selector(str(params["selector"]), "forage", methods=cfg.methods)
 
 
 def forage_task(params: dict, seed: int) -> dict:
@@ -22,34 +46,43 @@ def forage_task(params: dict, seed: int) -> dict:
     ACIM table is trained first, with ``acim_trials`` RND trials per group size),
     ``methods``, ``minutes``, ``trials``, ``fuel_limit`` (null = unlimited).
     """
-    import math
+    from lctgames.sim.foraging import simulate, train_acim
+    from lctgames.sim.selectors import AcimSelector
 
-    from lctgames.sim.foraging import ForagingConfig, simulate, train_acim
-    from lctgames.sim.selectors import AcimSelector, parse_selector
-
-    fuel = params["fuel_limit"]
-    cfg = ForagingConfig(
-        n_agents=int(params["agents"]),
-        methods=params["methods"],
-        minutes=float(params["minutes"]),
-        fuel_limit=math.inf if fuel is None else float(fuel),
-    )
+    cfg, sel = _forage_setup(params)
     rng = np.random.default_rng(seed)
-    sel = parse_selector(str(params["selector"]), "forage", methods=cfg.methods)
     if isinstance(sel, AcimSelector):
         sel = sel.with_table(train_acim(cfg, trials=int(params["acim_trials"]), seed=rng))
     return simulate(cfg, sel, trials=int(params["trials"]), seed=rng).summary()
 
 
-forage_task.sweep_defaults = {
-    "agents": 10,
-    "selector": "rnd",
-    "methods": "noise,aggression,repel",
-    "minutes": 20.0,
-    "trials": 1,
-    "fuel_limit": None,
-    "acim_trials": 2,
+def _forage_estimate(params: dict):
+    import inspect
+
+    from lctgames import budget
+    from lctgames.sim.foraging import train_acim
+    from lctgames.sim.selectors import AcimSelector
+
+    cfg, sel = _forage_setup(params)
+    runs = [budget.foraging(cfg.n_agents, params["trials"], cfg.minutes, cfg.dt)]
+    if isinstance(sel, AcimSelector):  # training: RND trials at each of its group sizes
+        sizes = inspect.signature(train_acim).parameters["group_sizes"].default
+        for g in sizes:
+            runs.append(budget.foraging(g, params["acim_trials"], cfg.minutes, cfg.dt))
+    return budget.total(runs, "one forage run")
+
+
+forage_task.sweep_params = {
+    "agents": Param(10, COUNT),
+    "selector": Param("rnd", text("a selector name")),
+    "methods": Param("noise,aggression,repel", text("comma-separated methods")),
+    "minutes": Param(20.0, POSITIVE),
+    "trials": Param(1, COUNT),
+    "fuel_limit": Param(None, POSITIVE, nullable=True),
+    "acim_trials": Param(2, COUNT),
 }
+forage_task.sweep_check = _forage_setup
+forage_task.sweep_estimate = _forage_estimate
 forage_task.sweep_preload = ("lctgames.sim.foraging",)
 # Result lists with one value per trial (lctgames.sweep_summary pools them over trials).
 forage_task.sweep_per_trial = (
@@ -57,17 +90,12 @@ forage_task.sweep_per_trial = (
     "pucks_per_minute", "mean_fuel",
 )  # fmt: skip
 
+_NAMED_GAMES = ("hawk-dove", "coordination", "rps", "prisoners-dilemma")
 
-def check_task(params: dict, seed: int) -> dict:
-    """Population learning on an example game or a JSON game file, with its verdict.
 
-    Parameters: ``game`` (``hawk-dove``, ``coordination``, ``rps``,
-    ``prisoners-dilemma`` or a path to a JSON game file), ``learner`` (``q``,
-    ``erev-roth``, ``fp``, ``sfp``), ``learner_params`` (dict), ``agents``, ``rounds``,
-    ``replicates``.
-    """
+def _check_setup(params: dict):
+    """The check run's game and learner."""
     from lctgames import examples
-    from lctgames.convergence import check
     from lctgames.games import load_game
     from lctgames.learners import make_learner
 
@@ -80,6 +108,20 @@ def check_task(params: dict, seed: int) -> dict:
     g = params["game"]
     game = named[g]() if g in named else load_game(g)
     learner = make_learner(params["learner"], **(params["learner_params"] or {}))
+    return game, learner
+
+
+def check_task(params: dict, seed: int) -> dict:
+    """Population learning on an example game or a JSON game file, with its verdict.
+
+    Parameters: ``game`` (``hawk-dove``, ``coordination``, ``rps``,
+    ``prisoners-dilemma`` or a path to a JSON game file), ``learner`` (``q``,
+    ``erev-roth``, ``fp``, ``sfp``), ``learner_params`` (dict), ``agents``, ``rounds``,
+    ``replicates``.
+    """
+    from lctgames.convergence import check
+
+    game, learner = _check_setup(params)
     res, _, _ = check(
         game,
         learner,
@@ -97,14 +139,40 @@ def check_task(params: dict, seed: int) -> dict:
     }
 
 
-check_task.sweep_defaults = {
-    "game": "hawk-dove",
-    "learner": "q",
-    "learner_params": None,
-    "agents": 1000,
-    "rounds": 2000,
-    "replicates": 1,
+def _check_estimate(params: dict):
+    from lctgames import budget
+
+    game, _ = _check_setup(params)
+    m = game.A.shape[0]
+    return budget.matching(params["agents"], params["rounds"], params["replicates"], m)
+
+
+check_task.sweep_params = {
+    "game": Param("hawk-dove", text(f"one of {', '.join(_NAMED_GAMES)} or a JSON game file")),
+    "learner": Param("q", one_of("q", "erev-roth", "fp", "sfp")),
+    "learner_params": Param(None, table, nullable=True),
+    "agents": Param(1000, Rule(integer=True, low=2)),
+    "rounds": Param(2000, COUNT),
+    "replicates": Param(1, COUNT),
 }
+check_task.sweep_check = _check_setup
+check_task.sweep_estimate = _check_estimate
+
+
+def _maze_setup(params: dict):
+    """The maze run's config and selector."""
+    from lctgames.sim.maze import MazeConfig
+    from lctgames.sim.selectors import parse_selector
+
+    cfg = MazeConfig(params["map"], params["agents"], params["steps"])
+    sel = parse_selector(
+        params["selector"],
+        "maze",
+        methods=cfg.labels,
+        gamma=params["gamma"],
+        weight=params["weight"],
+    )
+    return cfg, sel
 
 
 def maze_task(params: dict, seed: int) -> dict:
@@ -114,33 +182,33 @@ def maze_task(params: dict, seed: int) -> dict:
     Parameters: ``map`` (``two`` or ``five``), ``agents``, ``steps``, ``selector``
     (``ssl``, ``msl1``, ``msl2``, ``rnd`` or a method), ``gamma``, ``weight``, ``trials``.
     """
-    from lctgames.sim.maze import MazeConfig, simulate_maze
-    from lctgames.sim.selectors import parse_selector
+    from lctgames.sim.maze import simulate_maze
 
     try:
-        cfg = MazeConfig(params["map"], int(params["agents"]), int(params["steps"]))
-        sel = parse_selector(
-            params["selector"],
-            "maze",
-            methods=cfg.labels,
-            gamma=float(params["gamma"]),
-            weight=float(params["weight"]),
-        )
+        cfg, sel = _maze_setup(params)
     except (TypeError, ValueError) as exc:
         raise LctInputError(f"maze task: {exc}") from None
     return simulate_maze(cfg, sel, trials=int(params["trials"]), seed=seed).summary()
 
 
-maze_task.sweep_defaults = {
-    "map": "two",
-    "agents": 10,
-    "steps": 1000,
-    "selector": "msl1",
-    "gamma": 1.0,
-    "weight": 1.0,
-    "trials": 1,
+def _maze_estimate(params: dict):
+    from lctgames import budget
+
+    return budget.maze(params["agents"], params["trials"], params["steps"], False)
+
+
+maze_task.sweep_params = {
+    "map": Param("two", text("a built-in map (two, five) or a map as text")),
+    "agents": Param(10, COUNT),
+    "steps": Param(1000, COUNT),
+    "selector": Param("msl1", text("a selector name")),
+    "gamma": Param(1.0, PROBABILITY),
+    "weight": Param(1.0, WEIGHT),
+    "trials": Param(1, COUNT),
 }
 maze_task.sweep_per_trial = ("goals", "conflicts")
+maze_task.sweep_check = _maze_setup
+maze_task.sweep_estimate = _maze_estimate
 
 
 def patrol_task(params: dict, seed: int) -> dict:

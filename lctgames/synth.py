@@ -22,7 +22,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lctgames import budget
+from lctgames.errors import LctInputError
 from lctgames.events import EventLog, reciprocal_pairs
+from lctgames.validation import COUNT, POSITIVE, Rule
 
 __all__ = ["Dist", "SynthModel", "synthesize", "default_model"]
 
@@ -50,13 +53,13 @@ class Dist:
 
     def __post_init__(self):
         if self.family not in _FAMILIES:
-            raise ValueError(f"family must be one of {_FAMILIES}, got {self.family!r}")
+            raise LctInputError(f"family must be one of {_FAMILIES}, got {self.family!r}")
         if not (np.isfinite(self.mean) and self.mean >= 0):
-            raise ValueError(f"mean must be a finite number >= 0, got {self.mean!r}")
+            raise LctInputError(f"mean must be a finite number >= 0, got {self.mean!r}")
         if not (np.isfinite(self.cv) and self.cv >= 0):
-            raise ValueError(f"cv must be a finite number >= 0, got {self.cv!r}")
+            raise LctInputError(f"cv must be a finite number >= 0, got {self.cv!r}")
         if self.family == "uniform" and self.cv > 1 / np.sqrt(3):
-            raise ValueError(f"a uniform distribution needs cv <= 0.577, got {self.cv}")
+            raise LctInputError(f"a uniform distribution needs cv <= 0.577, got {self.cv}")
 
     def sample(self, rng: np.random.Generator, mean_scale: np.ndarray) -> np.ndarray:
         """Draws with means ``self.mean * mean_scale`` (one per entry)."""
@@ -104,13 +107,13 @@ class SynthModel:
         for name in ("active", "passive", "cost"):
             arr = np.array(getattr(self, name), dtype=float)
             if arr.shape != (n, n):
-                raise ValueError(f"{name} must have shape ({n}, {n}), got {arr.shape}")
+                raise LctInputError(f"{name} must have shape ({n}, {n}), got {arr.shape}")
             if not np.all(np.isfinite(arr)) or np.any(arr < 0):
-                raise ValueError(f"{name} means must be finite and >= 0")
+                raise LctInputError(f"{name} means must be finite and >= 0")
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
         if np.any(self.active + self.passive <= 0):
-            raise ValueError("every cell needs a positive mean cycle (active + passive)")
+            raise LctInputError("every cell needs a positive mean cycle (active + passive)")
         Dist(self.family, 1.0, self.cv)  # validates family and cv
 
     def true_ei(self, weight: float = 1.0) -> np.ndarray:
@@ -140,11 +143,11 @@ def _strategy_matrix(strategy, n_robots: int, n_methods: int) -> np.ndarray:
     if s.ndim == 1:
         s = np.broadcast_to(s, (n_robots, n_methods)).copy()
     if s.shape != (n_robots, n_methods):
-        raise ValueError(
+        raise LctInputError(
             f"strategy must have shape ({n_methods},) or ({n_robots}, {n_methods}), got {s.shape}"
         )
     if not np.all(np.isfinite(s)) or np.any(s < 0) or np.any(np.abs(s.sum(axis=1) - 1) > 1e-9):
-        raise ValueError("each strategy must be a probability vector over the methods")
+        raise LctInputError("each strategy must be a probability vector over the methods")
     return s
 
 
@@ -180,15 +183,13 @@ def synthesize(
         With ``opponent``, ``opponent_method``, ``horizon`` and ``group_size``.
     """
     model = default_model() if model is None else model
-    if int(robots) != robots or robots < 2:
-        raise ValueError(f"robots must be an integer >= 2, got {robots!r}")
-    if int(trials) != trials or trials < 1:
-        raise ValueError(f"trials must be an integer >= 1, got {trials!r}")
-    if not (np.isfinite(horizon) and horizon > 0):
-        raise ValueError(f"horizon must be a positive number, got {horizon!r}")
+    robots = Rule(integer=True, low=2).check("robots", robots)
+    trials = COUNT.check("trials", trials)
+    horizon = POSITIVE.check("horizon", horizon)
+    shortest = float((model.active + model.passive).min())
+    budget.synthetic_log(robots, trials, horizon, shortest).require()
     rng = np.random.default_rng(seed)
     n = len(model.methods)
-    robots, trials = int(robots), int(trials)
     cum = np.cumsum(_strategy_matrix(strategy, robots, n), axis=1)
     dist = Dist(model.family, 1.0, model.cv)
 
@@ -236,7 +237,7 @@ def synthesize(
     )
     if np.any(counts == 0):
         b = int(np.flatnonzero(counts == 0)[0])
-        raise ValueError(
+        raise LctInputError(
             f"horizon {horizon:g} is too short: robot r{b % robots} of trial {b // robots} had "
             "no complete conflict; use a longer horizon"
         )

@@ -74,16 +74,18 @@ def demo_events(args):
             default_demo_events(seed=args.seed),
             "foraging simulation, 10 robots, random method per conflict",
         )
-    from lctgames.synth import synthesize
+    from lctgames import budget
+    from lctgames.synth import default_model, synthesize
 
     robots, trials, minutes = (
         given[flag] if given[flag] is not None else default
         for flag, _, default, _, _ in SYNTHETIC_OPTIONS
     )
-    try:
-        log = synthesize(robots=robots, trials=trials, horizon=minutes * 60, seed=args.seed)
-    except ValueError as exc:
-        raise LctInputError(str(exc)) from None
+    model = default_model()
+    names = {"robots": "--robots", "trials": "--trials", "horizon": "horizon (s)"}
+    cycle = float((model.active + model.passive).min())
+    budget.synthetic_log(robots, trials, minutes * 60, cycle, names).require()
+    log = synthesize(model, robots=robots, trials=trials, horizon=minutes * 60, seed=args.seed)
     return log, (f"synthetic model, {robots} robots x {minutes:g} min")
 
 

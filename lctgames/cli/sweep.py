@@ -4,21 +4,10 @@ from __future__ import annotations
 
 import json
 
+from lctgames.cli import types
 from lctgames.errors import LctInputError
 
 HELP = "run a parameter sweep (grid of task runs) from a JSON/TOML config, resumably"
-
-
-def _workers(text: str) -> int:
-    import argparse
-
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
-    if n < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {n}")
-    return n
 
 
 EPILOG = """\
@@ -52,6 +41,12 @@ def _task_lines() -> str:
     return "\n".join(lines)
 
 
+def _cpus() -> int:
+    import os
+
+    return os.cpu_count() or 1
+
+
 def register(sub) -> None:
     import argparse
 
@@ -79,7 +74,7 @@ def register(sub) -> None:
     p.add_argument(
         "--workers",
         "-j",
-        type=_workers,
+        type=types.non_negative_int,
         default=None,
         metavar="N",
         help="local worker processes (default: the number of CPUs; 0 = in this process)",
@@ -103,24 +98,30 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _dry_run(config, out) -> int:
+def _dry_run(config, out, workers) -> int:
     from pathlib import Path
 
-    from lctgames.sweep import _scan, expand_runs
+    from lctgames import budget
+    from lctgames.sweep import _RUN_BYTES, _scan, estimate_sweep, expand_runs, record_key
 
-    runs = expand_runs(config)
-    done = set()
+    records = []
     if out is not None and Path(out).exists():
-        from lctgames.sweep import record_key
-
-        records, _, truncated = _scan(Path(out).read_bytes(), str(out))
-        done = {record_key(r) for r in records}
+        records = _scan(Path(out).read_bytes(), str(out))[0]
+    est = estimate_sweep(config, workers or 1, records)
+    budget.Estimate(est.what, _RUN_BYTES * config.size, 0.0).require()  # the listing must fit
+    runs = expand_runs(config)
+    done = {record_key(r) for r in records}
     axes = " x ".join(f"{k}({len(v)})" for k, v in config.grid.items()) or "no axes"
     print(
         f"task {config.task.name}: {config.points} grid points [{axes}] x "
         f"{config.replicates} replicates = {len(runs)} runs, base seed {config.base_seed}"
     )
     print(f"output: {out if out is not None else '(none: set out or --out)'}")
+    if config.task.estimate is not None:
+        print(
+            f"estimate of the runs to do: about {budget.format_bytes(est.bytes)} of memory, "
+            f"{budget.format_seconds(est.seconds)} with {workers or 1} worker(s)"
+        )
     print(f"{'run':>5} {'rep':>3} {'seed':>20}  status   params")
     n_done = 0
     for r in runs:
@@ -146,7 +147,7 @@ def run(args) -> int:
     config = load_config(args.config)
     out = Path(args.out) if args.out else config.out
     if args.dry_run:
-        return _dry_run(config, out)
+        return _dry_run(config, out, args.workers if args.workers is not None else _cpus())
     if out is not None:
         from lctgames.outputs import JSONL_SUFFIXES, plan_outputs
         from lctgames.sweep import manifest_path
