@@ -53,6 +53,7 @@ __all__ = [
     "foraging",
     "maze",
     "paths",
+    "patrol",
     "tree_paths",
     "tree_nodes",
     "synthetic_log",
@@ -334,6 +335,31 @@ def maze(
     memory = (150 * N * T * S if record_events else 0.0) + 64 * N * T * 100
     what = _describe({"agents": agents, "trials": trials, "steps": steps}, names)
     return Estimate(what, memory, seconds, f"{N * T * S:.3g} agent-steps")
+
+
+def patrol(
+    agents: int,
+    trials: int,
+    episodes: int,
+    max_episode_steps: int,
+    record_events: bool = True,
+    names: Mapping[str, str] | None = None,
+) -> Estimate:
+    """Grid-patrol trials (:func:`lctgames.sim.patrol.simulate_patrol`), at most
+    ``E·S`` steps (episodes times the step cap; measured episodes end after a tenth of
+    the default cap).  Time: ``E·S·(1.5e-3 s + 1.2e-5 s·N·T)`` (measured 1.6-4 ms per
+    step for 5-50 trials of 4 agents).  Memory: 100 kB per agent-trial of learning state
+    (measured 65 kB) and, with events, 2 bytes per agent-step at the cap (measured 0.001
+    events of 150 bytes per agent-step)."""
+    N, T, E, S = _n(agents), _n(trials), _n(episodes), _n(max_episode_steps)
+    seconds = E * S * (1.5e-3 + 1.2e-5 * N * T)
+    memory = (2 * N * T * E * S if record_events else 0.0) + 1e5 * N * T
+    what = _describe(
+        {"agents": agents, "trials": trials, "episodes": episodes,
+         "max_episode_steps": max_episode_steps},
+        names,
+    )  # fmt: skip
+    return Estimate(what, memory, seconds, f"up to {E * S * N * T:.3g} agent-steps")
 
 
 def paths(

@@ -37,8 +37,16 @@ from pathlib import Path
 import numpy as np
 
 from lctgames.errors import LctInputError
-from lctgames.learners import LEARNERS, make_learner
-from lctgames.validation import check_nonnegative, check_unit
+from lctgames.learners import LEARNERS, PARAMETER_RULES, make_learner
+from lctgames.sweep import Param, list_of, one_of
+from lctgames.validation import (
+    COUNT,
+    NON_NEGATIVE,
+    SHARE,
+    Rule,
+    check_nonnegative,
+    check_unit,
+)
 
 __all__ = [
     "MAP_TASK",
@@ -321,11 +329,8 @@ def map_task(params: dict, seed: int) -> dict:
     from lctgames.matching import MatrixRewards
     from lctgames.restpoints import predict
 
-    game = _task_game(params["game"])
-    learner = make_learner(params["learner"], **{k: params[k] for k in _LEARNER_FIELDS})
+    game, learner, rounds = _map_setup(params)
     frac = float(params["conflict_fraction"])
-    rounds = params["rounds"]
-    rounds = auto_rounds(learner, game.shape[0], frac) if rounds == "auto" else int(rounds)
     rewards = MatrixRewards(game.A, noise_sd=float(params["noise"]))
     init = params["init_mix"]
     pred = predict(game, learner, rewards=rewards, init_mix=init, seed=seed)
@@ -357,18 +362,56 @@ def map_task(params: dict, seed: int) -> dict:
     }
 
 
-map_task.sweep_defaults = {
-    "game": None,
-    "learner": "q",
-    **dict.fromkeys(_LEARNER_FIELDS),
-    "agents": 1000,
-    "rounds": "auto",
-    "replicates": 4,
-    "conflict_fraction": 1.0,
-    "noise": 0.0,
-    "init_mix": None,
-    "tol": None,
+def _map_setup(params: dict):
+    """A point's game, learner and rounds (what the task and its check build)."""
+    game = _task_game(params["game"])
+    learner = make_learner(params["learner"], **{k: params[k] for k in _LEARNER_FIELDS})
+    rounds = params["rounds"]
+    if rounds == "auto":
+        rounds = auto_rounds(learner, game.shape[0], float(params["conflict_fraction"]))
+    return game, learner, int(rounds)
+
+
+def _map_estimate(params: dict):
+    from lctgames import budget
+    from lctgames.restpoints import prediction_estimate
+
+    game, learner, rounds = _map_setup(params)
+    m = game.shape[0]
+    run = budget.matching(params["agents"], rounds, params["replicates"], m)
+    return budget.total([run, prediction_estimate(learner, m)], "one map point")
+
+
+def _game_spec(name, value):
+    if not isinstance(value, str | dict):
+        raise LctInputError(f"{name} must be a JSON game file or a game table, got {value!r:.60}")
+
+
+def _rounds_spec(name, value):
+    if value != "auto":
+        COUNT.check(name, value)
+
+
+_game_spec.what = "a JSON game file or a game table"
+_rounds_spec.what = "an integer >= 1 or 'auto'"
+_CHOICE = one_of("epsilon", "boltzmann")
+map_task.sweep_params = {
+    "game": Param(None, _game_spec),
+    "learner": Param("q", one_of(*LEARNERS)),
+    **{
+        k: Param(None, _CHOICE if k == "choice" else PARAMETER_RULES[k], nullable=True)
+        for k in _LEARNER_FIELDS
+    },
+    "agents": Param(1000, Rule(integer=True, low=2)),
+    "rounds": Param("auto", _rounds_spec),
+    "replicates": Param(4, COUNT),
+    "conflict_fraction": Param(1.0, SHARE),
+    "noise": Param(0.0, NON_NEGATIVE),
+    "init_mix": Param(None, list_of(NON_NEGATIVE), nullable=True),
+    "tol": Param(None, Rule(low=0.0, high=1.0, low_open=True, high_open=True), nullable=True),
 }
+map_task.sweep_check = _map_setup
+map_task.sweep_estimate = _map_estimate
 map_task.sweep_preload = ("lctgames.convergence", "lctgames.restpoints")
 
 

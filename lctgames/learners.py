@@ -54,7 +54,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from lctgames.errors import LctInputError
-from lctgames.validation import check_positive, check_unit
+from lctgames.validation import LEARNING_RATE, POSITIVE, PROBABILITY, Rule
 
 __all__ = [
     "init_q",
@@ -270,13 +270,26 @@ class Context(NamedTuple):
     rows: np.ndarray | None = None
 
 
+#: The values each learner parameter takes, in one place: the learners check their
+#: parameters with these rules, and so do ``lctgames check``/``map`` options and sweep
+#: configs.  ρ = 0 would never learn; φ = 1 would forget everything at once.
+PARAMETER_RULES = {
+    "rho": LEARNING_RATE,
+    "gamma": PROBABILITY,
+    "beta": PROBABILITY,
+    "temperature": POSITIVE,
+    "s0": POSITIVE,
+    "shift": POSITIVE,
+    "phi": Rule(low=0.0, high=1.0, high_open=True),
+    "w0": POSITIVE,
+}
+
+
 def _set_floats(obj, *names) -> None:
-    """Store numeric parameters as floats (an int ``s0`` must not make int state)."""
+    """Check numeric parameters (:data:`PARAMETER_RULES`) and store them as floats (an
+    int ``s0`` must not make int state)."""
     for n in names:
-        try:
-            object.__setattr__(obj, n, float(getattr(obj, n)))
-        except (TypeError, ValueError):
-            raise LctInputError(f"{n} must be a number, got {getattr(obj, n)!r}") from None
+        object.__setattr__(obj, n, PARAMETER_RULES[n].check(n, getattr(obj, n)))
 
 
 def _favoured(init_mix, shape, rng) -> np.ndarray:
@@ -368,10 +381,6 @@ class QLearner:
 
     def __post_init__(self) -> None:
         _set_floats(self, "rho", "gamma", "beta", "temperature")
-        check_unit("rho", self.rho, open_low=True)
-        check_unit("gamma", self.gamma)
-        check_unit("beta", self.beta)
-        check_positive("temperature", self.temperature)
         if self.choice not in ("epsilon", "boltzmann"):
             raise LctInputError(f"choice must be 'epsilon' or 'boltzmann', got {self.choice!r}")
 
@@ -480,11 +489,6 @@ class ErevRoth:
 
     def __post_init__(self) -> None:
         _set_floats(self, "s0", "shift", "phi")
-        check_positive("s0", self.s0)
-        check_positive("shift", self.shift)
-        check_unit("phi", self.phi)
-        if self.phi >= 1.0:
-            raise LctInputError(f"phi must be below 1, got {self.phi}")
 
     @property
     def params(self) -> dict[str, float | str]:
@@ -604,8 +608,6 @@ class FictitiousPlay:
 
     def __post_init__(self) -> None:
         _set_floats(self, "w0", "beta")
-        check_positive("w0", self.w0)
-        check_unit("beta", self.beta)
 
     @property
     def params(self) -> dict[str, float | str]:
@@ -674,7 +676,6 @@ class StochasticFictitiousPlay(FictitiousPlay):
     def __post_init__(self) -> None:
         super().__post_init__()
         _set_floats(self, "temperature")
-        check_positive("temperature", self.temperature)
 
     @property
     def params(self) -> dict[str, float | str]:

@@ -57,6 +57,7 @@ from dataclasses import asdict, dataclass, field, replace
 import numpy as np
 from scipy import optimize, stats
 
+from lctgames import budget
 from lctgames.dynamics import logit_rhs, replicator_rhs, rest_point
 from lctgames.equilibria import _tangent_basis, tangent_definiteness
 from lctgames.errors import LctInputError
@@ -290,6 +291,27 @@ def _nearest(candidates, x, tol: float, stable_only: bool = True):
         if d < best_d:
             best, best_d = i, d
     return best if best_d <= tol else None
+
+
+def _response_estimate(name: str, learners: int, rounds: int, m: int):
+    est = budget.matching(learners, rounds, 1, m)  # its time; it keeps no per-round record
+    return budget.Estimate(
+        f"the frozen-mix response of {name} ({learners} learners, {float(rounds):.3g} rounds:"
+        " the settling run grows like 1/(rho*beta); lctgames check skips it with "
+        "--no-predict)",
+        budget.matching(learners, 1, 1, m).bytes,
+        est.seconds,
+        est.work,
+    )
+
+
+def prediction_estimate(learner, m: int):
+    """A lower bound of the work of :func:`predict` for a constant-step learner: one
+    frozen-mix response of 64 learners over its settling run and three times it for
+    burn-in (:func:`frozen_mix_response`'s defaults), as a
+    :class:`lctgames.budget.Estimate` (negligible for 1/t-step learners)."""
+    run = max(100, settling_rounds(learner, m)[1])
+    return _response_estimate(getattr(learner, "name", ""), 64, 4 * run, m)
 
 
 def settling_rounds(learner, m: int) -> tuple[int, int]:
@@ -849,6 +871,8 @@ def frozen_mix_response(
     burn = 3 * run if burn is None else int(burn)
     if rounds < 1 or burn < 0:
         raise LctInputError("rounds must be >= 1 and burn >= 0")
+    # a tiny step size needs a settling run of ~M / (rho beta) rounds: size it first
+    _response_estimate(learner.name, P * B * n, rounds + burn, m).require()
     rewards = MatrixRewards(A) if rewards is None else rewards
     rule = RewardRule.coerce(reward_rule)
     if not rule.static:

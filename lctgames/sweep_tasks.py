@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from lctgames.errors import LctInputError
-from lctgames.sweep import Param, one_of, table, text
+from lctgames.sweep import Param, flag, one_of, table, text
 from lctgames.validation import COUNT, POSITIVE, PROBABILITY, WEIGHT, Rule
 
 __all__ = ["forage_task", "check_task", "maze_task", "patrol_task", "multiforage_task"]
@@ -211,6 +211,28 @@ maze_task.sweep_check = _maze_setup
 maze_task.sweep_estimate = _maze_estimate
 
 
+def _patrol_setup(params: dict):
+    """The patrol run's config and selector."""
+    from lctgames.sim.patrol import PatrolConfig
+    from lctgames.sim.selectors import parse_selector
+
+    cfg = PatrolConfig(
+        params["map"],
+        params["agents"],
+        params["episodes"],
+        methods=params["methods"],
+        multiplier=params["multiplier"],
+        gamma=params["gamma"],
+        epsilon=params["epsilon"],
+        incremental=params["incremental"],
+        share=params["share"],
+        battery=params["battery"],
+        max_episode_steps=params["max_episode_steps"],
+    )
+    sel = parse_selector(params["selector"], "patrol", methods=cfg.labels, weight=params["weight"])
+    return cfg, sel
+
+
 def patrol_task(params: dict, seed: int) -> dict:
     """Grid patrol trials (Hernández et al. 2012): the summary of
     :meth:`PatrolResult.summary` (steps to eat all dots per episode, idleness, division of
@@ -222,48 +244,40 @@ def patrol_task(params: dict, seed: int) -> dict:
     (null = the default cap), ``methods``, ``selector`` (``ei``, ``msl1``, ``msl2``,
     ``rnd`` or a method), ``weight`` (EI cost weight), ``trials``.
     """
-    from lctgames.sim.patrol import PatrolConfig, simulate_patrol
-    from lctgames.sim.selectors import parse_selector
+    from lctgames.sim.patrol import simulate_patrol
 
-    battery, cap = params["battery"], params["max_episode_steps"]
     try:
-        cfg = PatrolConfig(
-            params["map"],
-            int(params["agents"]),
-            int(params["episodes"]),
-            methods=params["methods"],
-            multiplier=float(params["multiplier"]),
-            gamma=float(params["gamma"]),
-            epsilon=float(params["epsilon"]),
-            incremental=str(params["incremental"]),
-            share=bool(params["share"]),
-            battery=None if battery is None else int(battery),
-            max_episode_steps=None if cap is None else int(cap),
-        )
-        sel = parse_selector(
-            params["selector"], "patrol", methods=cfg.labels, weight=float(params["weight"])
-        )
+        cfg, sel = _patrol_setup(params)
     except (TypeError, ValueError) as exc:
         raise LctInputError(f"patrol task: {exc}") from None
     return simulate_patrol(cfg, sel, trials=int(params["trials"]), seed=seed).summary()
 
 
-patrol_task.sweep_defaults = {
-    "map": "A",
-    "agents": 4,
-    "episodes": 5,
-    "multiplier": 100.0,
-    "gamma": 0.1,
-    "epsilon": 0.0,
-    "incremental": "streak",
-    "share": True,
-    "battery": None,
-    "max_episode_steps": None,
-    "methods": "wait:4,back:4,swap:3",
-    "selector": "ei",
-    "weight": 1.0,
-    "trials": 1,
+def _patrol_estimate(params: dict):
+    from lctgames import budget
+
+    cfg, _ = _patrol_setup(params)
+    return budget.patrol(cfg.n_agents, params["trials"], cfg.episodes, cfg.max_episode_steps, False)
+
+
+patrol_task.sweep_params = {
+    "map": Param("A", text("a built-in map (A, B) or a map as text")),
+    "agents": Param(4, COUNT),
+    "episodes": Param(5, COUNT),
+    "multiplier": Param(100.0, POSITIVE),
+    "gamma": Param(0.1, PROBABILITY),
+    "epsilon": Param(0.0, PROBABILITY),
+    "incremental": Param("streak", text("an incremental-reward rule (PatrolConfig)")),
+    "share": Param(True, flag),
+    "battery": Param(None, COUNT, nullable=True),
+    "max_episode_steps": Param(None, COUNT, nullable=True),
+    "methods": Param("wait:4,back:4,swap:3", text("comma-separated methods")),
+    "selector": Param("ei", text("a selector name")),
+    "weight": Param(1.0, WEIGHT),
+    "trials": Param(1, COUNT),
 }
+patrol_task.sweep_check = _patrol_setup
+patrol_task.sweep_estimate = _patrol_estimate
 patrol_task.sweep_preload = ("lctgames.sim.patrol",)
 patrol_task.sweep_per_trial = (
     "episode_steps", "complete", "idleness_mean", "idleness_worst", "overlap", "exclusive",

@@ -98,11 +98,13 @@ def test_valid_parameters_follow_the_learner():
 
 
 def test_values_out_of_range_and_conflicts_are_refused():
-    with pytest.raises(LctInputError, match=r"--vary rho=0.5:1.5:3: rho must be in \(0, 1\]"):
+    with pytest.raises(
+        LctInputError, match=r"--vary rho=0.5:1.5:3: rho must be a number in \(0, 1\]"
+    ):
         validate_axes([parse_axis("rho=0.5:1.5:3")], "q")
     with pytest.raises(LctInputError, match="agents must be an integer >= 2, got 10.5"):
         validate_axes([parse_axis("agents=10.5,20")], "q")
-    with pytest.raises(LctInputError, match="conflict_fraction must be in"):
+    with pytest.raises(LctInputError, match="conflict_fraction must be a number in"):
         validate_axes([parse_axis("conflict_fraction=0:1:3")], "q")
     with pytest.raises(LctInputError, match="varied twice"):
         validate_axes([parse_axis("rho=0.1,0.2"), parse_axis("rho=0.3,0.4")], "q")
@@ -258,7 +260,7 @@ def test_cli_json_plot_and_resume(cli, hd_file, tmp_path):
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
-        (["--vary", "rho=0:1"], "rho must be in (0, 1], got 0.0"),
+        (["--vary", "rho=0:1"], "rho must be a number in (0, 1], got 0.0"),
         (["--vary", "temperature=0.1,1"], "valid: rho, gamma, beta, agents"),
         (["--vary", "rho=0.1,0.2", "--rho", "0.3"], "also has a fixed value (--rho)"),
         (["--vary", "agents=10,20", "--agents", "30"], "also has a fixed value (--agents)"),

@@ -20,13 +20,16 @@ LEARNER_OPTIONS = ("rho", "gamma", "beta", "choice", "temperature", "s0", "shift
 
 def add_learner_options(p) -> None:
     """The learner-parameter options (``--rho``, ``--beta``, ...; :data:`LEARNER_OPTIONS`),
-    shared with ``lctgames map``."""
+    shared with ``lctgames map``; each takes what the learner takes
+    (:data:`lctgames.learners.PARAMETER_RULES`)."""
+    from lctgames.learners import PARAMETER_RULES as R
+
     lp = p.add_argument_group("learner parameters (defaults: the learner's)")
-    lp.add_argument("--rho", type=types.learning_rate, help="q: learning rate (default 0.1)")
-    lp.add_argument("--gamma", type=types.unit_interval, help="q: discount (default 1)")
+    lp.add_argument("--rho", type=types.option(R["rho"]), help="q: learning rate (default 0.1)")
+    lp.add_argument("--gamma", type=types.option(R["gamma"]), help="q: discount (default 1)")
     lp.add_argument(
         "--beta",
-        type=types.unit_interval,
+        type=types.option(R["beta"]),
         help="q, fp: exploration probability (q default 0.1, fp 0)",
     )
     lp.add_argument(
@@ -34,20 +37,22 @@ def add_learner_options(p) -> None:
     )
     lp.add_argument(
         "--temperature",
-        type=types.positive_float,
+        type=types.option(R["temperature"]),
         help="q (boltzmann), sfp: logit temperature (default 0.1)",
     )
     lp.add_argument(
-        "--s0", type=types.positive_float, help="erev-roth: initial propensity (default 1)"
+        "--s0", type=types.option(R["s0"]), help="erev-roth: initial propensity (default 1)"
     )
     lp.add_argument(
         "--shift",
-        type=types.positive_float,
+        type=types.option(R["shift"]),
         help="erev-roth: reinforcement floor above the lowest reward (default 0.1)",
     )
-    lp.add_argument("--phi", type=types.unit_interval, help="erev-roth: forgetting (default 0)")
     lp.add_argument(
-        "--w0", type=types.positive_float, help="fp, sfp: weight of the initial belief (default 1)"
+        "--phi", type=types.option(R["phi"]), help="erev-roth: forgetting in [0, 1) (default 0)"
+    )
+    lp.add_argument(
+        "--w0", type=types.option(R["w0"]), help="fp, sfp: weight of the initial belief (default 1)"
     )
 
 

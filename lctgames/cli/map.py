@@ -33,7 +33,6 @@ examples:
 
 def register(sub) -> None:
     from lctgames.cli.check import add_learner_options
-    from lctgames.cli.sweep import _workers
 
     p = sub.add_parser(
         "map",
@@ -108,7 +107,11 @@ def register(sub) -> None:
         help="reward noise s.d. (default 0)",
     )
     r.add_argument(
-        "--init-mix", default=None, metavar="P1,P2,...", help="starting mix (default: random)"
+        "--init-mix",
+        type=types.number_list(types.NON_NEGATIVE, what="shares"),
+        default=None,
+        metavar="P1,P2,...",
+        help="starting mix (default: random)",
     )
     r.add_argument(
         "--tol",
@@ -130,7 +133,7 @@ def register(sub) -> None:
     o.add_argument(
         "--workers",
         "-j",
-        type=_workers,
+        type=types.non_negative_int,
         default=None,
         metavar="N",
         help="local worker processes (default: the number of CPUs; 0 = in this process)",

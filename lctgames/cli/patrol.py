@@ -7,6 +7,7 @@ import sys
 import time
 from pathlib import Path
 
+from lctgames import budget
 from lctgames.errors import LctInputError
 
 HELP = (
@@ -28,6 +29,7 @@ DESCRIPTION = (
 
 def register(sub) -> None:
     from lctgames.cli.types import (
+        learning_rate,
         non_negative_float,
         non_negative_int,
         positive_float,
@@ -100,7 +102,7 @@ def register(sub) -> None:
         "(default wait:4,back:4,swap:3)",
     )  # fmt: skip
     c.add_argument("--beta", type=unit_interval, default=0.2, help="EI exploration (default 0.2)")
-    c.add_argument("--rho", type=unit_interval, default=0.8, help="EI learning rate (default 0.8)")
+    c.add_argument("--rho", type=learning_rate, default=0.8, help="EI learning rate (default 0.8)")
     c.add_argument("--ei-gamma", type=unit_interval, default=1.0, help="EI discount (default 1.0)")
     c.add_argument(
         "--weight",
@@ -182,7 +184,7 @@ class _Frames:
 
 
 def run(args) -> int:
-    from lctgames.cli.common import print_json
+    from lctgames.cli.common import as_options, print_json
     from lctgames.events import write_events
     from lctgames.outputs import EVENT_SUFFIXES, plan_outputs
     from lctgames.progress import ProgressBar
@@ -190,21 +192,28 @@ def run(args) -> int:
     from lctgames.sim.selectors import parse_selector
 
     plan_outputs("patrol", inputs={"--map": args.map}, files={"--out": (args.out, EVENT_SUFFIXES)})
-    cfg = PatrolConfig(
-        map=_load_map(args.map),
-        n_agents=args.agents,
-        episodes=args.episodes,
-        methods=args.methods,
-        multiplier=args.multiplier,
-        gamma=args.gamma,
-        epsilon=args.epsilon,
-        incremental=args.incremental,
-        share=args.share,
-        battery=args.battery,
-        reserve=args.reserve,
-        charge_steps=args.charge_steps,
-        max_episode_steps=args.max_episode_steps,
-    )
+    pmap = _load_map(args.map)
+    names = {"n_agents": "--agents"}
+    with as_options(names):
+        cfg = PatrolConfig(
+            map=pmap,
+            n_agents=args.agents,
+            episodes=args.episodes,
+            methods=args.methods,
+            multiplier=args.multiplier,
+            gamma=args.gamma,
+            epsilon=args.epsilon,
+            incremental=args.incremental,
+            share=args.share,
+            battery=args.battery,
+            reserve=args.reserve,
+            charge_steps=args.charge_steps,
+            max_episode_steps=args.max_episode_steps,
+        )
+    opts = budget.options("agents", "trials", "episodes", "max_episode_steps")
+    budget.patrol(
+        cfg.n_agents, args.trials, cfg.episodes, cfg.max_episode_steps, bool(args.out), opts
+    ).require()
     selector = parse_selector(
         args.selector,
         "patrol",

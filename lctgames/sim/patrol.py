@@ -119,6 +119,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lctgames import budget
 from lctgames.errors import LctInputError
 from lctgames.progress import ProgressCallback
 from lctgames.sim.contract import (
@@ -539,6 +540,9 @@ def run_patrol(
     if not isinstance(config, PatrolConfig):
         raise LctInputError(f"config must be a PatrolConfig, got {type(config).__name__}")
     B = check_trials(trials)
+    budget.patrol(
+        config.n_agents, B, config.episodes, config.max_episode_steps, record_events
+    ).require()
     sel = as_selector(selector, "patrol", config.labels)
     trace_steps = _int(trace_steps, "trace_steps", 0)
     if watch is not None:
