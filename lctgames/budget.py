@@ -420,11 +420,12 @@ def bootstrap(
     names: Mapping[str, str] | None = None,
 ) -> Estimate:
     """Bootstrap refits of the density law (:func:`lctgames.density.fit_density`):
-    ``B·S·(2e-3 s + n·2e-6 s)`` for ``S`` series of ``n`` observations, and
-    ``B·S·(3·8)`` bytes of kept parameters plus one resample (``8·n``)."""
+    ``B·S·(2e-3 s + n·2e-6 s)`` for ``S`` series of ``n`` observations in all, and
+    ``16·B·n`` bytes for the resampled indices and means plus ``64·B·S`` of kept
+    parameters."""
     B, n, S = _n(replicates), _n(observations), _n(series)
     seconds = B * S * (2e-3 + n * 2e-6)
-    memory = 24 * B * S + 64 * n
+    memory = 16 * B * n + 64 * B * S
     what = _describe({"bootstrap": replicates}, names) + f" over {series} series"
     return Estimate(what, memory, seconds, f"{B * S:.3g} fits")
 

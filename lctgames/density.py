@@ -51,10 +51,14 @@ from pathlib import Path
 
 import numpy as np
 
+from lctgames import budget
 from lctgames.errors import LctInputError
 from lctgames.io import require_file
 from lctgames.progress import ProgressCallback, part
-from lctgames.validation import concrete_seed
+from lctgames.validation import NON_NEGATIVE_INT, SEED, Rule, concrete_seed
+
+#: A confidence level.
+LEVEL = Rule(low=0.0, high=1.0, low_open=True, high_open=True)
 
 __all__ = [
     "MODEL",
@@ -890,10 +894,8 @@ def fit_density(
         data = density_data(sizes, values, source="<data>", size_field="sizes",
                             value_field="values")  # fmt: skip
     label = series if series is not None else data.series_names[0]
-    if isinstance(bootstrap, bool) or not isinstance(bootstrap, int | np.integer) or bootstrap < 0:
-        raise LctInputError(f"bootstrap must be an integer >= 0, got {bootstrap!r}")
-    if not (isinstance(level, int | float) and 0 < level < 1):
-        raise LctInputError(f"level must be a number in (0, 1), got {level!r}")
+    bootstrap = NON_NEGATIVE_INT.check("bootstrap", bootstrap)
+    level = LEVEL.check("level", level)
     k = 4 if offset else 3
     src = data.source
 
@@ -921,6 +923,7 @@ def fit_density(
                 f"{means[j]:g} is not positive; the model {MODEL} is positive "
                 "(fit an offset for such data)"
             )
+    budget.bootstrap(bootstrap, data.values.size, 1).require()  # B refits of (B, n) resamples
     if bootstrap > 0 and counts.min() < 2:
         j = int(np.argmin(counts))
         raise LctInputError(
@@ -1069,10 +1072,10 @@ def fit_density_series(
     """
     from lctgames.sweep import run_seed
 
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise LctInputError(f"seed must be an integer >= 0, got {seed!r}")
-    out = {}
+    seed = SEED.check("seed", seed)
     names = data.series_names
+    budget.bootstrap(bootstrap, len(data), len(names)).require()
+    out = {}
     for i, name in enumerate(names):
         fit = fit_density(
             data.select(name), offset=offset, bootstrap=bootstrap, level=level,

@@ -92,6 +92,8 @@ __all__ = [
 #: Products of two such numbers (1e200), and sums of the squares of a billion of them,
 #: stay far below the largest double (1.8e308).
 MAX_MAGNITUDE = 1e100
+# Means and sums of values at the bound may round a few ulps above it.
+_LIMIT = MAX_MAGNITUDE * (1 + 1e-9)
 
 #: What a ``seed`` argument accepts (anything :func:`numpy.random.default_rng` takes).
 SeedLike: TypeAlias = (
@@ -134,7 +136,7 @@ def check_number(name: str, value: Any) -> float:
         raise LctInputError(f"{name} must be a number, got {value!r:.60}") from None
     if not math.isfinite(x):
         raise LctInputError(f"{name} must be a finite number, got {value!r}")
-    if abs(x) > MAX_MAGNITUDE:
+    if abs(x) > _LIMIT:
         raise _too_large(name, value)
     return x
 
@@ -153,7 +155,7 @@ def check_magnitudes(name: str, values: Any) -> np.ndarray:
     except (TypeError, ValueError, OverflowError):
         raise LctInputError(f"{name} must hold numbers only") from None
     with np.errstate(invalid="ignore"):
-        bad = ~(np.abs(arr) <= MAX_MAGNITUDE)  # NaN fails the comparison
+        bad = ~(np.abs(arr) <= _LIMIT)  # NaN fails the comparison
     if bad.any():
         idx = tuple(int(i) for i in np.argwhere(bad)[0])
         where = f"{name}[{', '.join(map(str, idx))}]" if idx else name

@@ -558,7 +558,10 @@ def test_cli_reads_sweep_records_with_field_options(cli, tmp_path):
         ("ok", ["--size", "robots"], "no column 'robots'"),
         ("missing", [], "no such file"),
         ("ok", ["--series", "a,b"], "one series column"),
-        ("ok", ["--bootstrap", "-1"], "--bootstrap must be an integer >= 0"),
+        ("ok", ["--bootstrap", "-1"], "--bootstrap: expected an integer >= 0"),
+        ("ok", ["--bootstrap", "1e12"], "--bootstrap 1000000000000 over 1 series: needs about"),
+        ("ok", ["--level", "nan"], "--level: expected a finite number"),
+        ("ok", ["--seed", "-3"], "--seed: expected an integer >= 0"),
     ],
 )
 def test_cli_errors_are_one_line_exit_2(cli, tmp_path, setup, args, message):

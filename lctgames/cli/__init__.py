@@ -103,6 +103,20 @@ def main(argv: list[str] | None = None) -> int:
             msg = f"{exc.filename}: {exc.strerror}"
         print(f"lctgames {args.command}: error: {' '.join(msg.split())}", file=sys.stderr)
         return 2
+    except (MemoryError, OverflowError, FloatingPointError) as exc:
+        # a size or a number beyond what the budgets and the magnitude bound foresaw: still
+        # one line (the budgets of lctgames.budget stop the runs they can estimate)
+        what = (
+            "out of memory"
+            if isinstance(exc, MemoryError)
+            else "a number too large for double precision"
+        )
+        detail = f" ({' '.join(str(exc).split())})" if str(exc) else ""
+        print(
+            f"lctgames {args.command}: error: {what}{detail}; make the input or the run smaller",
+            file=sys.stderr,
+        )
+        return 2
     except BrokenPipeError:
         # The reader went away (``lctgames ... | head``): stop quietly, but say by the
         # status when planned outputs were dropped because the command did not finish.

@@ -5,6 +5,9 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from lctgames import budget
+from lctgames.cli import types
+from lctgames.density import LEVEL
 from lctgames.errors import LctInputError
 
 HELP = "fit the density-performance law a*N^b*exp(c*N) (+d) to results, per selector"
@@ -54,13 +57,18 @@ def register(sub) -> None:
     p.add_argument("--offset", action="store_true", help="fit an additive offset d as well")
     p.add_argument(
         "--bootstrap",
-        type=int,
+        type=types.non_negative_int,
         default=1000,
         metavar="B",
         help="bootstrap replicates for the intervals (default 1000; 0: point fit only)",
     )
-    p.add_argument("--level", type=float, default=0.95, help="confidence level (default 0.95)")
-    p.add_argument("--seed", type=int, default=0, help="bootstrap seed (default 0)")
+    p.add_argument(
+        "--level",
+        type=types.option(LEVEL),
+        default=0.95,
+        help="confidence level in (0, 1) (default 0.95)",
+    )
+    p.add_argument("--seed", type=types.seed, default=0, help="bootstrap seed >= 0 (default 0)")
     p.add_argument("--json", action="store_true", help="print the fits as JSON")
     p.add_argument(
         "--plot",
@@ -127,11 +135,6 @@ def run(args) -> int:
     from lctgames.density import MODEL, fit_density_series, read_density
     from lctgames.progress import ProgressBar
 
-    for name in ("bootstrap", "seed"):
-        if getattr(args, name) < 0:
-            raise LctInputError(f"--{name} must be an integer >= 0, got {getattr(args, name)}")
-    if not 0 < args.level < 1:
-        raise LctInputError(f"--level must be in (0, 1), got {args.level}")
     _check_plot(args.plot)
     from lctgames.outputs import plan_outputs
 
@@ -144,6 +147,8 @@ def run(args) -> int:
     if series is not None and "," in series:
         series = [s.strip() for s in series.split(",") if s.strip()]
     data = read_density(args.results, size=args.size, value=args.value, series=series)
+    opts = budget.options("bootstrap")
+    budget.bootstrap(args.bootstrap, len(data), len(data.series_names), opts).require()
     with ProgressBar("bootstrap", True if args.progress else None, unit="fit") as bar:
         fits = fit_density_series(
             data,

@@ -174,7 +174,11 @@ def run(args: argparse.Namespace) -> int:
 
         basis = model_from_cells(cells, model.gain, args.weight, name="all events")
         notes.append("Assumption-1 basis: the per-cell means over all events")
-    rep = reduction_check(model, T, tree=tree, basis=basis)
+    try:
+        rep = reduction_check(model, T, tree=tree, basis=basis)
+    except LctInputError as exc:  # e.g. payoffs beyond the magnitude bound: name the input
+        msg = str(exc)
+        raise LctInputError(msg if msg.startswith(args.input) else f"{args.input}: {msg}") from None
     if args.efg:
         from lctgames.efg import write_efg
 

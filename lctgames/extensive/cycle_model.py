@@ -81,7 +81,6 @@ thesis §5.1–5.2, Figure 5.1, Assumption 1, Tables 5.1–5.3, eqs. 5.1–5.8.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -92,7 +91,7 @@ from numpy.typing import ArrayLike
 
 from lctgames.errors import LctInputError
 from lctgames.gains import Gain
-from lctgames.validation import check_number, check_positive
+from lctgames.validation import NON_NEGATIVE, POSITIVE, WEIGHT, check_magnitudes, check_positive
 
 if TYPE_CHECKING:
     from lctgames.ei import CellStats
@@ -115,11 +114,9 @@ def _table(values: ArrayLike, name: str) -> np.ndarray:
     """``values`` as a float array of finite numbers >= 0."""
     try:
         arr = np.array(values, dtype=float)
-    except (TypeError, ValueError):
-        raise LctInputError(f"{name} must be an array of numbers, got {values!r}") from None
-    if not np.all(np.isfinite(arr)):
-        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
-        raise LctInputError(f"{name}{list(bad)} must be finite, got {arr[bad]}")
+    except (TypeError, ValueError, OverflowError):
+        raise LctInputError(f"{name} must be an array of numbers, got {values!r:.80}") from None
+    check_magnitudes(name, arr)  # finite, and small enough for K * u to stay finite
     if np.any(arr < 0):
         bad = tuple(int(i) for i in np.argwhere(arr < 0)[0])
         raise LctInputError(f"{name}{list(bad)} must be >= 0, got {arr[bad]}")
@@ -245,7 +242,7 @@ class CycleModel:
             scale = _repeat_last(scale, S)
             arrs = {k: _repeat_last(a, S) for k, a in arrs.items()}
             passive, L = _repeat_last(passive, S), _repeat_last(L, S)
-        w = check_number("weight", self.weight)
+        w = WEIGHT.check("weight", self.weight)
         gain = self.gain if callable(self.gain) else Gain.from_spec(self.gain)
         for key, arr in (("active", arrs["active"]), ("passive", passive), ("cost", arrs["cost"])):
             arr = np.ascontiguousarray(arr)
@@ -404,11 +401,7 @@ def _check_matrix(value: Any, where: str, n: int) -> np.ndarray:
         if not isinstance(row, list) or len(row) != n:
             raise LctInputError(f"{where} row {i} must be a list of {n} numbers, got {row!r:.80}")
         for j, v in enumerate(row):
-            ok = isinstance(v, int | float) and not isinstance(v, bool)
-            if not ok or not math.isfinite(v) or v < 0:
-                raise LctInputError(
-                    f"{where} row {i} column {j} must be a finite number >= 0, got {v!r}"
-                )
+            NON_NEGATIVE.check(f"{where} row {i} column {j}", v)
     return np.array(value, dtype=float)
 
 
@@ -470,8 +463,8 @@ def model_from_dict(data: Any, source: str = "<model>") -> CycleModel:
                 tabs[key].append(base[key])
             else:
                 raise LctInputError(f"{source}: missing field '{key}' (top level or schedule[{j}])")
-        scales.append(check_number(f"{where}'gain_scale'", entry.get("gain_scale", 1.0)))
-    weight = check_number(f"{source}: field 'weight'", data.get("weight", 1.0))
+        scales.append(POSITIVE.check(f"{where}'gain_scale'", entry.get("gain_scale", 1.0)))
+    weight = WEIGHT.check(f"{source}: field 'weight'", data.get("weight", 1.0))
     try:
         return CycleModel(
             methods,
