@@ -54,6 +54,7 @@ __all__ = [
     "maze",
     "paths",
     "patrol",
+    "multiforage",
     "tree_paths",
     "tree_nodes",
     "synthetic_log",
@@ -258,6 +259,8 @@ def _describe(values: Mapping[str, float], names: Mapping[str, str] | None) -> s
     for key, v in values.items():
         label = names.get(key, key)
         text = f"{v:g}" if isinstance(v, float) else str(v)
+        if len(text) > 15 and text.lstrip("-").isdigit():  # a huge int: 1e+300, not 301 digits
+            text = f"{_n(v):.3g}" if math.isfinite(_n(v)) else f"10^{len(text) - 1}"
         parts.append(f"{label} {text}" if label.startswith("-") else f"{label}={text}")
     return " x ".join(parts)
 
@@ -360,6 +363,39 @@ def patrol(
         names,
     )  # fmt: skip
     return Estimate(what, memory, seconds, f"up to {E * S * N * T:.3g} agent-steps")
+
+
+def multiforage(
+    rewards: int,
+    agents: Iterable[int],
+    trials: int,
+    train: int,
+    evaluate: int,
+    steps: int,
+    log_events: str = "none",
+    names: Mapping[str, str] | None = None,
+) -> Estimate:
+    """Learning multi-foraging teams (:func:`lctgames.sim.multiforage.run_teams`): one
+    team per reward, team size and trial, all ``train + evaluate`` trials of ``steps``
+    steps in one batch.
+
+    With ``R`` robots in all (rewards x the sum of the sizes x trials) and ``B·N`` robot
+    slots (teams x the largest size): time ``(train + evaluate)·steps·(2.5e-3 s +
+    7e-6 s·R)`` (measured 2.3-4.4 ms per step for 1-320 robots); memory 60 kB per slot
+    (Q tables, visit counts, per-trial records; measured 56-57 kB) and, for the logged
+    trials, 150 bytes per event at up to 0.5 events per robot-step (measured 0.16 at 8
+    robots).
+    """
+    sizes = [_n(n) for n in agents]
+    Rw, E, T, K, S = _n(rewards), _n(trials), _n(train), _n(evaluate), _n(steps)
+    robots = Rw * sum(sizes) * E
+    slots = Rw * len(sizes) * E * max(sizes, default=0.0)
+    seconds = (T + K) * S * (2.5e-3 + 7e-6 * robots)
+    logged = {"all": T + K, "eval": K}.get(log_events, 0.0)
+    memory = 6e4 * slots + 150 * 0.5 * robots * S * logged
+    span = f"{min(sizes):g}-{max(sizes):g}" if len(sizes) > 1 else f"{max(sizes, default=0):g}"
+    what = _describe({"agents": span, "trials": trials, "train": train}, names)
+    return Estimate(what, memory, seconds, f"{(T + K) * S * robots:.3g} robot-steps")
 
 
 def paths(

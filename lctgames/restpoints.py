@@ -65,6 +65,7 @@ from lctgames.games import MatrixGame
 from lctgames.learners import Context, new_state, sample_categorical
 from lctgames.matching import MatrixRewards, tv_distance
 from lctgames.team import RewardRule
+from lctgames.validation import generator
 
 __all__ = [
     "RestPoint",
@@ -476,7 +477,7 @@ def logit_qre(A, temperature: float, *, starts: int = 48, seed=0) -> tuple[RestP
     if m == 1:
         return (RestPoint((1.0,), "logit-qre", "stable", -1.0, note="principal branch"),)
     found = [(w, True) for w in _branch_crossings(A, lam)]
-    rng = np.random.default_rng(seed)
+    rng = generator(seed)
     init = [np.full(m, 1.0 / m)]
     for j in range(m):
         x = np.full(m, 0.02 / (m - 1))
@@ -881,7 +882,7 @@ def frozen_mix_response(
         )
     bound = rule.bind(game if game is not None else MatrixGame.symmetric(A))
     shaped = rule.kind != "local"
-    rng = np.random.default_rng(seed)
+    rng = generator(seed)
     shape = (P, B, n)
     # learners know the game they optimise and a lower bound of their rewards
     ctx = Context(
@@ -1106,7 +1107,7 @@ def q_rest_points(
     learned_A = np.asarray(rule.learned_game(local).A, dtype=float)
     m = A.shape[0]
     x_start = _start(start, m)
-    rng = np.random.default_rng(seed)
+    rng = generator(seed)
     run = max(100, settling_rounds(learner, m)[1])
     # a learner's choices persist for about a settling run, so the precision depends on
     # the number of learners more than on the rounds: fewer learners for slow learners

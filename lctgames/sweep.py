@@ -647,6 +647,10 @@ def _check_points(config: SweepConfig) -> None:
 
 #: Memory of one expanded run (its Run record, parameters and key), measured ~0.6 kB.
 _RUN_BYTES = 1000.0
+#: Memory of one local worker process beyond its run: 2.3 MB of private pages measured
+#: right after the fork, and an allowance for the parent's pages it copies as it runs
+#: (reference counts write to shared pages).
+_WORKER_BYTES = 20e6
 
 
 def estimate_sweep(config: SweepConfig, workers: int = 1, recorded: Iterable[Mapping] = ()):
@@ -669,8 +673,8 @@ def estimate_sweep(config: SweepConfig, workers: int = 1, recorded: Iterable[Map
         done[key] = done.get(key, 0) + 1
     defaults = dict(config.task.defaults or {})
     names = list(config.grid)
-    seconds, biggest, todo = 0.0, [], 0.0
-    p = max(1, int(workers))
+    seconds, sizes, todo = 0.0, [], 0.0
+    p = max(1, min(int(workers), config.size))  # no more workers than runs are started
     for values in itertools.product(*(config.grid[n] for n in names)):
         params = {**config.fixed, **dict(zip(names, values, strict=True))}
         left = max(0, config.replicates - done.get(canonical_json(params), 0))
@@ -680,13 +684,21 @@ def estimate_sweep(config: SweepConfig, workers: int = 1, recorded: Iterable[Map
         if config.task.estimate is not None:
             one = config.task.estimate({**defaults, **params})
             seconds += one.seconds * left
-            biggest = sorted([*biggest, *[one.bytes] * min(left, p)], reverse=True)[:p]
+            sizes.append((one.bytes, left))  # (memory of a run, how many such runs)
+    # the p largest runs at once: count multiplicities, never list the runs
+    memory, slots = 0.0, p
+    for size, count in sorted(sizes, reverse=True):
+        memory += size * min(count, slots)
+        slots -= min(count, slots)
+        if not slots:
+            break
     what = (
         f"{config.source}: {config.size} run(s) of task {config.task.name!r}"
         + (f" ({todo:.0f} to do)" if todo < config.size else "")
         + (f", {p} at a time" if p > 1 else "")
     )
-    memory = sum(biggest) + _RUN_BYTES * config.size
+    workers_memory = _WORKER_BYTES * p if p > 1 else 0.0
+    memory += _RUN_BYTES * config.size + workers_memory
     return budget.Estimate(what, memory, seconds / p, f"{todo:.3g} runs")
 
 
@@ -1085,7 +1097,7 @@ def _dask_client(scheduler):
         return scheduler, False
     try:
         return Client(str(scheduler), timeout="10s"), True
-    except (OSError, TimeoutError) as exc:
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:  # ValueError: no address
         raise LctInputError(f"cannot connect to the Dask scheduler {scheduler}: {exc}") from None
 
 

@@ -16,8 +16,9 @@ import math
 
 import numpy as np
 
+import lctgames.sim.multiforage as mf
 from lctgames.errors import LctInputError
-from lctgames.sweep import Param, flag, one_of, table, text
+from lctgames.sweep import Param, flag, list_of, one_of, table, text
 from lctgames.validation import COUNT, POSITIVE, PROBABILITY, WEIGHT, Rule
 
 __all__ = ["forage_task", "check_task", "maze_task", "patrol_task", "multiforage_task"]
@@ -298,18 +299,12 @@ def multiforage_task(params: dict, seed: int) -> dict:
     """
     from dataclasses import replace
 
-    from lctgames.sim.multiforage import (
-        MultiForageConfig,
-        hand_coded_policy,
-        policy_q,
-        run_teams,
-    )
+    from lctgames.sim.multiforage import hand_coded_policy, policy_q, run_teams
 
-    cfg = MultiForageConfig(minutes=float(params["minutes"]))
-    sizes = [int(n) for n in params["agents"]]
+    cfg, rewards, sizes = _multiforage_setup(params)
     common = dict(trials=int(params["trials"]), evaluate=int(params["evaluate"]))
     common.update(seed=seed, log_events="none")
-    res = run_teams(cfg, list(params["rewards"]), sizes, train=int(params["train"]), **common)
+    res = run_teams(cfg, rewards, sizes, train=int(params["train"]), **common)
     threshold = float(params["threshold"])
     out = res.summary(threshold=threshold, team_curves=True)
     if params["hand_coded"]:
@@ -326,16 +321,52 @@ def multiforage_task(params: dict, seed: int) -> dict:
     return out
 
 
-multiforage_task.sweep_defaults = {
-    "rewards": ["local", "global", "shaped"],
-    "agents": [1, 2, 3, 4, 5, 6, 7, 8],
-    "trials": 5,
-    "train": 300,
-    "evaluate": 10,
-    "minutes": 10.0,
-    "threshold": 0.25,
-    "hand_coded": True,
+def _multiforage_setup(params: dict):
+    """The multi-foraging run's config, rewards and team sizes, checked as run_teams
+    checks them."""
+    from lctgames.sim.multiforage import MultiForageConfig
+    from lctgames.sim.multiforage_rewards import parse_reward
+
+    cfg = MultiForageConfig(minutes=float(params["minutes"]))
+    rewards = [parse_reward(r).name for r in params["rewards"]]
+    if len(set(rewards)) != len(rewards):
+        raise LctInputError(f"rewards repeat: {', '.join(rewards)}")
+    sizes = [int(n) for n in params["agents"]]
+    if len(set(sizes)) != len(sizes):
+        raise LctInputError(f"team sizes repeat: {sizes}")
+    return cfg, rewards, sizes
+
+
+def _multiforage_estimate(params: dict):
+    from lctgames import budget
+
+    cfg, rewards, sizes = _multiforage_setup(params)
+    args = (params["trials"], params["train"], params["evaluate"], cfg.n_steps)
+    run = budget.multiforage(len(rewards), sizes, *args)
+    if not params["hand_coded"]:
+        return run
+    hand = budget.multiforage(1, sizes, params["trials"], 0, params["evaluate"], cfg.n_steps)
+    return budget.total([run, hand], "one multiforage run")
+
+
+def _reward(text: str):
+    from lctgames.sim.multiforage_rewards import parse_reward
+
+    return parse_reward(text)
+
+
+multiforage_task.sweep_params = {
+    "rewards": Param(["local", "global", "shaped"], list_of(text("a reward", _reward))),
+    "agents": Param([1, 2, 3, 4, 5, 6, 7, 8], list_of(mf.TEAM_SIZE)),
+    "trials": Param(5, mf.TRIALS),
+    "train": Param(300, mf.TRAIN),
+    "evaluate": Param(10, mf.EVALUATE),
+    "minutes": Param(10.0, POSITIVE),
+    "threshold": Param(0.25, PROBABILITY),
+    "hand_coded": Param(True, flag),
 }
+multiforage_task.sweep_check = _multiforage_setup
+multiforage_task.sweep_estimate = _multiforage_estimate
 multiforage_task.sweep_preload = ("lctgames.sim.multiforage",)
 # one value per independent trial, at the top of a one-cell record (one reward, one size);
 # records of several cells are pooled by lctgames.sim.multiforage_study.pool

@@ -25,7 +25,7 @@ import numpy as np
 from lctgames import budget
 from lctgames.errors import LctInputError
 from lctgames.events import EventLog, reciprocal_pairs
-from lctgames.validation import COUNT, POSITIVE, Rule
+from lctgames.validation import COUNT, POSITIVE, Rule, generator
 
 __all__ = ["Dist", "SynthModel", "synthesize", "default_model"]
 
@@ -188,7 +188,7 @@ def synthesize(
     horizon = POSITIVE.check("horizon", horizon)
     shortest = float((model.active + model.passive).min())
     budget.synthetic_log(robots, trials, horizon, shortest).require()
-    rng = np.random.default_rng(seed)
+    rng = generator(seed)
     n = len(model.methods)
     cum = np.cumsum(_strategy_matrix(strategy, robots, n), axis=1)
     dist = Dist(model.family, 1.0, model.cv)

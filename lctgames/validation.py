@@ -86,6 +86,7 @@ __all__ = [
     "check_nonnegative",
     "check_magnitudes",
     "concrete_seed",
+    "generator",
 ]
 
 #: Largest magnitude of a real number accepted from a user (option, file field, config).
@@ -131,7 +132,7 @@ def check_number(name: str, value: Any) -> float:
     try:
         x = float(value)
     except OverflowError:  # an integer beyond the float range
-        raise _too_large(name, f"{value:.3e}") from None
+        raise _too_large(name, f"an integer of {len(str(abs(int(value))))} digits") from None
     except (TypeError, ValueError):
         raise LctInputError(f"{name} must be a number, got {value!r:.60}") from None
     if not math.isfinite(x):
@@ -329,3 +330,22 @@ def concrete_seed(seed: SeedLike) -> int | None:
     except (TypeError, ValueError) as exc:
         raise LctInputError(f"seed: {seed!r:.60} cannot seed a generator ({exc})") from None
     return int(rng.integers(2**63))
+
+
+def generator(seed: SeedLike, name: str = "seed") -> np.random.Generator:
+    """:func:`numpy.random.default_rng` of ``seed``, with a user's mistake (a negative
+    integer, a bool, a string) as an :class:`~lctgames.errors.LctInputError` naming
+    ``name`` instead of numpy's ``ValueError``/``TypeError``.  A ``Generator`` is returned
+    as it is (it goes on advancing).
+
+    >>> generator(-1)
+    Traceback (most recent call last):
+        ...
+    lctgames.errors.LctInputError: seed must be an integer >= 0, got -1
+    """
+    if isinstance(seed, bool | np.bool_ | int | np.integer):
+        return np.random.default_rng(SEED.check(name, seed))
+    try:
+        return np.random.default_rng(seed)
+    except (TypeError, ValueError) as exc:
+        raise LctInputError(f"{name}: {seed!r:.60} cannot seed a generator ({exc})") from None

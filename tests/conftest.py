@@ -1,3 +1,4 @@
+import json
 import os
 
 import pytest
@@ -22,3 +23,39 @@ def cli(capsys):
         return code, out, err
 
     return run
+
+
+@pytest.fixture
+def files(tmp_path):
+    """Inputs of the CLI's commands in ``tmp_path``: an event log, a game file, a cycle
+    model, a sweep config, Q tables and a density table."""
+    from lctgames.events import write_events
+    from lctgames.examples import hawk_dove
+    from lctgames.games import save_game
+    from lctgames.synth import synthesize
+
+    log = tmp_path / "log.csv"
+    write_events(synthesize(robots=6, trials=3, horizon=600, seed=4), log)
+    game = tmp_path / "hd.json"
+    save_game(hawk_dove(), game)
+    model = tmp_path / "model.json"
+    model.write_text(
+        json.dumps(
+            {
+                "methods": ["a", "b"],
+                "active": [[1, 1], [0.5, 0.5]],
+                "passive": [[3, 3], [3.5, 2]],
+                "cost": [[0, 0], [0, 0]],
+                "horizon": 8,
+            }
+        )
+    )
+    cfg = tmp_path / "sweep.toml"
+    cfg.write_text('task = "synth-game"\nout = "s.jsonl"\n[fixed]\ntrials = 1\n')
+    q = tmp_path / "q.json"
+    q.write_text(json.dumps({"methods": ["noise", "repel"], "q": [[0.0, 0.0]] * 3}))
+    dens = tmp_path / "dens.csv"
+    dens.write_text(
+        "size,value\n" + "".join(f"{n},{2 * n + r}\n" for n in range(1, 7) for r in (0.1, 0.3))
+    )
+    return {"log": log, "game": game, "model": model, "cfg": cfg, "q": q, "dens": dens}

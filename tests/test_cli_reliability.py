@@ -16,35 +16,9 @@ import pytest
 
 from lctgames.cli import COMMANDS, one_line_error, types
 from lctgames.events import write_events
-from lctgames.examples import coordination, hawk_dove
+from lctgames.examples import coordination
 from lctgames.games import MatrixGame, save_game
 from lctgames.synth import synthesize
-
-
-@pytest.fixture
-def files(tmp_path):
-    """An event log, a game file, a cycle model, a sweep config and Q tables."""
-    log = tmp_path / "log.csv"
-    write_events(synthesize(robots=6, trials=3, horizon=600, seed=4), log)
-    game = tmp_path / "hd.json"
-    save_game(hawk_dove(), game)
-    model = tmp_path / "model.json"
-    model.write_text(
-        json.dumps(
-            {
-                "methods": ["a", "b"],
-                "active": [[1, 1], [0.5, 0.5]],
-                "passive": [[3, 3], [3.5, 2]],
-                "cost": [[0, 0], [0, 0]],
-                "horizon": 8,
-            }
-        )
-    )
-    cfg = tmp_path / "sweep.toml"
-    cfg.write_text('task = "synth-game"\nout = "s.jsonl"\n[fixed]\ntrials = 1\n')
-    q = tmp_path / "q.json"
-    q.write_text(json.dumps({"methods": ["noise", "repel"], "q": [[0.0, 0.0]] * 3}))
-    return {"log": log, "game": game, "model": model, "cfg": cfg, "q": q}
 
 
 def snapshot(folder):

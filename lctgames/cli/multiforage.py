@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import argparse
 import time
 
+from lctgames import budget
+from lctgames.cli import types
+from lctgames.cli.common import as_options
 from lctgames.errors import LctInputError
+from lctgames.sim.multiforage import EVALUATE, TEAM_SIZE, TRAIN, TRIALS
 
 HELP = "train robot teams to multi-forage with local, global, shaped or EI rewards"
 
@@ -25,43 +30,94 @@ DESCRIPTION = (
 )
 
 
+def team_sizes(text: str) -> list[int]:
+    """Team sizes from ``4``, ``1,2,4`` or ``1-8``, each 1..50, distinct (an argparse
+    type: every bound is checked before a range is expanded)."""
+    expected = "team sizes 1..50: a number, a list 1,2,4 or a range 1-8"
+    one = types.option(TEAM_SIZE)
+    sizes: list[int] = []
+    try:
+        for part in str(text).split(","):
+            lo, dash, hi = part.strip().partition("-")
+            if dash:
+                a, b = one(lo), one(hi)
+                if a > b:
+                    raise argparse.ArgumentTypeError(f"range {part.strip()} is empty")
+                sizes.extend(range(a, b + 1))
+            else:
+                sizes.append(one(part))
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
+    if len(set(sizes)) != len(sizes):
+        raise argparse.ArgumentTypeError(f"expected distinct team sizes, got {text!r}")
+    return sizes
+
+
+def reward_list(text: str) -> list[str]:
+    """Comma-separated distinct rewards, each checked by
+    :func:`lctgames.sim.multiforage_rewards.parse_reward` (an argparse type)."""
+    from lctgames.sim.multiforage_rewards import parse_reward
+
+    names = [r.strip() for r in str(text).split(",")]
+    if not names or "" in names:
+        raise argparse.ArgumentTypeError(f"expected comma-separated rewards, got {text!r}")
+    for r in names:
+        try:
+            parse_reward(r)
+        except LctInputError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+    if len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(f"expected distinct rewards, got {text!r}")
+    return names
+
+
 def register(sub) -> None:
     p = sub.add_parser("multiforage", help=HELP, description=DESCRIPTION)
     p.add_argument(
         "--agents",
         "--robots",
         dest="agents",
-        default="4",
+        type=team_sizes,
+        default=[4],
         metavar="N[,N..]",
         help="team size(s), 1..50: a number, a list 1,2,4 or a range 1-8 (default 4)",
     )
     p.add_argument(
         "--reward",
-        default="local",
+        type=reward_list,
+        default=["local"],
         metavar="R[,R..]",
         help="reward(s): local, global, shaped, ei[:L], BASE+ei[:L] (default local)",
     )
     p.add_argument(
         "--trials",
-        type=int,
+        type=types.option(TRIALS),
         default=5,
         help="independent trials: random environments, one team each per reward and size "
-        "(default 5, Balch 1999)",
+        "(1..10000, default 5, Balch 1999)",
     )
     p.add_argument(
-        "--train", type=int, default=300, help="training trials per team (default 300, Balch 1999)"
+        "--train",
+        type=types.option(TRAIN),
+        default=300,
+        help="training trials per team, 0..100000 (default 300, Balch 1999)",
     )
     p.add_argument(
-        "--evaluate", type=int, default=10, help="evaluation trials per team (default 10)"
+        "--evaluate",
+        type=types.option(EVALUATE),
+        default=10,
+        help="evaluation trials per team, 1..100000 (default 10)",
     )
-    p.add_argument("--minutes", type=float, default=10.0, help="trial length (default 10)")
+    p.add_argument(
+        "--minutes", type=types.positive_float, default=10.0, help="trial length (default 10)"
+    )
     p.add_argument(
         "--threshold",
-        type=float,
+        type=types.unit_interval,
         default=None,
-        help="clustering distance of the social entropy H (default 0.25)",
+        help="clustering distance of the social entropy H, in [0, 1] (default 0.25)",
     )
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--seed", type=types.seed, default=0, help="random seed >= 0 (default 0)")
     p.add_argument("--out", "-o", metavar="EVENTS.csv", help="write the event log (.csv/.jsonl)")
     p.add_argument(
         "--log",
@@ -79,48 +135,33 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def parse_sizes(text: str) -> list[int]:
-    """Team sizes from ``4``, ``1,2,4`` or ``1-8``."""
-    sizes = []
-    for part in str(text).split(","):
-        part = part.strip()
-        if not part:
-            continue
-        lo, dash, hi = part.partition("-")
-        try:
-            if dash:
-                sizes.extend(range(int(lo), int(hi) + 1))
-            else:
-                sizes.append(int(part))
-        except ValueError:
-            raise LctInputError(
-                f"--agents expects numbers, a list 1,2,4 or a range 1-8, got {text!r}"
-            ) from None
-    if not sizes:
-        raise LctInputError(f"--agents: no team size in {text!r}")
-    return sizes
-
-
 def run(args) -> int:
     import numpy as np
 
     from lctgames.cli.common import print_json
     from lctgames.events import write_events
+    from lctgames.outputs import EVENT_SUFFIXES, plan_outputs
     from lctgames.progress import ProgressBar
     from lctgames.sim.multiforage import DEFAULT_THRESHOLD, MultiForageConfig, run_teams
 
-    for name in ("train", "trials", "evaluate"):
-        lo = 0 if name == "train" else 1
-        if getattr(args, name) < lo:
-            raise LctInputError(f"--{name} must be >= {lo}, got {getattr(args, name)}")
-    rewards = [r.strip() for r in args.reward.split(",") if r.strip()]
-    sizes = parse_sizes(args.agents)
+    plan_outputs(
+        "multiforage",
+        files={"--out": (args.out, EVENT_SUFFIXES), "--q-out": (args.q_out, (".npz",))},
+    )
+    rewards, sizes = args.reward, args.agents
     threshold = DEFAULT_THRESHOLD if args.threshold is None else args.threshold
-    if not 0.0 <= threshold <= 1.0:
-        raise LctInputError(f"--threshold must be in [0, 1], got {threshold}")
-    cfg = MultiForageConfig(minutes=args.minutes)
+    with as_options({"minutes": "--minutes"}):
+        cfg = MultiForageConfig(minutes=args.minutes)
+    log_events = "all" if args.log == "all" else ("eval" if args.out else "none")
+    opts = budget.options("agents", "trials", "train")
+    steps = cfg.n_steps
+    est = budget.multiforage(
+        len(rewards), sizes, args.trials, args.train, args.evaluate, steps, log_events, opts
+    )
+    est.require()  # before any environment or table is made
     t0 = time.perf_counter()
-    with ProgressBar("multiforage", args.progress, unit="trial") as bar:
+    names = {"trials": "--trials", "train": "--train", "evaluate": "--evaluate"}
+    with ProgressBar("multiforage", args.progress, unit="trial") as bar, as_options(names):
         res = run_teams(
             cfg,
             rewards,
@@ -129,7 +170,7 @@ def run(args) -> int:
             train=args.train,
             evaluate=args.evaluate,
             seed=args.seed,
-            log_events="all" if args.log == "all" else ("eval" if args.out else "none"),
+            log_events=log_events,
             progress=bar,
         )
     wall = time.perf_counter() - t0

@@ -166,7 +166,7 @@ from lctgames.sim.maze_world import (
     step_targets,
 )
 from lctgames.sim.selectors import as_selector, parse_selector
-from lctgames.validation import COUNT, Rule
+from lctgames.validation import COUNT, Rule, generator
 
 __all__ = [
     "MAPS",
@@ -550,7 +550,7 @@ def run_maze(
     B = check_trials(trials)
     budget.maze(config.n_agents, B, config.steps, record_events).require()
     sel = as_selector(selector, "maze", config.labels)
-    rng = np.random.default_rng(seed)
+    rng = generator(seed)
     maze = config.maze
     N, T = config.n_agents, config.steps
     A, C = B * N, maze.n_cells

@@ -86,10 +86,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from lctgames import budget
 from lctgames.errors import LctInputError
 from lctgames.progress import ProgressCallback
-from lctgames.sim.contract import check_trials, json_seed
-from lctgames.sim.foraging.config import _int
+from lctgames.sim.contract import json_seed
 from lctgames.sim.multiforage_kernel import Events, Setup, run_trial
 from lctgames.sim.multiforage_rewards import RewardSpec, parse_reward
 from lctgames.sim.multiforage_world import (
@@ -103,7 +103,7 @@ from lctgames.sim.multiforage_world import (
     state_bits,
 )
 from lctgames.sim.qlearning import QTables
-from lctgames.validation import concrete_seed
+from lctgames.validation import SEED, Rule, concrete_seed
 
 __all__ = [
     "BEHAVIOURS",
@@ -120,9 +120,21 @@ __all__ = [
     "MultiForageResult",
     "run_teams",
     "simulate",
+    "TEAM_SIZE",
+    "TRIALS",
+    "TRAIN",
+    "EVALUATE",
     "hand_coded_policy",
     "policy_q",
 ]
+
+#: Values run_teams takes (the CLI options and the sweep task's keys use the same rules):
+#: a team size (as MultiForageConfig.n_agents), independent trials, training and
+#: evaluation trials per team.
+TEAM_SIZE = Rule(integer=True, low=1, high=50)
+TRIALS = Rule(integer=True, low=1, high=10_000)
+TRAIN = Rule(integer=True, low=0, high=100_000)
+EVALUATE = Rule(integer=True, low=1, high=100_000)
 
 #: Clustering distance at which the simple social entropy H groups policies: robots
 #: whose behaviours differ in at most a quarter of the team's time share a group.
@@ -455,18 +467,25 @@ def run_teams(
     if agents is None:
         agents = cfg.n_agents
     size_list = [agents] if isinstance(agents, (int, np.integer)) else list(agents)
-    size_list = [_int("team size", n, 1, 50) for n in size_list]
+    size_list = [TEAM_SIZE.check("team size", n) for n in size_list]
     if not size_list or len(set(size_list)) != len(size_list):
         raise LctInputError(f"team sizes must be distinct and at least one, got {size_list}")
-    E = check_trials(trials, hi=10000)
-    T = _int("train", train, 0, 100000)
-    K = _int("evaluate", evaluate, 1, 100000)
+    E = TRIALS.check("trials", trials)
+    T = TRAIN.check("train", train)
+    K = EVALUATE.check("evaluate", evaluate)
     if log_events not in ("eval", "all", "none"):
         raise LctInputError(f"log_events must be eval, all or none, got {log_events!r}")
     N = max(size_list)
     if isinstance(seed, np.random.Generator):
         seed = concrete_seed(seed)  # recorded as the integer drawn from it
-    ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
+    elif isinstance(seed, bool | np.bool_ | int | np.integer):
+        seed = SEED.check("seed", seed)
+    try:
+        ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
+    except (TypeError, ValueError) as exc:
+        raise LctInputError(f"seed: {seed!r:.60} cannot seed a generator ({exc})") from None
+    # the run's size before any environment, table or record is allocated
+    budget.multiforage(len(specs), size_list, E, T, K, cfg.n_steps, log_events).require()
     env_ss, run_ss = ss.spawn(2)
     env = make_environments(cfg, E, max_robots=N, seed=env_ss)
     rng = np.random.default_rng(run_ss)

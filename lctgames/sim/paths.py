@@ -66,7 +66,7 @@ from lctgames.sim.contract import (
     register_simulator,
 )
 from lctgames.sim.selectors import as_selector
-from lctgames.validation import COUNT, MAX_MAGNITUDE, NON_NEGATIVE, POSITIVE, Rule
+from lctgames.validation import COUNT, MAX_MAGNITUDE, NON_NEGATIVE, POSITIVE, Rule, generator
 
 __all__ = [
     "SIMULATOR",
@@ -424,7 +424,7 @@ def simulate_paths(
     trials = check_trials(trials)
     budget.paths(config.n_agents, trials, config.runs, config.n_paths).require()
     sel = as_selector(selector, "paths", config.labels)
-    rng = np.random.default_rng(seed)
+    rng = generator(seed)
     K, P, J = config.n_agents, config.n_paths, config.runs
     A = trials * K
     state = sel.make_state(choice_space(config), A, rng, q_init=flat_q_init(q_init, A, P))

@@ -142,7 +142,7 @@ from lctgames.sim.patrol_world import (
     parse_patrol_methods,
 )
 from lctgames.sim.selectors import as_selector
-from lctgames.validation import check_positive, check_unit
+from lctgames.validation import check_positive, check_unit, generator
 
 __all__ = [
     "MAPS",
@@ -551,7 +551,7 @@ def run_patrol(
         if not 0 <= watch < config.map.n_free:
             raise LctInputError(f"watch must be in 0..{config.map.n_free - 1}, got {watch}")
         watch = int(watch)
-    rng = np.random.default_rng(seed)
+    rng = generator(seed)
     A = B * config.n_agents
     state = sel.make_state(
         choice_space(config), A, rng, q_init=flat_q_init(q_init, A, len(config.methods))

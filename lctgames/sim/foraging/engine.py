@@ -39,6 +39,7 @@ from lctgames.sim.foraging.fuel import Tank, charge
 from lctgames.sim.foraging.result import ForagingResult
 from lctgames.sim.foraging.world import Run, World, handle_pucks, move, neighbours, sense
 from lctgames.sim.selectors import as_selector
+from lctgames.validation import generator
 
 __all__ = ["simulate", "choice_space", "method_key"]
 
@@ -126,7 +127,7 @@ def simulate(
     sel = as_selector(selector, "forage", config.methods)
     if trace_every is not None:
         trace_every = _int("trace_every", trace_every, 1, 10**9)
-    rng = np.random.default_rng(seed)
+    rng = generator(seed)
     run = Run(config, T)
     N, M = run.N, run.M
     if q_init is not None:
