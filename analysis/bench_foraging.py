@@ -1,13 +1,21 @@
-"""Benchmark of the foraging simulator: simulated robot-seconds per wall second.
+"""Benchmark of the foraging simulator: simulated robot-seconds per second, and the cost of
+the full Figure 4.1 sweep.
 
-Measures 45 robots in one trial and in a batch of 30 trials (the batch dimension), prints
-both rates and their ratio, then times one 30-trial batch per group size of thesis Figure
-4.1 and estimates the full sweep (6 group sizes x 5 selectors x 30 trials x 20 simulated
-minutes) on one core and on two worker processes.
+Measures 45 robots in one trial and in a batch of 30 trials (the batch dimension) and
+prints both rates and their ratio; then times one 30-trial batch per group size of the
+sweep (3 ... 100 robots, the default world) and estimates the full sweep (sizes x
+selectors x 30 trials x 20 simulated minutes) on one core and on two worker processes.
+
+Every timing is the best of ``--repeat`` runs, in wall time and in CPU time of this
+process.  On a shared machine the CPU time is the better estimate of what an idle core
+would take (the wall time includes waiting for the other sessions' processes).  Runs are
+scaled from ``--minutes`` simulated minutes to 20 (the cost per tick hardly depends on the
+time since the start).
 
 Usage::
 
-    python analysis/bench_foraging.py [--minutes 20] [--selector rnd] [--seed 0] [--repeat 2]
+    python analysis/bench_foraging.py [--minutes 2] [--selector rnd] [--seed 0] [--repeat 2]
+        [--sizes 3,5,10,15,25,35,45,60,80,100] [--selectors 6]
 """
 
 from __future__ import annotations
@@ -17,61 +25,62 @@ import time
 
 from lctgames.sim.foraging import ForagingConfig, simulate
 
-GROUP_SIZES = (3, 5, 15, 25, 35, 45)
+SIZES = (3, 5, 10, 15, 25, 35, 45, 60, 80, 100)
 
 
-REPEAT = 2
-
-
-def rate(n_agents: int, trials: int, minutes: float, selector: str, seed: int):
-    """Best-of-REPEAT wall time of one run and its simulated robot-seconds per wall second.
-
-    The machine is shared, so the fastest repetition is the least disturbed one.
-    """
+def rate(n_agents: int, trials: int, minutes: float, selector: str, seed: int, repeat: int):
+    """Best-of-``repeat`` wall and CPU time of one run, and robot-seconds per CPU second."""
     cfg = ForagingConfig(n_agents=n_agents, minutes=minutes)
-    wall = float("inf")
-    for _ in range(REPEAT):
-        t0 = time.perf_counter()
+    wall = cpu = float("inf")
+    for _ in range(repeat):
+        t0, c0 = time.perf_counter(), time.process_time()
         simulate(cfg, selector, trials=trials, seed=seed)
         wall = min(wall, time.perf_counter() - t0)
-    return wall, n_agents * trials * cfg.horizon / wall
+        cpu = min(cpu, time.process_time() - c0)
+    return wall, cpu, n_agents * trials * cfg.horizon / cpu
 
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--minutes", type=float, default=20.0, help="simulated minutes per run")
+    ap.add_argument("--minutes", type=float, default=2.0, help="simulated minutes per run")
     ap.add_argument("--selector", default="rnd")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--repeat", type=int, default=2, help="repetitions (best is kept)")
+    ap.add_argument("--sizes", default=",".join(map(str, SIZES)))
+    ap.add_argument("--selectors", type=int, default=6, help="selectors in the full sweep")
     args = ap.parse_args(argv)
-    global REPEAT
-    REPEAT = max(1, args.repeat)
+    sizes = [int(s) for s in args.sizes.split(",")]
+    m, k = args.minutes, max(1, args.repeat)
+    scale = 20.0 / m
 
-    m = args.minutes
-    print(f"foraging benchmark: {m:g} simulated minutes per run, selector {args.selector}")
-    rate(5, 2, 0.2, args.selector, args.seed)  # warm-up
-    w1, r1 = rate(45, 1, m, args.selector, args.seed)
-    w30, r30 = rate(45, 30, m, args.selector, args.seed)
-    print(f"45 robots,  1 trial : {w1:7.2f} s wall, {r1:12,.0f} robot-s / wall-s")
-    print(f"45 robots, 30 trials: {w30:7.2f} s wall, {r30:12,.0f} robot-s / wall-s")
-    print(f"batching speed-up (30-trial batch vs single trial): {r30 / r1:.1f}x")
+    print(f"foraging benchmark: default world, {m:g} simulated minutes per run, selector "
+          f"{args.selector}, best of {k}")  # fmt: skip
+    rate(5, 2, 0.2, args.selector, args.seed, 1)  # warm-up
+    w1, c1, r1 = rate(45, 1, m, args.selector, args.seed, k)
+    w30, c30, r30 = rate(45, 30, m, args.selector, args.seed, k)
+    print(f"45 robots,  1 trial : {w1:7.2f} s wall, {c1:7.2f} s CPU, {r1:12,.0f} robot-s / CPU-s")
+    print(
+        f"45 robots, 30 trials: {w30:7.2f} s wall, {c30:7.2f} s CPU, {r30:12,.0f} robot-s / CPU-s"
+    )
+    print(f"batching speed-up (30-trial batch vs single trial, CPU): {r30 / r1:.1f}x")
     print()
-    print("one 30-trial batch per group size (scaled to 20 simulated minutes):")
-    total = 0.0
-    for g in GROUP_SIZES:
-        w, r = rate(g, 30, m, args.selector, args.seed)
-        w20 = w * 20.0 / m
-        total += w20
+    print("one 30-trial batch per group size, scaled to 20 simulated minutes:")
+    wall_total = cpu_total = 0.0
+    for g in sizes:
+        w, c, r = rate(g, 30, m, args.selector, args.seed, k)
+        wall_total += w * scale
+        cpu_total += c * scale
         print(
-            f"  {g:2d} robots: {w:6.2f} s for {m:g} min -> {w20:7.1f} s for 20 min "
-            f"({r:,.0f} robot-s/s)"
+            f"  {g:3d} robots: {w * scale:7.1f} s wall, {c * scale:7.1f} s CPU "
+            f"({r:,.0f} robot-s/CPU-s)"
         )
-    sweep = 5 * total
+    sel = args.selectors
     print()
     print(
-        f"estimated full Figure 4.1 sweep (6 sizes x 5 selectors x 30 trials x 20 min): "
-        f"{sweep:.0f} s on one core, about {sweep / 2:.0f} s with 2 worker processes "
-        f"(target: 600 s)"
+        f"estimated full Figure 4.1 sweep ({len(sizes)} sizes x {sel} selectors x 30 trials x "
+        f"20 min): {sel * cpu_total:.0f} s on one idle core (CPU time), about "
+        f"{sel * cpu_total / 2:.0f} s with 2 worker processes (target: 600 s); this machine "
+        f"now: {sel * wall_total / 2:.0f} s of wall time with 2 workers"
     )
 
 

@@ -8,8 +8,9 @@ Figure 6.2: EI learning over the product M x R = {repel, aggression} x {2, 8}, r
 selection (RND) over it, and each fixed combination.  Claims: EI at least as good as RND and
 near the best fixed combination.
 
-World: the simulator's "slow" world (``speed=0.2``, ``goal_radius=0.35``; the default
-world saturates at all 40 pucks from 15 robots up, which hides differences).  Each
+World: the simulator's "slow" preset (``ForagingConfig.slow``: the classic 25 m x 25 m world
+with 40 pucks that leave the game, ``speed=0.2``, ``goal_radius=0.35``; the classic world
+saturates at all 40 pucks from 15 robots up, which hides differences).  Each
 (selector, size) cell is a batch of trials seeded from ``--seed``, the selector and the size
 (results do not depend on ``--workers``).  The cell summaries go to
 ``<out>/conflict_radius_results.jsonl`` when the sweep finishes (a progress bar shows the
@@ -115,7 +116,7 @@ def main(argv=None) -> None:
     sizes = tuple(int(s) for s in args.sizes.split(","))
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    cfg = ForagingConfig(
+    cfg = ForagingConfig.slow(
         methods=COMBOS, minutes=args.minutes, speed=args.speed, goal_radius=args.goal_radius
     )
     t0 = time.perf_counter()

@@ -1,25 +1,35 @@
 """Reproduce the shapes of thesis Figures 4.1–4.4 with the built-in foraging simulator.
 
 Figure 4.1 (no resource limits): pucks delivered in 20 minutes against group size
-(3, 5, 15, 25, 35, 45) for the fixed methods noise, aggression, repel, for random
-selection (RND), EI learning and the ACIM baseline (t:1,f:0).
+(3 ... 100: the thesis's 3, 5, 15, 25, 35, 45 and 10, 60, 80, 100) for the fixed methods
+noise, aggression, repel, for random selection (RND), EI learning and the ACIM baseline
+(t:1,f:0), in the simulator's default world (15 m x 15 m, 40 pucks that reappear when
+delivered: no ceiling, interference at large groups; ``--preset classic`` or ``slow`` for
+the earlier worlds).  Per selector, Hamann's density-performance law Π(N) = a·N^b·e^(cN) is
+fitted to the trials (:mod:`lctgames.density`): the table gives the best group size
+N* = −b/c with its 95% bootstrap interval, the peak Π(N*), R² and the lack-of-fit test.
 
-Figures 4.2–4.4 (fuel limited; by default to the thesis's 500 cycles = 50 s of coordinating
-motion, ``--fuel-limits 50,150`` adds a looser limit):
+Figures 4.2–4.4 (fuel limited; by default to the thesis's 500 cycles = 50 s of billed
+motion, ``--fuel-limits 50,150`` adds a looser limit), under each fuel model of
+``--fuel-models`` (default all three: ``motion``, ``coordinating``, ``distance``):
 EI without and with fuel in its reward (w = 0.3), RND, ACIM(t:1,f:0) (trained as if fuel
-were free) and ACIM(t:.7,f:.3), and the fixed methods; pucks delivered and dead robots.
+were free) and ACIM(t:.7,f:.3), and the fixed methods; pucks delivered and dead robots,
+at the thesis's group sizes (``--fuel-sizes``).  ACIM's table is trained off-line (RND
+runs, unlimited fuel) before the sweep, once per fuel model (the model decides the fuel
+each conflict reports).
 
-ACIM's table is trained off-line (RND runs, unlimited fuel) before the sweep.  Cells run
-through :func:`lctgames.sim.foraging.group_sweep` in worker processes; each cell has its
-own seed derived from ``--seed``, the figure and the cell, so the results do not depend
-on the number of workers.  Each figure's cell summaries are appended to
+Cells run through :func:`lctgames.sim.foraging.group_sweep` in worker processes; each
+cell has its own seed derived from ``--seed``, the figure and the cell, so the results do
+not depend on the number of workers.  Each figure's cell summaries are appended to
 ``<out>/foraging_results.jsonl`` when its sweep finishes (a progress bar shows the cells
 on a terminal); the tables go to stdout and ``<out>/foraging_tables.md``.
 
 Usage::
 
     python analysis/foraging_reproduction.py [--trials 30] [--minutes 20] \
-        [--sizes 3,5,15,25,35,45] [--workers 2] [--seed 0] [--out analysis/out]
+        [--sizes 3,5,10,15,25,35,45,60,80,100] [--fuel-sizes 3,5,15,25,35,45] \
+        [--fuel-models motion,coordinating,distance] [--workers 2] [--seed 0] \
+        [--preset classic] [--skip-fuel] [--out analysis/out]
 """
 
 from __future__ import annotations
@@ -33,9 +43,11 @@ from pathlib import Path
 
 import numpy as np
 
+from lctgames.density import fit_sweep_cells
 from lctgames.io import atomic_write_text
 from lctgames.progress import ProgressBar
 from lctgames.sim.foraging import THESIS_FUEL_LIMIT, ForagingConfig, group_sweep, train_acim
+from lctgames.sim.foraging.config import FUEL_MODELS, PRESETS
 
 FIG41 = ("noise", "aggression", "repel", "rnd", "ei", "acim:1,0")
 FIG42 = (
@@ -80,7 +92,11 @@ def mean_of(results, fig, sel, size, key="delivered") -> float:
     return float("nan")
 
 
-def shape_checks(results, sizes, fuel_limits) -> list[str]:
+def fuel_fig(limit: float, model: str) -> str:
+    return f"4.2@{limit:g}/{model}"
+
+
+def shape_checks(results, sizes, fuel_sizes, fuel_limits, models) -> list[str]:
     """Plain-language verdicts on the thesis's qualitative claims."""
     out = []
     fixed = ("noise", "aggression", "repel")
@@ -89,13 +105,11 @@ def shape_checks(results, sizes, fuel_limits) -> list[str]:
         m = [mean_of(results, "4.1", sel, s) for s in sizes]
         if len(m) < 3 or any(np.isnan(m)):
             continue
-        gains = np.diff(m)
-        late = gains[len(gains) // 2 :]
-        sat = bool(np.all(late <= max(gains[0], 0) + 1e-9) and m[-1] <= max(m) + 1e-9)
+        k = int(np.argmax(m))
         falls = bool(m[-1] < max(m) - 1.0)
         out.append(
-            f"4.1 {sel}: pucks by size {', '.join(f'{v:.1f}' for v in m)} -> "
-            + ("falls after its peak" if falls else "saturates" if sat else "keeps rising")
+            f"4.1 {sel}: peak {m[k]:.1f} pucks at {sizes[k]} robots, {m[-1]:.1f} at {sizes[-1]} -> "
+            + ("falls after its peak" if falls else "keeps rising or saturates")
         )
     ei_ge_rnd = [
         mean_of(results, "4.1", "ei", s) >= mean_of(results, "4.1", "rnd", s) - 0.5 for s in sizes
@@ -107,137 +121,210 @@ def shape_checks(results, sizes, fuel_limits) -> list[str]:
     ]
     out.append("4.1 best fixed method minus EI, by size: " + ", ".join(f"{g:+.1f}" for g in gaps))
     # Figs 4.2-4.4
-    for f in fuel_limits:
-        fig = f"4.2@{f:g}"
-        for a, b in (
-            ("ei:0.3", "rnd"),
-            ("ei", "rnd"),
-            ("acim:1,0", "rnd"),
-            ("acim:0.7,0.3", "rnd"),
-            ("ei:0.3", "acim:1,0"),
-        ):
-            wins = [mean_of(results, fig, a, s) > mean_of(results, fig, b, s) for s in sizes]
-            out.append(f"{fig} {a} delivers more than {b} at {sum(wins)} of {len(sizes)} sizes")
-        for sel in ("ei", "ei:0.3", "rnd", "acim:1,0", "acim:0.7,0.3"):
-            d = [mean_of(results, fig, sel, s, "dead") for s in sizes]
-            out.append(f"{fig} {sel}: dead robots by size {', '.join(f'{v:.1f}' for v in d)}")
+    for model in models:
+        for f in fuel_limits:
+            fig = fuel_fig(f, model)
+            for a, b in (
+                ("ei:0.3", "rnd"),
+                ("ei", "rnd"),
+                ("acim:1,0", "rnd"),
+                ("acim:0.7,0.3", "rnd"),
+                ("ei:0.3", "acim:1,0"),
+                ("acim:0.7,0.3", "acim:1,0"),
+            ):
+                wins = [
+                    mean_of(results, fig, a, s) > mean_of(results, fig, b, s) for s in fuel_sizes
+                ]
+                out.append(
+                    f"{fig} {a} delivers more than {b} at {sum(wins)} of {len(fuel_sizes)} sizes"
+                )
+            for sel in ("ei", "ei:0.3", "rnd", "acim:1,0", "acim:0.7,0.3"):
+                d = [mean_of(results, fig, sel, s, "dead") for s in fuel_sizes]
+                out.append(f"{fig} {sel}: dead robots by size {', '.join(f'{v:.1f}' for v in d)}")
     return out
+
+
+def fit_table(results, fig: str, selectors, *, bootstrap: int, seed: int) -> str:
+    """Per-selector fit of Π(N) = a·N^b·e^(cN) to a figure's trials: N*, peak, fit quality."""
+    cells = {(r["size"], r["selector"]): r for r in results if r["fig"] == fig}
+    fits = fit_sweep_cells(cells, "delivered", bootstrap=bootstrap, seed=seed, skip_bad=True)
+    rows = [
+        "| selector | N* (95% CI) | peak Π(N*) (95% CI) | b | c | R² (means) | lack of fit p |",
+        "|---|---|---|---|---|---|---|",
+    ]
+
+    def ci(v, lo_hi):
+        return f"{v:.1f} ({lo_hi[0]:.1f}–{lo_hi[1]:.1f})" if lo_hi is not None else f"{v:.1f}"
+
+    for sel in selectors:
+        if sel not in fits:
+            rows.append(f"| {LABELS.get(sel, sel)} | no fit | | | | | |")
+            continue
+        ft = fits[sel]
+        lof = ft.lack_of_fit
+        star = ci(ft.n_star, ft.n_star_ci) + ("" if ft.n_star_in_range else " (outside sizes)")
+        rows.append(
+            f"| {LABELS.get(sel, sel)} | {star} | {ci(ft.peak, ft.peak_ci)} | "
+            f"{ft.params['b']:.2f} | {ft.params['c']:.4f} | "
+            f"{ft.r2_means:.3f} | {'' if lof is None else f'{lof.p_value:.2g}'} |"
+        )
+    return "\n".join(rows)
 
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=30)
     ap.add_argument("--minutes", type=float, default=20.0)
-    ap.add_argument("--sizes", default="3,5,15,25,35,45")
+    ap.add_argument("--sizes", default="3,5,10,15,25,35,45,60,80,100", help="Fig 4.1 sizes")
+    ap.add_argument("--fuel-sizes", default="3,5,15,25,35,45", help="group sizes of Figs 4.2-4.4")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--acim-trials", type=int, default=4, help="training trials per size")
     ap.add_argument(
         "--fuel-limits",
         default=f"{THESIS_FUEL_LIMIT:g}",
-        help="fuel limits (s of coordinating motion) for Figs 4.2-4.4, comma-separated; "
+        help="fuel limits (s of billed motion) for Figs 4.2-4.4, comma-separated; "
         f"the thesis's 500 cycles are {THESIS_FUEL_LIMIT:g}",
     )
-    ap.add_argument("--arena", default="25,25", help="arena width,height in metres")
-    ap.add_argument("--speed", type=float, default=0.508, help="robot speed, m/s")
-    ap.add_argument("--goal-radius", type=float, default=0.5, help="goal radius, m")
+    ap.add_argument(
+        "--fuel-models",
+        default=",".join(FUEL_MODELS),
+        help="fuel models of Figs 4.2-4.4, comma-separated (" + ", ".join(FUEL_MODELS) + ")",
+    )
+    ap.add_argument("--skip-fuel", action="store_true", help="only Figure 4.1")
+    ap.add_argument("--skip-41", action="store_true", help="only Figures 4.2-4.4")
+    ap.add_argument("--bootstrap", type=int, default=1000, help="replicates of the fits")
+    ap.add_argument("--preset", choices=tuple(PRESETS), default="default", help="the world")
     ap.add_argument("--out", default="analysis/out")
     args = ap.parse_args(argv)
     sizes = tuple(int(s) for s in args.sizes.split(","))
-    fuel_limits = tuple(float(f) for f in args.fuel_limits.split(","))
+    fuel_sizes = tuple(int(s) for s in args.fuel_sizes.split(","))
+    fuel_limits = () if args.skip_fuel else tuple(float(f) for f in args.fuel_limits.split(","))
+    models = () if args.skip_fuel else tuple(m.strip() for m in args.fuel_models.split(","))
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
 
-    arena = tuple(float(v) for v in args.arena.split(","))
-    world = dict(arena=arena, speed=args.speed, goal_radius=args.goal_radius)
-    base = ForagingConfig(minutes=args.minutes, **world)
-    t0 = time.perf_counter()
-    acim = train_acim(
-        base,
-        group_sizes=sizes,
-        trials=args.acim_trials,
-        seed=np.random.SeedSequence([args.seed, 10**6]),
-    )
-    print(
-        f"ACIM table trained in {time.perf_counter() - t0:.1f} s "
-        f"({int(acim.count.sum())} conflicts)",
-        file=sys.stderr,
-    )
-    best_t = [acim.methods[i] for i in np.argmin(acim.ccc(1, 0), axis=0)]
-    best_tf = [acim.methods[i] for i in np.argmin(acim.ccc(0.7, 0.3), axis=0)]
+    base = ForagingConfig.preset(args.preset, minutes=args.minutes)
+    figs = [] if args.skip_41 else [("4.1", FIG41, np.inf, "motion", sizes)]
+    figs += [(fuel_fig(f, m), FIG42, f, m, fuel_sizes) for m in models for f in fuel_limits]
+    tables = {}  # fuel model -> (ACIM table, training sizes)
+    for _, _, _, model, cell_sizes in figs:
+        key = (model, cell_sizes)
+        if key in tables:
+            continue
+        t0 = time.perf_counter()
+        tables[key] = train_acim(
+            replace(base, fuel_model=model),
+            group_sizes=cell_sizes,
+            trials=args.acim_trials,
+            seed=np.random.SeedSequence([args.seed, 10**6]),
+        )
+        print(
+            f"ACIM table ({model} fuel model) trained in {time.perf_counter() - t0:.1f} s "
+            f"({int(tables[key].count.sum())} conflicts)",
+            file=sys.stderr,
+        )
 
-    figs = [("4.1", FIG41, np.inf)] + [(f"4.2@{f:g}", FIG42, f) for f in fuel_limits]
-    total = sum(len(sels) * len(sizes) for _, sels, _ in figs)
+    total = sum(len(sels) * len(cs) for _, sels, _, _, cs in figs)
     results = []
     log_path = out / "foraging_results.jsonl"
     log_path.write_text("")
+    walls = {}
     with ProgressBar("foraging cells", unit="cell") as bar:
-        for k, (fig, sels, fuel) in enumerate(figs):
+        for k, (fig, sels, fuel, model, cell_sizes) in enumerate(figs):
             base_done = len(results)
+            t0 = time.perf_counter()
             cells = group_sweep(
-                replace(base, fuel_limit=fuel),
+                replace(base, fuel_limit=fuel, fuel_model=model),
                 sels,
-                sizes,
+                cell_sizes,
                 trials=args.trials,
                 seed=args.seed * 100 + k,
                 workers=args.workers,
-                table=acim,
+                table=tables[model, cell_sizes],
                 progress=lambda d, t, b=base_done: bar(b + d, total),
             )
+            walls[fig] = time.perf_counter() - t0
             with log_path.open("a") as fh:
                 for selector in sels:
-                    for size in sizes:
-                        r = {"fig": fig, "selector": selector, "size": size}
-                        r.update(cells[size, selector])
+                    for size in cell_sizes:
+                        # the summary's own "selector" is the selector's label (acim(t:1,f:0))
+                        summary = dict(cells[size, selector])
+                        summary["selector_label"] = summary.pop("selector")
+                        r = {"fig": fig, "selector": selector, "size": size, **summary}
                         results.append(r)
                         fh.write(json.dumps(r) + "\n")
                         bar.write(
-                            f"fig {fig} {selector:>14} n={size:2d}: "
-                            f"{np.mean(r['delivered']):5.1f} pucks, "
-                            f"{np.mean(r['dead']):4.1f} dead ({r['wall']:.1f} s)"
+                            f"fig {fig} {selector:>14} n={size:3d}: "
+                            f"{np.mean(r['delivered']):6.1f} pucks, "
+                            f"{np.mean(r['dead']):5.1f} dead ({r['wall']:.1f} s)"
                         )
     wall = time.perf_counter() - t_start
 
     lines = [
-        f"# Foraging reproduction ({args.trials} trials, {args.minutes:g} min, arena "
-        f"{arena[0]:g} x {arena[1]:g} m, speed {args.speed:g} m/s, goal radius "
-        f"{args.goal_radius:g} m, seed {args.seed}, wall {wall:.0f} s)",
+        f"# Foraging reproduction ({args.trials} trials, {args.minutes:g} min, world "
+        f"{args.preset}: arena {base.arena[0]:g} x {base.arena[1]:g} m, {base.n_pucks} pucks"
+        f"{' (respawning)' if base.respawn else ''}, speed {base.speed:g} m/s, goal radius "
+        f"{base.goal_radius:g} m; seed {args.seed}, wall {wall:.0f} s)",
         "",
-        "ACIM lowest-CCC method by density bin (0..): t:1,f:0 -> " + ", ".join(best_t),
-        "",
-        "t:.7,f:.3 -> " + ", ".join(best_tf),
-        "",
-        "## Figure 4.1: pucks delivered, unlimited fuel (mean ± sd over trials)",
-        "",
-        table(results, "4.1", FIG41, sizes, "delivered"),
-        "",
-        f"## Figure 4.6 analogue: pucks delivered in the first {args.minutes / 2:g} min, "
-        "unlimited fuel",
-        "",
-        table(results, "4.1", FIG41, sizes, "delivered_half"),
+        "Sweep wall times (this machine, "
+        f"{args.workers} workers): " + ", ".join(f"{f} {w:.0f} s" for f, w in walls.items()),
         "",
     ]
-    for f in fuel_limits:
-        fig = f"4.2@{f:g}"
+    for (model, trained_on), acim in tables.items():
+        best_t = [acim.methods[i] for i in np.argmin(acim.ccc(1, 0), axis=0)]
+        best_tf = [acim.methods[i] for i in np.argmin(acim.ccc(0.7, 0.3), axis=0)]
+        ratio = ", ".join(
+            f"{m} {np.sum(acim.fuel[j] * acim.count[j]) / np.sum(acim.time[j] * acim.count[j]):.2f}"
+            for j, m in enumerate(acim.methods)
+        )
         lines += [
-            f"## Figures 4.2/4.3: pucks delivered, fuel limited to {f:g} s of coordinating "
-            f"motion ({10 * f:g} TeamBots cycles)",
+            f"ACIM table, {model} fuel model, trained at sizes "
+            f"{','.join(map(str, trained_on))}: fuel per second of active time {ratio}; "
+            "lowest-CCC method by density bin (0..): t:1,f:0 -> " + ", ".join(best_t),
             "",
-            table(results, fig, FIG42, sizes, "delivered"),
-            "",
-            f"## Figure 4.7 analogue: pucks in the first {args.minutes / 2:g} min, fuel limited "
-            f"to {f:g} s",
-            "",
-            table(results, fig, FIG42, sizes, "delivered_half"),
-            "",
-            f"## Figure 4.4: dead robots at the end, fuel limited to {f:g} s",
-            "",
-            table(results, fig, FIG42, sizes, "dead"),
+            "t:.7,f:.3 -> " + ", ".join(best_tf),
             "",
         ]
+    if not args.skip_41:
+        lines += [
+            "## Figure 4.1: pucks delivered, unlimited fuel (mean ± sd over trials)",
+            "",
+            table(results, "4.1", FIG41, sizes, "delivered"),
+            "",
+            "## Figure 4.1: density-performance fit Π(N) = a·N^b·e^(cN) per selector",
+            "",
+            fit_table(results, "4.1", FIG41, bootstrap=args.bootstrap, seed=args.seed),
+            "",
+            f"## Figure 4.6 analogue: pucks delivered in the first {args.minutes / 2:g} min, "
+            "unlimited fuel",
+            "",
+            table(results, "4.1", FIG41, sizes, "delivered_half"),
+            "",
+        ]
+    for model in models:
+        for f in fuel_limits:
+            fig = fuel_fig(f, model)
+            lines += [
+                f"## Figures 4.2/4.3: pucks delivered, fuel limited to {f:g} s of billed "
+                f"motion ({10 * f:g} TeamBots cycles), {model} fuel model",
+                "",
+                table(results, fig, FIG42, fuel_sizes, "delivered"),
+                "",
+                f"## Figure 4.7 analogue: pucks in the first {args.minutes / 2:g} min, "
+                f"fuel limited to {f:g} s, {model} fuel model",
+                "",
+                table(results, fig, FIG42, fuel_sizes, "delivered_half"),
+                "",
+                f"## Figure 4.4: dead robots at the end, fuel limited to {f:g} s, {model} "
+                "fuel model",
+                "",
+                table(results, fig, FIG42, fuel_sizes, "dead"),
+                "",
+            ]
     lines += ["## Shape checks", ""]
-    lines += [f"- {s}" for s in shape_checks(results, sizes, fuel_limits)]
+    lines += [f"- {s}" for s in shape_checks(results, sizes, fuel_sizes, fuel_limits, models)]
     text = "\n".join(lines) + "\n"
     atomic_write_text(out / "foraging_tables.md", text)
     print(text)

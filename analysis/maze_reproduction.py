@@ -29,6 +29,12 @@ from lctgames.sim.maze import DEFAULT_METHODS, MazeConfig, goals_sweep, simulate
 LEARNERS = ("msl1", "msl2", "ssl")
 
 
+def mean_sem_sweep(*args, **kwargs) -> dict:
+    """:func:`goals_sweep` reduced to ``{(n, selector): (mean goals, standard error)}``."""
+    cells = goals_sweep(*args, **kwargs)
+    return {k: (v["goals_mean"], v["goals_sem"]) for k, v in cells.items()}
+
+
 def table(title, rows, cols, cells):
     print(f"\n{title}")
     head = "agents " + " ".join(f"{c:>13}" for c in cols)
@@ -89,7 +95,7 @@ def ei_by_state(args, n=10):
         best.append(cfg.labels[int(np.nanargmin(means))])
     pol = "policy:" + ";".join(best)
     sizes = (6, 12, 20)
-    cells = goals_sweep(
+    cells = mean_sem_sweep(
         "two",
         sizes,
         [pol, "rnd"],
@@ -124,7 +130,7 @@ def main(argv=None) -> int:
         f"trials; beta=0.2 rho=0.8 gamma=1.0, cost weight {args.weight:g}"
     )
     for k, mz in enumerate(maps):
-        cells = goals_sweep(
+        cells = mean_sem_sweep(
             mz,
             sizes,
             sels,
@@ -141,7 +147,7 @@ def main(argv=None) -> int:
         verdict("MSL1 vs MSL2", cells, sizes, "msl1", "msl2", 4)
         verdict("learning vs random", cells, sizes, "msl1", "rnd", 4)
         verdict("learning vs random", cells, sizes, "ssl", "rnd", 4)
-        ctrl = goals_sweep(
+        ctrl = mean_sem_sweep(
             mz,
             sizes,
             ("msl1", "msl2"),
@@ -166,7 +172,7 @@ def main(argv=None) -> int:
         cells = {}
         cols = [f"{s}/g{g:g}" for s in LEARNERS for g in (1.0, 0.2)]
         for k, g in enumerate((1.0, 0.2)):
-            part = goals_sweep(
+            part = mean_sem_sweep(
                 "two",
                 sizes,
                 LEARNERS,

@@ -73,6 +73,8 @@ __all__ = [
     "DensityFit",
     "fit_density",
     "fit_density_series",
+    "density_from_cells",
+    "fit_sweep_cells",
 ]
 
 #: The model, as printed in reports.
@@ -1083,4 +1085,67 @@ def fit_density_series(
             progress=part(progress, i, len(names)),
         )  # fmt: skip
         out[name] = fit
+    return out
+
+
+def density_from_cells(cells: Mapping, value: str, *, source: str = "<sweep cells>") -> DensityData:
+    """Observations from an in-memory sweep: ``{(size, series): summary}`` as returned by
+    :func:`lctgames.sim.foraging.group_sweep` and :func:`lctgames.sim.maze.goals_sweep`,
+    where ``summary[value]`` lists one number per trial (``"delivered"``, ``"goals"``).
+
+    Raises
+    ------
+    LctInputError
+        A cell without the field, a field that is not a list of numbers, or bad values
+        (naming the cell and the trial).
+    """
+    sizes, values, series, rows = [], [], [], []
+    for key, summary in cells.items():
+        try:
+            n, name = key
+        except (TypeError, ValueError):
+            raise LctInputError(
+                f"{source}: cell keys must be (size, series), got {key!r}"
+            ) from None
+        if not isinstance(summary, Mapping) or value not in summary:
+            raise LctInputError(f"{source}, cell {key!r}: no field '{value}'")
+        trials = _as_list(summary[value], value, f"{source}, cell {key!r}")
+        for j, v in enumerate(trials):
+            sizes.append(n)
+            values.append(v)
+            series.append(str(name))
+            rows.append(f"cell ({n}, {name}), trial {j + 1}")
+    return density_data(
+        sizes, values, series, source=source, rows=rows, size_field="size", value_field=value,
+        series_field="series",
+    )  # fmt: skip
+
+
+def fit_sweep_cells(
+    cells: Mapping,
+    value: str,
+    *,
+    offset: bool = False,
+    bootstrap: int = 1000,
+    level: float = 0.95,
+    seed: int = 0,
+    skip_bad: bool = False,
+) -> dict[str, DensityFit]:
+    """:func:`fit_density_series` on the cells of an in-memory sweep
+    (:func:`density_from_cells`): one fit per series (selector).
+
+    With ``skip_bad`` a series the law cannot describe (too few sizes, a group mean that
+    is not positive) is left out with a warning instead of raising, so a figure can still
+    show the others; its seeds are those :func:`fit_density_series` would use.
+    """
+    data = density_from_cells(cells, value)
+    kw = dict(offset=offset, bootstrap=bootstrap, level=level, seed=seed)
+    if not skip_bad:
+        return fit_density_series(data, **kw)
+    out = {}
+    for name in data.series_names:
+        try:
+            out.update(fit_density_series(data.select(name), **kw))
+        except LctInputError as e:
+            warnings.warn(f"no density fit for {name!r}: {e}", stacklevel=2)
     return out

@@ -48,6 +48,7 @@ __all__ = [
     "tree_figure",
     "density_overlay",
     "density_legend",
+    "density_legend_entries",
     "density_residuals",
     "density_fit_figure",
 ]
@@ -229,15 +230,20 @@ def legend_outside(ax, where: str = "right", **kw):
     return ax.legend(**{**opts, "borderaxespad": 0.0, **kw})
 
 
-def figure_legend(fig, axes=None, where: str = "below", **kw):
+def figure_legend(fig, axes=None, where: str = "below", extra=(), **kw):
     """One legend for the whole figure, below (or above) the panels, from the labelled
-    artists of ``axes`` (all axes by default; duplicate labels are merged)."""
+    artists of ``axes`` (all axes by default; duplicate labels are merged) followed by
+    the ``(handle, label)`` pairs of ``extra`` (e.g. :func:`density_legend_entries`)."""
     handles, labels = [], []
-    for ax in axes if axes is not None else fig.axes:
-        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
-            if lab not in labels:
-                handles.append(h)
-                labels.append(lab)
+    pairs = [
+        pair
+        for ax in (axes if axes is not None else fig.axes)
+        for pair in zip(*ax.get_legend_handles_labels(), strict=True)
+    ]
+    for h, lab in [*pairs, *extra]:
+        if lab not in labels:
+            handles.append(h)
+            labels.append(lab)
     if where == "below":
         opts = {"loc": "upper center", "bbox_to_anchor": (0.5, 0.0)}
     elif where == "above":
@@ -780,12 +786,20 @@ def density_overlay(
 
 def density_legend(ax, fits, **kw):
     """A legend of the curves on ``ax`` plus entries saying what the band, bars and
-    N* marker drawn by :func:`density_overlay` are (level from the first fit)."""
+    N* marker drawn by :func:`density_overlay` are (:func:`density_legend_entries`)."""
+    handles, labels = ax.get_legend_handles_labels()
+    extra = density_legend_entries(fits)
+    return ax.legend(handles + [h for h, _ in extra], labels + [t for _, t in extra], **kw)
+
+
+def density_legend_entries(fits) -> list:
+    """``(handle, label)`` pairs saying what the bars, the band and the N* marker drawn
+    by :func:`density_overlay` are (confidence level from the first fit; no band entry
+    when no fit was bootstrapped)."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
     fits = list(fits)
-    handles, labels = ax.get_legend_handles_labels()
     level = fits[0].level if fits else 0.95
     extra = [
         (Line2D([], [], color="0.4", marker="o", ls="none", ms=3), DENSITY_BARS_LABEL),
@@ -797,7 +811,7 @@ def density_legend(ax, fits, **kw):
     ]
     if not any(len(f.boot_params) for f in fits):
         extra = [extra[0], (extra[2][0], "N* = −b/c")]
-    return ax.legend(handles + [h for h, _ in extra], labels + [t for _, t in extra], **kw)
+    return extra
 
 
 def density_residuals(ax, fit, *, color=None, label: str | None = None, dodge: float = 0.0):

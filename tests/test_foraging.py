@@ -59,6 +59,28 @@ def runs():
     out["taskfuel"] = simulate(
         small(n_agents=6, task_fuel=True, fuel_limit=20.0), "noise", trials=2, seed=5
     )
+    # pucks that leave the game (the classic world) and the other fuel models
+    out["classic"] = simulate(small(n_agents=10, respawn=False), "rnd", trials=2, seed=6)
+    out["coordinating"] = simulate(
+        small(n_agents=12, fuel_model="coordinating", leaks={"aggression": 0.4}),
+        "rnd",
+        trials=2,
+        seed=7,
+        trace_every=1,
+    )
+    out["distance"] = simulate(
+        small(n_agents=12, fuel_model="distance", leaks={"noise": 0.3}),
+        "rnd",
+        trials=2,
+        seed=8,
+        trace_every=1,
+    )
+    out["distance_limit"] = simulate(
+        small(n_agents=12, minutes=2.0, fuel_model="distance", fuel_limit=6.0),
+        "rnd",
+        trials=2,
+        seed=9,
+    )
     return out
 
 
@@ -70,11 +92,35 @@ def test_runs_have_conflicts(runs):
 def test_pucks_conserved(runs):
     for name, res in runs.items():
         cfg = res.config
-        assert np.all(res.delivered + res.in_play == cfg.n_pucks), name
+        if cfg.respawn:  # every delivered puck comes back: all of them always in play
+            assert np.all(res.in_play == cfg.n_pucks), name
+        else:
+            assert np.all(res.delivered + res.in_play == cfg.n_pucks), name
+            assert np.all(res.delivered <= cfg.n_pucks), name
         curve = res.delivered_curve
         assert np.all(np.diff(curve, axis=1) >= 0), name
         assert np.all(curve[:, -1] <= res.delivered), name
-        assert np.all(res.delivered <= cfg.n_pucks), name
+    assert not runs["classic"].config.respawn
+
+
+def test_respawn_keeps_the_supply_and_places_pucks_outside_the_goal():
+    from lctgames.sim.foraging.world import Run, _respawn_points
+
+    # three pucks, twelve robots: without respawning at most 3 could be delivered
+    cfg = small(n_agents=12, n_pucks=3, n_moving=0, minutes=2.0)
+    res = simulate(cfg, "rnd", trials=2, seed=0)
+    assert res.delivered.min() > cfg.n_pucks
+    assert np.all(np.isnan(res.finish_time))  # never "all pucks in"
+    run = Run(cfg, 1)
+    x, y = _respawn_points(run, np.random.default_rng(0), 5000)
+    gx, gy = cfg.goal_xy
+    assert np.all(np.hypot(x - gx, y - gy) >= cfg.goal_radius + 0.3)
+    assert x.min() >= 0.1 and x.max() <= cfg.arena[0] - 0.1
+    assert y.min() >= 0.1 and y.max() <= cfg.arena[1] - 0.1
+    # uniform over the allowed region: both halves of the arena get pucks
+    assert 0.4 < np.mean(x < cfg.arena[0] / 2) < 0.6
+    with pytest.raises(LctInputError, match="respawn and stop_when_done"):
+        small(stop_when_done=True)
 
 
 def test_some_pucks_are_delivered():
@@ -124,8 +170,8 @@ def test_fuel_accounting_exact(runs):
             rtol=0,
             atol=1e-9,
         )
-        if math.isinf(cfg.fuel_limit):
-            # every motion tick of a conflict costs exactly one unit, plus the leak
+        if math.isinf(cfg.fuel_limit) and cfg.fuel_model != "distance":
+            # every billed motion tick of a conflict costs exactly one unit, plus the leak
             np.testing.assert_allclose(c["cost"], unit * c["motion_ticks"], atol=1e-9)
             np.testing.assert_allclose(c["true_cost"], (unit + leak) * c["motion_ticks"], atol=1e-9)
         else:
@@ -138,6 +184,138 @@ def test_fuel_accounting_exact(runs):
             assert np.any(c["true_cost"] > c["cost"] + 1e-9), name
         else:
             np.testing.assert_allclose(c["cost"], c["true_cost"])
+
+
+def _billed_distance(res, start_xy=None):
+    """Per conflict: the distance its robot travelled during the conflict's ticks, in
+    full ticks of motion (from the position trace), and a mask of the conflicts it is
+    known for (all of them when the start positions are given, else those from tick 1)."""
+    cfg = res.config
+    pos = res.trace  # positions after each tick
+    if start_xy is not None:
+        first = np.broadcast_to(np.stack(start_xy, axis=-1), (res.trials, cfg.n_agents, 2))
+        pos = np.concatenate([first[:, None], pos], axis=1)
+    steps = np.linalg.norm(np.diff(pos, axis=1), axis=-1) / (cfg.speed * cfg.dt)
+    steps = np.minimum(steps, 1.0)
+    shift = 0 if start_xy is not None else 1  # steps[k - shift] is the motion of tick k
+    c = res.columns
+    k0 = np.rint(c["start"] / cfg.dt).astype(int)
+    k1 = np.rint(c["resolved"] / cfg.dt).astype(int)
+    known = k0 >= shift
+    billed = np.array(
+        [
+            steps[t, a - shift : b - shift, r].sum() if ok else np.nan
+            for t, r, a, b, ok in zip(c["trial"], c["robot"], k0, k1, known, strict=True)
+        ]
+    )
+    return billed, known
+
+
+def test_distance_model_bills_the_distance_travelled(runs):
+    res = runs["distance"]
+    cfg = res.config
+    c = res.columns
+    unit = cfg.fuel_rate * cfg.dt
+    billed, known = _billed_distance(res)
+    assert known.sum() > 50
+    np.testing.assert_allclose(c["cost"][known], unit * billed[known], rtol=0, atol=1e-9)
+    leak = np.array([cfg.leak_of(m) for m in cfg.methods])[c["method_index"]] * cfg.dt
+    np.testing.assert_allclose(
+        c["true_cost"][known], (unit + leak[known]) * billed[known], rtol=0, atol=1e-9
+    )
+    # a robot whose move was undone (blocked) pays less than a full tick of motion
+    assert np.any(c["cost"] < unit * c["motion_ticks"] - 1e-9)
+
+
+#: Two robots 1.5 m apart, facing each other, in an empty 10 m x 10 m arena.
+HEAD_ON = ([4.0, 5.5], [5.0, 5.0], [0.0, math.pi])
+
+
+def _head_on(method: str, model: str):
+    """The encounter with one fixed method; returns the result and its conflicts that
+    ended before the horizon (the last one of each robot is cut off)."""
+    cfg = ForagingConfig.classic(
+        n_agents=2,
+        arena=(10.0, 10.0),
+        n_pucks=0,
+        n_moving=0,
+        minutes=0.5,
+        wander_turn=0.0,
+        methods=method,
+        fuel_model=model,
+    )
+    res = simulate(cfg, method, trials=1, seed=0, start=HEAD_ON, trace_every=1)
+    c = res.columns
+    done = c["resolved"] < c["horizon"]
+    return res, {k: v[done] for k, v in c.items()}, done
+
+
+@pytest.mark.parametrize("model", ["motion", "coordinating", "distance"])
+def test_fuel_models_on_a_head_on_encounter(model):
+    """Hand-built: each method's conflicts cost what that method physically does."""
+    dt, r, v = 0.2, 0.247, 0.508
+    unit = dt  # fuel_rate 1
+    # repel:3 drives back 3 radii at full speed: ceil(3 r / (v dt)) = 8 full ticks
+    _, c, _ = _head_on("repel", model)
+    ticks = math.ceil(3 * r / (v * dt))
+    assert ticks == 8 and len(c["cost"]) >= 10
+    np.testing.assert_allclose(c["cost"], unit * ticks, rtol=0, atol=1e-9)
+    # aggression that is always meek: a free 1 s stop, then 2 s backing off at full speed
+    _, meek, _ = _head_on("aggression:1", model)
+    np.testing.assert_allclose(meek["resolved"] - meek["start"], 3.0, atol=1e-9)
+    np.testing.assert_allclose(meek["cost"], unit * 2.0 / dt, rtol=0, atol=1e-9)
+    # aggression that always pushes: both drive on into each other and are soon blocked
+    push, pc, done = _head_on("aggression:0", model)
+    billed = _billed_distance(push, HEAD_ON[:2])[0][done]
+    expected = {
+        "motion": unit * 2.0 / dt,  # every commanded tick, blocked or not
+        "coordinating": 0.0,  # the push is the task's own heading: not coordination
+        "distance": unit * billed,  # only what the robot really travelled
+    }[model]
+    np.testing.assert_allclose(pc["cost"], expected, rtol=0, atol=1e-9)
+    if model == "distance":
+        assert pc["cost"].sum() < 0.2 * unit * 2.0 / dt * len(pc["cost"])
+
+
+def test_fuel_model_validation_and_summary():
+    with pytest.raises(LctInputError, match="fuel_model must be one of"):
+        small(fuel_model="telepathy")
+    assert small(fuel_model=" Distance ").fuel_model == "distance"
+    s = simulate(small(n_agents=3, minutes=0.2), "rnd", trials=1, seed=0).summary()
+    assert s["fuel_model"] == "motion" and s["respawn"] is True
+
+
+def _digest(res) -> str:
+    import hashlib
+
+    h = hashlib.sha256()
+    for a in (res.delivered, res.fuel, res.fuel_reported, res.task_fuel, res.death_time):
+        h.update(np.ascontiguousarray(a, dtype=float).tobytes())
+    c = res.columns
+    for k in ("trial", "robot", "start", "resolved", "cost", "true_cost", "motion_ticks"):
+        h.update(np.ascontiguousarray(c[k], dtype=float).tobytes())
+    h.update(np.ascontiguousarray(c["method_index"], dtype=float).tobytes())
+    return h.hexdigest()[:20]
+
+
+@pytest.mark.parametrize(
+    "kw, selector, digest",
+    [
+        (dict(n_agents=10, leaks={"noise": 0.3}), "rnd", "d2d04e42f17aae4b8272"),
+        (
+            dict(n_agents=12, fuel_limit=8.0, leaks={"aggression": 0.2}),
+            "ei:0.3",
+            "20850fbb8db480bdccd0",
+        ),
+        (dict(n_agents=6, task_fuel=True, fuel_limit=20.0), "noise", "76533485dfaf3a14ee28"),
+    ],
+)
+def test_motion_model_is_bit_identical_to_the_earlier_simulator(kw, selector, digest):
+    """The classic world with the "motion" fuel model reproduces, bit for bit, runs of the
+    simulator before the fuel models existed (digests computed at commit 7bb1da4 with
+    ``ForagingConfig(**SMALL, **kw)``, its defaults being today's classic preset)."""
+    res = simulate(ForagingConfig.classic(**SMALL, **kw), selector, trials=2, seed=3)
+    assert _digest(res) == digest
 
 
 def test_fuel_limit_kills_and_dead_robots_stop(runs):
@@ -424,7 +602,7 @@ def test_default_demo_events_fills_every_cell():
     for a in methods:
         for b in methods:
             n = np.sum((c["method"] == a) & (c["opponent_method"] == b))
-            assert n >= 30, (a, b, n)
+            assert n >= 100, (a, b, n)
     log2 = default_demo_events(seed=0)
     assert np.array_equal(log2.columns["start"], c["start"])
 
@@ -482,6 +660,31 @@ def test_cli_forage(tmp_path, capsys):
     assert "delivered" in text and "acim" in text
 
 
+def test_cli_forage_world_options(capsys):
+    from lctgames.cli import main
+
+    def run(*argv):
+        assert main(["forage", "--minutes", "0.2", "--trials", "1", "--json", *argv]) == 0
+        return json.loads(capsys.readouterr().out)
+
+    d = run()  # the default world: 15 robots, respawning pucks, motion fuel model
+    assert d["agents"] == 15 and d["respawn"] is True and d["arena"] == [15.0, 15.0]
+    assert d["fuel_model"] == "motion"
+    d = run("--preset", "classic")
+    assert d["agents"] == 15 and d["respawn"] is False and d["arena"] == [25.0, 25.0]
+    d = run("--preset", "slow", "--respawn", "--fuel-model", "coordinating", "--pucks", "9")
+    assert d["respawn"] is True and d["fuel_model"] == "coordinating" and d["pucks"] == 9
+    d = run("--preset", "aibo", "--minutes", "0.2")
+    assert d["agents"] == 3 and d["respawn"] is False
+    d = run("--no-respawn", "--agents", "120")
+    assert d["respawn"] is False and d["agents"] == 120
+    d = run("--pucks", "9")  # half of them move, as in the default world
+    assert d["pucks"] == 9
+    with pytest.raises(SystemExit) as e:  # argparse refuses an unknown preset
+        main(["forage", "--preset", "nowhere"])
+    assert e.value.code == 2
+
+
 @pytest.mark.parametrize(
     "argv",
     [
@@ -495,6 +698,9 @@ def test_cli_forage(tmp_path, capsys):
         ["--fuel-limit", "-1"],
         ["--speed", "0"],
         ["--goal-radius", "-1"],
+        ["--fuel-model", "telepathy"],
+        ["--pucks", "-1"],
+        ["--agents", "201"],
     ],
 )
 def test_cli_forage_bad_options_exit_2(argv, cli):
@@ -533,19 +739,27 @@ def test_edge_cases_one_robot_and_no_pucks():
     selector=st.sampled_from(["rnd", "ei", "ei:1", "noise", "aggression", "repel:2"]),
     fuel_limit=st.sampled_from([math.inf, 3.0, 10.0]),
     leak=st.sampled_from([0.0, 0.2, 1.0]),
+    respawn=st.booleans(),
+    fuel_model=st.sampled_from(["motion", "coordinating", "distance"]),
     seed=st.integers(0, 2**16),
 )
-def test_invariants_on_random_worlds(n_agents, selector, fuel_limit, leak, seed):
+def test_invariants_on_random_worlds(
+    n_agents, selector, fuel_limit, leak, respawn, fuel_model, seed
+):
     cfg = small(
         n_agents=n_agents,
         minutes=0.4,
         methods="noise,aggression,repel:2",
         fuel_limit=fuel_limit,
         leaks={"aggression": leak, "noise": leak / 2},
+        respawn=respawn,
+        fuel_model=fuel_model,
     )
     res = simulate(cfg, selector, trials=2, seed=seed)
     c = res.columns
-    assert np.all(res.delivered + res.in_play == cfg.n_pucks)
+    assert np.all(res.in_play + (0 if respawn else res.delivered) == cfg.n_pucks)
+    unit = cfg.fuel_rate * cfg.dt
+    assert np.all(c["cost"] <= unit * c["motion_ticks"] + 1e-9)
     np.testing.assert_allclose(res.fuel, _per_robot_sum(res, c["true_cost"]), atol=1e-9)
     np.testing.assert_allclose(res.fuel_reported, _per_robot_sum(res, c["cost"]), atol=1e-9)
     assert np.all(res.fuel <= fuel_limit + 1e-9)
@@ -553,8 +767,9 @@ def test_invariants_on_random_worlds(n_agents, selector, fuel_limit, leak, seed)
 
 
 def test_opponent_without_rows_of_its_own_is_unknown_in_the_log():
-    """Robot 1 of trial 1 is hit but never declares a conflict itself (hypothesis found it)."""
-    cfg = small(n_agents=2, minutes=0.4, methods="noise,aggression,repel:2")
+    """Robot 1 of trial 1 is hit but never declares a conflict itself (hypothesis found it,
+    with pucks that leave the game)."""
+    cfg = small(n_agents=2, minutes=0.4, methods="noise,aggression,repel:2", respawn=False)
     res = simulate(cfg, "rnd", trials=2, seed=1)
     c = res.columns
     log = res.event_log()  # validates

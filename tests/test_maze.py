@@ -286,11 +286,13 @@ def test_goals_sweep_cells():
     assert set(cells) == {(3, "ssl"), (3, "rnd"), (5, "ssl"), (5, "rnd")}
     assert calls == [(0, 4), (1, 4), (2, 4), (3, 4), (4, 4)]
     direct = simulate_maze(MazeConfig("two", 5, 60), "rnd", trials=2, seed=[1, 1, 1])
-    assert cells[5, "rnd"][0] == direct.goals.mean()
+    assert cells[5, "rnd"]["goals"] == direct.goals.tolist()
+    assert cells[5, "rnd"]["goals_mean"] == direct.goals.mean()
+    assert cells[5, "rnd"] == direct.summary()
     # learner options go to the selector: gamma 0.2 is not the default learner
     ssl02 = parse_selector("ssl", "maze", gamma=0.2)
     direct = simulate_maze(MazeConfig("two", 5, 60), ssl02, trials=2, seed=[1, 1, 0])
-    assert cells[5, "ssl"][0] == direct.goals.mean()
+    assert cells[5, "ssl"]["goals"] == direct.goals.tolist()
 
 
 def test_policy_in_the_maze():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import math
 import time
 from argparse import ArgumentTypeError
@@ -26,35 +27,49 @@ DESCRIPTION = (
     "optionally with its own conflict distance in robot radii after '@' (thesis 6.1), e.g. "
     "--methods repel@2,repel@8,aggression@2,aggression@8 --selector ei learns over the "
     "product M x R (a robot declares a conflict at the distance of the combination it chose "
-    "at its previous conflict). Fuel is counted in seconds of coordinating motion (the "
-    "thesis's 500 TeamBots cycles = 50). --preset aibo is the three-robot AIBO setting of "
-    "thesis 4.3 (3 robots, 2 m x 2 m, 4 pucks removed on delivery, goal in a corner, up to "
-    "10 minutes, noise and repel); explicit options override the preset."
+    "at its previous conflict). Fuel is counted in seconds of billed motion (the thesis's "
+    "500 TeamBots cycles = 50); --fuel-model says which motion is billed: 'motion' (every "
+    "tick a coordinating robot moves), 'coordinating' (only ticks in which the method, not "
+    "the task, sets the heading) or 'distance' (in proportion to the distance travelled). "
+    "The default world is 15 m x 15 m with 40 pucks that reappear elsewhere when delivered "
+    "(the supply never runs out, so large groups show interference instead of a ceiling). "
+    "Presets: 'classic' = the earlier default (25 m x 25 m, 40 pucks that leave the game: "
+    "saturates from about 15 robots), 'slow' = classic at 0.2 m/s with a 0.35 m goal, "
+    "'aibo' = thesis 4.3 (3 robots, 2 m x 2 m, 4 pucks removed on delivery, goal in a "
+    "corner, up to 10 minutes, noise and repel); explicit options override the preset."
 )
 
-#: Defaults of the world options without a preset (the preset's own values otherwise).
-_PLAIN = {
-    "agents": 15,
-    "methods": "noise,aggression,repel",
-    "minutes": 20.0,
-    "arena": (25.0, 25.0),
-    "speed": 0.508,
-    "goal_radius": 0.5,
-    "dt": 0.2,
+#: World options of the command -> ForagingConfig fields (None: the preset's value).
+_WORLD = {
+    "agents": "n_agents",
+    "methods": "methods",
+    "minutes": "minutes",
+    "arena": "arena",
+    "speed": "speed",
+    "goal_radius": "goal_radius",
+    "dt": "dt",
+    "pucks": "n_pucks",
+    "moving_pucks": "n_moving",
+    "respawn": "respawn",
+    "fuel_model": "fuel_model",
 }
+
+#: Group size when neither --agents nor a preset gives one.
+DEFAULT_AGENTS = 15
 
 
 def register(sub) -> None:
     p = sub.add_parser("forage", help=HELP, description=DESCRIPTION)
     p.add_argument(
         "--preset",
-        choices=("aibo",),
-        help="a documented world: 'aibo' = thesis 4.3 (other world options override it)",
+        choices=("classic", "slow", "aibo"),
+        help="a documented world: 'classic' (earlier default, saturates), 'slow', 'aibo' = "
+        "thesis 4.3 (other world options override it)",
     )
     p.add_argument(
         "--agents",
         type=types.positive_int,
-        help="robots per trial, 1..50 (default 15; aibo preset 3)",
+        help=f"robots per trial, 1..200 (default {DEFAULT_AGENTS}; aibo preset 3)",
     )
     p.add_argument(
         "--selector",
@@ -88,7 +103,14 @@ def register(sub) -> None:
         type=types.positive_float,
         default=math.inf,
         metavar="F",
-        help="fuel per robot in seconds of coordinating motion (default unlimited)",
+        help="fuel per robot in seconds of billed motion (default unlimited)",
+    )
+    p.add_argument(
+        "--fuel-model",
+        metavar="MODEL",
+        help="which motion costs fuel: motion (default: every tick a coordinating robot "
+        "moves), coordinating (ticks the method sets the heading), distance (distance "
+        "travelled)",
     )
     p.add_argument(
         "--leak",
@@ -101,15 +123,33 @@ def register(sub) -> None:
         "--arena",
         type=types.number_list(types.POSITIVE, min_len=2, max_len=2, what="sizes"),
         metavar="W,H",
-        help="arena width and height in metres (default 25,25; aibo preset 2,2)",
+        help="arena width and height in metres (default 15,15; classic/slow 25,25; aibo 2,2)",
+    )
+    p.add_argument(
+        "--pucks",
+        type=types.non_negative_int,
+        help="pucks in the arena (default 40; aibo preset 4); the preset's share of them "
+        "moves (half; aibo none) unless --moving-pucks says otherwise",
+    )
+    p.add_argument(
+        "--moving-pucks",
+        type=types.non_negative_int,
+        help="how many of the pucks move (default 20; aibo 0)",
+    )
+    p.add_argument(
+        "--respawn",
+        action=argparse.BooleanOptionalAction,
+        help="delivered pucks reappear elsewhere (default yes; classic/slow/aibo: no)",
     )
     p.add_argument(
         "--speed",
         type=types.positive_float,
-        help="robot speed in m/s (default 0.508; aibo preset 0.1)",
+        help="robot speed in m/s (default 0.508; slow 0.2; aibo 0.1)",
     )
     p.add_argument(
-        "--goal-radius", type=types.positive_float, help="goal region radius in m (default 0.5)"
+        "--goal-radius",
+        type=types.positive_float,
+        help="goal region radius in m (default 0.5; slow 0.35)",
     )
     p.add_argument("--dt", type=types.positive_float, help="tick length in seconds (default 0.2)")
     p.add_argument(
@@ -160,6 +200,9 @@ def _parse_leaks(items) -> dict:
 #: The library's names of the world options, as this command spells them.
 _OPTION_NAMES = {
     "n_agents": "--agents",
+    "n_pucks": "--pucks",
+    "n_moving": "--moving-pucks",
+    "fuel_model": "--fuel-model",
     "minutes": "--minutes",
     "arena width": "--arena width",
     "arena height": "--arena height",
@@ -180,6 +223,7 @@ def run(args) -> int:
     from lctgames.outputs import EVENT_SUFFIXES, JSON_SUFFIXES, plan_outputs
     from lctgames.progress import ProgressBar
     from lctgames.sim.foraging import ForagingConfig, aibo_preliminary_q, simulate, train_acim
+    from lctgames.sim.foraging.config import PRESETS
     from lctgames.sim.selectors import AcimSelector, parse_selector
 
     plan_outputs(
@@ -187,14 +231,18 @@ def run(args) -> int:
         inputs={"--q-init": args.q_init},
         files={"--out": (args.out, EVENT_SUFFIXES), "--q-out": (args.q_out, JSON_SUFFIXES)},
     )
-    given = {k: getattr(args, k) for k in _PLAIN if getattr(args, k) is not None}
-    if args.preset is None:
-        given = {**_PLAIN, **given}
-    names = {"agents": "n_agents"}
-    kw = {names.get(k, k): v for k, v in given.items()}
+    kw = {field: getattr(args, opt) for opt, field in _WORLD.items()}
+    kw = {k: v for k, v in kw.items() if v is not None}
+    preset = args.preset or "default"
+    if "n_pucks" in kw and "n_moving" not in kw:
+        # keep the preset's share of moving pucks (half by default, none for aibo)
+        base = ForagingConfig.preset(preset)
+        kw["n_moving"] = kw["n_pucks"] * base.n_moving // max(base.n_pucks, 1)
+    if "n_agents" not in PRESETS[preset]:
+        kw.setdefault("n_agents", DEFAULT_AGENTS)
     kw.update(fuel_limit=args.fuel_limit, leaks=_parse_leaks(args.leak))
     with as_options(_OPTION_NAMES):
-        cfg = ForagingConfig.aibo(**kw) if args.preset == "aibo" else ForagingConfig(**kw)
+        cfg = ForagingConfig.preset(preset, **kw)
     # the run's size before anything is simulated (or trained, or pretrained)
     opts = budget.options("agents", "trials", "minutes")
     budget.foraging(cfg.n_agents, args.trials, cfg.minutes, cfg.dt, opts).require()
@@ -248,7 +296,12 @@ def run(args) -> int:
     print(
         f"lctgames forage: {cfg.n_agents} robots, selector {res.selector}, methods "
         f"{', '.join(cfg.methods)}, {cfg.minutes:g} min x {res.trials} trials, fuel "
-        f"{fuel_txt}, seed {args.seed} ({wall:.1f} s)"
+        f"{fuel_txt} ({cfg.fuel_model} model), seed {args.seed} ({wall:.1f} s)"
+    )
+    pucks = f"{cfg.n_pucks} pucks" + (" (respawning)" if cfg.respawn else "")
+    print(
+        f"world: {preset}, {cfg.arena[0]:g} m x {cfg.arena[1]:g} m, {pucks}, "
+        f"speed {cfg.speed:g} m/s, goal radius {cfg.goal_radius:g} m"
     )
     print()
     print(

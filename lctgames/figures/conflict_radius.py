@@ -2,8 +2,9 @@
 repel and aggression at conflict distances 2 and 8 (Figure 6.1), and EI and RND over the
 product M x R against each fixed combination (Figure 6.2, as three small panels).
 
-World: the foraging simulator's slow world (``speed=0.2``, ``goal_radius=0.35``), where
-20-minute totals stay below the 40-puck ceiling so the curves can differ.
+World: the foraging simulator's default world (:class:`ForagingConfig`: 15 m x 15 m, 40
+pucks that reappear when delivered), where the totals are not capped by the puck count so
+the curves can differ.
 """
 
 from __future__ import annotations
@@ -52,7 +53,7 @@ def make(out_dir: Path, quick: bool = False) -> list[Path]:
         sizes, trials, minutes, workers = [3, 10, 20], 2, 3.0, 1
     else:
         sizes, trials, minutes, workers = [3, 5, 15, 25, 35, 45], 10, 20.0, 2
-    cfg = ForagingConfig(methods=COMBOS, minutes=minutes, speed=0.2, goal_radius=0.35)
+    cfg = ForagingConfig(methods=COMBOS, minutes=minutes)
     res = group_sweep(cfg, SELECTORS, sizes, trials=trials, seed=61, workers=workers)
     colors = method_colors(SELECTORS)
     note = errors_note("ci95", trials)

@@ -30,8 +30,8 @@ FIGURES = {
 def _curves(ax, results, sizes, selectors, label=None, **kw):
     colors = method_colors(selectors)
     for sel in selectors:
-        mean = [results[(n, sel)][0] for n in sizes]
-        sem = [results[(n, sel)][1] for n in sizes]
+        mean = [results[(n, sel)]["goals_mean"] for n in sizes]
+        sem = [results[(n, sel)]["goals_sem"] for n in sizes]
         ax.errorbar(
             sizes,
             mean,

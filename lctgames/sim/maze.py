@@ -639,7 +639,9 @@ def goals_sweep(
     Returns
     -------
     dict
-        ``{(n, selector): (mean goals, standard error)}`` over the trials.
+        ``{(n, selector): summary}``: the cell's :meth:`MazeResult.summary` (per trial
+        ``goals`` and ``conflicts``; ``goals_mean``, ``goals_sem``, ``method_share``, ...),
+        so a density fit (:func:`lctgames.density.fit_density`) can use every trial.
     """
     learner = {k: options.pop(k) for k in LEARNER_OPTIONS if k in options}
     sizes, selectors = list(sizes), list(selectors)
@@ -651,9 +653,7 @@ def goals_sweep(
         cfg = MazeConfig(maze, n, steps, **options)
         for j, name in enumerate(selectors):
             sel = parse_selector(name, "maze", methods=cfg.labels, **learner)
-            g = simulate_maze(cfg, sel, trials=trials, seed=[seed, i, j]).goals.astype(float)
-            sem = g.std(ddof=1) / math.sqrt(g.size) if g.size > 1 else 0.0
-            out[n, name] = (float(g.mean()), float(sem))
+            out[n, name] = simulate_maze(cfg, sel, trials=trials, seed=[seed, i, j]).summary()
             if progress is not None:
                 progress(i * len(selectors) + j + 1, total)
     return out

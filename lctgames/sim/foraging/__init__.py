@@ -1,11 +1,16 @@
 """TeamBots-style multi-robot foraging, vectorized over robots and independent trials.
 
-The world (thesis §4.2, after Rosenfeld et al. 2008): a rectangular arena with a circular
-goal region at its centre; pucks (default 40, half of them stationary, half moving at
-random) that robots pick up and carry into the goal; N disc robots with Nomad-150-like
-radius (0.247 m) and speed (0.508 m/s, the TeamBots ``SimpleN150`` values).  Each robot
-forages: wander (search) → head for the nearest visible free puck → carry it to the goal
-→ drop it (delivered pucks leave the game, so delivered + in play = total).
+The world (thesis §4.2, after Rosenfeld et al. 2008): a rectangular arena (default
+15 m x 15 m) with a circular goal region at its centre; pucks (default 40, half of them
+stationary, half moving at random) that robots pick up and carry into the goal; N disc
+robots with Nomad-150-like radius (0.247 m) and speed (0.508 m/s, the TeamBots
+``SimpleN150`` values).  Each robot forages: wander (search) → head for the nearest visible
+free puck → carry it to the goal → drop it.  By default a delivered puck reappears at once
+at a random place (``respawn``), so the supply never runs out and productivity is limited by
+search and by interference, not by the puck count; with ``respawn=False`` delivered pucks
+leave the game (delivered + in play = total).  Why this default, with the measurements, is
+in :class:`ForagingConfig`; :data:`PRESETS` keeps the earlier worlds (``classic``,
+``slow``) and the AIBO setting.
 
 Simulated time advances in ticks of ``dt`` seconds (default **0.2 s**, twice TeamBots'
 0.1 s cycle: it halves the cost of a 20-minute run while a robot still moves only 0.1 m,
@@ -59,15 +64,19 @@ Fuel (thesis §4.2, Figures 4.2–4.12): the thesis charges one unit per TeamBot
 (0.1 s) of motion and gives each robot 500 units.  Here the unit is **one second of
 motion** (``fuel_rate`` units per second, default 1), so that the event ``cost`` is
 commensurate with the intervals in EI = (I^a + w C)/(I^a + I^p); the thesis's 500 cycles are
-``fuel_limit=50`` (:data:`THESIS_FUEL_LIMIT`).  Every tick in which a coordinating robot
-moves costs ``fuel_rate * dt`` (task motion is free unless ``task_fuel=True``: with task
-motion charged, 50 s of fuel could not last 20 minutes, yet the thesis's EI robots all stay
-alive).  A method with a *leak* ``l`` spends ``l * dt`` more per motion tick than it reports
-(the thesis's "``l`` additional units per cycle" when motion costs one unit per cycle): the
-event ``cost`` and the selectors see only the reported part, the robot's tank loses both.
-With a finite ``fuel_limit`` a robot whose tank is empty stops for good (it stays in the
-arena as an obstacle, keeps any puck it carries, and its open conflict ends at its time of
-death); a tick's spending is scaled down so the tank ends exactly at the limit.
+``fuel_limit=50`` (:data:`THESIS_FUEL_LIMIT`).  Which motion is billed is the fuel model
+(``fuel_model``, :mod:`~lctgames.sim.foraging.fuel`): ``"motion"`` (default, as in every
+earlier version: each tick a coordinating robot moves costs ``fuel_rate * dt``),
+``"coordinating"`` (only ticks in which the method, not the task, sets the heading) or
+``"distance"`` (in proportion to the distance actually travelled).  Task motion is free
+unless ``task_fuel=True`` (with task motion charged, 50 s of fuel could not last 20 minutes,
+yet the thesis's EI robots all stay alive).  A method with a *leak* ``l`` spends ``l * dt``
+more per billed tick than it reports (the thesis's "``l`` additional units per cycle" when
+motion costs one unit per cycle): the event ``cost`` and the selectors see only the
+reported part, the robot's tank loses both.  With a finite ``fuel_limit`` a robot whose tank
+is empty stops for good (it stays in the arena as an obstacle, keeps any puck it carries,
+and its open conflict ends at its time of death); a tick's spending is scaled down so the
+tank ends exactly at the limit.
 
 Randomness: one ``numpy.random.Generator`` per call, seeded once; the same config,
 selector, number of trials and seed give identical results.
@@ -86,17 +95,26 @@ References
 Thesis §2.1 and §4.2 (foraging, methods, fuel, leaks, RND/ACIM/EI); Balch & Arkin 1998
 (noise); Vaughan et al. 2000 (aggression); Rosenfeld et al. 2008 (repel, ACIM); Balch's
 TeamBots ``SimpleN150`` (radius 0.247 m, max speed 0.508 m/s, 0.1 s cycle).  The thesis's
-arena size is illegible in the OCR text; the default 25 m x 25 m arena, 0.6 m puck vision
-and 0.5 m goal radius were chosen so that small groups are search-limited (3 robots deliver
-about 30 of the 40 pucks in 20 minutes) and large groups crowd the goal.  A slower world
-(``speed=0.2, goal_radius=0.35``: 3 robots deliver about 13 pucks) keeps the 20-minute
-totals below the 40-puck ceiling up to large groups, so the methods' differences show.
+arena size is illegible in the OCR text.  The earlier default, now the ``classic`` preset
+(25 m x 25 m, 0.6 m puck vision, 0.5 m goal radius, pucks that leave the game), was chosen so
+that small groups are search-limited (3 robots deliver about 30 of the 40 pucks in 20
+minutes), but from about 15 robots every selector delivers all 40.  The ``slow`` preset
+(``speed=0.2, goal_radius=0.35``: 3 robots deliver about 13 pucks) keeps the totals below
+the ceiling longer.  H. Hamann, "Towards swarm calculus", ANTS 2012 / Swarm Intelligence
+7 (2013), for the density-performance law the default world is chosen to exhibit
+(:mod:`lctgames.density`).
 """
 
 from __future__ import annotations
 
 from lctgames.sim.contract import SimulatorInfo, register_simulator
-from lctgames.sim.foraging.config import THESIS_FUEL_LIMIT, ForagingConfig
+from lctgames.sim.foraging.config import (
+    FUEL_MODELS,
+    MAX_AGENTS,
+    PRESETS,
+    THESIS_FUEL_LIMIT,
+    ForagingConfig,
+)
 from lctgames.sim.foraging.engine import choice_space, method_key, simulate
 from lctgames.sim.foraging.experiments import (
     aibo_experiment,
@@ -109,6 +127,9 @@ from lctgames.sim.foraging.result import ForagingResult
 
 __all__ = [
     "THESIS_FUEL_LIMIT",
+    "FUEL_MODELS",
+    "MAX_AGENTS",
+    "PRESETS",
     "ForagingConfig",
     "ForagingResult",
     "SIMULATOR",

@@ -10,10 +10,16 @@ import numpy as np
 from lctgames.errors import LctInputError
 from lctgames.sim.coordination import parse_methods
 
-__all__ = ["THESIS_FUEL_LIMIT", "ForagingConfig"]
+__all__ = ["THESIS_FUEL_LIMIT", "MAX_AGENTS", "FUEL_MODELS", "PRESETS", "ForagingConfig"]
 
 #: The thesis's fuel limit (500 TeamBots cycles of 0.1 s) in this module's unit (s of motion).
 THESIS_FUEL_LIMIT = 50.0
+
+#: The fuel models of :mod:`lctgames.sim.foraging.fuel` (what motion costs fuel), default first.
+FUEL_MODELS = ("motion", "coordinating", "distance")
+
+#: Largest group size (the pairwise geometry is O(N^2) per tick and trial).
+MAX_AGENTS = 200
 
 
 def _num(name, value, *, lo=None, hi=None, lo_open=False, allow_inf=False) -> float:
@@ -48,7 +54,7 @@ class ForagingConfig:
     Parameters
     ----------
     n_agents : int
-        Group size, 1..50.
+        Group size, 1.. :data:`MAX_AGENTS`.
     methods : str or sequence of str
         Coordination methods the selectors choose from (see
         :mod:`lctgames.sim.coordination`), e.g. ``"noise,aggression,repel:5"``.
@@ -62,6 +68,9 @@ class ForagingConfig:
         Centre of the goal disc (None: the arena centre); it may lie on a wall or corner.
     stop_when_done : bool
         End a trial when all its pucks are delivered (default False: run to ``minutes``).
+    respawn : bool
+        A delivered puck reappears at once at a random place (outside the goal's
+        clearance), so ``n_pucks`` are always in play and the supply never runs out.
     n_pucks, n_moving : int
         Pucks in total and how many of them move at random (speed ``puck_speed``).
     robot_radius, speed, vision : float
@@ -75,7 +84,13 @@ class ForagingConfig:
     fuel_limit : float
         Fuel per robot (``inf`` = unlimited; the thesis's 500 cycles are 50 here).
     fuel_rate : float
-        Fuel a moving coordinating robot spends per second.
+        Fuel per second of billed motion (a full tick of motion costs ``fuel_rate * dt``).
+    fuel_model : str
+        What motion is billed (:data:`~lctgames.sim.foraging.fuel.FUEL_MODELS`):
+        ``"motion"`` (default: every tick a coordinating robot moves), ``"coordinating"``
+        (only ticks in which the method, not the task, sets the heading) or ``"distance"``
+        (in proportion to the distance actually travelled); see
+        :mod:`lctgames.sim.foraging.fuel`.
     task_fuel : bool
         Whether motion while doing the task also costs fuel (default False).
     leaks : dict or sequence of (label, float)
@@ -96,7 +111,7 @@ class ForagingConfig:
     methods: tuple = ("noise", "aggression", "repel")
     minutes: float = 20.0
     dt: float = 0.2
-    arena: tuple = (25.0, 25.0)
+    arena: tuple = (15.0, 15.0)
     goal_radius: float = 0.5
     n_pucks: int = 40
     n_moving: int = 20
@@ -108,6 +123,7 @@ class ForagingConfig:
     conflict_ahead: bool = True
     fuel_limit: float = math.inf
     fuel_rate: float = 1.0
+    fuel_model: str = "motion"
     task_fuel: bool = False
     leaks: tuple = ()
     max_conflict: float = 30.0
@@ -119,11 +135,12 @@ class ForagingConfig:
     record_every: float = 10.0
     goal: tuple | None = None
     stop_when_done: bool = False
+    respawn: bool = True
     specs: tuple = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         s = object.__setattr__
-        s(self, "n_agents", _int("n_agents", self.n_agents, 1, 50))
+        s(self, "n_agents", _int("n_agents", self.n_agents, 1, MAX_AGENTS))
         specs = parse_methods(self.methods)
         s(self, "specs", specs)
         s(self, "methods", tuple(sp.label for sp in specs))
@@ -154,6 +171,12 @@ class ForagingConfig:
                     f"a robot of radius {r:g} (its centre stays {r:g} m from the walls)"
                 )
         s(self, "stop_when_done", bool(self.stop_when_done))
+        s(self, "respawn", bool(self.respawn))
+        if self.respawn and self.stop_when_done:
+            raise LctInputError(
+                "respawn and stop_when_done exclude each other: with respawning pucks a "
+                "trial never runs out of pucks"
+            )
         if 2 * (self.goal_radius + 2 * r) >= min(w, h):
             raise LctInputError(
                 f"goal_radius {self.goal_radius:g} is too large for a {w:g} x {h:g} arena"
@@ -175,6 +198,12 @@ class ForagingConfig:
             _num("fuel_limit", self.fuel_limit, lo=0, lo_open=True, allow_inf=True),
         )
         s(self, "fuel_rate", _num("fuel_rate", self.fuel_rate, lo=0))
+        model = str(self.fuel_model).strip().lower()
+        if model not in FUEL_MODELS:
+            raise LctInputError(
+                f"fuel_model must be one of {', '.join(FUEL_MODELS)}, got {self.fuel_model!r}"
+            )
+        s(self, "fuel_model", model)
         s(self, "task_fuel", bool(self.task_fuel))
         s(self, "conflict_ahead", bool(self.conflict_ahead))
         leaks = dict(self.leaks.items() if isinstance(self.leaks, dict) else self.leaks)
@@ -200,6 +229,39 @@ class ForagingConfig:
             )
 
     @classmethod
+    def preset(cls, name: str, **overrides) -> ForagingConfig:
+        """A named world of :data:`PRESETS` (``"default"``, ``"classic"``, ``"slow"``,
+        ``"aibo"``), with any field overridden by keyword.
+
+        Raises
+        ------
+        LctInputError
+            An unknown preset name (or a bad override).
+        """
+        key = str(name).strip().lower()
+        if key not in PRESETS:
+            raise LctInputError(f"unknown foraging preset {name!r}; known: {', '.join(PRESETS)}")
+        return cls(**{**PRESETS[key], **overrides})
+
+    @classmethod
+    def classic(cls, **overrides) -> ForagingConfig:
+        """The world of the first versions (the defaults before the density study):
+        25 m x 25 m, 40 pucks (20 moving) that leave the game when delivered.
+
+        Every selector delivers all 40 pucks in 20 minutes from about 15 robots on, so
+        it cannot tell the selectors apart at large groups; kept for comparison and for
+        the event logs made with it.
+        """
+        return cls.preset("classic", **overrides)
+
+    @classmethod
+    def slow(cls, **overrides) -> ForagingConfig:
+        """:meth:`classic` with slower robots and a smaller goal (``speed=0.2``,
+        ``goal_radius=0.35``): 3 robots deliver about 13 of the 40 pucks in 20 minutes,
+        45 robots 30-40 (the figures of earlier versions used it)."""
+        return cls.preset("slow", **overrides)
+
+    @classmethod
     def aibo(cls, **overrides) -> ForagingConfig:
         """The three-robot AIBO setting of thesis §4.3 (Figures 4.13–4.16).
 
@@ -219,22 +281,7 @@ class ForagingConfig:
         Thesis §4.3 (2 m x 2 m, three AIBOs, four cans taken out of the arena once in the
         blue corner goal, up to 10 minutes, methods Noise, Repel and EI).
         """
-        kw = dict(
-            n_agents=3,
-            methods=("noise", "repel"),
-            minutes=10.0,
-            arena=(2.0, 2.0),
-            goal=(0.0, 0.0),
-            goal_radius=0.5,
-            n_pucks=4,
-            n_moving=0,
-            robot_radius=0.15,
-            speed=0.1,
-            vision=1.0,
-            stop_when_done=True,
-        )
-        kw.update(overrides)
-        return cls(**kw)
+        return cls.preset("aibo", **overrides)
 
     @property
     def goal_xy(self) -> tuple[float, float]:
@@ -256,3 +303,29 @@ class ForagingConfig:
     def leak_of(self, label: str) -> float:
         """Leak (units per second of motion) of a method label."""
         return dict(self.leaks).get(label, 0.0)
+
+
+#: Named worlds (field overrides of the defaults) for :meth:`ForagingConfig.preset` and
+#: ``lctgames forage --preset``.  ``"default"`` is :class:`ForagingConfig` as it is.
+PRESETS: dict[str, dict] = {
+    "default": {},
+    "classic": dict(arena=(25.0, 25.0), n_pucks=40, n_moving=20, respawn=False),
+    "slow": dict(
+        arena=(25.0, 25.0), n_pucks=40, n_moving=20, respawn=False, speed=0.2, goal_radius=0.35
+    ),
+    "aibo": dict(
+        n_agents=3,
+        methods=("noise", "repel"),
+        minutes=10.0,
+        arena=(2.0, 2.0),
+        goal=(0.0, 0.0),
+        goal_radius=0.5,
+        n_pucks=4,
+        n_moving=0,
+        robot_radius=0.15,
+        speed=0.1,
+        vision=1.0,
+        stop_when_done=True,
+        respawn=False,
+    ),
+}

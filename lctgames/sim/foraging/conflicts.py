@@ -188,16 +188,19 @@ def steer(c: Conflicts, task: Task, nb: Neighbours, running, rng):
     phase stands still, noise adds a virtual repulsion from robots within the conflict
     distance and a random vector of its gain (one uniform angle per noise robot).
 
-    Returns ``(vx, vy, spd, incf)``: unit direction, speed and who is in a conflict.
+    Returns ``(vx, vy, spd, incf, steered)``: unit direction, speed, who is in a conflict
+    and whose heading the method sets this tick (repel, aggression's meek phase, noise;
+    not aggression's stop phase or its push phase, which drives on along the task heading).
     """
     run = c.run
     vx, vy = task.ux.copy(), task.uy.copy()
     spd = np.where(running, run.v, 0.0)
     incf = c.cf >= 0
     if not incf.any():
-        return vx, vy, spd, incf
+        return vx, vy, spd, incf, incf
     kind_now = c.kind_now(incf)
     away = (kind_now == REPEL) | ((kind_now == AGGR) & (c.phase == 1))
+    steered = away | (kind_now == NOISE)
     vx = np.where(away, c.ax, vx)
     vy = np.where(away, c.ay, vy)
     spd = np.where((kind_now == AGGR) & (c.phase == 0), 0.0, spd)
@@ -218,7 +221,7 @@ def steer(c: Conflicts, task: Task, nb: Neighbours, running, rng):
         nn = np.where(nn > 1e-12, nn, 1.0)
         vx[ni, nr] = nx_ / nn
         vy[ni, nr] = ny_ / nn
-    return vx, vy, spd, incf
+    return vx, vy, spd, incf, steered
 
 
 def advance(c: Conflicts, running, rng) -> None:

@@ -8,8 +8,9 @@ One tick (``dt`` seconds, all trials and robots at once):
 4. :func:`~lctgames.sim.foraging.conflicts.start_conflicts` — conflicts that begin now
    (the selector chooses their methods);
 5. :func:`~lctgames.sim.foraging.conflicts.steer` — methods override the task heading;
-6. :func:`~lctgames.sim.foraging.fuel.charge` — fuel of this tick's motion;
-7. :func:`~lctgames.sim.foraging.world.move` — motion without overlap; robots whose tank
+6. :func:`~lctgames.sim.foraging.world.move` — motion without overlap;
+7. :func:`~lctgames.sim.foraging.fuel.charge` — fuel of this tick's motion, as the fuel
+   model bills it (:func:`~lctgames.sim.foraging.fuel.motion_share`); robots whose tank
    ran empty stop;
 8. :func:`~lctgames.sim.foraging.conflicts.advance` — timed method phases;
 9. :func:`~lctgames.sim.foraging.world.handle_pucks` — drop, pick up, moving pucks.
@@ -35,7 +36,7 @@ from lctgames.sim.foraging.conflicts import (
     start_conflicts,
     steer,
 )
-from lctgames.sim.foraging.fuel import Tank, charge
+from lctgames.sim.foraging.fuel import Tank, charge, motion_share
 from lctgames.sim.foraging.result import ForagingResult
 from lctgames.sim.foraging.world import Run, World, handle_pucks, move, neighbours, sense
 from lctgames.sim.selectors import as_selector
@@ -82,6 +83,7 @@ def simulate(
     progress: ProgressCallback | None = None,
     q_init=None,
     trace_every: int | None = None,
+    start=None,
 ) -> ForagingResult:
     """Run ``trials`` independent foraging trials at once.
 
@@ -105,6 +107,11 @@ def simulate(
     trace_every : int, optional
         Keep robot positions every this many ticks (``ForagingResult.trace``), for
         checks and plots.
+    start : (x, y, heading), optional
+        Hand-built starting positions (m) and headings (rad) of the robots, each of shape
+        (robots,) or (trials, robots), instead of random ones (the random draws are made
+        all the same, so the rest of the run's randomness does not depend on it).  For
+        tests and worked examples.
 
     Returns
     -------
@@ -138,6 +145,8 @@ def simulate(
         q_init = _q_init(q_init, T, N, M)
     state = sel.make_state(choice_space(config), T * N, rng, q_init=q_init)
     world = World(run, rng)
+    if start is not None:
+        _place(run, world, start)
     conflicts = Conflicts(run, state, rng)
     tank = Tank(run)
     curve, trace = _loop(run, world, conflicts, tank, rng, progress, trace_every)
@@ -161,6 +170,26 @@ def simulate(
     )
 
 
+def _place(run: Run, w: World, start) -> None:
+    """Put the robots where ``start = (x, y, heading)`` says (checked: inside, no overlap)."""
+    try:
+        x, y, head = (np.broadcast_to(np.asarray(a, dtype=float), (run.T, run.N)) for a in start)
+    except (TypeError, ValueError):
+        raise LctInputError(
+            f"start must be (x, y, heading), each of shape ({run.N},) or ({run.T}, {run.N})"
+        ) from None
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y)) and np.all(np.isfinite(head))):
+        raise LctInputError("start positions and headings must be finite")
+    r = run.r
+    if np.any((x < r) | (x > run.W - r) | (y < r) | (y > run.H - r)):
+        raise LctInputError(f"start: every robot centre must be at least {r:g} m from the walls")
+    d2 = (x[:, :, None] - x[:, None, :]) ** 2 + (y[:, :, None] - y[:, None, :]) ** 2
+    d2[:, run.diag, run.diag] = np.inf
+    if np.any(d2 < run.min_c**2):
+        raise LctInputError(f"start: robots overlap (centres closer than {run.min_c:g} m)")
+    w.x, w.y, w.head = x.copy(), y.copy(), head.copy()
+
+
 def _loop(run: Run, w: World, c: Conflicts, tank: Tank, rng, progress, trace_every):
     """The ticks; returns the delivered-pucks curve and the position trace."""
     dt, n_ticks, rec_every = run.dt, run.n_ticks, run.rec_every
@@ -180,10 +209,10 @@ def _loop(run: Run, w: World, c: Conflicts, tank: Tank, rng, progress, trace_eve
         nb = neighbours(run, w, task)
         end_conflicts(c, k, now, nb.dmin, running)
         start_conflicts(c, w, nb, k, now, running, rng)
-        vx, vy, spd, incf = steer(c, task, nb, running, rng)
+        vx, vy, spd, incf, steered = steer(c, task, nb, running, rng)
         moving = spd > 0
-        charge(run, tank, c, incf, moving, w.alive, now)
-        move(run, w, vx, vy, spd, nb.d2, moving)
+        step = move(run, w, vx, vy, spd, nb.d2, moving)
+        charge(run, tank, c, incf, motion_share(run, incf, moving, steered, step), w.alive, now)
         if run.finite_fuel:
             w.alive &= np.isnan(tank.death)
         advance(c, running, rng)

@@ -16,7 +16,7 @@ import numpy as np
 from lctgames.errors import LctInputError
 from lctgames.progress import ProgressCallback, part
 from lctgames.sim.contract import check_trials
-from lctgames.sim.foraging.config import ForagingConfig, _int, _num
+from lctgames.sim.foraging.config import MAX_AGENTS, ForagingConfig, _int, _num
 from lctgames.sim.foraging.engine import simulate
 from lctgames.sim.selectors import (
     AcimTable,
@@ -306,7 +306,7 @@ def group_sweep(
     jobs, keys = [], []
     for i, sel in enumerate(sels):
         for n in sizes:
-            n = _int("group size", n, 1, 50)
+            n = _int("group size", n, 1, MAX_AGENTS)
             cfg = replace(config, n_agents=n)
             jobs.append((cfg, parsed[i], trials, np.random.SeedSequence([int(seed), i, n])))
             keys.append((n, sel))
@@ -338,8 +338,9 @@ def default_demo_events(seed=0):
 
     Ten robots with noise, aggression and repel, chosen at random at every conflict
     (RND, so every joint cell of the 3 x 3 game gets data), four trials of five simulated
-    minutes in a 7 m x 7 m arena (crowded enough for a few thousand conflicts).  Runs in a
-    few seconds.
+    minutes in the default world (:class:`ForagingConfig`: 15 m x 15 m, 40 respawning
+    pucks; about 2,200 conflicts, at least 150 in every joint cell).  Runs in about a
+    second.
 
     Parameters
     ----------
@@ -349,7 +350,5 @@ def default_demo_events(seed=0):
     -------
     lctgames.events.EventLog
     """
-    cfg = ForagingConfig(
-        n_agents=10, methods=("noise", "aggression", "repel"), minutes=5.0, arena=(7.0, 7.0)
-    )
+    cfg = ForagingConfig(n_agents=10, methods=("noise", "aggression", "repel"), minutes=5.0)
     return simulate(cfg, RandomSelector(), trials=4, seed=seed).event_log()

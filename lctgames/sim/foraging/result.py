@@ -27,7 +27,8 @@ class ForagingResult:
     delivered : ndarray, shape (trials,)
         Pucks delivered to the goal by the end.
     in_play : ndarray, shape (trials,)
-        Pucks not delivered (free or carried) at the end.
+        Pucks not delivered (free or carried) at the end (all of them with
+        ``config.respawn``).
     times : ndarray, shape (samples,)
         Sample times (s) of ``delivered_curve``.
     delivered_curve : ndarray, shape (trials, samples)
@@ -92,7 +93,8 @@ class ForagingResult:
         """JSON-ready summary of the batch: per-trial lists (one value per trial) and means.
 
         Keys: ``simulator`` ("forage"), ``selector``, ``methods``, ``agents``, ``trials``,
-        ``minutes`` (configured trial length), ``fuel_limit`` (null = unlimited), ``seed``;
+        ``minutes`` (configured trial length), ``fuel_limit`` (null = unlimited),
+        ``fuel_model``, ``arena``, ``pucks``, ``respawn``, ``seed``;
         per trial ``delivered``, ``delivered_half`` (pucks delivered by half the trial
         length, thesis Figs 4.6/4.7 read runs at 10 of 20 minutes; null when the run has
         no delivery samples), ``dead`` (robots out of fuel), ``conflicts``,
@@ -117,6 +119,10 @@ class ForagingResult:
             "trials": self.trials,
             "minutes": cfg.minutes,
             "fuel_limit": None if math.isinf(cfg.fuel_limit) else cfg.fuel_limit,
+            "fuel_model": cfg.fuel_model,
+            "arena": list(cfg.arena),
+            "pucks": cfg.n_pucks,
+            "respawn": cfg.respawn,
             "seed": json_seed(self.seed),
             "delivered": self.delivered.tolist(),
             "delivered_half": half,

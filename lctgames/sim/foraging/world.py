@@ -185,9 +185,11 @@ def neighbours(run: Run, w: World, task: Task) -> Neighbours:
     return Neighbours(dx, dy, d2, jmin, dmin)
 
 
-def move(run: Run, w: World, vx, vy, spd, d2, moving) -> None:
+def move(run: Run, w: World, vx, vy, spd, d2, moving) -> np.ndarray:
     """Move along ``(vx, vy)`` at ``spd``, slide along walls (bouncing the heading), and
-    undo moves that would make discs overlap (iterated until none does)."""
+    undo moves that would make discs overlap (iterated until none does).
+
+    Returns the distance each robot actually travelled (m), shape ``(trials, robots)``."""
     x, y, r, T, N = w.x, w.y, run.r, run.T, run.N
     step = spd * run.dt
     nx = np.clip(x + step * vx, r, run.W - r)
@@ -216,12 +218,30 @@ def move(run: Run, w: World, vx, vy, spd, d2, moving) -> None:
         ny = np.where(bad, y, ny)
         moved &= ~bad
     w.x, w.y = nx, ny
+    return np.hypot(nx - x, ny - y)
+
+
+def _respawn_points(run: Run, rng, n: int):
+    """``n`` uniform puck positions in the arena, outside the goal's clearance (as at the
+    start: 0.1 m from the walls, ``goal_radius + 0.3`` from the goal centre)."""
+    x, y = np.empty(n), np.empty(n)
+    todo = np.arange(n)
+    clear = run.cfg.goal_radius + 0.3
+    while len(todo):
+        px = rng.uniform(0.1, run.W - 0.1, size=len(todo))
+        py = rng.uniform(0.1, run.H - 0.1, size=len(todo))
+        ok = (px - run.gx) ** 2 + (py - run.gy) ** 2 >= clear**2
+        x[todo[ok]], y[todo[ok]] = px[ok], py[ok]
+        todo = todo[~ok]
+    return x, y
 
 
 def handle_pucks(run: Run, w: World, task: Task, running, now: float, rng, on_done) -> None:
     """Drop carried pucks in the goal, pick up reached ones, move the moving pucks.
 
     The gripper works whatever the robot's coordination state (``running`` robots only).
+    With ``respawn`` a delivered puck reappears at once at a uniformly random place outside
+    the goal's clearance (two uniforms per delivery, redrawn while inside it), free again.
     When a trial's last puck is delivered its finish time is set and, with
     ``stop_when_done``, ``on_done(trials_mask, t)`` is called before the trial freezes.
     """
@@ -229,10 +249,16 @@ def handle_pucks(run: Run, w: World, task: Task, running, now: float, rng, on_do
     drop = running & task.carrying & ((x - run.gx) ** 2 + (y - run.gy) ** 2 <= cfg.goal_radius**2)
     if drop.any():
         ti, ri = np.nonzero(drop)
-        w.pstate[ti, w.carry[ti, ri]] = 2
+        pk = w.carry[ti, ri]
         np.add.at(w.delivered, ti, 1)
         w.carry[ti, ri] = -1
-        if P:
+        if cfg.respawn:
+            # a delivered puck comes back at once somewhere else: the supply never runs out
+            w.px[ti, pk], w.py[ti, pk] = _respawn_points(run, rng, len(ti))
+            w.pstate[ti, pk] = 0
+        else:
+            w.pstate[ti, pk] = 2
+        if P and not cfg.respawn:
             # only trials finishing now: a drop in another trial must not move it
             newly = ~w.frozen & (w.delivered >= P) & np.isnan(w.finish)
             w.finish[newly] = now + run.dt
