@@ -24,6 +24,7 @@ import time
 
 import numpy as np
 
+from lctgames.density import fit_sweep_cells
 from lctgames.sim.maze import DEFAULT_METHODS, MazeConfig, goals_sweep, simulate_maze
 
 LEARNERS = ("msl1", "msl2", "ssl")
@@ -109,6 +110,26 @@ def ei_by_state(args, n=10):
         print(f"  {n:2d} agents: policy {cells[n, pol][0]:6.1f}   rnd {cells[n, 'rnd'][0]:6.1f}")
 
 
+def fit_table(full, sels, bootstrap: int, seed: int) -> None:
+    """Hamann's density-performance law Π(N) = a·N^b·e^(cN) fitted to the trials of each
+    selector (goals against agents): N* with its bootstrap interval, R² of the group means,
+    the lack-of-fit p value and the largest |mean − fit| / s.e."""
+    fits = fit_sweep_cells(full, "goals", bootstrap=bootstrap, seed=seed, skip_bad=True)
+    print("density fit Π(N) = a·N^b·e^(cN) per selector (goals against agents):")
+    for sel in sels:
+        f = fits.get(sel)
+        if f is None:
+            print(f"  {sel:>9}: no fit")
+            continue
+        ci = "" if f.n_star_ci is None else f" ({f.n_star_ci[0]:.1f}–{f.n_star_ci[1]:.1f})"
+        lof = f.lack_of_fit
+        print(
+            f"  {sel:>9}: N* {f.n_star:6.1f}{ci}{'' if f.n_star_in_range else ' outside'}, "
+            f"R² (means) {f.r2_means:.2f}, lack-of-fit p "
+            f"{'-' if lof is None else f'{lof.p_value:.2g}'}, max |z| {f.max_abs_z:.1f}"
+        )
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -120,6 +141,7 @@ def main(argv=None) -> int:
     p.add_argument("--seed", type=int, default=2026)
     p.add_argument("--weight", type=float, default=1.0, help="EI cost weight (default 1)")
     p.add_argument("--skip-65", action="store_true", help="only Figure 6.4")
+    p.add_argument("--bootstrap", type=int, default=500, help="replicates of the fits")
     args = p.parse_args(argv)
     sizes = [int(x) for x in args.agents.split(",")]
     maps = [m.strip() for m in args.maps.split(",")]
@@ -130,7 +152,7 @@ def main(argv=None) -> int:
         f"trials; beta=0.2 rho=0.8 gamma=1.0, cost weight {args.weight:g}"
     )
     for k, mz in enumerate(maps):
-        cells = mean_sem_sweep(
+        full = goals_sweep(
             mz,
             sizes,
             sels,
@@ -139,8 +161,10 @@ def main(argv=None) -> int:
             seed=args.seed * 10 + k,
             weight=args.weight,
         )
+        cells = {key: (v["goals_mean"], v["goals_sem"]) for key, v in full.items()}
         print(f"  [{mz}] done ({time.perf_counter() - t0:.0f} s)", file=sys.stderr)
         table(f"map {mz!r}", sizes, sels, cells)
+        fit_table(full, sels, args.bootstrap, args.seed)
         print("verdicts:")
         verdict("multi-state vs single-state", cells, sizes, "msl1", "ssl", 4)
         verdict("multi-state vs single-state", cells, sizes, "msl2", "ssl", 4)

@@ -211,8 +211,9 @@ def steer(c: Conflicts, task: Task, nb: Neighbours, running, rng):
         th = c.thr[ni, nr][:, None]
         wgt = np.where(dn < th, 1.0 - (dn - min_c) / np.maximum(th - min_c, 1e-12), 0.0)
         wgt = np.clip(wgt, 0.0, 1.0) / dn
-        rx = np.sum(wgt * nb.dx[ni, nr], axis=1)
-        ry = np.sum(wgt * nb.dy[ni, nr], axis=1)
+        ox, oy = nb.offsets(ni, nr)
+        rx = np.sum(wgt * ox, axis=1)
+        ry = np.sum(wgt * oy, axis=1)
         ang = rng.uniform(-np.pi, np.pi, size=len(ni))
         g = run.params[c.cf[ni, nr]]
         nx_ = task.ux[ni, nr] + 2.0 * rx + g * np.cos(ang)

@@ -211,7 +211,7 @@ def _loop(run: Run, w: World, c: Conflicts, tank: Tank, rng, progress, trace_eve
         start_conflicts(c, w, nb, k, now, running, rng)
         vx, vy, spd, incf, steered = steer(c, task, nb, running, rng)
         moving = spd > 0
-        step = move(run, w, vx, vy, spd, nb.d2, moving)
+        step = move(run, w, vx, vy, spd, nb, moving)
         charge(run, tank, c, incf, motion_share(run, incf, moving, steered, step), w.alive, now)
         if run.finite_fuel:
             w.alive &= np.isnan(tank.death)

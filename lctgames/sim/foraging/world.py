@@ -43,6 +43,10 @@ class Run:
             2 * r + np.array([sp.conflict_distance(cfg.conflict_distance) for sp in specs]) * r
         )
         self.multi_r = bool(np.ptp(self.thr_m) > 0)
+        self.near_lim = 2 * r + 2 * v * dt + 1e-9  # closer pairs may overlap after a move
+        # pairs that matter this tick: within the largest conflict distance (the robot
+        # ahead) or close enough to collide (with a margin for rounding)
+        self.pair_lim2 = (max(float(np.max(self.thr_m)), self.near_lim) * (1 + 1e-9)) ** 2
         self.min_c = 2 * r  # centre distance below which discs overlap
         self.n_ticks = cfg.n_ticks
         self.max_ticks = max(1, int(round(cfg.max_conflict / dt)))
@@ -57,8 +61,6 @@ class Run:
         self.wander_sd = cfg.wander_turn * math.sqrt(dt)
         self.puck_sd = 0.5 * math.sqrt(dt)
         self.diag = np.arange(self.N)
-        self.upper = np.triu(np.ones((self.N, self.N), dtype=bool), 1)[None]
-        self.near_lim = self.min_c + 2 * v * dt + 1e-9
         self.tidx = np.arange(self.T)[:, None]
 
 
@@ -158,34 +160,70 @@ def sense(run: Run, w: World, rng: np.random.Generator) -> Task:
 
 @dataclass
 class Neighbours:
-    """Pairwise robot geometry of this tick (from :func:`neighbours`)."""
+    """Pairwise robot geometry of this tick (from :func:`neighbours`).
 
-    dx: np.ndarray  # (T, N, N): x[i] - x[j]
-    dy: np.ndarray
-    d2: np.ndarray  # squared centre distances, inf on the diagonal
+    Offsets ``x[i] - x[j]`` are not kept for all pairs: :meth:`offsets` computes them for
+    the rows that need them (the same numbers)."""
+
+    x: np.ndarray  # (T, N): the positions the distances were computed from
+    y: np.ndarray
+    d2: np.ndarray  # (T, N, N) squared centre distances, inf on the diagonal
     jmin: np.ndarray  # (T, N): the nearest robot ahead (any robot without conflict_ahead)
-    dmin: np.ndarray  # its centre distance
+    dmin: np.ndarray  # its centre distance (inf beyond the largest conflict distance)
+    pairs: tuple  # (trial, i, j) of the near pairs (both orders), C order
+
+    def offsets(self, ti, ri):
+        """``(x[i] - x[j], y[i] - y[j])`` for the robots ``(ti, ri)`` against every robot,
+        shape ``(len(ti), N)``."""
+        return (
+            self.x[ti, ri][:, None] - self.x[ti],
+            self.y[ti, ri][:, None] - self.y[ti],
+        )
 
 
 def neighbours(run: Run, w: World, task: Task) -> Neighbours:
-    """Pairwise robot distances, all trials at once, and the nearest robot ahead."""
+    """Pairwise robot distances, all trials at once, and the nearest robot ahead.
+
+    Only the near pairs (``pairs``: within the largest conflict distance or close enough
+    to collide in this tick's move, ``run.pair_lim2``) are searched for the robot ahead:
+    ``dmin`` is exact below the largest conflict distance and ``inf`` where no robot ahead
+    is that near, which is all its users need (a conflict starts below the distance and a
+    noise conflict ends at or beyond it); the search then costs a few gathered pairs instead
+    of four more passes over every pair.  Among equally near robots the lowest index is
+    taken (as ``argmin``).
+    """
     x, y = w.x, w.y
-    dx = x[:, :, None] - x[:, None, :]
-    dy = y[:, :, None] - y[:, None, :]
-    d2 = dx * dx + dy * dy  # squared: the square root only where needed
+    T, N = run.T, run.N
+    # squared distances (the square root only where needed), one scratch array for dx, dy
+    buf = np.subtract(x[:, :, None], x[:, None, :])
+    d2 = np.multiply(buf, buf)
+    np.subtract(y[:, :, None], y[:, None, :], out=buf)
+    np.multiply(buf, buf, out=buf)
+    d2 += buf
     d2[:, run.diag, run.diag] = np.inf
-    if run.cfg.conflict_ahead:
+    pairs = np.nonzero(d2 < run.pair_lim2)
+    qt, qi, qj = pairs
+    if run.cfg.conflict_ahead and len(qt):
         # only robots ahead (within 90 degrees of the task heading) are about to collide
-        ahead = dx * task.ux[:, :, None] + dy * task.uy[:, :, None] < 0
-        dcf = np.where(ahead, d2, np.inf)
-    else:
-        dcf = d2
-    jmin = np.argmin(dcf, axis=2)
-    dmin = np.sqrt(np.take_along_axis(dcf, jmin[:, :, None], axis=2)[:, :, 0])
-    return Neighbours(dx, dy, d2, jmin, dmin)
+        pdx = x[qt, qi] - x[qt, qj]
+        pdy = y[qt, qi] - y[qt, qj]
+        ahead = pdx * task.ux[qt, qi] + pdy * task.uy[qt, qi] < 0
+        qt, qi, qj = qt[ahead], qi[ahead], qj[ahead]
+    jmin = np.zeros((T, N), dtype=np.int64)
+    dmin = np.full((T, N), np.inf)
+    if len(qt):
+        key = qt * N + qi
+        vals = d2[qt, qi, qj]
+        order = np.lexsort((qj, vals, key))  # per robot: nearest first, then lowest index
+        key, vals, qj = key[order], vals[order], qj[order]
+        first = np.ones(len(key), dtype=bool)
+        first[1:] = key[1:] != key[:-1]
+        jmin.ravel()[key[first]] = qj[first]
+        dmin.ravel()[key[first]] = np.sqrt(vals[first])
+    return Neighbours(x, y, d2, jmin, dmin, pairs)
 
 
-def move(run: Run, w: World, vx, vy, spd, d2, moving) -> np.ndarray:
+def move(run: Run, w: World, vx, vy, spd, nb: Neighbours, moving) -> np.ndarray:
     """Move along ``(vx, vy)`` at ``spd``, slide along walls (bouncing the heading), and
     undo moves that would make discs overlap (iterated until none does).
 
@@ -201,7 +239,9 @@ def move(run: Run, w: World, vx, vy, spd, d2, moving) -> np.ndarray:
     moved = moving.copy()
     min_c = run.min_c
     # only pairs closer than 2r + 2 steps before the move can overlap after it
-    qt, qi, qj = np.nonzero((d2 < run.near_lim * run.near_lim) & run.upper)
+    qt, qi, qj = nb.pairs
+    close = (qi < qj) & (nb.d2[qt, qi, qj] < run.near_lim * run.near_lim)
+    qt, qi, qj = qt[close], qi[close], qj[close]
     while len(qt):
         ddx = nx[qt, qi] - nx[qt, qj]
         ddy = ny[qt, qi] - ny[qt, qj]
