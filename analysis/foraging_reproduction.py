@@ -26,7 +26,7 @@ on a terminal); the tables go to stdout and ``<out>/foraging_tables.md``.
 
 Usage::
 
-    python analysis/foraging_reproduction.py [--trials 30] [--minutes 20] \
+    python analysis/foraging_reproduction.py [--trials 20] [--minutes 20] \
         [--sizes 3,5,10,15,25,35,45,60,80,100] [--fuel-sizes 3,5,15,25,35,45] \
         [--fuel-models motion,coordinating,distance] [--workers 2] [--seed 0] \
         [--preset classic] [--skip-fuel] [--out analysis/out]
@@ -173,7 +173,7 @@ def fit_table(results, fig: str, selectors, *, bootstrap: int, seed: int) -> str
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--trials", type=int, default=30)
+    ap.add_argument("--trials", type=int, default=20)
     ap.add_argument("--minutes", type=float, default=20.0)
     ap.add_argument("--sizes", default="3,5,10,15,25,35,45,60,80,100", help="Fig 4.1 sizes")
     ap.add_argument("--fuel-sizes", default="3,5,15,25,35,45", help="group sizes of Figs 4.2-4.4")

@@ -18,6 +18,7 @@ import numpy as np
 
 import lctgames.sim.multiforage as mf
 from lctgames.errors import LctInputError
+from lctgames.sim.foraging.config import FUEL_MODELS, PRESETS
 from lctgames.sweep import Param, flag, list_of, one_of, table, text
 from lctgames.validation import COUNT, POSITIVE, PROBABILITY, WEIGHT, Rule
 
@@ -30,11 +31,13 @@ def _forage_setup(params: dict):
     from lctgames.sim.selectors import parse_selector
 
     fuel = params["fuel_limit"]
-    cfg = ForagingConfig(
+    cfg = ForagingConfig.preset(
+        str(params["preset"]),
         n_agents=params["agents"],
         methods=params["methods"],
         minutes=float(params["minutes"]),
         fuel_limit=math.inf if fuel is None else float(fuel),
+        fuel_model=params["fuel_model"],
     )
     return cfg, parse_selector(str(params["selector"]), "forage", methods=cfg.methods)
 
@@ -45,7 +48,10 @@ def forage_task(params: dict, seed: int) -> dict:
     Parameters (see :class:`lctgames.sim.foraging.ForagingConfig`): ``agents``,
     ``selector`` (``rnd``, ``ei``, ``ei:W``, ``acim``, ``acim:WT,WF`` or a method; an
     ACIM table is trained first, with ``acim_trials`` RND trials per group size),
-    ``methods``, ``minutes``, ``trials``, ``fuel_limit`` (null = unlimited).
+    ``methods``, ``minutes``, ``trials``, ``fuel_limit`` (null = unlimited),
+    ``fuel_model`` (``motion``, ``coordinating``, ``distance``) and ``preset`` (the world:
+    ``default``, ``classic``, ``slow``, ``aibo``; see
+    :data:`lctgames.sim.foraging.PRESETS`).
     """
     from lctgames.sim.foraging import simulate, train_acim
     from lctgames.sim.selectors import AcimSelector
@@ -80,6 +86,8 @@ forage_task.sweep_params = {
     "minutes": Param(20.0, POSITIVE),
     "trials": Param(1, COUNT),
     "fuel_limit": Param(None, POSITIVE, nullable=True),
+    "fuel_model": Param("motion", one_of(*FUEL_MODELS)),
+    "preset": Param("default", one_of(*PRESETS)),
     "acim_trials": Param(2, COUNT),
 }
 forage_task.sweep_check = _forage_setup

@@ -578,3 +578,31 @@ def test_cli_errors_are_one_line_exit_2(cli, tmp_path, setup, args, message):
     assert code == 2 and out == ""
     assert len(err.strip().splitlines()) == 1 and message in err, err
     assert "Traceback" not in err
+
+
+def test_sweep_cells_are_fitted_per_series_like_records():
+    """In-memory sweep cells ({(size, series): summary}) give the same fits as the
+    equivalent observations, and a series the law cannot describe is skipped or refused."""
+    from lctgames.density import density_from_cells, fit_sweep_cells
+
+    n, y = sample(truth(1.5, 0.5), trials=4, rel=0.03, seed=3)
+    cells = {}
+    for size in SIZES:
+        cells[size, "good"] = {"delivered": y[n == size].tolist()}
+        cells[size, "flat0"] = {"delivered": [0.0, 0.0]}  # a zero mean: no positive law
+    data = density_from_cells(cells, "delivered")
+    assert data.series_names == ["good", "flat0"] and len(data) == len(y) + 2 * len(SIZES)
+    assert data.rows[1] == "cell (2.0, good), trial 2"
+    direct = fit_density_series(data.select("good"), bootstrap=40, seed=5)["good"]
+    with pytest.warns(UserWarning, match="no density fit for 'flat0'"):
+        fits = fit_sweep_cells(cells, "delivered", bootstrap=40, seed=5, skip_bad=True)
+    assert list(fits) == ["good"]
+    assert fits["good"].n_star == direct.n_star
+    np.testing.assert_array_equal(fits["good"].boot_params, direct.boot_params)
+    assert abs(fits["good"].n_star - 30.0) < 3.0
+    with pytest.raises(LctInputError, match="flat0"):
+        fit_sweep_cells(cells, "delivered", bootstrap=0)
+    with pytest.raises(LctInputError, match="no field 'goals'"):
+        density_from_cells(cells, "goals")
+    with pytest.raises(LctInputError, match=r"cell \(2.0, bad\), trial 1, field 'goals'"):
+        density_from_cells({(2.0, "bad"): {"goals": [float("nan")]}}, "goals")

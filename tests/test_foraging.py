@@ -792,3 +792,16 @@ def test_finish_time_is_each_trials_own_last_delivery():
         first_full = res.times[np.argmax(curve[t] >= 3)]
         # the finish time lies in the sampling interval where the curve reaches 3
         assert first_full - 0.2 - 1e-9 <= res.finish_time[t] <= first_full + 1e-9
+
+
+def test_sweep_task_takes_the_world_and_the_fuel_model():
+    from lctgames.sweep import get_task
+
+    task = get_task("forage")
+    params = {**task.defaults, "agents": 3, "minutes": 0.2, "trials": 1}
+    out = task.func({**params, "preset": "classic", "fuel_model": "distance"}, 1)
+    assert out["respawn"] is False and out["fuel_model"] == "distance"
+    assert out["arena"] == [25.0, 25.0]
+    assert task.func(params, 1)["respawn"] is True  # the default world
+    with pytest.raises(LctInputError, match="unknown foraging preset"):
+        task.func({**params, "preset": "mars"}, 1)

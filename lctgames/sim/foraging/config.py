@@ -51,6 +51,36 @@ class ForagingConfig:
 
     Lengths in metres, times in seconds, fuel in seconds of motion (see the module notes).
 
+    The default world (15 m x 15 m, 40 pucks that reappear when delivered, TeamBots robot
+    size and speed, goal radius 0.5 m, 20-minute trials) was chosen by measurement, not to
+    match the thesis's ranking, against four criteria: (a) no selector is capped at any
+    group size up to 100, (b) productivity rises and then falls (interference) within 3-100
+    robots for at least some selectors, (c) the selectors differ by several standard
+    errors at some sizes, (d) it costs no more to simulate than the earlier world (the
+    cost depends on robots, pucks and ticks, not on the arena).  Pucks delivered in 20
+    minutes (seed 5, mean over 3 trials at 3, 10, 25, 50, 100 robots; ``*``: 4 trials at
+    3, 5, 10, 15, 25, 35, 50, 70, 100), as "3 robots → peak (at N) → 100 robots"::
+
+        world                   noise           aggression      repel           rnd
+        classic (25 m, no       30 → 40 (25)    29 → 40 (25)    27 → 40 (25)    26 → 40 (25)
+          respawn): capped at 40 from 10-25 robots, every selector
+        slow (classic, 0.2 m/s, 13 → 40 (50)    14 → 38 (100)   11 → 33 (25)    14 → 40 (100)
+          goal 0.35 m): capped for noise and rnd from 50 robots
+        25 m, respawn           46 → 377 (100)  44 → 164 (25)   44 → 114 (25)   46 → 342 (100)
+        25 m, goal 0.35 m,      46 → 302 (50)   45 → 142 (25)   44 → 103 (10)   43 → 265 (100)
+          respawn
+        20 m, respawn*          64 → 394 (50)   67 → 169 (25)   63 → 149 (15)   69 → 341 (70)
+                                   → 308           → 79            → 64            → 335
+        15 m, respawn*          103 → 394 (35)  91 → 205 (15)   102 → 175 (10)  113 → 361 (50)
+          (the default)            → 269           → 64            → 54            → 318
+
+    The worlds without respawning pucks (``classic``, ``slow`` in :data:`PRESETS`) fail (a).
+    Of the others, only the 15 m world has every selector's peak well inside 3-100 robots
+    (EI: 105 → 372 at 50 → 318 at 100; in the 20 m world RND only flattens from 70), so
+    the best group size N* of each is measured, not extrapolated.  At 35 robots the
+    selectors differ by 6 (EI 371 ± 4 vs RND 329 ± 5) to 30 (noise vs aggression)
+    standard errors.
+
     Parameters
     ----------
     n_agents : int
