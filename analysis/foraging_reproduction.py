@@ -245,7 +245,7 @@ def main(argv=None) -> None:
                 table=tables[model, cell_sizes],
                 progress=lambda d, t, b=base_done: bar(b + d, total),
             )
-            walls[fig] = time.perf_counter() - t0
+            walls[fig] = (time.perf_counter() - t0, sum(v["cpu"] for v in cells.values()))
             with log_path.open("a") as fh:
                 for selector in sels:
                     for size in cell_sizes:
@@ -268,8 +268,9 @@ def main(argv=None) -> None:
         f"{' (respawning)' if base.respawn else ''}, speed {base.speed:g} m/s, goal radius "
         f"{base.goal_radius:g} m; seed {args.seed}, wall {wall:.0f} s)",
         "",
-        "Sweep wall times (this machine, "
-        f"{args.workers} workers): " + ", ".join(f"{f} {w:.0f} s" for f, w in walls.items()),
+        f"Sweep times ({args.workers} workers; wall on this machine, and the CPU time of all "
+        "cells, which is what one idle core would take): "
+        + ", ".join(f"{f} {w:.0f} s wall, {c:.0f} s CPU" for f, (w, c) in walls.items()),
         "",
     ]
     for (model, trained_on), acim in tables.items():

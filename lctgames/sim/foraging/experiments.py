@@ -245,11 +245,12 @@ def aibo_experiment(
 
 def _sweep_cell(job):
     cfg, selector, trials, seed = job
-    from time import perf_counter
+    from time import perf_counter, process_time
 
-    t0 = perf_counter()
+    t0, c0 = perf_counter(), process_time()
     out = simulate(cfg, selector, trials=trials, seed=seed).summary()
     out["wall"] = perf_counter() - t0
+    out["cpu"] = process_time() - c0  # on a shared machine: what an idle core would take
     return out
 
 
@@ -293,7 +294,8 @@ def group_sweep(
     dict
         ``{(size, selector): summary}``: the cell's :meth:`ForagingResult.summary` (per
         trial ``delivered``, ``delivered_half``, ``dead``, ``conflicts``,
-        ``trial_minutes``, ...; ``method_use``, ``q_mean``) plus ``wall`` (s).
+        ``trial_minutes``, ...; ``method_use``, ``q_mean``) plus ``wall`` and ``cpu``
+        (seconds of wall and of CPU time the cell took).
 
     References
     ----------
