@@ -8,6 +8,9 @@ delivered: no ceiling, interference at large groups; ``--preset classic`` or ``s
 the earlier worlds).  Per selector, Hamann's density-performance law Π(N) = a·N^b·e^(cN) is
 fitted to the trials (:mod:`lctgames.density`): the table gives the best group size
 N* = −b/c with its 95% bootstrap interval, the peak Π(N*), R² and the lack-of-fit test.
+The Figure 4.1 sweep (10 sizes x 6 selectors x 20 trials) took 488 s of wall time with 2
+workers on a shared two-core machine and 631 s of CPU time (about 5½ minutes on two idle
+cores); the three fuel models' sweeps at 10 trials about 130-145 s of CPU time each.
 
 Figures 4.2–4.4 (fuel limited; by default to the thesis's 500 cycles = 50 s of billed
 motion, ``--fuel-limits 50,150`` adds a looser limit), under each fuel model of

@@ -130,6 +130,43 @@ def fit_table(full, sels, bootstrap: int, seed: int) -> None:
         )
 
 
+def traffic(maze, sizes, trials, steps, seed) -> None:
+    """Why goals against agents has the shape it has: under RND, per group size, the goals
+    per agent, the share of agent-steps that move, conflicts per agent, the share of
+    head-on conflicts and the share of agent-steps on a shortest route between two goals
+    (the lanes every agent's path follows)."""
+    from lctgames.sim.maze import STATE_LABELS, load_maze
+
+    mz = load_maze(maze)
+    goals = mz.goals
+    route = np.zeros(mz.dist.shape[1], bool)
+    for a in range(goals.size):
+        for b in range(a + 1, goals.size):
+            route |= mz.dist[a] + mz.dist[b] == mz.dist[a][goals[b]]
+    head_on = np.array([lab.endswith("head-on") for lab in STATE_LABELS])
+    print(f"traffic under RND, map {maze!r} ({trials} trials, {steps} steps):")
+    print("  agents  goals/agent  moving  conflicts/agent  head-on  on a goal-goal route")
+    for k, n in enumerate(sizes):
+        acc = {"moved": 0, "on": 0, "steps": 0, "prev": None}
+
+        def watch(t, pos, goal, acc=acc):
+            if acc["prev"] is not None:
+                acc["moved"] += int((pos != acc["prev"]).sum())
+            acc["on"] += int(route[pos].sum())
+            acc["steps"] += pos.size
+            acc["prev"] = pos.copy()
+
+        res = simulate_maze(
+            MazeConfig(maze, n, steps), "rnd", trials=trials, seed=[seed, k], observer=watch
+        )
+        sc = res.state_counts.sum(0)
+        print(
+            f"  {n:6d} {res.goals.mean() / n:12.1f} {acc['moved'] / acc['steps']:7.2f} "
+            f"{res.conflicts.mean() / n:16.1f} {sc[head_on].sum() / max(sc.sum(), 1):8.2f} "
+            f"{acc['on'] / acc['steps']:21.2f}"
+        )
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -165,6 +202,7 @@ def main(argv=None) -> int:
         print(f"  [{mz}] done ({time.perf_counter() - t0:.0f} s)", file=sys.stderr)
         table(f"map {mz!r}", sizes, sels, cells)
         fit_table(full, sels, args.bootstrap, args.seed)
+        traffic(mz, sizes, max(args.trials // 2, 5), args.steps, args.seed * 10 + k + 7)
         print("verdicts:")
         verdict("multi-state vs single-state", cells, sizes, "msl1", "ssl", 4)
         verdict("multi-state vs single-state", cells, sizes, "msl2", "ssl", 4)

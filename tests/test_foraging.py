@@ -782,8 +782,9 @@ def test_opponent_without_rows_of_its_own_is_unknown_in_the_log():
 
 def test_finish_time_is_each_trials_own_last_delivery():
     # Regression: a delivery in one trial used to overwrite the finish time of every
-    # trial that had already delivered all its pucks (stop_when_done off).
-    cfg = small(n_pucks=3, n_moving=0, minutes=4.0, n_agents=8, record_every=0.2)
+    # trial that had already delivered all its pucks (stop_when_done off; pucks that
+    # leave the game, so a trial can finish).
+    cfg = small(n_pucks=3, n_moving=0, minutes=4.0, n_agents=8, record_every=0.2, respawn=False)
     res = simulate(cfg, "rnd", trials=4, seed=3)
     done = res.delivered == 3
     assert done.sum() >= 2

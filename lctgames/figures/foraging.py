@@ -60,18 +60,15 @@ def _overlay(ax, fits):
         density_overlay(ax, fit, color=colors[sel], label="_nolegend_", points=False)
 
 
-def make(out_dir: Path, quick: bool = False) -> list[Path]:
+def fig41(res, sizes, minutes: float, trials: int, bootstrap: int):
+    """The Figure 4.1 panel from :func:`group_sweep` cells of the :data:`FIG41` selectors:
+    mean ± 1 s.e. per cell and each selector's fitted Π(N) with its band and N*."""
     import matplotlib.pyplot as plt
 
-    sizes = _sizes(quick)
-    trials, minutes, boot, workers = (2, 3.0, 50, 1) if quick else (30, 20.0, 1000, 2)
     note = errors_note("se", trials)
-    paths = []
-    world = ForagingConfig(minutes=minutes)
-    res = group_sweep(world, FIG41, sizes, trials=trials, seed=41, workers=workers)
     fig, ax = plt.subplots(figsize=(PAGE_WIDTH * 0.62, 2.7))
     _errorbars(ax, res, FIG41, sizes, "delivered")
-    fits = fit_sweep_cells(res, "delivered", bootstrap=boot, skip_bad=True)
+    fits = fit_sweep_cells(res, "delivered", bootstrap=bootstrap, skip_bad=True)
     _overlay(ax, fits)
     ax.set_ylabel(f"pucks delivered in {minutes:g} min")
     ax.set_title("unlimited fuel (Fig. 4.1 style)")
@@ -85,7 +82,19 @@ def make(out_dir: Path, quick: bool = False) -> list[Path]:
         title_fontsize=6,
     )
     fig.tight_layout()
-    paths += save_figure(fig, out_dir, "foraging__fig4_1")
+    return fig
+
+
+def make(out_dir: Path, quick: bool = False) -> list[Path]:
+    import matplotlib.pyplot as plt
+
+    sizes = _sizes(quick)
+    trials, minutes, boot, workers = (2, 3.0, 50, 1) if quick else (10, 20.0, 1000, 2)
+    note = errors_note("se", trials)
+    paths = []
+    world = ForagingConfig(minutes=minutes)
+    res = group_sweep(world, FIG41, sizes, trials=trials, seed=41, workers=workers)
+    paths += save_figure(fig41(res, sizes, minutes, trials, boot), out_dir, "foraging__fig4_1")
 
     # ACIM is trained off-line as if fuel were free (train_acim ignores the limit).
     table = train_acim(world, group_sizes=sizes, trials=1 if quick else 4, seed=7)

@@ -341,8 +341,8 @@ def default_demo_events(seed=0):
     Ten robots with noise, aggression and repel, chosen at random at every conflict
     (RND, so every joint cell of the 3 x 3 game gets data), four trials of five simulated
     minutes in the default world (:class:`ForagingConfig`: 15 m x 15 m, 40 respawning
-    pucks; about 2,200 conflicts, at least 150 in every joint cell).  Runs in about a
-    second.
+    pucks; about 2,200 conflicts, at least 150 in every joint cell).  Runs in a few
+    seconds.
 
     Parameters
     ----------
