@@ -38,7 +38,7 @@ import numpy as np
 
 from lctgames.errors import LctInputError
 from lctgames.learners import LEARNERS, PARAMETER_RULES, make_learner
-from lctgames.sweep import Param, list_of, one_of
+from lctgames.sweep import Param, list_of, one_of, register_task
 from lctgames.validation import (
     COUNT,
     NON_NEGATIVE,
@@ -395,7 +395,7 @@ def _rounds_spec(name, value):
 _game_spec.what = "a JSON game file or a game table"
 _rounds_spec.what = "an integer >= 1 or 'auto'"
 _CHOICE = one_of("epsilon", "boltzmann")
-map_task.sweep_params = {
+_CONVERGENCE_MAP_PARAMS = {
     "game": Param(None, _game_spec),
     "learner": Param("q", one_of(*LEARNERS)),
     **{
@@ -410,9 +410,13 @@ map_task.sweep_params = {
     "init_mix": Param(None, list_of(NON_NEGATIVE), nullable=True),
     "tol": Param(None, Rule(low=0.0, high=1.0, low_open=True, high_open=True), nullable=True),
 }
-map_task.sweep_check = _map_setup
-map_task.sweep_estimate = _map_estimate
-map_task.sweep_preload = ("lctgames.convergence", "lctgames.restpoints")
+register_task(
+    "convergence-map",
+    params=_CONVERGENCE_MAP_PARAMS,
+    check=_map_setup,
+    estimate=_map_estimate,
+    preload=("lctgames.convergence", "lctgames.restpoints"),
+)(map_task)
 
 
 # ---------------------------------------------------------------------------

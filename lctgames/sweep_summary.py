@@ -19,9 +19,9 @@ result field in each cell by its mean and a confidence interval.
   trials of all its runs: ``n`` is their total, each trial counting once whatever run it
   came from.
 
-A list field is per trial when the task declares it so: a ``sweep_per_trial`` attribute
-of the task function lists those fields, as the simulator tasks of
-:mod:`lctgames.sweep_tasks` do.  For a task that declares nothing, or whose module cannot
+A list field is per trial when the task declares it so: the ``per_trial`` fields of its
+registration (:func:`lctgames.sweep.register_task`), as the simulator tasks of
+:mod:`lctgames.sweep_tasks` declare them.  For a task that declares nothing, or whose module cannot
 be imported, a list is per trial when its length equals the result's ``trials`` in every
 record that has it.  Nested lists, and lists that are not per trial, are summarised
 element by element (``episode_steps[0]``: the first episode, over trials;
@@ -291,7 +291,7 @@ def _as_array(v) -> np.ndarray | None:
 
 
 def _task_info(task_name: str) -> tuple[tuple[str, ...] | None, set[str]]:
-    """The task's ``sweep_per_trial`` declaration (None: none) and parameter names;
+    """The task's ``per_trial`` declaration (None: none) and parameter names;
     nothing when the task is not available here (its records can still be summarised)."""
     from lctgames.sweep import get_task
 
@@ -299,8 +299,7 @@ def _task_info(task_name: str) -> tuple[tuple[str, ...] | None, set[str]]:
         task = get_task(task_name)
     except Exception:  # unknown, or its module fails to import here: use the length rule
         return None, set()
-    declared = getattr(task.func, "sweep_per_trial", None)
-    return (None if declared is None else tuple(declared)), set(task.defaults or ())
+    return task.per_trial, set(task.defaults or ())
 
 
 def _names(x: str | Iterable[str] | None, what: str) -> tuple[str, ...] | None:

@@ -1,13 +1,14 @@
-"""Sweep tasks for the simulators and the population check (registered lazily).
+"""The built-in sweep tasks: the simulators, the population check and the game studies.
 
 Each task is ``task(params, seed) -> dict`` of JSON-ready results (see
-:mod:`lctgames.sweep`).  Its attributes declare, once, what :func:`lctgames.sweep.register_task`
-takes: ``sweep_params`` (the parameters, their defaults and rules: a config naming an
-unknown parameter or a value the rule refuses is rejected when it loads),
-``sweep_check`` (builds a run's configs and selector without running, so a bad
-combination is refused before any run) and ``sweep_estimate`` (memory and time of a run,
-for the limits of :mod:`lctgames.budget`).  The task and its check build the run with the
-same setup function, so the two cannot disagree.
+:mod:`lctgames.sweep`), registered with :func:`lctgames.sweep.register_task` together with
+its parameters (defaults and rules: a config naming an unknown parameter or a value the
+rule refuses is rejected when it loads), its check (builds a run's configs and selector
+without running, so a bad combination is refused before any run) and its estimate
+(memory and time of a run, for the limits of :mod:`lctgames.budget`).  The task and its
+check build the run with the same setup function, so the two cannot disagree.
+:data:`lctgames.sweep.BUILTIN_TASKS` names this module, which is imported when a sweep
+first uses one of its tasks.
 """
 
 from __future__ import annotations
@@ -19,10 +20,18 @@ import numpy as np
 import lctgames.sim.multiforage as mf
 from lctgames.errors import LctInputError
 from lctgames.sim.foraging.config import FUEL_MODELS, PRESETS
-from lctgames.sweep import Param, flag, list_of, one_of, table, text
-from lctgames.validation import COUNT, POSITIVE, PROBABILITY, WEIGHT, Rule
+from lctgames.sweep import Param, flag, list_of, one_of, predicate, register_task, table, text
+from lctgames.validation import COUNT, NON_NEGATIVE, POSITIVE, PROBABILITY, WEIGHT, Rule
 
-__all__ = ["forage_task", "check_task", "maze_task", "patrol_task", "multiforage_task"]
+__all__ = [
+    "forage_task",
+    "check_task",
+    "maze_task",
+    "patrol_task",
+    "multiforage_task",
+    "synth_game_task",
+    "equilibria_random_task",
+]
 
 
 def _forage_setup(params: dict):
@@ -79,7 +88,7 @@ def _forage_estimate(params: dict):
     return budget.total(runs, "one forage run")
 
 
-forage_task.sweep_params = {
+_FORAGE_PARAMS = {
     "agents": Param(10, COUNT),
     "selector": Param("rnd", text("a selector name")),
     "methods": Param("noise,aggression,repel", text("comma-separated methods")),
@@ -90,14 +99,19 @@ forage_task.sweep_params = {
     "preset": Param("default", one_of(*PRESETS)),
     "acim_trials": Param(2, COUNT),
 }
-forage_task.sweep_check = _forage_setup
-forage_task.sweep_estimate = _forage_estimate
-forage_task.sweep_preload = ("lctgames.sim.foraging",)
 # Result lists with one value per trial (lctgames.sweep_summary pools them over trials).
-forage_task.sweep_per_trial = (
+_FORAGE_PER_TRIAL = (
     "delivered", "delivered_half", "dead", "conflicts", "trial_minutes",
     "pucks_per_minute", "mean_fuel",
 )  # fmt: skip
+register_task(
+    "forage",
+    params=_FORAGE_PARAMS,
+    check=_forage_setup,
+    estimate=_forage_estimate,
+    preload=("lctgames.sim.foraging",),
+    per_trial=_FORAGE_PER_TRIAL,
+)(forage_task)
 
 _NAMED_GAMES = ("hawk-dove", "coordination", "rps", "prisoners-dilemma")
 
@@ -156,7 +170,7 @@ def _check_estimate(params: dict):
     return budget.matching(params["agents"], params["rounds"], params["replicates"], m)
 
 
-check_task.sweep_params = {
+_CHECK_PARAMS = {
     "game": Param("hawk-dove", text(f"one of {', '.join(_NAMED_GAMES)} or a JSON game file")),
     "learner": Param("q", one_of("q", "erev-roth", "fp", "sfp")),
     "learner_params": Param(None, table, nullable=True),
@@ -164,8 +178,9 @@ check_task.sweep_params = {
     "rounds": Param(2000, COUNT),
     "replicates": Param(1, COUNT),
 }
-check_task.sweep_check = _check_setup
-check_task.sweep_estimate = _check_estimate
+register_task("check", params=_CHECK_PARAMS, check=_check_setup, estimate=_check_estimate)(
+    check_task
+)
 
 
 def _maze_setup(params: dict):
@@ -206,7 +221,7 @@ def _maze_estimate(params: dict):
     return budget.maze(params["agents"], params["trials"], params["steps"], False)
 
 
-maze_task.sweep_params = {
+_MAZE_PARAMS = {
     "map": Param("two", text("a built-in map (two, five) or a map as text")),
     "agents": Param(10, COUNT),
     "steps": Param(1000, COUNT),
@@ -215,9 +230,13 @@ maze_task.sweep_params = {
     "weight": Param(1.0, WEIGHT),
     "trials": Param(1, COUNT),
 }
-maze_task.sweep_per_trial = ("goals", "conflicts")
-maze_task.sweep_check = _maze_setup
-maze_task.sweep_estimate = _maze_estimate
+register_task(
+    "maze",
+    params=_MAZE_PARAMS,
+    check=_maze_setup,
+    estimate=_maze_estimate,
+    per_trial=("goals", "conflicts"),
+)(maze_task)
 
 
 def _patrol_setup(params: dict):
@@ -269,7 +288,7 @@ def _patrol_estimate(params: dict):
     return budget.patrol(cfg.n_agents, params["trials"], cfg.episodes, cfg.max_episode_steps, False)
 
 
-patrol_task.sweep_params = {
+_PATROL_PARAMS = {
     "map": Param("A", text("a built-in map (A, B) or a map as text")),
     "agents": Param(4, COUNT),
     "episodes": Param(5, COUNT),
@@ -285,13 +304,18 @@ patrol_task.sweep_params = {
     "weight": Param(1.0, WEIGHT),
     "trials": Param(1, COUNT),
 }
-patrol_task.sweep_check = _patrol_setup
-patrol_task.sweep_estimate = _patrol_estimate
-patrol_task.sweep_preload = ("lctgames.sim.patrol",)
-patrol_task.sweep_per_trial = (
+_PATROL_PER_TRIAL = (
     "episode_steps", "complete", "idleness_mean", "idleness_worst", "overlap", "exclusive",
     "conflicts", "homing_trips", "stranded",
 )  # fmt: skip
+register_task(
+    "patrol",
+    params=_PATROL_PARAMS,
+    check=_patrol_setup,
+    estimate=_patrol_estimate,
+    preload=("lctgames.sim.patrol",),
+    per_trial=_PATROL_PER_TRIAL,
+)(patrol_task)
 
 
 def multiforage_task(params: dict, seed: int) -> dict:
@@ -363,7 +387,7 @@ def _reward(text: str):
     return parse_reward(text)
 
 
-multiforage_task.sweep_params = {
+_MULTIFORAGE_PARAMS = {
     "rewards": Param(["local", "global", "shaped"], list_of(text("a reward", _reward))),
     "agents": Param([1, 2, 3, 4, 5, 6, 7, 8], list_of(mf.TEAM_SIZE)),
     "trials": Param(5, mf.TRIALS),
@@ -373,9 +397,193 @@ multiforage_task.sweep_params = {
     "threshold": Param(0.25, PROBABILITY),
     "hand_coded": Param(True, flag),
 }
-multiforage_task.sweep_check = _multiforage_setup
-multiforage_task.sweep_estimate = _multiforage_estimate
-multiforage_task.sweep_preload = ("lctgames.sim.multiforage",)
+register_task(
+    "multiforage",
+    params=_MULTIFORAGE_PARAMS,
+    check=_multiforage_setup,
+    estimate=_multiforage_estimate,
+    preload=("lctgames.sim.multiforage",),
+    per_trial=("delivered", "hierarchic_entropy"),
+)(multiforage_task)
 # one value per independent trial, at the top of a one-cell record (one reward, one size);
 # records of several cells are pooled by lctgames.sim.multiforage_study.pool
-multiforage_task.sweep_per_trial = ("delivered", "hierarchic_entropy")
+
+
+# ---------------------------------------------------------------------------
+# Game studies
+
+
+def _is_list(v) -> bool:
+    return isinstance(v, list)
+
+
+def _family(name: str):
+    from lctgames.synth import Dist
+
+    return Dist(name, 1.0, 0.0)
+
+
+def _gain_spec(text: str):
+    from lctgames.gains import Gain
+
+    return Gain.from_spec(text)
+
+
+#: Parameters of the synth-game task.
+SYNTH_GAME_PARAMS = {
+    "robots": Param(10, Rule(integer=True, low=2)),
+    "trials": Param(1, COUNT),
+    "minutes": Param(20.0, POSITIVE),
+    "weight": Param(1.0, WEIGHT),
+    "game": Param("neg-ei", one_of("neg-ei", "payoff")),
+    "gain": Param("identity", text("a gain (identity, linear:K, power:E, ...)", _gain_spec)),
+    "family": Param(None, text("a distribution family (lctgames.synth.Dist)", _family), True),
+    "cv": Param(None, NON_NEGATIVE, nullable=True),
+    # a list of method probabilities, or one per robot: checked by _synth_setup
+    "strategy": Param(None, predicate("a list of method probabilities", _is_list), True),
+}
+SYNTH_GAME_DEFAULTS = {k: par.default for k, par in SYNTH_GAME_PARAMS.items()}
+
+
+def _synth_setup(params: dict):
+    """The synth-game run's model and horizon (what the task and its check build)."""
+    from dataclasses import replace
+
+    from lctgames.synth import _strategy_matrix, default_model
+
+    model = default_model()
+    if params["family"] is not None:
+        model = replace(model, family=params["family"])
+    if params["cv"] is not None:
+        model = replace(model, cv=float(params["cv"]))
+    if params["strategy"] is not None:
+        _strategy_matrix(params["strategy"], int(params["robots"]), len(model.methods))
+    return model, 60.0 * float(params["minutes"])
+
+
+def _synth_estimate(params: dict):
+    from lctgames import budget
+
+    model, horizon = _synth_setup(params)
+    cycle = float((model.active + model.passive).min())
+    return budget.synthetic_log(params["robots"], params["trials"], horizon, cycle)
+
+
+def _mix(p, methods) -> dict:
+    return {m: float(x) for m, x in zip(methods, p, strict=True)}
+
+
+_GAME_MODULES = ("lctgames.ei", "lctgames.equilibria", "lctgames.lct", "lctgames.synth")
+
+
+@register_task(
+    "synth-game",
+    params=SYNTH_GAME_PARAMS,
+    preload=_GAME_MODULES,
+    check=_synth_setup,
+    estimate=_synth_estimate,
+)
+def synth_game_task(params: dict, seed: int) -> dict:
+    """Synthetic events -> per-cell EI -> LCT game -> its equilibria and ESS.
+
+    Draws an event log from :func:`lctgames.synth.default_model` (``family`` and ``cv``
+    override the model's noise) for ``robots`` robots over ``trials`` trials of
+    ``minutes`` minutes, builds the ``game`` ("neg-ei" or "payoff") with
+    :func:`lctgames.lct.lct_games`, and finds its equilibria.  The ESS of the game built
+    from the model's true means are recorded alongside, with ``ess_error``: the largest
+    total-variation distance from a true ESS to the nearest estimated one (null when
+    either set is empty).
+    """
+    from lctgames.ei import cell_stats
+    from lctgames.equilibria import nash_equilibria
+    from lctgames.games import MatrixGame
+    from lctgames.lct import lct_games, reduced_payoff
+    from lctgames.synth import synthesize
+
+    for key in ("game", "weight"):  # library callers skip parse_config
+        SYNTH_GAME_PARAMS[key].check(f"parameter {key!r}", params[key])
+    model, horizon = _synth_setup(params)
+    weight = float(params["weight"])
+    log = synthesize(
+        model,
+        robots=params["robots"],
+        horizon=horizon,
+        trials=params["trials"],
+        strategy=params["strategy"],
+        seed=seed,
+    )
+    cells = cell_stats(log, weight=weight, methods=model.methods)  # the model's order
+    games = lct_games(cells, horizon=horizon, gain=params["gain"])
+    game = games.neg_ei if params["game"] == "neg-ei" else games.payoff
+    eqs = nash_equilibria(game)
+
+    if params["game"] == "neg-ei":
+        true_A = -model.true_ei(weight)
+    else:
+        cycle = model.active + model.passive
+        true_A = reduced_payoff(
+            horizon, cycle, model.passive, model.cost, gain=params["gain"], weight=weight
+        )
+    true_eqs = nash_equilibria(MatrixGame.symmetric(true_A, model.methods))
+    ess = [e.p for e in eqs.ess()]
+    true_ess = [e.p for e in true_eqs.ess()]
+    error = None
+    if ess and true_ess:
+        error = max(min(0.5 * np.abs(t - e).sum() for e in ess) for t in true_ess)
+    return {
+        "events": len(log),
+        "censored": int(cells.censored.sum()),
+        "methods": list(model.methods),
+        "n_equilibria": len(eqs),
+        "n_symmetric": len(eqs.symmetric_equilibria()),
+        "n_ess": len(ess),
+        "ess": [_mix(p, model.methods) for p in ess],
+        "complete": eqs.complete,
+        "degenerate": eqs.degenerate,
+        "true_ess": [_mix(p, model.methods) for p in true_ess],
+        "ess_supports_match": sorted(tuple(np.flatnonzero(p)) for p in ess)
+        == sorted(tuple(np.flatnonzero(p)) for p in true_ess),
+        "ess_error": error,
+    }
+
+
+#: Parameters of the equilibria-random task.
+EQUILIBRIA_RANDOM_PARAMS = {
+    "n": Param(3, COUNT),
+    "payoffs": Param("normal", one_of("normal", "uniform", "integers")),
+}
+EQUILIBRIA_RANDOM_DEFAULTS = {k: par.default for k, par in EQUILIBRIA_RANDOM_PARAMS.items()}
+
+
+@register_task("equilibria-random", params=EQUILIBRIA_RANDOM_PARAMS, preload=_GAME_MODULES)
+def equilibria_random_task(params: dict, seed: int) -> dict:
+    """A random symmetric n x n game -> its numbers of equilibria and ESS.
+
+    ``payoffs``: "normal" (standard normal entries), "uniform" (on [0, 1)) or
+    "integers" (uniform on -5..5, often degenerate).
+    """
+    from lctgames.equilibria import nash_equilibria
+    from lctgames.games import MatrixGame
+
+    for key, par in EQUILIBRIA_RANDOM_PARAMS.items():  # library callers skip parse_config
+        par.check(f"parameter {key!r}", params[key])
+    n = params["n"]
+    rng = np.random.default_rng(seed)
+    kind = params["payoffs"]
+    if kind == "normal":
+        A = rng.standard_normal((n, n))
+    elif kind == "uniform":
+        A = rng.random((n, n))
+    else:
+        A = rng.integers(-5, 6, (n, n)).astype(float)
+    eqs = nash_equilibria(MatrixGame.symmetric(A))
+    ess = eqs.ess()
+    return {
+        "n_equilibria": len(eqs),
+        "n_symmetric": len(eqs.symmetric_equilibria()),
+        "n_pure": len(eqs.pure_equilibria()),
+        "n_ess": len(ess),
+        "n_pure_ess": sum(1 for e in ess if e.pure),
+        "complete": eqs.complete,
+        "degenerate": eqs.degenerate,
+    }

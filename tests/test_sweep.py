@@ -15,7 +15,6 @@ from lctgames.errors import LctInputError
 from lctgames.progress import ProgressBar, part
 from lctgames.sweep import (
     SweepAborted,
-    _Output,
     canonical_json,
     expand_runs,
     get_task,
@@ -25,11 +24,11 @@ from lctgames.sweep import (
     read_records,
     record_key,
     records_table,
-    register_lazy_task,
     register_task,
     run_seed,
     run_sweep,
 )
+from lctgames.sweep.records import RecordFile
 
 VOLATILE = ("wall_time", "finished")
 
@@ -325,13 +324,13 @@ def test_manifest_contents(tmp_path):
 
 def test_second_writer_is_refused(tmp_path):
     out = tmp_path / "x.jsonl"
-    first = _Output(out)
+    first = RecordFile(out)
     try:
         with pytest.raises(LctInputError, match="another sweep"):
-            _Output(out)
+            RecordFile(out)
     finally:
         first.close()
-    _Output(out).close()  # free again
+    RecordFile(out).close()  # free again
 
 
 def test_records_of_another_task_are_refused(tmp_path):
@@ -352,14 +351,13 @@ def test_lazy_tasks_are_not_imported_until_used():
     mods, names = out.stdout.splitlines()
     assert mods == "[]"
     assert "forage" in names and "check" in names
-    register_lazy_task("missing-module-test", "lctgames.no_such_module:task")
     with pytest.raises(LctInputError, match="no_such_module"):
-        get_task("missing-module-test")
-    register_lazy_task("missing-attr-test", "lctgames.sweep:no_such_task")
+        get_task("lctgames.no_such_module:task")
     with pytest.raises(LctInputError, match="has no attribute 'no_such_task'"):
-        get_task("missing-attr-test")
-    # A reference to an existing function works directly.
-    task = get_task("lctgames.sweep:equilibria_random_task")
+        get_task("lctgames.sweep:no_such_task")
+    # A reference to a registered function keeps its declaration.
+    task = get_task("lctgames.sweep_tasks:equilibria_random_task")
+    assert task.defaults == get_task("equilibria-random").defaults
     assert task.func({"n": 2, "payoffs": "normal"}, 0)["n_ess"] in (1, 2)
 
 

@@ -207,7 +207,7 @@ def test_simulator_tasks_declare_exactly_their_per_trial_lists(task, params):
     t = get_task(task)
     res = t.func({**t.defaults, **params, "trials": 5}, 5)  # 5: no other list is that long
     lists = {k for k, v in res.items() if isinstance(v, list) and len(v) == 5}
-    assert set(t.func.sweep_per_trial) == lists
+    assert set(t.per_trial) == lists
 
 
 def test_a_real_sweep_groups_by_the_manifest_grid(tmp_path):

@@ -27,16 +27,13 @@ tasks:
 
 
 def _task_lines() -> str:
-    from lctgames.sweep import _REGISTRY
+    from lctgames.sweep import task_listing
 
     lines = []
-    for name in sorted(_REGISTRY):
-        t = _REGISTRY[name]
-        what = (t.description or "").rstrip(".")
-        if t.func is None:
-            what += f" (from {t.ref}, when available)"
-        elif t.defaults:
-            what += f"; parameters: {', '.join(t.defaults)}"
+    for name, description, params in task_listing():
+        what = (description or "").rstrip(".")
+        if params:
+            what += f"; parameters: {', '.join(params)}"
         lines.append(f"  {name:<18} {what}")
     return "\n".join(lines)
 
@@ -102,13 +99,14 @@ def _dry_run(config, out, workers) -> int:
     from pathlib import Path
 
     from lctgames import budget
-    from lctgames.sweep import _RUN_BYTES, _scan, estimate_sweep, expand_runs, record_key
+    from lctgames.sweep import estimate_sweep, expand_runs, record_key, scan_records
+    from lctgames.sweep.config import RUN_BYTES
 
     records = []
     if out is not None and Path(out).exists():
-        records = _scan(Path(out).read_bytes(), str(out))[0]
+        records = scan_records(Path(out).read_bytes(), str(out))[0]
     est = estimate_sweep(config, workers or 1, records)
-    budget.Estimate(est.what, _RUN_BYTES * config.size, 0.0).require()  # the listing must fit
+    budget.Estimate(est.what, RUN_BYTES * config.size, 0.0).require()  # the listing must fit
     runs = expand_runs(config)
     done = {record_key(r) for r in records}
     axes = " x ".join(f"{k}({len(v)})" for k, v in config.grid.items()) or "no axes"

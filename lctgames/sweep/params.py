@@ -1,0 +1,126 @@
+"""The parameters of sweep tasks: a default and a rule per key, checked when a config
+loads (:class:`Param` and the rule helpers)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from lctgames.errors import LctInputError
+from lctgames.validation import Rule
+
+__all__ = ["is_int", "Param", "predicate", "one_of", "text", "flag", "table", "list_of"]
+
+
+def is_int(x) -> bool:
+    """An integer (a Python or numpy one), not a bool."""
+    return isinstance(x, int | np.integer) and not isinstance(x, bool)
+
+
+def _kind(rule) -> str:
+    return rule.what if isinstance(rule, Rule) else getattr(rule, "what", "a valid value")
+
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter of a sweep task: its default and the values it may take.
+
+    A config's value for it is checked when the config loads, so a string where a number
+    belongs, a count of 0 or an unknown choice is refused, naming the config file and the
+    key, before any run, record or manifest.
+
+    Parameters
+    ----------
+    default : object
+        The value a run gets when the config does not set it.
+    rule : Rule or callable
+        A :class:`lctgames.validation.Rule` (type and range; the project's rules, so a
+        sweep takes what the library and the CLI take), or ``rule(name, value)`` raising
+        :class:`~lctgames.errors.LctInputError` (see :func:`one_of`, :func:`text`,
+        :func:`flag`, :func:`list_of`, :func:`table`).
+    nullable : bool
+        ``None`` (null in JSON, omitted in TOML) is allowed: the task's own choice.
+    """
+
+    default: Any
+    rule: Any
+    nullable: bool = False
+
+    def check(self, name: str, value: Any) -> None:
+        """Raise :class:`~lctgames.errors.LctInputError` ``"NAME must be ..."`` for a value
+        the parameter does not take."""
+        if value is None:
+            if not self.nullable:
+                raise LctInputError(f"{name} must be {_kind(self.rule)}, got null")
+            return
+        if isinstance(self.rule, Rule):
+            self.rule.check(name, value)
+        else:
+            self.rule(name, value)
+
+    @property
+    def what(self) -> str:
+        """The values in words (for listings)."""
+        return _kind(self.rule) + (" or null" if self.nullable else "")
+
+
+def predicate(what: str, ok: Callable[[Any], bool]):
+    """A rule: ``ok(value)`` is true; ``what`` says which values in words."""
+
+    def check(name, value):
+        if not ok(value):
+            raise LctInputError(f"{name} must be {what}, got {value!r:.80}")
+
+    check.what = what
+    return check
+
+
+def one_of(*choices):
+    """A rule: one of these values (strings, numbers).
+
+    >>> one_of("q", "fp")("key 'fixed.learner'", "sarsa")
+    Traceback (most recent call last):
+        ...
+    lctgames.errors.LctInputError: key 'fixed.learner' must be one of 'q', 'fp', got 'sarsa'
+    """
+    return predicate("one of " + ", ".join(map(repr, choices)), lambda v: v in choices)
+
+
+def text(what: str = "a string", parse: Callable[[str], Any] | None = None):
+    """A rule: a non-empty string; with ``parse`` (e.g. a selector or gain parser) the
+    string must also parse (its error is reported under the key)."""
+    base = predicate(what, lambda v: isinstance(v, str) and bool(v.strip()))
+
+    def check(name, value):
+        base(name, value)
+        if parse is not None:
+            try:
+                parse(value)
+            except LctInputError as exc:
+                raise LctInputError(f"{name}: {exc}") from None
+
+    check.what = what
+    return check
+
+
+#: A rule: true or false.
+flag = predicate("true or false", lambda v: isinstance(v, bool))
+#: A rule: a table (a JSON object) of named values.
+table = predicate("a table of named values", lambda v: isinstance(v, Mapping))
+
+
+def list_of(rule, min_len: int = 1):
+    """A rule: a list of at least ``min_len`` values, each taken by ``rule``."""
+    what = f"a list of {min_len} or more values, each {_kind(rule)}"
+
+    def check(name, value):
+        if not isinstance(value, list) or len(value) < min_len:
+            raise LctInputError(f"{name} must be {what}, got {value!r:.80}")
+        for i, v in enumerate(value):
+            Param(None, rule).check(f"{name}[{i}]", v)
+
+    check.what = what
+    return check
