@@ -11,10 +11,12 @@ near the best fixed combination.
 World: the simulator's "slow" preset (``ForagingConfig.slow``: the classic 25 m x 25 m world
 with 40 pucks that leave the game, ``speed=0.2``, ``goal_radius=0.35``; the classic world
 saturates at all 40 pucks from 15 robots up, which hides differences).  Each
-(selector, size) cell is a batch of trials seeded from ``--seed``, the selector and the size
-(results do not depend on ``--workers``).  The cell summaries go to
-``<out>/conflict_radius_results.jsonl`` when the sweep finishes (a progress bar shows the
-cells on a terminal); tables go to stdout and ``<out>/conflict_radius_tables.md``.
+(selector, size) cell is a batch of trials seeded from ``--seed`` and the cell's content
+(results depend neither on ``--workers`` nor on the order).  The cells are sweep records
+in ``<out>/conflict_radius_cells.jsonl``, written as each finishes
+(:func:`lctgames.sim.foraging.group_sweep` through :func:`lctgames.sweep.run_grid`: an
+interrupted run resumes; a progress bar shows the cells on a terminal); tables go to stdout
+and ``<out>/conflict_radius_tables.md``.
 
 Usage::
 
@@ -25,7 +27,6 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
@@ -129,17 +130,16 @@ def main(argv=None) -> None:
             seed=args.seed,
             workers=args.workers,
             progress=bar,
+            out=out / "conflict_radius_cells.jsonl",
         )
     wall = time.perf_counter() - t0
-    with (out / "conflict_radius_results.jsonl").open("w") as fh:
-        for sel in FIG62:
-            for n in sizes:
-                r = res[(n, sel)]
-                fh.write(json.dumps({"size": n, "selector": sel, **r}) + "\n")
-                print(
-                    f"{sel:>13} n={n:2d}: {np.mean(r['delivered']):5.1f} pucks ({r['wall']:.1f} s)",
-                    file=sys.stderr,
-                )
+    for sel in FIG62:
+        for n in sizes:
+            r = res[(n, sel)]
+            print(
+                f"{sel:>13} n={n:2d}: {np.mean(r['delivered']):5.1f} pucks ({r['wall']:.1f} s)",
+                file=sys.stderr,
+            )
     lines = [
         f"# Conflict radius as part of the method ({args.trials} trials per cell, "
         f"{args.minutes:g} min, arena 25 x 25 m, speed {args.speed:g} m/s, goal radius "

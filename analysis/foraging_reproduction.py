@@ -21,11 +21,13 @@ at the thesis's group sizes (``--fuel-sizes``).  ACIM's table is trained off-lin
 runs, unlimited fuel) before the sweep, once per fuel model (the model decides the fuel
 each conflict reports).
 
-Cells run through :func:`lctgames.sim.foraging.group_sweep` in worker processes; each
-cell has its own seed derived from ``--seed``, the figure and the cell, so the results do
-not depend on the number of workers.  Each figure's cell summaries are appended to
-``<out>/foraging_results.jsonl`` when its sweep finishes (a progress bar shows the cells
-on a terminal); the tables go to stdout and ``<out>/foraging_tables.md``.
+Cells run through :func:`lctgames.sim.foraging.group_sweep` (the sweep path,
+:func:`lctgames.sweep.run_grid`) in worker processes; each cell has its own seed derived
+from ``--seed`` and the cell's content (size, selector, world), so the results depend
+neither on the number of workers nor on the order.  Each figure's cells are sweep records
+in ``<out>/foraging_<figure>.jsonl``, written as each cell finishes: an interrupted run
+resumes where it stopped (a progress bar shows the cells on a terminal); the tables go to
+stdout and ``<out>/foraging_tables.md``.
 
 Usage::
 
@@ -38,7 +40,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import json
+import re
 import sys
 import time
 from dataclasses import replace
@@ -174,6 +176,11 @@ def fit_table(results, fig: str, selectors, *, bootstrap: int, seed: int) -> str
     return "\n".join(rows)
 
 
+def _slug(fig: str) -> str:
+    """A figure's name as part of a file name (``4.2-4.4 motion 50`` -> ``4_2_4_4_motion_50``)."""
+    return re.sub(r"[^A-Za-z0-9]+", "_", fig).strip("_")
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=20)
@@ -231,11 +238,9 @@ def main(argv=None) -> None:
 
     total = sum(len(sels) * len(cs) for _, sels, _, _, cs in figs)
     results = []
-    log_path = out / "foraging_results.jsonl"
-    log_path.write_text("")
     walls = {}
     with ProgressBar("foraging cells", unit="cell") as bar:
-        for k, (fig, sels, fuel, model, cell_sizes) in enumerate(figs):
+        for fig, sels, fuel, model, cell_sizes in figs:
             base_done = len(results)
             t0 = time.perf_counter()
             cells = group_sweep(
@@ -243,26 +248,25 @@ def main(argv=None) -> None:
                 sels,
                 cell_sizes,
                 trials=args.trials,
-                seed=args.seed * 100 + k,
+                seed=args.seed,
                 workers=args.workers,
                 table=tables[model, cell_sizes],
                 progress=lambda d, t, b=base_done: bar(b + d, total),
+                out=out / f"foraging_{_slug(fig)}.jsonl",
             )
             walls[fig] = (time.perf_counter() - t0, sum(v["cpu"] for v in cells.values()))
-            with log_path.open("a") as fh:
-                for selector in sels:
-                    for size in cell_sizes:
-                        # the summary's own "selector" is the selector's label (acim(t:1,f:0))
-                        summary = dict(cells[size, selector])
-                        summary["selector_label"] = summary.pop("selector")
-                        r = {"fig": fig, "selector": selector, "size": size, **summary}
-                        results.append(r)
-                        fh.write(json.dumps(r) + "\n")
-                        bar.write(
-                            f"fig {fig} {selector:>14} n={size:3d}: "
-                            f"{np.mean(r['delivered']):6.1f} pucks, "
-                            f"{np.mean(r['dead']):5.1f} dead ({r['wall']:.1f} s)"
-                        )
+            for selector in sels:
+                for size in cell_sizes:
+                    # the summary's own "selector" is the selector's label (acim(t:1,f:0))
+                    summary = dict(cells[size, selector])
+                    summary["selector_label"] = summary.pop("selector")
+                    r = {"fig": fig, "selector": selector, "size": size, **summary}
+                    results.append(r)
+                    bar.write(
+                        f"fig {fig} {selector:>14} n={size:3d}: "
+                        f"{np.mean(r['delivered']):6.1f} pucks, "
+                        f"{np.mean(r['dead']):5.1f} dead ({r['wall']:.1f} s)"
+                    )
     wall = time.perf_counter() - t_start
 
     lines = [

@@ -294,15 +294,16 @@ def check_nonnegative(name: str, value: Any) -> float:
     return NON_NEGATIVE.check(name, value)
 
 
-def concrete_seed(seed: SeedLike) -> int | None:
-    """The integer seed a run uses and records in its result.
+def concrete_seed(seed: SeedLike) -> int | list[int] | None:
+    """The seed a run uses and records in its result: plain JSON data that, passed again,
+    gives the same run.
 
-    An integer ``>= 0`` is kept as it is and ``None`` stays None (fresh entropy, nothing to
-    record).  From anything else :func:`numpy.random.default_rng` accepts (a
-    ``Generator``, which advances, a ``SeedSequence``, a ``BitGenerator`` or a sequence
-    of integers) one integer below ``2**63`` is drawn.  The run then uses
-    ``default_rng(concrete_seed(seed))``, so passing the recorded integer again gives the
-    same run; a result never records a generator's ``repr``.
+    An integer ``>= 0`` is kept as it is, a sequence of such integers (``[base, cell]``)
+    as a list, and ``None`` stays None (fresh entropy, nothing to record).  From anything
+    else :func:`numpy.random.default_rng` accepts (a ``Generator``, which advances, a
+    ``SeedSequence``, a ``BitGenerator``) one integer below ``2**63`` is drawn.  The run
+    then uses ``default_rng(concrete_seed(seed))``; a result never records a generator's
+    ``repr``.
 
     Raises
     ------
@@ -313,6 +314,8 @@ def concrete_seed(seed: SeedLike) -> int | None:
     --------
     >>> concrete_seed(7)
     7
+    >>> concrete_seed((3, 1))
+    [3, 1]
     >>> a = concrete_seed(np.random.default_rng(1))
     >>> a == concrete_seed(np.random.default_rng(1)) and isinstance(a, int)
     True
@@ -329,6 +332,10 @@ def concrete_seed(seed: SeedLike) -> int | None:
         rng = np.random.default_rng(seed)
     except (TypeError, ValueError) as exc:
         raise LctInputError(f"seed: {seed!r:.60} cannot seed a generator ({exc})") from None
+    if isinstance(seed, list | tuple) and all(
+        isinstance(s, int | np.integer) and not isinstance(s, bool) for s in seed
+    ):
+        return [int(s) for s in seed]  # as given: default_rng of it is the same stream
     return int(rng.integers(2**63))
 
 

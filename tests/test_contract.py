@@ -20,11 +20,11 @@ from lctgames.sim.contract import (
     SimResult,
     SimulatorInfo,
     get_simulator,
-    json_seed,
     register_simulator,
     simulators,
 )
 from lctgames.sim.selectors import SELECTOR_SYNTAX, parse_selector
+from lctgames.validation import concrete_seed
 
 #: name -> (config keywords, simulate keywords) of a world that runs in well under a second
 TINY = {
@@ -121,15 +121,25 @@ def test_registry_rules():
         register_simulator(SimulatorInfo("maze", "", (), str, "rnd", print, dict, print))
 
 
-def test_choice_space_and_json_seed():
+def test_choice_space():
     space = ChoiceSpace(("wait:5", "back:3"), 6, lambda s: s if ":" in s else s + ":5")
     assert space.index("wait") == 0 and space.n_methods == 2
     with pytest.raises(LctInputError, match="not among the simulated methods wait:5, back:3"):
         space.index("aside")
     with pytest.raises(LctInputError):
         ChoiceSpace((), 1)
-    assert json_seed(np.int64(3)) == 3 and json_seed([1, np.int64(2)]) == [1, 2]
-    assert json_seed(None) is None and json_seed(np.random.default_rng(0)) is None
-    ss = np.random.SeedSequence([4, 1, 3])
-    assert json_seed(ss) == {"entropy": [4, 1, 3], "spawn_key": []}
-    assert json_seed(np.random.SeedSequence(5).spawn(2)[1]) == {"entropy": 5, "spawn_key": [1]}
+
+
+@pytest.mark.parametrize("name", sorted(TINY))
+def test_a_generator_seed_is_recorded_as_the_integer_drawn_from_it(name):
+    """Every simulator records a concrete integer seed (lctgames.validation.concrete_seed),
+    and running that integer again gives the same result."""
+    info = get_simulator(name)
+    cfg = info.config(**TINY[name][0])
+    summary = info.simulate(cfg, trials=1, seed=np.random.default_rng(7)).summary()
+    seed = summary["seed"]
+    assert isinstance(seed, int) and seed == concrete_seed(np.random.default_rng(7))
+    assert info.simulate(cfg, trials=1, seed=seed).summary() == summary
+    # a list of integers is recorded as given, and is the same stream as before
+    listed = info.simulate(cfg, trials=1, seed=[3, 1]).summary()
+    assert listed["seed"] == [3, 1]

@@ -213,17 +213,18 @@ def test_relabelling_methods_permutes_the_results_and_nothing_else(A, rnd):
     assert len(e1) == len(e2)
     inv = np.argsort(order)
 
-    def key(e, perm):
-        return (
-            tuple(np.round(e.p[perm], 6)),
-            tuple(np.round(e.q[perm], 6)),
-            e.ess,
-            e.stability,
-            e.symmetric,
-            e.pure,
+    def same(e, f) -> bool:  # f of the relabelled game, mapped back by ``inv``
+        flags = (e.ess, e.stability, e.symmetric, e.pure)
+        return flags == (f.ess, f.stability, f.symmetric, f.pure) and bool(
+            np.allclose(e.p, f.p[inv], atol=1e-9) and np.allclose(e.q, f.q[inv], atol=1e-9)
         )
 
-    assert sorted(key(e, slice(None)) for e in e1) == sorted(key(e, inv) for e in e2)
+    # a one-to-one match with a tolerance (rounding to digits splits values at a tie)
+    left = list(range(len(e2)))
+    for e in e1:
+        hit = next((j for j in left if same(e, e2[j])), None)
+        assert hit is not None, f"no relabelled counterpart of {e.p}, {e.q}"
+        left.remove(hit)
     assert h.methods == tuple(labels[i] for i in order)
 
 

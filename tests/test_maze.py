@@ -285,13 +285,20 @@ def test_goals_sweep_cells():
     )
     assert set(cells) == {(3, "ssl"), (3, "rnd"), (5, "ssl"), (5, "rnd")}
     assert calls == [(0, 4), (1, 4), (2, 4), (3, 4), (4, 4)]
-    direct = simulate_maze(MazeConfig("two", 5, 60), "rnd", trials=2, seed=[1, 1, 1])
+    # each cell's seed is derived from its content, so it is a plain integer the cell
+    # records, and the same cell comes out whatever the order of sizes and selectors
+    seed = cells[5, "rnd"]["seed"]
+    assert isinstance(seed, int)
+    direct = simulate_maze(MazeConfig("two", 5, 60), "rnd", trials=2, seed=seed)
     assert cells[5, "rnd"]["goals"] == direct.goals.tolist()
     assert cells[5, "rnd"]["goals_mean"] == direct.goals.mean()
     assert cells[5, "rnd"] == direct.summary()
+    reordered = goals_sweep("two", [5, 3], ["rnd", "ssl"], trials=2, steps=60, seed=1, gamma=0.2)
+    assert reordered == cells
+    assert len({c["seed"] for c in cells.values()}) == 4
     # learner options go to the selector: gamma 0.2 is not the default learner
     ssl02 = parse_selector("ssl", "maze", gamma=0.2)
-    direct = simulate_maze(MazeConfig("two", 5, 60), ssl02, trials=2, seed=[1, 1, 0])
+    direct = simulate_maze(MazeConfig("two", 5, 60), ssl02, trials=2, seed=cells[5, "ssl"]["seed"])
     assert cells[5, "ssl"]["goals"] == direct.goals.tolist()
 
 

@@ -34,7 +34,7 @@ the CLI, :func:`~lctgames.sim.selectors.parse_selector` and sweeps look it up by
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable, Hashable, Sequence
+from collections.abc import Callable, Hashable
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
@@ -56,7 +56,6 @@ __all__ = [
     "simulators",
     "check_trials",
     "flat_q_init",
-    "json_seed",
 ]
 
 
@@ -373,25 +372,3 @@ def flat_q_init(q_init, n_agents: int, n_methods: int) -> np.ndarray | None:
             f"q_init must have shape (trials, agents, [states,] methods) with {n_agents} "
             f"agents in all and {n_methods} methods"
         ) from None
-
-
-def json_seed(seed) -> Any:
-    """A seed as a summary records it, deterministically.
-
-    Ints and lists of ints as they are, None as null, a ``SeedSequence`` as
-    ``{"entropy": ..., "spawn_key": [...]}``; a ``Generator`` (or anything else) as null:
-    its seed cannot be known without drawing from it, which would change the run (record
-    the seed that made the generator instead).
-    """
-    if seed is None:
-        return None
-    if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
-        return int(seed)
-    if isinstance(seed, np.random.SeedSequence):
-        ent = seed.entropy
-        ent = [int(e) for e in ent] if isinstance(ent, Sequence) else int(ent)
-        return {"entropy": ent, "spawn_key": [int(k) for k in seed.spawn_key]}
-    if isinstance(seed, Sequence) and not isinstance(seed, str):
-        if all(isinstance(s, (int, np.integer)) for s in seed):
-            return [int(s) for s in seed]
-    return None

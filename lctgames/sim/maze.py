@@ -143,7 +143,6 @@ from lctgames.sim.contract import (
     SimulatorInfo,
     check_trials,
     flat_q_init,
-    json_seed,
     register_simulator,
 )
 from lctgames.sim.maze_world import (
@@ -166,7 +165,7 @@ from lctgames.sim.maze_world import (
     step_targets,
 )
 from lctgames.sim.selectors import as_selector, parse_selector
-from lctgames.validation import COUNT, Rule, generator
+from lctgames.validation import COUNT, Rule, concrete_seed, generator
 
 __all__ = [
     "MAPS",
@@ -300,7 +299,7 @@ class MazeResult:
             "methods": list(cfg.labels),
             "agents": cfg.n_agents,
             "trials": n,
-            "seed": json_seed(self.seed),
+            "seed": self.seed,
             "maze": cfg.maze.name,
             "steps": cfg.steps,
             "goals": self.goals.tolist(),
@@ -550,6 +549,7 @@ def run_maze(
     B = check_trials(trials)
     budget.maze(config.n_agents, B, config.steps, record_events).require()
     sel = as_selector(selector, "maze", config.labels)
+    seed = concrete_seed(seed)  # what the result records (a Generator: one integer drawn)
     rng = generator(seed)
     maze = config.maze
     N, T = config.n_agents, config.steps
@@ -607,6 +607,13 @@ def run_maze(
 # Sweeps (Figures 6.4 and 6.5)
 
 
+def _goals_cell(params: dict, seed: int) -> dict:
+    """One (group size, selector) cell of :func:`goals_sweep` (a :func:`run_grid` task)."""
+    cfg = params["configs"][params["agents"]]
+    sel = parse_selector(params["selector"], "maze", methods=cfg.labels, **params["learner"])
+    return simulate_maze(cfg, sel, trials=params["trials"], seed=seed).summary()
+
+
 def goals_sweep(
     maze,
     sizes,
@@ -616,9 +623,15 @@ def goals_sweep(
     steps: int = 1000,
     seed: int = 0,
     progress: ProgressCallback | None = None,
+    workers: int = 0,
+    out=None,
     **options,
 ) -> dict:
     """Goals reached against group size for several selectors (thesis Figures 6.4, 6.5).
+
+    The cells run through the sweep path (:func:`lctgames.sweep.run_grid`): each cell's
+    seed is :func:`lctgames.sweep.run_seed` of ``seed`` and its content (size, selector,
+    trials, steps and the fingerprint of the maze and options), never its position.
 
     Parameters
     ----------
@@ -628,10 +641,13 @@ def goals_sweep(
     selectors : sequence of str
         Selector names (``msl1``, ``ssl``, ``rnd``, a method label, ...).
     trials, steps, seed : int
-        Independent trials per cell, steps per trial, base seed (cell ``(i, j)`` uses
-        the seed sequence ``[seed, i, j]``).
+        Independent trials per cell, steps per trial, base seed.
     progress : callable, optional
         ``progress(done, total)`` in cells.
+    workers : int
+        Worker processes (0: in this process).
+    out : path, optional
+        Keep the cells as sweep records in this JSON Lines file (a rerun resumes).
     **options
         Learner parameters of the selectors (``beta``, ``rho``, ``gamma``, ``weight``)
         and further :class:`MazeConfig` fields (``methods``, ``random_states`` ...).
@@ -643,20 +659,30 @@ def goals_sweep(
         ``goals`` and ``conflicts``; ``goals_mean``, ``goals_sem``, ``method_share``, ...),
         so a density fit (:func:`lctgames.density.fit_density`) can use every trial.
     """
+    from lctgames.sweep import fingerprint, run_grid
+
     learner = {k: options.pop(k) for k in LEARNER_OPTIONS if k in options}
-    sizes, selectors = list(sizes), list(selectors)
-    out = {}
-    total = len(sizes) * len(selectors)
-    if progress is not None:
-        progress(0, total)
-    for i, n in enumerate(sizes):
-        cfg = MazeConfig(maze, n, steps, **options)
-        for j, name in enumerate(selectors):
-            sel = parse_selector(name, "maze", methods=cfg.labels, **learner)
-            out[n, name] = simulate_maze(cfg, sel, trials=trials, seed=[seed, i, j]).summary()
-            if progress is not None:
-                progress(i * len(selectors) + j + 1, total)
-    return out
+    sizes, selectors = list(dict.fromkeys(sizes)), list(dict.fromkeys(selectors))
+    # every configuration and selector is built (and checked) before anything runs
+    configs = {n: MazeConfig(maze, n, steps, **options) for n in sizes}
+    for cfg in configs.values():
+        for name in selectors:
+            parse_selector(name, "maze", methods=cfg.labels, **learner)
+    records = run_grid(
+        _goals_cell,
+        {"agents": [int(n) for n in sizes], "selector": [str(x) for x in selectors]},
+        seed=seed,
+        fixed={
+            "trials": int(trials),
+            "steps": int(steps),
+            "world": fingerprint((maze, options, learner)),
+        },  # fmt: skip
+        context={"configs": configs, "learner": learner},
+        workers=workers,
+        out=out,
+        progress=progress,
+    )
+    return {(r["params"]["agents"], r["params"]["selector"]): r["result"] for r in records}
 
 
 #: The maze simulator's registration (:mod:`lctgames.sim.contract`).

@@ -89,7 +89,6 @@ import numpy as np
 from lctgames import budget
 from lctgames.errors import LctInputError
 from lctgames.progress import ProgressCallback
-from lctgames.sim.contract import json_seed
 from lctgames.sim.multiforage_kernel import Events, Setup, run_trial
 from lctgames.sim.multiforage_rewards import RewardSpec, parse_reward
 from lctgames.sim.multiforage_world import (
@@ -553,7 +552,7 @@ def run_teams(
         visits=visits.reshape(B, N, N_STATES),
         q=q.copy(),
         columns=events.columns(),
-        meta={"seed": json_seed(seed), "environment": env},
+        meta={"seed": seed, "environment": env},
     )
 
 

@@ -62,11 +62,18 @@ from lctgames.sim.contract import (
     SimulatorInfo,
     check_trials,
     flat_q_init,
-    json_seed,
     register_simulator,
 )
 from lctgames.sim.selectors import as_selector
-from lctgames.validation import COUNT, MAX_MAGNITUDE, NON_NEGATIVE, POSITIVE, Rule, generator
+from lctgames.validation import (
+    COUNT,
+    MAX_MAGNITUDE,
+    NON_NEGATIVE,
+    POSITIVE,
+    Rule,
+    concrete_seed,
+    generator,
+)
 
 __all__ = [
     "SIMULATOR",
@@ -343,7 +350,7 @@ class PathResult:
             "methods": list(cfg.labels),
             "agents": cfg.n_agents,
             "trials": self.trials,
-            "seed": json_seed(self.seed),
+            "seed": self.seed,
             "lengths": list(cfg.lengths),
             "crowding": cfg.crowding,
             "runs": cfg.runs,
@@ -424,6 +431,7 @@ def simulate_paths(
     trials = check_trials(trials)
     budget.paths(config.n_agents, trials, config.runs, config.n_paths).require()
     sel = as_selector(selector, "paths", config.labels)
+    seed = concrete_seed(seed)  # what the result records (a Generator: one integer drawn)
     rng = generator(seed)
     K, P, J = config.n_agents, config.n_paths, config.runs
     A = trials * K

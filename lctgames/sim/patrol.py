@@ -127,7 +127,6 @@ from lctgames.sim.contract import (
     SimulatorInfo,
     check_trials,
     flat_q_init,
-    json_seed,
     register_simulator,
 )
 from lctgames.sim.maze_world import N_STATES, STATE_LABELS, conflict_event_log
@@ -142,7 +141,7 @@ from lctgames.sim.patrol_world import (
     parse_patrol_methods,
 )
 from lctgames.sim.selectors import as_selector
-from lctgames.validation import check_positive, check_unit, generator
+from lctgames.validation import check_positive, check_unit, concrete_seed, generator
 
 __all__ = [
     "MAPS",
@@ -381,7 +380,7 @@ class PatrolResult:
             "methods": list(cfg.labels),
             "agents": cfg.n_agents,
             "trials": self.trials,
-            "seed": json_seed(self.seed),
+            "seed": self.seed,
             "map": cfg.map.name,
             "episodes": cfg.episodes,
             "multiplier": cfg.multiplier,
@@ -551,6 +550,7 @@ def run_patrol(
         if not 0 <= watch < config.map.n_free:
             raise LctInputError(f"watch must be in 0..{config.map.n_free - 1}, got {watch}")
         watch = int(watch)
+    seed = concrete_seed(seed)  # what the result records (a Generator: one integer drawn)
     rng = generator(seed)
     A = B * config.n_agents
     state = sel.make_state(

@@ -23,6 +23,7 @@ import numpy as np
 
 from lctgames.errors import LctInputError
 from lctgames.sim.patrol import FIGURE_STATES, PatrolConfig, simulate_patrol
+from lctgames.sweep.keys import run_seed
 
 __all__ = [
     "MULTIPLIERS",
@@ -138,7 +139,9 @@ def multiplier_study(
         cfg = PatrolConfig(
             pmap, 1, episodes, multiplier=m, max_episode_steps=max_episode_steps, **config
         )
-        res = simulate_patrol(cfg, trials=trials, seed=[seed, i], watch=cell)
+        # seeded by content (the multiplier), never by the position in the list
+        cell_seed = run_seed(seed, {"map": name, "multiplier": float(m)}, 0)
+        res = simulate_patrol(cfg, trials=trials, seed=cell_seed, watch=cell)
         vis = state_visits(res, ori, limit)
         v = res.trace["visits"]
         acts = v["action"][(v["orientation"] == ori) & (v["agent"] == 0)]
@@ -173,7 +176,7 @@ def gamma_study(
         cfg = PatrolConfig(
             pmap, 1, episodes, multiplier=multiplier, gamma=g, max_episode_steps=max_episode_steps
         )
-        res = simulate_patrol(cfg, trials=trials, seed=[seed, i])
+        res = simulate_patrol(cfg, trials=trials, seed=run_seed(seed, {"gamma": float(g)}, 0))
         out[g] = res.episode_steps
         out[g, "complete"] = res.complete
         if progress is not None:

@@ -56,7 +56,7 @@ from lctgames.sweep.config import (
     parse_config,
 )
 from lctgames.sweep.executor import SweepAborted
-from lctgames.sweep.keys import canonical_json, record_key, run_key, run_seed
+from lctgames.sweep.keys import canonical_json, fingerprint, record_key, run_key, run_seed
 from lctgames.sweep.params import Param, flag, list_of, one_of, predicate, table, text
 from lctgames.sweep.records import (
     MANIFEST_SUFFIX,
@@ -97,6 +97,7 @@ __all__ = [
     "tasks",
     "canonical_json",
     "run_seed",
+    "fingerprint",
     "run_key",
     "load_config",
     "parse_config",

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 from collections.abc import Mapping
 
 import numpy as np
 
-__all__ = ["canonical_json", "run_seed", "run_key", "record_key"]
+__all__ = ["canonical_json", "run_seed", "run_key", "record_key", "fingerprint"]
 
 
 def canonical_json(obj) -> str:
@@ -53,3 +54,47 @@ def run_key(params: Mapping, seed: int) -> str:
 def record_key(record: Mapping) -> str:
     """The run key of a record read from a sweep's output."""
     return run_key(record["params"], record["seed"])
+
+
+def fingerprint(obj) -> str:
+    """A short digest of a config-like object, stable across runs and processes.
+
+    Dataclasses field by field (with their class name), numpy arrays by dtype, shape and
+    bytes, mappings and sequences item by item, other values by ``repr``.  For objects a
+    sweep hands to its runs without recording them (:func:`lctgames.sweep.run_grid`'s
+    ``context``): their fingerprint in the recorded parameters ties the records to them.
+
+    >>> fingerprint({"a": 1, "b": (2.5, "x")}) == fingerprint({"b": (2.5, "x"), "a": 1})
+    True
+    >>> len(fingerprint(np.zeros(3)))
+    16
+    """
+    h = hashlib.sha256()
+
+    def feed(x) -> None:
+        if dataclasses.is_dataclass(x) and not isinstance(x, type):
+            h.update(f"<{type(x).__qualname__}".encode())
+            for f in dataclasses.fields(x):
+                h.update(f.name.encode())
+                feed(getattr(x, f.name))
+            h.update(b">")
+        elif isinstance(x, np.ndarray):
+            h.update(f"<array {x.dtype.str} {x.shape}>".encode())
+            h.update(np.ascontiguousarray(x).tobytes())
+        elif isinstance(x, Mapping):
+            h.update(b"{")
+            for k in sorted(x, key=repr):
+                h.update(repr(k).encode())
+                feed(x[k])
+            h.update(b"}")
+        elif isinstance(x, list | tuple):
+            h.update(b"[")
+            for v in x:
+                feed(v)
+            h.update(b"]")
+        else:
+            h.update(repr(x).encode())
+        h.update(b";")
+
+    feed(obj)
+    return h.hexdigest()[:16]

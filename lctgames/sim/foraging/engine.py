@@ -40,7 +40,7 @@ from lctgames.sim.foraging.fuel import Tank, charge, motion_share
 from lctgames.sim.foraging.result import ForagingResult
 from lctgames.sim.foraging.world import Run, World, handle_pucks, move, neighbours, sense
 from lctgames.sim.selectors import as_selector
-from lctgames.validation import generator
+from lctgames.validation import concrete_seed, generator
 
 __all__ = ["simulate", "choice_space", "method_key"]
 
@@ -134,6 +134,7 @@ def simulate(
     sel = as_selector(selector, "forage", config.methods)
     if trace_every is not None:
         trace_every = _int("trace_every", trace_every, 1, 10**9)
+    seed = concrete_seed(seed)  # what the result records (a Generator: one integer drawn)
     rng = generator(seed)
     run = Run(config, T)
     N, M = run.N, run.M

@@ -243,12 +243,14 @@ def aibo_experiment(
     return out
 
 
-def _sweep_cell(job):
-    cfg, selector, trials, seed = job
+def _group_cell(params: dict, seed: int) -> dict:
+    """One (group size, selector) cell of :func:`group_sweep` (a :func:`run_grid` task)."""
     from time import perf_counter, process_time
 
     t0, c0 = perf_counter(), process_time()
-    out = simulate(cfg, selector, trials=trials, seed=seed).summary()
+    cfg = replace(params["config"], n_agents=params["size"])
+    sel = params["parsed"][params["selector"]]
+    out = simulate(cfg, sel, trials=params["trials"], seed=seed).summary()
     out["wall"] = perf_counter() - t0
     out["cpu"] = process_time() - c0  # on a shared machine: what an idle core would take
     return out
@@ -264,12 +266,17 @@ def group_sweep(
     workers: int = 1,
     table: AcimTable | None = None,
     progress: ProgressCallback | None = None,
+    out=None,
+    scheduler=None,
 ) -> dict:
     """Run every (group size, selector) cell of a pucks-vs-group-size figure.
 
     Each cell is a batch of ``trials`` trials of ``config`` with ``n_agents`` set to the
-    size, seeded by ``SeedSequence([seed, selector position, size])``, so the result
-    does not depend on ``workers`` or on the order the cells finish in.
+    size, run through the sweep path (:func:`lctgames.sweep.run_grid`): its seed is
+    :func:`lctgames.sweep.run_seed` of ``seed`` and the cell's content (size, selector,
+    trials and the fingerprint of the world and the ACIM table), so the result depends
+    neither on ``workers``, on the order the cells finish in, nor on where a selector
+    sits in the list.
 
     Parameters
     ----------
@@ -288,6 +295,11 @@ def group_sweep(
         The off-line table of the ``acim`` selectors (:func:`train_acim`).
     progress : callable, optional
         ``progress(done, total)`` in cells, as each cell finishes.
+    out : path, optional
+        Keep the cells as sweep records in this JSON Lines file: a rerun resumes, running
+        only the cells without a record.
+    scheduler : str or distributed.Client, optional
+        Run the cells on a Dask cluster.
 
     Returns
     -------
@@ -295,44 +307,33 @@ def group_sweep(
         ``{(size, selector): summary}``: the cell's :meth:`ForagingResult.summary` (per
         trial ``delivered``, ``delivered_half``, ``dead``, ``conflicts``,
         ``trial_minutes``, ...; ``method_use``, ``q_mean``) plus ``wall`` and ``cpu``
-        (seconds of wall and of CPU time the cell took).
+        (seconds of wall and of CPU time the cell took), as JSON data (NaN as None).
 
     References
     ----------
     Thesis §4.2 and §6.1 (Figures 4.1, 6.1 and 6.2: pucks against group size).
     """
-    sels = [str(x) for x in selectors]
-    # fails early on a bad name
-    parsed = [parse_selector(sel, "forage", methods=config.methods, table=table) for sel in sels]
-    check_trials(trials)
-    jobs, keys = [], []
-    for i, sel in enumerate(sels):
-        for n in sizes:
-            n = _int("group size", n, 1, MAX_AGENTS)
-            cfg = replace(config, n_agents=n)
-            jobs.append((cfg, parsed[i], trials, np.random.SeedSequence([int(seed), i, n])))
-            keys.append((n, sel))
-    # big groups first keeps the workers busy to the end
-    order = sorted(range(len(jobs)), key=lambda j: -keys[j][0])
-    out = {}
-    total = len(jobs)
-    if progress is not None:
-        progress(0, total)
-    if workers <= 1:
-        for j in order:
-            out[keys[j]] = _sweep_cell(jobs[j])
-            if progress is not None:
-                progress(len(out), total)
-        return out
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from lctgames.sweep import fingerprint, run_grid
 
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futs = {pool.submit(_sweep_cell, jobs[j]): keys[j] for j in order}
-        for f in as_completed(futs):
-            out[futs[f]] = f.result()
-            if progress is not None:
-                progress(len(out), total)
-    return out
+    sels = list(dict.fromkeys(str(x) for x in selectors))
+    # fails early on a bad name
+    parsed = {s: parse_selector(s, "forage", methods=config.methods, table=table) for s in sels}
+    trials = check_trials(trials)
+    sizes = sorted({_int("group size", n, 1, MAX_AGENTS) for n in sizes}, reverse=True)
+    records = run_grid(
+        _group_cell,
+        # big groups first keeps the workers busy to the end
+        {"size": sizes, "selector": sels},
+        seed=seed,
+        fixed={"trials": trials, "world": fingerprint((config, table))},
+        context={"config": config, "parsed": parsed},
+        workers=0 if workers <= 1 else workers,
+        scheduler=scheduler,
+        out=out,
+        progress=progress,
+        preload=("lctgames.sim.foraging",),
+    )
+    return {(r["params"]["size"], r["params"]["selector"]): r["result"] for r in records}
 
 
 def default_demo_events(seed=0):

@@ -7,7 +7,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lctgames.sim.contract import json_seed
 from lctgames.sim.foraging.config import ForagingConfig
 
 __all__ = ["ForagingResult"]
@@ -123,7 +122,7 @@ class ForagingResult:
             "arena": list(cfg.arena),
             "pucks": cfg.n_pucks,
             "respawn": cfg.respawn,
-            "seed": json_seed(self.seed),
+            "seed": self.seed,
             "delivered": self.delivered.tolist(),
             "delivered_half": half,
             "dead": self.dead.tolist(),
