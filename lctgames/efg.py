@@ -149,7 +149,7 @@ def _unescape(label: str) -> str:
     return re.sub(r"\\(.)", r"\1", label, flags=re.S) if "\\" in label else label
 
 
-def _attach(stack: list, parent: list, action: list) -> None:
+def _attach(stack: list[list[int]], parent: list[int], action: list[int]) -> None:
     """Record the next node read in preorder as the next child of the open node on top
     of ``stack`` (or as the root)."""
     if stack:
@@ -186,7 +186,11 @@ def _parse_efg_lines(text: str) -> GameTree | None:
     outcomes: dict = {0: (0.0,) * P}
     iset_actions: list = []
     iset_player: list = []
-    ptype, parent, action, ikey, inc = [], [], [], [], []
+    ptype: list[int] = []
+    parent: list[int] = []
+    action: list[int] = []
+    ikey: list[int] = []
+    inc: list[tuple[float, ...]] = []
     stack: list[list[int]] = []
     label_cache: dict[str, tuple] = {}
 
@@ -430,14 +434,12 @@ class _TokenParser:
     def _outcome(self) -> tuple[float, ...]:
         """The outcome after a node's header: its payoffs (the null outcome 0 pays 0)."""
         toks, P = self.toks, self.P
-        tok = toks.peek()
+        at = toks.i  # the outcome number's token
         num = toks.integer("an outcome number")
         nxt = toks.peek()
         if nxt is not None and nxt.kind == "str":
             if num == 0:
-                raise toks.error(
-                    "outcome 0 (the null outcome) must not have a name or payoffs", tok.line
-                )
+                raise toks.error("outcome 0 (the null outcome) must not have a name or payoffs", at)
             toks.next("outcome name")
             toks.expect("{", f"'{{' opening the payoffs of outcome {num}")
             vals = []
@@ -450,17 +452,17 @@ class _TokenParser:
             if len(vals) != P:
                 raise toks.error(
                     f"outcome {num} has {len(vals)} payoffs, expected {P} (one per player)",
-                    tok.line,
+                    at,
                 )
             pay = tuple(vals)
             if num in self.outcomes and self.outcomes[num] != pay:
-                raise toks.error(f"outcome {num} is redefined with different payoffs", tok.line)
+                raise toks.error(f"outcome {num} is redefined with different payoffs", at)
             self.outcomes[num] = pay
             return pay
         if num == 0:
             return (0.0,) * P
         if num not in self.outcomes:
-            raise toks.error(f"outcome {num} is used before its payoffs are given", tok.line)
+            raise toks.error(f"outcome {num} is used before its payoffs are given", at)
         return self.outcomes[num]
 
 
@@ -497,33 +499,33 @@ def _bfs_tree(
     iset_player: list[int],
 ) -> GameTree:
     """Reorder preorder node lists into a breadth-first :class:`GameTree`."""
-    ptype = np.array(ptype, dtype=np.int64)
-    parent = np.array(parent, dtype=np.int64)
-    action = np.array(action, dtype=np.int64)
-    ikey = np.array(ikey, dtype=np.int64)
-    inc = np.array(inc, dtype=float).reshape(len(ptype), len(players))
-    eprob = np.array(eprob)
-    N = len(ptype)
+    typ = np.array(ptype, dtype=np.int64)
+    par = np.array(parent, dtype=np.int64)
+    act = np.array(action, dtype=np.int64)
+    iset = np.array(ikey, dtype=np.int64)
+    pay = np.array(inc, dtype=float).reshape(len(typ), len(players))
+    prob = np.array(eprob)
+    N = len(typ)
     depth = np.zeros(N, dtype=np.int64)
     for i in range(1, N):  # preorder: parents first
-        depth[i] = depth[parent[i]] + 1
+        depth[i] = depth[par[i]] + 1
     bfs_pos = np.zeros(N, dtype=np.int64)
-    order = [np.array([0])]
+    layers = [np.array([0])]
     count = 1
     for d in range(1, int(depth.max()) + 1):
         nodes = np.flatnonzero(depth == d)
-        key = np.lexsort((action[nodes], bfs_pos[parent[nodes]]))
+        key = np.lexsort((act[nodes], bfs_pos[par[nodes]]))
         nodes = nodes[key]
         bfs_pos[nodes] = count + np.arange(nodes.size)
         count += nodes.size
-        order.append(nodes)
-    order = np.concatenate(order)
-    new_parent = np.where(parent[order] >= 0, bfs_pos[np.maximum(parent[order], 0)], -1)
-    cum = inc[order].copy()
+        layers.append(nodes)
+    order = np.concatenate(layers)
+    new_parent = np.where(par[order] >= 0, bfs_pos[np.maximum(par[order], 0)], -1)
+    cum = pay[order].copy()
     for i in range(1, N):  # parents precede children in BFS order too
         cum[i] += cum[new_parent[i]]
     # renumber information sets by first appearance in BFS order
-    old = ikey[order]
+    old = iset[order]
     dec = np.flatnonzero(old >= 0)
     remap = np.full(len(iset_actions), -1, dtype=np.int64)
     seen = 0
@@ -537,11 +539,11 @@ def _bfs_tree(
         return GameTree(
             players=tuple(players),
             parent=new_parent,
-            action=action[order],
-            player=ptype[order],
+            action=act[order],
+            player=typ[order],
             infoset=new_iset,
             payoffs=cum,
-            edge_prob=eprob[order],
+            edge_prob=prob[order],
             infoset_player=np.array(iset_player, dtype=np.int64)[inv],
             infoset_actions=tuple(iset_actions[i] for i in inv),
             title=title,

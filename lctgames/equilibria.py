@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -175,7 +176,7 @@ class EquilibriumSet:
     def __len__(self) -> int:
         return len(self.equilibria)
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[Equilibrium]:
         return iter(self.equilibria)
 
     def __getitem__(self, k: int) -> Equilibrium:
@@ -491,7 +492,8 @@ def nash_equilibria(
     # computed with rounding error still match; the regret check rejects false pairs.
     label_tol = 10 * tol
     symmetric_game = game.is_symmetric
-    edges = None  # vertex ids of each pair (vertex enumeration only)
+    # vertex ids of each pair (vertex enumeration only; None for pairs found otherwise)
+    edges: list[tuple[int, ...] | None] | None = None
     components: list[list[int]] = []
     reason = None
     engine_used = ""
@@ -727,7 +729,7 @@ class SocialOptimum:
 
 
 def social_optimum(
-    game: MatrixGame, equilibria: EquilibriumSet | None = None, tol: float = 1e-9
+    game: MatrixGame, equilibria: Iterable[Equilibrium] | None = None, tol: float = 1e-9
 ) -> SocialOptimum:
     """The pure cells with the largest ``A + B`` and which equilibria attain it."""
     total = game.A + game.B

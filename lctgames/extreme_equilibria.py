@@ -134,9 +134,12 @@ def complementary_pairs(LP: np.ndarray, LQ: np.ndarray, m: int) -> np.ndarray:
     degP = np.flatnonzero(cp > m)
     degQ = np.flatnonzero(cq > n)
     simpleP = np.flatnonzero(cp == m)
-    jobs = ((degP, need, np.arange(len(LQ)), have, False),)
+    # (rows, their needed labels, columns, their labels, whether rows are Q's vertices)
+    jobs: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool]] = [
+        (degP, need, np.arange(len(LQ)), have, False)
+    ]
     if len(degQ) and len(simpleP):
-        jobs += ((degQ, pack(~LQ), simpleP, pack(LP), True),)
+        jobs.append((degQ, pack(~LQ), simpleP, pack(LP), True))
     for rows, needs, cols, haves, swap in jobs:
         if not len(rows):
             continue
@@ -168,7 +171,8 @@ def _partners(
     S = ~L[:, :m]  # support of x
     C = L[:, m:]  # best-reply columns
     k = S.sum(axis=1)
-    rows, Ys = [], []
+    row_parts: list[np.ndarray] = []
+    Ys: list[np.ndarray] = []
     for size in np.unique(k):
         if size == 0:
             continue  # the origin has no partner
@@ -186,11 +190,11 @@ def _partners(
         Y = np.zeros((len(idx), n))
         Y[np.arange(len(idx))[:, None], cj] = yc
         feas = (Y >= -tol).all(axis=1) & ((Y @ A.T) <= 1.0 + tol).all(axis=1)
-        rows.append(idx[feas])
+        row_parts.append(idx[feas])
         Ys.append(np.clip(Y[feas], 0.0, None))
-    if not rows:
+    if not row_parts:
         return np.zeros(0, np.intp), np.zeros((0, n)), np.zeros((0, m + n), bool), False
-    rows = np.concatenate(rows)
+    rows = np.concatenate(row_parts)
     Y = np.concatenate(Ys)
     tight_rows = (1.0 - Y @ A.T) <= tol
     zero = Y <= tol
@@ -323,12 +327,16 @@ def _label_ids(L: np.ndarray) -> np.ndarray:
     return inv.ravel()
 
 
-def _partial_partners(VP: Vertices, Ap, tol):
+def _partial_partners(
+    VP: Vertices, Ap: np.ndarray, tol: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
     m, n = Ap.shape
     L = VP.labels
     simple = L.sum(axis=1) == m
     sub = Vertices(VP.Z[simple], L[simple], False, False, VP.engine, VP.bases)
-    X, Y, ids = [], [], []
+    X: list[np.ndarray] = []
+    Y: list[np.ndarray] = []
+    id_parts: list[np.ndarray] = []
     rows_all = np.flatnonzero(simple)
     # solve block by block so that one singular system does not drop the rest
     for blk in np.array_split(np.arange(len(sub.Z)), max(1, len(sub.Z) // 256)):
@@ -339,10 +347,10 @@ def _partial_partners(VP: Vertices, Ap, tol):
         keep = (sub.labels[blk][rows] | LQ).all(axis=1)
         X.append(sub.Z[blk][rows[keep]])
         Y.append(Yb[keep])
-        ids.append(np.column_stack([rows_all[blk][rows[keep]], np.arange(keep.sum())]))
+        id_parts.append(np.column_stack([rows_all[blk][rows[keep]], np.arange(keep.sum())]))
     if not X:
         return np.zeros((0, m)), np.zeros((0, n)), np.zeros((0, 2), np.intp), VP.degenerate
-    ids = np.concatenate(ids)
+    ids = np.concatenate(id_parts)
     ids[:, 1] = np.arange(len(ids))  # partners are distinct points per P vertex
     return np.concatenate(X), np.concatenate(Y), ids, VP.degenerate
 

@@ -95,7 +95,9 @@ class _Tokens:
     def __init__(self, text: str, source: str, gambit_escapes: bool = False):
         self.source = source
         self.text = text
-        kinds, values, starts = [], [], []
+        kinds: list[str] = []
+        values: list[str] = []
+        starts: list[int] = []
         for m in _TOKEN.finditer(text):
             s, brace, comma, word, bad = m.groups()
             if s is not None:
@@ -111,7 +113,6 @@ class _Tokens:
                 kinds.append("word")
                 values.append(word)
             elif bad is not None:
-                self.i = None
                 raise self._error_at(
                     m.start(), f"unexpected character {bad!r} (unterminated quoted label?)"
                 )
@@ -353,6 +354,7 @@ def parse_nfg(text: str, source: str = "<nfg>") -> MatrixGame:
         )
     toks.expect("{", "'{' opening the strategy counts or the strategy lists")
     nxt = toks.peek()
+    labels: list[list[str]] | None  # None: the file gives strategy counts only
     if nxt is not None and nxt.kind == "{":
         labels = [toks.string_list(f"strategy list of player {p + 1}") for p in range(2)]
         toks.expect("}", "'}' closing the strategy lists")
@@ -366,7 +368,7 @@ def parse_nfg(text: str, source: str = "<nfg>") -> MatrixGame:
         toks.expect("}", "'}' closing the strategy counts")
         if len(counts) != 2:
             raise toks.error(f"expected 2 strategy counts (one per player), got {len(counts)}")
-        labels = [None, None]
+        labels = None
     if (tok := toks.peek()) is not None and tok.kind == "str":
         toks.next("comment")
     m, n = counts
@@ -388,13 +390,14 @@ def parse_nfg(text: str, source: str = "<nfg>") -> MatrixGame:
     if (tok := toks.peek()) is not None:
         raise toks.error(f"unexpected {tok.value!r} after the last profile", tok.line)
     meta: dict = {"source": source}
-    if labels[0] is not None:
+    rows = cols = None
+    if labels is not None:
         unique = [unique_labels(x) for x in labels]
         if unique != labels:
             meta["nfg_strategy_labels"] = {"row": labels[0], "column": labels[1]}
-        labels = unique
+        rows, cols = unique
     try:
-        return MatrixGame(A, B, labels[0], labels[1], title, meta)
+        return MatrixGame(A, B, rows, cols, title, meta)
     except ValueError as exc:
         raise GameFileError(f"{source}: {exc}") from None
 
@@ -402,7 +405,7 @@ def parse_nfg(text: str, source: str = "<nfg>") -> MatrixGame:
 def _nfg_outcome_body(toks: _Tokens, m: int, n: int) -> tuple[np.ndarray, np.ndarray]:
     """The outcome list and the outcome index of every profile."""
     toks.expect("{", "'{' opening the outcome list")
-    outcomes = []
+    outcomes: list[list[float]] = []
     while (tok := toks.peek()) is not None and tok.kind == "{":
         toks.next("outcome")
         toks.string("outcome label")
@@ -417,12 +420,10 @@ def _nfg_outcome_body(toks: _Tokens, m: int, n: int) -> tuple[np.ndarray, np.nda
     A = np.zeros((m, n))
     B = np.zeros((m, n))
     for k in range(m * n):
-        tok = toks.peek()
+        at = toks.i  # the index token
         idx = toks.integer(f"outcome index of profile {k + 1} of {m * n}")
         if idx > len(outcomes):
-            raise toks.error(
-                f"outcome index {idx} but only {len(outcomes)} outcomes defined", tok.line
-            )
+            raise toks.error(f"outcome index {idx} but only {len(outcomes)} outcomes defined", at)
         if idx:
             A[k % m, k // m], B[k % m, k // m] = outcomes[idx - 1]
     return A, B

@@ -56,6 +56,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = [
     "Vertices",
@@ -144,7 +145,7 @@ class Budget:
         return self.reason is None
 
 
-def pack(bits: np.ndarray) -> np.ndarray:
+def pack(bits: ArrayLike) -> np.ndarray:
     """Rows of a boolean matrix as rows of little-endian ``uint64`` words, shape (V, w)."""
     bits = np.asarray(bits, dtype=bool)
     V, N = bits.shape
@@ -331,7 +332,10 @@ def pivot_vertices(
     layer = 0
     while len(T):
         layer += 1
-        new_T, new_nW, new_s, new_keys = [], [], [], []
+        new_T: list[np.ndarray] = []
+        new_nW: list[np.ndarray] = []
+        new_s: list[np.ndarray] = []
+        new_keys: list[np.ndarray] = []
         for c0 in range(0, len(T), _CHUNK):
             Tc, nWc, sc = T[c0 : c0 + _CHUNK], nW[c0 : c0 + _CHUNK], s[c0 : c0 + _CHUNK]
             F = len(Tc)

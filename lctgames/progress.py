@@ -22,6 +22,10 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # imported lazily at run time (only a drawn bar needs tqdm)
+    from tqdm import tqdm
 
 __all__ = ["ProgressCallback", "ProgressBar", "progress_enabled", "part"]
 
@@ -73,11 +77,11 @@ class ProgressBar:
         Name of one work unit in the rate (``"tick"``, ``"run"``, ...).
     """
 
-    def __init__(self, label: str = "", enabled: bool | None = None, unit: str = "it"):
+    def __init__(self, label: str = "", enabled: bool | None = None, unit: str = "it") -> None:
         self.label = str(label)
         self.unit = str(unit)
         self.enabled = progress_enabled(enabled)
-        self._bar = None
+        self._bar: tqdm | None = None
         self._complete = False
 
     def __call__(self, done: int, total: int) -> None:
@@ -125,5 +129,5 @@ class ProgressBar:
     def __enter__(self) -> ProgressBar:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()

@@ -627,7 +627,9 @@ def team_analysis(
         "ess": [k for k, e in enumerate(eqs) if e.ess],
         "nash": list(range(len(values))),
     }
-    anarchy, stability, notes = {}, {}, []
+    anarchy: dict[str, Price | None] = {}
+    stability: dict[str, Price | None] = {}
+    notes: list[str] = []
     sym_best = opt.symmetric_value
     if sym_best is not None and not opt.exact and members["symmetric"]:
         # a local optimum from the ascent can be beaten by a symmetric equilibrium
@@ -861,10 +863,16 @@ class RewardRule:
             return cls(rule)
         raise TypeError(f"reward rule must be a RewardRule or a kind name, got {rule!r}")
 
+    def _aligned_baseline(self) -> Baseline | None:
+        """The parsed baseline: a Baseline for the aligned kind (``__post_init__`` parses
+        it), None for the others."""
+        return self.baseline if isinstance(self.baseline, Baseline) else None
+
     @property
     def static(self) -> bool:
         """True when the learners' game is a fixed matrix (see :meth:`learned_game`)."""
-        return not (self.kind == "aligned" and not self.baseline.static) and not (
+        b = self._aligned_baseline()
+        return not (b is not None and not b.static) and not (
             self.kind == "team" and self.scope == "population"
         )
 
@@ -876,8 +884,9 @@ class RewardRule:
         baseline, which has the same best responses)."""
         if self.kind == "local":
             return game
-        if self.kind == "aligned" and self.baseline.static:
-            return aligned_game(game, self.baseline)
+        b = self._aligned_baseline()
+        if b is not None and b.static:
+            return aligned_game(game, b)
         return team_game(game)
 
     def bind(self, game: MatrixGame) -> BoundRewardRule:
@@ -885,8 +894,9 @@ class RewardRule:
         A = np.asarray(game.A, dtype=float)
         S = team_matrix(game)
         c = None
-        if self.kind == "aligned" and self.baseline.static:
-            c = self.baseline.weights(game.methods) @ S
+        b = self._aligned_baseline()
+        if b is not None and b.static:
+            c = b.weights(game.methods) @ S
             c.setflags(write=False)
         learned = self.learned_game(game)
         S.setflags(write=False)

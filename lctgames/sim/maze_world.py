@@ -11,7 +11,9 @@ trials: :func:`step_targets` (where each agent wants to go) and :func:`resolve_m
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from typing import Protocol, TypeVar, cast
 
 import numpy as np
 
@@ -163,10 +165,10 @@ def parse_maze(text: str, name: str = "custom") -> Maze:
     if not rows:
         raise LctInputError(f"maze {name!r}: empty map")
     W = len(rows[0])
-    for i, r in enumerate(rows):
-        if len(r) != W:
-            raise LctInputError(f"maze {name!r}: row {i + 1} has {len(r)} cells, expected {W}")
-        bad = set(r) - set("#.G")
+    for i, line in enumerate(rows):
+        if len(line) != W:
+            raise LctInputError(f"maze {name!r}: row {i + 1} has {len(line)} cells, expected {W}")
+        bad = set(line) - set("#.G")
         if bad:
             raise LctInputError(
                 f"maze {name!r}: row {i + 1} has unknown characters {''.join(sorted(bad))!r} "
@@ -256,7 +258,7 @@ def parse_maze_method(text: str) -> MazeMethod:
     return MazeMethod(*parse_kind_steps(text, _DEFAULT_STEPS, "maze method"))
 
 
-def parse_maze_methods(methods) -> tuple[MazeMethod, ...]:
+def parse_maze_methods(methods: str | Iterable[str | MazeMethod]) -> tuple[MazeMethod, ...]:
     """Parse a comma-separated string or a sequence of method names (no duplicates)."""
     return parse_method_list(methods, MazeMethod, parse_maze_method, "maze")
 
@@ -289,7 +291,22 @@ def parse_kind_steps(text: str, default_steps: dict, what: str) -> tuple[str, in
     return kind, k
 
 
-def parse_method_list(methods, spec_type: type, parse_one, domain: str) -> tuple:
+class _Labelled(Protocol):
+    """A parsed method: anything with a canonical ``label``."""
+
+    @property
+    def label(self) -> str: ...
+
+
+_Spec = TypeVar("_Spec", bound=_Labelled)
+
+
+def parse_method_list(
+    methods: str | Iterable[str | _Spec],
+    spec_type: type[_Spec],
+    parse_one: Callable[[str], _Spec],
+    domain: str,
+) -> tuple[_Spec, ...]:
     """Parse a comma-separated string or a sequence of method names (or ``spec_type``
     objects) with ``parse_one``; no duplicates.
 
@@ -303,7 +320,9 @@ def parse_method_list(methods, spec_type: type, parse_one, domain: str) -> tuple
     )
     if not items:
         raise LctInputError(f"at least one {domain} coordination method is needed")
-    specs = tuple(m if isinstance(m, spec_type) else parse_one(m) for m in items)
+    # Not a spec_type object: a name.  (mypy cannot narrow ``str | _Spec`` by the negative
+    # isinstance on a type variable, hence the cast; parse_one reports anything else.)
+    specs = tuple(m if isinstance(m, spec_type) else parse_one(cast(str, m)) for m in items)
     labels = [s.label for s in specs]
     dup = {x for x in labels if labels.count(x) > 1}
     if dup:

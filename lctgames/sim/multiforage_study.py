@@ -199,8 +199,8 @@ def findings(pooled: dict, *, convergence_size: int = 8, alpha: float = 0.05) ->
         T = pooled[("local", n8)]["delivered_train"].shape[1]
         ch = {r: pooled[(r, n8)]["policy_changes"][:, :T].mean(axis=1) for r in SEED_REWARDS}
         means = {r: float(v.mean()) for r, v in ch.items()}
-        best = min(means, key=means.get)
-        second = sorted(means, key=means.get)[1]
+        best = min(means, key=means.__getitem__)
+        second = sorted(means, key=means.__getitem__)[1]
         p = _welch(ch[best], ch[second])
         out.append(
             {
@@ -217,8 +217,8 @@ def findings(pooled: dict, *, convergence_size: int = 8, alpha: float = 0.05) ->
     most, least = [], []
     for n in dsizes:
         m = {r: get(r, n, "hierarchic_entropy").mean() for r in SEED_REWARDS}
-        most.append(max(m, key=m.get) == "global")
-        least.append(min(m, key=m.get) == "shaped")
+        most.append(max(m, key=m.__getitem__) == "global")
+        least.append(min(m, key=m.__getitem__) == "shaped")
     out.append(
         {
             "claim": "global is the most diverse, shaped the least",

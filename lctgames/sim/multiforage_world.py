@@ -14,9 +14,11 @@ obstacles), Table 1 (perceptual features).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike, DTypeLike
 
 from lctgames.errors import LctInputError
 from lctgames.sim.foraging.config import _int, _num
@@ -365,13 +367,13 @@ def make_environments(
 # Perception
 
 
-def state_bits(state) -> dict[str, np.ndarray]:
+def state_bits(state: ArrayLike) -> dict[str, np.ndarray]:
     """The nine features of perceptual state numbers, ``{feature: bool array}``."""
     s = np.asarray(state, dtype=np.int64)
     return {f: ((s >> k) & 1).astype(bool) for k, f in enumerate(FEATURES)}
 
 
-def _bits_to_state(bits) -> np.ndarray:
+def _bits_to_state(bits: Sequence[ArrayLike]) -> np.ndarray:
     s = np.zeros(np.shape(bits[0]), dtype=np.int64)
     for k, b in enumerate(bits):
         s |= np.asarray(b, dtype=np.int64) << k
@@ -385,10 +387,10 @@ class Buffers:
     anew every step costs more (fresh pages from the system) than the arithmetic on them.
     """
 
-    def __init__(self):
-        self._arrays: dict = {}
+    def __init__(self) -> None:
+        self._arrays: dict[str, np.ndarray] = {}
 
-    def get(self, name: str, shape, dtype=float) -> np.ndarray:
+    def get(self, name: str, shape: tuple[int, ...], dtype: DTypeLike = float) -> np.ndarray:
         a = self._arrays.get(name)
         if a is None or a.shape != tuple(shape) or a.dtype != dtype:
             a = self._arrays[name] = np.empty(shape, dtype)
@@ -396,8 +398,16 @@ class Buffers:
 
 
 def perceive(
-    config: MultiForageConfig, x, y, carry_colour, ax, ay, free, heading=None, buffers=None
-):
+    config: MultiForageConfig,
+    x: np.ndarray,
+    y: np.ndarray,
+    carry_colour: np.ndarray,
+    ax: np.ndarray,
+    ay: np.ndarray,
+    free: np.ndarray,
+    heading: np.ndarray | None = None,
+    buffers: Buffers | None = None,
+) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
     """Perceptual state of every robot (Balch 1999 Table 1) and its nearest visible targets.
 
     Parameters
@@ -436,7 +446,8 @@ def perceive(
             raise LctInputError("perceive needs the robots' headings when fov < 360")
         cos_h = math.cos(math.radians(cfg.fov) / 2.0)
         hcx, hcy = np.cos(heading)[:, :, None], np.sin(heading)[:, :, None]
-    nearest, bits = [], []
+    nearest: list[np.ndarray] = []
+    bits: list[ArrayLike] = []  # red visible, red outside, blue visible, blue outside
     for c, sl in enumerate((slice(0, nr), slice(nr, ax.shape[1]))):
         n = sl.stop - sl.start
         if n == 0:

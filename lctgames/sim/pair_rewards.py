@@ -136,12 +136,17 @@ class TeamReward:
         if isinstance(p, bool) or not isinstance(p, (int, np.integer)) or p < 0:
             raise LctInputError(f"patience must be an integer >= 0, got {p!r}")
 
+    def _aligned_baseline(self) -> Baseline | None:
+        """The parsed baseline: a Baseline for the aligned kind (``__post_init__`` parses
+        it), None for the team kind."""
+        return self.baseline if isinstance(self.baseline, Baseline) else None
+
     def weights(self, labels, key=None) -> np.ndarray | None:
         """The baseline's weights over ``labels`` (None: the population baseline, or no
         baseline).  A default method is matched with ``key`` (the domain's method key)."""
-        if self.kind != "aligned" or not self.baseline.static:
+        b = self._aligned_baseline()
+        if b is None or not b.static:
             return None
-        b = self.baseline
         if b.kind == "default" and key is not None:
             want = key(b.method)
             for i, lab in enumerate(labels):
@@ -151,9 +156,10 @@ class TeamReward:
 
     def suffix(self) -> str:
         """Label suffix for a baseline other than the uniform mix (``[default:wait]``)."""
-        if self.kind != "aligned" or (self.baseline.kind == "mix" and self.baseline.mix is None):
+        b = self._aligned_baseline()
+        if b is None or (b.kind == "mix" and b.mix is None):
             return ""
-        return f"[{self.baseline}]"
+        return f"[{b}]"
 
 
 class PairRewards:
@@ -184,6 +190,7 @@ class PairRewards:
         self.partner = np.full(n_cells, -1, dtype=np.int64)
         self.pcyc = np.full(n_cells, -1, dtype=np.int64)
         self.pm = np.full(n_cells, M, dtype=np.int64)
+        # EI of each agent's cycles by cycle number: the oracle's record (None otherwise)
         self.hist = np.full((n, 16), np.nan) if self.oracle else None
         # per agent, cell (own method, announced opponent method or M = none)
         self.own_n = np.zeros((n, M, M + 1))
@@ -207,7 +214,7 @@ class PairRewards:
         self.n_conf[agents] += 1
         self.in_conf[agents] = True
         self.cur[agents] = choice
-        if self.oracle and self.n_conf[agents].max() > self.hist.shape[1]:
+        if self.hist is not None and self.n_conf[agents].max() > self.hist.shape[1]:
             grow = np.full((self.n, self.hist.shape[1]), np.nan)
             self.hist = np.concatenate([self.hist, grow], axis=1)
         if opponents is None:
@@ -267,7 +274,7 @@ class PairRewards:
             "deadline": self.n_closed[cells] + self.spec.patience,
             "late": np.zeros(cells.shape, dtype=np.int64),
         }
-        if self.oracle:
+        if self.hist is not None:
             self.hist[agents, new["cyc"]] = ei
         rec = {k: np.concatenate([self.pending[k], new[k]]) for k in _REC}
         return self._settle(rec, final=False)
@@ -288,7 +295,7 @@ class PairRewards:
         solo = j < 0
         known = np.zeros(ag.shape, dtype=bool)
         oracle_v = np.zeros(ag.shape)
-        if self.oracle:
+        if self.hist is not None:
             ok = ~solo & (pc >= 0)
             v = np.full(ag.shape, np.nan)
             v[ok] = self.hist[j[ok], pc[ok]]
@@ -381,7 +388,9 @@ class PairRewards:
         """
         st = self._stats
         n = st["n"]
-        out = {k: int(st[k]) for k in ("rewards", "solo", "waited", "imputed")}
+        out: dict[str, int | float | str | None] = {
+            k: int(st[k]) for k in ("rewards", "solo", "waited", "imputed")
+        }
         out["pending"] = int(self.pending["agent"].size)
         out["partner"] = self.spec.partner
         out["compared"] = int(n)

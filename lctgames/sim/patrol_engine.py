@@ -189,7 +189,7 @@ def patrol_loop(
         np.array([m.steps for m in cfg.methods], dtype=np.int64),
     )
     n_dots = int(tm.is_dot.sum())
-    buf = [] if record_events else None
+    buf: list[np.ndarray] | None = [] if record_events else None
     cov = []
     tr = _Trace(trace_steps, tm.A, watch)
     total, done_units = B * cfg.episodes, 0
@@ -521,7 +521,7 @@ class _Trace:
     """Records for the paper's Figures 2-4: every step of the first ``steps`` steps, and
     every learning step taken from the watched cell."""
 
-    def __init__(self, steps: int, A: int, watch):
+    def __init__(self, steps: int, A: int, watch: int | None) -> None:
         self.steps = int(steps)
         self.watch = watch
         if self.steps:
@@ -529,7 +529,7 @@ class _Trace:
             self.discounted = np.full((self.steps, A), np.nan)
             self.q = np.full((self.steps, A, 4, 4), np.nan)
             self.pos = np.zeros((self.steps, A), dtype=np.int64)
-        self.log = []
+        self.log: list[tuple[np.ndarray, ...]] = []
 
     def learned(self, t, agents, cells, oris, acts, r, disc, Q) -> None:
         if t < self.steps:
@@ -557,7 +557,7 @@ class _Trace:
         def per(x):
             return np.moveaxis(x, 0, 1).reshape(B, N, *x.shape[:1], *x.shape[2:])
 
-        out = {}
+        out: dict[str, np.ndarray | int | dict[str, np.ndarray]] = {}
         if self.steps:
             out.update(
                 reward=per(self.reward), discounted=per(self.discounted), position=per(self.pos)
@@ -580,7 +580,7 @@ _EVENT_FIELDS = ("agent", "start", "resolved", "method", "cost", "opponent", "op
                  "state")  # fmt: skip
 
 
-def _record(buf: list, tm: _Team, agents: np.ndarray, end) -> None:
+def _record(buf: list[np.ndarray], tm: _Team, agents: np.ndarray, end) -> None:
     if agents.size:
         buf.append(
             np.stack(
@@ -590,7 +590,7 @@ def _record(buf: list, tm: _Team, agents: np.ndarray, end) -> None:
         )  # fmt: skip
 
 
-def _columns(buf: list) -> dict:
+def _columns(buf: list[np.ndarray]) -> dict[str, np.ndarray]:
     if not buf:
         return {k: np.zeros(0, dtype=np.int64) for k in _EVENT_FIELDS}
     a = np.concatenate(buf, axis=1)

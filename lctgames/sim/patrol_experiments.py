@@ -23,6 +23,7 @@ import numpy as np
 
 from lctgames.errors import LctInputError
 from lctgames.sim.patrol import FIGURE_STATES, PatrolConfig, simulate_patrol
+from lctgames.sim.patrol_world import PatrolMap
 from lctgames.sweep.keys import run_seed
 
 __all__ = [
@@ -108,7 +109,7 @@ def mean_band(
 
 
 def multiplier_study(
-    pmap: str = "B",
+    pmap: str | PatrolMap = "B",
     multipliers=MULTIPLIERS,
     *,
     trials: int = 20,
@@ -133,7 +134,7 @@ def multiplier_study(
     if name not in FIGURE_STATES:
         raise LctInputError(f"no figure state for map {name!r}; maps: {', '.join(FIGURE_STATES)}")
     cell, ori = FIGURE_STATES[name]
-    out = {"state": (cell, ori)}
+    out: dict[str | float, object] = {"state": (cell, ori)}
     ms = list(multipliers)
     for i, m in enumerate(ms):
         cfg = PatrolConfig(
@@ -143,6 +144,7 @@ def multiplier_study(
         cell_seed = run_seed(seed, {"map": name, "multiplier": float(m)}, 0)
         res = simulate_patrol(cfg, trials=trials, seed=cell_seed, watch=cell)
         vis = state_visits(res, ori, limit)
+        assert res.trace is not None  # recorded because a cell is watched
         v = res.trace["visits"]
         acts = v["action"][(v["orientation"] == ori) & (v["agent"] == 0)]
         out[m] = {

@@ -102,15 +102,24 @@ def greedy_actions(
         With this probability (``u_explore < epsilon``) a uniformly random open side
         instead (``u_action`` picks it).  The paper explores through its initial values
         only (``epsilon = 0``).
+    u_explore, u_action : ndarray, shape (k,), optional
+        Uniforms in [0, 1) for exploring; needed when ``epsilon > 0``.
 
     Returns
     -------
     ndarray of int, shape (k,)
+
+    Raises
+    ------
+    TypeError
+        ``epsilon > 0`` without ``u_explore`` and ``u_action``.
     """
     masked = np.where(valid, q, -np.inf)
     best = masked.max(axis=1, keepdims=True)
     act = pick_true(masked == best, u_tie)
     if epsilon > 0:
+        if u_explore is None or u_action is None:
+            raise TypeError("greedy_actions needs u_explore and u_action when epsilon > 0")
         explore = u_explore < epsilon
         act = np.where(explore, pick_true(valid, u_action), act)
     return act

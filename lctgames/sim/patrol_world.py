@@ -36,6 +36,7 @@ corridors, junctions, intersections and L-turns; dots of fixed and variable valu
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from importlib import resources
 
@@ -222,16 +223,16 @@ def parse_patrol_map(text: str, name: str = "custom") -> PatrolMap:
     last = max(i for i, ln in enumerate(lines) if ln.strip())
     rows = lines[first : last + 1]
     W = len(rows[0])
-    for i, r in enumerate(rows):
-        if len(r) != W:
+    for i, line in enumerate(rows):
+        if len(line) != W:
             raise LctInputError(
-                f"{_where(name, first + i + 1)}: row has {len(r)} columns, expected {W} "
+                f"{_where(name, first + i + 1)}: row has {len(line)} columns, expected {W} "
                 "(all rows must have the same length)"
             )
-        for j, ch in enumerate(r):
-            if ch not in _CHARS:
+        for j, char in enumerate(line):
+            if char not in _CHARS:
                 raise LctInputError(
-                    f"{_where(name, first + i + 1, j + 1)}: unknown character {ch!r} "
+                    f"{_where(name, first + i + 1, j + 1)}: unknown character {char!r} "
                     "(use '#' wall, '.' dot, 'o' variable dot, '_' free, 'H' home)"
                 )
     grid = np.array([list(r) for r in rows])
@@ -389,7 +390,9 @@ def parse_patrol_method(text: str) -> PatrolMethod:
     return PatrolMethod(*parse_kind_steps(text, _DEFAULT_STEPS, "patrol method"))
 
 
-def parse_patrol_methods(methods) -> tuple[PatrolMethod, ...]:
+def parse_patrol_methods(
+    methods: str | Iterable[str | PatrolMethod],
+) -> tuple[PatrolMethod, ...]:
     """Parse a comma-separated string or a sequence of method names (no duplicates)."""
     return parse_method_list(methods, PatrolMethod, parse_patrol_method, "patrol")
 
