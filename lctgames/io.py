@@ -119,7 +119,7 @@ def read_json_file(
 
 
 def require_file(
-    path: str | Path, what: str = "file", error: type[Exception] | None = None
+    path: str | os.PathLike[str], what: str = "file", error: type[Exception] | None = None
 ) -> Path:
     """``path`` as a :class:`~pathlib.Path` if it names an existing file that is not a folder.
 
@@ -132,12 +132,12 @@ def require_file(
     from lctgames.errors import LctInputError
 
     error = error or LctInputError
-    path = Path(path)
-    if path.is_dir():
-        raise error(f"{path}: is a directory, expected a {what}")
-    if not path.exists():
-        raise error(f"{path}: no such file")
-    return path
+    p = Path(path)
+    if p.is_dir():
+        raise error(f"{p}: is a directory, expected a {what}")
+    if not p.exists():
+        raise error(f"{p}: no such file")
+    return p
 
 
 def json_ready(x: Any, where: str = "value") -> Any:

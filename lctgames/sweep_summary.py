@@ -52,6 +52,7 @@ import os
 import warnings
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import overload
 
 import numpy as np
 
@@ -290,6 +291,14 @@ def _as_array(v) -> np.ndarray | None:
     return np.array(float(v)) if _is_number(v) else None
 
 
+def _numeric(v) -> np.ndarray:
+    """:func:`_as_array` of a value in a numeric column (:func:`_numeric_kinds`)."""
+    a = _as_array(v)
+    if a is None:
+        raise AssertionError(f"a numeric column holds {v!r}")
+    return a
+
+
 def _task_info(task_name: str) -> tuple[tuple[str, ...] | None, set[str]]:
     """The task's ``per_trial`` declaration (None: none) and parameter names;
     nothing when the task is not available here (its records can still be summarised)."""
@@ -302,6 +311,10 @@ def _task_info(task_name: str) -> tuple[tuple[str, ...] | None, set[str]]:
     return task.per_trial, set(task.defaults or ())
 
 
+@overload
+def _names(x: None, what: str) -> None: ...
+@overload
+def _names(x: str | Iterable[str], what: str) -> tuple[str, ...]: ...
 def _names(x: str | Iterable[str] | None, what: str) -> tuple[str, ...] | None:
     if x is None:
         return None
@@ -496,7 +509,7 @@ def summarize_sweep(
     # Element fields ("x[0]") in column order, then each cell's observations.
     elements: dict[str, tuple[str, str]] = {}  # element -> (column, unit)
     for col in chosen:
-        shapes = {_as_array(v).shape for v in table[col] if v is not None and v is not _ABSENT}
+        shapes = {_numeric(v).shape for v in table[col] if v is not None and v is not _ABSENT}
         for shape in sorted(shapes, key=len) or [()]:
             for index in np.ndindex(shape[1:] if unit[col] == "trial" else shape):
                 elements.setdefault(_element(_short(col), index), (col, unit[col]))
@@ -513,7 +526,7 @@ def summarize_sweep(
                 if v is None:  # a whole null list: its trials (if known) are missing
                     nulls[col] += (trials_of(i) or 1) if unit[col] == "trial" else 1
                     continue
-                a = _as_array(v)
+                a = _numeric(v)
                 a = a if unit[col] == "trial" else a[None]
                 for index in np.ndindex(a.shape[1:]):
                     name = _element(_short(col), index)

@@ -46,6 +46,7 @@ thesis §5.2, eqs. 5.1–5.8, Tables 5.2–5.3; Wolpert & Tumer (2002) for diffe
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -431,7 +432,7 @@ class ThesisTables:
             # rounding noise of an exact zero (1.3e-15) prints as 0
             return f"{clean_zero(v, scale, 1e-9):.{digits}g}"
 
-        def table(caption: str, cell) -> str:
+        def table(caption: str, cell: Callable[[int, int], str]) -> str:
             head = " & ".join(["robot 1 \\textbackslash{} robot 2", *m])
             rows = [" & ".join([m[i], *(cell(i, j) for j in range(n))]) + r" \\" for i in range(n)]
             body = "\n".join(rows)

@@ -128,12 +128,13 @@ def reference_stationary_payoffs(
     ``nodes`` come from :func:`reference_tree`; robot 1 moves at even plies, robot 2 at
     odd ones.
     """
+    pa, qa = np.asarray(p), np.asarray(q)
     total = np.zeros(2)
     for d in nodes:
         if d["player"] == -1:
             prob = 1.0
             for ply, a in enumerate(d["path"]):
-                prob *= p[a] if ply % 2 == 0 else q[a]
+                prob *= pa[a] if ply % 2 == 0 else qa[a]
             total += prob * np.asarray(d["payoffs"], dtype=float)
     return total
 

@@ -180,7 +180,7 @@ class ReductionReport:
             return ", ".join(f"({m[i]}, {m[j]})" for i, j in pairs) or "none"
 
         lines.append(f"  pure equilibria: tree {fmt(self.pure_tree)}; K*u {fmt(self.pure_reduced)}")
-        if self.equilibria_tree is not None:
+        if self.equilibria_tree is not None and self.equilibria_reduced is not None:
             lines.append(
                 f"  all equilibria: tree {len(self.equilibria_tree.equilibria)}, "
                 f"K*u {len(self.equilibria_reduced.equilibria)}"
@@ -278,7 +278,7 @@ def reduction_check(
         un_r = unmatched(eq_r.equilibria, eq_t.equilibria, atol=tol)
         changed = changed or bool(un_t or un_r)
     regrets = []
-    if tree is not None and eq_t is not None:
+    if tree is not None and eq_t is not None and eq_r is not None:
         for label, eqs in (("K*u", eq_r), ("tree", eq_t)):
             for eq in eqs.equilibria:
                 regrets.append(

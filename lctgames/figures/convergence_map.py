@@ -25,23 +25,24 @@ def make(out_dir: Path, quick: bool = False) -> list[Path]:
 
     if quick:
         rho, tau = "rho=0.1:0.8:3:log", "temperature=0.05:1:3:log"
-        size = {"agents": 200, "replicates": 2, "workers": 0}
+        agents, replicates, workers = 200, 2, 0
     else:
         rho, tau = "rho=0.005:0.8:8:log", "temperature=0.02:2:6:log"
-        size = {"agents": 2000, "replicates": 4, "workers": None}
+        agents, replicates, workers = 2000, 4, None
     game = hawk_dove(2, 3)
-    q = run_map(game, "q", [rho], seed=13, **size)
-    sfp = run_map(game, "sfp", [tau], seed=13, **size)
+    q = run_map(game, "q", [rho], seed=13, agents=agents, replicates=replicates, workers=workers)
+    sfp = run_map(
+        game, "sfp", [tau], seed=13, agents=agents, replicates=replicates, workers=workers
+    )
     fig, axes = plt.subplots(1, 2, figsize=(PAGE_WIDTH, 3.9), sharey=True, layout="constrained")
     plot_landing(axes[0], q, "hawk")
     axes[0].set_title(
-        f"(a) ε-greedy Q-learning (β = 0.1, γ = 1), {size['agents']} agents:\n"
+        f"(a) ε-greedy Q-learning (β = 0.1, γ = 1), {agents} agents:\n"
         "stale estimates hold it below the ESS until ρ → 0"
     )
     plot_landing(axes[1], sfp, "hawk")
     axes[1].set_title(
-        f"(b) stochastic fictitious play, {size['agents']} agents:\n"
-        "lands on the logit QRE, not on the ESS"
+        f"(b) stochastic fictitious play, {agents} agents:\nlands on the logit QRE, not on the ESS"
     )
     axes[1].set_ylabel("")
     return save_figure(fig, out_dir, "convergence_map")

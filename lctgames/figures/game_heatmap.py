@@ -23,8 +23,8 @@ def data_log(quick: bool, seed: int = 0):
     try:
         from lctgames.sim.foraging import default_demo_events
     except ImportError:
-        default_demo_events = None
-    if default_demo_events is not None:
+        pass
+    else:
         return default_demo_events(seed=seed), "foraging"
     from lctgames.synth import synthesize
 

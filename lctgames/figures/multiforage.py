@@ -15,8 +15,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.ticker import MaxNLocator
 from scipy import stats
 
+from lctgames.errors import LctInputError
 from lctgames.plotting import (
     COLUMN_WIDTH,
     PAGE_WIDTH,
@@ -50,6 +52,8 @@ def study_records(quick: bool) -> list[dict]:
     from lctgames.sweep import load_config, read_records, run_sweep
 
     config = load_config(STUDY)
+    if config.out is None:
+        raise LctInputError(f"{STUDY}: the study's sweep config names no 'out' file")
     config.out.parent.mkdir(parents=True, exist_ok=True)
     run_sweep(config, workers=2)
     return [r["result"] for r in read_records(config.out)]
@@ -135,7 +139,9 @@ def make(out_dir: Path, quick: bool = False) -> list[Path]:
         half = np.array([_ci(pc[:, t])[1] for t in range(T)])
         line_with_band(ax, np.arange(1, T + 1), m, m - half, m + half, label=rw, color=colors[rw])
     ax.set_yscale("log")
-    ax.xaxis.get_major_locator().set_params(integer=True)
+    locator = ax.xaxis.get_major_locator()
+    if isinstance(locator, MaxNLocator):  # the default (AutoLocator) is one
+        locator.set_params(integer=True)
     ax.set_xlabel("training trial")
     ax.set_ylabel("policy changes per robot and trial\n(mean, band: 95% CI over teams)")
     ax.set_title(f"convergence, {big} robots (Balch 1999 Fig. 3)")

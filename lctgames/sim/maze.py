@@ -130,7 +130,7 @@ maps being unreadable in the source).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -195,7 +195,7 @@ LEARNER_OPTIONS = ("beta", "rho", "gamma", "weight")
 # Configuration and result
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class MazeConfig:
     """One maze world (the selector and its learning parameters are not part of it).
 
@@ -217,21 +217,33 @@ class MazeConfig:
         as well with random states, its edge over SSL does not come from the states.
     """
 
-    maze: object = "two"
-    n_agents: int = 10
-    steps: int = 1000
-    methods: object = DEFAULT_METHODS
-    back_stop: bool = False
-    random_states: bool = False
+    # The fields hold the parsed values; __init__ takes the wider inputs documented above
+    # (a map name or text, a method list as text), so it is written out.
+    maze: Maze
+    n_agents: int
+    steps: int
+    methods: tuple[MazeMethod, ...]
+    back_stop: bool
+    random_states: bool
 
-    def __post_init__(self):
-        mz = self.maze if isinstance(self.maze, Maze) else load_maze(self.maze)
-        object.__setattr__(self, "maze", mz)
-        object.__setattr__(self, "methods", parse_maze_methods(self.methods))
+    def __init__(
+        self,
+        maze: str | Maze = "two",
+        n_agents: int = 10,
+        steps: int = 1000,
+        methods: str | Iterable[str | MazeMethod] = DEFAULT_METHODS,
+        back_stop: bool = False,
+        random_states: bool = False,
+    ) -> None:
+        set_ = object.__setattr__  # frozen
+        mz = maze if isinstance(maze, Maze) else load_maze(maze)
+        set_(self, "maze", mz)
+        set_(self, "methods", parse_maze_methods(methods))
         cap = min(MAX_AGENTS, mz.n_free - mz.goals.size)
-        n = Rule(integer=True, low=1, high=cap).check("n_agents", self.n_agents)
-        object.__setattr__(self, "n_agents", n)
-        object.__setattr__(self, "steps", COUNT.check("steps", self.steps))
+        set_(self, "n_agents", Rule(integer=True, low=1, high=cap).check("n_agents", n_agents))
+        set_(self, "steps", COUNT.check("steps", steps))
+        set_(self, "back_stop", back_stop)
+        set_(self, "random_states", random_states)
 
     @property
     def labels(self) -> tuple[str, ...]:

@@ -471,6 +471,7 @@ def parse_selector(
         if team is not None:
             b = None if team == "team" else Baseline.parse(baseline)
             if b is not None and b.kind == "default":
+                assert b.method is not None  # a default baseline without one is refused
                 b = Baseline("default", method=_method(info, b.method, methods, refuse))
             reward = TeamReward(team, partner, b)
         return EISelector(
