@@ -39,6 +39,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.cluster.hierarchy import fcluster, linkage
 from scipy.spatial.distance import pdist, squareform
 
@@ -58,7 +59,7 @@ __all__ = [
 LINKAGE_METHODS = ("complete", "average", "single", "weighted")
 
 
-def social_entropy(labels) -> float:
+def social_entropy(labels: ArrayLike) -> float:
     """Social entropy ``H = -sum p_i log2 p_i`` of a grouping (Balch 1999 eq. 1).
 
     Parameters
@@ -88,7 +89,7 @@ def social_entropy(labels) -> float:
     return float(max(0.0, -np.sum(p * np.log2(p))))
 
 
-def policy_distances(policies, weights=None) -> np.ndarray:
+def policy_distances(policies: ArrayLike, weights: ArrayLike | None = None) -> np.ndarray:
     """Pairwise distances between policies: the weighted share of states where they differ.
 
     Parameters
@@ -130,7 +131,7 @@ def policy_distances(policies, weights=None) -> np.ndarray:
     return pdist(pol, metric="hamming", w=w)
 
 
-def _condensed(distances) -> np.ndarray:
+def _condensed(distances: ArrayLike) -> np.ndarray:
     d = np.asarray(distances, dtype=float)
     if d.ndim == 2:
         if d.shape[0] != d.shape[1]:
@@ -160,7 +161,7 @@ def _linkage(d: np.ndarray, method: str) -> np.ndarray:
     return linkage(d, method=method)
 
 
-def cluster_groups(distances, threshold: float, method: str = "complete") -> np.ndarray:
+def cluster_groups(distances: ArrayLike, threshold: float, method: str = "complete") -> np.ndarray:
     """Group agents by hierarchical clustering, cutting the dendrogram at ``threshold``.
 
     Parameters
@@ -189,12 +190,14 @@ def cluster_groups(distances, threshold: float, method: str = "complete") -> np.
     return fcluster(_linkage(d, method), t, criterion="distance").astype(np.int64)
 
 
-def social_entropy_at(distances, threshold: float, method: str = "complete") -> float:
+def social_entropy_at(distances: ArrayLike, threshold: float, method: str = "complete") -> float:
     """Social entropy ``H(h)`` of the groups found at clustering distance ``h = threshold``."""
     return social_entropy(cluster_groups(distances, threshold, method))
 
 
-def entropy_profile(distances, method: str = "complete") -> tuple[np.ndarray, np.ndarray]:
+def entropy_profile(
+    distances: ArrayLike, method: str = "complete"
+) -> tuple[np.ndarray, np.ndarray]:
     """The step function ``H(h)``: merge heights and the entropy on each step.
 
     Returns
@@ -224,7 +227,7 @@ def entropy_profile(distances, method: str = "complete") -> tuple[np.ndarray, np
     return heights, ent
 
 
-def hierarchic_social_entropy(distances, method: str = "complete") -> float:
+def hierarchic_social_entropy(distances: ArrayLike, method: str = "complete") -> float:
     """Balch's hierarchic social entropy ``S = integral_0^inf H(h) dh``.
 
     ``H(h)`` is the social entropy of the clusters at distance ``h`` (see

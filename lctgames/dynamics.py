@@ -27,12 +27,18 @@ Population Dynamics*, ch. 7 (replicator) and §8 (best response); Fudenberg and 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.integrate import solve_ivp
 
 from lctgames.errors import LctInputError
+
+if TYPE_CHECKING:
+    from lctgames.games import MatrixGame
 
 __all__ = [
     "DynamicsResult",
@@ -72,17 +78,17 @@ class DynamicsResult:
     params: dict = field(default_factory=dict)
 
 
-def _matrix(A) -> np.ndarray:
-    A = np.asarray(getattr(A, "A", A), dtype=float)
-    if A.ndim != 2 or A.shape[0] != A.shape[1] or not np.all(np.isfinite(A)):
-        raise LctInputError(f"dynamics need a finite square payoff matrix, got shape {A.shape}")
-    return A
+def _matrix(A: ArrayLike | MatrixGame) -> np.ndarray:
+    M = np.asarray(getattr(A, "A", A), dtype=float)
+    if M.ndim != 2 or M.shape[0] != M.shape[1] or not np.all(np.isfinite(M)):
+        raise LctInputError(f"dynamics need a finite square payoff matrix, got shape {M.shape}")
+    return M
 
 
-def _simplex_point(x0, m: int) -> np.ndarray:
+def _simplex_point(x0: ArrayLike, m: int) -> np.ndarray:
     x = np.asarray(x0, dtype=float)
     if x.shape != (m,) or np.any(x < -1e-12) or not np.isclose(x.sum(), 1.0, atol=1e-9):
-        raise LctInputError(f"x0 must be {m} nonnegative shares summing to 1, got {x0}")
+        raise LctInputError(f"x0 must be {m} nonnegative shares summing to 1, got {str(x0)}")
     return np.clip(x, 0.0, None) / np.clip(x, 0.0, None).sum()
 
 
@@ -116,18 +122,27 @@ def best_response_rhs(A: np.ndarray, x: np.ndarray, beta: float = 0.0) -> np.nda
     return (1.0 - beta) * best_response(A, x) + beta / m - x
 
 
-def integrate(rhs, x0, t, *, method="LSODA", rtol=1e-9, atol=1e-11, max_step=np.inf):
+def integrate(
+    rhs: Callable[[np.ndarray], np.ndarray],
+    x0: ArrayLike,
+    t: ArrayLike,
+    *,
+    method: str = "LSODA",
+    rtol: float = 1e-9,
+    atol: float = 1e-11,
+    max_step: float = np.inf,
+) -> np.ndarray:
     """Integrate ``dx/dt = rhs(x)`` from ``x0`` and return ``x`` at the times ``t``."""
-    t = np.asarray(t, dtype=float)
-    if t.ndim != 1 or t.size < 1 or np.any(np.diff(t) < 0):
+    ts = np.asarray(t, dtype=float)
+    if ts.ndim != 1 or ts.size < 1 or np.any(np.diff(ts) < 0):
         raise LctInputError("t must be a non-empty increasing 1-D array of times")
-    if t.size == 1 or t[-1] == t[0]:
-        return np.repeat(np.asarray(x0, float)[None], t.size, axis=0)
+    if ts.size == 1 or ts[-1] == ts[0]:
+        return np.repeat(np.asarray(x0, float)[None], ts.size, axis=0)
     sol = solve_ivp(
         lambda _t, y: rhs(y),
-        (t[0], t[-1]),
+        (ts[0], ts[-1]),
         np.asarray(x0, dtype=float),
-        t_eval=t,
+        t_eval=ts,
         method=method,
         rtol=rtol,
         atol=atol,
@@ -138,7 +153,14 @@ def integrate(rhs, x0, t, *, method="LSODA", rtol=1e-9, atol=1e-11, max_step=np.
     return sol.y.T
 
 
-def replicator(A, x0, t, *, rtol=1e-9, atol=1e-11) -> DynamicsResult:
+def replicator(
+    A: ArrayLike | MatrixGame,
+    x0: ArrayLike,
+    t: ArrayLike,
+    *,
+    rtol: float = 1e-9,
+    atol: float = 1e-11,
+) -> DynamicsResult:
     """Replicator dynamics ``dx_a/dt = x_a ((A x)_a - x·A x)`` of the symmetric game ``A``.
 
     Parameters
@@ -153,28 +175,37 @@ def replicator(A, x0, t, *, rtol=1e-9, atol=1e-11) -> DynamicsResult:
     ----------
     Taylor and Jonker (1978); Hofbauer and Sigmund (1998), ch. 7.
     """
-    A = _matrix(A)
-    x0 = _simplex_point(x0, A.shape[0])
-    x = integrate(lambda y: replicator_rhs(A, y), x0, t, rtol=rtol, atol=atol)
+    M = _matrix(A)
+    start = _simplex_point(x0, M.shape[0])
+    x = integrate(lambda y: replicator_rhs(M, y), start, t, rtol=rtol, atol=atol)
     return DynamicsResult("replicator", np.asarray(t, float), x, {"rtol": rtol})
 
 
-def logit_dynamics(A, x0, t, temperature: float) -> DynamicsResult:
+def logit_dynamics(
+    A: ArrayLike | MatrixGame, x0: ArrayLike, t: ArrayLike, temperature: float
+) -> DynamicsResult:
     """Logit dynamics ``dx/dt = softmax(A x / T) - x`` (rest points: logit QRE).
 
     References
     ----------
     Fudenberg and Levine (1998), ch. 4; McKelvey and Palfrey (1995).
     """
-    A = _matrix(A)
+    M = _matrix(A)
     if not temperature > 0:
         raise LctInputError(f"temperature must be > 0, got {temperature}")
-    x0 = _simplex_point(x0, A.shape[0])
-    x = integrate(lambda y: logit_rhs(A, y, temperature), x0, t)
+    start = _simplex_point(x0, M.shape[0])
+    x = integrate(lambda y: logit_rhs(M, y, temperature), start, t)
     return DynamicsResult("logit", np.asarray(t, float), x, {"temperature": temperature})
 
 
-def best_response_dynamics(A, x0, t, beta: float = 0.0, *, dt: float | None = None):
+def best_response_dynamics(
+    A: ArrayLike | MatrixGame,
+    x0: ArrayLike,
+    t: ArrayLike,
+    beta: float = 0.0,
+    *,
+    dt: float | None = None,
+) -> DynamicsResult:
     """(Perturbed) best-response dynamics ``dx/dt = (1-β) BR(x) + β/M - x``.
 
     The right-hand side jumps where best responses switch, and an adaptive solver
@@ -186,27 +217,35 @@ def best_response_dynamics(A, x0, t, beta: float = 0.0, *, dt: float | None = No
     ----------
     Gilboa and Matsui (1991); Hofbauer and Sigmund (1998), §8.
     """
-    A = _matrix(A)
-    x = _simplex_point(x0, A.shape[0])
-    t = np.asarray(t, float)
-    if t.ndim != 1 or t.size < 1 or np.any(np.diff(t) < 0):
+    M = _matrix(A)
+    x = _simplex_point(x0, M.shape[0])
+    ts = np.asarray(t, float)
+    if ts.ndim != 1 or ts.size < 1 or np.any(np.diff(ts) < 0):
         raise LctInputError("t must be a non-empty increasing 1-D array of times")
-    span = float(t[-1] - t[0])
+    span = float(ts[-1] - ts[0])
     h = dt if dt is not None else min(0.01, span / 1000.0) if span > 0 else 0.01
-    out = np.empty((t.size, x.size))
-    now, k = float(t[0]), 0
-    while k < t.size:
-        if now >= t[k] - 1e-12:
+    out = np.empty((ts.size, x.size))
+    now, k = float(ts[0]), 0
+    while k < ts.size:
+        if now >= ts[k] - 1e-12:
             out[k] = x
             k += 1
             continue
-        step = min(h, t[k] - now)
-        x = x + step * best_response_rhs(A, x, beta)
+        step = min(h, ts[k] - now)
+        x = x + step * best_response_rhs(M, x, beta)
         now += step
-    return DynamicsResult("best-response", t, out, {"beta": beta, "dt": h})
+    return DynamicsResult("best-response", ts, out, {"beta": beta, "dt": h})
 
 
-def erev_roth_mean_field(A, rounds, *, s0=1.0, shift=0.1, low=None, init_mix=None):
+def erev_roth_mean_field(
+    A: ArrayLike | MatrixGame,
+    rounds: ArrayLike,
+    *,
+    s0: float = 1.0,
+    shift: float = 0.1,
+    low: float | None = None,
+    init_mix: ArrayLike | None = None,
+) -> DynamicsResult:
     """Mean ODE of a homogeneous Erev–Roth population, in rounds.
 
     Every agent holds the same propensities ``S``; per round the method ``a`` is used
@@ -231,23 +270,31 @@ def erev_roth_mean_field(A, rounds, *, s0=1.0, shift=0.1, low=None, init_mix=Non
     ----------
     Erev and Roth (1998); Hopkins (1999), §4; Beggs (2005).
     """
-    A = _matrix(A)
-    m = A.shape[0]
-    low = float(A.min()) if low is None else float(low)
+    M = _matrix(A)
+    m = M.shape[0]
+    lo = float(M.min()) if low is None else float(low)
     p = np.full(m, 1.0 / m) if init_mix is None else _simplex_point(init_mix, m)
     S0 = s0 * m * p
 
-    def rhs(S):
+    def rhs(S: np.ndarray) -> np.ndarray:
         x = S / S.sum()
-        return x * (A @ x - low + shift)
+        return x * (M @ x - lo + shift)
 
     t = np.asarray(rounds, dtype=float)
     S = integrate(rhs, S0, t, method="LSODA", rtol=1e-10, atol=1e-12)
     x = S / S.sum(axis=1, keepdims=True)
-    return DynamicsResult("erev-roth", t, x, {"s0": s0, "shift": shift, "low": low})
+    return DynamicsResult("erev-roth", t, x, {"s0": s0, "shift": shift, "low": lo})
 
 
-def rest_point(A, x0, kind: str = "replicator", *, temperature=None, beta=0.0, horizon=200.0):
+def rest_point(
+    A: ArrayLike | MatrixGame,
+    x0: ArrayLike,
+    kind: str = "replicator",
+    *,
+    temperature: float | None = None,
+    beta: float = 0.0,
+    horizon: float = 200.0,
+) -> np.ndarray:
     """Where the mean dynamics ``kind`` started at ``x0`` settles (integrated to ``horizon``).
 
     For ``"logit"`` started at an equilibrium this is the nearby logit QRE (the
@@ -258,6 +305,8 @@ def rest_point(A, x0, kind: str = "replicator", *, temperature=None, beta=0.0, h
     if kind == "replicator":
         return replicator(A, x0, t).x[-1]
     if kind == "logit":
+        if temperature is None:
+            raise LctInputError("the logit rest point needs a temperature")
         return logit_dynamics(A, x0, t, temperature).x[-1]
     if kind == "best-response":
         return best_response_dynamics(A, x0, t, beta).x[-1]

@@ -41,17 +41,18 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import linprog
 
 # _tangent_basis is re-exported for lctgames.restpoints
 from lctgames.ess import _tangent_basis, is_ess, symmetric_stability, tangent_definiteness  # noqa: F401
 from lctgames.extreme_equilibria import extreme_equilibria, maximal_nash_subsets, positive_payoffs
 from lctgames.games import MatrixGame
-from lctgames.polytopes import Budget
+from lctgames.polytopes import Budget, StageProgress
 
 __all__ = [
     "Equilibrium",
@@ -70,6 +71,9 @@ __all__ = [
     "Agreement",
     "compare_games",
 ]
+
+#: A strategy profile ``(p, q)``: the row and the column player's mixed strategies.
+Profile = tuple[np.ndarray, np.ndarray]
 
 # ---------------------------------------------------------------------------------------
 # Results
@@ -110,7 +114,9 @@ class Equilibrium:
     stability: str | None
     regret: float
 
-    def to_dict(self, methods=None, col_methods=None) -> dict:
+    def to_dict(
+        self, methods: Sequence[str] | None = None, col_methods: Sequence[str] | None = None
+    ) -> dict:
         """Plain-JSON form; supports are given by label when labels are passed."""
         rows = methods or [str(i) for i in range(len(self.p))]
         cols = col_methods or rows
@@ -229,13 +235,13 @@ def _span(*payoffs) -> float:
     return span if span > 0 else 1.0
 
 
-def regret(game: MatrixGame, p, q) -> float:
+def regret(game: MatrixGame, p: ArrayLike, q: ArrayLike) -> float:
     """Largest gain from a unilateral deviation from ``(p, q)``: zero at an equilibrium."""
-    p = np.asarray(p, dtype=float)
-    q = np.asarray(q, dtype=float)
-    Aq = game.A @ q
-    pB = p @ game.B
-    return float(max(Aq.max() - p @ Aq, pB.max() - pB @ q, 0.0))
+    x = np.asarray(p, dtype=float)
+    y = np.asarray(q, dtype=float)
+    Aq = game.A @ y
+    pB = x @ game.B
+    return float(max(Aq.max() - x @ Aq, pB.max() - pB @ y, 0.0))
 
 
 def _support_enumeration(game: MatrixGame, tol: float):
@@ -281,7 +287,9 @@ def _pure_equilibria(game: MatrixGame, tol: float):
     return [(np.eye(m)[i], np.eye(n)[j]) for i, j in pure_equilibrium_cells(game, tol)]
 
 
-def unmatched(first, second, *, atol: float) -> list:
+def unmatched(
+    first: Iterable[Equilibrium | Profile], second: Iterable[Equilibrium | Profile], *, atol: float
+) -> list:
     """The profiles of ``first`` with no equal profile (within ``atol``) in ``second``.
 
     Both are sequences of :class:`Equilibrium` or of ``(p, q)`` pairs; the items of
@@ -289,7 +297,7 @@ def unmatched(first, second, *, atol: float) -> list:
     equilibrium sets (games, reductions, Gambit cross-checks).
     """
 
-    def pq(x):
+    def pq(x: Equilibrium | Profile) -> Profile:
         return (x.p, x.q) if isinstance(x, Equilibrium) else x
 
     others = [pq(y) for y in second]
@@ -426,7 +434,7 @@ def nash_equilibria(
     max_seconds: float | None = None,
     max_vertices: int | None = None,
     engine: str = "auto",
-    progress=None,
+    progress: StageProgress | None = None,
 ) -> EquilibriumSet:
     """All extreme Nash equilibria of a two-player matrix game, and its maximal Nash subsets.
 
@@ -694,7 +702,9 @@ def dominated_strategies(
     return out
 
 
-def iterated_dominance(game: MatrixGame, *, mixed: bool = True, tol: float = 1e-9):
+def iterated_dominance(
+    game: MatrixGame, *, mixed: bool = True, tol: float = 1e-9
+) -> tuple[tuple[int, ...], tuple[int, ...]]:
     """Iterated elimination of strictly dominated strategies.
 
     Returns

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lctgames.games import MatrixGame
 
@@ -26,7 +27,7 @@ def prisoners_dilemma(T: float = 5, R: float = 3, P: float = 1, S: float = 0) ->
     return MatrixGame.symmetric([[R, S], [T, P]], ["cooperate", "defect"], "Prisoner's Dilemma")
 
 
-def coordination(n: int = 3, payoffs=None) -> MatrixGame:
+def coordination(n: int = 3, payoffs: ArrayLike | None = None) -> MatrixGame:
     """Pure coordination: payoff ``payoffs[i]`` when both choose ``i``, else 0.
 
     With ``n`` strategies it has ``2**n - 1`` equilibria (one per support); the ``n``

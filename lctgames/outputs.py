@@ -53,6 +53,9 @@ from pathlib import Path
 
 from lctgames.errors import LctInputError
 
+#: A file or folder path as callers give it.
+PathArg = str | os.PathLike[str]
+
 __all__ = [
     "OutputPlan",
     "plan_outputs",
@@ -160,13 +163,15 @@ class OutputPlan:
             self.input(path, label)
 
     # -- planning ------------------------------------------------------------------------
-    def input(self, path, label: str = "input") -> None:
+    def input(
+        self, path: PathArg | list[PathArg] | tuple[PathArg, ...] | None, label: str = "input"
+    ) -> None:
         """Register an input file (``None`` is ignored; a list registers each entry)."""
         if path is None:
             return
         if isinstance(path, list | tuple):
-            for p in path:
-                self.input(p, label)
+            for one in path:
+                self.input(one, label)
             return
         p = Path(path)
         for f in self._files.values():
@@ -177,7 +182,14 @@ class OutputPlan:
                 )
         self._inputs.append((label, p))
 
-    def file(self, path, option: str, suffixes: Iterable[str] | None, *, staged: bool = True):
+    def file(
+        self,
+        path: PathArg | None,
+        option: str,
+        suffixes: Iterable[str] | None,
+        *,
+        staged: bool = True,
+    ) -> Path | None:
         """Plan the output file ``path`` given by ``option``; ``None`` (not asked for) is
         ignored.
 
@@ -264,7 +276,7 @@ class OutputPlan:
         self._files[target] = entry
         return p
 
-    def folder(self, path, option: str):
+    def folder(self, path: PathArg | None, option: str) -> Path | None:
         """Plan an output folder: every file written inside it is staged and committed with
         the plan.  A missing folder is created now (and removed again on abort, if it
         stayed empty).  ``None`` is ignored.
@@ -313,7 +325,7 @@ class OutputPlan:
             yield from f.files.values()
 
     # -- staging -------------------------------------------------------------------------
-    def _entry(self, path) -> _File | None:
+    def _entry(self, path: PathArg) -> _File | None:
         target = Path(os.path.realpath(path))
         entry = self._files.get(target)
         if entry is not None:
@@ -335,13 +347,13 @@ class OutputPlan:
                 return found
         return None
 
-    def stages(self, path) -> bool:
+    def stages(self, path: PathArg) -> bool:
         """Whether a write to ``path`` goes through this plan (a planned, staged output)."""
         if self._closed:
             return False
         return self._entry(path) is not None
 
-    def write_bytes(self, path, data: bytes) -> None:
+    def write_bytes(self, path: PathArg, data: bytes) -> None:
         """Stage ``data`` as the new content of the planned output ``path``.
 
         Raises
@@ -367,7 +379,7 @@ class OutputPlan:
             raise LctInputError(f"{where}: cannot write: {_strerror(exc)}") from None
         entry.written = True
 
-    def write_text(self, path, text: str) -> None:
+    def write_text(self, path: PathArg, text: str) -> None:
         """Stage ``text`` (UTF-8) for ``path``; see :meth:`write_bytes`."""
         self.write_bytes(path, text.encode("utf-8"))
 

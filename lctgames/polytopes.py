@@ -53,6 +53,7 @@ from __future__ import annotations
 import itertools
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -105,6 +106,10 @@ class Vertices:
     bases: int
 
 
+#: ``progress(stage, bases_so_far)``: bases visited so far while enumerating ``stage``.
+StageProgress = Callable[[str, int], None]
+
+
 class Budget:
     """A time and vertex budget shared by the stages of one enumeration.
 
@@ -118,7 +123,12 @@ class Budget:
         Called as ``progress(stage, bases_so_far)`` after each block of work.
     """
 
-    def __init__(self, max_seconds=None, max_vertices=None, progress=None):
+    def __init__(
+        self,
+        max_seconds: float | None = None,
+        max_vertices: int | None = None,
+        progress: StageProgress | None = None,
+    ) -> None:
         self.max_seconds = max_seconds
         self.max_vertices = max_vertices
         self.progress = progress

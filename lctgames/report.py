@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, overload
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lctgames.ei import CellStats, MethodStats
 from lctgames.equilibria import (
@@ -11,6 +15,9 @@ from lctgames.equilibria import (
     SocialOptimum,
 )
 from lctgames.games import MatrixGame
+
+if TYPE_CHECKING:  # lctgames.team imports this module
+    from lctgames.team import TeamAnalysis
 
 __all__ = [
     "table",
@@ -27,7 +34,7 @@ __all__ = [
 ]
 
 
-def fmt(x, digits: int = 4) -> str:
+def fmt(x: object, digits: int = 4) -> str:
     """A number for a table: ``-`` for missing, ``g`` format otherwise."""
     if x is None or (isinstance(x, float) and not np.isfinite(x)):
         return "-"
@@ -36,7 +43,11 @@ def fmt(x, digits: int = 4) -> str:
     return str(x)
 
 
-def clean_zero(x, scale: float = 1.0, rel: float = 1e-12):
+@overload
+def clean_zero(x: float, scale: float = 1.0, rel: float = 1e-12) -> float: ...
+@overload
+def clean_zero(x: ArrayLike, scale: float = 1.0, rel: float = 1e-12) -> float | np.ndarray: ...
+def clean_zero(x: ArrayLike, scale: float = 1.0, rel: float = 1e-12) -> float | np.ndarray:
     """``x`` with floating-point noise shown as 0: values with ``|x| <= rel * max(scale, 1)``
     become 0.0 (elementwise for arrays).  For tables and reports, so that an exact zero
     computed as 1.3e-15 prints as 0."""
@@ -64,7 +75,7 @@ def table(header: list[str], rows: list[list], align: str | None = None) -> str:
     return "\n".join(lines)
 
 
-def format_matrix(M: np.ndarray, rows, cols, corner: str = "") -> str:
+def format_matrix(M: np.ndarray, rows: Sequence[str], cols: Sequence[str], corner: str = "") -> str:
     """A labelled matrix."""
     return table([corner, *cols], [[r, *map(float, M[i])] for i, r in enumerate(rows)])
 
@@ -202,7 +213,7 @@ def format_agreement(ag: Agreement, first: str = "-EI game", second: str = "payo
     return "\n".join(lines)
 
 
-def format_team(ta, title: str | None = None) -> str:
+def format_team(ta: TeamAnalysis, title: str | None = None) -> str:
     """The team optimum and the prices of anarchy and stability of a
     :class:`lctgames.team.TeamAnalysis` (one row per class of equilibria)."""
     opt = ta.optimum

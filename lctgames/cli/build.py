@@ -2,16 +2,17 @@
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
-from lctgames.cli.common import EVENT_SUFFIXES, add_game_options, load_game_input
+from lctgames.cli.common import EVENT_SUFFIXES, GameInput, add_game_options, load_game_input
 from lctgames.errors import LctInputError
 from lctgames.outputs import GAME_SUFFIXES, plan_outputs
 
 HELP = "build the LCT game (-EI and true-payoff matrices) from a conflict-event log"
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "build",
         help=HELP,
@@ -25,7 +26,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def build_game_dict(gi) -> dict:
+def build_game_dict(gi: GameInput) -> dict:
     """The game file content for a game built from events (see the README)."""
     lct, cells = gi.lct, gi.cells
     out = gi.game.to_dict()
@@ -45,7 +46,7 @@ def build_game_dict(gi) -> dict:
     return out
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from lctgames.games import game_from_dict, save_game
     from lctgames.report import format_cells, format_game
 

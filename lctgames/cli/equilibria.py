@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
+from typing import Any
 
 from lctgames.cli import types
 from lctgames.cli.common import GameInput, add_game_options, load_game_input, print_json
@@ -11,7 +13,7 @@ from lctgames.cli.common import GameInput, add_game_options, load_game_input, pr
 HELP = "all Nash equilibria of a game (JSON, .nfg) or of the game built from an event log"
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "equilibria",
         help=HELP,
@@ -64,7 +66,7 @@ def register(sub) -> None:
 class _Status:
     """``progress(stage, bases)`` callback: one status line on stderr, redrawn <= 5x/s."""
 
-    def __init__(self, enabled: bool):
+    def __init__(self, enabled: bool) -> None:
         self.enabled = enabled
         self.last = 0.0
         self.drawn = False
@@ -89,7 +91,7 @@ class _Status:
             sys.stderr.flush()
 
 
-def analyse(gi: GameInput, tol: float = 1e-9, **budget) -> tuple[str, dict]:
+def analyse(gi: GameInput, tol: float = 1e-9, **budget: Any) -> tuple[str, dict]:
     """Equilibria, dominance, social optimum and agreement of a loaded game.
 
     ``budget`` (``max_seconds``, ``max_vertices``, ``progress``) is passed to
@@ -186,7 +188,7 @@ def _team_block(gi: GameInput, eqs, tol: float) -> tuple[list[str], dict]:
     return text, data
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     gi = load_game_input(args.input, args)
     status = _Status(args.progress or sys.stderr.isatty())
     try:

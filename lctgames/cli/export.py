@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import argparse
+
 from lctgames.cli.common import add_game_options, load_game_input
 from lctgames.errors import LctInputError
 from lctgames.outputs import GAME_SUFFIXES, NFG_SUFFIXES, plan_outputs
@@ -9,7 +11,7 @@ from lctgames.outputs import GAME_SUFFIXES, NFG_SUFFIXES, plan_outputs
 HELP = "export a game (JSON, .nfg or built from an event log) as a Gambit .nfg or JSON game file"
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "export",
         help=HELP,
@@ -23,7 +25,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from lctgames.games import save_game
     from lctgames.interop import write_nfg
 

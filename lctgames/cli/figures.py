@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import argparse
+
 HELP = "regenerate the paper figures (vector PDF and PNG) into a folder"
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     from lctgames.figures import FAMILIES
 
     listing = "; ".join(f"{k}: {v}" for k, v in FAMILIES.items())
@@ -29,7 +31,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     import time
 
     import matplotlib

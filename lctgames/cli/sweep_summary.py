@@ -67,7 +67,7 @@ def add_options(p: argparse.ArgumentParser) -> None:
     p.set_defaults(_run_options=run_options)
 
 
-def refuse_summary_options(args) -> None:
+def refuse_summary_options(args: argparse.Namespace) -> None:
     """In a run (``sweep CONFIG``): refuse RESULTS and the summary options."""
     for dest, name in _OWN.items():
         value = getattr(args, dest, None)
@@ -81,7 +81,7 @@ def refuse_summary_options(args) -> None:
         raise LctInputError(f"{name} applies to 'lctgames sweep {WORD} RESULTS'")
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     """``lctgames sweep summarize RESULTS``: print the summary; exit status 0."""
     import sys
     import warnings

@@ -202,7 +202,7 @@ class ReductionReport:
                     if reg.max() <= 1e-9 * scale
                     else "NOT an equilibrium of the tree"
                 )
-                r0, r1 = clean_zero(reg, scale, 1e-9)
+                r0, r1 = (clean_zero(float(r), scale, 1e-9) for r in reg)
                 lines.append(f"    {label} p = {p}, q = {q}: regret {r0:.4g}, {r1:.4g} ({verdict})")
         lines.append(
             "  EQUILIBRIA CHANGE: the reduction does not preserve the equilibria"

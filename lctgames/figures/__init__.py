@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import importlib
 import time
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from lctgames.progress import ProgressCallback
@@ -62,10 +63,10 @@ def make_family(name: str, out_dir: str | Path, quick: bool = False) -> list[Pat
 def make_all(
     out_dir: str | Path,
     quick: bool = False,
-    only=None,
-    log=print,
+    only: Sequence[str] | None = None,
+    log: Callable[[str], object] = print,
     progress: ProgressCallback | None = None,
-) -> dict:
+) -> dict[str, tuple[list[Path], float]]:
     """Make every family (or those in ``only``); returns ``{family: (paths, seconds)}``.
 
     Parameters
@@ -88,7 +89,7 @@ def make_all(
     names = list(only or FAMILIES)
     counts = [len(importlib.import_module(f"lctgames.figures.{n}").FIGURES) for n in names]
     total, before = sum(counts), 0
-    out = {}
+    out: dict[str, tuple[list[Path], float]] = {}
     if progress is not None:
         progress(0, total)
     for name, count in zip(names, counts, strict=True):

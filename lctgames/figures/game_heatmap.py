@@ -6,6 +6,7 @@ from pathlib import Path
 
 from lctgames.ei import cell_stats
 from lctgames.equilibria import nash_equilibria
+from lctgames.events import EventLog
 from lctgames.lct import lct_games
 from lctgames.plotting import COLUMN_WIDTH, game_heatmap, save_figure
 
@@ -17,7 +18,7 @@ FIGURES = {
 }
 
 
-def data_log(quick: bool, seed: int = 0):
+def data_log(quick: bool, seed: int = 0) -> tuple[EventLog, str]:
     """The event log the figure is made from: foraging data when the simulator is
     available, else the built-in synthetic model."""
     try:
