@@ -105,12 +105,18 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lctgames.errors import LctInputError
 from lctgames.games import MatrixGame
+
+if TYPE_CHECKING:  # lctgames.equilibria is imported lazily (it imports this module's users)
+    from lctgames.equilibria import Equilibrium, EquilibriumSet
 
 __all__ = [
     "PRICE_CONVENTION",
@@ -177,11 +183,11 @@ def team_game(game: MatrixGame) -> MatrixGame:
     )
 
 
-def team_value(game: MatrixGame, p, q=None) -> float:
+def team_value(game: MatrixGame, p: ArrayLike, q: ArrayLike | None = None) -> float:
     """The team's expected total ``p·(A + B)·q`` (``q = p`` when omitted)."""
-    p = np.asarray(p, dtype=float)
-    q = p if q is None else np.asarray(q, dtype=float)
-    return float(p @ team_matrix(game) @ q)
+    x = np.asarray(p, dtype=float)
+    y = x if q is None else np.asarray(q, dtype=float)
+    return float(x @ team_matrix(game) @ y)
 
 
 def _span(M: np.ndarray) -> float:
@@ -267,7 +273,9 @@ def _ascent(Q: np.ndarray, steps: int = 20_000):
     return X
 
 
-def best_symmetric_mix(S, *, tol: float = 1e-9, method: str = "auto") -> SymmetricOptimum:
+def best_symmetric_mix(
+    S: ArrayLike | MatrixGame, *, tol: float = 1e-9, method: str = "auto"
+) -> SymmetricOptimum:
     """The mix ``x`` maximising the team value ``x·S·x`` of a symmetric population.
 
     Parameters
@@ -290,9 +298,7 @@ def best_symmetric_mix(S, *, tol: float = 1e-9, method: str = "auto") -> Symmetr
     >>> best_symmetric_mix([[-1.0, 2.0], [2.0, 2.0]]).mixes[0].tolist()  # Hawk-Dove team
     [0.0, 1.0]
     """
-    if isinstance(S, MatrixGame):
-        S = team_matrix(S)
-    S = np.asarray(S, dtype=float)
+    S = np.asarray(team_matrix(S) if isinstance(S, MatrixGame) else S, dtype=float)
     if S.ndim != 2 or S.shape[0] != S.shape[1] or S.shape[0] == 0:
         raise LctInputError(f"a team matrix must be square, got shape {S.shape}")
     if not np.all(np.isfinite(S)):
@@ -569,7 +575,11 @@ class TeamAnalysis:
 
 
 def team_analysis(
-    game: MatrixGame, equilibria=None, *, measure: MatrixGame | None = None, tol: float = 1e-9
+    game: MatrixGame,
+    equilibria: EquilibriumSet | Sequence[Equilibrium] | None = None,
+    *,
+    measure: MatrixGame | None = None,
+    tol: float = 1e-9,
 ) -> TeamAnalysis:
     """Team optimum, and prices of anarchy and stability of ``game``'s equilibria.
 
@@ -734,7 +744,7 @@ class Baseline:
         """True when the baseline is a fixed vector (not the moving population mix)."""
         return self.kind != "population"
 
-    def weights(self, labels) -> np.ndarray:
+    def weights(self, labels: Sequence[str]) -> np.ndarray:
         """The counterfactual as weights over ``labels`` (a unit vector for a default)."""
         n = len(labels)
         if self.kind == "population":
@@ -743,7 +753,7 @@ class Baseline:
                 "matrix; use Baseline('mix', mix=...) for a given mix"
             )
         if self.kind == "default":
-            if self.method not in labels:
+            if self.method is None or self.method not in labels:
                 raise LctInputError(
                     f"default baseline method {self.method!r} is not one of {', '.join(labels)}"
                 )
@@ -853,7 +863,7 @@ class RewardRule:
             object.__setattr__(self, "baseline", Baseline.parse(self.baseline))
 
     @classmethod
-    def coerce(cls, rule) -> RewardRule:
+    def coerce(cls, rule: RewardRule | str | None) -> RewardRule:
         """A rule from a rule, a kind name or None (local)."""
         if rule is None:
             return cls()
@@ -954,7 +964,9 @@ class BoundRewardRule:
         top = float(self.c.max()) if self.c is not None else float(self.S.max())
         return 2.0 * float(raw_low) - top
 
-    def apply(self, r: np.ndarray, r_partner: np.ndarray, own, opp) -> np.ndarray:
+    def apply(
+        self, r: np.ndarray, r_partner: np.ndarray, own: np.ndarray, opp: np.ndarray
+    ) -> np.ndarray:
         """The learning rewards from the local ones, shape (K, n): row ``k`` holds the
         agents in conflict in replicate ``k`` (``r_partner`` aligned with ``r``).
 
@@ -989,7 +1001,7 @@ class BoundRewardRule:
 
 
 def team_outcome(
-    final_mix,
+    final_mix: ArrayLike,
     game: MatrixGame,
     optimum: TeamOptimum | None = None,
     *,

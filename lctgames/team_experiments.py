@@ -31,16 +31,21 @@ The analysis script ``analysis/aligned_ei_experiments.py``, the figure family
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lctgames.ei import cell_stats, event_ei, summarize
 from lctgames.errors import LctInputError
 from lctgames.lct import lct_games
-from lctgames.sim.contract import get_simulator
+from lctgames.progress import ProgressCallback
+from lctgames.sim.contract import ChoiceSpace, Selector, SelectorState, get_simulator
 from lctgames.sim.selectors import as_selector, parse_selector
 from lctgames.team import team_analysis
+from lctgames.validation import SeedLike
 
 __all__ = [
     "OUTPUT",
@@ -68,13 +73,21 @@ _LOG_KW = {"maze": {"record_events": True}}
 class _Capture:
     """A selector that keeps the state it makes (to read a team reward's statistics)."""
 
-    def __init__(self, inner):
+    def __init__(self, inner: Selector) -> None:
         self.inner, self.label, self.learns = inner, inner.label, inner.learns
-        self.state = None
+        self.state: SelectorState | None = None
 
-    def make_state(self, space, n_agents, rng, *, q_init=None):
-        self.state = self.inner.make_state(space, n_agents, rng, q_init=q_init)
-        return self.state
+    def make_state(
+        self,
+        space: ChoiceSpace,
+        n_agents: int,
+        rng: np.random.Generator,
+        *,
+        q_init: np.ndarray | None = None,
+    ) -> SelectorState:
+        state = self.inner.make_state(space, n_agents, rng, q_init=q_init)
+        self.state = state
+        return state
 
 
 @dataclass(frozen=True, eq=False)
@@ -144,14 +157,14 @@ def _per_trial(log, weight: float, trials: int, n_agents: int):
 
 def compare_selectors(
     simulator: str,
-    config,
-    selectors,
+    config: Any,
+    selectors: Iterable[str | Selector],
     *,
     trials: int,
     seed: int = 0,
     weight: float | None = None,
-    baseline=None,
-    progress=None,
+    baseline: str | None = None,
+    progress: ProgressCallback | None = None,
 ) -> list[SelectorOutcome]:
     """Run ``selectors`` on one world, each with the same ``trials`` and ``seed``.
 
@@ -221,7 +234,7 @@ def compare_selectors(
 
 def data_game_prices(
     simulator: str,
-    config,
+    config: Any,
     selector: str = "rnd",
     *,
     trials: int,
@@ -293,15 +306,15 @@ class PairwiseRun:
 
 
 def pairwise_world(
-    selector,
-    ei,
-    methods,
+    selector: Selector,
+    ei: ArrayLike,
+    methods: Sequence[str],
     *,
     agents: int = 20,
     rounds: int = 300,
     period: float = 10.0,
     noise: float = 0.0,
-    seed=None,
+    seed: SeedLike = None,
 ) -> PairwiseRun:
     """EI learners in the stationary world of a −EI game, through the simulator contract.
 
@@ -340,8 +353,6 @@ def pairwise_world(
         raise LctInputError(f"agents must be an even number >= 2, got {agents}")
     if not (period > 0 and 0 <= noise and period * E.max() + noise <= period):
         raise LctInputError("need period > 0 and period * max(ei) + noise <= period")
-    from lctgames.sim.contract import ChoiceSpace
-
     rng = np.random.default_rng(seed)
     st = selector.make_state(ChoiceSpace(tuple(methods)), agents, rng)
     who = np.arange(agents)

@@ -44,6 +44,10 @@ from lctgames.team import RewardRule
 from lctgames.validation import SeedLike, check_positive, concrete_seed
 
 if TYPE_CHECKING:
+    from lctgames.sim.contract import Selector
+    from lctgames.sim.maze import MazeConfig, MazeResult
+    from lctgames.sim.maze_world import Maze
+    from lctgames.sim.patrol import PatrolConfig, PatrolResult
     from lctgames.team import BoundRewardRule
 
 __all__ = [
@@ -253,7 +257,20 @@ def _ref_learning_rewards(
 # --------------------------------------------------------------------------- maze
 
 
-def maze_step_reference(maze, pos_l, gpos, goal, coord, kind, phase, avoid, occ, u, B, C):
+def maze_step_reference(
+    maze: Maze,
+    pos_l: np.ndarray,
+    gpos: np.ndarray,
+    goal: np.ndarray,
+    coord: np.ndarray,
+    kind: np.ndarray,
+    phase: np.ndarray,
+    avoid: np.ndarray,
+    occ: np.ndarray,
+    u: np.ndarray,
+    B: int,
+    C: int,
+) -> np.ndarray:
     """Targets of all agents, one agent at a time in pure Python."""
     A = len(pos_l)
     nbr = maze.nbr.tolist()
@@ -289,10 +306,12 @@ def maze_step_reference(maze, pos_l, gpos, goal, coord, kind, phase, avoid, occ,
     return out
 
 
-def maze_resolve_reference(gpos, gtgt, prio, occ):
+def maze_resolve_reference(
+    gpos: np.ndarray, gtgt: np.ndarray, prio: np.ndarray, occ: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Move resolution one agent at a time (claims by priority, then chains)."""
     A = len(gpos)
-    claim = {}
+    claim: dict[int, int] = {}
     for a in range(A):
         if gtgt[a] != gpos[a]:
             t = int(gtgt[a])
@@ -301,9 +320,9 @@ def maze_resolve_reference(gpos, gtgt, prio, occ):
     ok = np.zeros(A, dtype=bool)
     opp = np.full(A, -1, dtype=np.int64)
     lost = np.zeros(A, dtype=bool)
-    state = {}
+    state: dict[int, bool] = {}
 
-    def moves(a, seen):
+    def moves(a: int, seen: frozenset[int]) -> bool:
         if a in state:
             return state[a]
         if gtgt[a] == gpos[a] or claim[int(gtgt[a])] != a or a in seen:
@@ -326,7 +345,14 @@ def maze_resolve_reference(gpos, gtgt, prio, occ):
     return ok, opp, lost
 
 
-def simulate_maze_reference(config, selector="msl1", *, trials: int = 1, seed=None, **kw):
+def simulate_maze_reference(
+    config: MazeConfig,
+    selector: str | Selector = "msl1",
+    *,
+    trials: int = 1,
+    seed: SeedLike = None,
+    **kw: Any,
+) -> MazeResult:
     """:func:`lctgames.sim.maze.simulate_maze` with the per-agent kernels in pure Python.
 
     Same arguments (``q_init``, ``record_events``; no ``progress`` or ``observer``) and,
@@ -346,12 +372,26 @@ def simulate_maze_reference(config, selector="msl1", *, trials: int = 1, seed=No
     )
 
 
-def patrol_choose_reference(q, valid, u_tie, epsilon=0.0, u_explore=None, u_action=None):
+def patrol_choose_reference(
+    q: np.ndarray,
+    valid: np.ndarray,
+    u_tie: np.ndarray,
+    epsilon: float = 0.0,
+    u_explore: np.ndarray | None = None,
+    u_action: np.ndarray | None = None,
+) -> np.ndarray:
     """Greedy patrol actions (random among ties; ε-greedy), one agent at a time."""
+    if epsilon > 0 and (u_explore is None or u_action is None):
+        raise TypeError("patrol_choose_reference needs u_explore and u_action when epsilon > 0")
     out = np.empty(len(q), dtype=np.int64)
     for i in range(len(q)):
         open_ = [a for a in range(4) if valid[i][a]]
-        if epsilon > 0 and u_explore[i] < epsilon:
+        if (
+            u_explore is not None
+            and u_action is not None
+            and epsilon > 0
+            and u_explore[i] < epsilon
+        ):
             choices = open_
             u = u_action[i]
         else:
@@ -362,7 +402,18 @@ def patrol_choose_reference(q, valid, u_tie, epsilon=0.0, u_explore=None, u_acti
     return out
 
 
-def patrol_update_reference(Q, N, agents, cells, oris, acts, rewards, next_cells, terminal, gamma):
+def patrol_update_reference(
+    Q: np.ndarray,
+    N: np.ndarray,
+    agents: np.ndarray,
+    cells: np.ndarray,
+    oris: np.ndarray,
+    acts: np.ndarray,
+    rewards: np.ndarray,
+    next_cells: np.ndarray,
+    terminal: np.ndarray,
+    gamma: float,
+) -> tuple[np.ndarray, np.ndarray]:
     """One Q-learning step with ``α = 1/N(s, a)``, one agent at a time."""
     k = len(agents)
     target, discounted = np.empty(k), np.empty(k)
@@ -377,7 +428,14 @@ def patrol_update_reference(Q, N, agents, cells, oris, acts, rewards, next_cells
     return target, discounted
 
 
-def simulate_patrol_reference(config, selector="ei", *, trials: int = 1, seed=None, **kw):
+def simulate_patrol_reference(
+    config: PatrolConfig,
+    selector: str | Selector = "ei",
+    *,
+    trials: int = 1,
+    seed: SeedLike = None,
+    **kw: Any,
+) -> PatrolResult:
     """:func:`lctgames.sim.patrol.simulate_patrol` with per-agent kernels in pure Python:
     the Q-learning choice and update, and the maze's target and move-resolution kernels.
 

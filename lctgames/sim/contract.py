@@ -36,12 +36,16 @@ from __future__ import annotations
 import importlib
 from collections.abc import Callable, Hashable
 from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lctgames.errors import LctInputError
 from lctgames.progress import ProgressCallback
+
+if TYPE_CHECKING:
+    from lctgames.events import EventLog
 
 __all__ = [
     "ChoiceSpace",
@@ -130,7 +134,10 @@ class SelectorState(Protocol):
         learner), or None for a selector that does not learn.
     """
 
-    q: np.ndarray | None
+    @property
+    def q(self) -> np.ndarray | None:
+        """Learned values (see the class notes); read only: simulators never assign it."""
+        ...
 
     def initial(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """The method each of the ``n`` agents holds before its first conflict (a
@@ -141,7 +148,7 @@ class SelectorState(Protocol):
         self,
         agents: np.ndarray,
         states: np.ndarray,
-        now,
+        now: ArrayLike,
         rng: np.random.Generator,
         opponents: np.ndarray | None = None,
     ) -> np.ndarray:
@@ -156,12 +163,12 @@ class SelectorState(Protocol):
         conflict begins in the same call is coordinating, with the method it chooses."""
         ...
 
-    def resolved(self, agents: np.ndarray, now, cost) -> None:
+    def resolved(self, agents: np.ndarray, now: ArrayLike, cost: ArrayLike) -> None:
         """The conflicts in progress of ``agents`` ended at ``now`` having spent ``cost``
         (the reported non-time resources, ``C^c`` of EI)."""
         ...
 
-    def close(self, agents: np.ndarray, now) -> None:
+    def close(self, agents: np.ndarray, now: ArrayLike) -> None:
         """The task of ``agents`` ends at ``now``: close their open EI cycles there (the
         passive interval runs to the horizon).  Thesis Algorithm 1 learns only at
         conflicts, so simulators that follow it literally never call this."""
@@ -225,7 +232,7 @@ class SimResult(Protocol):
 class ConflictResult(SimResult, Protocol):
     """A result of a domain with conflicts."""
 
-    def event_log(self):
+    def event_log(self) -> EventLog:
         """The conflicts as a validated :class:`lctgames.events.EventLog`."""
         ...
 
@@ -340,7 +347,7 @@ def simulators() -> dict[str, SimulatorInfo]:
     return dict(_REGISTRY)
 
 
-def check_trials(trials, name: str = "trials", hi: int = 100_000) -> int:
+def check_trials(trials: int, name: str = "trials", hi: int = 100_000) -> int:
     """``trials`` as an int in ``1..hi`` (numpy integers accepted, bools and floats not).
 
     Raises
@@ -354,7 +361,7 @@ def check_trials(trials, name: str = "trials", hi: int = 100_000) -> int:
     return int(trials)
 
 
-def flat_q_init(q_init, n_agents: int, n_methods: int) -> np.ndarray | None:
+def flat_q_init(q_init: ArrayLike | None, n_agents: int, n_methods: int) -> np.ndarray | None:
     """Initial Q tables given per trial, ``(trials, agents, [S,] methods)``, as the
     ``(n_agents, S, methods)`` a selector state takes (``n_agents`` counts all trials).
 

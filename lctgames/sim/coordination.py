@@ -36,6 +36,7 @@ Thesis §2.1 (the three method families), §4.2 (their use in TeamBots foraging)
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 from lctgames.errors import LctInputError
@@ -150,7 +151,7 @@ def parse_method(text: str) -> MethodSpec:
     return MethodSpec(label=f"{kind}:{rest.strip()}", kind=kind, param=value)
 
 
-def parse_methods(methods) -> tuple[MethodSpec, ...]:
+def parse_methods(methods: str | Iterable[str | MethodSpec]) -> tuple[MethodSpec, ...]:
     """Parse a comma-separated string or a sequence of names (or specs) into specs.
 
     Raises
@@ -158,6 +159,7 @@ def parse_methods(methods) -> tuple[MethodSpec, ...]:
     LctInputError
         An empty set, an invalid name, or the same method given twice.
     """
+    items: list[str | MethodSpec]
     if isinstance(methods, str):
         items = [m for m in methods.split(",") if m.strip()]
     else:

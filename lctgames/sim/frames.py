@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["AGENT_SYMBOLS", "agent_range", "draw_frame", "legend"]
 
@@ -34,7 +35,7 @@ def agent_range(n: int | None = None) -> str:
     return f"{digits} a-{AGENT_SYMBOLS[n - 1]}" if n > 11 else f"{digits} a"
 
 
-def draw_frame(grid, cells, symbols: Sequence[str] | None = None) -> str:
+def draw_frame(grid: ArrayLike, cells: ArrayLike, symbols: Sequence[str] | None = None) -> str:
     """The map's characters with the agents drawn on them, one text line per row.
 
     Parameters

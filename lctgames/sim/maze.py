@@ -132,6 +132,8 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -140,6 +142,7 @@ from lctgames.errors import LctInputError
 from lctgames.progress import ProgressCallback
 from lctgames.sim.contract import (
     ChoiceSpace,
+    Selector,
     SimulatorInfo,
     check_trials,
     flat_q_init,
@@ -165,7 +168,10 @@ from lctgames.sim.maze_world import (
     step_targets,
 )
 from lctgames.sim.selectors import as_selector, parse_selector
-from lctgames.validation import COUNT, Rule, concrete_seed, generator
+from lctgames.validation import COUNT, Rule, SeedLike, concrete_seed, generator
+
+if TYPE_CHECKING:
+    from lctgames.events import EventLog
 
 __all__ = [
     "MAPS",
@@ -328,7 +334,7 @@ class MazeResult:
             ),
         }
 
-    def event_log(self, trial_offset: int = 0):
+    def event_log(self, trial_offset: int = 0) -> EventLog:
         """The recorded conflicts as an :class:`lctgames.events.EventLog`.
 
         One row per conflict: trial (plus ``trial_offset``), robot (agent index), start
@@ -392,10 +398,10 @@ class _EventBuffer:
 
 def simulate_maze(
     config: MazeConfig,
-    selector="msl1",
+    selector: str | Selector = "msl1",
     *,
     trials: int = 1,
-    seed=None,
+    seed: SeedLike = None,
     progress: ProgressCallback | None = None,
     q_init: np.ndarray | None = None,
     record_events: bool = False,
@@ -544,16 +550,16 @@ def _begin_conflicts(a, maze, new, opp, lost, tgt_l, gtgt, t, ctx) -> None:
 
 def run_maze(
     config: MazeConfig,
-    selector,
+    selector: str | Selector,
     *,
-    trials=1,
-    seed=None,
-    progress=None,
-    q_init=None,
-    record_events=False,
-    observer=None,
-    step_fn=step_targets,
-    resolve_fn=resolve_moves,
+    trials: int = 1,
+    seed: SeedLike = None,
+    progress: ProgressCallback | None = None,
+    q_init: np.ndarray | None = None,
+    record_events: bool = False,
+    observer: Callable[[int, np.ndarray, np.ndarray], None] | None = None,
+    step_fn: Callable[..., np.ndarray] = step_targets,
+    resolve_fn: Callable[..., tuple[np.ndarray, np.ndarray, np.ndarray]] = resolve_moves,
 ) -> MazeResult:
     """:func:`simulate_maze` with the step kernels as arguments (``step_fn`` and
     ``resolve_fn``: the vectorised ones, or the per-agent references of
@@ -627,18 +633,18 @@ def _goals_cell(params: dict, seed: int) -> dict:
 
 
 def goals_sweep(
-    maze,
-    sizes,
-    selectors,
+    maze: str | Maze,
+    sizes: Iterable[int],
+    selectors: Iterable[str],
     *,
     trials: int = 40,
     steps: int = 1000,
     seed: int = 0,
     progress: ProgressCallback | None = None,
     workers: int = 0,
-    out=None,
-    **options,
-) -> dict:
+    out: str | Path | None = None,
+    **options: Any,
+) -> dict[tuple[int, str], dict]:
     """Goals reached against group size for several selectors (thesis Figures 6.4, 6.5).
 
     The cells run through the sweep path (:func:`lctgames.sweep.run_grid`): each cell's

@@ -11,14 +11,18 @@ trials: :func:`step_targets` (where each agent wants to go) and :func:`resolve_m
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import Protocol, TypeVar, cast
+from typing import TYPE_CHECKING, Protocol, TypeVar, cast
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lctgames.errors import LctInputError
 from lctgames.sim.frames import agent_range, draw_frame, legend
+
+if TYPE_CHECKING:
+    from lctgames.events import EventLog
 
 __all__ = [
     "MAPS",
@@ -142,7 +146,7 @@ class Maze:
     def n_free(self) -> int:
         return int(self.free.sum())
 
-    def to_text(self, positions=None) -> str:
+    def to_text(self, positions: ArrayLike | None = None) -> str:
         """The map as ASCII, with the agents at flat cells ``positions`` if given (agent
         ``k`` as :data:`lctgames.sim.frames.AGENT_SYMBOLS` ``[k]``; see :data:`LEGEND`)."""
         g = np.where(self.free, ".", "#").astype("<U1")
@@ -348,7 +352,9 @@ def pick_true(mask: np.ndarray, u: np.ndarray) -> np.ndarray:
     return np.where(cnt > 0, col, -1)
 
 
-def resolve_moves(gpos, gtgt, prio, occ):
+def resolve_moves(
+    gpos: np.ndarray, gtgt: np.ndarray, prio: np.ndarray, occ: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Simultaneous move resolution.
 
     Returns ``(ok, opp, lost)``: whether each agent moves, the agent that blocked it
@@ -392,7 +398,9 @@ def resolve_moves(gpos, gtgt, prio, occ):
     return ok, opp, lost
 
 
-def initial_positions(maze: Maze, B: int, N: int, rng):
+def initial_positions(
+    maze: Maze, B: int, N: int, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
     """Distinct random non-goal start cells and random goals, shape (B, N)."""
     cand = np.flatnonzero(maze.free.ravel())
     cand = cand[~np.isin(cand, maze.goals)]
@@ -402,7 +410,20 @@ def initial_positions(maze: Maze, B: int, N: int, rng):
     return pos.astype(np.int64), goal.astype(np.int64)
 
 
-def step_targets(maze, pos_l, gpos, goal, coord, kind, phase, avoid, occ, u, B, C):
+def step_targets(
+    maze: Maze,
+    pos_l: np.ndarray,
+    gpos: np.ndarray,
+    goal: np.ndarray,
+    coord: np.ndarray,
+    kind: np.ndarray,
+    phase: np.ndarray,
+    avoid: np.ndarray,
+    occ: np.ndarray,
+    u: np.ndarray,
+    B: int,
+    C: int,
+) -> np.ndarray:
     """Targets of all agents for one step (vectorized)."""
     nb = maze.nbr[pos_l]  # (A, 4), -1 = wall
     valid = nb >= 0
@@ -436,7 +457,14 @@ def step_targets(maze, pos_l, gpos, goal, coord, kind, phase, avoid, occ, u, B, 
 # Events
 
 
-def conflict_event_log(ev: dict, n_agents: int, labels, horizon, source: str, trial_offset=0):
+def conflict_event_log(
+    ev: dict[str, np.ndarray],
+    n_agents: int,
+    labels: Sequence[str],
+    horizon: ArrayLike,
+    source: str,
+    trial_offset: int = 0,
+) -> EventLog:
     """The conflicts of grid agents (the maze's and the patrol's) as an
     :class:`lctgames.events.EventLog`.
 

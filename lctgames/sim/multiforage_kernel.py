@@ -21,6 +21,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lctgames.sim.multiforage_rewards import step_rewards
 from lctgames.sim.multiforage_world import (
@@ -30,6 +31,7 @@ from lctgames.sim.multiforage_world import (
     dist_to_boxes,
     perceive,
 )
+from lctgames.sim.qlearning import QTables
 
 __all__ = ["Setup", "Events", "run_trial"]
 
@@ -53,7 +55,16 @@ class Setup:
         Starting points (padding slots far outside the field).
     """
 
-    def __init__(self, config: MultiForageConfig, codes, lam, active, obstacles, attractors, start):
+    def __init__(
+        self,
+        config: MultiForageConfig,
+        codes: np.ndarray,
+        lam: np.ndarray,
+        active: np.ndarray,
+        obstacles: np.ndarray,
+        attractors: np.ndarray,
+        start: np.ndarray,
+    ) -> None:
         cfg = self.cfg = config
         self.codes, self.lam, self.active = codes, lam, active
         self.att0, self.start = attractors, start
@@ -92,10 +103,10 @@ class Events:
         "state",
     )
 
-    def __init__(self):
-        self.parts = {k: [] for k in self.KEYS}
+    def __init__(self) -> None:
+        self.parts: dict[str, list[np.ndarray]] = {k: [] for k in self.KEYS}
 
-    def add(self, **cols):
+    def add(self, **cols: ArrayLike) -> None:
         for k in self.KEYS:
             self.parts[k].append(np.asarray(cols[k]))
 
@@ -352,7 +363,18 @@ def _gripper(su: Setup, w: _World, act, carry_col, near_r, near_b):
     return delivered, dropped, picked
 
 
-def run_trial(su: Setup, learner, rng, *, learn, epsilon, events, trial, phase, visits=None):
+def run_trial(
+    su: Setup,
+    learner: QTables,
+    rng: np.random.Generator,
+    *,
+    learn: bool,
+    epsilon: float,
+    events: Events | None,
+    trial: int,
+    phase: int,
+    visits: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """One trial of every team.
 
     Parameters

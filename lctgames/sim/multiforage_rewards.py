@@ -34,6 +34,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lctgames.errors import LctInputError
 from lctgames.validation import check_nonnegative
@@ -83,7 +84,7 @@ class RewardSpec:
         return self.base + ("+" + ei if ei else "")
 
 
-def parse_reward(text) -> RewardSpec:
+def parse_reward(text: str | RewardSpec) -> RewardSpec:
     """Parse ``local``, ``global``, ``shaped``, ``ei[:L]`` or ``BASE+ei[:L]``.
 
     Raises
@@ -125,12 +126,12 @@ def parse_reward(text) -> RewardSpec:
     return RewardSpec(base, weight)
 
 
-def r_local(delivered) -> np.ndarray:
+def r_local(delivered: ArrayLike) -> np.ndarray:
     """``R_local``: +1 where the robot delivered an attractor this step, else -1."""
     return np.where(np.asarray(delivered, dtype=bool), 1.0, -1.0)
 
 
-def r_global(delivered, active=None) -> np.ndarray:
+def r_global(delivered: ArrayLike, active: ArrayLike | None = None) -> np.ndarray:
     """``R_global``: +1 to every robot of a team where any team member delivered, else -1.
 
     Parameters
@@ -147,7 +148,7 @@ def r_global(delivered, active=None) -> np.ndarray:
     return np.where(np.broadcast_to(anyone, d.shape), 1.0, -1.0)
 
 
-def r_event(delivered, picked, dropped) -> np.ndarray:
+def r_event(delivered: ArrayLike, picked: ArrayLike, dropped: ArrayLike) -> np.ndarray:
     """``R_event``: +1 delivered, +1 picked up, -3 dropped outside its bin, else -1."""
     d = np.asarray(delivered, dtype=bool)
     p = np.asarray(picked, dtype=bool)
@@ -155,7 +156,9 @@ def r_event(delivered, picked, dropped) -> np.ndarray:
     return np.where(d | p, 1.0, np.where(x, -3.0, -1.0))
 
 
-def r_progress(carrying, dist_before, dist_after, tol: float = 1e-9) -> np.ndarray:
+def r_progress(
+    carrying: ArrayLike, dist_before: ArrayLike, dist_after: ArrayLike, tol: float = 1e-9
+) -> np.ndarray:
     """``R_progress``: +0.5 carrying and moving towards the bin, -0.5 away, else 0.
 
     Parameters
@@ -172,23 +175,30 @@ def r_progress(carrying, dist_before, dist_after, tol: float = 1e-9) -> np.ndarr
     return np.where(c & (delta < -tol), 0.5, np.where(c & (delta > tol), -0.5, 0.0))
 
 
-def r_shaped(delivered, picked, dropped, carrying, dist_before, dist_after) -> np.ndarray:
+def r_shaped(
+    delivered: ArrayLike,
+    picked: ArrayLike,
+    dropped: ArrayLike,
+    carrying: ArrayLike,
+    dist_before: ArrayLike,
+    dist_after: ArrayLike,
+) -> np.ndarray:
     """``R_shaped = R_event + R_progress`` (Balch 1999 §4; ``R_intruder`` unused)."""
     return r_event(delivered, picked, dropped) + r_progress(carrying, dist_before, dist_after)
 
 
 def step_rewards(
-    codes,
-    ei_weight,
+    codes: ArrayLike,
+    ei_weight: ArrayLike,
     *,
-    delivered,
-    picked,
-    dropped,
-    carrying,
-    dist_before,
-    dist_after,
-    closed_ei,
-    active=None,
+    delivered: ArrayLike,
+    picked: ArrayLike,
+    dropped: ArrayLike,
+    carrying: ArrayLike,
+    dist_before: ArrayLike,
+    dist_after: ArrayLike,
+    closed_ei: ArrayLike,
+    active: ArrayLike | None = None,
 ) -> np.ndarray:
     """The reward of every robot of every team for one step, each team its own reward.
 
@@ -212,16 +222,16 @@ def step_rewards(
     -------
     ndarray, shape (teams, robots)
     """
-    codes = np.asarray(codes, dtype=np.int64)[:, None]
+    code = np.asarray(codes, dtype=np.int64)[:, None]
     lam = np.asarray(ei_weight, dtype=float)[:, None]
     base = np.where(
-        codes == 0,
+        code == 0,
         r_local(delivered),
         np.where(
-            codes == 1,
+            code == 1,
             r_global(delivered, active),
             np.where(
-                codes == 2,
+                code == 2,
                 r_shaped(delivered, picked, dropped, carrying, dist_before, dist_after),
                 0.0,
             ),

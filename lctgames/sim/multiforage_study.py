@@ -24,7 +24,7 @@ perform worse?
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 from scipy import stats
@@ -94,7 +94,7 @@ def cell_stats(pooled: dict, confidence: float = 0.95) -> list[dict]:
 
 
 def diversity_performance(
-    pooled: dict, rewards=SEED_REWARDS, diversity: str = "hierarchic_entropy"
+    pooled: dict, rewards: Sequence[str] = SEED_REWARDS, diversity: str = "hierarchic_entropy"
 ) -> dict:
     """Spearman rank correlation of diversity and performance (Balch 1999 §6).
 

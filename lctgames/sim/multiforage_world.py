@@ -268,15 +268,15 @@ class Environment:
         return self.obstacles.shape[0]
 
 
-def dist_to_boxes(x, y, boxes) -> np.ndarray:
+def dist_to_boxes(x: ArrayLike, y: ArrayLike, boxes: np.ndarray) -> np.ndarray:
     """Distance from points to axis-aligned boxes ``[x0, y0, x1, y1]`` (0 inside).
 
     ``x``, ``y`` of any shape ``S``; returns shape ``S + (n_boxes,)``.
     """
-    x = np.asarray(x, dtype=float)[..., None]
-    y = np.asarray(y, dtype=float)[..., None]
-    ddx = np.maximum(np.maximum(boxes[:, 0] - x, x - boxes[:, 2]), 0.0)
-    ddy = np.maximum(np.maximum(boxes[:, 1] - y, y - boxes[:, 3]), 0.0)
+    px = np.asarray(x, dtype=float)[..., None]
+    py = np.asarray(y, dtype=float)[..., None]
+    ddx = np.maximum(np.maximum(boxes[:, 0] - px, px - boxes[:, 2]), 0.0)
+    ddy = np.maximum(np.maximum(boxes[:, 1] - py, py - boxes[:, 3]), 0.0)
     return np.hypot(ddx, ddy)
 
 
@@ -312,7 +312,11 @@ def _free_points(rng, n, cfg, obstacles, margin, clear_obstacle, clear_bins, min
 
 
 def make_environments(
-    config: MultiForageConfig, n: int, *, max_robots: int = 8, seed=None
+    config: MultiForageConfig,
+    n: int,
+    *,
+    max_robots: int = 8,
+    seed: int | Sequence[int] | np.random.SeedSequence | None = None,
 ) -> Environment:
     """``n`` random environments (Balch 1999 §5: "five randomly generated environments").
 

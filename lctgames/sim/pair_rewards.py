@@ -81,9 +81,11 @@ Thesis Algorithm 1 (the cycles and their EI).
 
 from __future__ import annotations
 
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lctgames.errors import LctInputError
 from lctgames.team import Baseline
@@ -141,13 +143,15 @@ class TeamReward:
         it), None for the team kind."""
         return self.baseline if isinstance(self.baseline, Baseline) else None
 
-    def weights(self, labels, key=None) -> np.ndarray | None:
+    def weights(
+        self, labels: Sequence[str], key: Callable[[str], Hashable] | None = None
+    ) -> np.ndarray | None:
         """The baseline's weights over ``labels`` (None: the population baseline, or no
         baseline).  A default method is matched with ``key`` (the domain's method key)."""
         b = self._aligned_baseline()
         if b is None or not b.static:
             return None
-        if b.kind == "default" and key is not None:
+        if b.kind == "default" and b.method is not None and key is not None:
             want = key(b.method)
             for i, lab in enumerate(labels):
                 if key(lab) == want:
@@ -175,7 +179,14 @@ class PairRewards:
         the population baseline or the team reward.
     """
 
-    def __init__(self, spec: TeamReward, n_agents: int, n_cells: int, n_methods: int, weights):
+    def __init__(
+        self,
+        spec: TeamReward,
+        n_agents: int,
+        n_cells: int,
+        n_methods: int,
+        weights: ArrayLike | None,
+    ) -> None:
         self.spec = spec
         self.aligned = spec.kind == "aligned"
         self.oracle = spec.partner == "oracle"
@@ -207,7 +218,13 @@ class PairRewards:
 
     # -- conflicts begin and end ----------------------------------------------------
 
-    def begin(self, agents, cells, choice, opponents) -> None:
+    def begin(
+        self,
+        agents: np.ndarray,
+        cells: np.ndarray,
+        choice: np.ndarray,
+        opponents: ArrayLike | None,
+    ) -> None:
         """Conflicts of ``agents`` (tracked in ``cells``) begin with methods ``choice``
         against ``opponents`` (flat indices, -1 none; None: no opponents known)."""
         self.cyc[cells] = self.n_conf[agents]
@@ -227,7 +244,7 @@ class PairRewards:
         self.pcyc[cells] = np.where(has & (self.n_conf[j] > 0), self.n_conf[j] - 1, -1)
         self.pm[cells] = np.where(has & self.in_conf[j], self.cur[j], self.M)
 
-    def check(self, agents, opponents) -> None:
+    def check(self, agents: np.ndarray, opponents: ArrayLike | None) -> None:
         """Refuse opponents that are not flat agent indices (-1: none) or the agent itself
         (a simulator error: raised before any bookkeeping changes).
 
@@ -245,17 +262,24 @@ class PairRewards:
         if np.any(opp == agents):
             raise ValueError("an agent cannot be its own opponent")
 
-    def end(self, agents) -> None:
+    def end(self, agents: np.ndarray) -> None:
         """The conflicts of ``agents`` were resolved."""
         self.in_conf[agents] = False
 
-    def opponent_methods(self, cells) -> np.ndarray:
+    def opponent_methods(self, cells: np.ndarray) -> np.ndarray:
         """The announced opponent method of the cycles tracked in ``cells`` (``M``: none)."""
         return self.pm[cells]
 
     # -- cycles close ---------------------------------------------------------------
 
-    def closed(self, cells, agents, rows, acts, ei):
+    def closed(
+        self,
+        cells: np.ndarray,
+        agents: np.ndarray,
+        rows: np.ndarray,
+        acts: np.ndarray,
+        ei: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Cycles tracked in ``cells`` closed with EI ``ei``; their Q ``rows`` and
         actions ``acts``.  Returns ``(rows, acts, rewards)`` of the updates to apply now,
         in order (per agent, oldest cycle first); updates waiting for a partner's EI are
@@ -279,7 +303,7 @@ class PairRewards:
         rec = {k: np.concatenate([self.pending[k], new[k]]) for k in _REC}
         return self._settle(rec, final=False)
 
-    def flush(self, agents) -> tuple:
+    def flush(self, agents: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Apply the waiting updates of ``agents`` now (end of task), with the estimate
         where the partner's EI is still unknown."""
         mine = np.isin(self.pending["agent"], agents)

@@ -19,10 +19,14 @@ independent.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import Any
+
 import numpy as np
 
 from lctgames.errors import LctInputError
-from lctgames.sim.patrol import FIGURE_STATES, PatrolConfig, simulate_patrol
+from lctgames.progress import ProgressCallback
+from lctgames.sim.patrol import FIGURE_STATES, PatrolConfig, PatrolResult, simulate_patrol
 from lctgames.sim.patrol_world import PatrolMap
 from lctgames.sweep.keys import run_seed
 
@@ -39,7 +43,9 @@ __all__ = [
 MULTIPLIERS = (1.0, 10.0, 100.0, 1000.0)
 
 
-def state_visits(result, orientation: int, limit: int = 100, agent: int = 0) -> dict:
+def state_visits(
+    result: PatrolResult, orientation: int, limit: int = 100, agent: int = 0
+) -> dict[str, np.ndarray]:
     """The first ``limit`` learning steps of ``agent`` from the watched cell entered with
     ``orientation``, per trial (run the simulation with ``watch=cell``).
 
@@ -110,15 +116,15 @@ def mean_band(
 
 def multiplier_study(
     pmap: str | PatrolMap = "B",
-    multipliers=MULTIPLIERS,
+    multipliers: Iterable[float] = MULTIPLIERS,
     *,
     trials: int = 20,
     episodes: int = 8,
     max_episode_steps: int | None = 4000,
     limit: int = 100,
     seed: int = 0,
-    progress=None,
-    **config,
+    progress: ProgressCallback | None = None,
+    **config: Any,
 ) -> dict:
     """One agent on ``pmap`` under each multiplier; the figure's T-junction watched.
 
@@ -160,19 +166,19 @@ def multiplier_study(
 
 
 def gamma_study(
-    pmap: str = "A",
-    gammas=(0.1, 0.3, 0.5, 0.7, 0.9),
+    pmap: str | PatrolMap = "A",
+    gammas: Iterable[float] = (0.1, 0.3, 0.5, 0.7, 0.9),
     *,
     trials: int = 20,
     episodes: int = 1,
     multiplier: float = 100.0,
     max_episode_steps: int | None = None,
     seed: int = 0,
-    progress=None,
+    progress: ProgressCallback | None = None,
 ) -> dict:
     """Steps per episode of one agent against γ: ``{gamma: episode_steps (trials,
     episodes)}`` (with ``"complete"`` per γ under ``(gamma, "complete")``)."""
-    out = {}
+    out: dict[float | tuple[float, str], np.ndarray] = {}
     gs = list(gammas)
     for i, g in enumerate(gs):
         cfg = PatrolConfig(
@@ -187,19 +193,19 @@ def gamma_study(
 
 
 def sharing_study(
-    pmap: str = "A",
+    pmap: str | PatrolMap = "A",
     n_agents: int = 4,
     *,
     trials: int = 10,
     episodes: int = 10,
     selector: str = "ei",
     seed: int = 0,
-    progress=None,
-    **config,
-) -> dict:
+    progress: ProgressCallback | None = None,
+    **config: Any,
+) -> dict[bool, PatrolResult]:
     """A team with shared and with private explored sets: ``{True: result, False:
     result}`` (same seeds, so the two differ only in the sharing)."""
-    out = {}
+    out: dict[bool, PatrolResult] = {}
     for i, share in enumerate((True, False)):
         cfg = PatrolConfig(pmap, n_agents, episodes, share=share, **config)
         out[share] = simulate_patrol(cfg, selector, trials=trials, seed=[seed, 0])

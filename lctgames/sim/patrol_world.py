@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 from importlib import resources
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lctgames.errors import LctInputError
 from lctgames.sim.frames import AGENT_SYMBOLS, agent_range, draw_frame, legend
@@ -317,11 +318,11 @@ def load_patrol_map(name_or_text: str) -> PatrolMap:
 
 def render_frame(
     pmap: PatrolMap,
-    positions,
-    dots_left=None,
+    positions: ArrayLike,
+    dots_left: ArrayLike | None = None,
     *,
-    busy=None,
-    homing=None,
+    busy: np.ndarray | None = None,
+    homing: np.ndarray | None = None,
 ) -> str:
     """One ASCII frame: the map, the dots still to eat and the agents.
 
@@ -346,16 +347,16 @@ def render_frame(
     ch = np.where(left & (pmap.dot_value == 1), _DOT, ch)
     ch = np.where(left & (pmap.dot_value == -1), _VAR, ch)
     g.ravel()[free] = ch
-    positions = np.asarray(positions, dtype=np.int64)
+    at = np.asarray(positions, dtype=np.int64)
     symbols = []
-    for k in range(positions.size):
+    for k in range(at.size):
         s = AGENT_SYMBOLS[k % len(AGENT_SYMBOLS)]
         if busy is not None and busy[k]:
             s = "*"
         elif homing is not None and homing[k]:
             s = "+"
         symbols.append(s)
-    return draw_frame(g, free[positions], symbols)
+    return draw_frame(g, free[at], symbols)
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,7 @@ Balch, "Reward and diversity in multirobot foraging" (Balch 1999) §5 (policy ch
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lctgames.errors import LctInputError
 from lctgames.learners import epsilon_greedy, init_q
@@ -49,7 +50,17 @@ class QTables:
         A view of the tables (updated in place).
     """
 
-    def __init__(self, n_agents, n_states, n_actions, *, alpha, gamma, rng, q=None):
+    def __init__(
+        self,
+        n_agents: int,
+        n_states: int,
+        n_actions: int,
+        *,
+        alpha: float,
+        gamma: float,
+        rng: np.random.Generator,
+        q: ArrayLike | None = None,
+    ) -> None:
         self.n_agents, self.n_states, self.n_actions = int(n_agents), int(n_states), int(n_actions)
         if min(self.n_agents, self.n_states, self.n_actions) < 1:
             raise LctInputError("Q tables need at least one agent, state and action")
@@ -58,12 +69,12 @@ class QTables:
         if q is None:
             self._Qf = init_q(self.n_agents * self.n_states, self.n_actions, rng)
         else:
-            q = np.array(q, dtype=float)
-            if q.shape != shape:
-                raise LctInputError(f"initial Q must have shape {shape}, got {q.shape}")
-            if not np.all(np.isfinite(q)):
+            q0 = np.array(q, dtype=float)
+            if q0.shape != shape:
+                raise LctInputError(f"initial Q must have shape {shape}, got {q0.shape}")
+            if not np.all(np.isfinite(q0)):
                 raise LctInputError("initial Q must be finite")
-            self._Qf = q.reshape(-1, self.n_actions)
+            self._Qf = q0.reshape(-1, self.n_actions)
 
     @property
     def Q(self) -> np.ndarray:
@@ -73,12 +84,21 @@ class QTables:
         """Greedy action of every agent in every state, shape (n_agents, n_states)."""
         return np.argmax(self.Q, axis=2)
 
-    def choose(self, agents, states, epsilon: float, rng) -> np.ndarray:
+    def choose(
+        self, agents: ArrayLike, states: ArrayLike, epsilon: float, rng: np.random.Generator
+    ) -> np.ndarray:
         """Epsilon-greedy action of each agent in its state."""
         rows = np.asarray(agents) * self.n_states + np.asarray(states)
         return epsilon_greedy(self._Qf[rows], epsilon, rng)
 
-    def update(self, agents, states, actions, rewards, next_states) -> np.ndarray:
+    def update(
+        self,
+        agents: ArrayLike,
+        states: ArrayLike,
+        actions: np.ndarray,
+        rewards: np.ndarray,
+        next_states: ArrayLike,
+    ) -> np.ndarray:
         """One Q-learning step of each agent (each at most once).
 
         Returns

@@ -53,12 +53,14 @@ estimated off-line against local density).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lctgames.errors import LctInputError
-from lctgames.sim.contract import ChoiceSpace, SimulatorInfo, get_simulator
+from lctgames.sim.contract import ChoiceSpace, Selector, SelectorState, SimulatorInfo, get_simulator
 from lctgames.sim.ei_learner import VARIANTS, EILearner, check_learner_params
 from lctgames.sim.pair_rewards import TeamReward
 from lctgames.team import Baseline
@@ -106,12 +108,12 @@ def _no_q(selector, q_init) -> None:
 class _Stateless:
     """Shared no-ops of the selector states that neither learn nor track cycles."""
 
-    q = None
+    q: np.ndarray | None = None
 
-    def resolved(self, agents, now, cost) -> None:
+    def resolved(self, agents: np.ndarray, now: ArrayLike, cost: ArrayLike) -> None:
         pass
 
-    def close(self, agents, now) -> None:
+    def close(self, agents: np.ndarray, now: ArrayLike) -> None:
         pass
 
 
@@ -126,19 +128,33 @@ class FixedSelector:
     def label(self) -> str:
         return self.method
 
-    def make_state(self, space: ChoiceSpace, n_agents: int, rng, *, q_init=None):
+    def make_state(
+        self,
+        space: ChoiceSpace,
+        n_agents: int,
+        rng: np.random.Generator,
+        *,
+        q_init: np.ndarray | None = None,
+    ) -> SelectorState:
         _no_q(self, q_init)
         return _FixedState(space.index(self.method))
 
 
 class _FixedState(_Stateless):
-    def __init__(self, index: int):
+    def __init__(self, index: int) -> None:
         self.index = index
 
-    def conflict(self, agents, states, now, rng, opponents=None):
+    def conflict(
+        self,
+        agents: np.ndarray,
+        states: np.ndarray,
+        now: ArrayLike,
+        rng: np.random.Generator,
+        opponents: np.ndarray | None = None,
+    ) -> np.ndarray:
         return np.full(len(agents), self.index, dtype=np.int64)
 
-    def initial(self, n, rng):
+    def initial(self, n: int, rng: np.random.Generator) -> np.ndarray:
         return np.full(n, self.index, dtype=np.int64)
 
 
@@ -149,19 +165,33 @@ class RandomSelector:
     label: str = "rnd"
     learns = False
 
-    def make_state(self, space: ChoiceSpace, n_agents: int, rng, *, q_init=None):
+    def make_state(
+        self,
+        space: ChoiceSpace,
+        n_agents: int,
+        rng: np.random.Generator,
+        *,
+        q_init: np.ndarray | None = None,
+    ) -> SelectorState:
         _no_q(self, q_init)
         return _RandomState(space.n_methods)
 
 
 class _RandomState(_Stateless):
-    def __init__(self, m: int):
+    def __init__(self, m: int) -> None:
         self.m = m
 
-    def conflict(self, agents, states, now, rng, opponents=None):
+    def conflict(
+        self,
+        agents: np.ndarray,
+        states: np.ndarray,
+        now: ArrayLike,
+        rng: np.random.Generator,
+        opponents: np.ndarray | None = None,
+    ) -> np.ndarray:
         return rng.integers(0, self.m, size=len(agents))
 
-    def initial(self, n, rng):
+    def initial(self, n: int, rng: np.random.Generator) -> np.ndarray:
         return rng.integers(0, self.m, size=n)
 
 
@@ -228,7 +258,14 @@ class EISelector:
             opts.append(f"{self.weight:g}")
         return head + (":" + ",".join(opts) if opts else "") + tail
 
-    def make_state(self, space: ChoiceSpace, n_agents: int, rng, *, q_init=None) -> EILearner:
+    def make_state(
+        self,
+        space: ChoiceSpace,
+        n_agents: int,
+        rng: np.random.Generator,
+        *,
+        q_init: np.ndarray | None = None,
+    ) -> EILearner:
         return EILearner(
             self.variant,
             n_agents,
@@ -262,7 +299,14 @@ class PolicySelector:
     def label(self) -> str:
         return "policy:" + ";".join(self.methods)
 
-    def make_state(self, space: ChoiceSpace, n_agents: int, rng, *, q_init=None):
+    def make_state(
+        self,
+        space: ChoiceSpace,
+        n_agents: int,
+        rng: np.random.Generator,
+        *,
+        q_init: np.ndarray | None = None,
+    ) -> SelectorState:
         _no_q(self, q_init)
         if len(self.methods) != space.n_states:
             raise LctInputError(
@@ -272,13 +316,20 @@ class PolicySelector:
 
 
 class _PolicyState(_Stateless):
-    def __init__(self, table: np.ndarray):
+    def __init__(self, table: np.ndarray) -> None:
         self.table = table
 
-    def conflict(self, agents, states, now, rng, opponents=None):
+    def conflict(
+        self,
+        agents: np.ndarray,
+        states: np.ndarray,
+        now: ArrayLike,
+        rng: np.random.Generator,
+        opponents: np.ndarray | None = None,
+    ) -> np.ndarray:
         return self.table[np.asarray(states, dtype=np.int64)]
 
-    def initial(self, n, rng):
+    def initial(self, n: int, rng: np.random.Generator) -> np.ndarray:
         return np.full(n, self.table[0], dtype=np.int64)
 
 
@@ -352,7 +403,14 @@ class AcimSelector:
         """The same selector with its off-line table."""
         return replace(self, table=table)
 
-    def make_state(self, space: ChoiceSpace, n_agents: int, rng, *, q_init=None):
+    def make_state(
+        self,
+        space: ChoiceSpace,
+        n_agents: int,
+        rng: np.random.Generator,
+        *,
+        q_init: np.ndarray | None = None,
+    ) -> SelectorState:
         _no_q(self, q_init)
         if self.table is None:
             raise LctInputError(
@@ -368,14 +426,21 @@ class AcimSelector:
 
 
 class _AcimState(_Stateless):
-    def __init__(self, best: np.ndarray):
+    def __init__(self, best: np.ndarray) -> None:
         self.best = best
 
-    def conflict(self, agents, states, now, rng, opponents=None):
+    def conflict(
+        self,
+        agents: np.ndarray,
+        states: np.ndarray,
+        now: ArrayLike,
+        rng: np.random.Generator,
+        opponents: np.ndarray | None = None,
+    ) -> np.ndarray:
         b = np.minimum(np.asarray(states, dtype=np.int64), len(self.best) - 1)
         return self.best[b]
 
-    def initial(self, n, rng):
+    def initial(self, n: int, rng: np.random.Generator) -> np.ndarray:
         return np.full(n, self.best[0], dtype=np.int64)
 
 
@@ -394,14 +459,14 @@ def parse_selector(
     text: str,
     simulator: str | SimulatorInfo,
     *,
-    methods=None,
+    methods: Sequence[str] | None = None,
     table: AcimTable | None = None,
     beta: float | None = None,
     rho: float | None = None,
     gamma: float | None = None,
     weight: float | None = None,
-    baseline=None,
-):
+    baseline: str | Baseline | None = None,
+) -> Selector:
     """Parse a selector name for ``simulator`` (see the module notes for the names).
 
     Parameters
@@ -441,7 +506,7 @@ def parse_selector(
     head, sep, rest = s.partition(":")
     rest = rest.strip()
 
-    def refuse(why: str):
+    def refuse(why: str) -> LctInputError:
         return LctInputError(
             f"{why}; selectors of {info.name}: {_syntax(info)}"
             + (f" (methods: {', '.join(methods)})" if methods is not None else "")
@@ -559,7 +624,9 @@ def _method(info: SimulatorInfo, name: str, methods, refuse, bare: bool = False)
     return name
 
 
-def as_selector(selector, simulator: str | SimulatorInfo, methods=None):
+def as_selector(
+    selector: str | Selector, simulator: str | SimulatorInfo, methods: Sequence[str] | None = None
+) -> Selector:
     """A selector object from a name (:func:`parse_selector`) or an object passed through.
 
     Raises
