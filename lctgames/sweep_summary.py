@@ -414,7 +414,7 @@ def _cells(records: list, by, axes: tuple, source: str):
 
 
 def summarize_sweep(
-    records,
+    records: str | os.PathLike[str] | Iterable[dict],
     *,
     fields: str | Iterable[str] | None = None,
     by: str | Iterable[str] | None = None,
