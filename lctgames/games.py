@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -61,7 +61,7 @@ def _labels(values: Any, n: int, name: str) -> tuple[str, ...]:
     return labels
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, init=False)
 class MatrixGame:
     """A bimatrix game with labelled strategies.
 
@@ -99,36 +99,49 @@ class MatrixGame:
     lctgames.errors.LctInputError: A must be finite, got nan at A[0, 1]
     """
 
+    # The fields hold the validated values (read-only float matrices, label tuples);
+    # __init__ takes what the parameters above allow, so it is written out.
     A: np.ndarray
-    B: np.ndarray | None = None
-    methods: tuple[str, ...] | None = None
-    col_methods: tuple[str, ...] | None = None
-    name: str = ""
-    meta: dict = field(default_factory=dict)
+    B: np.ndarray
+    methods: tuple[str, ...]
+    col_methods: tuple[str, ...]
+    name: str
+    meta: dict
 
-    def __post_init__(self) -> None:
-        named = f"{self.name}: " if self.name else ""  # which game, when it has a name
-        A = _as_matrix(self.A, f"{named}A")
-        if self.B is None:
-            if A.shape[0] != A.shape[1]:
-                raise LctInputError(f"a symmetric game needs a square A, got shape {A.shape}")
-            B = A.T
+    def __init__(
+        self,
+        A: ArrayLike,
+        B: ArrayLike | None = None,
+        methods: Sequence[str] | None = None,
+        col_methods: Sequence[str] | None = None,
+        name: str = "",
+        meta: dict | None = None,
+    ) -> None:
+        named = f"{name}: " if name else ""  # which game, when it has a name
+        Am = _as_matrix(A, f"{named}A")
+        if B is None:
+            if Am.shape[0] != Am.shape[1]:
+                raise LctInputError(f"a symmetric game needs a square A, got shape {Am.shape}")
+            Bm = Am.T
         else:
-            B = _as_matrix(self.B, f"{named}B")
-            if B.shape != A.shape:
+            Bm = _as_matrix(B, f"{named}B")
+            if Bm.shape != Am.shape:
                 raise LctInputError(
-                    f"A and B must have the same shape, got {A.shape} and {B.shape}"
+                    f"A and B must have the same shape, got {Am.shape} and {Bm.shape}"
                 )
-        m, n = A.shape
-        rows = _labels(self.methods, m, "methods")
-        if self.col_methods is None:
+        m, n = Am.shape
+        rows = _labels(methods, m, "methods")
+        if col_methods is None:
             cols = rows if m == n else _labels(None, n, "col_methods")
         else:
-            cols = _labels(self.col_methods, n, "col_methods")
-        object.__setattr__(self, "A", A)
-        object.__setattr__(self, "B", B)
-        object.__setattr__(self, "methods", rows)
-        object.__setattr__(self, "col_methods", cols)
+            cols = _labels(col_methods, n, "col_methods")
+        set_ = object.__setattr__  # frozen
+        set_(self, "A", Am)
+        set_(self, "B", Bm)
+        set_(self, "methods", rows)
+        set_(self, "col_methods", cols)
+        set_(self, "name", name)
+        set_(self, "meta", {} if meta is None else meta)
 
     @classmethod
     def symmetric(
@@ -158,25 +171,25 @@ class MatrixGame:
 
     def payoffs(self, p: ArrayLike, q: ArrayLike) -> tuple[float, float]:
         """Expected payoffs ``(p A q, p B q)`` of the mixed profile ``(p, q)``."""
-        p = np.asarray(p, dtype=float)
-        q = np.asarray(q, dtype=float)
-        return float(p @ self.A @ q), float(p @ self.B @ q)
+        x = np.asarray(p, dtype=float)
+        y = np.asarray(q, dtype=float)
+        return float(x @ self.A @ y), float(x @ self.B @ y)
 
     def permuted(self, order: Sequence[int]) -> MatrixGame:
         """The same game with strategies (of both players, for a square game) reordered.
 
         ``order[k]`` is the old index of the new k-th strategy.
         """
-        order = np.asarray(order, dtype=int)
-        if sorted(order.tolist()) != list(range(self.A.shape[0])):
+        idx = np.asarray(order, dtype=int)
+        if sorted(idx.tolist()) != list(range(self.A.shape[0])):
             raise LctInputError(f"order must be a permutation of 0..{self.A.shape[0] - 1}")
         if self.A.shape[0] != self.A.shape[1]:
             raise LctInputError("permuted() reorders both players and needs a square game")
         return MatrixGame(
-            self.A[np.ix_(order, order)],
-            self.B[np.ix_(order, order)],
-            [self.methods[i] for i in order],
-            [self.col_methods[i] for i in order],
+            self.A[np.ix_(idx, idx)],
+            self.B[np.ix_(idx, idx)],
+            [self.methods[i] for i in idx],
+            [self.col_methods[i] for i in idx],
             self.name,
             dict(self.meta),
         )
