@@ -31,8 +31,10 @@ from __future__ import annotations
 
 import math
 import tempfile
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, fields
 from pathlib import Path
+from typing import TYPE_CHECKING, Protocol, cast
 
 import numpy as np
 
@@ -47,6 +49,11 @@ from lctgames.validation import (
     check_nonnegative,
     check_unit,
 )
+
+if TYPE_CHECKING:  # imported lazily (only a map run needs them)
+    from lctgames.equilibria import EquilibriumSet
+    from lctgames.games import MatrixGame
+    from lctgames.sweep import SweepResult
 
 __all__ = [
     "MAP_TASK",
@@ -90,7 +97,7 @@ ALIASES = {
 _INTEGER = ("agents", "rounds")
 _DEFAULT_POINTS = 5
 _MAX_POINTS = 10_000
-_LEARNER_FIELDS = tuple(sorted({f for cls in LEARNERS.values() for f in cls.__dataclass_fields__}))
+_LEARNER_FIELDS = tuple(sorted({f.name for cls in LEARNERS.values() for f in fields(cls)}))
 
 
 # ---------------------------------------------------------------------------
@@ -382,18 +389,27 @@ def _map_estimate(params: dict):
     return budget.total([run, prediction_estimate(learner, m)], "one map point")
 
 
-def _game_spec(name, value):
+class _Described(Protocol):
+    """A :class:`~lctgames.sweep.Param` rule function with the words it is listed by."""
+
+    what: str
+
+    def __call__(self, name: str, value: object) -> None: ...
+
+
+def _game_spec(name: str, value: object) -> None:
     if not isinstance(value, str | dict):
         raise LctInputError(f"{name} must be a JSON game file or a game table, got {value!r:.60}")
 
 
-def _rounds_spec(name, value):
+def _rounds_spec(name: str, value: object) -> None:
     if value != "auto":
         COUNT.check(name, value)
 
 
-_game_spec.what = "a JSON game file or a game table"
-_rounds_spec.what = "an integer >= 1 or 'auto'"
+# A function takes attributes at run time; the casts only let mypy see the protocol.
+cast(_Described, _game_spec).what = "a JSON game file or a game table"
+cast(_Described, _rounds_spec).what = "an integer >= 1 or 'auto'"
 _CHOICE = one_of("epsilon", "boltzmann")
 _CONVERGENCE_MAP_PARAMS = {
     "game": Param(None, _game_spec),
@@ -481,15 +497,15 @@ class ConvergenceMap:
         What this session ran (``skipped``: points already recorded).
     """
 
-    game: object
+    game: MatrixGame
     learner: str
-    axes: tuple
+    axes: tuple[Axis, ...]
     fixed: dict
-    equilibria: object
-    points: tuple
+    equilibria: EquilibriumSet
+    points: tuple[MapPoint, ...]
     seed: int
     out: Path | None
-    sweep: object = None
+    sweep: SweepResult | None = None
 
     @property
     def methods(self) -> tuple:
@@ -531,8 +547,9 @@ class ConvergenceMap:
             lo, hi = p.landing_ci
             pred = "none"
             if p.predicted is not None:
-                plo, phi = p.predicted_ci
-                pred = _mix_pm(p.predicted, (phi - plo) / 2, j, two)
+                pci = p.predicted_ci  # None: a prediction without an interval
+                half = np.zeros_like(p.predicted) if pci is None else (pci[1] - pci[0]) / 2
+                pred = _mix_pm(p.predicted, half, j, two)
             k = r["nearest_equilibrium"]
             ne = "-"
             if k is not None:
@@ -766,7 +783,7 @@ def _prediction_label(cmap: ConvergenceMap) -> str:
         "perturbed-best-response": "perturbed best-response equilibrium (exact)",
         "replicator-rest-point": "replicator rest point (exact)",
     }
-    text = " / ".join(kind.get(m, str(m)) for m in sorted(methods - {None}))
+    text = " / ".join(kind.get(m, str(m)) for m in sorted(m for m in methods if m is not None))
     return f"predicted rest point: {text}" if text else "predicted rest point"
 
 

@@ -55,6 +55,11 @@ from lctgames.errors import LctInputError
 
 #: A file or folder path as callers give it.
 PathArg = str | os.PathLike[str]
+#: A planned output file: ``(path, suffixes)`` or ``(path, suffixes, staged)`` (see
+#: :func:`plan_outputs`; a None path was not asked for).
+FileSpec = (
+    tuple[PathArg | None, Iterable[str] | None] | tuple[PathArg | None, Iterable[str] | None, bool]
+)
 
 __all__ = [
     "OutputPlan",
@@ -152,7 +157,11 @@ class OutputPlan:
     :meth:`activate`, :meth:`commit` and :meth:`abort` yourself.
     """
 
-    def __init__(self, command: str = "lctgames", inputs: Mapping | None = None):
+    def __init__(
+        self,
+        command: str = "lctgames",
+        inputs: Mapping[str, PathArg | list[PathArg] | tuple[PathArg, ...] | None] | None = None,
+    ) -> None:
         self.command = command
         self._inputs: list[tuple[str, Path]] = []
         self._files: dict[Path, _File] = {}
@@ -495,9 +504,9 @@ def _unlink(path: Path) -> None:
 def plan_outputs(
     command: str,
     *,
-    inputs: Mapping | None = None,
-    files: Mapping | None = None,
-    folders: Mapping | None = None,
+    inputs: Mapping[str, PathArg | list[PathArg] | tuple[PathArg, ...] | None] | None = None,
+    files: Mapping[str, FileSpec] | None = None,
+    folders: Mapping[str, PathArg | None] | None = None,
 ) -> OutputPlan:
     """Check every output of a command and activate its plan (see :class:`OutputPlan`).
 

@@ -4,10 +4,16 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from lctgames.cli.common import EVENT_SUFFIXES, GameInput, add_game_options, load_game_input
 from lctgames.errors import LctInputError
 from lctgames.outputs import GAME_SUFFIXES, plan_outputs
+
+if TYPE_CHECKING:
+    from lctgames.ei import CellStats
+    from lctgames.events import EventLog
+    from lctgames.lct import LCTGames
 
 HELP = "build the LCT game (-EI and true-payoff matrices) from a conflict-event log"
 
@@ -26,9 +32,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def _event_parts(gi: GameInput) -> tuple[LCTGames, CellStats, EventLog]:
+    """The LCT games, cell statistics and log of a game built from events."""
+    if gi.lct is None or gi.cells is None or gi.log is None:
+        raise LctInputError(f"{gi.source}: build needs an event log (.csv or .jsonl)")
+    return gi.lct, gi.cells, gi.log
+
+
 def build_game_dict(gi: GameInput) -> dict:
     """The game file content for a game built from events (see the README)."""
-    lct, cells = gi.lct, gi.cells
+    lct, cells, log = _event_parts(gi)
     out = gi.game.to_dict()
     out["lct"] = {
         "source": gi.source,
@@ -36,7 +49,7 @@ def build_game_dict(gi: GameInput) -> dict:
         "horizon": lct.horizon,
         "weight": lct.weight,
         "gain": lct.gain,
-        "events": len(gi.log),
+        "events": len(log),
         "censored": int(cells.censored.sum()),
         "neg_ei_A": lct.neg_ei.A.tolist(),
         "payoff_A": lct.payoff.A.tolist(),
@@ -56,11 +69,12 @@ def run(args: argparse.Namespace) -> int:
         "build", inputs={"EVENTS": args.events}, files={"--out": (args.out, GAME_SUFFIXES)}
     )
     gi = load_game_input(args.events, args)
+    _, cells, log = _event_parts(gi)
     game = game_from_dict(build_game_dict(gi))
     save_game(game, args.out)
     plan.commit()
-    print(f"{len(gi.log)} events from {gi.source}, {int(gi.cells.censored.sum())} censored")
-    print(format_cells(gi.cells))
+    print(f"{len(log)} events from {gi.source}, {int(cells.censored.sum())} censored")
+    print(format_cells(cells))
     print()
     print(format_game(gi.game))
     print(f"\nwrote {args.out}")

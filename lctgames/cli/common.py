@@ -9,10 +9,17 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from lctgames.cli import types
 from lctgames.errors import LctInputError
 from lctgames.outputs import EVENT_SUFFIXES
+
+if TYPE_CHECKING:  # loaded lazily: a command pays only for the modules it uses
+    from lctgames.ei import CellStats
+    from lctgames.events import EventLog
+    from lctgames.games import MatrixGame
+    from lctgames.lct import LCTGames
 
 __all__ = [
     "as_options",
@@ -63,13 +70,13 @@ class GameInput:
     the input holds both.
     """
 
-    game: object
+    game: MatrixGame
     source: str
     kind: str
-    other: object = None
-    cells: object = None
-    lct: object = None
-    log: object = None
+    other: MatrixGame | None = None
+    cells: CellStats | None = None
+    lct: LCTGames | None = None
+    log: EventLog | None = None
 
 
 def add_game_options(p: argparse.ArgumentParser) -> None:

@@ -89,7 +89,7 @@ def _check_plot(path: str | None) -> None:
         raise LctInputError(f"--plot {path}: folder {p.parent} does not exist")
 
 
-def _g(x: float) -> str:
+def _g(x: float | None) -> str:
     if x is None or math.isnan(x):
         return "-"
     return f"{x:.3g}"

@@ -6,11 +6,15 @@ import argparse
 import math
 import time
 from argparse import ArgumentTypeError
+from typing import TYPE_CHECKING
 
 from lctgames import budget
 from lctgames.cli import types
 from lctgames.cli.common import as_options
 from lctgames.errors import LctInputError
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 HELP = "simulate TeamBots-style multi-robot foraging and write the conflict-event log"
 
@@ -254,7 +258,7 @@ def run(args) -> int:
         if given_opt is not None and not selector.learns:
             raise LctInputError(f"{opt} is for the ei selector, not {args.selector!r}")
     rng = np.random.default_rng(args.seed)
-    q_init = None
+    q_init: ArrayLike | None = None
     if args.q_init is not None:
         q_init = _read_q(args.q_init, cfg.methods)
     if args.pretrain is not None:

@@ -200,12 +200,12 @@ def run(args) -> int:
     from lctgames.cli.check import LEARNER_OPTIONS, _parse_mix
     from lctgames.convergence_map import parse_axis, run_map, save_map_plot, validate_axes
     from lctgames.learners import make_learner
-    from lctgames.outputs import FIGURE_SUFFIXES, JSONL_SUFFIXES, plan_outputs
+    from lctgames.outputs import FIGURE_SUFFIXES, JSONL_SUFFIXES, FileSpec, plan_outputs
     from lctgames.progress import ProgressBar
     from lctgames.report import format_equilibria
     from lctgames.sweep import SweepAborted, manifest_path
 
-    files = {"--plot": (args.plot, FIGURE_SUFFIXES)}
+    files: dict[str, FileSpec] = {"--plot": (args.plot, FIGURE_SUFFIXES)}
     if args.out is not None:
         # checked, not staged: each finished point is appended at once (resumable)
         files["--out"] = (args.out, JSONL_SUFFIXES, False)
@@ -270,10 +270,11 @@ def run(args) -> int:
     for note in sorted(notes):
         print(f"why the prediction is off the equilibrium: {note}")
     s = cmap.sweep
-    print(
-        f"{s.total} point(s): {s.skipped} already recorded, {s.ran} ran in {s.elapsed:.1f} s "
-        f"({s.backend})"
-    )
+    if s is not None:  # run_map always records its sweep
+        print(
+            f"{s.total} point(s): {s.skipped} already recorded, {s.ran} ran in "
+            f"{s.elapsed:.1f} s ({s.backend})"
+        )
     if args.out:
         print(f"records written to {args.out}")
     if args.plot:

@@ -34,7 +34,7 @@ def team_sizes(text: str) -> list[int]:
     """Team sizes from ``4``, ``1,2,4`` or ``1-8``, each 1..50, distinct (an argparse
     type: every bound is checked before a range is expanded)."""
     expected = "team sizes 1..50: a number, a list 1,2,4 or a range 1-8"
-    one = types.option(TEAM_SIZE)
+    one = types.integer_option(TEAM_SIZE)
     sizes: list[int] = []
     try:
         for part in str(text).split(","):

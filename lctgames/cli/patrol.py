@@ -151,7 +151,8 @@ class _Frames:
     def __init__(self, pmap, n_agents: int, every: int):
         from lctgames.sim.patrol_world import render_frame
 
-        self.pmap, self.every, self.frames = pmap, every, []
+        self.pmap, self.every = pmap, every
+        self.frames: list[str] = []
         self.render = render_frame
         self.add(0, "start", pmap.homes[:n_agents], None)
 

@@ -182,6 +182,7 @@ def run(args: argparse.Namespace) -> int:
     if args.efg:
         from lctgames.efg import write_efg
 
+        assert tree is not None  # with --efg a failed build is raised above
         write_efg(tree, args.efg)
         plan.commit()
         notes.append(f"wrote {args.efg}")
@@ -206,7 +207,7 @@ def run(args: argparse.Namespace) -> int:
                     "leaves_by_depth": s.leaves_by_depth,
                     "infosets": s.infosets_by_player,
                     "max_infoset_size": s.max_infoset_size,
-                    "conflicts": list(s.n_conflicts),
+                    "conflicts": None if s.n_conflicts is None else list(s.n_conflicts),
                 },
                 "reduction": {
                     "basis": rep.basis,

@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Callable
+from typing import NoReturn, cast
 
 from lctgames.validation import (
     COUNT,
@@ -37,6 +38,7 @@ __all__ = [
     "NON_NEGATIVE",
     "POSITIVE",
     "option",
+    "integer_option",
     "number_list",
     "gain",
     "weight",
@@ -63,7 +65,7 @@ __all__ = [
 TOLERANCE_RANGE = (1e-14, 1e-3)
 
 
-def _fail(what: str, text: str):
+def _fail(what: str, text: str) -> NoReturn:
     raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
 
 
@@ -103,7 +105,7 @@ def option(rule: Rule) -> Callable[[str], float | int]:
     1000
     """
 
-    def parse(text: str):
+    def parse(text: str) -> float | int:
         value = _integer(text) if rule.integer else _number(text)
         if not rule.contains(value):
             _fail(rule.what, text)
@@ -137,7 +139,19 @@ def int_range(low: int | None = None, high: int | None = None) -> Callable[[str]
     >>> int_range(1)("1e3")
     1000
     """
-    return option(Rule(True, low, high))
+    return integer_option(Rule(True, low, high))
+
+
+def integer_option(rule: Rule) -> Callable[[str], int]:
+    """:func:`option` of an integer rule (typed: its values are ``int``).
+
+    >>> integer_option(COUNT)("12")
+    12
+    """
+    if not rule.integer:
+        raise ValueError(f"integer_option needs an integer rule, not {rule.what!r}")
+    # the parser of an integer rule returns what _integer returns, an int
+    return cast(Callable[[str], int], option(rule))
 
 
 def number_list(
@@ -196,11 +210,11 @@ learning_rate = option(LEARNING_RATE)
 #: A share in (0, 1].
 fraction = option(SHARE)
 #: A whole number >= 0.
-non_negative_int = option(NON_NEGATIVE_INT)
+non_negative_int = integer_option(NON_NEGATIVE_INT)
 #: A whole number >= 1.
-positive_int = option(COUNT)
+positive_int = integer_option(COUNT)
 #: A random seed: what ``numpy.random.default_rng`` accepts as an int (>= 0).
-seed = option(SEED)
+seed = integer_option(SEED)
 #: A payoff tolerance relative to the game's payoff range.
 relative_tolerance = float_range(*TOLERANCE_RANGE)
 relative_tolerance.__doc__ = (

@@ -114,7 +114,7 @@ west and east, as the paper describes them.  Thesis Algorithm 1 (EI learning); C
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -136,6 +136,7 @@ from lctgames.sim.patrol_world import (
     DEFAULT_METHODS,
     MAPS,
     PatrolMap,
+    PatrolMethod,
     load_patrol_map,
     method_key,
     parse_patrol_methods,
@@ -162,7 +163,7 @@ __all__ = [
 FIGURE_STATES = {"A": (12, 3), "B": (33, 3)}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class PatrolConfig:
     """One patrol world and the patrollers' Q-learning (the conflict selector is apart).
 
@@ -199,56 +200,74 @@ class PatrolConfig:
         Cap on an episode's steps (default 100 x the number of free cells).
     """
 
-    map: object = "A"
-    n_agents: int = 1
-    episodes: int = 10
-    methods: object = DEFAULT_METHODS
-    multiplier: float = 100.0
-    gamma: float = 0.1
-    epsilon: float = 0.0
-    incremental: str = "streak"
-    share: bool = True
-    battery: int | None = None
-    reserve: int = 20
-    charge_steps: int = 10
-    variable_values: tuple[int, int] = (2, 5)
-    max_episode_steps: int | None = None
+    # The fields hold the checked values (the parsed map and methods, ints, a step cap);
+    # __init__ takes what the parameters above allow, so it is written out.
+    map: PatrolMap
+    n_agents: int
+    episodes: int
+    methods: tuple[PatrolMethod, ...]
+    multiplier: float
+    gamma: float
+    epsilon: float
+    incremental: str
+    share: bool
+    battery: int | None
+    reserve: int
+    charge_steps: int
+    variable_values: tuple[int, int]
+    max_episode_steps: int
 
-    def __post_init__(self):
-        pm = self.map if isinstance(self.map, PatrolMap) else load_patrol_map(self.map)
-        set_ = object.__setattr__
+    def __init__(
+        self,
+        map: str | PatrolMap = "A",
+        n_agents: int = 1,
+        episodes: int = 10,
+        methods: str | Iterable[str | PatrolMethod] = DEFAULT_METHODS,
+        multiplier: float = 100.0,
+        gamma: float = 0.1,
+        epsilon: float = 0.0,
+        incremental: str = "streak",
+        share: bool = True,
+        battery: int | None = None,
+        reserve: int = 20,
+        charge_steps: int = 10,
+        variable_values: tuple[int, int] = (2, 5),
+        max_episode_steps: int | None = None,
+    ) -> None:
+        pm = map if isinstance(map, PatrolMap) else load_patrol_map(map)
+        set_ = object.__setattr__  # frozen
         set_(self, "map", pm)
-        set_(self, "methods", parse_patrol_methods(self.methods))
-        n = _int(self.n_agents, "n_agents", 1)
+        set_(self, "methods", parse_patrol_methods(methods))
+        n = _int(n_agents, "n_agents", 1)
         if n > pm.homes.size:
             raise LctInputError(
                 f"n_agents must be in 1..{pm.homes.size} (map {pm.name!r} has "
                 f"{pm.homes.size} home docks 'H', one per agent), got {n}"
             )
         set_(self, "n_agents", n)
-        set_(self, "episodes", _int(self.episodes, "episodes", 1))
-        set_(self, "multiplier", check_positive("multiplier", self.multiplier))
-        set_(self, "gamma", check_unit("gamma", self.gamma))
-        set_(self, "epsilon", check_unit("epsilon", self.epsilon))
-        if self.incremental not in INCREMENTAL:
+        set_(self, "episodes", _int(episodes, "episodes", 1))
+        set_(self, "multiplier", check_positive("multiplier", multiplier))
+        set_(self, "gamma", check_unit("gamma", gamma))
+        set_(self, "epsilon", check_unit("epsilon", epsilon))
+        if incremental not in INCREMENTAL:
             raise LctInputError(
-                f"incremental must be one of {', '.join(INCREMENTAL)}, got {self.incremental!r}"
+                f"incremental must be one of {', '.join(INCREMENTAL)}, got {incremental!r}"
             )
-        set_(self, "share", bool(self.share))
-        if self.battery is not None:
-            set_(self, "battery", _int(self.battery, "battery", 1))
-        set_(self, "reserve", _int(self.reserve, "reserve", 0))
-        set_(self, "charge_steps", _int(self.charge_steps, "charge_steps", 1))
+        set_(self, "incremental", incremental)
+        set_(self, "share", bool(share))
+        set_(self, "battery", None if battery is None else _int(battery, "battery", 1))
+        set_(self, "reserve", _int(reserve, "reserve", 0))
+        set_(self, "charge_steps", _int(charge_steps, "charge_steps", 1))
         try:
-            lo, hi = (int(v) for v in self.variable_values)
+            lo, hi = (int(v) for v in variable_values)
         except (TypeError, ValueError):
             raise LctInputError(
-                f"variable_values must be two integers (low, high), got {self.variable_values!r}"
+                f"variable_values must be two integers (low, high), got {variable_values!r}"
             ) from None
         if not 1 <= lo <= hi:
             raise LctInputError(f"variable_values must satisfy 1 <= low <= high, got {lo}, {hi}")
         set_(self, "variable_values", (lo, hi))
-        cap = 100 * pm.n_free if self.max_episode_steps is None else self.max_episode_steps
+        cap = 100 * pm.n_free if max_episode_steps is None else max_episode_steps
         set_(self, "max_episode_steps", _int(cap, "max_episode_steps", 1))
 
     @property
@@ -256,7 +275,7 @@ class PatrolConfig:
         return tuple(m.label for m in self.methods)
 
 
-def _int(value, name: str, low: int) -> int:
+def _int(value: object, name: str, low: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise LctInputError(f"{name} must be an integer, got {value!r}")
     if value < low:

@@ -19,10 +19,18 @@ them.  One step, for every agent of every trial still running (flat agent index
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
 import numpy as np
 
+from lctgames.progress import ProgressCallback
+from lctgames.sim.contract import SelectorState
 from lctgames.sim.maze_world import N_STATES, resolve_moves, step_targets
 from lctgames.sim.patrol_learning import greedy_actions, initial_q, q_update, shaped_reward
+
+if TYPE_CHECKING:  # lctgames.sim.patrol imports this module
+    from lctgames.sim.patrol import PatrolConfig
 
 __all__ = ["patrol_loop", "division_of_labour"]
 
@@ -156,21 +164,21 @@ class _Team:
 
 
 def patrol_loop(
-    cfg,
-    state,
+    cfg: PatrolConfig,
+    state: SelectorState,
     B: int,
     rng: np.random.Generator,
     *,
-    progress=None,
+    progress: ProgressCallback | None = None,
     record_events: bool = False,
     trace_steps: int = 0,
-    watch=None,
-    observer=None,
-    choose_fn=greedy_actions,
-    update_fn=q_update,
-    step_fn=step_targets,
-    resolve_fn=resolve_moves,
-):
+    watch: int | None = None,
+    observer: Callable[[int, dict], None] | None = None,
+    choose_fn: Callable[..., np.ndarray] = greedy_actions,
+    update_fn: Callable[..., tuple[np.ndarray, np.ndarray]] = q_update,
+    step_fn: Callable[..., np.ndarray] = step_targets,
+    resolve_fn: Callable[..., tuple[np.ndarray, np.ndarray, np.ndarray]] = resolve_moves,
+) -> dict:
     """Simulate ``B`` trials of ``cfg`` with the conflict selector's state ``state``.
 
     ``choose_fn`` and ``update_fn`` are the Q-learning kernels
