@@ -93,12 +93,12 @@ def reference_tree(
             cst = float(model.cost[s, r, a, b])
             scale = float(model.gain_scale[s])
             if R >= L - eps:
-                g = scale * float(model.gain(pas))
+                g = scale * float(model.gain(np.asarray(pas)))
                 out.append(g - model.weight * cst)
             else:
                 frac = min(act, R) / act if act > 0 else 1.0
                 left = min(pas, max(0.0, R - act))
-                g = scale * float(model.gain(left)) if left > 0 else 0.0
+                g = scale * float(model.gain(np.asarray(left))) if left > 0 else 0.0
                 out.append(g - model.weight * cst * frac)
         return out, t + L, R >= L - eps and R - L > eps
 

@@ -81,7 +81,7 @@ thesis §5.1–5.2, Figure 5.1, Assumption 1, Tables 5.1–5.3, eqs. 5.1–5.8.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -153,7 +153,7 @@ def reconcile_cycles(
     return new_passive, L, float(np.max(np.abs(new_passive - passive)))
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, init=False)
 class CycleModel:
     """Per-conflict active/passive times and costs of every joint choice, for two robots.
 
@@ -189,32 +189,46 @@ class CycleModel:
         Bad shapes, negative or non-finite values, zero cycle length, disagreeing cycles.
     """
 
+    # The fields hold the checked values (read-only arrays of shape (S, 2, n, n), the gain
+    # as a callable); __init__ takes what the parameters above allow, so it is written out.
     methods: tuple[str, ...]
     active: np.ndarray
     passive: np.ndarray
     cost: np.ndarray
-    gain: Any = None
-    weight: float = 1.0
-    gain_scale: np.ndarray | None = None
-    cycle: str = "strict"
-    name: str = ""
-    cycle_length: np.ndarray = field(init=False, repr=False)
-    cycle_adjustment: float = field(init=False, default=0.0)
+    gain: Gain | Callable[[np.ndarray], np.ndarray]
+    weight: float
+    gain_scale: np.ndarray
+    cycle: str
+    name: str
+    cycle_length: np.ndarray = field(repr=False)
+    cycle_adjustment: float = 0.0
 
-    def __post_init__(self) -> None:
-        methods = tuple(str(m) for m in self.methods)
-        n = len(methods)
-        if n == 0 or len(set(methods)) != n:
-            raise LctInputError(f"methods must be non-empty and unique, got {list(methods)}")
+    def __init__(
+        self,
+        methods: Sequence[str],
+        active: ArrayLike,
+        passive: ArrayLike,
+        cost: ArrayLike,
+        gain: GainLike = None,
+        weight: float = 1.0,
+        gain_scale: ArrayLike | None = None,
+        cycle: str = "strict",
+        name: str = "",
+    ) -> None:
+        given = {"active": active, "passive": passive, "cost": cost}
+        names = tuple(str(m) for m in methods)
+        n = len(names)
+        if n == 0 or len(set(names)) != n:
+            raise LctInputError(f"methods must be non-empty and unique, got {list(names)}")
         arrs = {}
         for key in ("active", "passive", "cost"):
-            arr = _table(getattr(self, key), key)
+            arr = _table(given[key], key)
             if arr.ndim == 3:
                 arr = arr[None]
             if arr.ndim != 4 or arr.shape[1:] != (2, n, n) or arr.shape[0] == 0:
                 raise LctInputError(
                     f"{key} must have shape (S, 2, {n}, {n}) or (2, {n}, {n}), got "
-                    f"{np.shape(getattr(self, key))}"
+                    f"{np.shape(given[key])}"
                 )
             arrs[key] = arr
         shapes = {a.shape[0] for a in arrs.values()}
@@ -224,14 +238,14 @@ class CycleModel:
                 + ", ".join(f"{k}: {a.shape[0]}" for k, a in arrs.items())
             )
         S = arrs["active"].shape[0]
-        passive, L, adj = reconcile_cycles(arrs["active"], arrs["passive"], self.cycle)
+        passive_r, L, adj = reconcile_cycles(arrs["active"], arrs["passive"], cycle)
         if np.any(L <= 0):
             j, a, b = (int(i) for i in np.argwhere(L <= 0)[0])
             raise LctInputError(
                 f"cycle length I^a + I^p must be > 0, got 0 at conflict index {j}, joint choice "
-                f"({methods[a]}, {methods[b]})"
+                f"({names[a]}, {names[b]})"
             )
-        scale = np.ones(S) if self.gain_scale is None else _table(self.gain_scale, "gain_scale")
+        scale = np.ones(S) if gain_scale is None else _table(gain_scale, "gain_scale")
         if scale.ndim != 1 or scale.size == 0:
             raise LctInputError(
                 f"gain_scale must be a 1-D list of numbers, got shape {scale.shape}"
@@ -241,26 +255,32 @@ class CycleModel:
             S = max(S, scale.size)
             scale = _repeat_last(scale, S)
             arrs = {k: _repeat_last(a, S) for k, a in arrs.items()}
-            passive, L = _repeat_last(passive, S), _repeat_last(L, S)
-        w = WEIGHT.check("weight", self.weight)
-        gain = self.gain if callable(self.gain) else Gain.from_spec(self.gain)
-        for key, arr in (("active", arrs["active"]), ("passive", passive), ("cost", arrs["cost"])):
+            passive_r, L = _repeat_last(passive_r, S), _repeat_last(L, S)
+        w = WEIGHT.check("weight", weight)
+        g = gain if callable(gain) else Gain.from_spec(gain)
+        for key, arr in (
+            ("active", arrs["active"]),
+            ("passive", passive_r),
+            ("cost", arrs["cost"]),
+        ):
             arr = np.ascontiguousarray(arr)
             arr.setflags(write=False)
             object.__setattr__(self, key, arr)
         L.setflags(write=False)
         scale.setflags(write=False)
-        object.__setattr__(self, "methods", methods)
-        object.__setattr__(self, "gain", gain)
+        object.__setattr__(self, "methods", names)
+        object.__setattr__(self, "gain", g)
         object.__setattr__(self, "weight", w)
         object.__setattr__(self, "gain_scale", scale)
+        object.__setattr__(self, "cycle", cycle)
+        object.__setattr__(self, "name", name)
         object.__setattr__(self, "cycle_length", L)
         object.__setattr__(self, "cycle_adjustment", adj)
 
     @classmethod
     def symmetric(
         cls,
-        methods: ArrayLike,
+        methods: Sequence[str],
         active: ArrayLike,
         passive: ArrayLike,
         cost: ArrayLike,
@@ -283,7 +303,8 @@ class CycleModel:
             if arr.ndim != 3:
                 raise LctInputError(f"{key} must be an (n, n) or (S, n, n) table, got {arr.shape}")
             tabs.append(np.stack([arr, np.swapaxes(arr, 1, 2)], axis=1))
-        return cls(methods, *tabs, gain, weight, gain_scale, cycle, name)
+        act, pas, cst = tabs
+        return cls(methods, act, pas, cst, gain, weight, gain_scale, cycle, name)
 
     @property
     def n(self) -> int:
@@ -521,8 +542,9 @@ def model_from_cells(
                 "every joint choice needs data to build a tree"
             )
         arrays.append(arr)
+    act, pas, cst = arrays
     return CycleModel.symmetric(
-        cells.methods, *arrays, gain=gain, weight=weight, cycle="mean", name=name
+        cells.methods, act, pas, cst, gain=gain, weight=weight, cycle="mean", name=name
     )
 
 
@@ -598,7 +620,10 @@ def model_from_events(
     label = name or "events"
     if fills:
         label += f" ({fills} of {size} schedule cells had no events: overall cell means used)"
-    return CycleModel.symmetric(methods, *tabs, gain=gain, weight=weight, cycle="mean", name=label)
+    act, pas, cst = tabs
+    return CycleModel.symmetric(
+        methods, act, pas, cst, gain=gain, weight=weight, cycle="mean", name=label
+    )
 
 
 def _repeat_last(arr: np.ndarray, size: int) -> np.ndarray:

@@ -85,11 +85,12 @@ class LctTree(GameTree):
     ``time`` (start of the conflict at decision nodes; end of play at leaves).
     """
 
-    model: CycleModel | None = None
-    horizon: float = 0.0
-    observed: bool = False
-    conflict: np.ndarray | None = None
-    time: np.ndarray | None = None
+    # keyword-only and required: the base class's fields end with defaults
+    model: CycleModel = field(kw_only=True)
+    horizon: float = field(kw_only=True)
+    observed: bool = field(kw_only=True)
+    conflict: np.ndarray = field(kw_only=True)
+    time: np.ndarray = field(kw_only=True)
 
     def summary(self) -> TreeSummary:
         """Sizes as :meth:`GameTree.summary`, with the range of conflicts per play."""
