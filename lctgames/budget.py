@@ -253,7 +253,7 @@ def options(*names: str) -> dict[str, str]:
     return {n: "--" + n.replace("_", "-") for n in names}
 
 
-def _describe(values: Mapping[str, float], names: Mapping[str, str] | None) -> str:
+def _describe(values: Mapping[str, float | str], names: Mapping[str, str] | None) -> str:
     names = names or {}
     parts = []
     for key, v in values.items():

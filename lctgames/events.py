@@ -84,11 +84,13 @@ import io
 import json
 import math
 from array import array
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lctgames.errors import EventDataError, LctInputError
 from lctgames.validation import MAX_MAGNITUDE, POSITIVE
@@ -245,6 +247,17 @@ class EventLog:
         "_order",
         "_intervals",
     )
+    # (set by _setup and by the validation, which sorts the rows and derives intervals)
+    _codes: dict[str, np.ndarray]
+    _labels: dict[str, np.ndarray]
+    _nums: dict[str, np.ndarray]
+    _text: dict[str, np.ndarray]
+    source: str
+    _lines: np.ndarray | None
+    _line_finder: Callable[[], ArrayLike] | None
+    _methods: tuple[str, ...]
+    _order: np.ndarray
+    _intervals: Intervals | None
 
     def __init__(
         self,
@@ -956,8 +969,8 @@ class _Builder:
         n = len(self.lines)
         cats, nums = {}, {}
         for c in _STRING:
-            codes = self.codes[c]
-            codes = np.frombuffer(codes, dtype=np.int32) if codes else np.zeros(n, np.int32)
+            raw = self.codes[c]
+            codes = np.frombuffer(raw, dtype=np.int32) if raw else np.zeros(n, np.int32)
             cats[c] = _normalise(codes, list(self.index[c]) or [""])
         for c in _NUMERIC:
             vals = self.nums[c]

@@ -47,8 +47,8 @@ ch. 2 (fictitious play) and ch. 4 (stochastic fictitious play, logit response).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import NamedTuple
+from dataclasses import dataclass, fields
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -386,7 +386,7 @@ class QLearner:
 
     @property
     def params(self) -> dict[str, float | str]:
-        d = {"rho": self.rho, "gamma": self.gamma, "choice": self.choice}
+        d: dict[str, float | str] = {"rho": self.rho, "gamma": self.gamma, "choice": self.choice}
         if self.choice == "epsilon":
             d["beta"] = self.beta
         else:
@@ -572,6 +572,7 @@ def _expected_payoffs(A: np.ndarray, C: np.ndarray) -> np.ndarray:
         return C @ A.T
     V = new_state(C.shape[:-1], m)
     PV = planes(V)
+    assert PV is not None  # new_state stores states method-major
     if m > 8:
         PV[...] = A @ PC
         return V
@@ -693,7 +694,8 @@ class StochasticFictitiousPlay(FictitiousPlay):
         return _ref_sample(_ref_softmax(v, self.temperature), u), _ref_argmax(v)
 
 
-LEARNERS = {
+#: Learner classes by their CLI name.
+LEARNERS: dict[str, type[QLearner | ErevRoth | FictitiousPlay]] = {
     "q": QLearner,
     "erev-roth": ErevRoth,
     "fp": FictitiousPlay,
@@ -719,9 +721,11 @@ def make_learner(
         raise LctInputError(
             f"unknown learner {name!r}; choose one of {', '.join(LEARNERS)}"
         ) from None
-    fields = cls.__dataclass_fields__
-    kwargs = {k: v for k, v in params.items() if v is not None}
-    unknown = sorted(set(kwargs) - set(fields))
+    names = {f.name for f in fields(cls)}
+    # which learner takes which names is known at run time only; the values are checked
+    # by the learner's own __post_init__
+    kwargs: dict[str, Any] = {k: v for k, v in params.items() if v is not None}
+    unknown = sorted(set(kwargs) - names)
     if unknown:
         raise LctInputError(f"learner {name!r} takes no parameter {', '.join(unknown)}")
     return cls(**kwargs)

@@ -178,8 +178,11 @@ class EmpiricalEIRewards:
         """The round's uniform draws (which event of the cell each agent gets)."""
         return rng.random(shape)
 
-    def values(self, own: np.ndarray, opp: np.ndarray, z: np.ndarray) -> np.ndarray:
-        """Rewards of agents playing ``own`` against ``opp`` (integer arrays)."""
+    def values(self, own: np.ndarray, opp: np.ndarray, z: np.ndarray | None) -> np.ndarray:
+        """Rewards of agents playing ``own`` against ``opp`` (integer arrays); ``z`` the
+        round's draws from :meth:`noise` (never None for this model)."""
+        if z is None:
+            raise ValueError("empirical rewards pick an event per agent: pass the draws z")
         m = self.fallback.shape[0]
         cell = own * m + opp
         cnt = self.counts[cell]
@@ -189,8 +192,10 @@ class EmpiricalEIRewards:
             return self.fallback.ravel()[cell].copy()
         return np.where(cnt > 0, -self.values_flat[k], self.fallback.ravel()[cell])
 
-    def ref_value(self, own: int, opp: int, z: float) -> float:
+    def ref_value(self, own: int, opp: int, z: float | None) -> float:
         """One agent's reward (the reference loop's scalar version of :meth:`values`)."""
+        if z is None:
+            raise ValueError("empirical rewards pick an event per agent: pass the draw z")
         m = self.fallback.shape[0]
         cell = own * m + opp
         cnt = int(self.counts[cell])
@@ -396,18 +401,19 @@ def _setup(
     m = game.A.shape[0]
     if rewards is None:
         rewards = MatrixRewards(game.A)
+    mix = None
     if init_mix is not None:
         p = np.asarray(init_mix, dtype=float)
         if p.shape != (m,) or np.any(p < 0) or not np.isclose(p.sum(), 1.0):
             raise LctInputError(
-                f"init_mix must be {m} nonnegative shares summing to 1, got {init_mix}"
+                f"init_mix must be {m} nonnegative shares summing to 1, got {str(init_mix)}"
             )
-        init_mix = p / p.sum()
+        mix = p / p.sum()
     # learners know the game they optimise (fictitious play best-responds in it) and a
     # lower bound of the rewards they get (Erev-Roth's shift)
     rule = RewardRule.coerce(reward_rule).bind(game)
     ctx = Context(np.array(rule.matrix, dtype=float), rule.low(rewards.low))
-    return game, ctx, rewards, n_pair, init_mix, rule
+    return game, ctx, rewards, n_pair, mix, rule
 
 
 def _info(

@@ -18,9 +18,11 @@ rows of one conflict), both are written without an opponent name.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lctgames import budget
 from lctgames.errors import LctInputError
@@ -79,7 +81,7 @@ class Dist:
         return rng.uniform(1 - half, 1 + half, size) * mu
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class SynthModel:
     """Per-cell distributions of active time, passive time and cost.
 
@@ -94,18 +96,30 @@ class SynthModel:
         Coefficient of variation of all three quantities.
     """
 
+    # The fields hold the checked values (read-only float tables); __init__ takes what
+    # the parameters above allow, so it is written out.
     methods: tuple[str, ...]
     active: np.ndarray
     passive: np.ndarray
     cost: np.ndarray
-    family: str = "gamma"
-    cv: float = 0.5
+    family: str
+    cv: float
 
-    def __post_init__(self):
-        n = len(self.methods)
-        object.__setattr__(self, "methods", tuple(str(m) for m in self.methods))
-        for name in ("active", "passive", "cost"):
-            arr = np.array(getattr(self, name), dtype=float)
+    def __init__(
+        self,
+        methods: Sequence[str],
+        active: ArrayLike,
+        passive: ArrayLike,
+        cost: ArrayLike,
+        family: str = "gamma",
+        cv: float = 0.5,
+    ) -> None:
+        n = len(methods)
+        object.__setattr__(self, "methods", tuple(str(m) for m in methods))
+        object.__setattr__(self, "family", family)
+        object.__setattr__(self, "cv", cv)
+        for name, values in (("active", active), ("passive", passive), ("cost", cost)):
+            arr = np.array(values, dtype=float)
             if arr.shape != (n, n):
                 raise LctInputError(f"{name} must have shape ({n}, {n}), got {arr.shape}")
             if not np.all(np.isfinite(arr)) or np.any(arr < 0):
@@ -198,7 +212,9 @@ def synthesize(
     trial_of = np.repeat(np.arange(trials), robots)
     # The first conflict comes after an initial passive stretch drawn like a cycle's.
     t = rng.uniform(0, 1, batch) * model.passive.mean()
-    out = {k: [] for k in ("trial", "robot", "start", "resolved", "own", "opp", "opponent", "cost")}
+    out: dict[str, list[np.ndarray]] = {
+        k: [] for k in ("trial", "robot", "start", "resolved", "own", "opp", "opponent", "cost")
+    }
     alive = np.ones(batch, dtype=bool)
     while alive.any():
         idx = np.flatnonzero(alive)
@@ -243,14 +259,14 @@ def synthesize(
         )
     methods = np.array(model.methods)
     m = len(order)
-    opponent = np.char.add("r", cols["opponent"].astype(int).astype(str))
+    opponent_names = np.char.add("r", cols["opponent"].astype(int).astype(str))
     # Timelines are drawn apart, so a row naming b that overlaps one of b's rows naming
     # this robot describes no real conflict of both (they would be one conflict with
     # two independently drawn method pairs): such rows get no opponent name.
     i, j = reciprocal_pairs(
         cols["trial"], cols["robot"], cols["opponent"], cols["start"], cols["resolved"]
     )
-    opponent[np.r_[i, j]] = ""
+    opponent_names[np.r_[i, j]] = ""
     return EventLog(
         trial=cols["trial"].astype(int).astype(str),
         robot=np.char.add("r", cols["robot"].astype(int).astype(str)),
@@ -258,7 +274,7 @@ def synthesize(
         resolved=cols["resolved"],
         method=methods[cols["own"].astype(int)],
         cost=cols["cost"],
-        opponent=opponent,
+        opponent=opponent_names,
         opponent_method=methods[cols["opp"].astype(int)],
         horizon=np.full(m, float(horizon)),
         group_size=np.full(m, robots),

@@ -230,6 +230,7 @@ class Rule:
             ``"NAME must be WHAT, got VALUE"`` (or why the number itself is refused:
             not finite, too large in magnitude).
         """
+        x: float | int
         if self.integer:
             if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
                 raise LctInputError(f"{name} must be {self.what}, got {value!r:.60}")
