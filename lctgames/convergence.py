@@ -192,8 +192,8 @@ class ConvergenceResult:
             f"tolerance {self.tolerance:.3g} (TV); regret of final mix {self.regret:.3g}; "
             f"of time-averaged mix {self.regret_time_average:.3g}",
         ]
-        if self.entered_round is not None:
-            lo, hi = self.entered_round_range
+        if self.entered_round is not None and self.entered_round_range is not None:
+            lo, hi = self.entered_round_range  # (both set for a converged run)
             lines.append(
                 f"entered and stayed in band at round {self.entered_round} (range {lo}..{hi})"
             )
@@ -328,7 +328,8 @@ def _prediction_gap(pred: Prediction, xbar, tol: float):
     if pred.mix is None:
         return None, None
     tv = float(tv_distance(xbar, np.asarray(pred.mix)))
-    return tv, bool(tv <= tol + 0.5 * float(np.sum(pred.halfwidth)))
+    hw = pred.halfwidth  # None: no interval, as for an exact method (half-width 0)
+    return tv, bool(tv <= tol + 0.5 * (0.0 if hw is None else float(np.sum(hw))))
 
 
 def _prediction_text(pred: Prediction, xbar, methods, eq, tol: float, verdict: str) -> str:
@@ -492,17 +493,21 @@ def convergence_verdict(
     entered: list[int] = []
     for k in range(K):
         j = int(np.argmin(dist_k[k])) if len(sym) else None
-        ok = j is not None and dist_k[k, j] <= tol and stationary
-        ok = ok and mix_regret(A, xk[k]) <= mix_regret(A, profiles[j]) + 2 * tol * span
-        if ok:
+        eq_k = None  # the equilibrium replicate k converged to
+        if (
+            j is not None
+            and dist_k[k, j] <= tol
+            and stationary
+            and mix_regret(A, xk[k]) <= mix_regret(A, profiles[j]) + 2 * tol * span
+        ):
             d_t = tv_distance(sm[:, k], profiles[j])
             e = _entered(d_t, tol)
-            ok = e is not None
-            if ok:
+            if e is not None:
                 entered.append(e + smooth_w)
-        rep_eq.append(sym[j][0] if ok else None)
+                eq_k = sym[j][0]
+        rep_eq.append(eq_k)
 
-    dist_all = []
+    dist_all: list[float | None] = []
     lookup = {i: r for r, (i, _) in enumerate(sym)}
     d_mean = tv_distance(xbar[None], profiles) if len(sym) else np.zeros(0)
     for i in range(len(eqs)):
@@ -547,12 +552,12 @@ def convergence_verdict(
     trivial = m == 1 or bool(np.ptp(A, axis=0).max() <= 1e-9 * span)
     # A population sitting at an unstable or neutral rest point has not converged to it:
     # under the mean dynamics it is no attractor (zero-sum RPS: closed orbits around it).
-    attractor = all_in and eqs[reached].stability not in ("unstable", "neutral")
+    attractor = reached is not None and eqs[reached].stability not in ("unstable", "neutral")
     if trivial:
         verdict = "converged"
         if all_in:
             equilibrium = reached
-        elif nearest is not None and dist_all[nearest] <= tol:
+        elif nearest_row is not None and float(d_mean[nearest_row]) <= tol:
             equilibrium = nearest
         stability = eqs[equilibrium].stability if equilibrium is not None else "neutral"
         consistent = True
@@ -564,25 +569,25 @@ def convergence_verdict(
             f"final mix [{', '.join(f'{v:.3f}' for v in xbar)}] is one, regret "
             f"{regret_final:.3g}"
         )
-    elif attractor:
+    elif attractor and reached is not None:
         verdict = "converged"
         equilibrium = reached
         if np.count_nonzero(counts) > 1:
             split = ", ".join(f"{c} to equilibrium {i}" for i, c in enumerate(counts) if c)
             evidence.append(f"replicates split: {split}; reported the most common")
         evidence.append(
-            f"every replicate within {tol:.3g} of equilibrium {equilibrium} over the last "
-            f"{W} rounds (TV distance of the mean mix {dist_all[equilibrium]:.3g}), "
+            f"every replicate within {tol:.3g} of equilibrium {reached} over the last "
+            f"{W} rounds (TV distance of the mean mix {float(d_mean[lookup[reached]]):.3g}), "
             f"stationary, regret {regret_final:.3g}"
         )
-        stability = eqs[equilibrium].stability
+        stability = eqs[reached].stability
         consistent = True
         evidence.append(f"analytic stability of equilibrium {equilibrium}: {stability}")
     elif stationary and not all_in and (not decreasing or near_expected or approx_eq):
         verdict = "converged-elsewhere"
         stability = eqs[nearest].stability if nearest is not None else None
         within = near_expected if r is not None else None
-        if r is not None:
+        if r is not None and shift is not None:  # shift is set with r
             evidence.append(
                 f"stationary over the last {W} rounds (range {window_range:.3g}, drift "
                 f"{drift:.3g}, state drift {state_drift:.3g}) but {float(d_mean[r]):.3g} (TV) "
@@ -614,7 +619,7 @@ def convergence_verdict(
         verdict = "not-converged"
         stability = eqs[nearest].stability if nearest is not None else None
         n_conv = sum(r_ is not None for r_ in rep_eq)
-        if all_in:
+        if reached is not None:  # all replicates in, at a rest point that attracts nothing
             kind = eqs[reached].stability
             why = (
                 "unstable"

@@ -33,7 +33,7 @@ from __future__ import annotations
 import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal, overload
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -442,6 +442,44 @@ def _info(
     }
 
 
+@overload
+def simulate(
+    game: MatrixGame | ArrayLike,
+    learner: Any,
+    *,
+    agents: int,
+    rounds: int,
+    replicates: int = 1,
+    seed: SeedLike = None,
+    conflict_fraction: float = 1.0,
+    rewards: MatrixRewards | EmpiricalEIRewards | None = None,
+    init_mix: ArrayLike | None = None,
+    equilibria: ArrayLike | None = None,
+    state_records: int = 200,
+    progress: ProgressCallback | None = None,
+    return_state: Literal[False] = False,
+    pairing: str = "auto",
+    reward_rule: RewardRule | str | None = None,
+) -> Trajectory: ...
+@overload
+def simulate(
+    game: MatrixGame | ArrayLike,
+    learner: Any,
+    *,
+    agents: int,
+    rounds: int,
+    replicates: int = 1,
+    seed: SeedLike = None,
+    conflict_fraction: float = 1.0,
+    rewards: MatrixRewards | EmpiricalEIRewards | None = None,
+    init_mix: ArrayLike | None = None,
+    equilibria: ArrayLike | None = None,
+    state_records: int = 200,
+    progress: ProgressCallback | None = None,
+    return_state: Literal[True],
+    pairing: str = "auto",
+    reward_rule: RewardRule | str | None = None,
+) -> tuple[Trajectory, np.ndarray]: ...
 def simulate(
     game: MatrixGame | ArrayLike,
     learner: Any,

@@ -244,6 +244,7 @@ def figure_legend(fig, axes=None, where: str = "below", extra=(), **kw):
         if lab not in labels:
             handles.append(h)
             labels.append(lab)
+    opts: dict[str, object]
     if where == "below":
         opts = {"loc": "upper center", "bbox_to_anchor": (0.5, 0.0)}
     elif where == "above":
@@ -625,7 +626,7 @@ def tree_figure(tree, ax=None, max_leaves: int = 64, title: str | None = None):
     # Breadth-first order keeps siblings contiguous, so leaves in index order are in
     # left-to-right order once each subtree is laid out under its parent.
     x = np.zeros(N)
-    children = [[] for _ in range(N)]
+    children: list[list[int]] = [[] for _ in range(N)]
     for i in range(1, N):
         children[tree.parent[i]].append(i)
     counter = [0]

@@ -204,7 +204,7 @@ class MultiForageResult:
 
     def cells(self) -> list[tuple[str, int]]:
         """The distinct (reward, team size) cells, in order of first appearance."""
-        seen = {}
+        seen: dict[tuple[str, int], None] = {}  # an ordered set
         for rw, n in zip(self.reward, self.n_agents.tolist(), strict=True):
             seen.setdefault((rw, int(n)), None)
         return list(seen)

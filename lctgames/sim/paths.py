@@ -50,6 +50,7 @@ International Journal of Game Theory 2:65–67 (congestion games).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -89,7 +90,7 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class PathConfig:
     """One path-choice experiment.
 
@@ -111,31 +112,40 @@ class PathConfig:
         Run period ``R``; default twice the worst-case travel time.
     """
 
-    n_agents: int = 4
-    lengths: tuple = (10.0, 11.0)
-    crowding: float = 0.4
-    exponent: float = 1.0
-    jitter: float = 0.05
-    runs: int = 21
-    period: float | None = None
+    # The fields hold the checked values (the period always set); __init__ takes what the
+    # parameters above allow, so it is written out.
+    n_agents: int
+    lengths: tuple[float, ...]
+    crowding: float
+    exponent: float
+    jitter: float
+    runs: int
+    period: float
 
-    def __post_init__(self):
-        K = Rule(integer=True, low=2, high=12).check("n_agents", self.n_agents)
-        object.__setattr__(self, "n_agents", K)
+    def __init__(
+        self,
+        n_agents: int = 4,
+        lengths: Sequence[float] = (10.0, 11.0),
+        crowding: float = 0.4,
+        exponent: float = 1.0,
+        jitter: float = 0.05,
+        runs: int = 21,
+        period: float | None = None,
+    ) -> None:
+        set_ = object.__setattr__  # frozen
+        K = Rule(integer=True, low=2, high=12).check("n_agents", n_agents)
+        set_(self, "n_agents", K)
         try:
-            L = tuple(POSITIVE.check("lengths", x) for x in self.lengths)
+            L = tuple(POSITIVE.check("lengths", x) for x in lengths)
         except TypeError:
-            raise LctInputError(
-                f"lengths must be a sequence of numbers, got {self.lengths!r}"
-            ) from None
+            raise LctInputError(f"lengths must be a sequence of numbers, got {lengths!r}") from None
         if not 2 <= len(L) <= 6:
-            raise LctInputError(f"lengths must be 2..6 positive numbers, got {self.lengths}")
-        object.__setattr__(self, "lengths", L)
-        for n in ("crowding", "exponent"):
-            object.__setattr__(self, n, NON_NEGATIVE.check(n, getattr(self, n)))
-        j = Rule(low=0.0, high=1.0, high_open=True).check("jitter", self.jitter)
-        object.__setattr__(self, "jitter", j)
-        object.__setattr__(self, "runs", COUNT.check("runs", self.runs))
+            raise LctInputError(f"lengths must be 2..6 positive numbers, got {lengths}")
+        set_(self, "lengths", L)
+        set_(self, "crowding", NON_NEGATIVE.check("crowding", crowding))
+        set_(self, "exponent", NON_NEGATIVE.check("exponent", exponent))
+        set_(self, "jitter", Rule(low=0.0, high=1.0, high_open=True).check("jitter", jitter))
+        set_(self, "runs", COUNT.check("runs", runs))
         try:
             worst = self.worst_time
         except OverflowError:
@@ -146,15 +156,15 @@ class PathConfig:
                 f"crowding * (n_agents - 1)^exponent) / (1 - jitter) is too large ({worst:g}); "
                 "shorten the paths or lower the crowding delay or its exponent"
             )
-        if self.period is None:
+        if period is None:
             R = 2.0 * worst
         else:
-            R = POSITIVE.check("period", self.period)
+            R = POSITIVE.check("period", period)
             if R < worst:
                 raise LctInputError(
                     f"period must be at least the worst-case travel time {worst:g}, got {R:g}"
                 )
-        object.__setattr__(self, "period", R)
+        set_(self, "period", R)
 
     @property
     def n_paths(self) -> int:
