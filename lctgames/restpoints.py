@@ -268,8 +268,8 @@ def _classify(growth: float, scale: float = 1.0, tol: float = 1e-7) -> str:
     return "neutral"
 
 
-def _dedupe_points(points, tol: float):
-    out = []
+def _dedupe_points(points: list[RestPoint], tol: float) -> list[RestPoint]:
+    out: list[RestPoint] = []
     for p in points:
         if not any(np.max(np.abs(np.asarray(p.mix) - np.asarray(q.mix))) <= tol for q in out):
             out.append(p)
@@ -927,7 +927,8 @@ def frozen_mix_response(
 def _grid(m: int, k: int) -> tuple[np.ndarray, dict]:
     """Points ``c / k`` of the simplex (integer ``c``, ``sum c = k``) and their index by
     cumulative coordinates ``s_j = c_0 + ... + c_{j-1}`` (j = 1..M-1)."""
-    pts, index = [], {}
+    pts: list[np.ndarray] = []
+    index: dict[tuple[int, ...], int] = {}
     for s in itertools.combinations_with_replacement(range(k + 1), m - 1):
         c = np.diff(np.concatenate([[0], s, [k]]))
         index[tuple(s)] = len(pts)
@@ -1158,7 +1159,7 @@ def q_rest_points(
         cand += [np.array(c.mix) for c in _q_limit(learned_A, learner) if c.stability == "stable"]
         spacing = 0.2
     cand = [_project(c) for c in cand]
-    uniq = []
+    uniq: list[np.ndarray] = []
     for c in cand:
         if not any(np.max(np.abs(c - u)) < spacing / 4 for u in uniq):
             uniq.append(c)
@@ -1169,12 +1170,16 @@ def q_rest_points(
     roots = _refine(local, learner, uniq, spacing, run, B, n_b, rng, kw, tick)
 
     # 3. merge roots within their intervals
-    merged = []
+    def half_width(p: RestPoint) -> float:
+        assert p.ci is not None  # _refine gives every root its interval
+        return max(hi - lo for lo, hi in p.ci) / 2
+
+    merged: list[RestPoint] = []
     for r in sorted(roots, key=lambda r: r.residual):
-        hw = max(hi - lo for lo, hi in r.ci) / 2
+        hw = half_width(r)
         if not any(
             float(tv_distance(np.array(r.mix), np.array(o.mix)))
-            <= max(3 * hw, 3 * max(hi - lo for lo, hi in o.ci) / 2, 0.01)
+            <= max(3 * hw, 3 * half_width(o), 0.01)
             for o in merged
         ):
             merged.append(r)
@@ -1234,11 +1239,12 @@ def _refine(A, learner, seeds, spacing, run, B, n_b, rng, kw, tick) -> list[Rest
         ]
     )
     near = [i * (m + 1) + int(np.argmin(np.abs(Ys[i] - X[i]).sum(axis=1))) for i in range(S)]
+    assert fr.state is not None  # kept (keep_state=True)
     state = fr.state[near]
     tick()
     c_prev = [np.zeros(d) for _ in range(S)]
     tq = stats.t.ppf(0.975, B - 1) if B > 1 else 0.0
-    result = [None] * S
+    result: list[RestPoint | None] = [None] * S
     active = list(range(S))
     for it in range(max_iter):
         fr = frozen_mix_response(
@@ -1290,9 +1296,12 @@ def _refine(A, learner, seeds, spacing, run, B, n_b, rng, kw, tick) -> list[Rest
         tick()
         if not still:
             break
+        assert fr.state is not None  # kept (keep_state=True)
         state = fr.state[[row for row, _ in still]]
         active = [i for _, i in still]
-    return result
+    roots = [r for r in result if r is not None]
+    assert len(roots) == S  # the last iteration settles every seed still open
+    return roots
 
 
 def _newton_step(g0, J, cap: float) -> np.ndarray:
