@@ -50,6 +50,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lctgames import budget
 from lctgames.errors import LctInputError
@@ -105,16 +106,23 @@ _METHOD = (
 # The model
 
 
-def productivity(n, a: float, b: float, c: float, d: float = 0.0):
+def productivity(
+    n: ArrayLike,
+    a: float | np.ndarray,
+    b: float | np.ndarray,
+    c: float | np.ndarray,
+    d: float | np.ndarray = 0.0,
+) -> np.ndarray | float:
     """Hamann's swarm performance Π(N) = a·N^b·e^(cN) + d.
 
     Parameters
     ----------
     n : array-like
         Group sizes (> 0).
-    a, b, c : float
-        Scale, cooperation exponent and interference rate (a > 0, b > 0, c < 0 in a fit).
-    d : float, optional
+    a, b, c : float or ndarray
+        Scale, cooperation exponent and interference rate (a > 0, b > 0, c < 0 in a fit);
+        arrays broadcast against ``n`` (one curve per row of parameters).
+    d : float or ndarray, optional
         Additive offset (0 for Hamann's model).
 
     Returns
@@ -125,9 +133,9 @@ def productivity(n, a: float, b: float, c: float, d: float = 0.0):
     ----------
     Hamann, ANTS 2012, §2; Hamann, Swarm Intelligence 7 (2013), §3.
     """
-    n = np.asarray(n, dtype=float)
+    x = np.asarray(n, dtype=float)
     with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
-        return a * np.exp(b * np.log(n) + c * n) + d
+        return a * np.exp(b * np.log(x) + c * x) + d
 
 
 def best_size(b: float, c: float) -> float:
@@ -397,7 +405,7 @@ def density_from_records(
 
     if isinstance(records, str | os.PathLike):
         source = str(records)
-        records = read_records(records)
+        records = read_records(source)
     records = list(records)
     if not records:
         raise LctInputError(f"{source}: no records")
@@ -406,14 +414,14 @@ def density_from_records(
     if len(tasks) > 1:
         raise LctInputError(f"{source}: records of several tasks ({', '.join(tasks)})")
     defaults = TASK_FIELDS.get(tasks[0] if tasks else "", (None, None, None))
-    if size is None or value is None:
-        if defaults[0] is None:
-            task = tasks[0] if tasks else "unknown"
-            raise LctInputError(
-                f"{source}: task {task!r} has no default fields: name the size and the value fields"
-            )
-    size_key = _resolve_field(table, size or defaults[0], source, "size")
-    value_key = _resolve_field(table, value or defaults[1], source, "value")
+    size_name, value_name = size or defaults[0], value or defaults[1]
+    if size_name is None or value_name is None:  # an unknown task: no defaults
+        task = tasks[0] if tasks else "unknown"
+        raise LctInputError(
+            f"{source}: task {task!r} has no default fields: name the size and the value fields"
+        )
+    size_key = _resolve_field(table, size_name, source, "size")
+    value_key = _resolve_field(table, value_name, source, "value")
     if series is None:  # the default series field, when the sweep has it
         default = defaults[2]
         series = (
@@ -451,7 +459,7 @@ def density_from_records(
             values.append(v)
             labels.append(label)
             rows.append(where)
-    notes = ()
+    notes: tuple[str, ...] = ()
     if extra:
         names = ", ".join(k.removeprefix("params.") for k in extra)
         notes = (f"series split by {names} (varies across the records)",)
@@ -948,7 +956,7 @@ def fit_density(
     )
 
     # goodness of fit
-    fitted_groups = productivity(uniq, **params)
+    fitted_groups = np.asarray(productivity(uniq, **params))
     fitted = fitted_groups[inverse]
     residuals = data.values - fitted
     sse = float(np.sum(residuals**2))
@@ -1139,13 +1147,16 @@ def fit_sweep_cells(
     show the others; its seeds are those :func:`fit_density_series` would use.
     """
     data = density_from_cells(cells, value)
-    kw = dict(offset=offset, bootstrap=bootstrap, level=level, seed=seed)
+
+    def fit(d: DensityData) -> dict[str, DensityFit]:
+        return fit_density_series(d, offset=offset, bootstrap=bootstrap, level=level, seed=seed)
+
     if not skip_bad:
-        return fit_density_series(data, **kw)
+        return fit(data)
     out = {}
     for name in data.series_names:
         try:
-            out.update(fit_density_series(data.select(name), **kw))
+            out.update(fit(data.select(name)))
         except LctInputError as e:
             warnings.warn(f"no density fit for {name!r}: {e}", stacklevel=2)
     return out
