@@ -100,7 +100,7 @@ def _load(args: argparse.Namespace) -> tuple[CycleModel, float | None, list[str]
 
     path = require_file(args.input)
     suffix = path.suffix.lower()
-    notes = []
+    notes: list[str] = []
     if suffix == ".json":
         if args.schedule is not None:
             raise LctInputError("--schedule applies to event logs; a model file has its own")
