@@ -17,6 +17,7 @@ import argparse
 import importlib
 import re
 import sys
+from typing import NoReturn
 
 from lctgames.errors import LctInputError
 
@@ -54,7 +55,7 @@ class Parser(argparse.ArgumentParser):
     and exit with status 2; every subparser is one too (argparse makes subparsers of the
     parent's class)."""
 
-    def error(self, message: str):  # noqa: D102 - argparse's hook
+    def error(self, message: str) -> NoReturn:  # noqa: D102 - argparse's hook
         self.exit(2, f"{self.prog}: error: {one_line_error(message)}\n")
 
 

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import argparse
 import csv
 import io
 import json
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -13,12 +15,17 @@ from lctgames.cli import types
 from lctgames.cli.common import add_game_options, load_game_input, print_json
 from lctgames.errors import LctInputError
 
+if TYPE_CHECKING:
+    from lctgames.convergence import ConvergenceResult
+    from lctgames.dynamics import DynamicsResult
+    from lctgames.matching import Trajectory
+
 HELP = "simulate a population of learners under random anonymous matching and judge convergence"
 
 LEARNER_OPTIONS = ("rho", "gamma", "beta", "choice", "temperature", "s0", "shift", "phi", "w0")
 
 
-def add_learner_options(p) -> None:
+def add_learner_options(p: argparse.ArgumentParser) -> None:
     """The learner-parameter options (``--rho``, ``--beta``, ...; :data:`LEARNER_OPTIONS`),
     shared with ``lctgames map``; each takes what the learner takes
     (:data:`lctgames.learners.PARAMETER_RULES`)."""
@@ -56,7 +63,7 @@ def add_learner_options(p) -> None:
     )
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "check",
         help=HELP,
@@ -249,7 +256,7 @@ def _team_line(team: dict, methods) -> str:
     )
 
 
-def trajectory_text(traj, path: str, every: int, result: dict | None = None) -> str:
+def trajectory_text(traj: Trajectory, path: str, every: int, result: dict | None = None) -> str:
     """The trajectory (every ``every``-th round) as CSV or JSON text."""
     rows = [r for r in traj.rows() if (r["round"] % every == 0 or r["round"] == traj.rounds[-1])]
     if path.lower().endswith(".json"):
@@ -261,7 +268,12 @@ def trajectory_text(traj, path: str, every: int, result: dict | None = None) -> 
     return buf.getvalue()
 
 
-def plot_trajectory(traj, result, path: str, mean_field=None) -> None:
+def plot_trajectory(
+    traj: Trajectory,
+    result: ConvergenceResult,
+    path: str,
+    mean_field: DynamicsResult | None = None,
+) -> None:
     """Write the ``--plot`` figure (:func:`lctgames.plotting.plot_trajectory`) with the
     file-only Agg backend."""
     import matplotlib
@@ -272,7 +284,7 @@ def plot_trajectory(traj, result, path: str, mean_field=None) -> None:
     draw(traj, result, path, mean_field)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from lctgames.convergence import check
     from lctgames.equilibria import nash_equilibria
     from lctgames.io import atomic_write_text

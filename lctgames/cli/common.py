@@ -114,7 +114,9 @@ def add_game_options(p: argparse.ArgumentParser) -> None:
     )
 
 
-def load_event_log(path, horizon: float | None = None, option: str = "--horizon"):
+def load_event_log(
+    path: str | Path, horizon: float | None = None, option: str = "--horizon"
+) -> EventLog:
     """Read an event log; with ``horizon``, apply it to every trial as a horizon column
     would (:func:`lctgames.events.with_horizon`).
 
@@ -134,7 +136,7 @@ def load_event_log(path, horizon: float | None = None, option: str = "--horizon"
     return log
 
 
-def _game_from_events(path: Path, args) -> GameInput:
+def _game_from_events(path: Path, args: argparse.Namespace) -> GameInput:
     from lctgames.ei import cell_stats
     from lctgames.lct import lct_games
 
@@ -148,7 +150,7 @@ def _game_from_events(path: Path, args) -> GameInput:
     return GameInput(main, str(path), args.game, other, cells, games, log)
 
 
-def _game_from_file(path: Path, args) -> GameInput:
+def _game_from_file(path: Path, args: argparse.Namespace) -> GameInput:
     from lctgames.games import MatrixGame, load_game
 
     for option in ("horizon", "weight", "gain"):
@@ -178,7 +180,7 @@ def _game_from_file(path: Path, args) -> GameInput:
     return GameInput(game, str(path), "file")
 
 
-def load_game_input(path: str, args) -> GameInput:
+def load_game_input(path: str, args: argparse.Namespace) -> GameInput:
     """Read a game from a JSON game file, a Gambit .nfg file or an event log (by suffix).
 
     Raises
@@ -200,7 +202,7 @@ def load_game_input(path: str, args) -> GameInput:
     )
 
 
-def print_json(data) -> None:
+def print_json(data: object) -> None:
     """Print ``data`` as JSON on stdout (NaN and infinities become null)."""
     from lctgames.io import json_ready
 

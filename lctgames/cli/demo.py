@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import argparse
 import time
+from typing import TYPE_CHECKING
 
 from lctgames.cli import types
+
+if TYPE_CHECKING:
+    from lctgames.events import EventLog
 
 HELP = "built-in data -> EI -> the -EI game -> equilibria, with a short report"
 
@@ -17,7 +22,7 @@ SYNTHETIC_OPTIONS = (
 )
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "demo",
         help=HELP,
@@ -55,7 +60,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def demo_events(args):
+def demo_events(args: argparse.Namespace) -> tuple[EventLog, str]:
     """The demo's event log and a one-line description of where it came from."""
     from lctgames.errors import LctInputError
 
@@ -81,6 +86,7 @@ def demo_events(args):
         given[flag] if given[flag] is not None else default
         for flag, _, default, _, _ in SYNTHETIC_OPTIONS
     )
+    robots, trials = int(robots), int(trials)  # (integer options: already ints)
     model = default_model()
     names = {"robots": "--robots", "trials": "--trials", "horizon": "horizon (s)"}
     cycle = float((model.active + model.passive).min())
@@ -116,7 +122,7 @@ def _default_learner_landing(game, seed, ess) -> str:
     )
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from lctgames.cli.common import GameInput

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import math
 from pathlib import Path
 
@@ -35,7 +36,7 @@ dotted name). Sweep axes other than the size and the series (e.g. minutes) split
 PLOT_SUFFIXES = (".png", ".pdf", ".svg")
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     import argparse
     import textwrap
 
@@ -130,7 +131,7 @@ def _plot(fits, data, path: str) -> None:
     atomic_write_bytes(path, buf.getvalue())
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from lctgames.cli.common import print_json
     from lctgames.density import MODEL, fit_density_series, read_density
     from lctgames.progress import ProgressBar

@@ -62,7 +62,7 @@ _WORLD = {
 DEFAULT_AGENTS = 15
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("forage", help=HELP, description=DESCRIPTION)
     p.add_argument(
         "--preset",
@@ -219,7 +219,7 @@ _OPTION_NAMES = {
 }
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from lctgames.cli.common import print_json

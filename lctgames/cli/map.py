@@ -31,7 +31,7 @@ examples:
 """
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     from lctgames.cli.check import add_learner_options
 
     p = sub.add_parser(
@@ -192,7 +192,7 @@ def _check_args(args, game) -> set:
     return given
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     import sys
 
     import numpy as np

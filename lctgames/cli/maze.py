@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import time
 
 from lctgames import budget
@@ -26,7 +27,7 @@ DESCRIPTION = (
 )
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("maze", help=HELP, description=DESCRIPTION)
     p.add_argument(
         "--map", default="two", help="built-in map 'two' or 'five', or a text file (default two)"
@@ -100,7 +101,7 @@ def _load_map(text: str):
         raise LctInputError(f"{text}: {exc}") from None
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from lctgames.cli.common import print_json
     from lctgames.events import write_events
     from lctgames.outputs import EVENT_SUFFIXES, plan_outputs

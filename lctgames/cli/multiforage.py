@@ -71,7 +71,7 @@ def reward_list(text: str) -> list[str]:
     return names
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("multiforage", help=HELP, description=DESCRIPTION)
     p.add_argument(
         "--agents",
@@ -135,7 +135,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from lctgames.cli.common import print_json

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import time
 
 from lctgames import budget
@@ -20,7 +21,7 @@ DESCRIPTION = (
 )
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("paths", help=HELP, description=DESCRIPTION)
     p.add_argument("--agents", type=types.positive_int, default=4, help="agents, 2..12 (default 4)")
     p.add_argument(
@@ -67,7 +68,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from lctgames.cli.common import print_json

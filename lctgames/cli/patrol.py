@@ -3,6 +3,7 @@ at conflicts."""
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 from pathlib import Path
@@ -27,7 +28,7 @@ DESCRIPTION = (
 )
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     from lctgames.cli.types import (
         learning_rate,
         non_negative_float,
@@ -184,7 +185,7 @@ class _Frames:
             print(f"\n{fr}", file=stream)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from lctgames.cli.common import as_options, print_json
     from lctgames.events import write_events
     from lctgames.outputs import EVENT_SUFFIXES, plan_outputs

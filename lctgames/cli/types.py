@@ -17,7 +17,7 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Callable
-from typing import NoReturn, cast
+from typing import TYPE_CHECKING, NoReturn, cast
 
 from lctgames.validation import (
     COUNT,
@@ -33,6 +33,9 @@ from lctgames.validation import (
     WEIGHT,
     Rule,
 )
+
+if TYPE_CHECKING:
+    from lctgames.gains import Gain
 
 __all__ = [
     "NON_NEGATIVE",
@@ -184,7 +187,7 @@ def number_list(
     return parse
 
 
-def gain(text: str):
+def gain(text: str) -> Gain:
     """A gain of passive time (:meth:`lctgames.gains.Gain.from_spec`), checked at once."""
     from lctgames.errors import LctInputError
     from lctgames.gains import Gain
