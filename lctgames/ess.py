@@ -18,6 +18,7 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.linalg import null_space
 
 __all__ = ["is_ess", "symmetric_stability", "tangent_definiteness"]
@@ -39,7 +40,7 @@ def _tangent_basis(n: int, support) -> np.ndarray:
     return full
 
 
-def tangent_definiteness(A, support=None, tol: float = 1e-9) -> str:
+def tangent_definiteness(A: ArrayLike, support: ArrayLike | None = None, tol: float = 1e-9) -> str:
     """Definiteness of ``z.T A z`` on the tangent space of a support face.
 
     Parameters
@@ -92,7 +93,7 @@ def _strictly_copositive(C: np.ndarray, eps: float) -> bool:
     return True
 
 
-def is_ess(A, p, tol: float = 1e-9) -> bool:
+def is_ess(A: ArrayLike, p: ArrayLike, tol: float = 1e-9) -> bool:
     """Whether ``p`` is an evolutionarily stable strategy of the symmetric game ``A``.
 
     Maynard Smith's conditions: for every ``q != p``, ``u(q, p) < u(p, p)``, or
@@ -143,7 +144,7 @@ def is_ess(A, p, tol: float = 1e-9) -> bool:
     return _strictly_copositive(-Sc, eps)
 
 
-def symmetric_stability(A, p, tol: float = 1e-9) -> str:
+def symmetric_stability(A: ArrayLike, p: ArrayLike, tol: float = 1e-9) -> str:
     """Stability class of the symmetric equilibrium ``p`` of the symmetric game ``A``.
 
     Interior equilibria (docs/pipeline.md §4): "stable" when ``A`` is negative definite on the

@@ -84,7 +84,7 @@ import io
 import json
 import math
 from array import array
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -205,6 +205,10 @@ class _Invalid(Exception):
         self.message, self.index, self.field, self.refs = message, index, field, tuple(refs)
 
 
+#: One column of an event log as given: one value per row.
+Column = Sequence[Any] | np.ndarray
+
+
 class EventLog:
     """A validated table of conflict events (column arrays, one row per conflict).
 
@@ -262,20 +266,20 @@ class EventLog:
     def __init__(
         self,
         *,
-        trial,
-        robot,
-        start,
-        resolved,
-        method,
-        cost,
-        opponent=None,
-        opponent_method=None,
-        horizon=None,
-        state=None,
-        group_size=None,
+        trial: Column,
+        robot: Column,
+        start: Column,
+        resolved: Column,
+        method: Column,
+        cost: Column,
+        opponent: Column | None = None,
+        opponent_method: Column | None = None,
+        horizon: Column | None = None,
+        state: Column | None = None,
+        group_size: Column | None = None,
         source: str = "<events>",
-        lines=None,
-    ):
+        lines: Column | None = None,
+    ) -> None:
         n = len(trial)
         given = dict(
             trial=trial,
@@ -371,7 +375,7 @@ class EventLog:
         """
         return self._codes[column], self._labels[column]
 
-    def index(self, column: str, labels) -> np.ndarray:
+    def index(self, column: str, labels: Iterable[object]) -> np.ndarray:
         """Position of each row's ``column`` value in ``labels`` (-1 where absent or unknown).
 
         >>> log = EventLog(trial=["1"], robot=["a"], start=[0], resolved=[1],
@@ -434,7 +438,7 @@ class EventLog:
             arr.setflags(write=False)
         return new
 
-    def select(self, mask) -> EventLog:
+    def select(self, mask: ArrayLike) -> EventLog:
         """The rows where ``mask`` is true, as a new (re-validated) log."""
         mask = np.asarray(mask)
         cats = {k: (self._codes[k][mask], self._labels[k]) for k in _STRING}
@@ -721,7 +725,14 @@ def _pair_blocks(trial, robot, opponent, start, resolved, by_start=None):
         yield ordered[pi[overlapping]], ordered[pj[overlapping]]
 
 
-def reciprocal_pairs(trial, robot, opponent, start, resolved, by_start=None):
+def reciprocal_pairs(
+    trial: ArrayLike,
+    robot: ArrayLike,
+    opponent: ArrayLike,
+    start: ArrayLike,
+    resolved: ArrayLike,
+    by_start: ArrayLike | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """Row pairs that are the two rows of one conflict (module docstring).
 
     Rows ``i`` and ``j`` pair up when they are of the same trial, each names the other's
@@ -756,7 +767,16 @@ def reciprocal_pairs(trial, robot, opponent, start, resolved, by_start=None):
     return np.concatenate([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks])
 
 
-def contradictions(trial, robot, opponent, start, resolved, method, opponent_method, by_start=None):
+def contradictions(
+    trial: ArrayLike,
+    robot: ArrayLike,
+    opponent: ArrayLike,
+    start: ArrayLike,
+    resolved: ArrayLike,
+    method: ArrayLike,
+    opponent_method: ArrayLike,
+    by_start: ArrayLike | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """Rows whose ``opponent_method`` contradicts the opponent's own row of that conflict.
 
     Parameters
