@@ -61,7 +61,10 @@ defaults beta = 0.2, rho = 0.8, gamma = 1.0 (thesis §4.2, §6.2).
 
 from __future__ import annotations
 
+from collections.abc import Callable, Hashable, Sequence
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lctgames.errors import LctInputError
 from lctgames.learners import ei_q_update, epsilon_greedy, init_q
@@ -74,7 +77,9 @@ __all__ = ["VARIANTS", "EILearner", "check_learner_params"]
 VARIANTS = ("ssl", "msl1", "msl2")
 
 
-def check_learner_params(beta, rho, gamma, weight) -> tuple[float, float, float, float]:
+def check_learner_params(
+    beta: float, rho: float, gamma: float, weight: float
+) -> tuple[float, float, float, float]:
     """Validate EI learner parameters with the shared rules of :mod:`lctgames.validation`:
     ``beta`` and ``gamma`` in [0, 1], the learning rate ``rho`` in (0, 1] (``rho = 0``
     would never learn), the cost ``weight`` >= 0.
@@ -150,9 +155,9 @@ class EILearner:
         rng: np.random.Generator,
         q_init: np.ndarray | None = None,
         reward: TeamReward | None = None,
-        labels=None,
-        key=None,
-    ):
+        labels: Sequence[str] | None = None,
+        key: Callable[[str], Hashable] | None = None,
+    ) -> None:
         if variant not in VARIANTS:
             raise LctInputError(f"unknown EI variant {variant!r}; choose one of {VARIANTS}")
         if n_agents < 1 or n_states < 1 or n_methods < 1:
@@ -253,7 +258,14 @@ class EILearner:
             rest[first] = False
             flat, rows, acts, rewards = flat[rest], rows[rest], acts[rest], rewards[rest]
 
-    def conflict(self, agents, states, now, rng: np.random.Generator, opponents=None) -> np.ndarray:
+    def conflict(
+        self,
+        agents: np.ndarray,
+        states: np.ndarray,
+        now: ArrayLike,
+        rng: np.random.Generator,
+        opponents: np.ndarray | None = None,
+    ) -> np.ndarray:
         """Close the tracked cycle of each agent (if any), then choose its method.
 
         Parameters
@@ -298,7 +310,7 @@ class EILearner:
             self.pairs.begin(agents, cell, choice, opponents)
         return choice
 
-    def resolved(self, agents, now, cost) -> None:
+    def resolved(self, agents: np.ndarray, now: ArrayLike, cost: ArrayLike) -> None:
         """Record the solving time and the cost of each agent's conflict in progress."""
         agents = np.asarray(agents, dtype=np.int64)
         cell = self._open_cell[agents]
@@ -312,7 +324,7 @@ class EILearner:
         agents = np.arange(n)
         return epsilon_greedy(self._Qf[self._row(agents, np.zeros_like(agents))], self.beta, rng)
 
-    def close(self, agents, now) -> None:
+    def close(self, agents: np.ndarray, now: ArrayLike) -> None:
         """Close every open cycle of ``agents`` at ``now`` (end of task) and update Q."""
         agents = np.asarray(agents, dtype=np.int64)
         a, sl = np.nonzero(self.count[agents] > 0)

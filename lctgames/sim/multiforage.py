@@ -81,10 +81,12 @@ Balch 1998 (PhD thesis, Georgia Tech); Arkin 1989 (motor schemas); Watkins & Day
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lctgames import budget
 from lctgames.errors import LctInputError
@@ -103,6 +105,9 @@ from lctgames.sim.multiforage_world import (
 )
 from lctgames.sim.qlearning import QTables
 from lctgames.validation import SEED, Rule, concrete_seed
+
+if TYPE_CHECKING:
+    from lctgames.events import EventLog
 
 __all__ = [
     "BEHAVIOURS",
@@ -220,7 +225,7 @@ class MultiForageResult:
 
     def diversity(
         self, team: int, *, threshold: float = DEFAULT_THRESHOLD, method: str = "complete"
-    ):
+    ) -> tuple[float, float]:
         """Social entropy of one team: ``(H at threshold, hierarchic S)``.
 
         Policies are compared on the states the team visited in evaluation, each
@@ -239,7 +244,7 @@ class MultiForageResult:
         d = policy_distances(self.policies[team, :n], w)
         return social_entropy_at(d, threshold, method), hierarchic_social_entropy(d, method)
 
-    def event_log(self, teams=None, phase: str = "eval"):
+    def event_log(self, teams: Iterable[int] | None = None, phase: str = "eval") -> EventLog:
         """The conflicts of some teams as an :class:`lctgames.events.EventLog`.
 
         Trials are named ``"<reward>/n<size>/e<environment>/<t|e><k>"`` (training or
@@ -408,9 +413,9 @@ def run_teams(
     trials: int = 5,
     train: int = 300,
     evaluate: int = 10,
-    seed=None,
+    seed: int | Sequence[int] | np.random.SeedSequence | np.random.Generator | None = None,
     log_events: str = "eval",
-    q_init=None,
+    q_init: ArrayLike | None = None,
     progress: ProgressCallback | None = None,
 ) -> MultiForageResult:
     """Train and evaluate one team per (reward, team size, trial), all at once.
@@ -478,7 +483,7 @@ def run_teams(
     if isinstance(seed, np.random.Generator):
         seed = concrete_seed(seed)  # recorded as the integer drawn from it
     elif isinstance(seed, bool | np.bool_ | int | np.integer):
-        seed = SEED.check("seed", seed)
+        seed = int(SEED.check("seed", seed))  # (an integer rule: already an int)
     try:
         ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
     except (TypeError, ValueError) as exc:
@@ -598,7 +603,7 @@ def hand_coded_policy() -> np.ndarray:
     return pol
 
 
-def policy_q(policy) -> np.ndarray:
+def policy_q(policy: ArrayLike) -> np.ndarray:
     """A Q table whose greedy behaviour in each state is ``policy[state]`` (1 vs 0)."""
     pol = np.asarray(policy, dtype=np.int64)
     if pol.shape != (N_STATES,) or pol.min() < 0 or pol.max() >= len(BEHAVIOURS):
@@ -615,9 +620,9 @@ def simulate(
     trials: int = 5,
     train: int = 300,
     evaluate: int = 10,
-    seed=None,
+    seed: int | Sequence[int] | np.random.SeedSequence | np.random.Generator | None = None,
     progress: ProgressCallback | None = None,
-    q_init=None,
+    q_init: ArrayLike | None = None,
     log_events: str = "eval",
 ) -> MultiForageResult:
     """One learning system: ``config.n_agents`` robots with one reward, ``trials`` teams.

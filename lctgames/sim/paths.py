@@ -50,10 +50,12 @@ International Journal of Game Theory 2:65–67 (congestion games).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lctgames import budget
 from lctgames.errors import LctInputError
@@ -72,9 +74,14 @@ from lctgames.validation import (
     NON_NEGATIVE,
     POSITIVE,
     Rule,
+    SeedLike,
     concrete_seed,
     generator,
 )
+
+if TYPE_CHECKING:
+    from lctgames.events import EventLog
+    from lctgames.sim.contract import Selector
 
 __all__ = [
     "SIMULATOR",
@@ -179,13 +186,15 @@ class PathConfig:
         K = self.n_agents
         return (max(self.lengths) + self.crowding * (K - 1) ** self.exponent) / (1 - self.jitter)
 
-    def delay(self, n) -> np.ndarray:
+    def delay(self, n: ArrayLike) -> np.ndarray:
         """Crowding delay ``c (n - 1)^e`` for ``n >= 1`` agents on a path."""
-        n = np.asarray(n, dtype=float)
-        return self.crowding * np.maximum(n - 1.0, 0.0) ** self.exponent
+        k = np.asarray(n, dtype=float)
+        return self.crowding * np.maximum(k - 1.0, 0.0) ** self.exponent
 
 
-def travel_times(config: PathConfig, choices: np.ndarray, speed: np.ndarray | None = None):
+def travel_times(
+    config: PathConfig, choices: ArrayLike, speed: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Travel time of every agent for path choices ``choices`` (``..., K``; 0-based).
 
     ``speed`` (same shape) are the speed factors (default 1: expected-free model).
@@ -260,7 +269,7 @@ def congestion_equilibria(config: PathConfig, tol: float = 1e-12) -> CongestionE
     return CongestionEquilibria(prof[ne], splits, cost[ne], prof.shape[0], opt)
 
 
-def split_text(split) -> str:
+def split_text(split: Iterable[int]) -> str:
     """A split (agents per path, path 1 first) in words.
 
     Examples
@@ -370,7 +379,7 @@ class PathResult:
             "mean_ei": float(self.ei.mean()),
         }
 
-    def event_log(self):
+    def event_log(self) -> EventLog:
         """The runs as an :class:`lctgames.events.EventLog`: one row per agent per run.
 
         ``trial`` = experiment, ``robot`` = agent, ``start = j R``, ``resolved = j R +
@@ -407,10 +416,10 @@ class PathResult:
 
 def simulate_paths(
     config: PathConfig,
-    selector="ei",
+    selector: str | Selector = "ei",
     *,
     trials: int = 1,
-    seed=None,
+    seed: SeedLike = None,
     progress: ProgressCallback | None = None,
     q_init: np.ndarray | None = None,
 ) -> PathResult:
