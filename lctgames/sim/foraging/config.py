@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -259,7 +260,7 @@ class ForagingConfig:
             )
 
     @classmethod
-    def preset(cls, name: str, **overrides) -> ForagingConfig:
+    def preset(cls, name: str, **overrides: Any) -> ForagingConfig:
         """A named world of :data:`PRESETS` (``"default"``, ``"classic"``, ``"slow"``,
         ``"aibo"``), with any field overridden by keyword.
 
@@ -274,7 +275,7 @@ class ForagingConfig:
         return cls(**{**PRESETS[key], **overrides})
 
     @classmethod
-    def classic(cls, **overrides) -> ForagingConfig:
+    def classic(cls, **overrides: Any) -> ForagingConfig:
         """The world of the first versions (the defaults before the density study):
         25 m x 25 m, 40 pucks (20 moving) that leave the game when delivered.
 
@@ -285,14 +286,14 @@ class ForagingConfig:
         return cls.preset("classic", **overrides)
 
     @classmethod
-    def slow(cls, **overrides) -> ForagingConfig:
+    def slow(cls, **overrides: Any) -> ForagingConfig:
         """:meth:`classic` with slower robots and a smaller goal (``speed=0.2``,
         ``goal_radius=0.35``): 3 robots deliver about 13 of the 40 pucks in 20 minutes,
         45 robots 30-40 (the figures of earlier versions used it)."""
         return cls.preset("slow", **overrides)
 
     @classmethod
-    def aibo(cls, **overrides) -> ForagingConfig:
+    def aibo(cls, **overrides: Any) -> ForagingConfig:
         """The three-robot AIBO setting of thesis §4.3 (Figures 4.13–4.16).
 
         3 robots in a 2 m x 2 m arena with 4 stationary pucks (weighted cans) that are

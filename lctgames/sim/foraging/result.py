@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from lctgames.sim.foraging.config import ForagingConfig
+
+if TYPE_CHECKING:
+    from lctgames.events import EventLog
 
 __all__ = ["ForagingResult"]
 
@@ -138,7 +142,7 @@ class ForagingResult:
             "mean_dead": float(self.dead.mean()),
         }
 
-    def event_log(self):
+    def event_log(self) -> EventLog:
         """The conflicts as an :class:`lctgames.events.EventLog` (validated).
 
         The event schema only knows robots that have rows of their own, so an opponent
