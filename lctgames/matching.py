@@ -422,7 +422,7 @@ def _info(
     agents: int,
     replicates: int,
     conflict_fraction: float,
-    seed: int | None,
+    seed: int | list[int] | None,
     rewards: MatrixRewards | EmpiricalEIRewards,
     init_mix: np.ndarray | None,
     rule: BoundRewardRule,

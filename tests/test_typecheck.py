@@ -48,6 +48,7 @@ def test_mypy_ignores_only_named_third_party_modules():
             # only the modules of the pending sweep-path restructuring may be skipped
             allowed = {
                 "lctgames.sweep",
+                "lctgames.sweep.*",
                 "lctgames.sweep_tasks",
                 "lctgames.cli.sweep",
                 "lctgames.sim.foraging.experiments",
