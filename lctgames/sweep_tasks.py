@@ -14,6 +14,7 @@ first uses one of its tasks.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -334,8 +335,12 @@ def multiforage_task(params: dict, seed: int) -> dict:
     from lctgames.sim.multiforage import hand_coded_policy, policy_q, run_teams
 
     cfg, rewards, sizes = _multiforage_setup(params)
-    common = dict(trials=int(params["trials"]), evaluate=int(params["evaluate"]))
-    common.update(seed=seed, log_events="none")
+    common: dict[str, Any] = {
+        "trials": int(params["trials"]),
+        "evaluate": int(params["evaluate"]),
+        "seed": seed,
+        "log_events": "none",
+    }
     res = run_teams(cfg, rewards, sizes, train=int(params["train"]), **common)
     threshold = float(params["threshold"])
     out = res.summary(threshold=threshold, team_curves=True)

@@ -44,13 +44,4 @@ def test_mypy_ignores_only_named_third_party_modules():
         modules = [modules] if isinstance(modules, str) else modules
         if override.get("ignore_missing_imports"):
             assert not [m for m in modules if m.startswith("lctgames")], override
-        if override.get("ignore_errors"):
-            # only the modules of the pending sweep-path restructuring may be skipped
-            allowed = {
-                "lctgames.sweep",
-                "lctgames.sweep.*",
-                "lctgames.sweep_tasks",
-                "lctgames.cli.sweep",
-                "lctgames.sim.foraging.experiments",
-            }
-            assert set(modules) <= allowed, override
+        assert not override.get("ignore_errors"), f"no library module is skipped: {override}"

@@ -6,9 +6,10 @@ from __future__ import annotations
 import importlib
 import itertools
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from lctgames.errors import LctInputError
 from lctgames.io import read_json_file, require_file
@@ -170,10 +171,10 @@ def parse_config(data: Mapping, source: str = "<config>", base_dir: Path | None 
     return config
 
 
-def _check_run(task: Task, params: dict) -> str | None:
-    """The message of the task's check for one run's full parameters, or None if valid."""
+def _check_run(check: Callable[[dict], Any], params: dict) -> str | None:
+    """The message of a task's check for one run's full parameters, or None if valid."""
     try:
-        task.check(params)
+        check(params)
     except (LctInputError, TypeError, ValueError, KeyError) as exc:
         return str(exc)
     return None
@@ -183,17 +184,20 @@ def _check_points(config: SweepConfig) -> None:
     """Every grid point through the task's check (:attr:`Task.check`), naming the key at
     fault: the one whose value, put back to its default, makes the point valid."""
     task = config.task
+    check = task.check
+    if check is None:
+        return
     defaults = dict(task.defaults or {})
     names = list(config.grid)
     seen: set[str] = set()
     for values in itertools.product(*(config.grid[n] for n in names)):
         given = {**config.fixed, **dict(zip(names, values, strict=True))}
         params = {**defaults, **given}
-        msg = _check_run(task, params)
+        msg = _check_run(check, params)
         if msg is None:
             continue
         for key, value in given.items():
-            if key in defaults and _check_run(task, {**params, key: defaults[key]}) is None:
+            if key in defaults and _check_run(check, {**params, key: defaults[key]}) is None:
                 section = "grid" if key in config.grid else "fixed"
                 raise LctInputError(
                     f"{config.source}: key '{section}.{key}' = {canonical_json(value)}: {msg}"
@@ -306,7 +310,7 @@ class Run:
 
 def expand_runs(config: SweepConfig) -> list[Run]:
     """Every run of a sweep, in grid order (last axis fastest, replicates innermost)."""
-    runs = []
+    runs: list[Run] = []
     names = list(config.grid)
     for values in itertools.product(*(config.grid[n] for n in names)):
         params = {**config.fixed, **dict(zip(names, values, strict=True))}

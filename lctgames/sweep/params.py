@@ -67,15 +67,26 @@ class Param:
         return _kind(self.rule) + (" or null" if self.nullable else "")
 
 
-def predicate(what: str, ok: Callable[[Any], bool]):
+@dataclass(frozen=True)
+class _Check:
+    """A rule as a callable ``rule(name, value)`` that says in ``what`` which values it
+    takes (for listings and messages)."""
+
+    what: str
+    check: Callable[[str, Any], None]
+
+    def __call__(self, name: str, value: Any) -> None:
+        self.check(name, value)
+
+
+def predicate(what: str, ok: Callable[[Any], bool]) -> _Check:
     """A rule: ``ok(value)`` is true; ``what`` says which values in words."""
 
     def check(name, value):
         if not ok(value):
             raise LctInputError(f"{name} must be {what}, got {value!r:.80}")
 
-    check.what = what
-    return check
+    return _Check(what, check)
 
 
 def one_of(*choices):
@@ -102,8 +113,7 @@ def text(what: str = "a string", parse: Callable[[str], Any] | None = None):
             except LctInputError as exc:
                 raise LctInputError(f"{name}: {exc}") from None
 
-    check.what = what
-    return check
+    return _Check(what, check)
 
 
 #: A rule: true or false.
@@ -122,5 +132,4 @@ def list_of(rule, min_len: int = 1):
         for i, v in enumerate(value):
             Param(None, rule).check(f"{name}[{i}]", v)
 
-    check.what = what
-    return check
+    return _Check(what, check)

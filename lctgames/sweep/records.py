@@ -9,6 +9,7 @@ import warnings
 from collections.abc import Iterable, Mapping
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import Any
 
 from lctgames.errors import LctInputError
 from lctgames.sweep.keys import canonical_json
@@ -109,10 +110,10 @@ def records_table(records) -> dict[str, list]:
     ([2], [3])
     """
     if isinstance(records, str | os.PathLike):
-        records = read_records(records)
+        records = read_records(Path(records))
     rows = []
     for rec in records:
-        flat = {}
+        flat: dict[str, Any] = {}
         _flatten(rec, "", flat)
         rows.append(flat)
     names = list(dict.fromkeys(k for row in rows for k in row))
@@ -122,7 +123,7 @@ def records_table(records) -> dict[str, list]:
 def package_versions(extra: Iterable[str] = ()) -> dict:
     from importlib import metadata
 
-    out = {"python": platform.python_version()}
+    out: dict[str, str | None] = {"python": platform.python_version()}
     for name in ("lctgames", "numpy", "scipy", "nashpy", *extra):
         try:
             out[name] = metadata.version(name)
@@ -143,9 +144,9 @@ class RecordFile:
         self.fd = os.open(path, os.O_RDWR | os.O_APPEND | os.O_CREAT, 0o644)
         try:
             import fcntl
-        except ImportError:  # pragma: no cover - not POSIX
-            fcntl = None
-        if fcntl is not None:
+        except ImportError:  # pragma: no cover - not POSIX: no lock
+            return
+        else:
             try:
                 fcntl.flock(self.fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:

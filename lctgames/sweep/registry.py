@@ -179,7 +179,7 @@ def task_names() -> list[str]:
 def task_listing() -> list[tuple[str, str, tuple[str, ...] | None]]:
     """``(name, description, parameter names or None)`` of every task, sorted, without
     importing anything: a built-in task not yet imported shows its one line only."""
-    out = []
+    out: list[tuple[str, str, tuple[str, ...] | None]] = []
     for name in task_names():
         task = _REGISTRY.get(name)
         if task is None:

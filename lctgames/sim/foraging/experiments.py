@@ -177,11 +177,15 @@ def aibo_preliminary_q(
     while left > 0.5 * cfg.dt:
         c = replace(cfg, minutes=min(cfg.minutes, left / 60.0))
         res = simulate(c, sel, trials=1, seed=rng, q_init=q)
+        if res.q is None:  # a learning selector always returns its tables (checked above)
+            raise RuntimeError(f"selector {sel.label!r} returned no Q tables")
         q = res.q[0]
         left -= float(res.trial_time[0])
         if progress is not None:
             n = round(total)
             progress(n if left <= 0.5 * cfg.dt else min(round(total - left), n - 1), n)
+    if q is None:
+        raise LctInputError(f"minutes must cover at least one simulation tick, got {minutes!r}")
     return q
 
 
