@@ -139,7 +139,7 @@ FLOAT_COLUMNS = ("start", "resolved", "cost", "horizon", "group_size")
 def compare_readers(path: str, repeat: int) -> None:
     """Time the columnar readers that could back ``read_events`` on this CSV (parse into
     columns only, no validation), against the csv.reader pass: the measurement behind the
-    choice of pyarrow (see the lctgames.events docstring)."""
+    choice of pyarrow (see the lctgames.events.readers docstring)."""
     import pyarrow.compute as pc
     import pyarrow.csv as pcsv
 
@@ -153,7 +153,7 @@ def compare_readers(path: str, repeat: int) -> None:
         options = pcsv.ConvertOptions(column_types={**types, **dict_types})
         return pcsv.read_csv(path, convert_options=options)
 
-    def arrow_stream():  # what lctgames.events does: 1 MB blocks, codes per block
+    def arrow_stream():  # what lctgames.events.readers does: 1 MB blocks, codes per block
         reader = pcsv.open_csv(
             path,
             read_options=pcsv.ReadOptions(block_size=1 << 20),

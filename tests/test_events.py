@@ -564,7 +564,7 @@ ONE_JSON = '{"trial": 1, "robot": "a", "start": 0, "resolved": 1, "method": "m",
     ],
 )
 def test_ordinary_files_take_the_fast_path(tmp_path, monkeypatch, name, data):
-    import lctgames.events as ev
+    import lctgames.events.readers as ev
 
     def refuse(*args):
         raise AssertionError("the reference reader was used")

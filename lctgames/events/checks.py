@@ -1,0 +1,352 @@
+"""The validation of an event log: the checks of the module docstring of
+:mod:`lctgames.events`, vectorized over the integer codes.
+
+:func:`_validate` runs the checks of each value (required, finite, in range) and then
+the checks across rows (:func:`_validate_structure`), each a named function: no
+overlapping conflicts of one robot, per-trial constants, the group size, opponents and
+the agreement of both rows of one conflict.  The first violation raises
+:class:`~lctgames.events.columns._Invalid` at its row.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from lctgames.events.columns import _MAX_GROUP, _NUMERIC, _REF, _Invalid, _stable_order
+from lctgames.events.pairs import contradictions
+from lctgames.events.timeline import Intervals, _make_intervals
+from lctgames.validation import MAX_MAGNITUDE
+
+if TYPE_CHECKING:
+    from lctgames.events.log import EventLog
+
+
+def _too_large(value: float) -> str:
+    return (
+        f"must be at most {MAX_MAGNITUDE:g} (larger values overflow double precision in "
+        f"the EI and payoff computations; use larger units), got {value:g}"
+    )
+
+
+def _validate(log: EventLog) -> None:
+    c, codes, labels = log._nums, log._codes, log._labels
+    n = len(c["start"])
+    for name in ("trial", "robot", "method"):
+        empty = np.flatnonzero(labels[name] == "")
+        if empty.size:
+            bad = np.flatnonzero(codes[name] == empty[0])
+            if bad.size:
+                raise _Invalid("required value is empty", bad[0], name)
+    for name in ("start", "resolved", "cost"):
+        bad = np.flatnonzero(~np.isfinite(c[name]))
+        if bad.size:
+            raise _Invalid(f"must be a finite number, got {c[name][bad[0]]}", bad[0], name)
+    for name in ("horizon", "group_size"):
+        bad = np.flatnonzero(np.isinf(c[name]))
+        if bad.size:
+            raise _Invalid(f"must be finite, got {c[name][bad[0]]}", bad[0], name)
+    start, resolved, cost, horizon, gs = (c[k] for k in _NUMERIC)
+    with np.errstate(invalid="ignore"):
+        checks = (
+            (start < 0, "start", lambda i: f"negative time: start must be >= 0, got {start[i]}"),
+            (cost < 0, "cost", lambda i: f"negative cost: cost must be >= 0, got {cost[i]}"),
+            (
+                resolved < start,
+                "resolved",
+                lambda i: f"resolution before start: resolved {resolved[i]} < start {start[i]}",
+            ),
+            (horizon <= 0, "horizon", lambda i: f"horizon must be positive, got {horizon[i]}"),
+            *(
+                (c[k] > MAX_MAGNITUDE, k, lambda i, k=k: _too_large(c[k][i]))
+                for k in ("start", "resolved", "cost", "horizon")
+            ),
+            (
+                horizon < resolved,
+                "horizon",
+                lambda i: (
+                    "conflict resolved after the trial horizon: horizon "
+                    f"{horizon[i]} < resolved {resolved[i]}"
+                ),
+            ),
+            (gs < 0, "group_size", lambda i: f"group_size must be >= 0, got {gs[i]}"),
+            (
+                gs > _MAX_GROUP,
+                "group_size",
+                lambda i: f"group_size must be at most {_MAX_GROUP}, got {gs[i]:g}",
+            ),
+            (
+                np.isfinite(gs) & (gs != np.round(gs)),
+                "group_size",
+                lambda i: f"group_size must be a whole number, got {gs[i]}",
+            ),
+        )
+        for mask, field, message in checks:
+            bad = np.flatnonzero(mask)
+            if bad.size:
+                raise _Invalid(message(bad[0]), bad[0], field)
+    log._order = np.zeros(0, dtype=np.intp)
+    if n:
+        _validate_structure(log)
+
+
+class _Keys:
+    """The integer codes every check across rows uses (int32: memory matters for 10^6-row
+    logs): trial codes and labels, robot and opponent codes in one name space."""
+
+    __slots__ = ("trial", "trials", "names", "robot", "opponent", "width", "n_trials")
+
+    def __init__(self, log: EventLog) -> None:
+        self.trial, self.trials = log.codes("trial")
+        (rc, rl), (oc, ol) = log.codes("robot"), log.codes("opponent")
+        names, inverse = np.unique(np.concatenate([rl, ol]), return_inverse=True)
+        inverse = inverse.astype(np.int32)
+        self.names = names
+        self.robot, self.opponent = inverse[: rl.size][rc], inverse[rl.size :][oc]
+        self.width, self.n_trials = len(names), len(self.trials)
+
+    def robot_name(self, i: int) -> str:
+        return repr(str(self.names[self.robot[i]]))
+
+    def trial_name(self, i: int) -> str:
+        return repr(str(self.trials[self.trial[i]]))
+
+
+@dataclass(eq=False)
+class _Sorted:
+    """Rows sorted by (trial, robot, start): the sort order, each sorted row's group
+    (trial, robot) code, whether it is the group of the row before, and its start and
+    resolution time."""
+
+    order: np.ndarray
+    group: np.ndarray
+    same: np.ndarray
+    start: np.ndarray
+    resolved: np.ndarray
+    compact: bool  # group // width is the trial code
+
+    def trial(self, keys: _Keys, rows: np.ndarray) -> np.ndarray:
+        """Trial code of the sorted rows ``rows``."""
+        if self.compact:
+            return self.group[rows] // keys.width
+        return keys.trial[self.order[rows]]
+
+
+def _validate_structure(log: EventLog) -> None:
+    """The checks across rows (module docstring), in order; the first violation raises.
+
+    Sets ``log._order`` (rows by trial, robot and start) and ``log._intervals`` on the way.
+    Memory matters here (10^6-row logs): int32 codes, and each step's temporaries are
+    dropped when it returns.
+    """
+    c = log._nums
+    keys = _Keys(log)
+    by_start = np.argsort(c["start"])
+    rows = _sort_rows(keys, c["start"], c["resolved"], by_start)
+    log._order = rows.order
+    _check_no_overlap(keys, rows)
+    horizon, group_size = _check_trial_constants(keys, c["horizon"], c["group_size"])
+    present, robots = _robots_per_trial(keys, rows)
+    if group_size is not None:
+        _check_group_size(keys, c["group_size"], group_size, robots)
+    log._intervals = _sorted_intervals(keys, rows, horizon, c["start"], c["resolved"])
+    del rows
+    _check_opponents(log, keys, present, by_start)
+
+
+def _sort_rows(
+    keys: _Keys, start: np.ndarray, resolved: np.ndarray, by_start: np.ndarray
+) -> _Sorted:
+    """Sort by (trial, robot, start): by start first (numpy's SIMD quicksort: ties only
+    matter between rows of different robots, or duplicates, reported in file order),
+    then stably by the integer group (a radix sort when it fits in 16 bits)."""
+    tc, rc, width = keys.trial, keys.robot, keys.width
+    compact = keys.n_trials * width < 2**31  # then group // width is the trial code
+    if compact:
+        group = tc * np.int32(width) + rc
+    else:
+        group = np.unique(tc.astype(np.int64) * width + rc, return_inverse=True)[1]
+    order = _stable_order(group, by_start)
+    g = group[order]
+    del group
+    return _Sorted(order, g, g[1:] == g[:-1], start[order], resolved[order], compact)
+
+
+def _check_no_overlap(keys: _Keys, rows: _Sorted) -> None:
+    """Within one (trial, robot): no two conflicts start together, none starts before
+    the previous one is resolved."""
+    order, same, s, e = rows.order, rows.same, rows.start, rows.resolved
+    dup = np.flatnonzero(same & (s[1:] == s[:-1]))
+    if dup.size:
+        k = dup[0]
+        i, second = sorted((order[k], order[k + 1]))
+        raise _Invalid(
+            f"duplicate row: robot {keys.robot_name(i)} of trial {keys.trial_name(i)} "
+            f"already has a conflict starting at {s[k]:g} ({_REF})",
+            second,
+            "start",
+            refs=(i,),
+        )
+    overlap = np.flatnonzero(same & (s[1:] < e[:-1]))
+    if overlap.size:
+        k = overlap[0]
+        i = order[k]
+        raise _Invalid(
+            f"next conflict starts at {s[k + 1]:g}, before the previous conflict of robot "
+            f"{keys.robot_name(i)} is resolved at {e[k]:g} ({_REF})",
+            order[k + 1],
+            "start",
+            refs=(i,),
+        )
+
+
+def _check_trial_constants(
+    keys: _Keys, horizon: np.ndarray, group_size: np.ndarray
+) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """``horizon`` and ``group_size`` are constant within a trial; returns each one's
+    value per trial code (-inf where unknown), or None when the column is unknown
+    throughout.
+
+    Reduced per trial code in file order: no gathers through the sort order, which are
+    slow for shuffled rows.
+    """
+    tc, n_trials = keys.trial, keys.n_trials
+    per_trial: list[np.ndarray | None] = []
+    for field, vals in (("horizon", horizon), ("group_size", group_size)):
+        if not np.isfinite(vals).any():
+            per_trial.append(None)
+            continue
+        lo, hi = np.full(n_trials, np.inf), np.full(n_trials, -np.inf)
+        np.fmin.at(lo, tc, vals)  # fmin/fmax skip NaN (unknown)
+        np.fmax.at(hi, tc, vals)
+        per_trial.append(hi)
+        differs = np.isfinite(lo) & (lo != hi)
+        if differs.any():
+            first = np.flatnonzero(differs[tc] & np.isfinite(vals))[0]
+            rows = np.flatnonzero((tc == tc[first]) & np.isfinite(vals))
+            ref = vals[rows[0]]  # the first known value in file order
+            k = rows[np.flatnonzero(vals[rows] != ref)[0]]
+            raise _Invalid(
+                f"differs within trial {keys.trial_name(k)}: {vals[k]:g} vs {ref:g}", k, field
+            )
+    return per_trial[0], per_trial[1]
+
+
+_MAX_PRESENCE = 50_000_000  # trials x robots up to which a boolean presence table is kept
+
+
+def _robots_per_trial(keys: _Keys, rows: _Sorted) -> tuple[np.ndarray | None, np.ndarray]:
+    """Number of robots with rows in each trial, and the (trial, robot) presence table
+    (None when it would be too large: the opponent check then looks rows up instead)."""
+    tc, rc, n_trials = keys.trial, keys.robot, keys.n_trials
+    if n_trials * keys.width <= _MAX_PRESENCE:
+        present = np.zeros((n_trials, keys.width), dtype=bool)
+        present[tc, rc] = True
+        return present, present.sum(axis=1)
+    first_of_group = np.flatnonzero(np.r_[True, ~rows.same])
+    return None, np.bincount(rows.trial(keys, first_of_group), minlength=n_trials)
+
+
+def _check_group_size(
+    keys: _Keys, group_size: np.ndarray, per_trial: np.ndarray, robots: np.ndarray
+) -> None:
+    """``group_size`` is at least the number of robots with rows in the trial."""
+    tc, rc = keys.trial, keys.robot
+    short = per_trial < robots  # -inf where unknown: never short
+    if short.any():
+        k = np.flatnonzero(short[tc] & np.isfinite(group_size))[0]
+        t = tc[k]
+        seen = np.unique(rc[tc == t])
+        shown = ", ".join(repr(str(x)) for x in keys.names[seen][:6])
+        shown += ", ..." if seen.size > 6 else ""
+        raise _Invalid(
+            f"group_size {group_size[k]:g} is less than the {robots[t]} robots with rows "
+            f"in trial {str(keys.trials[t])!r} ({shown})",
+            k,
+            "group_size",
+        )
+
+
+def _sorted_intervals(
+    keys: _Keys,
+    rows: _Sorted,
+    horizon: np.ndarray | None,
+    start: np.ndarray,
+    resolved: np.ndarray,
+) -> Intervals:
+    """The intervals, from the sorted arrays at hand (docs/pipeline.md §1; see
+    :func:`lctgames.events.intervals`)."""
+    n = len(start)
+    h_trial = np.full(keys.n_trials, np.nan) if horizon is None else horizon
+    h_trial = np.where(np.isfinite(h_trial), h_trial, np.nan)
+    s, e = rows.start, rows.resolved
+    last = np.r_[~rows.same, True]
+    passive_sorted = np.empty(n)
+    passive_sorted[:-1] = s[1:] - e[:-1]
+    t_last = rows.trial(keys, np.flatnonzero(last))
+    passive_sorted[last] = h_trial[t_last] - e[last]
+    passive = np.empty(n)
+    passive[rows.order] = passive_sorted
+    del passive_sorted
+    return _make_intervals(resolved - start, passive)
+
+
+def _check_opponents(
+    log: EventLog, keys: _Keys, present: np.ndarray | None, by_start: np.ndarray
+) -> None:
+    """Opponents are robots of the same trial, never the robot itself, and both rows of
+    one conflict agree on each other's method."""
+    tc, rc, oc, names = keys.trial, keys.robot, keys.opponent, keys.names
+    n = len(tc)
+    opp_unknown = np.flatnonzero(names == "")
+    has = oc != opp_unknown[0] if opp_unknown.size else np.ones(n, dtype=bool)
+    if not has.any():
+        return
+    if present is not None:
+        is_robot = present[tc, oc]
+    else:
+        width = keys.width
+        is_robot = np.isin(tc.astype(np.int64) * width + oc, tc.astype(np.int64) * width + rc)
+    missing = np.flatnonzero(has & ~is_robot)
+    del is_robot
+    if missing.size:
+        i = missing[0]
+        raise _Invalid(
+            f"opponent {str(names[oc[i]])!r} is not a robot of trial {keys.trial_name(i)}",
+            i,
+            "opponent",
+        )
+    selfish = np.flatnonzero(has & (oc == rc))
+    if selfish.size:
+        i = selfish[0]
+        raise _Invalid(f"robot {str(names[oc[i]])!r} cannot be its own opponent", i, "opponent")
+    _check_reciprocal(log, tc, rc, np.where(has, oc, np.int32(-1)), by_start)
+
+
+def _check_reciprocal(log, tc, rc, oc, by_start) -> None:
+    """Both rows of one conflict must agree on each other's method (module docstring)."""
+    (mc, ml), (omc, oml) = log.codes("method"), log.codes("opponent_method")
+    labels, inverse = np.unique(np.concatenate([ml, oml]), return_inverse=True)
+    inverse = inverse.astype(np.int32)
+    own = inverse[: ml.size][mc]
+    unknown = np.flatnonzero(labels == "")
+    table = inverse[ml.size :]
+    if unknown.size:
+        table = np.where(table == unknown[0], -1, table)
+    opp_m = table[omc]
+    c = log._nums
+    claim, about = contradictions(tc, rc, oc, c["start"], c["resolved"], own, opp_m, by_start)
+    if claim.size == 0:
+        return
+    k = 0
+    i, j = int(claim[k]), int(about[k])
+    robot_j = str(log._labels["robot"][log._codes["robot"][j]])
+    raise _Invalid(
+        f"opponent_method {str(labels[opp_m[i]])!r} contradicts the opponent's own row of "
+        f"this conflict ({_REF}): robot {robot_j!r} used {str(labels[own[j]])!r}",
+        i,
+        "opponent_method",
+        refs=(j,),
+    )
