@@ -289,6 +289,19 @@ def test_group_size_is_at_least_the_robots_seen(tmp_path):
     assert log.group_size.tolist() == [5, 5, 5]
 
 
+def test_group_size_known_in_some_trials_only(tmp_path):
+    # trial 2 leaves group_size empty: unknown there, never too small (this raised an
+    # IndexError when another trial gave the column)
+    body = "1,a,0,1,noise,0,,,10,3\n2,a,0,1,noise,0,,,10,\n2,b,0,1,noise,0,,,10,\n"
+    log = read_events(write(tmp_path, body, PAIR_HEADER))
+    assert log.group_size.tolist() == [3, 0, 0]
+    # and a known group_size that is too small is still reported, with its trial
+    body = "1,a,0,1,noise,0,,,10,\n2,a,0,1,noise,0,,,10,1\n2,b,0,1,noise,0,,,10,1\n"
+    err = read_err(write(tmp_path, body, PAIR_HEADER))
+    assert err.field == "group_size" and err.row == 3
+    assert "less than the 2 robots with rows in trial '2'" in str(err)
+
+
 def test_horizon_acts_as_a_horizon_column(tmp_path):
     body = "1,a,0,1,noise,0.5,b,repel,,\n1,a,3,4,repel,0.1,b,noise,,\n1,b,0,2,repel,0.2,a,noise,,\n"
     bare = read_events(write(tmp_path, body, PAIR_HEADER))

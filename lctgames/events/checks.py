@@ -254,7 +254,7 @@ def _check_group_size(
 ) -> None:
     """``group_size`` is at least the number of robots with rows in the trial."""
     tc, rc = keys.trial, keys.robot
-    short = per_trial < robots  # -inf where unknown: never short
+    short = np.isfinite(per_trial) & (per_trial < robots)  # -inf where unknown
     if short.any():
         k = np.flatnonzero(short[tc] & np.isfinite(group_size))[0]
         t = tc[k]
