@@ -36,14 +36,17 @@ Hopkins (1999), "Learning, matching, and aggregation"; docs/verdicts.md (reading
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
-from scipy import stats
 
-from lctgames.dynamics import rest_point
-from lctgames.errors import LctInputError
+from lctgames.convergence_evidence import (
+    _Window,
+    _window_evidence,
+    default_tolerance,
+    expected_point,
+    mix_regret,
+)
 from lctgames.games import MatrixGame
 from lctgames.matching import Trajectory, simulate, tv_distance
 from lctgames.restpoints import Prediction, predict, settling_rounds
@@ -109,7 +112,8 @@ class ConvergenceResult:
         drift of the learner's mean state (payoff units scaled by the payoff range).
     velocity : float or None
         For learners with a step falling like 1/t: speed of their mean dynamics at
-        the reached point (see :func:`_mean_velocity`); must be <= ``tolerance``.
+        the reached point (see ``lctgames.convergence_evidence._mean_velocity``); must
+        be <= ``tolerance``.
     entered_round, entered_round_range : int or None, (int, int) or None
         Median over replicates of the round after which the smoothed mix stays within
         the band of the point reached, and its range over replicates.
@@ -199,81 +203,6 @@ class ConvergenceResult:
             )
         lines += [f"  - {e}" for e in self.evidence]
         return "\n".join(lines)
-
-
-def default_tolerance(agents_in_conflict: int) -> float:
-    """TV band: ``max(0.02, 1 / sqrt(n))`` — two standard deviations of one round's
-    realised share among ``n`` agents (``2 sqrt(1/4n)``), at least 0.02."""
-    return max(0.02, 1.0 / math.sqrt(max(1, agents_in_conflict)))
-
-
-def mix_regret(A: np.ndarray, x: np.ndarray) -> float:
-    """``max_a (A x)_a - x·A x``: zero exactly at a symmetric equilibrium ``(x, x)``."""
-    f = A @ x
-    return float(f.max() - x @ f)
-
-
-def expected_point(A, p, learner) -> np.ndarray:
-    """Where ``learner`` is expected to settle near the symmetric profile ``p``, in the
-    small-step limit (exact values).
-
-    ε-greedy choice with exploration β (Q-learning, fictitious play): agents exploit a
-    best reply with probability 1-β, so a profile with every share >= β/M can still be
-    played exactly (the greedy share compensates; interior equilibria do not move),
-    otherwise the population plays the β-mixed profile ``(1-β) p + β/M``.  Logit
-    choice at temperature T (stochastic FP, Boltzmann Q): the logit QRE reached from
-    ``p`` by the logit dynamics.  Erev–Roth: ``p`` itself.  (For an equilibrium ``p``
-    these are perturbed best-response equilibria and logit QRE of
-    :mod:`lctgames.restpoints`; ``p`` need not be an equilibrium here, e.g. a team
-    optimum.)  Constant-step Q-learning lands elsewhere again: see
-    :func:`lctgames.restpoints.predict`.
-    """
-    A = np.asarray(A, dtype=float)
-    p = np.asarray(p, dtype=float)
-    m = p.size
-    name = getattr(learner, "name", "")
-    logit = name == "sfp" or (name == "q" and getattr(learner, "choice", "") == "boltzmann")
-    if logit:
-        return rest_point(A, p, "logit", temperature=learner.temperature, horizon=400.0)
-    beta = float(getattr(learner, "beta", 0.0) or 0.0)
-    if beta > 0 and p.min() < beta / m - 1e-12:
-        return (1.0 - beta) * p + beta / m
-    return p.copy()
-
-
-def _smooth(x: np.ndarray, width: int) -> np.ndarray:
-    """Trailing moving average over axis 0 (valid part only)."""
-    if width <= 1 or x.shape[0] < width:
-        return x
-    c = np.cumsum(x, axis=0)
-    c = np.concatenate([np.zeros((1, *x.shape[1:])), c])
-    return (c[width:] - c[:-width]) / width
-
-
-def _mean_velocity(A, traj, learner, W) -> float | None:
-    """How fast the learner's mean dynamics still moves at the reached point (TV units
-    per unit of its natural time), for learners whose step size falls like 1/t.
-
-    Their trajectories flatten however far from a rest point they are (Erev–Roth's
-    mean dynamics is the replicator in log time; fictitious play's beliefs move by
-    1/t), so a flat window proves nothing unless the mean dynamics is also at rest:
-    for Erev–Roth the replicator velocity at the window's mix, for (stochastic)
-    fictitious play the gap between the realised mix and the mean belief (beliefs
-    move toward the realised mix, ``db/dt = x - b``).  None for constant-step
-    learners (Q-learning, Erev–Roth with forgetting), whose flat windows are
-    stationary states.
-    """
-    name = getattr(learner, "name", "")
-    x = traj.actions[-W:].mean(axis=0)  # (K, m)
-    if name == "erev-roth" and getattr(learner, "phi", 0.0) == 0.0:
-        f = x @ A.T
-        v = x * (f - (x * f).sum(axis=1, keepdims=True))
-        return float(0.5 * np.abs(v).sum(axis=1).max())
-    if name in ("fp", "sfp") and traj.state.size:
-        b = traj.state[-1]  # mean belief per replicate at the end
-        x_last = traj.actions[-max(1, W // 10) :].mean(axis=0)
-        return float(0.5 * np.abs(x_last - b).sum(axis=1).max())
-    return None
 
 
 def _entered(dist: np.ndarray, tol: float) -> int | None:
@@ -387,6 +316,322 @@ def _prediction_text(pred: Prediction, xbar, methods, eq, tol: float, verdict: s
     return text
 
 
+@dataclass(frozen=True)
+class _Standing:
+    """Where the window stands against the equilibria and the learner's expected points
+    (phase 2 of :func:`convergence_verdict`)."""
+
+    rep_eq: list[int | None]  # per replicate: the equilibrium it converged to
+    entered: list[int]  # rounds at which converged replicates entered their band
+    dist_all: list[float | None]  # TV of the mean mix to each equilibrium
+    lookup: dict[int, int]  # equilibrium index -> row of w.profiles
+    d_mean: np.ndarray  # TV of the mean mix to each symmetric profile
+    nearest_row: int | None
+    nearest: int | None
+    regret_avg: float
+    regret_final: float
+    stable: tuple[int, ...]
+    all_in: bool
+    reached: int | None
+    counts: np.ndarray | None  # replicates per equilibrium (when all are in)
+    shift: float | None
+    near_expected: bool
+    decreasing: bool
+    approx_eq: bool
+    trivial: bool
+    attractor: bool
+
+
+def _standing(traj: Trajectory, w: _Window, equilibria) -> _Standing:
+    """Classify each replicate and the mean mix against the symmetric equilibria and the
+    learner's expected points; regrets; is the game trivial; is the point reached an
+    attractor."""
+    A, K, m, tol, span, sym, profiles, xk = w.A, w.K, w.m, w.tol, w.span, w.sym, w.profiles, w.xk
+    dist_k = tv_distance(xk[:, None, :], profiles[None]) if len(sym) else np.zeros((K, 0))
+    rep_eq: list[int | None] = []
+    entered: list[int] = []
+    for k in range(K):
+        j = int(np.argmin(dist_k[k])) if len(sym) else None
+        eq_k = None  # the equilibrium replicate k converged to
+        if (
+            j is not None
+            and dist_k[k, j] <= tol
+            and w.stationary
+            and mix_regret(A, xk[k]) <= mix_regret(A, profiles[j]) + 2 * tol * span
+        ):
+            d_t = tv_distance(w.sm[:, k], profiles[j])
+            e = _entered(d_t, tol)
+            if e is not None:
+                entered.append(e + w.smooth_w)
+                eq_k = sym[j][0]
+        rep_eq.append(eq_k)
+
+    dist_all: list[float | None] = []
+    lookup = {i: r for r, (i, _) in enumerate(sym)}
+    d_mean = tv_distance(w.xbar[None], profiles) if len(sym) else np.zeros(0)
+    for i in range(len(w.eqs)):
+        dist_all.append(float(d_mean[lookup[i]]) if i in lookup else None)
+    nearest_row = int(np.argmin(d_mean)) if len(sym) else None
+    nearest = sym[nearest_row][0] if nearest_row is not None else None
+
+    second_half = traj.actions[w.R // 2 :].mean(axis=(0, 1))
+    regret_avg = mix_regret(A, second_half)
+    regret_final = mix_regret(A, w.xbar)
+    stable = tuple(i for i, e in enumerate(w.eqs) if e.symmetric and e.stability == "stable")
+
+    all_in = K > 0 and all(r is not None for r in rep_eq)
+    reached = None
+    counts = None
+    if all_in:
+        counts = np.bincount(np.array(rep_eq), minlength=len(w.eqs))
+        reached = int(np.argmax(counts))
+    # where a flat window is not a rest point of a 1/t-step learner's mean dynamics
+    r = nearest_row
+    shift = float(tv_distance(w.expected[r], profiles[r])) if r is not None else None
+    # every replicate (not just their mean: replicates cycling out of phase average
+    # to the centre) near the learner's expected point of some equilibrium
+    near_expected = r is not None and bool(
+        np.all(tv_distance(xk[:, None, :], w.expected[None]).min(axis=1) <= tol)
+    )
+    decreasing = w.velocity is not None
+    # in a degenerate game a zero-regret mix off the listed extreme points may be an
+    # equilibrium of a continuum: a rest point of every payoff-monotone dynamics
+    approx_eq = bool(equilibria.degenerate) and all(
+        mix_regret(A, xk[k]) <= tol * span for k in range(K)
+    )
+
+    # A trivial game (one method, or every method earning the same against each
+    # opponent: all-zero payoffs) has every mix as an equilibrium, so wherever the
+    # population is, it is at one: the answer needs no dynamics.
+    trivial = m == 1 or bool(np.ptp(A, axis=0).max() <= 1e-9 * span)
+    # A population sitting at an unstable or neutral rest point has not converged to it:
+    # under the mean dynamics it is no attractor (zero-sum RPS: closed orbits around it).
+    attractor = reached is not None and w.eqs[reached].stability not in ("unstable", "neutral")
+    return _Standing(
+        rep_eq=rep_eq,
+        entered=entered,
+        dist_all=dist_all,
+        lookup=lookup,
+        d_mean=d_mean,
+        nearest_row=nearest_row,
+        nearest=nearest,
+        regret_avg=regret_avg,
+        regret_final=regret_final,
+        stable=stable,
+        all_in=all_in,
+        reached=reached,
+        counts=counts,
+        shift=shift,
+        near_expected=near_expected,
+        decreasing=decreasing,
+        approx_eq=approx_eq,
+        trivial=trivial,
+        attractor=attractor,
+    )
+
+
+@dataclass
+class _Judgement:
+    """The verdict of one branch (phase 3 of :func:`convergence_verdict`)."""
+
+    verdict: str
+    stability: str | None
+    consistent: bool
+    equilibrium: int | None = None
+    within: bool | None = None
+    evidence: list[str] = field(default_factory=list)
+
+
+def _judge_trivial(w: _Window, s: _Standing) -> _Judgement:
+    """A trivial game: every mix is an equilibrium, so the run converged."""
+    equilibrium = None
+    if s.all_in:
+        equilibrium = s.reached
+    elif s.nearest_row is not None and float(s.d_mean[s.nearest_row]) <= w.tol:
+        equilibrium = s.nearest
+    stability = w.eqs[equilibrium].stability if equilibrium is not None else "neutral"
+    text = (
+        "the game has one method: its only mix is the equilibrium"
+        if w.m == 1
+        else "every method earns the same against each opponent, so every mix is an "
+        "equilibrium (the whole simplex, a continuum of neutral rest points); the "
+        f"final mix [{', '.join(f'{v:.3f}' for v in w.xbar)}] is one, regret "
+        f"{s.regret_final:.3g}"
+    )
+    return _Judgement("converged", stability, True, equilibrium=equilibrium, evidence=[text])
+
+
+def _judge_converged(w: _Window, s: _Standing, reached: int) -> _Judgement:
+    """Every replicate at an attracting equilibrium (``reached``, the most common one)."""
+    evidence = []
+    if s.counts is not None and np.count_nonzero(s.counts) > 1:
+        split = ", ".join(f"{c} to equilibrium {i}" for i, c in enumerate(s.counts) if c)
+        evidence.append(f"replicates split: {split}; reported the most common")
+    evidence.append(
+        f"every replicate within {w.tol:.3g} of equilibrium {reached} over the last "
+        f"{w.W} rounds (TV distance of the mean mix {float(s.d_mean[s.lookup[reached]]):.3g}), "
+        f"stationary, regret {s.regret_final:.3g}"
+    )
+    stability = w.eqs[reached].stability
+    evidence.append(f"analytic stability of equilibrium {reached}: {stability}")
+    return _Judgement("converged", stability, True, equilibrium=reached, evidence=evidence)
+
+
+def _judge_elsewhere(
+    w: _Window, s: _Standing, equilibria, prediction: Prediction | None, at_pred: bool | None
+) -> _Judgement:
+    """Stationary off every equilibrium: within the learner's expected shift or not."""
+    tol, r, nearest, shift = w.tol, s.nearest_row, s.nearest, s.shift
+    evidence = []
+    stability = w.eqs[nearest].stability if nearest is not None else None
+    within = s.near_expected if r is not None else None
+    if r is not None and shift is not None:  # shift is set with r
+        evidence.append(
+            f"stationary over the last {w.W} rounds (range {w.window_range:.3g}, drift "
+            f"{w.drift:.3g}, state drift {w.state_drift:.3g}) but {float(s.d_mean[r]):.3g} (TV) "
+            f"from the nearest equilibrium {nearest} (stability {stability})"
+        )
+        evidence.append(
+            f"expected shift of this learner there: {shift if shift > 1e-12 else 0:.3g} (to "
+            f"[{', '.join(f'{v:.3f}' for v in w.expected[r])}]); the point is "
+            + ("within" if within else "outside")
+            + " it"
+        )
+    consistent = bool(within) and stability != "unstable"
+    if s.regret_final <= tol * w.span:
+        evidence.append(
+            f"the point is itself an approximate equilibrium (regret {s.regret_final:.3g})"
+            + (
+                ": the game is degenerate, so it may lie on a continuum of equilibria "
+                "between the listed extreme points"
+                if equilibria.degenerate
+                else ""
+            )
+        )
+    if not within and not (prediction is not None and at_pred):
+        evidence.append(
+            "a stable point not explained by exploration: constant-step learners "
+            "compare noisy, stale estimates (see docs/verdicts.md)"
+        )
+    return _Judgement(
+        "converged-elsewhere", stability, consistent, within=within, evidence=evidence
+    )
+
+
+def _judge_not_converged(w: _Window, s: _Standing) -> _Judgement:
+    """Cycling, drifting, too short, or resting at a point that attracts nothing."""
+    tol, W, nearest, reached = w.tol, w.W, s.nearest, s.reached
+    evidence = []
+    stability = w.eqs[nearest].stability if nearest is not None else None
+    n_conv = sum(r_ is not None for r_ in s.rep_eq)
+    if reached is not None:  # all replicates in, at a rest point that attracts nothing
+        kind = w.eqs[reached].stability
+        why = (
+            "unstable"
+            if kind == "unstable"
+            else "neutral (closed orbits around it under the replicator dynamics)"
+        )
+        evidence.append(
+            f"the mix sits within {tol:.3g} of equilibrium {reached}, which is "
+            f"analytically {why}: a rest point (here the start, or not yet left), "
+            "not an attractor"
+        )
+    elif n_conv:
+        evidence.append(f"only {n_conv} of {w.K} replicates converged")
+    if w.too_short:
+        evidence.append(
+            f"too short to judge this learner: a flat window must span {w.need_w} rounds "
+            f"(has {W}) and the run {w.need_r} rounds (has {w.R}) for its estimates to settle"
+        )
+    if w.stationary and s.decreasing and not s.all_in:
+        evidence.append(
+            "flat only because the step size falls like 1/t: the point is no rest point "
+            f"of the learner's mean dynamics (nearest equilibrium {nearest} at "
+            f"{float(s.d_mean[s.nearest_row]):.3g} TV)"
+        )
+    evidence.append(
+        f"over the last {W} rounds: range of the smoothed mix {w.window_range:.3g} "
+        f"(limit {2 * tol:.3g}), drift {w.drift:.3g} and learner-state drift "
+        f"{w.state_drift:.3g} (limit {tol / 2:.3g})"
+        + (
+            ""
+            if w.velocity is None
+            else f", mean-dynamics velocity {w.velocity:.3g} (limit {tol:.3g})"
+        )
+    )
+    evidence.append(
+        f"regret of the final mix {s.regret_final:.3g}, of the mix averaged over the "
+        f"second half {s.regret_avg:.3g}"
+    )
+    consistent = not s.stable
+    evidence.append(
+        "no equilibrium is analytically stable: non-convergence expected"
+        if not s.stable
+        else f"equilibria {list(s.stable)} are analytically stable: more rounds or a "
+        "smaller step may be needed"
+    )
+    return _Judgement("not-converged", stability, consistent, evidence=evidence)
+
+
+def _result(
+    traj: Trajectory,
+    game: MatrixGame,
+    w: _Window,
+    s: _Standing,
+    j: _Judgement,
+    seed,
+    prediction: Prediction | None,
+    tv_pred: float | None,
+    at_pred: bool | None,
+) -> ConvergenceResult:
+    """Assemble the :class:`ConvergenceResult` (phase 4 of :func:`convergence_verdict`)."""
+    ent = sorted(s.entered)
+    converged = bool(ent) and j.verdict == "converged"
+    learner, info, xbar, W = w.learner, w.info, w.xbar, w.W
+    return ConvergenceResult(
+        verdict=j.verdict,
+        equilibrium=j.equilibrium,
+        nearest_equilibrium=s.nearest,
+        methods=tuple(traj.methods),
+        game={"name": game.name, "A": w.A.tolist()},
+        learner=str(info.get("learner", getattr(learner, "name", ""))),
+        params=dict(info.get("params", getattr(learner, "params", {}))),
+        seed=seed if seed is not None else info.get("seed"),
+        agents=w.agents,
+        rounds=w.R,
+        replicates=w.K,
+        conflict_fraction=w.frac,
+        tolerance=w.tol,
+        window=W,
+        final_mix=tuple(float(v) for v in xbar),
+        final_mix_ci_low=tuple(float(v) for v in xbar - w.half),
+        final_mix_ci_high=tuple(float(v) for v in xbar + w.half),
+        final_greedy=tuple(float(v) for v in traj.greedy[-W:].mean(axis=(0, 1))),
+        distances=tuple(s.dist_all),
+        expected_points=tuple(tuple(float(v) for v in e) for e in w.expected),
+        expected_shifts=tuple(
+            float(tv_distance(e, p)) for e, p in zip(w.expected, w.profiles, strict=True)
+        ),
+        within_expected_shift=j.within,
+        regret=s.regret_final,
+        regret_time_average=s.regret_avg,
+        window_range=w.window_range,
+        drift=w.drift,
+        state_drift=w.state_drift,
+        velocity=w.velocity,
+        entered_round=int(np.median(ent)) if converged else None,
+        entered_round_range=(int(ent[0]), int(ent[-1])) if converged else None,
+        replicate_equilibria=tuple(s.rep_eq),
+        stability=j.stability,
+        stable_equilibria=s.stable,
+        consistent=bool(j.consistent),
+        evidence=tuple(j.evidence),
+        predicted=None if prediction is None else prediction.to_dict(),
+        tv_to_predicted=tv_pred,
+        at_predicted=at_pred,
+    )
+
+
 def convergence_verdict(
     traj: Trajectory,
     game: MatrixGame,
@@ -430,293 +675,29 @@ def convergence_verdict(
 
     if equilibria is None:
         equilibria = nash_equilibria(game)
-    A = np.asarray(game.A, dtype=float)
-    R, K, m = traj.actions.shape
-    info = traj.info
-    agents = int(info.get("agents", 0))
-    frac = float(info.get("conflict_fraction", 1.0))
-    n_conf = 2 * int(frac * agents // 2) if agents else 0
-    tol = float(tol) if tol is not None else default_tolerance(n_conf)
-    if not tol > 0:
-        raise LctInputError(f"tolerance must be > 0, got {tol}")
-    W = int(window) if window is not None else max(10, R // 5)
-    W = min(max(W, 1), R)
-    span = float(np.ptp(A)) or 1.0
-
-    eqs = list(equilibria.equilibria)
-    sym = [(i, e) for i, e in enumerate(eqs) if e.symmetric]
-    profiles = np.array([e.p for _, e in sym]).reshape(-1, m)
-    expected = np.array([expected_point(A, p, learner) for p in profiles]).reshape(-1, m)
-
-    win = traj.actions[-W:]  # (W, K, m)
-    xk = win.mean(axis=0)  # (K, m)
-    xbar = xk.mean(axis=0)
-    if K > 1:
-        half = stats.t.ppf(0.975, K - 1) * xk.std(axis=0, ddof=1) / math.sqrt(K)
-    else:
-        half = np.zeros(m)
-    smooth_w = max(1, W // 10)
-    sm = _smooth(traj.actions, smooth_w)  # (R', K, m)
-    sm_win = sm[-max(1, W - smooth_w + 1) :]
-    window_range = float((sm_win.max(axis=0) - sm_win.min(axis=0)).max())
-    h = max(1, W // 2)
-    drift = float(np.abs(win[:h].mean(axis=0) - win[h:].mean(axis=0)).max()) if W >= 2 else 0.0
-
-    state_drift = 0.0
-    if traj.state.size:
-        sel = traj.state_rounds > R - W
-        st = traj.state[sel]
-        if st.shape[0] >= 4:
-            scale = span if info.get("learner") == "q" else 1.0
-            hs = st.shape[0] // 2
-            state_drift = float(np.abs(st[:hs].mean(axis=0) - st[hs:].mean(axis=0)).max() / scale)
-
-    if learner is None and info.get("learner"):
-        from lctgames.learners import make_learner
-
-        learner = make_learner(info["learner"], **info.get("params", {}))
-    velocity = _mean_velocity(A, traj, learner, W)
-    need_w, need_r = settling_rounds(learner, m) if learner is not None else (0, 0)
-    # an agent updates only in the rounds it is in a conflict
-    need_w, need_r = math.ceil(need_w / frac), math.ceil(need_r / frac)
-    too_short = W < need_w or R < need_r
-    dist_k = tv_distance(xk[:, None, :], profiles[None]) if len(sym) else np.zeros((K, 0))
-    stationary = (
-        window_range <= 2 * tol
-        and drift <= tol / 2
-        and state_drift <= tol / 2
-        and (velocity is None or velocity <= tol)
-        and not too_short
-    )
-
-    rep_eq: list[int | None] = []
-    entered: list[int] = []
-    for k in range(K):
-        j = int(np.argmin(dist_k[k])) if len(sym) else None
-        eq_k = None  # the equilibrium replicate k converged to
-        if (
-            j is not None
-            and dist_k[k, j] <= tol
-            and stationary
-            and mix_regret(A, xk[k]) <= mix_regret(A, profiles[j]) + 2 * tol * span
-        ):
-            d_t = tv_distance(sm[:, k], profiles[j])
-            e = _entered(d_t, tol)
-            if e is not None:
-                entered.append(e + smooth_w)
-                eq_k = sym[j][0]
-        rep_eq.append(eq_k)
-
-    dist_all: list[float | None] = []
-    lookup = {i: r for r, (i, _) in enumerate(sym)}
-    d_mean = tv_distance(xbar[None], profiles) if len(sym) else np.zeros(0)
-    for i in range(len(eqs)):
-        dist_all.append(float(d_mean[lookup[i]]) if i in lookup else None)
-    nearest_row = int(np.argmin(d_mean)) if len(sym) else None
-    nearest = sym[nearest_row][0] if nearest_row is not None else None
-
-    second_half = traj.actions[R // 2 :].mean(axis=(0, 1))
-    regret_avg = mix_regret(A, second_half)
-    regret_final = mix_regret(A, xbar)
-    stable = tuple(i for i, e in enumerate(eqs) if e.symmetric and e.stability == "stable")
-
-    evidence = []
+    w = _window_evidence(traj, game, equilibria, learner, tol, window)
+    s = _standing(traj, w, equilibria)
     tv_pred = at_pred = None
     if prediction is not None:
-        tv_pred, at_pred = _prediction_gap(prediction, xbar, tol)
-    within = None
-    equilibrium = None
-    all_in = K > 0 and all(r is not None for r in rep_eq)
-    reached = None
-    if all_in:
-        counts = np.bincount(np.array(rep_eq), minlength=len(eqs))
-        reached = int(np.argmax(counts))
-    # where a flat window is not a rest point of a 1/t-step learner's mean dynamics
-    r = nearest_row
-    shift = float(tv_distance(expected[r], profiles[r])) if r is not None else None
-    # every replicate (not just their mean: replicates cycling out of phase average
-    # to the centre) near the learner's expected point of some equilibrium
-    near_expected = r is not None and bool(
-        np.all(tv_distance(xk[:, None, :], expected[None]).min(axis=1) <= tol)
-    )
-    decreasing = velocity is not None
-    # in a degenerate game a zero-regret mix off the listed extreme points may be an
-    # equilibrium of a continuum: a rest point of every payoff-monotone dynamics
-    approx_eq = bool(equilibria.degenerate) and all(
-        mix_regret(A, xk[k]) <= tol * span for k in range(K)
-    )
+        tv_pred, at_pred = _prediction_gap(prediction, w.xbar, w.tol)
 
-    # A trivial game (one method, or every method earning the same against each
-    # opponent: all-zero payoffs) has every mix as an equilibrium, so wherever the
-    # population is, it is at one: the answer needs no dynamics.
-    trivial = m == 1 or bool(np.ptp(A, axis=0).max() <= 1e-9 * span)
-    # A population sitting at an unstable or neutral rest point has not converged to it:
-    # under the mean dynamics it is no attractor (zero-sum RPS: closed orbits around it).
-    attractor = reached is not None and eqs[reached].stability not in ("unstable", "neutral")
-    if trivial:
-        verdict = "converged"
-        if all_in:
-            equilibrium = reached
-        elif nearest_row is not None and float(d_mean[nearest_row]) <= tol:
-            equilibrium = nearest
-        stability = eqs[equilibrium].stability if equilibrium is not None else "neutral"
-        consistent = True
-        evidence.append(
-            "the game has one method: its only mix is the equilibrium"
-            if m == 1
-            else "every method earns the same against each opponent, so every mix is an "
-            "equilibrium (the whole simplex, a continuum of neutral rest points); the "
-            f"final mix [{', '.join(f'{v:.3f}' for v in xbar)}] is one, regret "
-            f"{regret_final:.3g}"
-        )
-    elif attractor and reached is not None:
-        verdict = "converged"
-        equilibrium = reached
-        if np.count_nonzero(counts) > 1:
-            split = ", ".join(f"{c} to equilibrium {i}" for i, c in enumerate(counts) if c)
-            evidence.append(f"replicates split: {split}; reported the most common")
-        evidence.append(
-            f"every replicate within {tol:.3g} of equilibrium {reached} over the last "
-            f"{W} rounds (TV distance of the mean mix {float(d_mean[lookup[reached]]):.3g}), "
-            f"stationary, regret {regret_final:.3g}"
-        )
-        stability = eqs[reached].stability
-        consistent = True
-        evidence.append(f"analytic stability of equilibrium {equilibrium}: {stability}")
-    elif stationary and not all_in and (not decreasing or near_expected or approx_eq):
-        verdict = "converged-elsewhere"
-        stability = eqs[nearest].stability if nearest is not None else None
-        within = near_expected if r is not None else None
-        if r is not None and shift is not None:  # shift is set with r
-            evidence.append(
-                f"stationary over the last {W} rounds (range {window_range:.3g}, drift "
-                f"{drift:.3g}, state drift {state_drift:.3g}) but {float(d_mean[r]):.3g} (TV) "
-                f"from the nearest equilibrium {nearest} (stability {stability})"
-            )
-            evidence.append(
-                f"expected shift of this learner there: {shift if shift > 1e-12 else 0:.3g} (to "
-                f"[{', '.join(f'{v:.3f}' for v in expected[r])}]); the point is "
-                + ("within" if within else "outside")
-                + " it"
-            )
-        consistent = bool(within) and stability != "unstable"
-        if regret_final <= tol * span:
-            evidence.append(
-                f"the point is itself an approximate equilibrium (regret {regret_final:.3g})"
-                + (
-                    ": the game is degenerate, so it may lie on a continuum of equilibria "
-                    "between the listed extreme points"
-                    if equilibria.degenerate
-                    else ""
-                )
-            )
-        if not within and not (prediction is not None and at_pred):
-            evidence.append(
-                "a stable point not explained by exploration: constant-step learners "
-                "compare noisy, stale estimates (see docs/verdicts.md)"
-            )
+    if s.trivial:
+        j = _judge_trivial(w, s)
+    elif s.attractor and s.reached is not None:
+        j = _judge_converged(w, s, s.reached)
+    elif w.stationary and not s.all_in and (not s.decreasing or s.near_expected or s.approx_eq):
+        j = _judge_elsewhere(w, s, equilibria, prediction, at_pred)
     else:
-        verdict = "not-converged"
-        stability = eqs[nearest].stability if nearest is not None else None
-        n_conv = sum(r_ is not None for r_ in rep_eq)
-        if reached is not None:  # all replicates in, at a rest point that attracts nothing
-            kind = eqs[reached].stability
-            why = (
-                "unstable"
-                if kind == "unstable"
-                else "neutral (closed orbits around it under the replicator dynamics)"
-            )
-            evidence.append(
-                f"the mix sits within {tol:.3g} of equilibrium {reached}, which is "
-                f"analytically {why}: a rest point (here the start, or not yet left), "
-                "not an attractor"
-            )
-        elif n_conv:
-            evidence.append(f"only {n_conv} of {K} replicates converged")
-        if too_short:
-            evidence.append(
-                f"too short to judge this learner: a flat window must span {need_w} rounds "
-                f"(has {W}) and the run {need_r} rounds (has {R}) for its estimates to settle"
-            )
-        if stationary and decreasing and not all_in:
-            evidence.append(
-                "flat only because the step size falls like 1/t: the point is no rest point "
-                f"of the learner's mean dynamics (nearest equilibrium {nearest} at "
-                f"{float(d_mean[r]):.3g} TV)"
-            )
-        evidence.append(
-            f"over the last {W} rounds: range of the smoothed mix {window_range:.3g} "
-            f"(limit {2 * tol:.3g}), drift {drift:.3g} and learner-state drift "
-            f"{state_drift:.3g} (limit {tol / 2:.3g})"
-            + (
-                ""
-                if velocity is None
-                else f", mean-dynamics velocity {velocity:.3g} (limit {tol:.3g})"
-            )
-        )
-        evidence.append(
-            f"regret of the final mix {regret_final:.3g}, of the mix averaged over the "
-            f"second half {regret_avg:.3g}"
-        )
-        consistent = not stable
-        evidence.append(
-            "no equilibrium is analytically stable: non-convergence expected"
-            if not stable
-            else f"equilibria {list(stable)} are analytically stable: more rounds or a "
-            "smaller step may be needed"
-        )
+        j = _judge_not_converged(w, s)
 
     if prediction is not None:
-        near_p = profiles[nearest_row] if nearest_row is not None else None
-        if trivial and prediction.mix is not None:
+        near_p = w.profiles[s.nearest_row] if s.nearest_row is not None else None
+        if s.trivial and prediction.mix is not None:
             near_p = np.asarray(prediction.mix)  # every mix, the predicted one too, is one
-        evidence.insert(
-            0, _prediction_text(prediction, xbar, tuple(traj.methods), near_p, tol, verdict)
+        j.evidence.insert(
+            0, _prediction_text(prediction, w.xbar, tuple(traj.methods), near_p, w.tol, j.verdict)
         )
-
-    ent = sorted(entered)
-    return ConvergenceResult(
-        verdict=verdict,
-        equilibrium=equilibrium,
-        nearest_equilibrium=nearest,
-        methods=tuple(traj.methods),
-        game={"name": game.name, "A": A.tolist()},
-        learner=str(info.get("learner", getattr(learner, "name", ""))),
-        params=dict(info.get("params", getattr(learner, "params", {}))),
-        seed=seed if seed is not None else info.get("seed"),
-        agents=agents,
-        rounds=R,
-        replicates=K,
-        conflict_fraction=frac,
-        tolerance=tol,
-        window=W,
-        final_mix=tuple(float(v) for v in xbar),
-        final_mix_ci_low=tuple(float(v) for v in xbar - half),
-        final_mix_ci_high=tuple(float(v) for v in xbar + half),
-        final_greedy=tuple(float(v) for v in traj.greedy[-W:].mean(axis=(0, 1))),
-        distances=tuple(dist_all),
-        expected_points=tuple(tuple(float(v) for v in e) for e in expected),
-        expected_shifts=tuple(
-            float(tv_distance(e, p)) for e, p in zip(expected, profiles, strict=True)
-        ),
-        within_expected_shift=within,
-        regret=regret_final,
-        regret_time_average=regret_avg,
-        window_range=window_range,
-        drift=drift,
-        state_drift=state_drift,
-        velocity=velocity,
-        entered_round=int(np.median(ent)) if ent and verdict == "converged" else None,
-        entered_round_range=(int(ent[0]), int(ent[-1])) if ent and verdict == "converged" else None,
-        replicate_equilibria=tuple(rep_eq),
-        stability=stability,
-        stable_equilibria=stable,
-        consistent=bool(consistent),
-        evidence=tuple(evidence),
-        predicted=None if prediction is None else prediction.to_dict(),
-        tv_to_predicted=tv_pred,
-        at_predicted=at_pred,
-    )
+    return _result(traj, game, w, s, j, seed, prediction, tv_pred, at_pred)
 
 
 def check(
