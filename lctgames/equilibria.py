@@ -50,8 +50,9 @@ from scipy.optimize import linprog
 
 # _tangent_basis is re-exported for lctgames.restpoints
 from lctgames.ess import _tangent_basis, is_ess, symmetric_stability, tangent_definiteness  # noqa: F401
-from lctgames.extreme_equilibria import extreme_equilibria, maximal_nash_subsets, positive_payoffs
+from lctgames.extreme_equilibria import extreme_equilibria, maximal_nash_subsets
 from lctgames.games import MatrixGame
+from lctgames.lemke_howson import lemke_howson_paths
 from lctgames.polytopes import Budget, StageProgress
 
 __all__ = [
@@ -311,98 +312,6 @@ def unmatched(
     return out
 
 
-def _pivot(T: np.ndarray, basis: list, col: int, eps: float) -> int | None:
-    """Ratio test and pivot on column ``col``; returns the leaving variable (or None)."""
-    rows = np.flatnonzero(T[:, col] > eps)
-    if rows.size == 0:
-        return None
-    ratios = T[rows, -1] / T[rows, col]
-    row = int(rows[np.argmin(ratios)])
-    T[row] /= T[row, col]
-    others = np.arange(T.shape[0]) != row
-    T[others] -= np.outer(T[others, col], T[row])
-    leaving, basis[row] = basis[row], col
-    return leaving
-
-
-def _lemke_howson(A: np.ndarray, B: np.ndarray, label: int, max_pivots: int):
-    """One Lemke-Howson path dropping ``label`` (A, B positive), or None if it fails.
-
-    Tableaux ``B.T x + r = 1`` and ``A y + s = 1``; in both, variable index = label
-    (x_i and s_i carry label i, r_j and y_j label m + j).  Complementary pivoting
-    alternates between them until the dropped label is picked up again.
-    """
-    m, n = A.shape
-    eps = 1e-12
-    tabs = [
-        np.hstack([B.T, np.eye(n), np.ones((n, 1))]),
-        np.hstack([np.eye(m), A, np.ones((m, 1))]),
-    ]
-    bases = [list(range(m, m + n)), list(range(m))]
-    side = 0 if label < m else 1
-    entering = label
-    for _ in range(max_pivots):
-        leaving = _pivot(tabs[side], bases[side], entering, eps)
-        if leaving is None:
-            return None
-        if leaving == label:
-            break
-        entering, side = leaving, 1 - side
-    else:
-        return None
-    x, y = np.zeros(m), np.zeros(n)
-    for row, var in enumerate(bases[0]):
-        if var < m:
-            x[var] = tabs[0][row, -1]
-    for row, var in enumerate(bases[1]):
-        if var >= m:
-            y[var - m] = tabs[1][row, -1]
-    if x.sum() <= 0 or y.sum() <= 0:
-        return None
-    return x / x.sum(), y / y.sum()
-
-
-def _symmetric_lemke(A: np.ndarray, label: int, max_pivots: int):
-    """A symmetric equilibrium ``(x, x)`` of the symmetric game ``A`` (A positive).
-
-    Complementary pivoting on the single polytope ``A x + s = 1``: ``x_i`` and ``s_i``
-    both carry label ``i``; after the dropped label's ``x`` enters, the complement of
-    each leaving variable enters next, until label ``label`` is picked up again.
-    """
-    m = A.shape[0]
-    T = np.hstack([A, np.eye(m), np.ones((m, 1))])
-    basis = list(range(m, 2 * m))
-    entering = label
-    for _ in range(max_pivots):
-        leaving = _pivot(T, basis, entering, 1e-12)
-        if leaving is None:
-            return None
-        if leaving % m == label:
-            break
-        entering = (leaving + m) % (2 * m)
-    else:
-        return None
-    x = np.zeros(m)
-    for row, var in enumerate(basis):
-        if var < m:
-            x[var] = T[row, -1]
-    return None if x.sum() <= 0 else (x / x.sum(), x / x.sum())
-
-
-def _lemke_howson_paths(game: MatrixGame):
-    """Lemke-Howson from every initial dropped label; paths that fail are skipped.
-
-    Finds at least one equilibrium of a nondegenerate game, usually several, but never
-    guarantees all of them (Lemke & Howson 1964; von Stengel 2002, §3).
-    """
-    A, B = positive_payoffs(game.A), positive_payoffs(game.B)
-    m, n = game.shape
-    out = [_lemke_howson(A, B, k, 50 * (m + n)) for k in range(m + n)]
-    if game.is_symmetric:  # symmetric paths guarantee a symmetric equilibrium
-        out += [_symmetric_lemke(A, k, 100 * m) for k in range(m)]
-    return [pq for pq in out if pq is not None]
-
-
 def _indifference(M: np.ndarray, tol: float):
     """Mixed strategy ``y`` on the columns of ``M`` making all rows of ``M y`` equal."""
     k = M.shape[0]
@@ -479,6 +388,38 @@ def nash_equilibria(
     >>> [e.p.round(3).tolist() for e in nash_equilibria(hd).symmetric_equilibria()]
     [[0.667, 0.333]]
     """
+    _check_arguments(game, tol, method, engine, max_seconds, max_vertices)
+    # Labels use a slightly looser tolerance than the regret check, so that vertices
+    # computed with rounding error still match; the regret check rejects false pairs.
+    label_tol = 10 * tol
+    if method in ("auto", "vertex"):
+        budget = Budget(max_seconds, max_vertices, progress)
+        cand = _vertex_candidates(game, label_tol, budget, engine)
+    else:
+        cand = _path_candidates(game, method, label_tol)
+    notes = cand.notes
+    if cand.degenerate:
+        notes.append(
+            "degenerate game: equilibria may form continua; their extreme points are listed"
+        )
+    found, merged = _keep_equilibria(game, cand, tol, label_tol)
+    comps = _nash_subsets(found, merged, cand.components, notes)
+    return EquilibriumSet(
+        game,
+        tuple(e for e, _ in found),
+        cand.name,
+        cand.complete,
+        cand.degenerate,
+        tol,
+        tuple(notes),
+        tuple(comps),
+        cand.reason,
+        cand.engine,
+    )
+
+
+def _check_arguments(game, tol, method, engine, max_seconds, max_vertices) -> None:
+    """The argument checks of :func:`nash_equilibria` (TypeError, ValueError)."""
     if not isinstance(game, MatrixGame):
         raise TypeError(f"game must be a MatrixGame, got {type(game).__name__}")
     if not (tol > 0 and math.isfinite(tol)):
@@ -495,56 +436,81 @@ def nash_equilibria(
         isinstance(max_vertices, bool) or int(max_vertices) != max_vertices or max_vertices < 1
     ):
         raise ValueError(f"max_vertices must be a positive integer, got {max_vertices!r}")
-    notes: list[str] = []
-    # Labels use a slightly looser tolerance than the regret check, so that vertices
-    # computed with rounding error still match; the regret check rejects false pairs.
-    label_tol = 10 * tol
-    symmetric_game = game.is_symmetric
+
+
+@dataclass
+class _Candidates:
+    """Candidate profiles of one method, before the regret check, and how they were found."""
+
+    pairs: list
     # vertex ids of each pair (vertex enumeration only; None for pairs found otherwise)
-    edges: list[tuple[int, ...] | None] | None = None
-    components: list[list[int]] = []
+    edges: list[tuple[int, ...] | None] | None
+    components: list[list[int]]  # maximal Nash subsets, as indices into pairs
+    degenerate: bool
+    complete: bool
+    reason: str | None  # why the list may be incomplete
+    name: str  # the method, as EquilibriumSet records it
+    engine: str  # the vertex-enumeration engine used ("" for other methods)
+    notes: list[str]
+
+
+def _vertex_candidates(game: MatrixGame, label_tol: float, budget: Budget, engine: str):
+    """Vertex enumeration (:func:`lctgames.extreme_equilibria.extreme_equilibria`); when
+    the budget runs out, every pure equilibrium and the Lemke-Howson paths' are added."""
+    ext = extreme_equilibria(
+        game.A, game.B, symmetric=game.is_symmetric, tol=label_tol, budget=budget, engine=engine
+    )
+    notes = list(ext.notes)
+    pairs = [(x / x.sum(), y / y.sum()) for x, y in zip(ext.X, ext.Y, strict=True)]
+    edges: list[tuple[int, ...] | None] = [tuple(int(v) for v in e) for e in ext.ids]
     reason = None
-    engine_used = ""
-    if method in ("auto", "vertex"):
-        budget = Budget(max_seconds, max_vertices, progress)
-        ext = extreme_equilibria(
-            game.A, game.B, symmetric=symmetric_game, tol=label_tol, budget=budget, engine=engine
+    if not ext.complete:
+        reason = budget.reason or "budget reached"
+        extra = _pure_equilibria(game, label_tol) + lemke_howson_paths(game)
+        notes.append(
+            f"{len(pairs)} extreme equilibria found before the budget ran out; every pure "
+            "equilibrium and those found by Lemke-Howson paths are added"
         )
-        engine_used = ext.engine
-        notes.extend(ext.notes)
-        pairs = [(x / x.sum(), y / y.sum()) for x, y in zip(ext.X, ext.Y, strict=True)]
-        edges = [tuple(int(v) for v in e) for e in ext.ids]
-        components = maximal_nash_subsets(ext.ids)
-        degenerate, complete = ext.degenerate, ext.complete
-        if not complete:
-            reason = budget.reason or "budget reached"
-            extra = _pure_equilibria(game, label_tol) + _lemke_howson_paths(game)
-            notes.append(
-                f"{len(pairs)} extreme equilibria found before the budget ran out; every pure "
-                "equilibrium and those found by Lemke-Howson paths are added"
-            )
-            pairs += extra
-            edges += [None] * len(extra)
-        name = "vertex-enumeration"
-    elif method == "support":
+        pairs += extra
+        edges += [None] * len(extra)
+    return _Candidates(
+        pairs,
+        edges,
+        maximal_nash_subsets(ext.ids),
+        ext.degenerate,
+        ext.complete,
+        reason,
+        "vertex-enumeration",
+        ext.engine,
+        notes,
+    )
+
+
+def _path_candidates(game: MatrixGame, method: str, label_tol: float) -> _Candidates:
+    """Equal-size support enumeration (``method="support"``), or every pure equilibrium
+    and the Lemke-Howson paths' (``"lemke-howson"``); both may miss equilibria."""
+    if method == "support":
         pairs = _support_enumeration(game, label_tol)
         degenerate = _looks_degenerate(game, pairs, label_tol)
-        complete = not degenerate
+        reason = None
         if degenerate:
             reason = "support enumeration may miss equilibria of degenerate games"
-            notes.append(reason)
+        notes = [reason] if reason else []
         name = "support-enumeration"
-    else:
-        pairs = _pure_equilibria(game, label_tol) + _lemke_howson_paths(game)
-        degenerate = _looks_degenerate(game, pairs, label_tol)
-        complete = False
-        reason = "Lemke-Howson paths need not reach every equilibrium"
-        name = "pure+lemke-howson"
-    if degenerate:
-        notes.append(
-            "degenerate game: equilibria may form continua; their extreme points are listed"
-        )
+        return _Candidates(pairs, None, [], degenerate, not degenerate, reason, name, "", notes)
+    pairs = _pure_equilibria(game, label_tol) + lemke_howson_paths(game)
+    degenerate = _looks_degenerate(game, pairs, label_tol)
+    reason = "Lemke-Howson paths need not reach every equilibrium"
+    return _Candidates(pairs, None, [], degenerate, False, reason, "pure+lemke-howson", "", [])
+
+
+def _keep_equilibria(game: MatrixGame, cand: _Candidates, tol: float, label_tol: float):
+    """The candidates that are equilibria (zero regret up to ``100 tol`` of the payoff
+    range), duplicates within ``label_tol`` merged: ``(found, merged)`` with ``found``
+    sorted ``(Equilibrium, pair index or None)`` and ``merged`` mapping a dropped
+    duplicate's pair index to the one it duplicates."""
     scale = _scale(game)
+    pairs, edges = cand.pairs, cand.edges
     found: list[tuple[Equilibrium, int | None]] = []
     m, n = game.shape
     kept_p, kept_q = np.zeros((len(pairs), m)), np.zeros((len(pairs), n))
@@ -553,7 +519,7 @@ def nash_equilibria(
     for k, (p, q) in enumerate(pairs):
         edge = edges[k] if edges is not None else None
         nk = len(first_of)
-        if nk and (degenerate or edge is None):
+        if nk and (cand.degenerate or edge is None):
             # nearly degenerate data can give vertices closer than tol: one equilibrium
             same = (np.abs(kept_p[:nk] - p).max(axis=1) <= label_tol) & (
                 np.abs(kept_q[:nk] - q).max(axis=1) <= label_tol
@@ -566,35 +532,48 @@ def nash_equilibria(
             continue
         kept_p[nk], kept_q[nk] = p, q
         first_of[nk] = k
-        p = np.where(p > label_tol, p, 0.0)
-        q = np.where(q > label_tol, q, 0.0)
-        p, q = p / p.sum(), q / q.sum()
-        if symmetric_game and edge is not None:
-            sym = edge[0] == edge[1]  # one vertex of the one polytope, paired with itself
-        else:
-            sym = symmetric_game and bool(np.allclose(p, q, atol=label_tol))
-        if sym:
-            q = p
-        supp = (tuple(np.flatnonzero(p).tolist()), tuple(np.flatnonzero(q).tolist()))
-        ess = stab = None
-        if sym:
-            ess = is_ess(game.A, p, tol)
-            stab = symmetric_stability(game.A, p, tol)
-        for arr in (p, q):
-            arr.setflags(write=False)
-        eq = Equilibrium(
-            p,
-            q,
-            game.payoffs(p, q),
-            supp,
-            sym,
-            len(supp[0]) == 1 and len(supp[1]) == 1,
-            ess,
-            stab,
-            r,
-        )
+        eq = _equilibrium(game, p, q, edge, r, tol, label_tol)
         found.append((eq, k if edge is not None else None))
     found.sort(key=lambda t: _order(t[0]))
+    return found, merged
+
+
+def _equilibrium(game: MatrixGame, p, q, edge, r: float, tol: float, label_tol: float):
+    """One :class:`Equilibrium`: support cleaned to ``label_tol``, symmetry decided (by
+    the vertex ids when there are any), ESS and stability of a symmetric one."""
+    symmetric_game = game.is_symmetric
+    p = np.where(p > label_tol, p, 0.0)
+    q = np.where(q > label_tol, q, 0.0)
+    p, q = p / p.sum(), q / q.sum()
+    if symmetric_game and edge is not None:
+        sym = edge[0] == edge[1]  # one vertex of the one polytope, paired with itself
+    else:
+        sym = symmetric_game and bool(np.allclose(p, q, atol=label_tol))
+    if sym:
+        q = p
+    supp = (tuple(np.flatnonzero(p).tolist()), tuple(np.flatnonzero(q).tolist()))
+    ess = stab = None
+    if sym:
+        ess = is_ess(game.A, p, tol)
+        stab = symmetric_stability(game.A, p, tol)
+    for arr in (p, q):
+        arr.setflags(write=False)
+    return Equilibrium(
+        p,
+        q,
+        game.payoffs(p, q),
+        supp,
+        sym,
+        len(supp[0]) == 1 and len(supp[1]) == 1,
+        ess,
+        stab,
+        r,
+    )
+
+
+def _nash_subsets(found, merged: dict[int, int], components, notes: list[str]) -> list:
+    """The maximal Nash subsets as indices into the sorted equilibria (a merged duplicate
+    counts as the equilibrium it duplicates); a note lists those of several."""
     where = {k: i for i, (_, k) in enumerate(found) if k is not None}
     where.update({k: where[j] for k, j in merged.items() if j in where})
     comps = sorted(
@@ -612,18 +591,7 @@ def nash_equilibria(
             f"maximal Nash subsets of several extreme equilibria: {shown}{more}; every "
             "convex combination within one subset (conv X x conv Y) is an equilibrium"
         )
-    return EquilibriumSet(
-        game,
-        tuple(e for e, _ in found),
-        name,
-        complete,
-        degenerate,
-        tol,
-        tuple(notes),
-        tuple(comps),
-        reason,
-        engine_used,
-    )
+    return comps
 
 
 def _looks_degenerate(game: MatrixGame, pairs, tol: float) -> bool:
