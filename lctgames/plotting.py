@@ -865,7 +865,7 @@ def density_fit_figure(
     fig, (top, bottom) = plt.subplots(
         2,
         1,
-        figsize=(COLUMN_WIDTH * 1.25, 4.2),
+        figsize=(COLUMN_WIDTH * 1.75, 4.2),
         sharex=True,
         gridspec_kw={"height_ratios": [2.2, 1.0]},
     )
@@ -877,7 +877,9 @@ def density_fit_figure(
     model = "Π(N) = a·N^b·e^(cN)" + (" + d" if offset else "")
     top.set_ylabel(ylabel)
     top.set_title(title if title is not None else model)
-    density_legend(top, fits, fontsize=6, ncol=2 if k > 3 else 1)
+    # beside the axes: curves of several selectors fill the panel, so inside it a legend
+    # always covers one of them
+    density_legend(top, fits, fontsize=6, loc="center left", bbox_to_anchor=(1.02, 0.5))
     bottom.set_xlabel(xlabel)
     bottom.set_ylabel("mean − fit")
     fig.tight_layout()

@@ -422,3 +422,21 @@ def test_bad_team_reward_specs_and_opponents():
         _conflict(lr, [0, 1], 0, [0, 1])
     with pytest.raises(ValueError, match="flat agent indices"):
         _conflict(_learner("team"), [0, 1], 0, [5, 0])
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ("forage", "--selector", "aei", "--baseline", "mix:nan,1,1"),
+        ("maze", "--selector", "aei", "--baseline", "median"),
+        ("check", "GAME", "--reward", "aligned", "--baseline", "mix:-1,2"),
+    ],
+    ids=["forage", "maze", "check"],
+)
+def test_a_bad_baseline_is_one_line_naming_the_option(argv, cli, tmp_path):
+    game = tmp_path / "g.json"
+    game.write_text('{"A": [[0, 3], [1, 2]], "methods": ["h", "d"]}')
+    code, out, err = cli(*[str(game) if a == "GAME" else a for a in argv])
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and "--baseline:" in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["g.json"]

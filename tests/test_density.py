@@ -484,6 +484,20 @@ def test_plots_label_band_and_bars(tmp_path):
         assert {"ei", "rnd", "mean ± s.e.", "95% bootstrap band"} <= set(texts)
         assert bottom.get_ylabel() == "mean − fit" and bottom.get_xlabel() == "robots"
         fig.savefig(tmp_path / "f.png")
+        from lctgames.plotting import legend_overlaps
+
+        # six selectors fill the panel: the legend sits beside the curves, not on them
+        # (inside the axes, as before, it covered one of them)
+        shapes = [(1.5, 0.5), (1.0, 0.9), (2.0, 0.3), (0.8, 0.7), (1.2, 0.2), (1.8, 0.8)]
+        many = {
+            f"s{i}": fit_density(
+                *sample(truth(b, r), 4, rel=0.05, seed=i), bootstrap=10, series=f"s{i}"
+            )  # fmt: skip
+            for i, (b, r) in enumerate(shapes)
+        }
+        crowded = density_fit_figure(many, xlabel="robots", ylabel="pucks")
+        crowded.canvas.draw()
+        assert legend_overlaps(crowded) == []
         import matplotlib.pyplot as plt
 
         fig2, ax = plt.subplots()

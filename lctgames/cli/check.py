@@ -146,6 +146,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument(
         "--baseline",
         default=None,
+        type=types.baseline,
         metavar="SPEC",
         help="aligned: the counterfactual replacing the robot's method: mix (uniform, "
         "default), mix:P1,P2,..., default:METHOD, or population (the others' current mix)",

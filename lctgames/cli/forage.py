@@ -83,6 +83,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--baseline",
+        type=types.baseline,
         metavar="SPEC",
         help="aei only: the counterfactual replacing the robot's method: mix (uniform, "
         "default), mix:P1,P2,..., default:METHOD or population (the opponents' methods seen)",

@@ -50,6 +50,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--baseline",
+        type=types.baseline,
         metavar="SPEC",
         help="aligned selectors only: the counterfactual replacing the agent's method: mix "
         "(uniform, default), mix:P1,P2,..., default:METHOD or population",

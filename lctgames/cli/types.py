@@ -36,6 +36,7 @@ from lctgames.validation import (
 
 if TYPE_CHECKING:
     from lctgames.gains import Gain
+    from lctgames.team import Baseline
 
 __all__ = [
     "NON_NEGATIVE",
@@ -185,6 +186,18 @@ def number_list(
 
     parse.__name__ = "list"
     return parse
+
+
+def baseline(text: str) -> Baseline:
+    """An aligned reward's counterfactual (:meth:`lctgames.team.Baseline.parse`), checked
+    as the option is read, so its error names ``--baseline``."""
+    from lctgames.errors import LctInputError
+    from lctgames.team import Baseline
+
+    try:
+        return Baseline.parse(text)
+    except LctInputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def gain(text: str) -> Gain:

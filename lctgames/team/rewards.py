@@ -65,7 +65,10 @@ class Baseline:
         if self.mix is not None:
             p = tuple(float(v) for v in self.mix)
             if not p or any(not math.isfinite(v) or v < 0 for v in p) or sum(p) <= 0:
-                raise LctInputError(f"a baseline mix needs nonnegative shares, got {list(p)}")
+                raise LctInputError(
+                    "a baseline mix needs finite nonnegative shares with a positive sum, "
+                    f"got {list(p)}"
+                )
             s = sum(p)
             object.__setattr__(self, "mix", tuple(v / s for v in p))
 
