@@ -350,6 +350,13 @@ def test_lazy_tasks_are_not_imported_until_used():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     mods, names = out.stdout.splitlines()
     assert mods == "[]"
+    # a listing reads the same before and after the built-in tasks' modules are imported
+    code = (
+        "import lctgames.sweep as s; b = [t[:2] for t in s.task_listing()]; s.tasks(); "
+        "print(b == [t[:2] for t in s.task_listing()])"
+    )
+    same = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert same.stdout.strip() == "True", same.stderr
     assert "forage" in names and "check" in names
     with pytest.raises(LctInputError, match="no_such_module"):
         get_task("lctgames.no_such_module:task")

@@ -116,7 +116,9 @@ def register_task(
         Defaults only, without rules: the parameters the task takes, unchecked
         (``params`` wins).
     description : str, optional
-        One line for listings; default: the first line of the function's docstring.
+        One line for listings; default: a built-in task's line in :data:`BUILTIN_TASKS`
+        (so a listing reads the same before and after the task's module is imported),
+        else the first line of the function's docstring.
     preload : iterable of str, optional
         Modules the task imports lazily; a local sweep imports them before starting its
         worker processes (which then share them instead of importing them each).
@@ -148,6 +150,9 @@ def register_task(
         if not callable(func):
             raise TypeError(f"a sweep task must be callable, got {type(func).__name__}")
         doc = (func.__doc__ or "").strip().splitlines()
+        line = description
+        if line is None:
+            line = BUILTIN_TASKS[name][1] if name in BUILTIN_TASKS else (doc[0] if doc else "")
         known = None if defaults is None else dict(defaults)
         if params is not None:
             for key, par in params.items():
@@ -159,7 +164,7 @@ def register_task(
             func=func,
             ref=f"{func.__module__}:{func.__qualname__}",
             defaults=known,
-            description=description if description is not None else (doc[0] if doc else ""),
+            description=line,
             preload=tuple(preload),
             params=None if params is None else dict(params),
             check=check,
