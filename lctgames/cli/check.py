@@ -25,6 +25,44 @@ HELP = "simulate a population of learners under random anonymous matching and ju
 LEARNER_OPTIONS = ("rho", "gamma", "beta", "choice", "temperature", "s0", "shift", "phi", "w0")
 
 
+def add_population_options(group, *, unset: bool = False) -> None:
+    """The population options ``--agents``, ``--conflict-fraction``, ``--init-mix`` and
+    ``--noise``, shared with ``lctgames map``; with ``unset`` their defaults are None
+    (the map's points then take the map task's defaults, unless a parameter is varied)."""
+
+    def default(value):
+        return None if unset else value
+
+    group.add_argument(
+        "--agents",
+        type=types.int_range(2),
+        default=default(1000),
+        metavar="N",
+        help="population size (default 1000)",
+    )
+    group.add_argument(
+        "--conflict-fraction",
+        type=types.fraction,
+        default=default(1.0),
+        metavar="F",
+        help="share of the agents in a conflict each round (default 1)",
+    )
+    group.add_argument(
+        "--init-mix",
+        type=types.number_list(types.NON_NEGATIVE, what="shares"),
+        default=None,
+        metavar="P1,P2,...",
+        help="starting population mix, one share per method (default: the learner's random start)",
+    )
+    group.add_argument(
+        "--noise",
+        type=types.non_negative_float,
+        default=default(0.0),
+        metavar="SD",
+        help="Gaussian reward noise s.d. (default 0)",
+    )
+
+
 def add_learner_options(p: argparse.ArgumentParser) -> None:
     """The learner-parameter options (``--rho``, ``--beta``, ...; :data:`LEARNER_OPTIONS`),
     shared with ``lctgames map``; each takes what the learner takes
@@ -88,13 +126,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="q: EI stateless Q-learning (thesis Alg. 1); erev-roth: cumulative "
         "proportional reinforcement; fp / sfp: (stochastic) fictitious play (default q)",
     )
-    r.add_argument(
-        "--agents",
-        type=types.int_range(2),
-        default=1000,
-        metavar="N",
-        help="population size (default 1000)",
-    )
+    add_population_options(r)
     r.add_argument(
         "--rounds", type=types.positive_int, default=2000, metavar="R", help="rounds (default 2000)"
     )
@@ -107,27 +139,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     r.add_argument(
         "--seed", type=types.seed, default=0, metavar="S", help="random seed >= 0 (default 0)"
-    )
-    r.add_argument(
-        "--conflict-fraction",
-        type=types.fraction,
-        default=1.0,
-        metavar="F",
-        help="share of the agents in a conflict each round (default 1)",
-    )
-    r.add_argument(
-        "--init-mix",
-        type=types.number_list(types.NON_NEGATIVE, what="shares"),
-        default=None,
-        metavar="P1,P2,...",
-        help="starting population mix, one share per method (default: the learner's random start)",
-    )
-    r.add_argument(
-        "--noise",
-        type=types.non_negative_float,
-        default=0.0,
-        metavar="SD",
-        help="Gaussian reward noise s.d. (default 0)",
     )
     r.add_argument(
         "--resample-ei",

@@ -32,7 +32,7 @@ examples:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from lctgames.cli.check import add_learner_options
+    from lctgames.cli.check import add_learner_options, add_population_options
 
     p = sub.add_parser(
         "map",
@@ -71,13 +71,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "(stochastic) fictitious play (default q)",
     )
     r = p.add_argument_group("run of each point (where not varied)")
-    r.add_argument(
-        "--agents",
-        type=types.int_range(2),
-        default=None,
-        metavar="N",
-        help="population size (default 1000)",
-    )
+    add_population_options(r, unset=True)
     r.add_argument(
         "--rounds",
         type=_rounds,
@@ -91,27 +85,6 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=4,
         metavar="K",
         help="populations per point (default 4)",
-    )
-    r.add_argument(
-        "--conflict-fraction",
-        type=types.fraction,
-        default=None,
-        metavar="F",
-        help="share of the agents in a conflict each round (default 1)",
-    )
-    r.add_argument(
-        "--noise",
-        type=types.non_negative_float,
-        default=None,
-        metavar="SD",
-        help="reward noise s.d. (default 0)",
-    )
-    r.add_argument(
-        "--init-mix",
-        type=types.number_list(types.NON_NEGATIVE, what="shares"),
-        default=None,
-        metavar="P1,P2,...",
-        help="starting mix (default: random)",
     )
     r.add_argument(
         "--tol",
