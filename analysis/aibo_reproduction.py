@@ -30,8 +30,9 @@ from pathlib import Path
 
 import numpy as np
 
-from lctgames.io import atomic_write_text
-from lctgames.sim.foraging import ForagingConfig, aibo_experiment
+from lctgames.core.io import atomic_write_text
+from lctgames.experiments.foraging import aibo_experiment
+from lctgames.sim.foraging import ForagingConfig
 
 SELECTORS = ("ei", "noise", "repel")
 

@@ -3,15 +3,15 @@
 Three parts, each printed as a table with its trial counts and 95% intervals:
 
 1. **A social dilemma in the stationary world of its game**
-   (:func:`lctgames.team_experiments.pairwise_world`): EI(own | opponent) of a
+   (:func:`lctgames.experiments.team.pairwise_world`): EI(own | opponent) of a
    Prisoner's-Dilemma-like pair of methods, the simulators' EI learner driven through
    the simulator contract.  Selfish EI should settle on the equilibrium (everyone
    pushes), the team and aligned rewards on the team optimum (everyone yields).
 2. **Games from data**: each world's −EI game measured from an RND log exactly as
    ``lctgames build`` does, its ESS, team optimum and prices of anarchy and stability
-   (:func:`lctgames.team_experiments.data_game_prices`; ratio = team EI at the worst
+   (:func:`lctgames.experiments.team.data_game_prices`; ratio = team EI at the worst
    symmetric equilibrium over team EI at the best symmetric mix).
-3. **Selectors side by side** (:func:`lctgames.team_experiments.compare_selectors`):
+3. **Selectors side by side** (:func:`lctgames.experiments.team.compare_selectors`):
    ``ei`` (selfish), ``ei-team``, ``aei`` and the estimated ``:est`` variants (and the
    MSL1 versions in the maze), with RND and fixed methods for reference, on the same
    worlds and seeds: team output (pucks delivered, goals reached), team EI (mean EI per
@@ -37,19 +37,19 @@ import time
 import numpy as np
 from scipy.special import stdtrit
 
-from lctgames.games import MatrixGame
-from lctgames.sim.foraging import ForagingConfig
-from lctgames.sim.maze import MazeConfig
-from lctgames.sim.pair_rewards import TeamReward
-from lctgames.sim.selectors import EISelector
-from lctgames.team import team_analysis
-from lctgames.team_experiments import (
+from lctgames.experiments.team import (
     OUTPUT,
     SOCIAL_DILEMMA,
     compare_selectors,
     data_game_prices,
     pairwise_world,
 )
+from lctgames.games import MatrixGame
+from lctgames.sim.foraging import ForagingConfig
+from lctgames.sim.maze import MazeConfig
+from lctgames.sim.pair_rewards import TeamReward
+from lctgames.sim.selectors import EISelector
+from lctgames.team import team_analysis
 
 DILEMMA = SOCIAL_DILEMMA
 
@@ -250,7 +250,7 @@ def main(argv=None) -> int:
         out["selectors"] = part_selectors(worlds, args.quick, args.seed, args.trials)
     print(f"\n({time.perf_counter() - t0:.0f} s)", file=sys.stderr)
     if args.json:
-        from lctgames.io import atomic_write_text, json_ready
+        from lctgames.core.io import atomic_write_text, json_ready
 
         atomic_write_text(args.json, json.dumps(json_ready(out, "results"), indent=1))
     return 0

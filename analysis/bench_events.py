@@ -124,9 +124,9 @@ def json_pass(path: str) -> int:
 
 def read_and_build(path: str):
     """read_events + cell_stats + lct_games: the game from the log."""
-    from lctgames.ei import cell_stats
     from lctgames.events import read_events
-    from lctgames.lct import lct_games
+    from lctgames.events.ei import cell_stats
+    from lctgames.games.lct import lct_games
 
     log = read_events(path)
     return len(log), lct_games(cell_stats(log))

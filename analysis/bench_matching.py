@@ -1,6 +1,6 @@
 """Benchmark: population learning under random anonymous matching.
 
-Times :func:`lctgames.matching.simulate` for 10^6 agents and |M| = 3 (agent-updates
+Times :func:`lctgames.learning.matching.simulate` for 10^6 agents and |M| = 3 (agent-updates
 per second: agents in a conflict x rounds / wall time, best of 3 runs, with the
 process CPU time per update) for both pairings (exact Fisher–Yates "shuffle", the
 default, and "sort", drawn ahead in a worker thread), beside two per-agent
@@ -40,7 +40,7 @@ import tracemalloc
 import numpy as np
 
 from lctgames.games import MatrixGame
-from lctgames.learners import (
+from lctgames.learning.learners import (
     ErevRoth,
     FictitiousPlay,
     QLearner,
@@ -48,7 +48,7 @@ from lctgames.learners import (
     epsilon_greedy,
     init_q,
 )
-from lctgames.matching import simulate
+from lctgames.learning.matching import simulate
 from lctgames.testing import simulate_reference
 
 # A 3-method symmetric game (Hawk-Dove-Retaliator-like payoffs; the values do not

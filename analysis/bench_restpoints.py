@@ -2,8 +2,8 @@
 
 Issue 13 asks the prediction of ``lctgames check`` to stay modest (a second or two at the
 default settings).  For each learner on Hawk–Dove (2 methods) and on a 3-method game, this
-times :func:`lctgames.restpoints.predict` and the population run of ``check`` at its
-default settings (1000 agents x 4 replicates x 2000 rounds, :func:`lctgames.matching.
+times :func:`lctgames.learning.restpoints.predict` and the population run of ``check`` at its
+default settings (1000 agents x 4 replicates x 2000 rounds, :func:`lctgames.learning.matching.
 simulate`) in the same process, best of ``--repeat``, and prints both and their ratio
 (prediction / run).  For constant-step Q-learning the prediction's cost grows with the
 settling run ``M / (ρ β)``, so it is also timed for smaller ρ.  The machine may be shared:
@@ -21,11 +21,11 @@ import os
 import sys
 import time
 
-from lctgames.examples import hawk_dove
 from lctgames.games import MatrixGame
-from lctgames.learners import ErevRoth, FictitiousPlay, QLearner, StochasticFictitiousPlay
-from lctgames.matching import simulate
-from lctgames.restpoints import predict
+from lctgames.games.examples import hawk_dove
+from lctgames.learning.learners import ErevRoth, FictitiousPlay, QLearner, StochasticFictitiousPlay
+from lctgames.learning.matching import simulate
+from lctgames.learning.restpoints import predict
 
 G3 = MatrixGame.symmetric([[-1.0, 3.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, -1.0]], ["a", "b", "c"])
 

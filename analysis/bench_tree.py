@@ -19,7 +19,6 @@ import time
 
 import numpy as np
 
-from lctgames.efg import efg_text
 from lctgames.extensive import (
     CycleModel,
     build_tree,
@@ -29,6 +28,7 @@ from lctgames.extensive import (
     stationary_payoffs,
     tree_regret,
 )
+from lctgames.gambit.efg import efg_text
 from lctgames.testing import reference_stationary_payoffs, reference_tree
 
 

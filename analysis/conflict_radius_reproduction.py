@@ -14,7 +14,7 @@ saturates at all 40 pucks from 15 robots up, which hides differences).  Each
 (selector, size) cell is a batch of trials seeded from ``--seed`` and the cell's content
 (results depend neither on ``--workers`` nor on the order).  The cells are sweep records
 in ``<out>/conflict_radius_cells.jsonl``, written as each finishes
-(:func:`lctgames.sim.foraging.group_sweep` through :func:`lctgames.sweep.run_grid`: an
+(:func:`lctgames.experiments.foraging.group_sweep` through :func:`lctgames.sweep.run_grid`: an
 interrupted run resumes; a progress bar shows the cells on a terminal); tables go to stdout
 and ``<out>/conflict_radius_tables.md``.
 
@@ -33,9 +33,10 @@ from pathlib import Path
 
 import numpy as np
 
-from lctgames.io import atomic_write_text
-from lctgames.progress import ProgressBar
-from lctgames.sim.foraging import ForagingConfig, group_sweep
+from lctgames.core.io import atomic_write_text
+from lctgames.core.progress import ProgressBar
+from lctgames.experiments.foraging import group_sweep
+from lctgames.sim.foraging import ForagingConfig
 
 COMBOS = ("repel@2", "repel@8", "aggression@2", "aggression@8")
 FIG62 = ("ei", "rnd") + COMBOS

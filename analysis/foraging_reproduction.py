@@ -6,7 +6,7 @@ noise, aggression, repel, for random selection (RND), EI learning and the ACIM b
 (t:1,f:0), in the simulator's default world (15 m x 15 m, 40 pucks that reappear when
 delivered: no ceiling, interference at large groups; ``--preset classic`` or ``slow`` for
 the earlier worlds).  Per selector, Hamann's density-performance law Π(N) = a·N^b·e^(cN) is
-fitted to the trials (:mod:`lctgames.density`): the table gives the best group size
+fitted to the trials (:mod:`lctgames.experiments.density`): the table gives the best group size
 N* = −b/c with its 95% bootstrap interval, the peak Π(N*), R² and the lack-of-fit test.
 The Figure 4.1 sweep (10 sizes x 6 selectors x 20 trials) took 488 s of wall time with 2
 workers on a shared two-core machine and 631 s of CPU time (about 5½ minutes on two idle
@@ -21,7 +21,7 @@ at the thesis's group sizes (``--fuel-sizes``).  ACIM's table is trained off-lin
 runs, unlimited fuel) before the sweep, once per fuel model (the model decides the fuel
 each conflict reports).
 
-Cells run through :func:`lctgames.sim.foraging.group_sweep` (the sweep path,
+Cells run through :func:`lctgames.experiments.foraging.group_sweep` (the sweep path,
 :func:`lctgames.sweep.run_grid`) in worker processes; each cell has its own seed derived
 from ``--seed`` and the cell's content (size, selector, world), so the results depend
 neither on the number of workers nor on the order.  Each figure's cells are sweep records
@@ -48,10 +48,11 @@ from pathlib import Path
 
 import numpy as np
 
-from lctgames.density import fit_sweep_cells
-from lctgames.io import atomic_write_text
-from lctgames.progress import ProgressBar
-from lctgames.sim.foraging import THESIS_FUEL_LIMIT, ForagingConfig, group_sweep, train_acim
+from lctgames.core.io import atomic_write_text
+from lctgames.core.progress import ProgressBar
+from lctgames.experiments.density import fit_sweep_cells
+from lctgames.experiments.foraging import group_sweep
+from lctgames.sim.foraging import THESIS_FUEL_LIMIT, ForagingConfig, train_acim
 from lctgames.sim.foraging.config import FUEL_MODELS, PRESETS
 
 FIG41 = ("noise", "aggression", "repel", "rnd", "ei", "acim:1,0")

@@ -24,7 +24,7 @@ import time
 
 import numpy as np
 
-from lctgames.density import fit_sweep_cells
+from lctgames.experiments.density import fit_sweep_cells
 from lctgames.sim.maze import DEFAULT_METHODS, MazeConfig, goals_sweep, simulate_maze
 
 LEARNERS = ("msl1", "msl2", "ssl")

@@ -9,7 +9,7 @@ runs and prints and writes
 * policy changes per robot and training trial (seed Fig. 3, 8 robots);
 * social entropy H and hierarchic social entropy S per reward and team size (Fig. 4);
 * the Spearman correlations of diversity and performance (seed: r = -0.96);
-* a verdict on each of the paper's four claims (:func:`lctgames.sim.multiforage_study.findings`).
+* a verdict on each of the paper's four claims (:func:`lctgames.experiments.multiforage.findings`).
 
 Outputs go to ``<out>/multiforage_tables.md`` and ``<out>/multiforage_findings.json``.
 
@@ -30,9 +30,9 @@ import sys
 import time
 from pathlib import Path
 
-from lctgames.io import atomic_write_text
-from lctgames.progress import ProgressBar
-from lctgames.sim.multiforage_study import SEED_REWARDS, cell_stats, findings, pool
+from lctgames.core.io import atomic_write_text
+from lctgames.core.progress import ProgressBar
+from lctgames.experiments.multiforage import SEED_REWARDS, cell_stats, findings, pool
 from lctgames.sweep import load_config, parse_config, read_records, run_sweep
 
 HERE = Path(__file__).resolve().parent

@@ -38,14 +38,14 @@ import time
 
 import numpy as np
 
-from lctgames.sim.patrol import PatrolConfig, simulate_patrol
-from lctgames.sim.patrol_experiments import (
+from lctgames.experiments.patrol import (
     MULTIPLIERS,
     gamma_study,
     mean_band,
     multiplier_study,
     sharing_study,
 )
+from lctgames.sim.patrol import PatrolConfig, simulate_patrol
 
 
 def ci(x) -> str:
@@ -174,9 +174,9 @@ def team(args) -> None:
 
 
 def conflict_game(args) -> None:
-    from lctgames.ei import cell_stats
     from lctgames.equilibria import nash_equilibria
-    from lctgames.lct import lct_games
+    from lctgames.events.ei import cell_stats
+    from lctgames.games.lct import lct_games
 
     cfg = PatrolConfig("A", 4, args.episodes, max_episode_steps=args.cap)
     res = simulate_patrol(cfg, "rnd", trials=args.trials, seed=[args.seed, 40], record_events=True)

@@ -6,11 +6,11 @@ For ε-greedy stateless Q-learning (thesis Algorithm 1, β = 0.1, γ = 1) on Haw
 0.01}, this script runs
 
 * the population: ``--replicates`` populations of ``--agents`` agents under random
-  anonymous matching (:func:`lctgames.matching.simulate`) for ``max(3000, 5 run)``
+  anonymous matching (:func:`lctgames.learning.matching.simulate`) for ``max(3000, 5 run)``
   rounds, ``run = M / (ρ β)`` the settling run; the landing point is the mean mix of the
   second half, with a 95% t-interval over replicates;
 * the prediction: the fixed point of the frozen-mix response ``x = F(x)``
-  (:func:`lctgames.restpoints.predict`, its default sizes unless ``--learners``), with
+  (:func:`lctgames.learning.restpoints.predict`, its default sizes unless ``--learners``), with
   its 95% interval over independent batches;
 
 and prints one row per ρ: landing point, prediction ± half-width, their gap in units of
@@ -35,11 +35,11 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from lctgames.examples import hawk_dove
 from lctgames.games import MatrixGame
-from lctgames.learners import QLearner
-from lctgames.matching import simulate
-from lctgames.restpoints import predict, settling_rounds
+from lctgames.games.examples import hawk_dove
+from lctgames.learning.learners import QLearner
+from lctgames.learning.matching import simulate
+from lctgames.learning.restpoints import predict, settling_rounds
 
 G3 = MatrixGame.symmetric([[-1.0, 3.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, -1.0]], ["a", "b", "c"])
 

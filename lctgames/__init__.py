@@ -4,7 +4,7 @@ Conflict events -> intervals and costs -> the Effectiveness Index (EI) -> LCT ma
 games -> equilibria, ESS and stability -> population learning under random matching.
 """
 
-from lctgames.games import MatrixGame, load_game, save_game
+from lctgames.games.matrix import MatrixGame, load_game, save_game
 
 __version__ = "0.1.0"
 

@@ -9,12 +9,12 @@ reference consumes the same random numbers, so the two must agree exactly.
   (:func:`lctgames.extensive.build_tree`) as one dict per node, and stationary-profile
   payoffs leaf by leaf (:func:`lctgames.extensive.stationary_payoffs`).
 * :func:`simulate_reference`: population learning under random anonymous matching
-  (:func:`lctgames.matching.simulate`), agent by agent with the learners' ``ref_choose``
+  (:func:`lctgames.learning.matching.simulate`), agent by agent with the learners' ``ref_choose``
   and ``ref_update``, reward rules included.
-* :func:`simulate_maze_reference`: the maze simulator (:mod:`lctgames.sim.maze`) with the
+* :func:`simulate_maze_reference`: the maze simulator (:mod:`lctgames.sim.maze.engine`) with the
   per-agent step and move-resolution kernels :func:`maze_step_reference` and
   :func:`maze_resolve_reference`.
-* :func:`simulate_patrol_reference`: the patrol simulator (:mod:`lctgames.sim.patrol`)
+* :func:`simulate_patrol_reference`: the patrol simulator (:mod:`lctgames.sim.patrol.simulation`)
   with the per-agent Q-learning kernels :func:`patrol_choose_reference` and
   :func:`patrol_update_reference` and the maze's per-agent grid kernels.
 
@@ -30,10 +30,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from lctgames.core.validation import SeedLike, check_positive, concrete_seed
 from lctgames.extensive.cycle_model import CycleModel
 from lctgames.extensive.lct_tree import CLOCK_EPS
-from lctgames.games import MatrixGame
-from lctgames.matching import (
+from lctgames.games.matrix import MatrixGame
+from lctgames.learning.matching import (
     EmpiricalEIRewards,
     MatrixRewards,
     _setup,
@@ -41,13 +42,12 @@ from lctgames.matching import (
     random_pairing,
 )
 from lctgames.team import RewardRule
-from lctgames.validation import SeedLike, check_positive, concrete_seed
 
 if TYPE_CHECKING:
     from lctgames.sim.contract import Selector
-    from lctgames.sim.maze import MazeConfig, MazeResult
-    from lctgames.sim.maze_world import Maze
-    from lctgames.sim.patrol import PatrolConfig, PatrolResult
+    from lctgames.sim.maze.engine import MazeConfig, MazeResult
+    from lctgames.sim.maze.world import Maze
+    from lctgames.sim.patrol.simulation import PatrolConfig, PatrolResult
     from lctgames.team import BoundRewardRule
 
 __all__ = [
@@ -160,10 +160,10 @@ def simulate_reference(
     pairing: str = "auto",
     reward_rule: RewardRule | str | None = None,
 ) -> tuple[list[np.ndarray], np.ndarray]:
-    """Slow per-agent reference of :func:`lctgames.matching.simulate` (pure Python loops).
+    """Slow per-agent reference of :func:`lctgames.learning.matching.simulate` (pure Python loops).
 
     Takes the same arguments (but no recording options) and draws the same random
-    numbers as :func:`~lctgames.matching.simulate` (in bulk, in the same order)
+    numbers as :func:`~lctgames.learning.matching.simulate` (in bulk, in the same order)
     and then chooses, pairs, rewards and updates one agent at a time with the
     learner's ``ref_choose`` / ``ref_update``.  The learning reward of a
     ``reward_rule`` is formed agent by agent from the definitions (the pair's total;
@@ -353,12 +353,12 @@ def simulate_maze_reference(
     seed: SeedLike = None,
     **kw: Any,
 ) -> MazeResult:
-    """:func:`lctgames.sim.maze.simulate_maze` with the per-agent kernels in pure Python.
+    """:func:`lctgames.sim.maze.engine.simulate_maze` with the per-agent kernels in pure Python.
 
     Same arguments (``q_init``, ``record_events``; no ``progress`` or ``observer``) and,
     for the same inputs and seed, exactly the same result as the vectorized simulator.
     """
-    from lctgames.sim.maze import run_maze
+    from lctgames.sim.maze.engine import run_maze
 
     return run_maze(
         config,
@@ -436,13 +436,13 @@ def simulate_patrol_reference(
     seed: SeedLike = None,
     **kw: Any,
 ) -> PatrolResult:
-    """:func:`lctgames.sim.patrol.simulate_patrol` with per-agent kernels in pure Python:
+    """:func:`lctgames.sim.patrol.simulation.simulate_patrol` with per-agent kernels in pure Python:
     the Q-learning choice and update, and the maze's target and move-resolution kernels.
 
     Same arguments and, for the same inputs and seed, exactly the same result as the
     vectorised simulator.
     """
-    from lctgames.sim.patrol import run_patrol
+    from lctgames.sim.patrol.simulation import run_patrol
 
     return run_patrol(
         config,

@@ -10,8 +10,8 @@ def main(family: str | None = None) -> None:
     import matplotlib
 
     matplotlib.use("Agg")  # files only
+    from lctgames.core.progress import ProgressBar
     from lctgames.figures import FAMILIES, make_all
-    from lctgames.progress import ProgressBar
 
     desc = FAMILIES[family] if family else "all paper figures"
     ap = argparse.ArgumentParser(description=f"Make {desc}.")

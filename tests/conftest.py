@@ -30,9 +30,9 @@ def files(tmp_path):
     """Inputs of the CLI's commands in ``tmp_path``: an event log, a game file, a cycle
     model, a sweep config, Q tables and a density table."""
     from lctgames.events import write_events
-    from lctgames.examples import hawk_dove
+    from lctgames.events.synth import synthesize
     from lctgames.games import save_game
-    from lctgames.synth import synthesize
+    from lctgames.games.examples import hawk_dove
 
     log = tmp_path / "log.csv"
     write_events(synthesize(robots=6, trials=3, horizon=600, seed=4), log)

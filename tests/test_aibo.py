@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from lctgames.errors import LctInputError
-from lctgames.sim.foraging import ForagingConfig, aibo_preliminary_q, simulate
+from lctgames.experiments.foraging import aibo_preliminary_q
+from lctgames.sim.foraging import ForagingConfig, simulate
 from lctgames.sim.selectors import EISelector
 
 
@@ -190,7 +191,7 @@ class _nothing:
 
 
 def test_aibo_experiment_shapes_and_bookkeeping():
-    from lctgames.sim.foraging import aibo_experiment
+    from lctgames.experiments.foraging import aibo_experiment
 
     r = aibo_experiment(trials=3, prelim_minutes=2.0, seed=5)
     assert r["q_init"].shape == (3, 2) and r["methods"] == ("noise", "repel")

@@ -13,13 +13,13 @@ import numpy as np
 import pytest
 
 from lctgames.errors import LctInputError
+from lctgames.experiments.team import SOCIAL_DILEMMA, pairwise_world
 from lctgames.games import MatrixGame
 from lctgames.sim.contract import ChoiceSpace
 from lctgames.sim.ei_learner import EILearner
 from lctgames.sim.pair_rewards import TeamReward
 from lctgames.sim.selectors import EISelector, parse_selector
 from lctgames.team import team_analysis, team_optimum
-from lctgames.team_experiments import SOCIAL_DILEMMA, pairwise_world
 
 NONE = 2  # the "opponent not coordinating" column with two methods
 
@@ -217,7 +217,7 @@ DILEMMA = SOCIAL_DILEMMA  # yield / push: a Prisoner's Dilemma in -EI
 
 
 def _drive(spec, *, rounds=300, seed=0, noise=0.0):
-    """The stationary world of DILEMMA (lctgames.team_experiments.pairwise_world): the
+    """The stationary world of DILEMMA (lctgames.experiments.team.pairwise_world): the
     state's statistics and the method share over the last 50 rounds."""
     run = pairwise_world(spec, DILEMMA, ("yield", "push"), rounds=rounds, noise=noise, seed=seed)
     return run, run.shares[-50:].mean(axis=0)

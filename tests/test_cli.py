@@ -11,9 +11,9 @@ import pytest
 
 from lctgames.cli import COMMANDS
 from lctgames.events import write_events
-from lctgames.examples import hawk_dove
+from lctgames.events.synth import synthesize
 from lctgames.games import save_game
-from lctgames.synth import synthesize
+from lctgames.games.examples import hawk_dove
 
 
 @pytest.fixture

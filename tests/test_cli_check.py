@@ -10,8 +10,8 @@ import pytest
 
 from lctgames.cli import COMMANDS
 from lctgames.events import write_events
+from lctgames.events.synth import synthesize
 from lctgames.games import MatrixGame, save_game
-from lctgames.synth import synthesize
 
 
 @pytest.fixture

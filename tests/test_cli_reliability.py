@@ -1,7 +1,7 @@
 """Every bad input gets one clean line and exit 2; no command destroys or half-writes a file.
 
 Issue 10, stage 1: one-line argparse errors and option types (lctgames.cli.types), output
-plans for every command that writes files (lctgames.outputs), consistent event logs and
+plans for every command that writes files (lctgames.cli.outputs), consistent event logs and
 ``--horizon`` as a horizon column, through the CLI.
 """
 
@@ -16,9 +16,9 @@ import pytest
 
 from lctgames.cli import COMMANDS, one_line_error, types
 from lctgames.events import write_events
-from lctgames.examples import coordination
+from lctgames.events.synth import synthesize
 from lctgames.games import MatrixGame, save_game
-from lctgames.synth import synthesize
+from lctgames.games.examples import coordination
 
 
 def snapshot(folder):

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from lctgames.cli import COMMANDS
-from lctgames.efg import read_efg
 from lctgames.events import write_events
+from lctgames.events.synth import synthesize
+from lctgames.gambit.efg import read_efg
+from lctgames.gambit.nfg import read_nfg
 from lctgames.games import MatrixGame, save_game
-from lctgames.interop import read_nfg
-from lctgames.synth import synthesize
 
 PUCKS = {
     "methods": ["slow", "fast"],

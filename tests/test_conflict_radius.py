@@ -9,8 +9,8 @@ import pytest
 
 from lctgames.errors import LctInputError
 from lctgames.events import read_events
-from lctgames.sim.coordination import parse_method, parse_methods
 from lctgames.sim.foraging import ForagingConfig, simulate
+from lctgames.sim.foraging.methods import parse_method, parse_methods
 
 PRODUCT = "repel@2,repel@8,aggression@2,aggression@8"
 
@@ -155,7 +155,7 @@ def test_forage_help_documents_the_syntax(capsys):
 
 
 def test_group_sweep_does_not_depend_on_workers():
-    from lctgames.sim.foraging import group_sweep
+    from lctgames.experiments.foraging import group_sweep
 
     cfg = _cfg(minutes=0.5)
     calls = []

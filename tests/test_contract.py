@@ -12,6 +12,7 @@ import json
 import numpy as np
 import pytest
 
+from lctgames.core.validation import concrete_seed
 from lctgames.errors import LctInputError
 from lctgames.events import EventLog
 from lctgames.sim.contract import (
@@ -24,7 +25,6 @@ from lctgames.sim.contract import (
     simulators,
 )
 from lctgames.sim.selectors import SELECTOR_SYNTAX, parse_selector
-from lctgames.validation import concrete_seed
 
 #: name -> (config keywords, simulate keywords) of a world that runs in well under a second
 TINY = {
@@ -132,7 +132,7 @@ def test_choice_space():
 
 @pytest.mark.parametrize("name", sorted(TINY))
 def test_a_generator_seed_is_recorded_as_the_integer_drawn_from_it(name):
-    """Every simulator records a concrete integer seed (lctgames.validation.concrete_seed),
+    """Every simulator records a concrete integer seed (lctgames.core.validation.concrete_seed),
     and running that integer again gives the same result."""
     info = get_simulator(name)
     cfg = info.config(**TINY[name][0])

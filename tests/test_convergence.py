@@ -7,7 +7,8 @@ import json
 import numpy as np
 import pytest
 
-from lctgames.convergence import (
+from lctgames.games import MatrixGame
+from lctgames.learning.convergence import (
     VERDICTS,
     ConvergenceResult,
     check,
@@ -17,8 +18,7 @@ from lctgames.convergence import (
     mix_regret,
     settling_rounds,
 )
-from lctgames.games import MatrixGame
-from lctgames.learners import ErevRoth, FictitiousPlay, QLearner, StochasticFictitiousPlay
+from lctgames.learning.learners import ErevRoth, FictitiousPlay, QLearner, StochasticFictitiousPlay
 
 HD = MatrixGame.symmetric([[-0.5, 2.0], [0.0, 1.0]], ["hawk", "dove"], name="hawk-dove")
 COORD = MatrixGame.symmetric([[2.0, 0.0], [0.0, 1.0]], ["a", "b"])
@@ -178,7 +178,7 @@ def test_sfp_settles_at_the_logit_qre():
 
 
 def test_verdict_without_and_with_a_given_prediction():
-    from lctgames.restpoints import predict
+    from lctgames.learning.restpoints import predict
 
     res, traj, eqs = check(
         HD, ErevRoth(), agents=200, rounds=100, replicates=2, seed=9, predict_rest_point=False
@@ -269,8 +269,8 @@ def test_degenerate_continuum_point_flagged_as_approximate_equilibrium():
 def test_rock_paper_scissors_is_never_called_converged(learner, win, loss):
     # Zero-sum RPS (neutral: closed replicator orbits) and the unstable RPS: a population
     # that starts at, or hovers near, the centre must not be called converged.
-    from lctgames.examples import rock_paper_scissors
-    from lctgames.learners import make_learner
+    from lctgames.games.examples import rock_paper_scissors
+    from lctgames.learning.learners import make_learner
 
     game = rock_paper_scissors(win, loss)
     res, _, eqs = check(

@@ -1,4 +1,4 @@
-"""Density-performance fits (lctgames.density): Hamann's Π(N) = a·N^b·e^(cN) (+ d).
+"""Density-performance fits (lctgames.experiments.density): Hamann's Π(N) = a·N^b·e^(cN) (+ d).
 
 Recovery is checked against tolerances derived from the sampling distribution of the
 least-squares estimate: a sandwich covariance from a finite-difference Jacobian of Π at the
@@ -15,8 +15,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-import lctgames.density
-from lctgames.density import (
+import lctgames.experiments.density
+from lctgames.errors import LctInputError
+from lctgames.experiments.density import (
     best_size,
     density_data,
     density_from_records,
@@ -25,7 +26,6 @@ from lctgames.density import (
     productivity,
     read_density,
 )
-from lctgames.errors import LctInputError
 
 SIZES = np.array([2, 5, 10, 15, 20, 30, 40, 50, 60], dtype=float)
 
@@ -471,7 +471,7 @@ def test_plots_label_band_and_bars(tmp_path):
     import matplotlib
 
     matplotlib.use("Agg")
-    from lctgames.plotting import density_fit_figure, density_overlay, paper_style
+    from lctgames.figures.plotting import density_fit_figure, density_overlay, paper_style
 
     fits = {
         s: fit_density(*sample(truth(b, r), 4, rel=0.05, seed=i), bootstrap=30, series=s)
@@ -484,7 +484,7 @@ def test_plots_label_band_and_bars(tmp_path):
         assert {"ei", "rnd", "mean ± s.e.", "95% bootstrap band"} <= set(texts)
         assert bottom.get_ylabel() == "mean − fit" and bottom.get_xlabel() == "robots"
         fig.savefig(tmp_path / "f.png")
-        from lctgames.plotting import legend_overlaps
+        from lctgames.figures.plotting import legend_overlaps
 
         # six selectors fill the panel: the legend sits beside the curves, not on them
         # (inside the axes, as before, it covered one of them)
@@ -508,7 +508,7 @@ def test_plots_label_band_and_bars(tmp_path):
 
 
 def test_docstring_examples():
-    failures, tried = doctest.testmod(lctgames.density)
+    failures, tried = doctest.testmod(lctgames.experiments.density)
     assert tried > 0 and failures == 0
 
 
@@ -597,7 +597,7 @@ def test_cli_errors_are_one_line_exit_2(cli, tmp_path, setup, args, message):
 def test_sweep_cells_are_fitted_per_series_like_records():
     """In-memory sweep cells ({(size, series): summary}) give the same fits as the
     equivalent observations, and a series the law cannot describe is skipped or refused."""
-    from lctgames.density import density_from_cells, fit_sweep_cells
+    from lctgames.experiments.density import density_from_cells, fit_sweep_cells
 
     n, y = sample(truth(1.5, 0.5), trials=4, rel=0.03, seed=3)
     cells = {}

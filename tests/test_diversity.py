@@ -1,4 +1,4 @@
-"""Social entropy and hierarchic social entropy (lctgames.diversity)."""
+"""Social entropy and hierarchic social entropy (lctgames.sim.multiforage.diversity)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy.spatial.distance import squareform
 
-from lctgames.diversity import (
+from lctgames.errors import LctInputError
+from lctgames.sim.multiforage.diversity import (
     LINKAGE_METHODS,
     cluster_groups,
     entropy_profile,
@@ -19,7 +20,6 @@ from lctgames.diversity import (
     social_entropy,
     social_entropy_at,
 )
-from lctgames.errors import LctInputError
 
 
 def test_one_group_has_zero_entropy():

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-import lctgames.equilibria
+import lctgames.equilibria.nash
 
 README = Path(__file__).parent.parent / "README.md"
 
@@ -25,7 +25,7 @@ def test_readme_library_example_runs(capsys):
 
 
 def test_docstring_examples():
-    failures, tried = doctest.testmod(lctgames.equilibria)
+    failures, tried = doctest.testmod(lctgames.equilibria.nash)
     assert tried > 0 and failures == 0
 
 
@@ -135,9 +135,9 @@ def test_verdict_examples_produce_their_verdicts(cli, monkeypatch):
 
 
 def test_ei_estimator_doc_numbers_come_from_the_demo_data():
-    from lctgames.ei import cell_stats, event_ei, method_stats
     from lctgames.events import intervals
-    from lctgames.sim.foraging import default_demo_events
+    from lctgames.events.ei import cell_stats, event_ei, method_stats
+    from lctgames.experiments.foraging import default_demo_events
 
     text = DOCS.joinpath("ei-estimators.md").read_text()
     log = default_demo_events(seed=0)

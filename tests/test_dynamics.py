@@ -9,7 +9,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from lctgames.dynamics import (
+from lctgames.errors import LctInputError
+from lctgames.learning.dynamics import (
     best_response,
     best_response_dynamics,
     erev_roth_mean_field,
@@ -19,9 +20,8 @@ from lctgames.dynamics import (
     replicator_rhs,
     rest_point,
 )
-from lctgames.errors import LctInputError
-from lctgames.learners import ErevRoth, FictitiousPlay, QLearner, StochasticFictitiousPlay
-from lctgames.matching import simulate
+from lctgames.learning.learners import ErevRoth, FictitiousPlay, QLearner, StochasticFictitiousPlay
+from lctgames.learning.matching import simulate
 
 HD = np.array([[-0.5, 2.0], [0.0, 1.0]])
 RPS_UNSTABLE = np.array([[0.0, -2.0, 1.0], [1.0, 0.0, -2.0], [-2.0, 1.0, 0.0]])  # win 1 < loss 2
@@ -127,7 +127,7 @@ def test_dynamics_bad_input():
 
 
 def test_simulation_mean_field_only_for_erev_roth():
-    from lctgames.dynamics import simulation_mean_field
+    from lctgames.learning.dynamics import simulation_mean_field
 
     L = ErevRoth(s0=30.0)
     traj = simulate(HD, L, agents=1000, rounds=300, replicates=2, seed=1, init_mix=[0.3, 0.7])

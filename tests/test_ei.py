@@ -6,13 +6,13 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy import stats
 
-from lctgames.ei import cell_stats, event_ei, method_stats, summarize
 from lctgames.equilibria import compare_games, nash_equilibria
 from lctgames.errors import LctInputError
 from lctgames.events import EventLog
-from lctgames.gains import Gain
-from lctgames.lct import lct_games
-from lctgames.synth import SynthModel, default_model, synthesize
+from lctgames.events.ei import cell_stats, event_ei, method_stats, summarize
+from lctgames.events.synth import SynthModel, default_model, synthesize
+from lctgames.games.gains import Gain
+from lctgames.games.lct import lct_games
 
 
 def tiny_log(scale=1.0, cost_scale=None):
@@ -160,7 +160,7 @@ def test_games_need_every_cell_and_a_horizon():
     with pytest.raises(LctInputError, match="cost weight"):
         lct_games(cs, weight=-0.5)
     # the payoff game is the reduced formula K (gain(I^p) - w C) on the cell means
-    from lctgames.lct import reduced_payoff
+    from lctgames.games.lct import reduced_payoff
 
     g = lct_games(cs, gain="sqrt", weight=0.5)
     cyc = cs.mean_active + cs.mean_passive

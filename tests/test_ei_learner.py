@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from lctgames.errors import LctInputError
-from lctgames.learners import ei_q_update
+from lctgames.learning.learners import ei_q_update
 from lctgames.sim.contract import ChoiceSpace, SelectorState
 from lctgames.sim.ei_learner import EILearner
 from lctgames.sim.selectors import (

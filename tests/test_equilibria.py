@@ -19,8 +19,8 @@ from lctgames.equilibria import (
     symmetric_stability,
     tangent_definiteness,
 )
-from lctgames.examples import coordination, hawk_dove, prisoners_dilemma, rock_paper_scissors
 from lctgames.games import MatrixGame
+from lctgames.games.examples import coordination, hawk_dove, prisoners_dilemma, rock_paper_scissors
 
 EXAMPLES = [
     hawk_dove(2, 3),
@@ -407,7 +407,7 @@ def test_agrees_with_quantecon_on_nondegenerate_random_games(n):
 def test_cli_json_has_components_and_budget_reason(tmp_path, cli):
     import json
 
-    from lctgames.interop import write_nfg
+    from lctgames.gambit.nfg import write_nfg
 
     A = np.array([[1.0, 1.0, 0.0], [1.0, 1.0, 0.0], [0.0, 0.0, 2.0]])
     path = tmp_path / "square.nfg"

@@ -8,7 +8,6 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from lctgames.ei import cell_stats
 from lctgames.errors import EventDataError
 from lctgames.events import (
     EventLog,
@@ -19,8 +18,9 @@ from lctgames.events import (
     with_horizon,
     write_events,
 )
-from lctgames.lct import lct_games
-from lctgames.synth import synthesize
+from lctgames.events.ei import cell_stats
+from lctgames.events.synth import synthesize
+from lctgames.games.lct import lct_games
 
 HEADER = "trial,robot,start,resolved,method,cost,opponent,opponent_method,horizon\n"
 GOOD = "1,a,0,1,noise,0.5,b,repel,10\n1,a,3,4,repel,0.1,b,noise,10\n1,b,0,2,repel,0.2,a,noise,10\n"

@@ -218,7 +218,7 @@ def test_reduction_exact_for_stationary_model_with_whole_cycles():
 
 
 def test_reduced_game_agrees_with_foundation_lct_games():
-    lct = pytest.importorskip("lctgames.lct")
+    lct = pytest.importorskip("lctgames.games.lct")
     from types import SimpleNamespace
 
     rng = np.random.default_rng(11)
@@ -383,8 +383,8 @@ def test_gain_families():
 
 def test_model_from_events_schedule_matches_loop():
     from lctgames.events import intervals
+    from lctgames.events.synth import synthesize
     from lctgames.extensive import model_from_events
-    from lctgames.synth import synthesize
 
     log = synthesize(robots=6, trials=3, horizon=400, seed=4)
     S = 3
@@ -516,7 +516,7 @@ def test_game_tree_rejects_bad_arrays_as_input_errors(patch, match):
 )
 def test_reduced_payoff_is_T_times_one_minus_EI_for_the_identity_gain(seed, T, w):
     """Thesis eqs. 5.3-5.8: K·(I^p − w·C) = T·(1 − EI) with EI = (I^a + w·C)/(I^a + I^p)."""
-    from lctgames.lct import reduced_payoff
+    from lctgames.games.lct import reduced_payoff
 
     rng = np.random.default_rng(seed)
     act, pas, cost = rng.uniform(0.1, 5.0, (3, 3, 3))

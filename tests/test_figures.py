@@ -15,7 +15,7 @@ import pytest
 from matplotlib.collections import PolyCollection
 from matplotlib.container import ErrorbarContainer
 
-import lctgames.plotting as plotting
+import lctgames.figures.plotting as plotting
 from lctgames.figures import FAMILIES, figure_captions
 
 matplotlib.use("Agg")
@@ -74,7 +74,7 @@ def _inspect(fig) -> dict:
 
 @pytest.fixture
 def captured(monkeypatch):
-    """{file stem: inspection} for every figure written through lctgames.plotting."""
+    """{file stem: inspection} for every figure written through lctgames.figures.plotting."""
     seen = {}
     original = plotting.write_figure
 
@@ -126,9 +126,9 @@ def test_quick_figures_write_every_documented_figure_and_state_their_error_bars(
 
 
 def test_check_plot_draws_the_ess_as_a_labelled_reference_line(tmp_path, captured):
-    from lctgames.convergence import check
-    from lctgames.examples import hawk_dove
-    from lctgames.learners import FictitiousPlay
+    from lctgames.games.examples import hawk_dove
+    from lctgames.learning.convergence import check
+    from lctgames.learning.learners import FictitiousPlay
 
     res, traj, _ = check(
         hawk_dove(2, 3), FictitiousPlay(), agents=200, rounds=300, replicates=2, seed=1

@@ -12,17 +12,17 @@ from hypothesis import strategies as st
 
 from lctgames.errors import LctInputError
 from lctgames.events import EventLog, read_events, write_events
-from lctgames.learners import ei_q_update, epsilon_greedy, init_q
+from lctgames.experiments.foraging import default_demo_events
+from lctgames.learning.learners import ei_q_update, epsilon_greedy, init_q
 from lctgames.sim.contract import ChoiceSpace
-from lctgames.sim.coordination import parse_method, parse_methods
 from lctgames.sim.foraging import (
     THESIS_FUEL_LIMIT,
     ForagingConfig,
     choice_space,
-    default_demo_events,
     simulate,
     train_acim,
 )
+from lctgames.sim.foraging.methods import parse_method, parse_methods
 from lctgames.sim.selectors import (
     AcimSelector,
     AcimTable,

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from lctgames.sim.frames import AGENT_SYMBOLS, agent_range, draw_frame, legend
+from lctgames.sim.grid import AGENT_SYMBOLS, agent_range, draw_frame, legend
 
 
 def test_draw_frame_puts_each_agent_on_its_cell():
@@ -34,8 +34,8 @@ def test_legend_wraps_between_entries():
 
 
 def test_maze_and_patrol_legends_share_the_format():
-    from lctgames.sim.maze_world import LEGEND as MAZE
-    from lctgames.sim.patrol_world import LEGEND as PATROL
+    from lctgames.sim.maze.world import LEGEND as MAZE
+    from lctgames.sim.patrol.world import LEGEND as PATROL
 
     for text in (MAZE, PATROL):
         assert text.startswith("legend: # wall")

@@ -9,7 +9,6 @@ import pytest
 
 gbt = pytest.importorskip("pygambit", reason="pygambit is needed for the Gambit cross-checks")
 
-from lctgames.efg import read_efg, write_efg  # noqa: E402
 from lctgames.equilibria import nash_equilibria  # noqa: E402
 from lctgames.extensive import (  # noqa: E402
     CycleModel,
@@ -18,8 +17,8 @@ from lctgames.extensive import (  # noqa: E402
     induced_matrix,
     reduction_check,
 )
-from lctgames.games import MatrixGame  # noqa: E402
-from lctgames.interop import (  # noqa: E402
+from lctgames.gambit.efg import read_efg, write_efg  # noqa: E402
+from lctgames.gambit.nfg import (  # noqa: E402
     compare_with_gambit,
     gambit_equilibria,
     nfg_text,
@@ -27,6 +26,7 @@ from lctgames.interop import (  # noqa: E402
     to_pygambit,
     unique_labels,
 )
+from lctgames.games import MatrixGame  # noqa: E402
 
 
 def gambit_structure(g):
@@ -227,7 +227,7 @@ def test_tree_regret_equals_gambit_max_regret(observed, horizon):
 def test_chance_tree_round_trip_through_pygambit():
     from test_interop import BAYES
 
-    from lctgames.efg import efg_text, parse_efg
+    from lctgames.gambit.efg import efg_text, parse_efg
 
     tree = parse_efg(BAYES, "bayes.efg")
     g = gbt.read_efg(io.StringIO(efg_text(tree)))

@@ -7,11 +7,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lctgames.efg import efg_text, parse_efg, read_efg, write_efg
 from lctgames.errors import GameFileError, LctInputError
 from lctgames.extensive import CycleModel, build_tree, expected_payoffs
+from lctgames.gambit.efg import efg_text, parse_efg, read_efg, write_efg
+from lctgames.gambit.nfg import nfg_text, parse_nfg, read_nfg, unique_labels, write_nfg
 from lctgames.games import MatrixGame
-from lctgames.interop import nfg_text, parse_nfg, read_nfg, unique_labels, write_nfg
 
 # Gambit documentation examples ("The strategic game (.nfg) file format"): the same game
 # in the payoff and in the outcome version.
@@ -304,17 +304,17 @@ def test_nfg_text_lists_player1_fastest():
 
 
 def test_efg_functions_still_importable_from_interop():
-    import lctgames.efg
-    from lctgames import interop
+    import lctgames.gambit.efg
+    from lctgames.gambit import nfg as interop
 
     for name in ("efg_text", "write_efg", "read_efg", "parse_efg"):
-        assert getattr(interop, name) is getattr(lctgames.efg, name)
+        assert getattr(interop, name) is getattr(lctgames.gambit.efg, name)
     with pytest.raises(AttributeError):
         interop.no_such_function  # noqa: B018
 
 
 def test_efg_fast_line_path_equals_token_parser():
-    from lctgames import efg
+    from lctgames.gambit import efg
 
     tree = build_tree(lct_model(2), 5.0)
     text = efg_text(tree)

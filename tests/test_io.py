@@ -1,4 +1,4 @@
-"""File helpers: input-file checks, JSON reading and JSON-ready data (lctgames.io)."""
+"""File helpers: input-file checks, JSON reading and JSON-ready data (lctgames.core.io)."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from lctgames.core.io import json_ready, read_json_file, require_file
 from lctgames.errors import GameFileError, LctInputError
-from lctgames.io import json_ready, read_json_file, require_file
 
 
 def test_require_file_names_the_path_and_the_problem(tmp_path):

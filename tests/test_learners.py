@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from lctgames.errors import LctInputError
-from lctgames.learners import (
+from lctgames.learning.learners import (
     Context,
     ErevRoth,
     FictitiousPlay,
@@ -24,7 +24,7 @@ from lctgames.learners import (
     make_learner,
     sample_categorical,
 )
-from lctgames.matching import MatrixRewards, simulate
+from lctgames.learning.matching import MatrixRewards, simulate
 from lctgames.testing import simulate_reference
 
 HD = np.array([[-0.5, 2.0], [0.0, 1.0]])

@@ -1,4 +1,4 @@
-"""Convergence maps (lctgames.convergence_map, ``lctgames map``): the grid parser, runs
+"""Convergence maps (lctgames.learning.convergence_map, ``lctgames map``): the grid parser, runs
 through the sweep (records, resume, determinism), plots, and the CLI."""
 
 import json
@@ -10,8 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lctgames.convergence import check
-from lctgames.convergence_map import (
+from lctgames.errors import LctInputError
+from lctgames.games.examples import hawk_dove
+from lctgames.learning.convergence import check
+from lctgames.learning.convergence_map import (
     Axis,
     auto_rounds,
     parse_axis,
@@ -20,9 +22,7 @@ from lctgames.convergence_map import (
     validate_axes,
     vary_parameters,
 )
-from lctgames.errors import LctInputError
-from lctgames.examples import hawk_dove
-from lctgames.learners import QLearner, StochasticFictitiousPlay
+from lctgames.learning.learners import QLearner, StochasticFictitiousPlay
 from lctgames.sweep import read_records
 
 HD = hawk_dove(2, 3)
@@ -316,10 +316,10 @@ def test_readme_demo_closing_line_holds():
     """The README quotes the demo's closing line on the default data (seed 0) and the
     check of that data: the default learner lands where the line says."""
     from lctgames.cli.demo import _default_learner_landing
-    from lctgames.ei import cell_stats
     from lctgames.equilibria import nash_equilibria
-    from lctgames.lct import lct_games
-    from lctgames.sim.foraging import default_demo_events
+    from lctgames.events.ei import cell_stats
+    from lctgames.experiments.foraging import default_demo_events
+    from lctgames.games.lct import lct_games
 
     text = " ".join(README.read_text().split())
     claim = re.search(r"ESS (noise \d+%, repel \d+%), the learner at (aggression \d+%, "

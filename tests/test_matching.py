@@ -15,8 +15,8 @@ from scipy import stats
 
 from lctgames.errors import LctInputError
 from lctgames.games import MatrixGame
-from lctgames.learners import ErevRoth, FictitiousPlay, QLearner
-from lctgames.matching import (
+from lctgames.learning.learners import ErevRoth, FictitiousPlay, QLearner
+from lctgames.learning.matching import (
     EmpiricalEIRewards,
     MatrixRewards,
     random_pairing,
@@ -285,7 +285,7 @@ def test_bad_inputs_raise_lct_input_error():
 
 
 def test_a_generator_seed_is_recorded_as_the_integer_that_repeats_the_run():
-    from lctgames.matching import pairing_method
+    from lctgames.learning.matching import pairing_method
 
     a = simulate(HD, QLearner(), agents=20, rounds=15, replicates=2, seed=np.random.default_rng(4))
     seed = a.info["seed"]
@@ -322,7 +322,7 @@ def test_hawk_dove_boltzmann_q_approaches_the_logit_qre_as_rho_shrinks():
     rho -> 0 each Q value tracks its expected payoff and the rest point is the logit QRE
     at T (which itself tends to the NE as T -> 0, see test_dynamics).  Finite rho adds
     noise whose bias shrinks with rho."""
-    from lctgames.dynamics import rest_point
+    from lctgames.learning.dynamics import rest_point
 
     T = 0.1
     qre = rest_point(HD, [X_STAR, 1 - X_STAR], "logit", temperature=T)[0]

@@ -16,7 +16,7 @@ from lctgames.sim.maze import (
     parse_maze_method,
     simulate_maze,
 )
-from lctgames.sim.maze_world import resolve_moves
+from lctgames.sim.maze.world import resolve_moves
 from lctgames.sim.selectors import parse_selector
 from lctgames.testing import maze_resolve_reference, simulate_maze_reference
 
@@ -192,9 +192,9 @@ def test_conflicts_states_and_head_on():
 
 
 def test_events_validate_and_feed_the_analysis():
-    from lctgames.ei import cell_stats
     from lctgames.events import intervals
-    from lctgames.lct import lct_games
+    from lctgames.events.ei import cell_stats
+    from lctgames.games.lct import lct_games
 
     cfg = MazeConfig("five", 10, 300)
     res = simulate_maze(cfg, "msl2", trials=2, seed=3, record_events=True)
@@ -314,8 +314,8 @@ def test_policy_in_the_maze():
 
 def test_cli_maze_show_draws_every_agent_once_under_a_legend(capsys):
     from lctgames.cli import main
-    from lctgames.sim.frames import AGENT_SYMBOLS
-    from lctgames.sim.maze_world import LEGEND
+    from lctgames.sim.grid import AGENT_SYMBOLS
+    from lctgames.sim.maze.world import LEGEND
 
     n = 12
     assert main(["maze", "--agents", str(n), "--steps", "40", "--trials", "1", "--show"]) == 0

@@ -10,16 +10,16 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from lctgames.ei import event_ei
 from lctgames.errors import LctInputError
 from lctgames.events import read_events, write_events
-from lctgames.sim import multiforage_kernel as kernel
+from lctgames.events.ei import event_ei
 from lctgames.sim.multiforage import (
     BEHAVIOURS,
     FEATURES,
     N_STATES,
     MultiForageConfig,
     hand_coded_policy,
+    kernel,
     make_environments,
     perceive,
     policy_q,
@@ -27,7 +27,8 @@ from lctgames.sim.multiforage import (
     simulate,
     state_bits,
 )
-from lctgames.sim.multiforage_rewards import (
+from lctgames.sim.multiforage.learning import QTables
+from lctgames.sim.multiforage.rewards import (
     parse_reward,
     r_event,
     r_global,
@@ -36,7 +37,6 @@ from lctgames.sim.multiforage_rewards import (
     r_shaped,
     step_rewards,
 )
-from lctgames.sim.qlearning import QTables
 
 CFG = MultiForageConfig()
 SHORT = MultiForageConfig(minutes=1.0)
@@ -504,7 +504,7 @@ def _record(perf, div, changes, teams=4, seed=0):
 
 
 def test_pool_and_the_seed_claims():
-    from lctgames.sim.multiforage_study import cell_stats, diversity_performance, findings, pool
+    from lctgames.experiments.multiforage import cell_stats, diversity_performance, findings, pool
 
     sizes = (2, 4, 8)
     # the paper's picture: local = shaped > global; diversity global > local > shaped
@@ -584,7 +584,7 @@ def test_simulate_keeps_the_simulator_contract():
 
 
 def test_sweep_task_runs_pools_and_is_reproducible():
-    from lctgames.sim.multiforage_study import pool
+    from lctgames.experiments.multiforage import pool
     from lctgames.sweep import get_task
 
     task = get_task("multiforage")

@@ -72,7 +72,7 @@ def test_the_checks_fail_on_a_missing_plot_an_error_and_a_warning(tmp_path, monk
     a warning, and an exception (the last cell would not run)."""
     cells = [
         "import warnings\nimport matplotlib.pyplot as plt\n"
-        "from lctgames.plotting import paper_style",
+        "from lctgames.figures.plotting import paper_style",
         "with paper_style():\n    fig, ax = plt.subplots()\n    ax.plot([0, 1])\nplt.show()",
         "fig, ax = plt.subplots()\nax.plot([0, 1])\nplt.close(fig)",
         "warnings.warn('something is off')",

@@ -5,9 +5,9 @@ import json
 
 import numpy as np
 
+from lctgames.cli.report import clean_zero
 from lctgames.extensive import model_from_dict
-from lctgames.report import clean_zero
-from lctgames.symbolic import OrderingCondition, ordering_condition, thesis_tables
+from lctgames.extensive.symbolic import OrderingCondition, ordering_condition, thesis_tables
 
 MODEL = {
     "methods": ["repel", "aggr"],

@@ -1,4 +1,4 @@
-"""Output plans: checked before computing, staged, committed all or none (lctgames.outputs)."""
+"""Output plans: checked before computing, staged, committed all or none (lctgames.cli.outputs)."""
 
 from __future__ import annotations
 
@@ -6,9 +6,9 @@ import os
 
 import pytest
 
+from lctgames.cli.outputs import OutputPlan, active_plan, plan_outputs
+from lctgames.core.io import atomic_write_text
 from lctgames.errors import LctInputError
-from lctgames.io import atomic_write_text
-from lctgames.outputs import OutputPlan, active_plan, plan_outputs
 
 
 def listing(folder):
@@ -156,7 +156,7 @@ def test_unwritable_folder_and_read_only_file(tmp_path):
 
 
 def test_write_failures_name_the_users_path(tmp_path, monkeypatch):
-    import lctgames.io as lio
+    import lctgames.core.io as lio
 
     out = tmp_path / "g.json"
     plan = OutputPlan("t").activate()
@@ -171,7 +171,7 @@ def test_write_failures_name_the_users_path(tmp_path, monkeypatch):
     monkeypatch.undo()
     plan.abort()
     assert str(info.value) == f"--out {out}: cannot write: No space left on device"
-    assert lio  # the writer used is lctgames.io's
+    assert lio  # the writer used is lctgames.core.io's
 
 
 def test_output_folder_collects_every_file_and_is_removed_if_it_was_made(tmp_path):
@@ -204,7 +204,7 @@ def test_unstaged_outputs_are_only_checked(tmp_path):
 
 
 def test_the_folder_is_proved_writable_before_computing(tmp_path, monkeypatch):
-    import lctgames.io as lio
+    import lctgames.core.io as lio
 
     def denied(folder, name, data=None):
         raise PermissionError(13, "Permission denied", str(folder / f".{name}.x.tmp"))

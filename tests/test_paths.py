@@ -8,7 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from lctgames.errors import LctInputError
-from lctgames.learners import ei_q_update, epsilon_greedy, init_q
+from lctgames.learning.learners import ei_q_update, epsilon_greedy, init_q
 from lctgames.sim.paths import (
     PathConfig,
     congestion_equilibria,
@@ -126,15 +126,15 @@ def test_same_seed_and_events():
     log = a.event_log()
     assert len(log) == 3 * 5 * 4
     assert set(log.methods) == {"path1", "path2"}
-    from lctgames.ei import event_ei
+    from lctgames.events.ei import event_ei
 
     # EI of the log = EI the learners saw
     ei = event_ei(log, weight=1.0)
     order = np.lexsort((log.start, log.robot.astype(int), log.trial.astype(int)))
     want = np.transpose(a.ei, (0, 2, 1)).ravel()
     np.testing.assert_allclose(ei[order], want)
-    from lctgames.ei import cell_stats
-    from lctgames.lct import lct_games
+    from lctgames.events.ei import cell_stats
+    from lctgames.games.lct import lct_games
 
     log20 = simulate_paths(cfg, trials=20, seed=1).event_log()
     assert lct_games(cell_stats(log20)).neg_ei.shape == (2, 2)

@@ -14,15 +14,15 @@ from lctgames.sim.patrol import (
     PatrolConfig,
     simulate_patrol,
 )
-from lctgames.sim.patrol_engine import division_of_labour
-from lctgames.sim.patrol_learning import (
+from lctgames.sim.patrol.engine import division_of_labour
+from lctgames.sim.patrol.learning import (
     BASE_Q,
     greedy_actions,
     initial_q,
     q_update,
     shaped_reward,
 )
-from lctgames.sim.patrol_world import (
+from lctgames.sim.patrol.world import (
     CELL_KINDS,
     LEGEND,
     load_patrol_map,
@@ -322,8 +322,8 @@ def test_swap_exchanges_two_patrollers():
 
 
 def test_event_log_validates_and_feeds_the_game(tmp_path):
-    from lctgames.ei import cell_stats
-    from lctgames.lct import lct_games
+    from lctgames.events.ei import cell_stats
+    from lctgames.games.lct import lct_games
 
     cfg = PatrolConfig("B", 4, episodes=2)
     r = simulate_patrol(cfg, "rnd", trials=3, seed=4, record_events=True)

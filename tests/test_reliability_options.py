@@ -1,8 +1,8 @@
 """One rule per kind of parameter, everywhere; sizes checked before anything is allocated.
 
-Issue 10, stage 2: the rules of :mod:`lctgames.validation` behind the library's checks, the
+Issue 10, stage 2: the rules of :mod:`lctgames.core.validation` behind the library's checks, the
 CLI's option types and the sweep tasks' schemas; ``--seed`` non-negative for every
-command; the magnitude bound on real inputs; the budgets of :mod:`lctgames.budget` (the
+command; the magnitude bound on real inputs; the budgets of :mod:`lctgames.core.budget` (the
 estimate and the limit in one line, before any allocation); trivial games in ``check``.
 Each class is checked through the library and the CLI (exit 2, one stderr line naming
 the option, field or key, no output file, inputs byte-identical).
@@ -19,13 +19,13 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from lctgames import budget, validation
 from lctgames.cli import build_parser, types
+from lctgames.core import budget, validation
 from lctgames.errors import LctInputError
-from lctgames.examples import hawk_dove
+from lctgames.events.synth import synthesize
 from lctgames.games import MatrixGame, save_game
+from lctgames.games.examples import hawk_dove
 from lctgames.sweep import Param, get_task, task_names
-from lctgames.synth import synthesize
 
 RULES = {
     name: getattr(validation, name)
@@ -149,8 +149,8 @@ def test_seed_is_a_non_negative_integer_for_every_command(cli, tmp_path, command
 
 
 def test_library_seeds_are_non_negative_integers():
-    from lctgames.learners import QLearner
-    from lctgames.matching import simulate
+    from lctgames.learning.learners import QLearner
+    from lctgames.learning.matching import simulate
     from lctgames.sim.foraging import ForagingConfig
     from lctgames.sim.foraging import simulate as forage
     from lctgames.sim.maze import MazeConfig, simulate_maze
@@ -207,7 +207,7 @@ def test_the_same_parameter_has_the_same_rule_everywhere(
 
 
 def test_gains_must_increase_in_the_library():
-    from lctgames.gains import Gain
+    from lctgames.games.gains import Gain
 
     for spec in ("linear:0", "linear:-2", "power:0", "affine:0,1", "linear:nan", "linear:1e300"):
         with pytest.raises(LctInputError):
@@ -288,9 +288,9 @@ def test_oversized_runs_stop_at_once_with_the_estimate_and_the_limit(
 
 
 def test_library_runs_are_sized_before_they_allocate(monkeypatch):
-    from lctgames.density import fit_density
-    from lctgames.learners import QLearner
-    from lctgames.matching import simulate
+    from lctgames.experiments.density import fit_density
+    from lctgames.learning.learners import QLearner
+    from lctgames.learning.matching import simulate
     from lctgames.sim.multiforage import MultiForageConfig, run_teams
 
     monkeypatch.setenv(budget.MEMORY_ENV, "1G")
@@ -392,8 +392,8 @@ def test_sweep_grid_values_and_combinations_name_the_key(cli, tmp_path):
     ids=["1x1", "1x1-zero", "all-zero", "constant", "same-per-opponent"],
 )
 def test_trivial_games_are_judged_converged(cli, tmp_path, A):
-    from lctgames.convergence import check
-    from lctgames.learners import QLearner
+    from lctgames.learning.convergence import check
+    from lctgames.learning.learners import QLearner
 
     game = MatrixGame(A)
     res, _, _ = check(game, QLearner(), agents=20, rounds=50, replicates=2, seed=1)

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from lctgames.core.progress import ProgressBar, part
 from lctgames.errors import LctInputError
-from lctgames.progress import ProgressBar, part
 from lctgames.sweep import (
     SweepAborted,
     canonical_json,
@@ -345,7 +345,7 @@ def test_lazy_tasks_are_not_imported_until_used():
     code = (
         "import sys, lctgames.sweep as s; "
         "print(sorted(m for m in sys.modules if m.startswith(('lctgames.sim', "
-        "'lctgames.matching', 'lctgames.convergence')))); print(s.task_names())"
+        "'lctgames.learning.matching', 'lctgames.learning.convergence')))); print(s.task_names())"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     mods, names = out.stdout.splitlines()
@@ -363,7 +363,7 @@ def test_lazy_tasks_are_not_imported_until_used():
     with pytest.raises(LctInputError, match="has no attribute 'no_such_task'"):
         get_task("lctgames.sweep:no_such_task")
     # A reference to a registered function keeps its declaration.
-    task = get_task("lctgames.sweep_tasks:equilibria_random_task")
+    task = get_task("lctgames.experiments.tasks:equilibria_random_task")
     assert task.defaults == get_task("equilibria-random").defaults
     assert task.func({"n": 2, "payoffs": "normal"}, 0)["n_ess"] in (1, 2)
 

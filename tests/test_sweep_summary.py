@@ -11,7 +11,7 @@ from scipy import stats
 
 from lctgames.errors import LctInputError
 from lctgames.sweep import get_task, parse_config, run_sweep
-from lctgames.sweep_summary import summarize_sweep
+from lctgames.sweep.summary import summarize_sweep
 
 
 def t_interval(x, confidence=0.95):

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lctgames.extensive import CycleModel, Gain, assumption1_game
-from lctgames.symbolic import (
+from lctgames.extensive.symbolic import (
     SYMBOLS,
     derive_payoff,
     gain_expression,
@@ -139,7 +139,7 @@ def test_gain_expression_numeric_parameters():
 
 
 def test_thesis_tables_numeric_and_symbolic():
-    from lctgames.symbolic import symbolic_tables, thesis_tables
+    from lctgames.extensive.symbolic import symbolic_tables, thesis_tables
 
     rng = np.random.default_rng(3)
     L = rng.uniform(2, 5, (2, 2, 2))

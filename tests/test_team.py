@@ -19,14 +19,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lctgames.convergence import check, default_tolerance, mix_regret
 from lctgames.equilibria import nash_equilibria, regret
 from lctgames.errors import LctInputError
-from lctgames.examples import coordination, hawk_dove, prisoners_dilemma
+from lctgames.extensive.symbolic import derive_aligned
 from lctgames.games import MatrixGame, save_game
-from lctgames.learners import ErevRoth, FictitiousPlay, QLearner, StochasticFictitiousPlay
-from lctgames.matching import EmpiricalEIRewards, MatrixRewards, simulate
-from lctgames.symbolic import derive_aligned
+from lctgames.games.examples import coordination, hawk_dove, prisoners_dilemma
+from lctgames.learning.convergence import check, default_tolerance, mix_regret
+from lctgames.learning.learners import ErevRoth, FictitiousPlay, QLearner, StochasticFictitiousPlay
+from lctgames.learning.matching import EmpiricalEIRewards, MatrixRewards, simulate
 from lctgames.team import (
     Baseline,
     RewardRule,
@@ -132,7 +132,7 @@ def test_price_ratio_conventions():
 
 
 def test_no_ess_means_no_ess_price():
-    from lctgames.examples import rock_paper_scissors
+    from lctgames.games.examples import rock_paper_scissors
 
     ta = team_analysis(rock_paper_scissors(1.0, 2.0))
     assert ta.anarchy["ess"] is None and ta.stability["ess"] is None
@@ -521,7 +521,7 @@ def test_equilibria_json_has_team_fields(cli, dilemma):
 
 def test_equilibria_of_events_reports_true_payoff_prices(cli, tmp_path):
     from lctgames.events import write_events
-    from lctgames.synth import synthesize
+    from lctgames.events.synth import synthesize
 
     path = tmp_path / "events.csv"
     write_events(synthesize(robots=8, trials=4, horizon=1500, seed=2), path)
@@ -574,7 +574,7 @@ def test_docstring_examples():
 
     failures, tried = doctest.testmod(lctgames.team)
     assert tried >= 6 and failures == 0
-    from lctgames import symbolic
+    from lctgames.extensive import symbolic
 
     finder = doctest.DocTestFinder()
     runner = doctest.DocTestRunner()

@@ -1,4 +1,4 @@
-"""Shared validators and run seeds (lctgames.validation)."""
+"""Shared validators and run seeds (lctgames.core.validation)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from lctgames.errors import LctInputError
-from lctgames.validation import (
+from lctgames.core.validation import (
     MAX_MAGNITUDE,
     check_nonnegative,
     check_number,
@@ -18,6 +17,7 @@ from lctgames.validation import (
     check_unit,
     concrete_seed,
 )
+from lctgames.errors import LctInputError
 
 ANY_FLOAT = st.floats(allow_nan=True, allow_infinity=True)
 

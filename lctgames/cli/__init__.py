@@ -7,7 +7,7 @@ a missing file, a bad option value) prints one line and exits with status 2, nev
 traceback or a usage block; ``--help`` stays complete.
 
 Outputs: a command plans its output files at its start
-(:func:`lctgames.outputs.plan_outputs`); :func:`main` commits the active plan when the
+(:func:`lctgames.cli.outputs.plan_outputs`); :func:`main` commits the active plan when the
 command returns 0 and discards it otherwise, so a failed command leaves no output behind.
 """
 
@@ -87,7 +87,7 @@ def _parse(parser: argparse.ArgumentParser, argv):
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``lctgames`` console script; returns the exit status."""
-    from lctgames.outputs import active_plan, finish_active
+    from lctgames.cli.outputs import active_plan, finish_active
 
     parser = build_parser()
     args = _parse(parser, argv)
@@ -106,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except (MemoryError, OverflowError, FloatingPointError) as exc:
         # a size or a number beyond what the budgets and the magnitude bound foresaw: still
-        # one line (the budgets of lctgames.budget stop the runs they can estimate)
+        # one line (the budgets of lctgames.core.budget stop the runs they can estimate)
         what = (
             "out of memory"
             if isinstance(exc, MemoryError)

@@ -7,13 +7,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from lctgames.cli.common import EVENT_SUFFIXES, GameInput, add_game_options, load_game_input
+from lctgames.cli.outputs import GAME_SUFFIXES, plan_outputs
 from lctgames.errors import LctInputError
-from lctgames.outputs import GAME_SUFFIXES, plan_outputs
 
 if TYPE_CHECKING:
-    from lctgames.ei import CellStats
     from lctgames.events import EventLog
-    from lctgames.lct import LCTGames
+    from lctgames.events.ei import CellStats
+    from lctgames.games.lct import LCTGames
 
 HELP = "build the LCT game (-EI and true-payoff matrices) from a conflict-event log"
 
@@ -60,8 +60,8 @@ def build_game_dict(gi: GameInput) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
-    from lctgames.games import game_from_dict, save_game
-    from lctgames.report import format_cells, format_game
+    from lctgames.cli.report import format_cells, format_game
+    from lctgames.games.matrix import game_from_dict, save_game
 
     if Path(args.events).suffix.lower() not in EVENT_SUFFIXES:
         raise LctInputError(f"{args.events}: build needs an event log (.csv or .jsonl)")

@@ -10,15 +10,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from lctgames import budget
 from lctgames.cli import types
 from lctgames.cli.common import add_game_options, load_game_input, print_json
+from lctgames.core import budget
 from lctgames.errors import LctInputError
 
 if TYPE_CHECKING:
-    from lctgames.convergence import ConvergenceResult
-    from lctgames.dynamics import DynamicsResult
-    from lctgames.matching import Trajectory
+    from lctgames.learning.convergence import ConvergenceResult
+    from lctgames.learning.dynamics import DynamicsResult
+    from lctgames.learning.matching import Trajectory
 
 HELP = "simulate a population of learners under random anonymous matching and judge convergence"
 
@@ -66,8 +66,8 @@ def add_population_options(group, *, unset: bool = False) -> None:
 def add_learner_options(p: argparse.ArgumentParser) -> None:
     """The learner-parameter options (``--rho``, ``--beta``, ...; :data:`LEARNER_OPTIONS`),
     shared with ``lctgames map``; each takes what the learner takes
-    (:data:`lctgames.learners.PARAMETER_RULES`)."""
-    from lctgames.learners import PARAMETER_RULES as R
+    (:data:`lctgames.learning.learners.PARAMETER_RULES`)."""
+    from lctgames.learning.learners import PARAMETER_RULES as R
 
     lp = p.add_argument_group("learner parameters (defaults: the learner's)")
     lp.add_argument("--rho", type=types.option(R["rho"]), help="q: learning rate (default 0.1)")
@@ -217,14 +217,14 @@ def _parse_mix(shares: tuple, m: int) -> np.ndarray:
 
 
 def _learner(args):
-    from lctgames.learners import make_learner
+    from lctgames.learning.learners import make_learner
 
     params = {k: getattr(args, k) for k in LEARNER_OPTIONS if getattr(args, k) is not None}
     return make_learner(args.learner, **params)
 
 
 def _rewards(gi, args):
-    from lctgames.matching import EmpiricalEIRewards, MatrixRewards
+    from lctgames.learning.matching import EmpiricalEIRewards, MatrixRewards
 
     if args.resample_ei:
         if gi.cells is None or gi.kind != "neg-ei":
@@ -254,7 +254,7 @@ def _check_args(args) -> None:
 
 
 def _team_line(team: dict, methods) -> str:
-    from lctgames.report import fmt
+    from lctgames.cli.report import fmt
 
     mix = ", ".join(
         f"{m} {v:.3f}" for m, v in zip(methods, team["optimum_mix"], strict=True) if v > 0
@@ -286,23 +286,23 @@ def plot_trajectory(
     path: str,
     mean_field: DynamicsResult | None = None,
 ) -> None:
-    """Write the ``--plot`` figure (:func:`lctgames.plotting.plot_trajectory`) with the
+    """Write the ``--plot`` figure (:func:`lctgames.figures.plotting.plot_trajectory`) with the
     file-only Agg backend."""
     import matplotlib
 
     matplotlib.use("Agg")
-    from lctgames.plotting import plot_trajectory as draw
+    from lctgames.figures.plotting import plot_trajectory as draw
 
     draw(traj, result, path, mean_field)
 
 
 def run(args: argparse.Namespace) -> int:
-    from lctgames.convergence import check
-    from lctgames.equilibria import nash_equilibria
-    from lctgames.io import atomic_write_text
-    from lctgames.outputs import FIGURE_SUFFIXES, plan_outputs
-    from lctgames.progress import ProgressBar
-    from lctgames.report import format_equilibria
+    from lctgames.cli.outputs import FIGURE_SUFFIXES, plan_outputs
+    from lctgames.cli.report import format_equilibria
+    from lctgames.core.io import atomic_write_text
+    from lctgames.core.progress import ProgressBar
+    from lctgames.equilibria.nash import nash_equilibria
+    from lctgames.learning.convergence import check
 
     _check_args(args)
     plan_outputs(
@@ -329,7 +329,7 @@ def run(args: argparse.Namespace) -> int:
 
     pred = None
     if not args.no_predict:
-        from lctgames.restpoints import predict
+        from lctgames.learning.restpoints import predict
 
         with ProgressBar(f"predict {learner.name}", args.progress or None, unit="step") as bar:
             pred = predict(
@@ -355,8 +355,8 @@ def run(args: argparse.Namespace) -> int:
             predict_rest_point=False,
             prediction=pred,
         )
-    from lctgames.dynamics import simulation_mean_field
-    from lctgames.matching import MatrixRewards
+    from lctgames.learning.dynamics import simulation_mean_field
+    from lctgames.learning.matching import MatrixRewards
 
     every = args.every or max(1, args.rounds // 2000)
     data = res.to_dict()

@@ -12,14 +12,14 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from lctgames.cli import types
+from lctgames.cli.outputs import EVENT_SUFFIXES
 from lctgames.errors import LctInputError
-from lctgames.outputs import EVENT_SUFFIXES
 
 if TYPE_CHECKING:  # loaded lazily: a command pays only for the modules it uses
-    from lctgames.ei import CellStats
     from lctgames.events import EventLog
-    from lctgames.games import MatrixGame
-    from lctgames.lct import LCTGames
+    from lctgames.events.ei import CellStats
+    from lctgames.games.lct import LCTGames
+    from lctgames.games.matrix import MatrixGame
 
 __all__ = [
     "as_options",
@@ -65,7 +65,7 @@ def as_options(names: dict[str, str]) -> Iterator[None]:
 class GameInput:
     """A game read from a user's file, with what it was built from.
 
-    ``lct`` (an :class:`lctgames.lct.LCTGames`) and ``cells`` are set when the input was an
+    ``lct`` (an :class:`lctgames.games.lct.LCTGames`) and ``cells`` are set when the input was an
     event log; ``other`` is the alternative game (payoff game for −EI and vice versa) when
     the input holds both.
     """
@@ -137,8 +137,8 @@ def load_event_log(
 
 
 def _game_from_events(path: Path, args: argparse.Namespace) -> GameInput:
-    from lctgames.ei import cell_stats
-    from lctgames.lct import lct_games
+    from lctgames.events.ei import cell_stats
+    from lctgames.games.lct import lct_games
 
     log = load_event_log(path, args.horizon)
     weight = 1.0 if args.weight is None else args.weight
@@ -151,7 +151,7 @@ def _game_from_events(path: Path, args: argparse.Namespace) -> GameInput:
 
 
 def _game_from_file(path: Path, args: argparse.Namespace) -> GameInput:
-    from lctgames.games import MatrixGame, load_game
+    from lctgames.games.matrix import MatrixGame, load_game
 
     for option in ("horizon", "weight", "gain"):
         if getattr(args, option, None) is not None:
@@ -161,7 +161,7 @@ def _game_from_file(path: Path, args: argparse.Namespace) -> GameInput:
             )
 
     if path.suffix.lower() == ".nfg":
-        from lctgames.interop import read_nfg
+        from lctgames.gambit.nfg import read_nfg
 
         return GameInput(read_nfg(path), str(path), "file")
     game = load_game(path)
@@ -188,7 +188,7 @@ def load_game_input(path: str, args: argparse.Namespace) -> GameInput:
     LctInputError
         For a file that does not exist, has an unknown type or holds bad data.
     """
-    from lctgames.io import require_file
+    from lctgames.core.io import require_file
 
     p = require_file(path)
     suffix = p.suffix.lower()
@@ -204,7 +204,7 @@ def load_game_input(path: str, args: argparse.Namespace) -> GameInput:
 
 def print_json(data: object) -> None:
     """Print ``data`` as JSON on stdout (NaN and infinities become null)."""
-    from lctgames.io import json_ready
+    from lctgames.core.io import json_ready
 
     json.dump(json_ready(data), sys.stdout, indent=2, allow_nan=False)
     sys.stdout.write("\n")

@@ -73,14 +73,14 @@ def demo_events(args: argparse.Namespace) -> tuple[EventLog, str]:
                 "--data synthetic; the foraging demo data are fixed (10 robots, 4 trials of "
                 "5 minutes): use `lctgames forage` for other foraging runs"
             )
-        from lctgames.sim.foraging import default_demo_events
+        from lctgames.experiments.foraging import default_demo_events
 
         return (
             default_demo_events(seed=args.seed),
             "foraging simulation, 10 robots, random method per conflict",
         )
-    from lctgames import budget
-    from lctgames.synth import default_model, synthesize
+    from lctgames.core import budget
+    from lctgames.events.synth import default_model, synthesize
 
     robots, trials, minutes = (
         given[flag] if given[flag] is not None else default
@@ -97,12 +97,12 @@ def demo_events(args: argparse.Namespace) -> tuple[EventLog, str]:
 
 def _default_learner_landing(game, seed, ess) -> str:
     """What the default learner of ``lctgames check`` does on the game: its predicted
-    landing point (:func:`lctgames.restpoints.predict`), next to the ESS."""
+    landing point (:func:`lctgames.learning.restpoints.predict`), next to the ESS."""
     import numpy as np
 
-    from lctgames.learners import QLearner
-    from lctgames.matching import tv_distance
-    from lctgames.restpoints import predict
+    from lctgames.learning.learners import QLearner
+    from lctgames.learning.matching import tv_distance
+    from lctgames.learning.restpoints import predict
 
     learner = QLearner()
     pred = predict(game, learner, seed=seed)
@@ -127,11 +127,11 @@ def run(args: argparse.Namespace) -> int:
 
     from lctgames.cli.common import GameInput
     from lctgames.cli.equilibria import analyse
-    from lctgames.ei import cell_stats, method_stats
+    from lctgames.cli.outputs import EVENT_SUFFIXES, plan_outputs
+    from lctgames.cli.report import format_method_stats
     from lctgames.events import write_events
-    from lctgames.lct import lct_games
-    from lctgames.outputs import EVENT_SUFFIXES, plan_outputs
-    from lctgames.report import format_method_stats
+    from lctgames.events.ei import cell_stats, method_stats
+    from lctgames.games.lct import lct_games
 
     plan = plan_outputs("demo", files={"--out": (args.out, EVENT_SUFFIXES)})
     t0 = time.perf_counter()

@@ -95,20 +95,20 @@ def analyse(gi: GameInput, tol: float = 1e-9, **budget: Any) -> tuple[str, dict]
     """Equilibria, dominance, social optimum and agreement of a loaded game.
 
     ``budget`` (``max_seconds``, ``max_vertices``, ``progress``) is passed to
-    :func:`lctgames.equilibria.nash_equilibria`.  Returns the report for people and the
+    :func:`lctgames.equilibria.nash.nash_equilibria`.  Returns the report for people and the
     same content as a JSON-ready dict.
     """
-    from lctgames.equilibria import (
-        compare_games,
-        dominated_strategies,
-        nash_equilibria,
-        social_optimum,
-    )
-    from lctgames.report import (
+    from lctgames.cli.report import (
         format_agreement,
         format_equilibria,
         format_game,
         format_social_optimum,
+    )
+    from lctgames.equilibria.nash import (
+        compare_games,
+        dominated_strategies,
+        nash_equilibria,
+        social_optimum,
     )
 
     game = gi.game
@@ -165,7 +165,7 @@ def _team_block(gi: GameInput, eqs, tol: float) -> tuple[list[str], dict]:
     -EI game: the true team payoff, key ``team_true_payoff``; for the payoff game: team
     EI, key ``team_neg_ei``).
     """
-    from lctgames.report import format_team
+    from lctgames.cli.report import format_team
     from lctgames.team import team_analysis
 
     game = gi.game

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 
 from lctgames.cli.common import add_game_options, load_game_input
+from lctgames.cli.outputs import GAME_SUFFIXES, NFG_SUFFIXES, plan_outputs
 from lctgames.errors import LctInputError
-from lctgames.outputs import GAME_SUFFIXES, NFG_SUFFIXES, plan_outputs
 
 HELP = "export a game (JSON, .nfg or built from an event log) as a Gambit .nfg or JSON game file"
 
@@ -26,8 +26,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from lctgames.games import save_game
-    from lctgames.interop import write_nfg
+    from lctgames.gambit.nfg import write_nfg
+    from lctgames.games.matrix import save_game
 
     if not args.nfg and not args.json:
         raise LctInputError("nothing to do: give --nfg OUT.nfg and/or --json OUT.json")

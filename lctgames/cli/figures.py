@@ -37,9 +37,9 @@ def run(args: argparse.Namespace) -> int:
     import matplotlib
 
     matplotlib.use("Agg")  # files only: no window, and no display needed
+    from lctgames.cli.outputs import plan_outputs
+    from lctgames.core.progress import ProgressBar
     from lctgames.figures import make_all
-    from lctgames.outputs import plan_outputs
-    from lctgames.progress import ProgressBar
 
     # every file of the run is staged in the folder and committed together at the end
     plan = plan_outputs("figures", folders={"--out": args.out})

@@ -6,10 +6,10 @@ import argparse
 import math
 from pathlib import Path
 
-from lctgames import budget
 from lctgames.cli import types
-from lctgames.density import LEVEL
+from lctgames.core import budget
 from lctgames.errors import LctInputError
+from lctgames.experiments.density import LEVEL
 
 HELP = "fit the density-performance law a*N^b*exp(c*N) (+d) to results, per selector"
 
@@ -114,8 +114,8 @@ def _table(rows: list[list[str]]) -> str:
 def _plot(fits, data, path: str) -> None:
     import io
 
-    from lctgames.io import atomic_write_bytes
-    from lctgames.plotting import density_fit_figure, paper_style
+    from lctgames.core.io import atomic_write_bytes
+    from lctgames.figures.plotting import density_fit_figure, paper_style
 
     with paper_style():
         import matplotlib.pyplot as plt
@@ -133,11 +133,11 @@ def _plot(fits, data, path: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from lctgames.cli.common import print_json
-    from lctgames.density import MODEL, fit_density_series, read_density
-    from lctgames.progress import ProgressBar
+    from lctgames.core.progress import ProgressBar
+    from lctgames.experiments.density import MODEL, fit_density_series, read_density
 
     _check_plot(args.plot)
-    from lctgames.outputs import plan_outputs
+    from lctgames.cli.outputs import plan_outputs
 
     plan_outputs(
         "fit-density",

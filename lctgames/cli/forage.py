@@ -8,9 +8,9 @@ import time
 from argparse import ArgumentTypeError
 from typing import TYPE_CHECKING
 
-from lctgames import budget
 from lctgames.cli import types
 from lctgames.cli.common import as_options
+from lctgames.core import budget
 from lctgames.errors import LctInputError
 
 if TYPE_CHECKING:
@@ -224,10 +224,11 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from lctgames.cli.common import print_json
+    from lctgames.cli.outputs import EVENT_SUFFIXES, JSON_SUFFIXES, plan_outputs
+    from lctgames.core.progress import ProgressBar
     from lctgames.events import write_events
-    from lctgames.outputs import EVENT_SUFFIXES, JSON_SUFFIXES, plan_outputs
-    from lctgames.progress import ProgressBar
-    from lctgames.sim.foraging import ForagingConfig, aibo_preliminary_q, simulate, train_acim
+    from lctgames.experiments.foraging import aibo_preliminary_q
+    from lctgames.sim.foraging import ForagingConfig, simulate, train_acim
     from lctgames.sim.foraging.config import PRESETS
     from lctgames.sim.selectors import AcimSelector, parse_selector
 
@@ -366,7 +367,7 @@ def _read_q(path: str, methods) -> list:
 def _write_q(path: str, res) -> None:
     import json
 
-    from lctgames.io import atomic_write_text
+    from lctgames.core.io import atomic_write_text
 
     doc = {
         "methods": list(res.config.methods),

@@ -171,11 +171,11 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from lctgames.cli.check import LEARNER_OPTIONS, _parse_mix
-    from lctgames.convergence_map import parse_axis, run_map, save_map_plot, validate_axes
-    from lctgames.learners import make_learner
-    from lctgames.outputs import FIGURE_SUFFIXES, JSONL_SUFFIXES, FileSpec, plan_outputs
-    from lctgames.progress import ProgressBar
-    from lctgames.report import format_equilibria
+    from lctgames.cli.outputs import FIGURE_SUFFIXES, JSONL_SUFFIXES, FileSpec, plan_outputs
+    from lctgames.cli.report import format_equilibria
+    from lctgames.core.progress import ProgressBar
+    from lctgames.learning.convergence_map import parse_axis, run_map, save_map_plot, validate_axes
+    from lctgames.learning.learners import make_learner
     from lctgames.sweep import SweepAborted, manifest_path
 
     files: dict[str, FileSpec] = {"--plot": (args.plot, FIGURE_SUFFIXES)}

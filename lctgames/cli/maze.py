@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import time
 
-from lctgames import budget
 from lctgames.cli import types
 from lctgames.cli.common import as_options
+from lctgames.core import budget
 from lctgames.errors import LctInputError
 
 HELP = "simulate agents walking between goals in a corridor maze (SSL / MSL1 / MSL2 EI learning)"
@@ -87,7 +87,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _load_map(text: str):
     from pathlib import Path
 
-    from lctgames.sim.maze import MAPS, parse_maze
+    from lctgames.sim.maze.engine import MAPS, parse_maze
 
     if text in MAPS:
         return text
@@ -104,10 +104,10 @@ def _load_map(text: str):
 
 def run(args: argparse.Namespace) -> int:
     from lctgames.cli.common import print_json
+    from lctgames.cli.outputs import EVENT_SUFFIXES, plan_outputs
+    from lctgames.core.progress import ProgressBar
     from lctgames.events import write_events
-    from lctgames.outputs import EVENT_SUFFIXES, plan_outputs
-    from lctgames.progress import ProgressBar
-    from lctgames.sim.maze import MazeConfig, simulate_maze
+    from lctgames.sim.maze.engine import MazeConfig, simulate_maze
     from lctgames.sim.selectors import parse_selector
 
     plan_outputs("maze", inputs={"--map": args.map}, files={"--out": (args.out, EVENT_SUFFIXES)})
@@ -158,7 +158,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         print(f"events written to {args.out}")
     if args.show:
-        from lctgames.sim.maze_world import LEGEND
+        from lctgames.sim.maze.world import LEGEND
 
         print(
             f"\n{LEGEND}\n\ntrial 0 after {cfg.steps} steps:\n{cfg.maze.to_text(res.positions[0])}"

@@ -5,11 +5,11 @@ from __future__ import annotations
 import argparse
 import time
 
-from lctgames import budget
 from lctgames.cli import types
 from lctgames.cli.common import as_options
+from lctgames.core import budget
 from lctgames.errors import LctInputError
-from lctgames.sim.multiforage import EVALUATE, TEAM_SIZE, TRAIN, TRIALS
+from lctgames.sim.multiforage.simulation import EVALUATE, TEAM_SIZE, TRAIN, TRIALS
 
 HELP = "train robot teams to multi-forage with local, global, shaped or EI rewards"
 
@@ -55,8 +55,8 @@ def team_sizes(text: str) -> list[int]:
 
 def reward_list(text: str) -> list[str]:
     """Comma-separated distinct rewards, each checked by
-    :func:`lctgames.sim.multiforage_rewards.parse_reward` (an argparse type)."""
-    from lctgames.sim.multiforage_rewards import parse_reward
+    :func:`lctgames.sim.multiforage.rewards.parse_reward` (an argparse type)."""
+    from lctgames.sim.multiforage.rewards import parse_reward
 
     names = [r.strip() for r in str(text).split(",")]
     if not names or "" in names:
@@ -139,10 +139,10 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from lctgames.cli.common import print_json
+    from lctgames.cli.outputs import EVENT_SUFFIXES, plan_outputs
+    from lctgames.core.progress import ProgressBar
     from lctgames.events import write_events
-    from lctgames.outputs import EVENT_SUFFIXES, plan_outputs
-    from lctgames.progress import ProgressBar
-    from lctgames.sim.multiforage import DEFAULT_THRESHOLD, MultiForageConfig, run_teams
+    from lctgames.sim.multiforage.simulation import DEFAULT_THRESHOLD, MultiForageConfig, run_teams
 
     plan_outputs(
         "multiforage",
@@ -182,7 +182,7 @@ def run(args: argparse.Namespace) -> int:
     if args.q_out:
         from io import BytesIO
 
-        from lctgames.io import atomic_write_bytes
+        from lctgames.core.io import atomic_write_bytes
 
         buf = BytesIO()
         np.savez_compressed(

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import time
 
-from lctgames import budget
 from lctgames.cli import types
 from lctgames.cli.common import as_options
+from lctgames.core import budget
 
 HELP = "simulate agents choosing between paths with crowding delays, learning by EI"
 
@@ -72,10 +72,10 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from lctgames.cli.common import print_json
+    from lctgames.cli.outputs import EVENT_SUFFIXES, plan_outputs
+    from lctgames.core.progress import ProgressBar
     from lctgames.events import write_events
-    from lctgames.outputs import EVENT_SUFFIXES, plan_outputs
-    from lctgames.progress import ProgressBar
-    from lctgames.sim.paths import (
+    from lctgames.sim.paths.simulation import (
         PathConfig,
         congestion_equilibria,
         simulate_paths,

@@ -8,7 +8,7 @@ import sys
 import time
 from pathlib import Path
 
-from lctgames import budget
+from lctgames.core import budget
 from lctgames.errors import LctInputError
 
 HELP = (
@@ -130,7 +130,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _load_map(text: str):
-    from lctgames.sim.patrol_world import MAPS, parse_patrol_map
+    from lctgames.sim.patrol.world import MAPS, parse_patrol_map
 
     if text.strip().upper() in MAPS:
         return text.strip().upper()
@@ -150,7 +150,7 @@ class _Frames:
     """Collects ASCII frames of trial 0 from the simulator's observer."""
 
     def __init__(self, pmap, n_agents: int, every: int):
-        from lctgames.sim.patrol_world import render_frame
+        from lctgames.sim.patrol.world import render_frame
 
         self.pmap, self.every = pmap, every
         self.frames: list[str] = []
@@ -178,7 +178,7 @@ class _Frames:
             self.add(step, "patrolling", f["positions"][0], f)
 
     def print(self, stream) -> None:
-        from lctgames.sim.patrol_world import LEGEND
+        from lctgames.sim.patrol.world import LEGEND
 
         print(LEGEND, file=stream)
         for fr in self.frames:
@@ -187,10 +187,10 @@ class _Frames:
 
 def run(args: argparse.Namespace) -> int:
     from lctgames.cli.common import as_options, print_json
+    from lctgames.cli.outputs import EVENT_SUFFIXES, plan_outputs
+    from lctgames.core.progress import ProgressBar
     from lctgames.events import write_events
-    from lctgames.outputs import EVENT_SUFFIXES, plan_outputs
-    from lctgames.progress import ProgressBar
-    from lctgames.sim.patrol import PatrolConfig, simulate_patrol
+    from lctgames.sim.patrol.simulation import PatrolConfig, simulate_patrol
     from lctgames.sim.selectors import parse_selector
 
     plan_outputs("patrol", inputs={"--map": args.map}, files={"--out": (args.out, EVENT_SUFFIXES)})

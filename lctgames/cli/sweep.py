@@ -98,7 +98,7 @@ def register(sub) -> None:
 def _dry_run(config, out, workers) -> int:
     from pathlib import Path
 
-    from lctgames import budget
+    from lctgames.core import budget
     from lctgames.sweep import estimate_sweep, expand_runs, record_key, scan_records
     from lctgames.sweep.config import RUN_BYTES
 
@@ -136,7 +136,7 @@ def run(args) -> int:
     from pathlib import Path
 
     from lctgames.cli import sweep_summary
-    from lctgames.progress import ProgressBar
+    from lctgames.core.progress import ProgressBar
     from lctgames.sweep import SweepAborted, load_config, run_sweep
 
     if args.config == sweep_summary.WORD:
@@ -147,7 +147,7 @@ def run(args) -> int:
     if args.dry_run:
         return _dry_run(config, out, args.workers if args.workers is not None else _cpus())
     if out is not None:
-        from lctgames.outputs import JSONL_SUFFIXES, plan_outputs
+        from lctgames.cli.outputs import JSONL_SUFFIXES, plan_outputs
         from lctgames.sweep import manifest_path
 
         # checked, not staged: the sweep appends each finished run at once (resumable)

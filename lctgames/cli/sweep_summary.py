@@ -88,9 +88,9 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from lctgames.cli.common import print_json
-    from lctgames.io import require_file
-    from lctgames.outputs import JSONL_SUFFIXES
-    from lctgames.sweep_summary import summarize_sweep
+    from lctgames.cli.outputs import JSONL_SUFFIXES
+    from lctgames.core.io import require_file
+    from lctgames.sweep.summary import summarize_sweep
 
     for dest, flag, default in getattr(args, "_run_options", []):
         if getattr(args, dest, default) != default:

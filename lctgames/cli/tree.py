@@ -8,11 +8,11 @@ from typing import TYPE_CHECKING
 
 from lctgames.cli import types
 from lctgames.cli.common import EVENT_SUFFIXES
+from lctgames.cli.outputs import EFG_SUFFIXES, plan_outputs
 from lctgames.errors import LctInputError
-from lctgames.outputs import EFG_SUFFIXES, plan_outputs
 
 if TYPE_CHECKING:
-    from lctgames.ei import CellStats
+    from lctgames.events.ei import CellStats
     from lctgames.extensive.cycle_model import CycleModel
 
 HELP = "build the LCT extensive-form game tree and check the Assumption-1 reduction"
@@ -94,9 +94,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _load(args: argparse.Namespace) -> tuple[CycleModel, float | None, list[str], CellStats | None]:
+    from lctgames.core.io import require_file
     from lctgames.extensive.cycle_model import load_model, model_from_events
-    from lctgames.gains import Gain
-    from lctgames.io import require_file
+    from lctgames.games.gains import Gain
 
     path = require_file(args.input)
     suffix = path.suffix.lower()
@@ -116,7 +116,7 @@ def _load(args: argparse.Namespace) -> tuple[CycleModel, float | None, list[str]
             f"event log ({', '.join(EVENT_SUFFIXES)})"
         )
     from lctgames.cli.common import load_event_log
-    from lctgames.ei import cell_stats
+    from lctgames.events.ei import cell_stats
 
     log = load_event_log(path, args.horizon)
     cells = cell_stats(log, weight=args.weight)
@@ -143,10 +143,10 @@ def _load(args: argparse.Namespace) -> tuple[CycleModel, float | None, list[str]
 
 
 def run(args: argparse.Namespace) -> int:
+    from lctgames.core.validation import check_positive
     from lctgames.errors import TreeTooLargeError
     from lctgames.extensive.lct_tree import build_tree
     from lctgames.extensive.reduction import reduction_check
-    from lctgames.validation import check_positive
 
     plan = plan_outputs(
         "tree", inputs={"INPUT": args.input}, files={"--efg": (args.efg, EFG_SUFFIXES)}
@@ -180,7 +180,7 @@ def run(args: argparse.Namespace) -> int:
         msg = str(exc)
         raise LctInputError(msg if msg.startswith(args.input) else f"{args.input}: {msg}") from None
     if args.efg:
-        from lctgames.efg import write_efg
+        from lctgames.gambit.efg import write_efg
 
         assert tree is not None  # with --efg a failed build is raised above
         write_efg(tree, args.efg)
@@ -251,8 +251,8 @@ def run(args: argparse.Namespace) -> int:
     print()
     print(rep.summary())
     if args.latex:
-        from lctgames.gains import Gain
-        from lctgames.symbolic import derive_payoff, thesis_tables
+        from lctgames.extensive.symbolic import derive_payoff, thesis_tables
+        from lctgames.games.gains import Gain
 
         print()
         print(thesis_tables(model, T, basis).latex())

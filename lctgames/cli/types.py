@@ -7,7 +7,7 @@ CLI's parser prints it as one line naming the option::
     lctgames build: error: --weight: expected a number >= 0, got '-1'
 
 Use them as ``type=`` of ``add_argument``.  Each is built from a rule of
-:mod:`lctgames.validation` with :func:`option`, so an option takes exactly what the library
+:mod:`lctgames.core.validation` with :func:`option`, so an option takes exactly what the library
 takes for the same parameter; :func:`float_range`, :func:`int_range` and
 :func:`number_list` build types for other ranges.
 """
@@ -19,7 +19,7 @@ import math
 from collections.abc import Callable
 from typing import TYPE_CHECKING, NoReturn, cast
 
-from lctgames.validation import (
+from lctgames.core.validation import (
     COUNT,
     FINITE,
     LEARNING_RATE,
@@ -35,7 +35,7 @@ from lctgames.validation import (
 )
 
 if TYPE_CHECKING:
-    from lctgames.gains import Gain
+    from lctgames.games.gains import Gain
     from lctgames.team import Baseline
 
 __all__ = [
@@ -97,7 +97,7 @@ def _integer(text: str) -> int:
 
 
 def option(rule: Rule) -> Callable[[str], float | int]:
-    """The argparse type of a :class:`lctgames.validation.Rule`: the option takes exactly
+    """The argparse type of a :class:`lctgames.core.validation.Rule`: the option takes exactly
     the values the library takes for that parameter, and says so in the same words.
 
     Integers may be written as float literals with an integral value (``1e6``), since
@@ -201,9 +201,9 @@ def baseline(text: str) -> Baseline:
 
 
 def gain(text: str) -> Gain:
-    """A gain of passive time (:meth:`lctgames.gains.Gain.from_spec`), checked at once."""
+    """A gain of passive time (:meth:`lctgames.games.gains.Gain.from_spec`), checked at once."""
     from lctgames.errors import LctInputError
-    from lctgames.gains import Gain
+    from lctgames.games.gains import Gain
 
     try:
         return Gain.from_spec(text, "gain")

@@ -15,10 +15,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from lctgames.core.validation import MAX_MAGNITUDE
 from lctgames.events.columns import _MAX_GROUP, _NUMERIC, _REF, _Invalid, _stable_order
 from lctgames.events.pairs import contradictions
 from lctgames.events.timeline import Intervals, _make_intervals
-from lctgames.validation import MAX_MAGNITUDE
 
 if TYPE_CHECKING:
     from lctgames.events.log import EventLog

@@ -12,8 +12,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from lctgames.core.validation import POSITIVE
 from lctgames.errors import EventDataError
-from lctgames.validation import POSITIVE
 
 if TYPE_CHECKING:
     from lctgames.events.log import EventLog

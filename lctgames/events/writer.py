@@ -47,7 +47,7 @@ def write_events(log: EventLog, path: str | Path) -> None:
     LctInputError
         For any other file type (nothing is written).
     """
-    from lctgames.io import atomic_write_text
+    from lctgames.core.io import atomic_write_text
 
     path = Path(path)
     suffix = path.suffix.lower()

@@ -5,7 +5,7 @@ re-exports their public names, so ``from lctgames.extensive import build_tree`` 
 
 - :mod:`~lctgames.extensive.gametree`: any finite extensive-form game as flat arrays
   (:class:`GameTree`) and its evaluation: expected payoffs, best responses, regret.
-  Nothing LCT-specific; :mod:`lctgames.interop` reads and writes it as .efg.
+  Nothing LCT-specific; :mod:`lctgames.gambit.nfg` reads and writes it as .efg.
 - :mod:`~lctgames.extensive.cycle_model`: the LCT cycle model (:class:`CycleModel`,
   intervals and costs per conflict index, robot and joint choice) and its constructors:
   arrays, the model JSON file (:func:`model_from_dict`, :func:`load_model`), per-cell
@@ -54,7 +54,7 @@ from lctgames.extensive.lct_tree import (
     path_payoffs,
 )
 from lctgames.extensive.reduction import ReductionReport, assumption1_game, reduction_check
-from lctgames.gains import Gain
+from lctgames.games.gains import Gain
 
 __all__ = [
     "Gain",

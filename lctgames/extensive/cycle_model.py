@@ -25,7 +25,7 @@ reconciled (``cycle="mean"``: ``L`` is the mean of the two cycles, raised to the
 active time if needed, and each robot's passive time becomes ``L − I^a_r``; used for
 per-cell means measured from event data, where the two robots' cycles never agree
 exactly).  With that, ``K(α, β) = T / (I^a + I^p)`` is the same number for both robots, as
-in :func:`lctgames.lct.lct_games`.
+in :func:`lctgames.games.lct.lct_games`.
 
 
 Model JSON file (``lctgames tree MODEL.json``)
@@ -89,13 +89,19 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from lctgames.core.validation import (
+    NON_NEGATIVE,
+    POSITIVE,
+    WEIGHT,
+    check_magnitudes,
+    check_positive,
+)
 from lctgames.errors import LctInputError
-from lctgames.gains import Gain
-from lctgames.validation import NON_NEGATIVE, POSITIVE, WEIGHT, check_magnitudes, check_positive
+from lctgames.games.gains import Gain
 
 if TYPE_CHECKING:
-    from lctgames.ei import CellStats
     from lctgames.events import EventLog
+    from lctgames.events.ei import CellStats
 
 __all__ = [
     "CycleModel",
@@ -505,7 +511,7 @@ def model_from_dict(data: Any, source: str = "<model>") -> CycleModel:
 
 def load_model(path: str | Path) -> tuple[CycleModel, float | None]:
     """Read a model JSON file; returns the model and its ``horizon`` field (or None)."""
-    from lctgames.io import read_json_file
+    from lctgames.core.io import read_json_file
 
     path = Path(path)
     data = read_json_file(path, "model file")
@@ -519,7 +525,7 @@ def load_model(path: str | Path) -> tuple[CycleModel, float | None]:
 def model_from_cells(
     cells: CellStats, gain: GainLike = None, weight: float = 1.0, name: str = ""
 ) -> CycleModel:
-    """A stationary symmetric model from per-cell means (e.g. :func:`lctgames.ei.cell_stats`).
+    """A stationary symmetric model from per-cell means (e.g. :func:`lctgames.events.ei.cell_stats`).
 
     ``cells`` needs ``methods``, ``mean_active``, ``mean_passive`` and ``mean_cost``
     (``[own, opponent]`` arrays).  Measured cycles of the two robots in a cell never agree
@@ -580,8 +586,8 @@ def model_from_events(
     LctInputError
         Missing joint cells, a cell without any usable event, bad ``schedule``.
     """
-    from lctgames.ei import cell_stats
     from lctgames.events import intervals
+    from lctgames.events.ei import cell_stats
 
     cells = cell_stats(log, weight=weight)
     base = model_from_cells(cells, gain, weight, name)

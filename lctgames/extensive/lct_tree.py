@@ -53,12 +53,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lctgames import budget
+from lctgames.core import budget
+from lctgames.core.validation import check_positive
 from lctgames.errors import TreeTooLargeError
 from lctgames.extensive.cycle_model import CycleModel
 from lctgames.extensive.gametree import GameTree, TreeSummary
-from lctgames.games import MatrixGame
-from lctgames.validation import check_positive
+from lctgames.games.matrix import MatrixGame
 
 __all__ = [
     "LctTree",

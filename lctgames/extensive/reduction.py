@@ -3,7 +3,7 @@
 Under Assumption 1 (stationarity: the intervals and costs of a joint choice are the same at
 every conflict) a path repeating ``(α, β)`` has ``K(α, β) = T / L(α, β)`` cycles, and the
 extensive-form game collapses to the matrix game ``K · u_r`` (:func:`assumption1_game`,
-thesis eq. 5.2, through :func:`lctgames.lct.reduced_payoff`).  :func:`reduction_check`
+thesis eq. 5.2, through :func:`lctgames.games.lct.reduced_payoff`).  :func:`reduction_check`
 compares it with what the tree really pays for stationary play: cell by cell (a stationary
 model differs by at most one truncated cycle), by their equilibria, and by the regret of
 each equilibrium played stationarily in the extensive game, where the robots could also
@@ -31,16 +31,16 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from lctgames.equilibria import nash_equilibria, pure_equilibrium_cells, unmatched
+from lctgames.core.validation import check_positive
+from lctgames.equilibria.nash import nash_equilibria, pure_equilibrium_cells, unmatched
 from lctgames.extensive.cycle_model import CycleModel
 from lctgames.extensive.gametree import stationary_behaviour, tree_regret
 from lctgames.extensive.lct_tree import LctTree, induced_matrix, path_payoffs
-from lctgames.games import MatrixGame
-from lctgames.lct import reduced_payoff
-from lctgames.validation import check_positive
+from lctgames.games.lct import reduced_payoff
+from lctgames.games.matrix import MatrixGame
 
 if TYPE_CHECKING:
-    from lctgames.equilibria import Equilibrium, EquilibriumSet
+    from lctgames.equilibria.nash import Equilibrium, EquilibriumSet
 
 __all__ = ["assumption1_game", "reduction_check", "ReductionReport"]
 
@@ -97,7 +97,7 @@ class ReductionReport:
     pure_tree, pure_reduced : list of (int, int)
         Pure Nash equilibria of both games.
     equilibria_tree, equilibria_reduced : EquilibriumSet or None
-        From :func:`lctgames.equilibria.nash_equilibria` (None if unavailable).
+        From :func:`lctgames.equilibria.nash.nash_equilibria` (None if unavailable).
     equilibria_changed : bool
     extensive_regrets : list of (str, Equilibrium, ndarray)
         When a tree was given: for each equilibrium of the K·u game ("K*u") and of the
@@ -145,7 +145,7 @@ class ReductionReport:
 
     def summary(self) -> str:
         """A plain-text report of the reduction check (rounding noise prints as 0)."""
-        from lctgames.report import clean_zero
+        from lctgames.cli.report import clean_zero
 
         m = self.model.methods
         scale = float(np.abs(self.tree_game.A).max())
@@ -234,7 +234,7 @@ def reduction_check(
         Which fixed values Assumption 1 assumes for a non-stationary model (see
         :meth:`CycleModel.basis`).
     equilibria : bool
-        Also compare the full equilibrium sets (:func:`lctgames.equilibria.nash_equilibria`);
+        Also compare the full equilibrium sets (:func:`lctgames.equilibria.nash.nash_equilibria`);
         pure equilibria are always compared.
     tol : float
         Tolerance for matching equilibrium strategies.

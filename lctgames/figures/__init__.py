@@ -15,7 +15,7 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from lctgames.progress import ProgressCallback
+from lctgames.core.progress import ProgressCallback
 
 __all__ = ["FAMILIES", "figure_captions", "make_family", "make_all"]
 
@@ -53,7 +53,7 @@ def make_family(name: str, out_dir: str | Path, quick: bool = False) -> list[Pat
     """Make one figure family; returns the files written."""
     if name not in FAMILIES:
         raise ValueError(f"unknown figure family {name!r}; choose from {', '.join(FAMILIES)}")
-    from lctgames.plotting import paper_style
+    from lctgames.figures.plotting import paper_style
 
     module = importlib.import_module(f"lctgames.figures.{name}")
     with paper_style():
@@ -84,7 +84,7 @@ def make_all(
         families document (their ``FIGURES``), and ``done`` advances each time a figure is
         written, so a long family shows progress inside it too.
     """
-    from lctgames.plotting import observe_saved_figures
+    from lctgames.figures.plotting import observe_saved_figures
 
     names = list(only or FAMILIES)
     counts = [len(importlib.import_module(f"lctgames.figures.{n}").FIGURES) for n in names]

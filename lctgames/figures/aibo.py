@@ -8,7 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from lctgames.plotting import (
+from lctgames.experiments.foraging import aibo_experiment
+from lctgames.figures.plotting import (
     COLUMN_WIDTH,
     errors_note,
     legend_outside,
@@ -16,7 +17,7 @@ from lctgames.plotting import (
     method_colors,
     save_figure,
 )
-from lctgames.sim.foraging import ForagingConfig, aibo_experiment
+from lctgames.sim.foraging import ForagingConfig
 
 SELECTORS = ("ei", "noise", "repel")
 LABELS = {"ei": "EI", "noise": "Noise", "repel": "Repel"}

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from lctgames.plotting import (
+from lctgames.experiments.foraging import group_sweep
+from lctgames.figures.plotting import (
     PAGE_WIDTH,
     errors_note,
     legend_outside,
@@ -20,7 +21,7 @@ from lctgames.plotting import (
     method_colors,
     save_figure,
 )
-from lctgames.sim.foraging import ForagingConfig, group_sweep
+from lctgames.sim.foraging import ForagingConfig
 
 COMBOS = ("repel@2", "repel@8", "aggression@2", "aggression@8")
 SELECTORS = ("ei", "rnd") + COMBOS

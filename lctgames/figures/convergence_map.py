@@ -7,9 +7,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from lctgames.convergence_map import plot_landing, run_map
-from lctgames.examples import hawk_dove
-from lctgames.plotting import PAGE_WIDTH, save_figure
+from lctgames.figures.plotting import PAGE_WIDTH, save_figure
+from lctgames.games.examples import hawk_dove
+from lctgames.learning.convergence_map import plot_landing, run_map
 
 FIGURES = {
     "convergence_map": "where learners land on Hawk-Dove (V = 2, C = 3): (a) ε-greedy "

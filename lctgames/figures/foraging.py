@@ -1,7 +1,7 @@
 """Foraging with the built-in simulator: pucks delivered in 20 minutes against group size
 per selector (thesis Figure 4.1 style), and the fuel-limited runs with dead robots
 (Figures 4.2-4.4 style), each with Hamann's density-performance law Π(N) = a·N^b·e^(cN)
-fitted per selector (:mod:`lctgames.density`) and overlaid: the curve, its 95% bootstrap
+fitted per selector (:mod:`lctgames.experiments.density`) and overlaid: the curve, its 95% bootstrap
 band and the best group size N* with its interval.
 
 The figures use the simulator's default world (:class:`ForagingConfig`: 15 m x 15 m, 40
@@ -14,8 +14,9 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
-from lctgames.density import fit_sweep_cells
-from lctgames.plotting import (
+from lctgames.experiments.density import fit_sweep_cells
+from lctgames.experiments.foraging import group_sweep
+from lctgames.figures.plotting import (
     PAGE_WIDTH,
     density_legend,
     density_legend_entries,
@@ -26,7 +27,7 @@ from lctgames.plotting import (
     method_colors,
     save_figure,
 )
-from lctgames.sim.foraging import THESIS_FUEL_LIMIT, ForagingConfig, group_sweep, train_acim
+from lctgames.sim.foraging import THESIS_FUEL_LIMIT, ForagingConfig, train_acim
 
 FIG41 = ("noise", "aggression", "repel", "rnd", "ei")
 FUEL = ("ei", "ei:0.3", "rnd", "acim:1,0", "acim:0.7,0.3")

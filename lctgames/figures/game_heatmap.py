@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from lctgames.ei import cell_stats
-from lctgames.equilibria import nash_equilibria
+from lctgames.equilibria.nash import nash_equilibria
 from lctgames.events import EventLog
-from lctgames.lct import lct_games
-from lctgames.plotting import COLUMN_WIDTH, game_heatmap, save_figure
+from lctgames.events.ei import cell_stats
+from lctgames.figures.plotting import COLUMN_WIDTH, game_heatmap, save_figure
+from lctgames.games.lct import lct_games
 
 FIGURES = {
     "game_heatmap": "the -EI game and the payoff game K(I^p - wC) estimated from foraging "
@@ -22,12 +22,12 @@ def data_log(quick: bool, seed: int = 0) -> tuple[EventLog, str]:
     """The event log the figure is made from: foraging data when the simulator is
     available, else the built-in synthetic model."""
     try:
-        from lctgames.sim.foraging import default_demo_events
+        from lctgames.experiments.foraging import default_demo_events
     except ImportError:
         pass
     else:
         return default_demo_events(seed=seed), "foraging"
-    from lctgames.synth import synthesize
+    from lctgames.events.synth import synthesize
 
     return synthesize(robots=10, trials=5 if quick else 30, horizon=1200, seed=seed), "synthetic"
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from lctgames.extensive import build_tree, model_from_dict
-from lctgames.plotting import PAGE_WIDTH, save_figure, tree_figure
+from lctgames.figures.plotting import PAGE_WIDTH, save_figure, tree_figure
 
 #: Two methods, two conflicts fit in the horizon: 16 leaves.
 MODEL = {

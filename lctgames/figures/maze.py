@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from lctgames.plotting import (
+from lctgames.figures.plotting import (
     PAGE_WIDTH,
     errors_note,
     figure_legend,
@@ -13,7 +13,7 @@ from lctgames.plotting import (
     method_colors,
     save_figure,
 )
-from lctgames.sim.maze import goals_sweep
+from lctgames.sim.maze.engine import goals_sweep
 
 SELECTORS = ("msl1", "msl2", "ssl", "rnd", "back:3", "wait:5")
 GOALS = {"two": 2, "five": 5}

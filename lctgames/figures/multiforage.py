@@ -19,7 +19,8 @@ from matplotlib.ticker import MaxNLocator
 from scipy import stats
 
 from lctgames.errors import LctInputError
-from lctgames.plotting import (
+from lctgames.experiments.multiforage import SEED_REWARDS, diversity_performance, pool
+from lctgames.figures.plotting import (
     COLUMN_WIDTH,
     PAGE_WIDTH,
     figure_legend,
@@ -27,7 +28,6 @@ from lctgames.plotting import (
     method_colors,
     save_figure,
 )
-from lctgames.sim.multiforage_study import SEED_REWARDS, diversity_performance, pool
 
 STUDY = Path(__file__).resolve().parents[2] / "analysis" / "multiforage_study.toml"
 QUICK = {
@@ -46,7 +46,7 @@ STYLE = {"hand-coded": {"ls": "--", "marker": "s", "color": "0.3"}}
 def study_records(quick: bool) -> list[dict]:
     """The study's task records: a tiny one computed here, or the full sweep's."""
     if quick:
-        from lctgames.sweep_tasks import multiforage_task
+        from lctgames.experiments.tasks import multiforage_task
 
         return [multiforage_task(dict(QUICK), seed=3)]
     from lctgames.sweep import load_config, read_records, run_sweep

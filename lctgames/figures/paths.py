@@ -7,8 +7,13 @@ from pathlib import Path
 
 import numpy as np
 
-from lctgames.plotting import COLUMN_WIDTH, errors_note, legend_outside, save_figure
-from lctgames.sim.paths import PathConfig, congestion_equilibria, simulate_paths, split_text
+from lctgames.figures.plotting import COLUMN_WIDTH, errors_note, legend_outside, save_figure
+from lctgames.sim.paths.simulation import (
+    PathConfig,
+    congestion_equilibria,
+    simulate_paths,
+    split_text,
+)
 
 FIGURES = {
     "paths__fig6_7": "runs (of 21) on the shorter path 1 per agent, agents ranked by their "

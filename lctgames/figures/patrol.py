@@ -15,7 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from lctgames.plotting import (
+from lctgames.experiments.patrol import MULTIPLIERS, mean_band, multiplier_study, sharing_study
+from lctgames.figures.plotting import (
     COLUMN_WIDTH,
     PAGE_WIDTH,
     legend_outside,
@@ -23,7 +24,6 @@ from lctgames.plotting import (
     method_colors,
     save_figure,
 )
-from lctgames.sim.patrol_experiments import MULTIPLIERS, mean_band, multiplier_study, sharing_study
 
 FIGURES = {
     "patrol__fig2": "grid patrol (Hernández et al. 2012, their Fig. 2): Q(s, W) and Q(s, E) "

@@ -6,11 +6,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from lctgames.convergence import check
-from lctgames.dynamics import erev_roth_mean_field
-from lctgames.examples import coordination, hawk_dove, rock_paper_scissors
-from lctgames.learners import ErevRoth, FictitiousPlay
-from lctgames.plotting import PAGE_WIDTH, legend_outside, population_mix, save_figure
+from lctgames.figures.plotting import PAGE_WIDTH, legend_outside, population_mix, save_figure
+from lctgames.games.examples import coordination, hawk_dove, rock_paper_scissors
+from lctgames.learning.convergence import check
+from lctgames.learning.dynamics import erev_roth_mean_field
+from lctgames.learning.learners import ErevRoth, FictitiousPlay
 
 FIGURES = {
     "population": "population mix of randomly matched learners over rounds: (a) Hawk-Dove "

@@ -5,7 +5,7 @@ of its game, and team output of the selectors side by side in the maze and in fo
     Share of robots yielding per round (mean over seeds, 95% band) for selfish EI, the
     team reward and the aligned reward (oracle and estimated partner term), on a
     Prisoner's-Dilemma-like −EI game
-    (:data:`lctgames.team_experiments.SOCIAL_DILEMMA`): selfish EI settles on the
+    (:data:`lctgames.experiments.team.SOCIAL_DILEMMA`): selfish EI settles on the
     equilibrium, the others on the team optimum.
 ``team__output``
     Team output (goals reached, pucks delivered) per selector with 95% intervals over the
@@ -24,18 +24,18 @@ from pathlib import Path
 import numpy as np
 from scipy.special import stdtrit
 
-from lctgames.ei import summarize
-from lctgames.plotting import PAGE_WIDTH, save_figure
-from lctgames.sim.foraging import ForagingConfig
-from lctgames.sim.maze import MazeConfig
-from lctgames.sim.pair_rewards import TeamReward
-from lctgames.sim.selectors import EISelector
-from lctgames.team_experiments import (
+from lctgames.events.ei import summarize
+from lctgames.experiments.team import (
     OUTPUT,
     SOCIAL_DILEMMA,
     compare_selectors,
     pairwise_world,
 )
+from lctgames.figures.plotting import PAGE_WIDTH, save_figure
+from lctgames.sim.foraging import ForagingConfig
+from lctgames.sim.maze.engine import MazeConfig
+from lctgames.sim.pair_rewards import TeamReward
+from lctgames.sim.selectors import EISelector
 
 #: Labels the overhead-vs-output panels leave to the legend (colour: team or aligned;
 #: hollow: estimated).

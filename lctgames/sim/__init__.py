@@ -7,10 +7,10 @@
   learning, per-state policy, ACIM) and :func:`~lctgames.sim.selectors.parse_selector`;
 * :mod:`lctgames.sim.ei_learner` — the one EI learner (thesis Algorithms 1 and 2);
 * :mod:`lctgames.sim.foraging` — TeamBots-style foraging (thesis §4.2, §4.3, §6.1), with
-  its coordination methods in :mod:`lctgames.sim.coordination`;
-* :mod:`lctgames.sim.maze` — the corridor maze (thesis §6.2), its world in
-  :mod:`lctgames.sim.maze_world`;
-* :mod:`lctgames.sim.paths` — path choice with crowding (thesis §6.3).
+  its coordination methods in :mod:`lctgames.sim.foraging.methods`;
+* :mod:`lctgames.sim.maze.engine` — the corridor maze (thesis §6.2), its world in
+  :mod:`lctgames.sim.maze.world`;
+* :mod:`lctgames.sim.paths.simulation` — path choice with crowding (thesis §6.3).
 
 ``docs/architecture.md`` explains the contract and how to add a simulator.
 """

@@ -17,7 +17,7 @@ q_init=None, **domain_options) -> result``
   begin or end at a step.
 * ``trials`` — independent trials simulated together (the batch dimension).
 * ``seed`` — passed once to ``numpy.random.default_rng``; same inputs, same result.
-* ``progress`` — a :data:`lctgames.progress.ProgressCallback`, ``progress(done, total)``.
+* ``progress`` — a :data:`lctgames.core.progress.ProgressCallback`, ``progress(done, total)``.
 * ``q_init`` — initial values of a learning selector (e.g. the ``q`` of an earlier result).
 
 The result is a frozen dataclass satisfying :class:`SimResult` (``config``, ``selector``
@@ -41,8 +41,8 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike
 
+from lctgames.core.progress import ProgressCallback
 from lctgames.errors import LctInputError
-from lctgames.progress import ProgressCallback
 
 if TYPE_CHECKING:
     from lctgames.events import EventLog
@@ -298,9 +298,9 @@ _REGISTRY: dict[str, SimulatorInfo] = {}
 #: Built-in simulators, imported on first lookup.
 _BUILTIN = {
     "forage": "lctgames.sim.foraging",
-    "maze": "lctgames.sim.maze",
-    "paths": "lctgames.sim.paths",
-    "patrol": "lctgames.sim.patrol",
+    "maze": "lctgames.sim.maze.engine",
+    "paths": "lctgames.sim.paths.simulation",
+    "patrol": "lctgames.sim.patrol.simulation",
 }
 
 

@@ -32,9 +32,9 @@ Variants
 All three keep the bookkeeping of Algorithm 2 (``Count``, ``BgnCycleTime``,
 ``SolvingTime``, ``Cost``, ``SelectedMethod``, ``ConflictState``) in arrays of shape
 ``(agents, slots)`` — ``slots = n_states`` for MSL1, 1 otherwise — and apply the update and
-the choice with the shared rule of :mod:`lctgames.learners`
-(:func:`~lctgames.learners.ei_q_update`, :func:`~lctgames.learners.epsilon_greedy`,
-:func:`~lctgames.learners.init_q`) on the table flattened to ``(agents * S, methods)``:
+the choice with the shared rule of :mod:`lctgames.learning.learners`
+(:func:`~lctgames.learning.learners.ei_q_update`, :func:`~lctgames.learning.learners.epsilon_greedy`,
+:func:`~lctgames.learning.learners.init_q`) on the table flattened to ``(agents * S, methods)``:
 row ``agent * S + state``.
 
 Rewards
@@ -66,10 +66,10 @@ from collections.abc import Callable, Hashable, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
+from lctgames.core.validation import LEARNING_RATE, PROBABILITY, WEIGHT
 from lctgames.errors import LctInputError
-from lctgames.learners import ei_q_update, epsilon_greedy, init_q
+from lctgames.learning.learners import ei_q_update, epsilon_greedy, init_q
 from lctgames.sim.pair_rewards import PairRewards, TeamReward
-from lctgames.validation import LEARNING_RATE, PROBABILITY, WEIGHT
 
 __all__ = ["VARIANTS", "EILearner", "check_learner_params"]
 
@@ -80,7 +80,7 @@ VARIANTS = ("ssl", "msl1", "msl2")
 def check_learner_params(
     beta: float, rho: float, gamma: float, weight: float
 ) -> tuple[float, float, float, float]:
-    """Validate EI learner parameters with the shared rules of :mod:`lctgames.validation`:
+    """Validate EI learner parameters with the shared rules of :mod:`lctgames.core.validation`:
     ``beta`` and ``gamma`` in [0, 1], the learning rate ``rho`` in (0, 1] (``rho = 0``
     would never learn), the cost ``weight`` >= 0.
 

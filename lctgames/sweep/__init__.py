@@ -44,7 +44,7 @@ parameters and their rules), :mod:`~lctgames.sweep.registry` (tasks by name),
 (configs and their runs), :mod:`~lctgames.sweep.records` (the output and manifest),
 :mod:`~lctgames.sweep.executor` (the executor loop) and :mod:`~lctgames.sweep.runner`
 (:func:`run_sweep`, :func:`run_grid`).  The built-in tasks are in
-:mod:`lctgames.sweep_tasks`.
+:mod:`lctgames.experiments.tasks`.
 """
 
 from lctgames.sweep.config import (

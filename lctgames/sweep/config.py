@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from lctgames.core.io import read_json_file, require_file
 from lctgames.errors import LctInputError
-from lctgames.io import read_json_file, require_file
 from lctgames.sweep.keys import canonical_json, run_key, run_seed
 from lctgames.sweep.params import is_int
 from lctgames.sweep.registry import Task, get_task
@@ -221,14 +221,14 @@ def estimate_sweep(config: SweepConfig, workers: int = 1, recorded: Iterable[Map
 
     The task's per-run estimate (:attr:`Task.estimate`; none: only the memory of the run
     list) of every grid point, times its replicates still to do (``recorded``: the
-    output's records), added up with :func:`lctgames.budget.total`.  Grid points are
+    output's records), added up with :func:`lctgames.core.budget.total`.  Grid points are
     visited, not runs, so a billion replicates are estimated without listing them.
 
     Returns
     -------
-    lctgames.budget.Estimate
+    lctgames.core.budget.Estimate
     """
-    from lctgames import budget
+    from lctgames.core import budget
 
     done: dict[str, int] = {}
     for rec in recorded:

@@ -3,7 +3,7 @@ Dask cluster.
 
 Every parallel run in lctgames goes through :func:`execute`: :func:`lctgames.sweep.run_sweep`
 (records, manifest, resume), :func:`lctgames.sweep.run_grid` (results in memory, e.g.
-:func:`lctgames.sim.foraging.group_sweep` and :func:`lctgames.sim.maze.goals_sweep`).
+:func:`lctgames.experiments.foraging.group_sweep` and :func:`lctgames.sim.maze.engine.goals_sweep`).
 Local processes and Dask both appear as a :class:`concurrent.futures.Executor`
 (:class:`~concurrent.futures.ProcessPoolExecutor`, or ``distributed.Client.get_executor()``),
 so one loop submits, waits and collects for both.  A bounded number of runs is in flight
@@ -23,8 +23,8 @@ from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import dataclass
 from typing import Any
 
+from lctgames.core.io import json_ready
 from lctgames.errors import LctInputError
-from lctgames.io import json_ready
 
 __all__ = ["Job", "SweepAborted", "execute", "dask_client", "run_task"]
 

@@ -9,8 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from lctgames.core.validation import Rule
 from lctgames.errors import LctInputError
-from lctgames.validation import Rule
 
 __all__ = ["is_int", "Param", "predicate", "one_of", "text", "flag", "table", "list_of"]
 
@@ -37,7 +37,7 @@ class Param:
     default : object
         The value a run gets when the config does not set it.
     rule : Rule or callable
-        A :class:`lctgames.validation.Rule` (type and range; the project's rules, so a
+        A :class:`lctgames.core.validation.Rule` (type and range; the project's rules, so a
         sweep takes what the library and the CLI take), or ``rule(name, value)`` raising
         :class:`~lctgames.errors.LctInputError` (see :func:`one_of`, :func:`text`,
         :func:`flag`, :func:`list_of`, :func:`table`).

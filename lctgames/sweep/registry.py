@@ -3,7 +3,7 @@
 There is one way to declare a task: decorate ``func(params: dict, seed: int) -> dict`` with
 :func:`register_task`, giving its parameters (:class:`~lctgames.sweep.params.Param`), its
 per-run check and estimate.  The built-in tasks are declared so in
-:mod:`lctgames.sweep_tasks` and :mod:`lctgames.convergence_map`; :data:`BUILTIN_TASKS` says
+:mod:`lctgames.experiments.tasks` and :mod:`lctgames.learning.convergence_map`; :data:`BUILTIN_TASKS` says
 which module declares which, so a module is imported only when a sweep uses one of its
 tasks.  A config may also name a function as ``"package.module:function"`` (a decorated
 one keeps its declaration; any other takes any parameter).
@@ -31,14 +31,20 @@ __all__ = [
 
 #: Built-in task -> (the module that registers it, one line for listings).
 BUILTIN_TASKS: dict[str, tuple[str, str]] = {
-    "synth-game": ("lctgames.sweep_tasks", "synthetic events -> LCT game -> equilibria and ESS"),
-    "equilibria-random": ("lctgames.sweep_tasks", "random symmetric games -> equilibria and ESS"),
-    "forage": ("lctgames.sweep_tasks", "foraging simulator runs"),
-    "check": ("lctgames.sweep_tasks", "population learning verdicts"),
-    "maze": ("lctgames.sweep_tasks", "corridor-maze runs"),
-    "patrol": ("lctgames.sweep_tasks", "grid-patrol runs (Hernández et al. 2012)"),
-    "multiforage": ("lctgames.sweep_tasks", "learning multi-foraging teams"),
-    "convergence-map": ("lctgames.convergence_map", "convergence map points"),
+    "synth-game": (
+        "lctgames.experiments.tasks",
+        "synthetic events -> LCT game -> equilibria and ESS",
+    ),
+    "equilibria-random": (
+        "lctgames.experiments.tasks",
+        "random symmetric games -> equilibria and ESS",
+    ),
+    "forage": ("lctgames.experiments.tasks", "foraging simulator runs"),
+    "check": ("lctgames.experiments.tasks", "population learning verdicts"),
+    "maze": ("lctgames.experiments.tasks", "corridor-maze runs"),
+    "patrol": ("lctgames.experiments.tasks", "grid-patrol runs (Hernández et al. 2012)"),
+    "multiforage": ("lctgames.experiments.tasks", "learning multi-foraging teams"),
+    "convergence-map": ("lctgames.learning.convergence_map", "convergence map points"),
 }
 
 
@@ -69,10 +75,10 @@ class Task:
         :class:`~lctgames.errors.LctInputError` for combinations the keys' rules cannot
         see (a selector naming a method the run does not simulate).
     estimate : callable or None
-        ``estimate(params)`` -> :class:`lctgames.budget.Estimate` of one run.
+        ``estimate(params)`` -> :class:`lctgames.core.budget.Estimate` of one run.
     per_trial : tuple of str or None
         Result fields that are lists with one value per trial
-        (:mod:`lctgames.sweep_summary` pools them over trials); None: not declared.
+        (:mod:`lctgames.sweep.summary` pools them over trials); None: not declared.
     """
 
     name: str
@@ -127,7 +133,7 @@ def register_task(
         (:attr:`Task.check`).
     estimate : callable, optional
         ``estimate(params)``: memory and time of one run (:attr:`Task.estimate`), so a
-        sweep too large for the limits of :mod:`lctgames.budget` stops before it starts.
+        sweep too large for the limits of :mod:`lctgames.core.budget` stops before it starts.
     per_trial : iterable of str, optional
         Result fields with one value per trial (:attr:`Task.per_trial`).
 
@@ -138,7 +144,7 @@ def register_task(
 
     Examples
     --------
-    >>> from lctgames.validation import POSITIVE
+    >>> from lctgames.core.validation import POSITIVE
     >>> @register_task("square-demo", params={"x": Param(1.0, POSITIVE)})
     ... def square(params, seed):
     ...     return {"y": params["x"] ** 2}

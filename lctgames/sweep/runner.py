@@ -16,9 +16,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from lctgames.core.io import atomic_write_text
+from lctgames.core.progress import ProgressCallback
 from lctgames.errors import LctInputError
-from lctgames.io import atomic_write_text
-from lctgames.progress import ProgressCallback
 from lctgames.sweep.config import Run, SweepConfig, estimate_sweep, expand_runs, parse_config
 from lctgames.sweep.executor import Job, SweepAborted, dask_client, execute
 from lctgames.sweep.keys import canonical_json, record_key
@@ -289,7 +289,7 @@ def run_sweep(
         cluster instead.  The task function must be importable on the workers.
     progress : callable, optional
         ``progress(done, total)`` in runs (runs recorded earlier count as done), e.g. a
-        :class:`lctgames.progress.ProgressBar`.
+        :class:`lctgames.core.progress.ProgressBar`.
     log : callable, optional
         Receives one-line notes (resume, repairs, failures); default: print to stderr
         (give ``ProgressBar.write`` to keep a bar intact).
@@ -303,9 +303,9 @@ def run_sweep(
     LctInputError
         No output path, its folder missing, the output holds another task's records or
         is corrupt, another sweep is writing it, or Dask is missing or unreachable.
-    lctgames.budget.BudgetError
+    lctgames.core.budget.BudgetError
         The runs still to do would need more memory or time than the limits of
-        :mod:`lctgames.budget` allow (for a task with an estimate; nothing is written).
+        :mod:`lctgames.core.budget` allow (for a task with an estimate; nothing is written).
     SweepAborted
         A local worker process died (the finished runs are recorded).
     KeyboardInterrupt
@@ -326,7 +326,7 @@ def _run(config, out, workers, scheduler, progress, log, context, *, fail_fast, 
     if isinstance(progress, bool):
         raise TypeError(
             "progress=... takes a progress(done, total) callback such as "
-            "lctgames.progress.ProgressBar(...), not a bool"
+            "lctgames.core.progress.ProgressBar(...), not a bool"
         )
     workers = _check_workers(workers)
     out = Path(out) if out is not None else config.out
@@ -364,8 +364,8 @@ def run_grid(
 ) -> list[dict]:
     """Run ``func(params, seed)`` over a grid, as a sweep, and return every record.
 
-    The sweep path for library code (:func:`lctgames.sim.foraging.group_sweep`,
-    :func:`lctgames.sim.maze.goals_sweep`): the same seeds (:func:`~lctgames.sweep.run_seed`
+    The sweep path for library code (:func:`lctgames.experiments.foraging.group_sweep`,
+    :func:`lctgames.sim.maze.engine.goals_sweep`): the same seeds (:func:`~lctgames.sweep.run_seed`
     of ``seed`` and each run's parameters: independent of the order, of the other grid
     points and of ``workers``), the same executor loop and, with ``out``, the same
     resumable records and manifest as :func:`run_sweep`.

@@ -3,7 +3,7 @@
 Selfish EI gives robot ``i`` the reward ``−EI_i``: in a matrix game its own payoff ``A``.
 The robots' team cares about the pair's total (docs/pipeline.md §6).  This package
 builds, from any two-player game (the −EI game or the LCT payoff game of
-:func:`lctgames.lct.lct_games`, or a textbook game):
+:func:`lctgames.games.lct.lct_games`, or a textbook game):
 
 **Team game.**  Both players receive the pair's total ``S = A + B``: on the −EI game
 ``S[a, b] = −(EI(a | b) + EI(b | a))``, on the payoff game the sum of both robots'
@@ -67,7 +67,7 @@ form the aligned game is ``D[a, b] = S[a, b] − c[b]`` with the counterfactual 
 A baseline that depends on the opponent's action only shifts every entry of a column
 by the same amount: ``D q = S q − (c·q) 1`` for every opponent mix ``q``, so the aligned
 game has exactly the team game's best responses, Nash equilibria, ESS and replicator
-dynamics (local shifts of payoffs, Weibull 1995; :func:`lctgames.symbolic.derive_aligned`
+dynamics (local shifts of payoffs, Weibull 1995; :func:`lctgames.extensive.symbolic.derive_aligned`
 shows it with sympy).  Its equilibria therefore include the team optimum (the joint
 optimum is a pure equilibrium of any identical-interest game; the best symmetric mix is
 a symmetric one).  The baseline does not change the incentives; it removes from the
@@ -76,7 +76,7 @@ population's conflicts, ``D_i`` is the pair form divided by the number of pairs:
 other pairs cancel).
 
 **Rewards in population learning** (:class:`RewardRule`, used by
-:func:`lctgames.matching.simulate`): ``local`` (``r_i`` from the game or event data),
+:func:`lctgames.learning.matching.simulate`): ``local`` (``r_i`` from the game or event data),
 ``team`` (the pair's total ``r_i + r_j``; scope ``population``: the mean pair total of
 all conflicts of the round, one number for everyone), ``aligned`` (the pair's total
 minus the baseline, computed from the expected game, so that it adds no noise).

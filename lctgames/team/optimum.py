@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from lctgames.errors import LctInputError
-from lctgames.games import MatrixGame
+from lctgames.games.matrix import MatrixGame
 
 #: Up to this many methods the best symmetric mix is found exactly (2**m - 1 supports).
 MAX_EXACT_METHODS = 16
@@ -271,12 +271,12 @@ def team_optimum(game: MatrixGame, *, tol: float = 1e-9) -> TeamOptimum:
 
     Examples
     --------
-    >>> from lctgames.examples import prisoners_dilemma
+    >>> from lctgames.games.examples import prisoners_dilemma
     >>> opt = team_optimum(prisoners_dilemma())
     >>> opt.symmetric_value, opt.mix.tolist(), opt.joint_value
     (6.0, [1.0, 0.0], 6.0)
     """
-    from lctgames.equilibria import social_optimum
+    from lctgames.equilibria.nash import social_optimum
 
     if not isinstance(game, MatrixGame):
         raise TypeError(f"game must be a MatrixGame, got {type(game).__name__}")

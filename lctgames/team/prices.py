@@ -21,11 +21,11 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from lctgames.errors import LctInputError
-from lctgames.games import MatrixGame
+from lctgames.games.matrix import MatrixGame
 from lctgames.team.optimum import TeamOptimum, _span, team_matrix, team_optimum
 
-if TYPE_CHECKING:  # lctgames.equilibria is imported lazily (it imports this module's users)
-    from lctgames.equilibria import Equilibrium, EquilibriumSet
+if TYPE_CHECKING:  # lctgames.equilibria.nash is imported lazily (it imports this module's users)
+    from lctgames.equilibria.nash import Equilibrium, EquilibriumSet
 
 #: How :func:`price_ratio` and :class:`Price` define the prices (also in the README).
 PRICE_CONVENTION = (
@@ -198,7 +198,7 @@ def team_analysis(
     game : MatrixGame
         The game the robots play (e.g. the −EI game); its equilibria are evaluated.
     equilibria : EquilibriumSet, optional
-        Default: :func:`lctgames.equilibria.nash_equilibria` of ``game``.
+        Default: :func:`lctgames.equilibria.nash.nash_equilibria` of ``game``.
     measure : MatrixGame, optional
         The game whose pair total ``A + B`` is the team measure (same strategies as
         ``game``), e.g. the LCT payoff game to measure the −EI game's equilibria in
@@ -220,12 +220,12 @@ def team_analysis(
 
     Examples
     --------
-    >>> from lctgames.examples import prisoners_dilemma
+    >>> from lctgames.games.examples import prisoners_dilemma
     >>> ta = team_analysis(prisoners_dilemma())
     >>> ta.anarchy["symmetric"].ratio, ta.anarchy["symmetric"].gap
     (3.0, 4.0)
     """
-    from lctgames.equilibria import nash_equilibria
+    from lctgames.equilibria.nash import nash_equilibria
 
     if not isinstance(game, MatrixGame):
         raise TypeError(f"game must be a MatrixGame, got {type(game).__name__}")
@@ -307,7 +307,7 @@ def team_outcome(
         TV tolerance (as in the convergence verdict).
     learner : optional
         For the shift its exploration or logit choice imposes
-        (:func:`lctgames.convergence.expected_point`).
+        (:func:`lctgames.learning.convergence.expected_point`).
     learned : MatrixGame, optional
         The game the learners optimise, in which that shift is computed (logit
         choice depends on the payoff scale); default the team game.
@@ -324,8 +324,8 @@ def team_outcome(
         or with a pair total at least the expected point's (or the optimum's, if
         lower) minus ``tol`` times the range of the pair totals.
     """
-    from lctgames.convergence import expected_point
-    from lctgames.matching import tv_distance
+    from lctgames.learning.convergence import expected_point
+    from lctgames.learning.matching import tv_distance
 
     opt = team_optimum(game) if optimum is None else optimum
     if opt.symmetric_value is None:

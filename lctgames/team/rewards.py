@@ -3,7 +3,7 @@
 
 :class:`Baseline` is the counterfactual of a difference reward and :func:`aligned_game`
 its matrix game; :class:`RewardRule` (``local``, ``team``, ``aligned``) is what
-:func:`lctgames.matching.simulate` gives its learners, bound to a game as a
+:func:`lctgames.learning.matching.simulate` gives its learners, bound to a game as a
 :class:`BoundRewardRule`.
 
 References
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from lctgames.errors import LctInputError
-from lctgames.games import MatrixGame
+from lctgames.games.matrix import MatrixGame
 from lctgames.team.optimum import team_game, team_matrix
 
 REWARD_KINDS = ("local", "team", "aligned")
@@ -153,7 +153,7 @@ def aligned_game(game: MatrixGame, baseline: str | Baseline = "mix") -> MatrixGa
 
     Examples
     --------
-    >>> from lctgames.examples import prisoners_dilemma
+    >>> from lctgames.games.examples import prisoners_dilemma
     >>> aligned_game(prisoners_dilemma(), "default:defect").A.tolist()
     [[1.0, 3.0], [0.0, 0.0]]
     """
@@ -183,7 +183,7 @@ def aligned_game(game: MatrixGame, baseline: str | Baseline = "mix") -> MatrixGa
 
 @dataclass(frozen=True)
 class RewardRule:
-    """Which reward a learner gets in a conflict (for :func:`lctgames.matching.simulate`).
+    """Which reward a learner gets in a conflict (for :func:`lctgames.learning.matching.simulate`).
 
     Parameters
     ----------

@@ -24,7 +24,7 @@ undone (iterated until no overlap remains), so robots never pass through each ot
 Conflicts: a robot doing its task is in conflict when another robot's disc ahead of it
 (within 90 degrees of its task heading: an imminent collision) is within the conflict
 distance (default 2 robot radii, measured between the disc edges).  Its selector
-then picks a coordination method (:mod:`lctgames.sim.coordination`), which runs until it
+then picks a coordination method (:mod:`lctgames.sim.foraging.methods`), which runs until it
 declares the conflict resolved: noise when no robot ahead is within the conflict distance
 any more; aggression and repel when their timed phases end.  Any method is cut off after
 ``max_conflict`` seconds.  Each conflict becomes one event-log row: start, resolved, method,
@@ -33,7 +33,7 @@ opponent was not coordinating), the reported fuel spent during the conflict (``c
 the horizon and the group size.
 
 Conflict distance as part of the method (thesis §6.1): a method may carry its own conflict
-distance (``repel@8``, see :mod:`lctgames.sim.coordination`), so that a method set such as
+distance (``repel@8``, see :mod:`lctgames.sim.foraging.methods`), so that a method set such as
 ``repel@2,repel@8,aggression@2,aggression@8`` is the product M x R and every selector works
 on it unchanged.  A robot must decide that a conflict exists *before* it selects how to
 resolve it, so the rule is: **a robot watches for conflicts at the distance of the
@@ -86,7 +86,7 @@ Code: :mod:`~lctgames.sim.foraging.config` (the world's parameters),
 :mod:`~lctgames.sim.foraging.world` (sensing, motion, pucks),
 :mod:`~lctgames.sim.foraging.conflicts` (conflicts, coordination methods, the event log),
 :mod:`~lctgames.sim.foraging.fuel` (fuel accounting), :mod:`~lctgames.sim.foraging.result`
-(:class:`ForagingResult` and its summary) and :mod:`~lctgames.sim.foraging.experiments`
+(:class:`ForagingResult` and its summary) and :mod:`~lctgames.experiments.foraging`
 (ACIM training, the AIBO study, group-size sweeps).  The simulator follows the contract of
 :mod:`lctgames.sim.contract` and is registered as ``"forage"``.
 
@@ -102,12 +102,13 @@ minutes), but from about 15 robots every selector delivers all 40.  The ``slow``
 (``speed=0.2, goal_radius=0.35``: 3 robots deliver about 13 pucks) keeps the totals below
 the ceiling longer.  H. Hamann, "Towards swarm calculus", ANTS 2012 / Swarm Intelligence
 7 (2013), for the density-performance law the default world is chosen to exhibit
-(:mod:`lctgames.density`).
+(:mod:`lctgames.experiments.density`).
 """
 
 from __future__ import annotations
 
 from lctgames.sim.contract import SimulatorInfo, register_simulator
+from lctgames.sim.foraging.acim import train_acim
 from lctgames.sim.foraging.config import (
     FUEL_MODELS,
     MAX_AGENTS,
@@ -116,13 +117,6 @@ from lctgames.sim.foraging.config import (
     ForagingConfig,
 )
 from lctgames.sim.foraging.engine import choice_space, method_key, simulate
-from lctgames.sim.foraging.experiments import (
-    aibo_experiment,
-    aibo_preliminary_q,
-    default_demo_events,
-    group_sweep,
-    train_acim,
-)
 from lctgames.sim.foraging.result import ForagingResult
 
 __all__ = [
@@ -137,10 +131,6 @@ __all__ = [
     "choice_space",
     "method_key",
     "train_acim",
-    "default_demo_events",
-    "aibo_preliminary_q",
-    "aibo_experiment",
-    "group_sweep",
 ]
 
 #: The foraging simulator's registration (:mod:`lctgames.sim.contract`).

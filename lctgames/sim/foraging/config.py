@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from lctgames.errors import LctInputError
-from lctgames.sim.coordination import parse_methods
+from lctgames.sim.foraging.methods import parse_methods
 
 __all__ = ["THESIS_FUEL_LIMIT", "MAX_AGENTS", "FUEL_MODELS", "PRESETS", "ForagingConfig"]
 
@@ -88,7 +88,7 @@ class ForagingConfig:
         Group size, 1.. :data:`MAX_AGENTS`.
     methods : str or sequence of str
         Coordination methods the selectors choose from (see
-        :mod:`lctgames.sim.coordination`), e.g. ``"noise,aggression,repel:5"``.
+        :mod:`lctgames.sim.foraging.methods`), e.g. ``"noise,aggression,repel:5"``.
     minutes : float
         Trial length (the event-log horizon is ``60 * minutes`` rounded to whole ticks).
     dt : float

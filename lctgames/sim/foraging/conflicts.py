@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lctgames.sim.coordination import KINDS
+from lctgames.sim.foraging.methods import KINDS
 from lctgames.sim.foraging.world import Neighbours, Run, Task, World
 
 __all__ = ["Conflicts", "end_conflicts", "start_conflicts", "steer", "advance"]

@@ -23,11 +23,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from lctgames import budget
+from lctgames.core import budget
+from lctgames.core.progress import ProgressCallback
+from lctgames.core.validation import concrete_seed, generator
 from lctgames.errors import LctInputError
-from lctgames.progress import ProgressCallback
 from lctgames.sim.contract import ChoiceSpace, check_trials
-from lctgames.sim.coordination import parse_method
 from lctgames.sim.foraging.config import ForagingConfig, _int
 from lctgames.sim.foraging.conflicts import (
     Conflicts,
@@ -37,10 +37,10 @@ from lctgames.sim.foraging.conflicts import (
     steer,
 )
 from lctgames.sim.foraging.fuel import Tank, charge, motion_share
+from lctgames.sim.foraging.methods import parse_method
 from lctgames.sim.foraging.result import ForagingResult
 from lctgames.sim.foraging.world import Run, World, handle_pucks, move, neighbours, sense
 from lctgames.sim.selectors import as_selector
-from lctgames.validation import concrete_seed, generator
 
 __all__ = ["simulate", "choice_space", "method_key"]
 

@@ -1,0 +1,1 @@
+"""lctgames.core."""

@@ -1,0 +1,259 @@
+"""Balch's study of reward and diversity: pooling runs and testing its findings.
+
+A study is a set of sweep records of the ``multiforage`` task
+(:func:`lctgames.experiments.tasks.multiforage_task`), one per run; each holds, per (reward,
+team size) cell, every team's performance, diversity and curves.  Runs with different
+seeds have different environments, so :func:`pool` concatenates their teams; the team
+(one environment) is the independent unit of every interval.
+
+:func:`findings` checks the paper's claims (Balch, "Reward and diversity in multirobot
+foraging", §5-§6):
+
+1. local ≈ shaped > global in performance (Fig. 2);
+2. shaped converges fastest (fewest policy changes per trial, Fig. 3, 8 robots);
+3. global is the most diverse and shaped the least (Fig. 4);
+4. diversity and performance are negatively correlated (Spearman r = -0.96).
+
+For 4 the paper ranks its learning systems (reward x team size) by mean diversity and
+mean performance.  Team size drives both (more robots deliver more and can form more
+groups), so :func:`diversity_performance` reports that cell-level correlation and also
+the one within team sizes (each cell's values minus the mean of its size), which is the
+question of the paper's discussion: does the reward that makes a team more diverse make it
+perform worse?
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+from scipy import stats
+
+from lctgames.events.ei import summarize
+
+__all__ = [
+    "SEED_REWARDS",
+    "pool",
+    "cell_stats",
+    "diversity_performance",
+    "findings",
+]
+
+#: The three rewards of Balch 1999.
+SEED_REWARDS = ("local", "global", "shaped")
+
+_TEAM_KEYS = (
+    "team_delivered",
+    "team_entropy",
+    "team_hierarchic_entropy",
+    "team_policy_changes",
+    "team_delivered_train",
+)
+
+
+def pool(records: Iterable[dict]) -> dict:
+    """Pool the teams of several ``multiforage`` records: ``{(reward, n): {key: array}}``.
+
+    Keys are the ``team_*`` lists without the prefix (``delivered``, ``entropy``,
+    ``hierarchic_entropy``, ``policy_changes`` (teams x trials), ``delivered_train``);
+    curves of different lengths (runs with other trial counts) are not pooled.
+    """
+    out: dict = {}
+    for rec in records:
+        for cell in rec["cells"]:
+            key = (cell["reward"], int(cell["n_agents"]))
+            dst = out.setdefault(key, {})
+            for k in _TEAM_KEYS:
+                if k not in cell:
+                    continue
+                v = np.asarray(cell[k], dtype=float)
+                name = k[len("team_") :]
+                if name in dst and dst[name].shape[1:] != v.shape[1:]:
+                    raise ValueError(f"cell {key}: {name} of different lengths cannot be pooled")
+                dst[name] = v if name not in dst else np.concatenate([dst[name], v])
+    return out
+
+
+def cell_stats(pooled: dict, confidence: float = 0.95) -> list[dict]:
+    """Per cell: mean and confidence interval over teams of performance, diversity and
+    policy changes (whole training and its last fifth), and the team count."""
+    rows = []
+    for (reward, n), v in sorted(pooled.items(), key=lambda kv: (kv[0][0], kv[0][1])):
+        row = {"reward": reward, "n_agents": n, "teams": int(len(v["delivered"]))}
+        for name in ("delivered", "entropy", "hierarchic_entropy"):
+            row[name] = summarize(v[name], confidence).to_dict()
+        pc = v.get("policy_changes")
+        train = v.get("delivered_train")
+        if pc is not None and train is not None and train.shape[1] > 0:
+            T = train.shape[1]
+            late = slice(T - max(1, T // 5), T)
+            row["changes_train"] = summarize(pc[:, :T].mean(axis=1), confidence).to_dict()
+            row["changes_late"] = summarize(pc[:, late].mean(axis=1), confidence).to_dict()
+        rows.append(row)
+    return rows
+
+
+def diversity_performance(
+    pooled: dict, rewards: Sequence[str] = SEED_REWARDS, diversity: str = "hierarchic_entropy"
+) -> dict:
+    """Spearman rank correlation of diversity and performance (Balch 1999 §6).
+
+    Parameters
+    ----------
+    pooled : dict
+        From :func:`pool`.
+    rewards : sequence of str
+        The learning systems to rank (default the paper's three).
+    diversity : {"hierarchic_entropy", "entropy"}
+
+    Returns
+    -------
+    dict
+        ``cells``: over (reward, team size >= 2) cells, their means; ``within_size``: the
+        same after subtracting each size's mean over the rewards; ``teams_within_size``:
+        over all teams, each minus its size's mean.  Each is ``{"r", "p", "n"}``
+        (:func:`scipy.stats.spearmanr`).
+    """
+    sizes = sorted({n for (r, n) in pooled if r in rewards and n >= 2})
+    keys = [(r, n) for r in rewards for n in sizes if (r, n) in pooled]
+    if len(keys) < 3:
+        raise ValueError("need at least three (reward, team size >= 2) cells")
+    mdiv = np.array([pooled[k][diversity].mean() for k in keys])
+    mperf = np.array([pooled[k]["delivered"].mean() for k in keys])
+    size_of = np.array([n for _, n in keys])
+    dd, dp = mdiv.copy(), mperf.copy()
+    tdiv, tperf = [], []
+    for n in sizes:
+        m = size_of == n
+        dd[m] -= mdiv[m].mean()
+        dp[m] -= mperf[m].mean()
+        cells = [k for k in keys if k[1] == n]
+        d = np.concatenate([pooled[k][diversity] for k in cells])
+        p = np.concatenate([pooled[k]["delivered"] for k in cells])
+        tdiv.append(d - d.mean())
+        tperf.append(p - p.mean())
+
+    def rho(a, b):
+        res = stats.spearmanr(a, b)
+        return {"r": float(res.statistic), "p": float(res.pvalue), "n": int(len(a))}
+
+    return {
+        "diversity": diversity,
+        "rewards": list(rewards),
+        "cells": rho(mdiv, mperf),
+        "within_size": rho(dd, dp),
+        "teams_within_size": rho(np.concatenate(tdiv), np.concatenate(tperf)),
+    }
+
+
+def _welch(a, b) -> float:
+    """Two-sided p of Welch's t test (NaN with fewer than two values on a side)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    if len(a) < 2 or len(b) < 2:
+        return float("nan")
+    return float(stats.ttest_ind(a, b, equal_var=False).pvalue)
+
+
+def findings(pooled: dict, *, convergence_size: int = 8, alpha: float = 0.05) -> list[dict]:
+    """The paper's four claims, each with the numbers that decide it.
+
+    Performance and diversity are compared per team size (sizes >= 2 for diversity) by
+    the mean over teams and Welch's t test (level ``alpha``); a claim "A > B" holds at a
+    size when A's mean is larger and the test rejects equality, "A ≈ B" when it does not.
+    Convergence compares mean policy changes per robot and trial over the whole training
+    at ``convergence_size`` robots.
+
+    Returns
+    -------
+    list of dict
+        ``claim``, ``holds`` (True, False or "partly"), ``detail`` (text) and ``numbers``.
+    """
+    sizes = sorted({n for (r, n) in pooled if r in SEED_REWARDS})
+    have = [n for n in sizes if all((r, n) in pooled for r in SEED_REWARDS)]
+
+    def get(r, n, key):
+        return pooled[(r, n)][key]
+
+    out = []
+    # 1. performance
+    sim, lg, sg = [], [], []
+    for n in have:
+        loc, glo, sha = (get(r, n, "delivered") for r in SEED_REWARDS)
+        sim.append(_welch(loc, sha) >= alpha)
+        lg.append(loc.mean() > glo.mean() and _welch(loc, glo) < alpha)
+        sg.append(sha.mean() > glo.mean() and _welch(sha, glo) < alpha)
+    perf = {f"{r}@{n}": float(get(r, n, "delivered").mean()) for n in have for r in SEED_REWARDS}
+    k = len(have)
+    out.append(
+        {
+            "claim": "local ≈ shaped > global in performance",
+            "holds": _verdict([all(sim), all(lg), all(sg)], [any(sim), any(lg), any(sg)]),
+            "detail": f"local≈shaped at {sum(sim)}/{k} sizes, local>global at {sum(lg)}/{k}, "
+            f"shaped>global at {sum(sg)}/{k} (Welch p<{alpha:g})",
+            "numbers": perf,
+        }
+    )
+    # 2. convergence
+    n8 = convergence_size
+    if all((r, n8) in pooled and "policy_changes" in pooled[(r, n8)] for r in SEED_REWARDS):
+        T = pooled[("local", n8)]["delivered_train"].shape[1]
+        ch = {r: pooled[(r, n8)]["policy_changes"][:, :T].mean(axis=1) for r in SEED_REWARDS}
+        means = {r: float(v.mean()) for r, v in ch.items()}
+        best = min(means, key=means.__getitem__)
+        second = sorted(means, key=means.__getitem__)[1]
+        p = _welch(ch[best], ch[second])
+        out.append(
+            {
+                "claim": "shaped converges fastest (fewest policy changes per trial)",
+                "holds": best == "shaped" and p < alpha,
+                "detail": f"mean policy changes per robot and training trial at {n8} robots: "
+                + ", ".join(f"{r} {m:.1f}" for r, m in means.items())
+                + f"; fewest: {best} (vs {second}: Welch p={p:.2g})",
+                "numbers": means,
+            }
+        )
+    # 3. diversity order
+    dsizes = [n for n in have if n >= 2]
+    most, least = [], []
+    for n in dsizes:
+        m = {r: get(r, n, "hierarchic_entropy").mean() for r in SEED_REWARDS}
+        most.append(max(m, key=m.__getitem__) == "global")
+        least.append(min(m, key=m.__getitem__) == "shaped")
+    out.append(
+        {
+            "claim": "global is the most diverse, shaped the least",
+            "holds": _verdict([all(most), all(least)], [any(most), any(least)]),
+            "detail": f"global most diverse at {sum(most)}/{len(dsizes)} sizes, shaped least "
+            f"at {sum(least)}/{len(dsizes)} (hierarchic social entropy, team means)",
+            "numbers": {
+                f"{r}@{n}": float(get(r, n, "hierarchic_entropy").mean())
+                for n in dsizes
+                for r in SEED_REWARDS
+            },
+        }
+    )
+    # 4. correlation
+    if len(dsizes) * len(SEED_REWARDS) >= 3:
+        dp = diversity_performance(pooled)
+        c, w = dp["cells"], dp["within_size"]
+        out.append(
+            {
+                "claim": "diversity and performance are negatively correlated (r = -0.96)",
+                "holds": _verdict(
+                    [c["r"] < 0 and c["p"] < alpha, w["r"] < 0 and w["p"] < alpha],
+                    [c["r"] < 0 and c["p"] < alpha, w["r"] < 0 and w["p"] < alpha],
+                ),
+                "detail": f"Spearman over {c['n']} cells r={c['r']:.2f} (p={c['p']:.2g}); "
+                f"within team sizes r={w['r']:.2f} (p={w['p']:.2g})",
+                "numbers": dp,
+            }
+        )
+    return out
+
+
+def _verdict(all_parts, any_parts):
+    if all(all_parts):
+        return True
+    if any(any_parts):
+        return "partly"
+    return False
