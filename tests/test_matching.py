@@ -13,16 +13,11 @@ import numpy as np
 import pytest
 from scipy import stats
 
+from lctgames.core.numeric import tv_distance
 from lctgames.errors import LctInputError
 from lctgames.games import MatrixGame
 from lctgames.learning.learners import ErevRoth, FictitiousPlay, QLearner
-from lctgames.learning.matching import (
-    EmpiricalEIRewards,
-    MatrixRewards,
-    random_pairing,
-    simulate,
-    tv_distance,
-)
+from lctgames.learning.matching import EmpiricalEIRewards, MatrixRewards, random_pairing, simulate
 from lctgames.testing import simulate_reference
 
 V, C = 2.0, 3.0

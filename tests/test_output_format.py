@@ -5,7 +5,7 @@ import json
 
 import numpy as np
 
-from lctgames.cli.report import clean_zero
+from lctgames.core.numeric import clean_zero
 from lctgames.extensive import model_from_dict
 from lctgames.extensive.symbolic import OrderingCondition, ordering_condition, thesis_tables
 

@@ -12,13 +12,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import optimize, stats
 
+from lctgames.core.numeric import tv_distance
 from lctgames.equilibria import nash_equilibria
 from lctgames.errors import LctInputError
 from lctgames.games import MatrixGame
 from lctgames.games.examples import coordination, hawk_dove, rock_paper_scissors
 from lctgames.learning.dynamics import logit_rhs
 from lctgames.learning.learners import ErevRoth, FictitiousPlay, QLearner, StochasticFictitiousPlay
-from lctgames.learning.matching import simulate, tv_distance
+from lctgames.learning.matching import simulate
 from lctgames.learning.restpoints import (
     Prediction,
     frozen_mix_response,

@@ -100,8 +100,8 @@ def _default_learner_landing(game, seed, ess) -> str:
     landing point (:func:`lctgames.learning.restpoints.predict`), next to the ESS."""
     import numpy as np
 
+    from lctgames.core.numeric import tv_distance
     from lctgames.learning.learners import QLearner
-    from lctgames.learning.matching import tv_distance
     from lctgames.learning.restpoints import predict
 
     learner = QLearner()

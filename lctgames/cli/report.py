@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, overload
+from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from lctgames.equilibria.nash import (
     Agreement,
@@ -30,7 +29,6 @@ __all__ = [
     "format_social_optimum",
     "format_team",
     "fmt",
-    "clean_zero",
 ]
 
 
@@ -41,20 +39,6 @@ def fmt(x: object, digits: int = 4) -> str:
     if isinstance(x, float | np.floating):
         return f"{x:.{digits}g}"
     return str(x)
-
-
-@overload
-def clean_zero(x: float, scale: float = 1.0, rel: float = 1e-12) -> float: ...
-@overload
-def clean_zero(x: ArrayLike, scale: float = 1.0, rel: float = 1e-12) -> float | np.ndarray: ...
-def clean_zero(x: ArrayLike, scale: float = 1.0, rel: float = 1e-12) -> float | np.ndarray:
-    """``x`` with floating-point noise shown as 0: values with ``|x| <= rel * max(scale, 1)``
-    become 0.0 (elementwise for arrays).  For tables and reports, so that an exact zero
-    computed as 1.3e-15 prints as 0."""
-    tol = rel * max(float(scale), 1.0)
-    arr = np.asarray(x, dtype=float)
-    out = np.where(np.abs(arr) <= tol, 0.0, arr)
-    return float(out) if out.ndim == 0 else out
 
 
 def table(header: list[str], rows: list[list], align: str | None = None) -> str:

@@ -401,7 +401,8 @@ def read_density(
 
 def density_from_cells(cells: Mapping, value: str, *, source: str = "<sweep cells>") -> DensityData:
     """Observations from an in-memory sweep: ``{(size, series): summary}`` as returned by
-    :func:`lctgames.experiments.foraging.group_sweep` and :func:`lctgames.sim.maze.engine.goals_sweep`,
+    :func:`lctgames.experiments.foraging.group_sweep` and
+    :func:`lctgames.sim.maze.engine.goals_sweep`,
     where ``summary[value]`` lists one number per trial (``"delivered"``, ``"goals"``).
 
     Raises

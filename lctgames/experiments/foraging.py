@@ -1,6 +1,7 @@
 """Foraging experiments: the AIBO study, group-size sweeps, the demo.
 
-Helpers that run :func:`lctgames.sim.foraging.simulate` several times: :func:`aibo_preliminary_q` and
+Helpers that run :func:`lctgames.sim.foraging.simulate` several times: :func:`aibo_preliminary_q`
+and
 :func:`aibo_experiment` (thesis §4.3), :func:`group_sweep` (pucks against group size, thesis
 Figs 4.1-4.4, 6.1, 6.2) and :func:`default_demo_events` (the ``lctgames demo`` log).
 """

@@ -525,7 +525,8 @@ def load_model(path: str | Path) -> tuple[CycleModel, float | None]:
 def model_from_cells(
     cells: CellStats, gain: GainLike = None, weight: float = 1.0, name: str = ""
 ) -> CycleModel:
-    """A stationary symmetric model from per-cell means (e.g. :func:`lctgames.events.ei.cell_stats`).
+    """A stationary symmetric model from per-cell means (e.g.
+    :func:`lctgames.events.ei.cell_stats`).
 
     ``cells`` needs ``methods``, ``mean_active``, ``mean_passive`` and ``mean_cost``
     (``[own, opponent]`` arrays).  Measured cycles of the two robots in a cell never agree

@@ -145,7 +145,7 @@ class ReductionReport:
 
     def summary(self) -> str:
         """A plain-text report of the reduction check (rounding noise prints as 0)."""
-        from lctgames.cli.report import clean_zero
+        from lctgames.core.numeric import clean_zero
 
         m = self.model.methods
         scale = float(np.abs(self.tree_game.A).max())

@@ -422,7 +422,7 @@ class ThesisTables:
 
     def latex(self, digits: int = 3) -> str:
         """Three ``tabular`` blocks (Tables 5.1, 5.2 and 5.3 of the thesis, with numbers)."""
-        from lctgames.cli.report import clean_zero
+        from lctgames.core.numeric import clean_zero
 
         m = [str(x).replace("_", r"\_") for x in self.methods]
         n = len(m)

@@ -40,6 +40,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from lctgames.core.numeric import tv_distance
 from lctgames.games.matrix import MatrixGame
 from lctgames.learning.convergence_evidence import (
     _Window,
@@ -48,7 +49,7 @@ from lctgames.learning.convergence_evidence import (
     expected_point,
     mix_regret,
 )
-from lctgames.learning.matching import Trajectory, simulate, tv_distance
+from lctgames.learning.matching import Trajectory, simulate
 from lctgames.learning.restpoints import Prediction, predict, settling_rounds
 
 __all__ = [

@@ -39,6 +39,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from lctgames.core import budget
+from lctgames.core.numeric import tv_distance
 from lctgames.core.progress import ProgressCallback
 from lctgames.core.validation import (
     COUNT,
@@ -61,7 +62,6 @@ __all__ = [
     "EmpiricalEIRewards",
     "Trajectory",
     "simulate",
-    "tv_distance",
     "random_pairing",
     "pairing_method",
     "PAIRINGS",
@@ -206,15 +206,6 @@ class EmpiricalEIRewards:
 
 # ---------------------------------------------------------------------------
 # Trajectory.
-
-
-def tv_distance(x: ArrayLike, p: ArrayLike) -> np.ndarray:
-    """Total-variation distance ``0.5 * sum |x - p|`` over the last axis.
-
-    >>> tv_distance([0.5, 0.5], [[1.0, 0.0], [0.5, 0.5]]).tolist()
-    [0.5, 0.0]
-    """
-    return 0.5 * np.abs(np.asarray(x) - np.asarray(p)).sum(axis=-1)
 
 
 @dataclass(frozen=True, eq=False)

@@ -33,7 +33,8 @@ All three keep the bookkeeping of Algorithm 2 (``Count``, ``BgnCycleTime``,
 ``SolvingTime``, ``Cost``, ``SelectedMethod``, ``ConflictState``) in arrays of shape
 ``(agents, slots)`` — ``slots = n_states`` for MSL1, 1 otherwise — and apply the update and
 the choice with the shared rule of :mod:`lctgames.learning.learners`
-(:func:`~lctgames.learning.learners.ei_q_update`, :func:`~lctgames.learning.learners.epsilon_greedy`,
+(:func:`~lctgames.learning.learners.ei_q_update`,
+:func:`~lctgames.learning.learners.epsilon_greedy`,
 :func:`~lctgames.learning.learners.init_q`) on the table flattened to ``(agents * S, methods)``:
 row ``agent * S + state``.
 

@@ -3,7 +3,8 @@
 There is one way to declare a task: decorate ``func(params: dict, seed: int) -> dict`` with
 :func:`register_task`, giving its parameters (:class:`~lctgames.sweep.params.Param`), its
 per-run check and estimate.  The built-in tasks are declared so in
-:mod:`lctgames.experiments.tasks` and :mod:`lctgames.learning.convergence_map`; :data:`BUILTIN_TASKS` says
+:mod:`lctgames.experiments.tasks` and :mod:`lctgames.learning.convergence_map`;
+:data:`BUILTIN_TASKS` says
 which module declares which, so a module is imported only when a sweep uses one of its
 tasks.  A config may also name a function as ``"package.module:function"`` (a decorated
 one keeps its declaration; any other takes any parameter).

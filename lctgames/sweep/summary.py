@@ -21,7 +21,8 @@ result field in each cell by its mean and a confidence interval.
 
 A list field is per trial when the task declares it so: the ``per_trial`` fields of its
 registration (:func:`lctgames.sweep.register_task`), as the simulator tasks of
-:mod:`lctgames.experiments.tasks` declare them.  For a task that declares nothing, or whose module cannot
+:mod:`lctgames.experiments.tasks` declare them.  For a task that declares nothing, or whose module
+cannot
 be imported, a list is per trial when its length equals the result's ``trials`` in every
 record that has it.  Nested lists, and lists that are not per trial, are summarised
 element by element (``episode_steps[0]``: the first episode, over trials;

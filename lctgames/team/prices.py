@@ -324,8 +324,8 @@ def team_outcome(
         or with a pair total at least the expected point's (or the optimum's, if
         lower) minus ``tol`` times the range of the pair totals.
     """
+    from lctgames.core.numeric import tv_distance
     from lctgames.learning.convergence import expected_point
-    from lctgames.learning.matching import tv_distance
 
     opt = team_optimum(game) if optimum is None else optimum
     if opt.symmetric_value is None:

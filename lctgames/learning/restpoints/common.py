@@ -14,10 +14,10 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from lctgames.core.numeric import tv_distance
 from lctgames.equilibria.nash import _tangent_basis
 from lctgames.errors import LctInputError
 from lctgames.games.matrix import MatrixGame
-from lctgames.learning.matching import tv_distance
 
 
 @dataclass(frozen=True)

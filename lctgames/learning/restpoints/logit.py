@@ -23,10 +23,10 @@ import math
 import numpy as np
 from scipy import optimize
 
+from lctgames.core.numeric import tv_distance
 from lctgames.core.validation import generator
 from lctgames.errors import LctInputError
 from lctgames.learning.dynamics import logit_rhs
-from lctgames.learning.matching import tv_distance
 from lctgames.learning.restpoints.common import (
     RestPoint,
     _classify,

@@ -14,9 +14,9 @@ import math
 import numpy as np
 from scipy import stats
 
+from lctgames.core.numeric import tv_distance
 from lctgames.core.validation import generator
 from lctgames.games.matrix import MatrixGame
-from lctgames.learning.matching import tv_distance
 from lctgames.learning.restpoints.best_response import perturbed_br_equilibria
 from lctgames.learning.restpoints.common import (
     Prediction,

@@ -3,7 +3,8 @@
 One table per agent, stored flat as rows ``agent * n_states + state``; every call takes
 arrays of distinct agent indices and acts on all of them in one NumPy pass.  The choice
 and the initial tables are the shared helpers of :mod:`lctgames.learning.learners`
-(:func:`~lctgames.learning.learners.epsilon_greedy`, :func:`~lctgames.learning.learners.init_q`: uniform
+(:func:`~lctgames.learning.learners.epsilon_greedy`, :func:`~lctgames.learning.learners.init_q`:
+uniform
 random in [0, 1), i.e. a random initial policy).  The update is one-step Q-learning
 (Watkins & Dayan 1992)::
 

@@ -62,7 +62,8 @@ batches of teams and holds their results.
 
 Metrics: attractors delivered per trial; *policy changes* per robot and trial (Q updates
 that change the greedy behaviour of the updated state, seed §5); the greedy policies and
-the states visited in evaluation, from which :mod:`lctgames.sim.multiforage.diversity` computes social
+the states visited in evaluation, from which :mod:`lctgames.sim.multiforage.diversity` computes
+social
 entropy.  Conflicts (another robot ahead within ``conflict_distance`` robot radii,
 edge to edge, as in :mod:`lctgames.sim.foraging`) are logged in the lctgames event
 schema with the behaviour as the "method", the opponent's behaviour, and the perceptual
@@ -229,7 +230,8 @@ class MultiForageResult:
         """Social entropy of one team: ``(H at threshold, hierarchic S)``.
 
         Policies are compared on the states the team visited in evaluation, each
-        weighted by the team's share of time in it (:func:`lctgames.sim.multiforage.diversity.policy_distances`).
+        weighted by the team's share of time in it
+        (:func:`lctgames.sim.multiforage.diversity.policy_distances`).
         """
         from lctgames.sim.multiforage.diversity import (
             hierarchic_social_entropy,

@@ -25,7 +25,8 @@ free-flow time of the shortest path, ``I^a = T_i - min_p L_p`` (detour plus crow
 slowness) — and the **passive interval** is the rest of the run, ``I^p = R - I^a``.  So
 ``EI = I^a / R`` (no other resources: cost 0), and ranking paths by ``-EI`` is ranking
 them by travel time.  Each agent learns ``Q[path]`` with thesis Algorithm 1 (the shared
-:func:`lctgames.learning.learners.ei_q_update` / :func:`~lctgames.learning.learners.epsilon_greedy` /
+:func:`lctgames.learning.learners.ei_q_update` / :func:`~lctgames.learning.learners.epsilon_greedy`
+/
 :func:`~lctgames.learning.learners.init_q`), the EI of run ``j`` closing cycle ``j``; the Q values
 carry over from run to run (the thesis saved its EI values between its 21 runs).  The
 learner is the simulators' one (:class:`lctgames.sim.ei_learner.EILearner`, SSL): each run

@@ -1,6 +1,7 @@
 """The patrol world: ASCII grid maps of corridors, the dots on them, and rendering.
 
-The domain is described in :mod:`lctgames.sim.patrol.simulation` (Hernández et al. 2012, a Ms. Pac-Man-like
+The domain is described in :mod:`lctgames.sim.patrol.simulation` (Hernández et al. 2012, a Ms.
+Pac-Man-like
 grid world).  This module holds what does not depend on learning: the map format
 (:func:`parse_patrol_map`, :func:`load_patrol_map`, the built-in :data:`MAPS` ``A`` and
 ``B``), its neighbour, distance and cell-kind tables (:class:`PatrolMap`), and ASCII
