@@ -21,11 +21,39 @@ from typing import NoReturn
 
 from lctgames.errors import LctInputError
 
-# Subcommands, in the order ``--help`` lists them (module: the name with "-" as "_").
-COMMANDS = [
-    "demo", "build", "equilibria", "tree", "export", "check", "map",
-    "forage", "maze", "paths", "patrol", "multiforage", "sweep", "fit-density", "figures",
-]  # fmt: skip
+# Subcommands, in the order ``--help`` lists them, with their one-line help (the module of
+# each is the name with "-" as "_"; it uses this line as its parser's ``help``).
+COMMANDS: dict[str, str] = {
+    "demo": "built-in data -> EI -> the -EI game -> equilibria, with a short report",
+    "build": "build the LCT game (-EI and true-payoff matrices) from a conflict-event log",
+    "equilibria": (
+        "all Nash equilibria of a game (JSON, .nfg) or of the game built from an event log"
+    ),
+    "tree": "build the LCT extensive-form game tree and check the Assumption-1 reduction",
+    "export": (
+        "export a game (JSON, .nfg or built from an event log) as a Gambit .nfg or JSON game file"
+    ),
+    "check": (
+        "simulate a population of learners under random anonymous matching and judge convergence"
+    ),
+    "map": (
+        "a grid over learner parameters: where the population lands, against the NE and "
+        "the predicted rest point"
+    ),
+    "forage": "simulate TeamBots-style multi-robot foraging and write the conflict-event log",
+    "maze": (
+        "simulate agents walking between goals in a corridor maze (SSL / MSL1 / MSL2 EI learning)"
+    ),
+    "paths": "simulate agents choosing between paths with crowding delays, learning by EI",
+    "patrol": (
+        "simulate Q-learning patrollers eating the dots of a grid world (Hernández et al."
+        " 2012), EI at conflicts"
+    ),
+    "multiforage": "train robot teams to multi-forage with local, global, shaped or EI rewards",
+    "sweep": "run a parameter sweep (grid of task runs) from a JSON/TOML config, resumably",
+    "fit-density": "fit the density-performance law a*N^b*exp(c*N) (+d) to results, per selector",
+    "figures": "regenerate the paper figures (vector PDF and PNG) into a folder",
+}
 
 _ARGUMENT = re.compile(r"^argument (?P<name>[^:]+?): (?P<msg>.*)$", re.DOTALL)
 _BUILTIN_TYPES = {"float": "a number", "int": "an integer"}
@@ -59,8 +87,14 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {one_line_error(message)}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The top-level parser with every registered subcommand."""
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The top-level parser.
+
+    With ``command=None`` every subcommand is registered in full (its module imported); with
+    a command name only that one is, and the others are listed by their one-line help, so
+    that ``lctgames --help`` and ``lctgames COMMAND`` import no other command's module (and
+    no simulator behind it).
+    """
     from lctgames import __version__
 
     parser = Parser(
@@ -70,10 +104,19 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"lctgames {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in COMMANDS:
-        importlib.import_module(f"lctgames.cli.{name.replace('-', '_')}").register(sub)
+    for name, help_line in COMMANDS.items():
+        if command is None or name == command:
+            importlib.import_module(f"lctgames.cli.{name.replace('-', '_')}").register(sub)
+        else:
+            sub.add_parser(name, help=help_line, add_help=False)
     parser.set_defaults(_subparsers=sub.choices)
     return parser
+
+
+def command_of(argv: list[str]) -> str:
+    """The subcommand an argument list runs: its first word that is not an option ('' if
+    there is none, as in ``lctgames --help``)."""
+    return next((a for a in argv if not a.startswith("-")), "")
 
 
 def _parse(parser: argparse.ArgumentParser, argv):
@@ -89,7 +132,7 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``lctgames`` console script; returns the exit status."""
     from lctgames.cli.outputs import active_plan, finish_active
 
-    parser = build_parser()
+    parser = build_parser(command_of(sys.argv[1:] if argv is None else argv))
     args = _parse(parser, argv)
     if getattr(args, "func", None) is None:
         parser.print_help()

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from lctgames.cli import COMMANDS
 from lctgames.cli.common import EVENT_SUFFIXES, GameInput, add_game_options, load_game_input
 from lctgames.cli.outputs import GAME_SUFFIXES, plan_outputs
 from lctgames.errors import LctInputError
@@ -15,7 +16,7 @@ if TYPE_CHECKING:
     from lctgames.events.ei import CellStats
     from lctgames.games.lct import LCTGames
 
-HELP = "build the LCT game (-EI and true-payoff matrices) from a conflict-event log"
+HELP = COMMANDS["build"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:

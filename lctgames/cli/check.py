@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from lctgames.cli import types
+from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import add_game_options, load_game_input, print_json
 from lctgames.core import budget
 from lctgames.errors import LctInputError
@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     from lctgames.learning.dynamics import DynamicsResult
     from lctgames.learning.matching import Trajectory
 
-HELP = "simulate a population of learners under random anonymous matching and judge convergence"
+HELP = COMMANDS["check"]
 
 LEARNER_OPTIONS = ("rho", "gamma", "beta", "choice", "temperature", "s0", "shift", "phi", "w0")
 

@@ -6,12 +6,12 @@ import argparse
 import time
 from typing import TYPE_CHECKING
 
-from lctgames.cli import types
+from lctgames.cli import COMMANDS, types
 
 if TYPE_CHECKING:
     from lctgames.events import EventLog
 
-HELP = "built-in data -> EI -> the -EI game -> equilibria, with a short report"
+HELP = COMMANDS["demo"]
 
 
 #: Options of the synthetic model: (flag, type, default, help, metavar).

@@ -7,10 +7,10 @@ import sys
 import time
 from typing import Any
 
-from lctgames.cli import types
+from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import GameInput, add_game_options, load_game_input, print_json
 
-HELP = "all Nash equilibria of a game (JSON, .nfg) or of the game built from an event log"
+HELP = COMMANDS["equilibria"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:

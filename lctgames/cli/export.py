@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import argparse
 
+from lctgames.cli import COMMANDS
 from lctgames.cli.common import add_game_options, load_game_input
 from lctgames.cli.outputs import GAME_SUFFIXES, NFG_SUFFIXES, plan_outputs
 from lctgames.errors import LctInputError
 
-HELP = "export a game (JSON, .nfg or built from an event log) as a Gambit .nfg or JSON game file"
+HELP = COMMANDS["export"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 
-HELP = "regenerate the paper figures (vector PDF and PNG) into a folder"
+from lctgames.cli import COMMANDS
+
+HELP = COMMANDS["figures"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -6,12 +6,12 @@ import argparse
 import math
 from pathlib import Path
 
-from lctgames.cli import types
+from lctgames.cli import COMMANDS, types
 from lctgames.core import budget
 from lctgames.errors import LctInputError
 from lctgames.experiments.density import LEVEL
 
-HELP = "fit the density-performance law a*N^b*exp(c*N) (+d) to results, per selector"
+HELP = COMMANDS["fit-density"]
 
 DESCRIPTION = (
     HELP + " (Hamann's swarm calculus, ANTS 2012; Swarm Intelligence 7, 2013), by bounded "

@@ -8,7 +8,7 @@ import time
 from argparse import ArgumentTypeError
 from typing import TYPE_CHECKING
 
-from lctgames.cli import types
+from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import as_options
 from lctgames.core import budget
 from lctgames.errors import LctInputError
@@ -16,7 +16,7 @@ from lctgames.errors import LctInputError
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
-HELP = "simulate TeamBots-style multi-robot foraging and write the conflict-event log"
+HELP = COMMANDS["forage"]
 
 DESCRIPTION = (
     HELP + ". Robots search for pucks and carry them to a central goal; every spatial "

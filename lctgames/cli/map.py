@@ -5,14 +5,11 @@ from __future__ import annotations
 import argparse
 import textwrap
 
-from lctgames.cli import types
+from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import add_game_options, load_game_input, print_json
 from lctgames.errors import LctInputError
 
-HELP = (
-    "a grid over learner parameters: where the population lands, against the NE and the "
-    "predicted rest point"
-)
+HELP = COMMANDS["map"]
 
 EPILOG = """\
 axes (--vary, repeatable; the grid is their product):

@@ -5,12 +5,12 @@ from __future__ import annotations
 import argparse
 import time
 
-from lctgames.cli import types
+from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import as_options
 from lctgames.core import budget
 from lctgames.errors import LctInputError
 
-HELP = "simulate agents walking between goals in a corridor maze (SSL / MSL1 / MSL2 EI learning)"
+HELP = COMMANDS["maze"]
 
 DESCRIPTION = (
     HELP + ". Up to 20 agents move N/S/E/W on a grid of walls and narrow corridors, each "

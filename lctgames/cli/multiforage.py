@@ -5,13 +5,13 @@ from __future__ import annotations
 import argparse
 import time
 
-from lctgames.cli import types
+from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import as_options
 from lctgames.core import budget
 from lctgames.errors import LctInputError
 from lctgames.sim.multiforage.simulation import EVALUATE, TEAM_SIZE, TRAIN, TRIALS
 
-HELP = "train robot teams to multi-forage with local, global, shaped or EI rewards"
+HELP = COMMANDS["multiforage"]
 
 DESCRIPTION = (
     HELP + " (Balch, Balch 1999). A 10 m x 10 m field with 20 red and 20 blue attractors and "

@@ -5,11 +5,11 @@ from __future__ import annotations
 import argparse
 import time
 
-from lctgames.cli import types
+from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import as_options
 from lctgames.core import budget
 
-HELP = "simulate agents choosing between paths with crowding delays, learning by EI"
+HELP = COMMANDS["paths"]
 
 DESCRIPTION = (
     HELP + ". K agents repeat a trip to a target; before each run each picks a path "

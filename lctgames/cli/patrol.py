@@ -8,13 +8,11 @@ import sys
 import time
 from pathlib import Path
 
+from lctgames.cli import COMMANDS
 from lctgames.core import budget
 from lctgames.errors import LctInputError
 
-HELP = (
-    "simulate Q-learning patrollers eating the dots of a grid world (Hernández et al. 2012), "
-    "EI at conflicts"
-)
+HELP = COMMANDS["patrol"]
 
 DESCRIPTION = (
     HELP + ". Agents move N/W/S/E on an ASCII map of corridors and junctions, each learning "

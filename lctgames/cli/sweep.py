@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import json
 
-from lctgames.cli import types
+from lctgames.cli import COMMANDS, types
 from lctgames.errors import LctInputError
 
-HELP = "run a parameter sweep (grid of task runs) from a JSON/TOML config, resumably"
+HELP = COMMANDS["sweep"]
 
 
 EPILOG = """\

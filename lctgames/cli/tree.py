@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING
 
-from lctgames.cli import types
+from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import EVENT_SUFFIXES
 from lctgames.cli.outputs import EFG_SUFFIXES, plan_outputs
 from lctgames.errors import LctInputError
@@ -15,7 +15,7 @@ if TYPE_CHECKING:
     from lctgames.events.ei import CellStats
     from lctgames.extensive.cycle_model import CycleModel
 
-HELP = "build the LCT extensive-form game tree and check the Assumption-1 reduction"
+HELP = COMMANDS["tree"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -4,8 +4,8 @@
 paper style and returns the paths it wrote (PDF and PNG per figure).  Each module's
 ``FIGURES`` maps the file stem of every figure it writes to its caption (what the figure
 shows and what its bands or error bars are); :func:`figure_captions` collects them, and
-``docs/figures.md`` lists the same figures.  The scripts in ``paper_figures/`` and
-``lctgames figures`` call :func:`make_all`.
+``docs/figures.md`` lists the same figures.  ``lctgames figures`` (and
+``paper_figures/make_figures.py``, which runs it) call :func:`make_all`.
 """
 
 from __future__ import annotations
