@@ -53,6 +53,10 @@ COMMANDS: dict[str, str] = {
     "sweep": "run a parameter sweep (grid of task runs) from a JSON/TOML config, resumably",
     "fit-density": "fit the density-performance law a*N^b*exp(c*N) (+d) to results, per selector",
     "figures": "regenerate the paper figures (vector PDF and PNG) into a folder",
+    "claims": (
+        "check the sources' claims (thesis, Balch 1999, Hernández et al. 2012): verdicts at "
+        "the defaults and over the region of unstated parameters"
+    ),
 }
 
 _ARGUMENT = re.compile(r"^argument (?P<name>[^:]+?): (?P<msg>.*)$", re.DOTALL)
