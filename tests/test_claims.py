@@ -3,6 +3,7 @@ with known answers, the recorded verdicts against ``check --quick``, and docs/fi
 against the report of the recorded results."""
 
 import json
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +22,7 @@ from lctgames.experiments.claims import (
     record_results,
     region_claim,
 )
-from lctgames.experiments.claims_report import anchor
+from lctgames.experiments.claims_report import anchor, findings_markdown
 from lctgames.sweep import Param, register_task, text
 
 ROOT = Path(__file__).parent.parent
@@ -149,7 +150,7 @@ def test_deciding_parameter_is_the_largest_main_effect():
            for a in (0, 1) for b in (0, 1) for c in (0, 1)]  # fmt: skip
     best, effects, by = deciding_parameter(pts, {"a": [0, 1], "b": [0, 1], "c": [0, 1]})
     assert best == "a" and effects["a"] > effects["b"] == effects["c"] > 0
-    assert by["a"] == {"0": 0.0, "1": 0.75}
+    assert by["a"] == {"0": {"holds": 0.0, "fails": 1.0}, "1": {"holds": 0.75, "fails": 0.25}}
     same = [{"values": {"a": a}, "verdict": "fails"} for a in (0, 1)]
     assert deciding_parameter(same, {"a": [0, 1]})[0] is None
 
@@ -291,3 +292,78 @@ def test_cli_check_list_and_report(tmp_path, cli):
     ]:
         code, out, err = cli("claims", *args, "--claims", path)
         assert code == 2 and msg in err and err.count("\n") == 1, (args, err)
+
+
+def test_claim_tasks_on_known_answers():
+    from lctgames.sweep import get_task
+
+    def run(name, seed=0, **kw):
+        task = get_task(f"lctgames.experiments.claim_tasks:{name}")
+        return task.func({**task.defaults, **kw}, seed)
+
+    for methods in (2, 3):  # stationary, whole cycles: the reduction is exact
+        r = run("reduction_task", seed=methods, methods=methods, cycles=3.0)
+        assert r["relative_difference"] < 1e-12 and not r["equilibria_changed"]
+        assert r["exact_cycles"] and r["max_regret"] < 1e-12
+    frac = run("reduction_task", cycles=3.5)  # a truncated last cycle: off, within the bound
+    assert frac["relative_difference"] > 1e-3 and frac["within_truncation"]
+    assert run("identity_task", symbolic=False)["max_error"] < 1e-12
+    assert run("identity_task", gain="linear:2", symbolic=False)["max_error"] > 0.1
+    paths = run("paths_task", trials=50)
+    ranks = np.array([paths[f"rank{k}"] for k in (1, 2, 3, 4)])
+    assert (np.diff(ranks, axis=0) <= 0).all() and ranks.max() <= 21
+    assert paths["equilibrium_splits"] == [[3, 1]]
+    big = get_task("lctgames.experiments.claim_tasks:reduction_task")
+    est = big.estimate({**big.defaults, "kind": "unequal", "cycles": 8.0})
+    assert est.bytes > 1e12  # refused by the budget before a tree that size is built
+
+
+# ------------------------------------------------ the recorded verdicts and the findings page
+
+_FILES = load_claims()
+_RESULTS = load_results()
+_CLAIMS = [c for f in _FILES for c in f.claims]
+
+
+@pytest.fixture(scope="module")
+def shared_records():
+    with tempfile.TemporaryDirectory(prefix="lctgames-claims-test-") as tmp:
+        yield tmp
+
+
+@pytest.mark.parametrize("claim", _CLAIMS, ids=[c.id for c in _CLAIMS])
+def test_recorded_quick_verdict_matches_check_quick(claim, shared_records):
+    """Every claim's quick check gives the verdict recorded with it: a change to a simulator
+    that turns a verdict shows here (record the new one with ``lctgames claims check ID
+    --quick --out lctgames/data/claims/results.json`` and say why in the commit)."""
+    recorded = _RESULTS["claims"].get(claim.id, {}).get("quick")
+    assert recorded is not None, f"{claim.id}: no recorded quick verdict"
+    res = check_claim(claim, "quick", RunOptions(records=shared_records))
+    assert res.outcome.verdict == recorded["verdict"], res.outcome.lines()
+
+
+def test_every_claim_has_a_recorded_verdict_at_the_defaults():
+    for c in _CLAIMS:
+        rec = _RESULTS["claims"].get(c.id, {})
+        assert "default" in rec, f"{c.id}: no recorded verdict at the defaults"
+        if c.pending is None:
+            assert rec["default"]["verdict"] in ("holds", "fails", "inconclusive"), c.id
+            assert set(rec["default"]["numbers"]) == set(c.numbers), c.id
+        else:
+            assert rec["default"]["verdict"] == "pending", c.id
+
+
+def test_findings_page_is_the_report_of_the_recorded_results():
+    page = (ROOT / "docs" / "findings.md").read_text()
+    assert page == findings_markdown(_FILES, _RESULTS), (
+        "docs/findings.md is out of date: lctgames claims report --out docs/findings.md"
+    )
+
+
+def test_prose_placeholders_must_be_numbers_of_the_claim(tmp_path):
+    bad = CLAIM.replace('prose = "a is at {a_mean}."', 'prose = "a is at {a_median}."')
+    with pytest.raises(LctInputError, match=r"key prose: \{a_median\} is not one of"):
+        load_claim_file(_write(tmp_path, bad))
+    brace = CLAIM.replace('prose = "a is at {a_mean}."', 'prose = "a is at {a_mean."')
+    with pytest.raises(LctInputError, match="key prose: .*literal brace"):
+        load_claim_file(_write(tmp_path, brace))

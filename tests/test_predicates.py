@@ -293,3 +293,10 @@ def test_correlation_within_groups():
 def test_predicate_errors_name_the_key(data, msg):
     with pytest.raises(LctInputError, match=msg):
         parse_predicate(data, "predicate")
+
+
+def test_one_sided_p_of_a_tie_without_spread_is_one():
+    rows = [{"g": g, "x": [4000.0] * 5} for g in ("a", "b")]
+    for side in ("above", "below"):
+        o = P(op="compare", value="x", a={"g": "a"}, b={"g": "b"}, **{side: 0.0}).evaluate(rows)
+        assert o.verdict == "inconclusive" and "one-sided Welch p 1," in o.detail

@@ -130,12 +130,15 @@ def _print_region(claim, reg) -> None:
         f"{sh['inconclusive']:.0%}"
     )
     if reg.default_verdict is not None:
-        print(f"  at the defaults ({json.dumps(reg.default)}): {reg.default_verdict}")
+        print(
+            f"  at the point of the defaults ({json.dumps(reg.default)}; the region's own "
+            f"runs): {reg.default_verdict}"
+        )
     if reg.deciding is not None:
         print(f"  deciding parameter: {reg.deciding} ({reg.effects[reg.deciding]:.0%} of the "
               "verdict's variation)")  # fmt: skip
         for k, v in reg.by_value[reg.deciding].items():
-            print(f"    {reg.deciding} = {k}: holds at {v:.0%}")
+            print(f"    {reg.deciding} = {k}: holds at {v['holds']:.0%}, fails at {v['fails']:.0%}")
     else:
         print("  the verdict is the same at every point")
     for p, why in reg.pending.items():

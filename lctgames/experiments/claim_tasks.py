@@ -17,6 +17,8 @@ its parameters (rules checked when a claim file loads) under its own reference
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from lctgames.core.validation import COUNT, NON_NEGATIVE, POSITIVE, PROBABILITY, WEIGHT, Rule
@@ -67,8 +69,19 @@ def _paths_setup(params: dict):
     return cfg, parse_selector(str(params["selector"]), "paths")
 
 
+def _paths_estimate(params: dict):
+    from lctgames.core import budget
+
+    cfg, _ = _paths_setup(params)
+    return budget.paths(cfg.n_agents, params["trials"], cfg.runs, cfg.n_paths)
+
+
 @register_task(
-    f"{_HERE}:paths_task", params=_PATHS_PARAMS, check=_paths_setup, preload=("lctgames.sim.paths",)
+    f"{_HERE}:paths_task",
+    params=_PATHS_PARAMS,
+    check=_paths_setup,
+    estimate=_paths_estimate,
+    preload=("lctgames.sim.paths",),
 )
 def paths_task(params: dict, seed: int) -> dict:
     """Agents choosing between paths over ``runs`` runs with EI carried over (thesis Fig.
@@ -120,12 +133,21 @@ def _aibo_setup(params: dict):
     )
 
 
+def _aibo_estimate(params: dict):
+    from lctgames.core import budget
+
+    cfg = _aibo_setup(params)
+    prelim = budget.foraging(cfg.n_agents, 1, params["prelim_minutes"], cfg.dt)
+    trials = budget.foraging(cfg.n_agents, params["trials"], cfg.minutes, cfg.dt)
+    return budget.total([prelim, trials, trials, trials], "one AIBO experiment")
+
+
 @register_task(
     f"{_HERE}:aibo_task",
     params=_AIBO_PARAMS,
     check=_aibo_setup,
+    estimate=_aibo_estimate,
     preload=("lctgames.sim.foraging",),
-    per_trial=(),
 )
 def aibo_task(params: dict, seed: int) -> dict:
     """The AIBO experiment of thesis §4.3: EI from a preliminary run's Q, noise and repel.
@@ -171,7 +193,22 @@ _IDENTITY_PARAMS = {
 }
 
 
-@register_task(f"{_HERE}:identity_task", params=_IDENTITY_PARAMS, preload=("lctgames.games.lct",))
+def _identity_estimate(params: dict):
+    from lctgames.core import budget
+    from lctgames.events.synth import default_model
+
+    model = default_model()
+    cycle = float((model.active + model.passive).min())
+    horizon = 60.0 * float(params["minutes"])
+    return budget.synthetic_log(params["robots"], params["trials"], horizon, cycle)
+
+
+@register_task(
+    f"{_HERE}:identity_task",
+    params=_IDENTITY_PARAMS,
+    estimate=_identity_estimate,
+    preload=("lctgames.games.lct",),
+)
 def identity_task(params: dict, seed: int) -> dict:
     """K·u against T(1 − EI) (thesis ch. 5) on a synthetic log's games.
 
@@ -217,7 +254,7 @@ def _random_model(params: dict, rng: np.random.Generator):
     active = (active + active.T) / 2  # a conflict's active interval is the pair's
     cost = rng.uniform(0.0, 1.0, (n, n))
     if params["kind"] == "unequal":
-        passive = rng.uniform(3.0, 9.0, (n, n))
+        passive = rng.uniform(3.0, 9.0, (n, n))  # cycles of 3.5-12 s
         passive = (passive + passive.T) / 2  # both robots' cycles end together
     else:
         passive = 10.0 - active  # every joint choice has a 10 s cycle
@@ -234,7 +271,25 @@ def _random_model(params: dict, rng: np.random.Generator):
     return model_from_dict(data, f"random {params['kind']} model"), float(params["cycles"]) * cycle
 
 
-@register_task(f"{_HERE}:reduction_task", params=_REDUCTION_PARAMS, preload=("lctgames.extensive",))
+def _reduction_estimate(params: dict):
+    """The tree's nodes, at most (n²)^k per level k up to the horizon over the shortest
+    cycle a random model can have (3.5 s with unequal cycles, 10 s otherwise)."""
+    from lctgames.core import budget
+
+    n = int(params["methods"])
+    shortest = 3.5 if params["kind"] == "unequal" else 10.0
+    mean = 7.75 if params["kind"] == "unequal" else 10.0
+    levels = math.ceil(float(params["cycles"]) * mean / shortest)
+    nodes = sum(float(n * n) ** k for k in range(levels + 1)) if params["tree"] else 0.0
+    return budget.tree_nodes(nodes, "one reduction check")
+
+
+@register_task(
+    f"{_HERE}:reduction_task",
+    params=_REDUCTION_PARAMS,
+    estimate=_reduction_estimate,
+    preload=("lctgames.extensive",),
+)
 def reduction_task(params: dict, seed: int) -> dict:
     """The Assumption-1 reduction on one random cycle model (thesis ch. 5).
 

@@ -62,6 +62,7 @@ import math
 import os
 import re
 import resource
+import string
 import tempfile
 import time
 import tomllib
@@ -88,6 +89,7 @@ from lctgames.sweep import Task, fingerprint, get_task, parse_config, read_recor
 
 __all__ = [
     "CLAIMS_DIR",
+    "PROSE_REGION_FIELDS",
     "RESULTS_FILE",
     "MODES",
     "Axis",
@@ -183,12 +185,14 @@ class Claim:
         changes when ``region``."""
         fixed, grid, reps = dict(self.fixed), dict(self.grid), self.replicates
         layers = ([self.region] if region else []) + ([self.quick] if mode == "quick" else [])
-        for layer in layers:
-            fixed.update(layer.get("fixed", {}))
-            grid.update(layer.get("grid", {}))
+        for layer in layers:  # a later layer's value of a parameter replaces the earlier
+            for k, v in layer.get("fixed", {}).items():
+                grid.pop(k, None)
+                fixed[k] = v
+            for k, v in layer.get("grid", {}).items():
+                fixed.pop(k, None)
+                grid[k] = v
             reps = layer.get("replicates", reps)
-        for k in grid:
-            fixed.pop(k, None)
         return {"fixed": fixed, "grid": grid, "replicates": reps}
 
 
@@ -358,6 +362,23 @@ def _parse_numbers(data: Any, where: str) -> dict:
     return out
 
 
+#: Placeholders a claim's prose may use besides its numbers (filled from its region).
+PROSE_REGION_FIELDS = ("region_share", "deciding")
+
+
+def _check_prose(prose: str, numbers: Mapping, where: str) -> None:
+    try:
+        names = {f for _, f, _, _ in string.Formatter().parse(prose) if f is not None}
+    except ValueError as exc:
+        raise LctInputError(f"{where}: {exc} (write a literal brace as {{{{ or }}}})") from None
+    unknown = sorted(names - set(numbers) - set(PROSE_REGION_FIELDS))
+    if unknown:
+        known = ", ".join([*numbers, *PROSE_REGION_FIELDS])
+        raise LctInputError(
+            f"{where}: {{{unknown[0]}}} is not one of the claim's numbers ({known})"
+        )
+
+
 def _parse_claim(data: Any, path: str, index: int) -> Claim:
     where0 = f"{path}: claim[{index}]"
     _keys(data, _CLAIM_KEYS, where0, "a claim")
@@ -405,11 +426,14 @@ def _parse_claim(data: Any, path: str, index: int) -> Claim:
         pending = f"task {task.name!r} lacks " + "; ".join(
             f"parameter {k!r} ({v})" for k, v in pending_params.items()
         )
+    numbers = _parse_numbers(data.get("numbers"), f"{where} numbers")
+    prose = _str(data, "prose", where0, required=False)
+    _check_prose(prose, numbers, f"{where} prose")
     return Claim(
         id=cid,
         source=_str(data, "source", where0),
         sentence=_str(data, "sentence", where0),
-        prose=_str(data, "prose", where0, required=False),
+        prose=prose,
         file=path,
         index=index,
         task=task,
@@ -422,7 +446,7 @@ def _parse_claim(data: Any, path: str, index: int) -> Claim:
         quick=overrides["quick"],
         region=overrides["region"],
         unstated=unstated,
-        numbers=_parse_numbers(data.get("numbers"), f"{where} numbers"),
+        numbers=numbers,
         pending=pending,
         pending_params=dict(pending_params),
     )
@@ -663,7 +687,10 @@ class RegionResult:
         The parameter whose main effect explains most of the verdict's variance (None
         when the verdict is the same at every point or nothing was swept).
     effects : dict of str to float
-        That share of variance per parameter, and per value the share of points holding.
+        That share of variance per parameter.
+    by_value : dict
+        Per parameter and value (as JSON text), the shares of its points that hold and
+        that fail.
     default : dict
         The defaults of the swept parameters; ``default_verdict`` is the verdict there when
         the default is a point of the region (else None).
@@ -704,6 +731,7 @@ def deciding_parameter(
     """
     score = np.array([_SCORE.get(p["verdict"], 0.5) for p in points])
     holds = np.array([p["verdict"] == "holds" for p in points])
+    fails = np.array([p["verdict"] == "fails" for p in points])
     total = float(((score - score.mean()) ** 2).sum())
     effects: dict[str, float] = {}
     by_value: dict[str, dict] = {}
@@ -714,7 +742,10 @@ def deciding_parameter(
             m = np.array([p["values"][name] == v for p in points])
             if m.any():
                 between += m.sum() * (score[m].mean() - score.mean()) ** 2
-                share[json.dumps(v)] = float(holds[m].mean())
+                share[json.dumps(v)] = {
+                    "holds": float(holds[m].mean()),
+                    "fails": float(fails[m].mean()),
+                }
         effects[name] = between / total if total > 0 else 0.0
         by_value[name] = share
     best = max(effects, key=effects.__getitem__) if effects and total > 0 else None

@@ -15,10 +15,8 @@ from __future__ import annotations
 
 import json
 import re
-import string
 from collections.abc import Mapping, Sequence
 
-from lctgames.errors import LctInputError
 from lctgames.experiments.claims import Claim, ClaimFile
 from lctgames.experiments.predicates import Outcome
 
@@ -42,8 +40,12 @@ interval (95%) lies on the claimed side of its threshold, *fails* when it lies o
 side, and is *inconclusive* otherwise; combinations of tests are three-valued (one failing
 part fails the whole). The region share is the share of the grid of unstated parameters
 where the claim holds; the deciding parameter is the one whose values explain most of the
-verdict's variation over that grid. A claim is *pending* when the task cannot run its
-experiment yet, and a parameter of a region is pending when the task cannot vary it yet.
+verdict's variation over that grid. The region's runs are separate from the check at the
+defaults (their seeds derive from every parameter of the run, and the costly claims run
+smaller experiments there), so the region's verdict at the point of the defaults can differ
+from the verdict at the defaults, which is itself a measure of how firm the verdict is. A
+claim is *pending* when the task cannot run its experiment yet, and a parameter of a region
+is pending when the task cannot vary it yet.
 """
 
 
@@ -57,23 +59,12 @@ def _pct(x: float | None) -> str:
     return "–" if x is None else f"{100 * x:.0f}%"
 
 
-def _num(x) -> str:
-    if x is None:
-        return "n/a"
-    return f"{x:.4g}"
-
-
 def _verdict_line(result: Mapping) -> str:
     out = Outcome.from_dict(result["outcome"])
     if out.verdict == "pending":
         return f"**pending**: {out.label}"
-    stat = ""
-    if out.statistic is not None and out.ci is not None:
-        stat = f"; statistic {_num(out.statistic)} [{_num(out.ci[0])}, {_num(out.ci[1])}]"
-    elif out.statistic is not None:
-        stat = f"; statistic {_num(out.statistic)}"
     detail = f" ({out.detail})" if out.detail else ""
-    return f"**{out.verdict}**: {out.label}{detail}{stat}"
+    return f"**{out.verdict}**: {out.label}{detail}"
 
 
 def _breakdown(result: Mapping, depth: int = 2) -> list[str]:
@@ -91,43 +82,21 @@ def _breakdown(result: Mapping, depth: int = 2) -> list[str]:
     return walk(out, 1)
 
 
-class _Numbers(string.Formatter):
-    """Fills ``{name}`` with a recorded number's text, naming the claim when one is missing."""
-
-    def __init__(self, claim: Claim, values: Mapping[str, str]):
-        self.claim, self.values = claim, values
-
-    def get_value(self, key, args, kwargs):
-        if key not in self.values:
-            raise LctInputError(
-                f"{self.claim.where}: key 'prose' uses {{{key}}}, which is not one of its "
-                f"numbers ({', '.join(self.values) or 'none'})"
-            )
-        return self.values[key]
-
-
 def claim_prose(claim: Claim, results: Mapping | None) -> str:
-    """A claim's prose with its recorded numbers (``"(not checked yet)"`` when the results
-    hold none; an error when the prose names a number the claim does not define)."""
+    """A claim's prose with its recorded numbers (``"(not checked yet)"`` where the results
+    hold none); the placeholders were checked when the claim loaded."""
     text = " ".join(claim.prose.split())
     if not text:
         return ""
-    known = set(claim.numbers) | {"region_share", "deciding"}
-    names = {f for _, f, _, _ in string.Formatter().parse(text) if f}
-    unknown = sorted(names - known)
-    if unknown:
-        raise LctInputError(
-            f"{claim.where}: key 'prose' uses {{{unknown[0]}}}, which is not one of its numbers"
-        )
-    values: dict[str, str] = {}
-    default = (results or {}).get("default")
-    for name in claim.numbers:
-        rec = (default or {}).get("numbers", {}).get(name)
-        values[name] = rec["text"] if rec is not None else "(not checked yet)"
+    default = (results or {}).get("default") or {}
+    values = {
+        name: default.get("numbers", {}).get(name, {}).get("text", "(not checked yet)")
+        for name in claim.numbers
+    }
     region = (results or {}).get("region")
     values["region_share"] = _pct(region["shares"]["holds"]) if region else "(no region yet)"
     values["deciding"] = (region or {}).get("deciding") or "none"
-    return _Numbers(claim, values).format(text)
+    return text.format(**values)
 
 
 def _region_lines(claim: Claim, region: Mapping | None) -> list[str]:
@@ -149,14 +118,18 @@ def _region_lines(claim: Claim, region: Mapping | None) -> list[str]:
         f"inconclusive at {_pct(sh['inconclusive'])}"
     )
     if region.get("default_verdict") is not None:
-        head += f"; at the defaults {region['default_verdict']}"
+        head += (
+            f"; at the point of the defaults (the region's own runs) {region['default_verdict']}"
+        )
     if region.get("deciding"):
         eff = region["effects"][region["deciding"]]
         by = region["by_value"][region["deciding"]]
-        shares = ", ".join(f"{k}: {_pct(v)}" for k, v in by.items())
+        shares = "; ".join(
+            f"{k}: holds {_pct(v['holds'])}, fails {_pct(v['fails'])}" for k, v in by.items()
+        )
         head += (
             f". Deciding parameter: `{region['deciding']}` (explains {_pct(eff)} of the "
-            f"verdict's variation; share holding by value: {shares})"
+            f"verdict's variation; by value: {shares})"
         )
     else:
         head += ". The verdict is the same at every point"

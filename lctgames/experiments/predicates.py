@@ -336,11 +336,12 @@ class _Compare(Predicate):
         if self.stat == "diff":
             d, ci, p = welch_interval(sa, sb, self.confidence)
             label = self.label or f"{name}, difference {sym} {_g(self.threshold)}"
-            pside = p if self.above else (1 - p if math.isfinite(p) else p)
+            pside = p if self.above else welch_interval(sb, sa, self.confidence)[2]
+            ptext = "< 1e-15" if math.isfinite(pside) and pside < 1e-15 else _g(pside)
             detail = (
                 f"{_g(float(sa.mean()) if sa.size else None)} vs "
                 f"{_g(float(sb.mean()) if sb.size else None)}, difference {_g(d)}"
-                f"{_ci_text(ci, self.confidence)}, one-sided Welch p {_g(pside)}, "
+                f"{_ci_text(ci, self.confidence)}, one-sided Welch p {ptext}, "
                 f"n {sa.size}/{sb.size}"
             )
         else:

@@ -3,8 +3,8 @@
 :func:`region_figure` draws a :class:`lctgames.experiments.claims.RegionResult`: with one
 swept parameter, the verdict at each value; with two or more, one panel per pair of
 parameters (at most three panels: the pairs with the deciding parameter first), each cell
-coloured by the share of the points at those two values where the claim holds (averaged
-over the other parameters) and labelled with the counts of holds / fails / inconclusive.
+coloured by the mean verdict of the points at those two values (fails 0, inconclusive ½,
+holds 1; over the other parameters) and labelled with the counts of holds / fails / inconclusive.
 The default point is outlined.  Not a paper-figure family: ``lctgames claims check ID
 --region --plot DIR`` writes one per claim.
 """
@@ -22,6 +22,14 @@ from lctgames.figures.plotting import PAGE_WIDTH, paper_style, write_figure
 __all__ = ["region_figure", "region_cells"]
 
 _COLORS = {"holds": "#1b7837", "fails": "#b2182b", "inconclusive": "#bababa"}
+
+
+def _sorted(values: list) -> list:
+    """An axis's values in order where they have one (numbers), else as given."""
+    try:
+        return sorted(values)
+    except TypeError:
+        return list(values)
 
 
 def _label(v) -> str:
@@ -49,7 +57,7 @@ def _pairs(region) -> list[tuple[str, str]]:
 def _panel(ax, region, x: str, y: str):
     import matplotlib.colors as mcolors
 
-    xs, ys = region.axes[x], region.axes[y]
+    xs, ys = _sorted(region.axes[x]), _sorted(region.axes[y])
     cells = region_cells(region, x, y)
     share = np.full((len(ys), len(xs)), np.nan)
     for i, yv in enumerate(ys):
@@ -57,11 +65,12 @@ def _panel(ax, region, x: str, y: str):
             c = cells.get((json.dumps(xv), json.dumps(yv)))
             if c:
                 n = sum(c.values())
-                share[i, j] = c["holds"] / n
+                share[i, j] = (c["holds"] + 0.5 * c["inconclusive"]) / n
                 ax.text(j, i, f"{c['holds']}/{c['fails']}/{c['inconclusive']}", ha="center",
                         va="center", fontsize=7)  # fmt: skip
-    cmap = mcolors.LinearSegmentedColormap.from_list("holds", [_COLORS["fails"], "#f7f7f7",
-                                                               _COLORS["holds"]])  # fmt: skip
+    cmap = mcolors.LinearSegmentedColormap.from_list(
+        "verdict", [_COLORS["fails"], _COLORS["inconclusive"], _COLORS["holds"]]
+    )
     im = ax.imshow(share, cmap=cmap, vmin=0, vmax=1, aspect="auto", origin="lower")
     ax.set_xticks(range(len(xs)), [_label(v) for v in xs])
     ax.set_yticks(range(len(ys)), [_label(v) for v in ys])
@@ -80,19 +89,25 @@ def _outline(j: int, i: int):
 
 
 def _strip(ax, region, x: str) -> None:
-    xs = region.axes[x]
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    xs = _sorted(region.axes[x])
     cells = region_cells(region, x)
     bottom = np.zeros(len(xs))
     for verdict in ("holds", "inconclusive", "fails"):
         h = np.array([cells.get((json.dumps(v), None), {}).get(verdict, 0) for v in xs], float)
-        ax.bar(range(len(xs)), h, bottom=bottom, color=_COLORS[verdict], label=verdict)
+        ax.bar(range(len(xs)), h, bottom=bottom, color=_COLORS[verdict])
         bottom += h
     ax.set_xticks(range(len(xs)), [_label(v) for v in xs])
     ax.set_xlabel(x)
     ax.set_ylabel("points")
+    handles: list = [Patch(color=_COLORS[v], label=v) for v in ("holds", "inconclusive", "fails")]
     if region.default.get(x) in xs:
         ax.axvline(xs.index(region.default[x]), color="black", lw=1, ls=":")
-    ax.legend(frameon=False, fontsize=7)
+        handles.append(Line2D([], [], color="black", lw=1, ls=":", label="the default"))
+    ax.legend(handles=handles, frameon=False, fontsize=7, loc="upper left",
+              bbox_to_anchor=(1.01, 1.0))  # fmt: skip
 
 
 def region_figure(region, path: str | Path, title: str | None = None) -> Path:
@@ -107,8 +122,8 @@ def region_figure(region, path: str | Path, title: str | None = None) -> Path:
                                  squeeze=False)  # fmt: skip
         if pairs:
             ims = [_panel(ax, region, x, y) for ax, (x, y) in zip(axes[0], pairs, strict=True)]
-            fig.colorbar(ims[0], ax=axes[0].tolist(), label="share of points where it holds",
-                         shrink=0.85)  # fmt: skip
+            label = "mean verdict (fails 0, inconclusive ½, holds 1)"
+            fig.colorbar(ims[0], ax=axes[0].tolist(), label=label, shrink=0.85)
         else:
             _strip(axes[0][0], region, names[0])
         sh = region.shares
