@@ -8,6 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
+from lctgames.core.numeric import payoff_span
 from lctgames.equilibria import (
     compare_games,
     dominated_strategies,
@@ -35,7 +36,7 @@ EXAMPLES = [
 
 def assert_all_equilibria(eqs):
     for e in eqs:
-        scale = max(np.ptp(eqs.game.A), np.ptp(eqs.game.B), 1.0)
+        scale = payoff_span(eqs.game.A, eqs.game.B)
         assert regret(eqs.game, e.p, e.q) <= 1e-7 * scale
         assert e.p.sum() == pytest.approx(1) and e.q.sum() == pytest.approx(1)
         assert np.all(e.p >= 0) and np.all(e.q >= 0)

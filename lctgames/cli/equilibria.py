@@ -104,7 +104,7 @@ def analyse(gi: GameInput, tol: float = 1e-9, **budget: Any) -> tuple[str, dict]
         format_game,
         format_social_optimum,
     )
-    from lctgames.equilibria.nash import (
+    from lctgames.equilibria import (
         compare_games,
         dominated_strategies,
         nash_equilibria,

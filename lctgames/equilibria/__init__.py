@@ -37,23 +37,24 @@ Kaplan (2000), "A test for copositive matrices", Linear Algebra Appl. 313:203-20
 Hopkins (1999), "Learning, matching, and aggregation", Games Econ. Behav. 26:79-110.
 """
 
-from lctgames.equilibria.nash import (  # noqa: F401
+from lctgames.equilibria.ess import is_ess, symmetric_stability, tangent_definiteness
+from lctgames.equilibria.extreme import extreme_equilibria, maximal_nash_subsets
+from lctgames.equilibria.lemke_howson import lemke_howson_paths
+from lctgames.equilibria.nash import (
     Agreement,
     Equilibrium,
     EquilibriumSet,
     SocialOptimum,
     compare_games,
     dominated_strategies,
-    is_ess,
     iterated_dominance,
     nash_equilibria,
     pure_equilibrium_cells,
     regret,
     social_optimum,
-    symmetric_stability,
-    tangent_definiteness,
     unmatched,
 )
+from lctgames.equilibria.polytopes import Budget
 
 __all__ = [
     "Equilibrium",
@@ -71,4 +72,8 @@ __all__ = [
     "social_optimum",
     "Agreement",
     "compare_games",
+    "extreme_equilibria",
+    "maximal_nash_subsets",
+    "lemke_howson_paths",
+    "Budget",
 ]

@@ -19,25 +19,10 @@ import itertools
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.linalg import null_space
+
+from lctgames.core.numeric import payoff_span, tangent_basis
 
 __all__ = ["is_ess", "symmetric_stability", "tangent_definiteness"]
-
-
-def _span(A) -> float:
-    """The payoff range tolerances are relative to (as for the game's equilibria)."""
-    from lctgames.equilibria.nash import _span as span  # equilibria imports this module
-
-    return span(A)
-
-
-def _tangent_basis(n: int, support) -> np.ndarray:
-    """Orthonormal basis (columns) of ``{z : sum z = 0, z_i = 0 off the support}``."""
-    support = list(support)
-    basis = null_space(np.ones((1, len(support))))
-    full = np.zeros((n, basis.shape[1]))
-    full[support] = basis
-    return full
 
 
 def tangent_definiteness(A: ArrayLike, support: ArrayLike | None = None, tol: float = 1e-9) -> str:
@@ -60,13 +45,14 @@ def tangent_definiteness(A: ArrayLike, support: ArrayLike | None = None, tol: fl
     """
     A = np.asarray(A, dtype=float)
     n = A.shape[0]
-    support = range(n) if support is None else support
-    E = _tangent_basis(n, support)
+    E = tangent_basis(
+        n, None if support is None else np.asarray(support, dtype=int).ravel().tolist()
+    )
     if E.shape[1] == 0:
         return "zero"
     S = E.T @ ((A + A.T) / 2) @ E
     lam = np.linalg.eigvalsh(S)
-    eps = tol * _span(A)
+    eps = tol * payoff_span(A)
     neg, pos = (lam < -eps).sum(), (lam > eps).sum()
     if neg and pos:
         return "indefinite"
@@ -113,7 +99,7 @@ def is_ess(A: ArrayLike, p: ArrayLike, tol: float = 1e-9) -> bool:
     """
     A = np.asarray(A, dtype=float)
     p = np.asarray(p, dtype=float)
-    eps = tol * _span(A)
+    eps = tol * payoff_span(A)
     Ap = A @ p
     best = Ap.max()
     if best - p @ Ap > eps * 10:
@@ -161,7 +147,7 @@ def symmetric_stability(A: ArrayLike, p: ArrayLike, tol: float = 1e-9) -> str:
     p = np.asarray(p, dtype=float)
     if len(p) == 1:
         return "stable"  # the simplex is this one point: every path starts and stays there
-    if np.ptp(A, axis=0).max() <= tol * _span(A):
+    if np.ptp(A, axis=0).max() <= tol * payoff_span(A):
         return "neutral"  # each method earns the same against any opponent: all rest
     support = np.flatnonzero(p > tol)
     interior = len(support) == len(p)

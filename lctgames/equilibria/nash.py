@@ -46,15 +46,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.optimize import linprog
 
-# _tangent_basis is re-exported for lctgames.learning.restpoints
-from lctgames.equilibria.ess import (  # noqa: F401
-    _tangent_basis,
-    is_ess,
-    symmetric_stability,
-    tangent_definiteness,
-)
+from lctgames.core.numeric import payoff_span
+from lctgames.equilibria.ess import is_ess, symmetric_stability
 from lctgames.equilibria.extreme import extreme_equilibria, maximal_nash_subsets
 from lctgames.equilibria.lemke_howson import lemke_howson_paths
 from lctgames.equilibria.polytopes import Budget, StageProgress
@@ -67,9 +61,6 @@ __all__ = [
     "pure_equilibrium_cells",
     "unmatched",
     "regret",
-    "is_ess",
-    "tangent_definiteness",
-    "symmetric_stability",
     "dominated_strategies",
     "iterated_dominance",
     "SocialOptimum",
@@ -230,15 +221,9 @@ class EquilibriumSet:
 
 
 def _scale(game: MatrixGame) -> float:
-    """Payoff range used to make tolerances relative (1 for a constant game)."""
-    return _span(game.A, game.B)
-
-
-def _span(*payoffs) -> float:
-    """Largest payoff range of the arrays (1 if all are constant): tolerances are relative
-    to it, so that a game and its positive rescalings (by 1e-8 or 1e8) get one answer."""
-    span = max(float(np.ptp(np.asarray(M, dtype=float))) for M in payoffs)
-    return span if span > 0 else 1.0
+    """The game's payoff scale (:func:`lctgames.core.numeric.payoff_span`): tolerances are
+    relative to it, so that a game and its positive rescalings get one answer."""
+    return payoff_span(game.A, game.B)
 
 
 def regret(game: MatrixGame, p: ArrayLike, q: ArrayLike) -> float:
@@ -657,6 +642,8 @@ def dominated_strategies(
         A_ub = np.hstack([-M[others].T, np.ones((M.shape[1], 1))])
         b_ub = -M[i]
         A_eq = np.append(np.ones(len(others)), 0.0)[None, :]
+        from scipy.optimize import linprog  # about 0.3 s to import: only for mixed dominance
+
         res = linprog(
             c,
             A_ub=A_ub,

@@ -19,7 +19,8 @@ import itertools
 
 import numpy as np
 
-from lctgames.equilibria.nash import _tangent_basis, tangent_definiteness
+from lctgames.core.numeric import tangent_basis
+from lctgames.equilibria.ess import tangent_definiteness
 from lctgames.errors import LctInputError
 from lctgames.learning.restpoints.common import (
     RestPoint,
@@ -139,7 +140,7 @@ def perturbed_br_equilibria(A, beta: float, *, tol: float = 1e-9) -> tuple[RestP
             stab, growth = "stable", None
         else:
             d = tangent_definiteness(A, S, tol)
-            V = _tangent_basis(m, S)
+            V = tangent_basis(m, S)
             P = np.diag(y) - np.outer(y, y)
             growth = float(np.max(np.real(np.linalg.eigvals(V.T @ P @ A @ V))))
             if d in ("negative", "negative-semidefinite", "zero"):

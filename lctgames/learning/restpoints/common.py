@@ -14,8 +14,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from lctgames.core.numeric import tv_distance
-from lctgames.equilibria.nash import _tangent_basis
+from lctgames.core.numeric import tangent_basis, tv_distance
 from lctgames.errors import LctInputError
 from lctgames.games.matrix import MatrixGame
 
@@ -173,7 +172,7 @@ def _start(start, m: int) -> np.ndarray:
 def _tangent_eigenvalues(J: np.ndarray) -> np.ndarray:
     """Eigenvalues of the Jacobian ``J`` (M x M, mapping the tangent space
     ``{sum z = 0}`` into itself) restricted to that space."""
-    V = _tangent_basis(J.shape[0], range(J.shape[0]))
+    V = tangent_basis(J.shape[0], range(J.shape[0]))
     if V.shape[1] == 0:
         return np.zeros(0)
     return np.linalg.eigvals(V.T @ J @ V)
