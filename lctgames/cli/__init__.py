@@ -23,7 +23,7 @@ from lctgames.errors import LctInputError
 
 # Subcommands, in the order ``--help`` lists them (module: the name with "-" as "_").
 COMMANDS = [
-    "demo", "build", "equilibria", "tree", "export", "check", "map",
+    "demo", "detect", "build", "equilibria", "tree", "export", "check", "map",
     "forage", "maze", "paths", "patrol", "multiforage", "sweep", "fit-density", "figures",
 ]  # fmt: skip
 
