@@ -5,7 +5,10 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from itertools import combinations
+from pathlib import Path
+from unittest import mock
 
 import numpy as np
 import pyarrow as pa
@@ -14,6 +17,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+import lctgames.events.detect as detect_module
 from lctgames.errors import LctInputError
 from lctgames.events import read_events
 from lctgames.events.detect import detect_conflicts, parse_cost
@@ -223,10 +227,13 @@ def test_detection_agrees_with_the_slow_reference(scene):
         with pytest.raises(LctInputError, match="no method recorded during its conflict"):
             run_detect(rows, p)
         return
-    got = run_detect(rows, p)
-    assert events(got) == want
-    assert (got.open_at_end, got.too_short) == (opened, short)
-    assert got.conflicts * 2 == len(got.log)
+    # both ways of finding the near pairs: every pair of a step, and the k-d tree
+    for pairs_per_point in (math.inf, 0.0):
+        with mock.patch.object(detect_module, "_PAIRS_PER_POINT", pairs_per_point):
+            got = run_detect(rows, p)
+        assert events(got) == want
+        assert (got.open_at_end, got.too_short) == (opened, short)
+        assert got.conflicts * 2 == len(got.log)
 
 
 # ---------------------------------------------------------------------------------------
@@ -662,3 +669,37 @@ def test_cli_mistakes_are_one_line_and_write_nothing(tmp_path, cli, extra, messa
     assert code == 2 and stdout == "" and err.count("\n") == 1
     assert message in err, err
     assert not out.exists()
+
+
+DOC = Path(__file__).parent.parent / "docs" / "bring-your-own-data.md"
+
+
+def test_the_error_quoted_in_the_docs(tmp_path, monkeypatch, cli):
+    quoted = re.search(r"^lctgames detect: error: run.csv, .*$", DOC.read_text(), re.M).group(0)
+    monkeypatch.chdir(tmp_path)
+    poses = ["1,r1,0,0,0", "1,r2,4,5,0", "1,r2,5,5,1", "1,r1,1,0,1", "1,r1,2,0,2", "1,r2,3,5,2"]
+    Path("run.csv").write_text("trial,robot,t,x,y\n" + "\n".join(poses) + "\n")
+    code, _, err = cli("detect", "run.csv", "--radius", "1", "--method", "m", "--out", "e.csv")
+    assert code == 2 and err == quoted + "\n"
+
+
+def test_the_radius_example_of_the_docs(tmp_path, monkeypatch, cli):
+    text = DOC.read_text()
+    part = text.split("## How the radius changes the result")[1]
+    monkeypatch.chdir(tmp_path)
+    exec(re.search(r"```python\n(.*?)```", part, re.S).group(1), {})
+    rows = re.findall(r"^\| `(--radius [^`]+)` \|(.*)\|$", part, re.M)
+    assert len(rows) == 5
+    for options, cells in rows:
+        cells = [c.strip() for c in cells.split("|")]
+        code, _, err = cli("detect", "pass.csv", *options.split(), "--out", "ev.csv")
+        if cells[0] == "no conflict":
+            assert code == 2 and "no conflicts" in err
+            continue
+        assert code == 0, err
+        log = read_events("ev.csv")
+        b = log.robot == "b"
+        start, resolved, active, cost = (float(c) for c in cells)
+        assert (log.start[b][0], log.resolved[b][0]) == (start, resolved), options
+        assert log.resolved[b][0] - log.start[b][0] == active
+        assert log.cost[b][0] == pytest.approx(cost)

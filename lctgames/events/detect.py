@@ -41,7 +41,8 @@ positions); ``"time"`` the duration ``resolved - start``.
 (which must not be before any trial's last pose).  ``group_size`` is the number of robots
 with poses in the trial.  A trial in which no conflict happens has no rows.
 
-The pairs within ``exit_radius`` are found for all steps at once: one k-d tree
+The pairs within ``exit_radius`` are found for all steps at once: with few robots a step,
+by checking every pair of each step (vectorized, in chunks); in crowds, by one k-d tree
 (:class:`scipy.spatial.cKDTree`) over the points ``(x, y, step * 4 * exit_radius)``, so
 points of different steps are never within range of each other.  The pairing of the
 encounters is one pass over them in time order (a heap), not over the steps.
@@ -71,6 +72,10 @@ _ENERGY = "energy-column:"
 #: Bytes per interpolated pose, measured peak (arrays, the k-d tree, the pairs' sort).
 _BYTES_PER_POINT = 300
 _SECONDS_PER_POINT = 3e-6
+#: Up to this many pairs per position, :func:`_runs` checks every pair of robots at each
+#: step; beyond it (crowds), it asks a k-d tree for the near ones.
+_PAIRS_PER_POINT = 16.0
+_CHUNK = 1 << 21  # pairs checked at once (bounded memory)
 
 
 def parse_cost(text: str) -> tuple[str, str | None]:
@@ -196,14 +201,47 @@ class _Runs:
     dist: np.ndarray
 
 
-def _runs(grid: _Grid, radius: float, exit_radius: float) -> _Runs:
+def _tree_pairs(grid: _Grid, exit_radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """Candidate pairs of points: one k-d tree over ``(x, y, step * 4 * exit_radius)``."""
     from scipy.spatial import cKDTree  # scipy's spatial module: only detection needs it
 
     z = grid.step * (4.0 * exit_radius)  # steps apart are never in range of each other
     tree = cKDTree(np.column_stack([grid.x, grid.y, z]), balanced_tree=False, compact_nodes=False)
     pairs = tree.query_pairs(exit_radius * (1 + 1e-9), output_type="ndarray")
-    del tree
-    i, j = pairs[:, 0], pairs[:, 1]
+    return pairs[:, 0], pairs[:, 1]
+
+
+def _step_pairs(grid: _Grid, exit_radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs of points within ``exit_radius`` at the same step, by checking every pair of
+    each step: the steps with ``c`` robots as one ``(steps, c)`` array each, in chunks of
+    about :data:`_CHUNK` pairs."""
+    order = np.argsort(grid.step, kind="stable")
+    x, y = grid.x[order], grid.y[order]  # contiguous per step
+    starts = np.flatnonzero(np.diff(grid.step[order], prepend=-1))
+    sizes = np.diff(np.append(starts, order.size))
+    out_i, out_j = [], []
+    reach = (exit_radius * (1 + 1e-9)) ** 2  # candidates: _runs keeps those within range
+    for c in np.unique(sizes[sizes > 1]).tolist():
+        u, v = np.triu_indices(c, 1)
+        blocks = starts[sizes == c]
+        per = max(1, _CHUNK // len(u))
+        for lo in range(0, len(blocks), per):
+            idx = blocks[lo : lo + per, None] + np.arange(c)
+            bx, by = x[idx], y[idx]
+            b, k = np.nonzero((bx[:, u] - bx[:, v]) ** 2 + (by[:, u] - by[:, v]) ** 2 <= reach)
+            out_i.append(order[idx[b, u[k]]])
+            out_j.append(order[idx[b, v[k]]])
+    if not out_i:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    return np.concatenate(out_i), np.concatenate(out_j)
+
+
+def _runs(grid: _Grid, radius: float, exit_radius: float) -> _Runs:
+    counts = np.bincount(grid.step)
+    every_pair = float(np.sum(counts * (counts - 1.0) / 2))
+    # few robots a step (the usual case): checking every pair beats building the tree
+    pairs = _step_pairs if every_pair <= _PAIRS_PER_POINT * len(grid.step) else _tree_pairs
+    i, j = pairs(grid, exit_radius)
     dist = np.hypot(grid.x[i] - grid.x[j], grid.y[i] - grid.y[j])
     keep = (dist <= exit_radius) & (grid.step[i] == grid.step[j])
     i, j, dist = i[keep], j[keep], dist[keep]

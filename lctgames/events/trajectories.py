@@ -543,6 +543,15 @@ def _jsonl_reference(path: Path, source: str, want: _Want) -> Trajectories:
     return rows.table(source)
 
 
+def _numpy(arr, dtype) -> np.ndarray:
+    """A primitive arrow array without nulls as numpy, read from its data buffer
+    (``to_numpy`` would import pandas, about a second)."""
+    data = arr.buffers()[1]
+    if data is None or len(arr) == 0:
+        return np.zeros(0, dtype=dtype)
+    return np.frombuffer(data, dtype=dtype)[arr.offset : arr.offset + len(arr)]
+
+
 def _from_arrow(table, want: _Want, source: str, locate: Locator, strict: bool) -> Trajectories:
     """A pose table from a pyarrow table; with ``strict`` (Parquet) a wrong type or a null is
     an error here, otherwise (CSV, JSON) :class:`_Fallback` lets the reference name it."""
@@ -567,7 +576,7 @@ def _from_arrow(table, want: _Want, source: str, locate: Locator, strict: bool) 
                 fail(f"column holds {kind}, expected numbers", None, c)
             if arr.null_count:
                 fail("required value is empty", arr, c)
-            values = arr.cast(pa.float64()).to_numpy(zero_copy_only=False)
+            values = _numpy(arr.cast(pa.float64()), np.float64)
             if c == want.energy:
                 energy = values
             else:
@@ -585,7 +594,7 @@ def _from_arrow(table, want: _Want, source: str, locate: Locator, strict: bool) 
             arr = arr.fill_null("")
         enc = pc.dictionary_encode(arr)
         labels = [v.strip() for v in enc.dictionary.to_pylist()]
-        codes = enc.indices.to_numpy(zero_copy_only=False).astype(np.int32)
+        codes = _numpy(enc.indices.cast(pa.int32()), np.int32)
         if c == want.method:
             method = (codes, labels)
         else:
