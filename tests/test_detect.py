@@ -599,6 +599,9 @@ def test_unknown_file_type_and_bad_column_choices(tmp_path):
         read_trajectories(path, energy_column="fuel")
     with pytest.raises(FileNotFoundError):
         read_trajectories(tmp_path / "none.csv")
+    path.write_text("trial,robot,t,x,x,y\n1,a,0,0,0,0\n1,a,1,1,1,0\n")
+    with pytest.raises(TrajectoryError, match=r"line 1, field 'x': appears twice in the header"):
+        read_trajectories(path)
 
 
 # ---------------------------------------------------------------------------------------
@@ -634,6 +637,15 @@ def test_cli_writes_a_log_that_build_reads(tmp_path, cli):
     )  # fmt: skip
     assert code == 0 and set(read_events(out).cost) == {3.0}  # out beyond 2 m at t = 12
     assert set(read_events(out).horizon) == {30.0}
+
+
+def test_cli_names_a_missing_input(tmp_path, cli):
+    for name in ("none.csv", "no_bag"):
+        code, _, err = cli("detect", tmp_path / name, "--radius", "1", "--out", tmp_path / "e.csv")
+        assert (
+            code == 2
+            and err == f"lctgames detect: error: {tmp_path / name}: No such file or directory\n"
+        )
 
 
 def test_cli_method_options(tmp_path, cli):

@@ -111,6 +111,8 @@ def _read(args: argparse.Namespace, energy: str | None) -> Trajectories:
     from lctgames.events.trajectories import TrajectoryError, read_trajectories
 
     path = Path(args.traj)
+    if not path.exists():
+        raise FileNotFoundError(2, "No such file or directory", str(path))
     if _is_bag(path):
         if args.method_column is not None:
             raise LctInputError(

@@ -69,7 +69,9 @@ COSTS = ("distance", "energy", "time")
 #: How a conflict's method is chosen from the methods a robot ran during it.
 METHOD_RULES = ("start", "longest")
 _ENERGY = "energy-column:"
-#: Bytes per interpolated pose, measured peak (arrays, the k-d tree, the pairs' sort).
+#: Peak bytes and seconds per robot position: measured 130-150 bytes of numpy arrays (10
+#: and 50 robots a step, 10^6 positions; the k-d tree's own nodes come on top) and 1-3 µs
+#: on 2 shared cores; rounded up.
 _BYTES_PER_POINT = 300
 _SECONDS_PER_POINT = 3e-6
 #: Up to this many pairs per position, :func:`_runs` checks every pair of robots at each

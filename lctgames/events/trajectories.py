@@ -505,6 +505,9 @@ def _csv_reference(path: Path, source: str, want: _Want) -> Trajectories:
     except csv.Error as exc:
         raise TrajectoryError(f"bad CSV: {exc}", f"{source}, line 1") from None
     _missing(header, want.columns, f"{source}, line 1", "the header")
+    twice = [c for c in want.columns if header.count(c) > 1]
+    if twice:
+        raise TrajectoryError("appears twice in the header", f"{source}, line 1", twice[0])
     rows = _Rows(want)
     try:
         for cells in reader:
