@@ -25,6 +25,9 @@ from lctgames.errors import LctInputError
 # each is the name with "-" as "_"; it uses this line as its parser's ``help``).
 COMMANDS: dict[str, str] = {
     "demo": "built-in data -> EI -> the -EI game -> equilibria, with a short report",
+    "detect": (
+        "detect the conflicts in robot trajectories (a pose table or a ROS 2 bag) as an event log"
+    ),
     "build": "build the LCT game (-EI and true-payoff matrices) from a conflict-event log",
     "equilibria": (
         "all Nash equilibria of a game (JSON, .nfg) or of the game built from an event log"
