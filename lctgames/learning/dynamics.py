@@ -33,7 +33,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.integrate import solve_ivp
 
 from lctgames.errors import LctInputError
 
@@ -138,6 +137,9 @@ def integrate(
         raise LctInputError("t must be a non-empty increasing 1-D array of times")
     if ts.size == 1 or ts[-1] == ts[0]:
         return np.repeat(np.asarray(x0, float)[None], ts.size, axis=0)
+    # a scipy submodule used here only: importing this module need not pay for it
+    from scipy.integrate import solve_ivp
+
     sol = solve_ivp(
         lambda _t, y: rhs(y),
         (ts[0], ts[-1]),

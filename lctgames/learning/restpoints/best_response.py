@@ -3,7 +3,7 @@
 ``x ∈ (1 - β) BR(x) + β/M``, also the ρ → 0 limit of ε-greedy Q-learning.  ``BR`` is
 set-valued at ties, so :func:`perturbed_br_equilibria` solves the equation on every
 best-response region (support face); :func:`perturbed_br_2x2` is the closed form of a
-2 x 2 game.  The face solver :func:`_face_points` also gives the replicator rest points
+2 x 2 game.  The face solver :func:`face_points` also gives the replicator rest points
 (:mod:`lctgames.learning.restpoints.replicator`).
 
 References
@@ -19,22 +19,22 @@ import itertools
 
 import numpy as np
 
-from lctgames.core.numeric import tangent_basis
+from lctgames.core.numeric import payoff_span, tangent_basis
 from lctgames.equilibria.ess import tangent_definiteness
 from lctgames.errors import LctInputError
 from lctgames.learning.restpoints.common import (
     RestPoint,
-    _classify,
-    _dedupe_points,
-    _matrix,
-    _order,
+    classify_growth,
+    dedupe_points,
+    order_points,
+    payoff_matrix,
 )
 
 #: Largest number of methods whose best-response regions (2^M - 1 supports) are solved.
 MAX_SUPPORT_METHODS = 14
 
 
-def _face_points(A, beta: float, supports, *, inequalities: bool, tol: float):
+def face_points(A, beta: float, supports, *, inequalities: bool, tol: float):
     """Points ``x = (1 - β) y + β/M`` with ``y`` on the face ``S`` and equal payoffs on
     ``S`` (and, with ``inequalities``, no better payoff off ``S``).
 
@@ -42,7 +42,7 @@ def _face_points(A, beta: float, supports, *, inequalities: bool, tol: float):
     least-squares solution is a continuum (``degenerate``).
     """
     m = A.shape[0]
-    span = max(float(np.ptp(A)), 1.0)
+    span = payoff_span(A)
     c = (beta / m) * A.sum(axis=1)
     out = []
     for S in supports:
@@ -82,7 +82,18 @@ def _face_points(A, beta: float, supports, *, inequalities: bool, tol: float):
     return out
 
 
-def _supports(m: int):
+def support_faces(m: int):
+    """Every support face of the ``m``-method simplex (nonempty index tuples, smallest
+    first), for up to :data:`MAX_SUPPORT_METHODS` methods.
+
+    >>> list(support_faces(2))
+    [(0,), (1,), (0, 1)]
+
+    Raises
+    ------
+    LctInputError
+        For more than :data:`MAX_SUPPORT_METHODS` methods.
+    """
     if m > MAX_SUPPORT_METHODS:
         raise LctInputError(
             f"{m} methods: solving all {2**m - 1} best-response regions is too much "
@@ -129,13 +140,14 @@ def perturbed_br_equilibria(A, beta: float, *, tol: float = 1e-9) -> tuple[RestP
     Fudenberg and Levine (1998), ch. 4; Hofbauer and Sigmund (1998), §8; Hofbauer and
     Sandholm (2009).
     """
-    A = _matrix(A)
+    A = payoff_matrix(A)
     beta = float(beta)
     if not 0.0 <= beta <= 1.0:
         raise LctInputError(f"beta must be in [0, 1], got {beta}")
     m = A.shape[0]
+    span = payoff_span(A)
     points = []
-    for x, y, S, degenerate in _face_points(A, beta, _supports(m), inequalities=True, tol=tol):
+    for x, y, S, degenerate in face_points(A, beta, support_faces(m), inequalities=True, tol=tol):
         if len(S) == 1 or beta == 1.0:
             stab, growth = "stable", None
         else:
@@ -148,10 +160,10 @@ def perturbed_br_equilibria(A, beta: float, *, tol: float = 1e-9) -> tuple[RestP
             elif d in ("positive", "positive-semidefinite"):
                 stab = "unstable"
             else:
-                stab = _classify(growth, max(float(np.ptp(A)), 1.0), 1e-9)
+                stab = classify_growth(growth, span, 1e-9)
                 stab = "stable" if stab == "neutral" else stab
         f = A @ x
-        br = np.flatnonzero(f >= f.max() - tol * max(float(np.ptp(A)), 1.0))
+        br = np.flatnonzero(f >= f.max() - tol * span)
         res = 0.0 if set(br) >= set(S) else 1.0
         points.append(
             RestPoint(
@@ -164,7 +176,7 @@ def perturbed_br_equilibria(A, beta: float, *, tol: float = 1e-9) -> tuple[RestP
                 note="degenerate: a continuum of rest points on this face" if degenerate else "",
             )
         )
-    return _order(_dedupe_points(points, 1e-9))
+    return order_points(dedupe_points(points, 1e-9))
 
 
 def perturbed_br_2x2(A, beta: float) -> tuple[float, ...]:
@@ -177,7 +189,7 @@ def perturbed_br_2x2(A, beta: float) -> tuple[float, ...]:
     with ``a = b = 0`` ties everywhere: every share in ``[β/2, 1 - β/2]``; the two ends
     are returned.)
     """
-    A = _matrix(A)
+    A = payoff_matrix(A)
     if A.shape != (2, 2):
         raise LctInputError(f"perturbed_br_2x2 needs a 2 x 2 game, got {A.shape}")
     a, b = A[0, 0] - A[1, 0], A[0, 1] - A[1, 1]

@@ -142,10 +142,19 @@ class Prediction:
 
 
 # ---------------------------------------------------------------------------
-# Helpers
+# Helpers the families share
 
 
-def _matrix(game) -> np.ndarray:
+def payoff_matrix(game) -> np.ndarray:
+    """The payoff matrix ``A`` of a symmetric game (a copy, as floats).
+
+    ``game`` is a symmetric :class:`~lctgames.games.matrix.MatrixGame` or a square array.
+
+    Raises
+    ------
+    LctInputError
+        For a non-symmetric game, or an array that is not finite and square.
+    """
     if isinstance(game, MatrixGame):
         if not game.is_symmetric:
             raise LctInputError("rest points of a population need a symmetric game (B = A.T)")
@@ -156,11 +165,19 @@ def _matrix(game) -> np.ndarray:
     return A
 
 
-def _names(game, m: int) -> tuple:
+def method_names(game, m: int) -> tuple:
+    """The method names of ``game``; ``s0, s1, ...`` for a bare matrix of ``m`` methods."""
     return tuple(game.methods) if isinstance(game, MatrixGame) else tuple(f"s{i}" for i in range(m))
 
 
-def _start(start, m: int) -> np.ndarray:
+def start_mix(start, m: int) -> np.ndarray:
+    """The starting mix of ``m`` methods, checked and renormalised (None: uniform).
+
+    Raises
+    ------
+    LctInputError
+        Unless ``start`` is ``m`` nonnegative shares summing to 1.
+    """
     if start is None:
         return np.full(m, 1.0 / m)
     x = np.asarray(start, dtype=float)
@@ -169,16 +186,16 @@ def _start(start, m: int) -> np.ndarray:
     return x / x.sum()
 
 
-def _tangent_eigenvalues(J: np.ndarray) -> np.ndarray:
+def tangent_eigenvalues(J: np.ndarray) -> np.ndarray:
     """Eigenvalues of the Jacobian ``J`` (M x M, mapping the tangent space
     ``{sum z = 0}`` into itself) restricted to that space."""
-    V = tangent_basis(J.shape[0], range(J.shape[0]))
+    V = tangent_basis(J.shape[0])
     if V.shape[1] == 0:
         return np.zeros(0)
     return np.linalg.eigvals(V.T @ J @ V)
 
 
-def _numeric_jacobian(rhs, x: np.ndarray, h: float = 1e-6) -> np.ndarray:
+def numeric_jacobian(rhs, x: np.ndarray, h: float = 1e-6) -> np.ndarray:
     """Central-difference Jacobian of a vector field (the dynamics' own right-hand side)."""
     m = x.size
     J = np.empty((m, m))
@@ -189,7 +206,14 @@ def _numeric_jacobian(rhs, x: np.ndarray, h: float = 1e-6) -> np.ndarray:
     return J
 
 
-def _classify(growth: float, scale: float = 1.0, tol: float = 1e-7) -> str:
+def classify_growth(growth: float, scale: float = 1.0, tol: float = 1e-7) -> str:
+    """Stability from the largest real part ``growth`` of the Jacobian's eigenvalues:
+    ``"stable"`` below ``-tol * scale``, ``"unstable"`` above ``tol * scale``,
+    ``"neutral"`` in between.
+
+    >>> classify_growth(-0.5), classify_growth(1e-9), classify_growth(2.0, 10.0, 0.1)
+    ('stable', 'neutral', 'unstable')
+    """
     if growth < -tol * scale:
         return "stable"
     if growth > tol * scale:
@@ -197,7 +221,9 @@ def _classify(growth: float, scale: float = 1.0, tol: float = 1e-7) -> str:
     return "neutral"
 
 
-def _dedupe_points(points: list[RestPoint], tol: float) -> list[RestPoint]:
+def dedupe_points(points: list[RestPoint], tol: float) -> list[RestPoint]:
+    """``points`` without those within ``tol`` (largest share difference) of an earlier
+    one: the first of each cluster is kept."""
     out: list[RestPoint] = []
     for p in points:
         if not any(np.max(np.abs(np.asarray(p.mix) - np.asarray(q.mix))) <= tol for q in out):
@@ -205,13 +231,13 @@ def _dedupe_points(points: list[RestPoint], tol: float) -> list[RestPoint]:
     return out
 
 
-def _order(points):
+def order_points(points):
     """Stable first, then by decreasing share of the first methods (a fixed order)."""
     rank = {"stable": 0, "neutral": 1, "unstable": 2}
     return tuple(sorted(points, key=lambda p: (rank[p.stability], tuple(-v for v in p.mix))))
 
 
-def _nearest(candidates, x, tol: float, stable_only: bool = True):
+def nearest_candidate(candidates, x, tol: float, stable_only: bool = True):
     """Index of the (stable) candidate nearest to ``x`` within TV ``tol``, or None."""
     best, best_d = None, math.inf
     for i, c in enumerate(candidates):

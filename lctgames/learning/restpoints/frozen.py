@@ -21,7 +21,7 @@ from lctgames.errors import LctInputError
 from lctgames.games.matrix import MatrixGame
 from lctgames.learning.learners import Context, new_state, sample_categorical
 from lctgames.learning.matching import MatrixRewards
-from lctgames.learning.restpoints.common import _matrix
+from lctgames.learning.restpoints.common import payoff_matrix
 from lctgames.team import RewardRule
 
 
@@ -98,6 +98,15 @@ class FrozenResponse:
     state: np.ndarray | None = None
 
 
+def _mix_rows(mixes, m: int) -> np.ndarray:
+    """``mixes`` as rows of ``m`` shares, checked, clipped at 0 and renormalised."""
+    X = np.atleast_2d(np.asarray(mixes, dtype=float))
+    if X.shape[1] != m or np.any(X < -1e-12) or not np.allclose(X.sum(axis=1), 1.0):
+        raise LctInputError(f"mixes must be rows of {m} nonnegative shares summing to 1")
+    X = np.clip(X, 0.0, None)
+    return X / X.sum(axis=1, keepdims=True)
+
+
 def frozen_mix_response(
     A,
     learner,
@@ -159,13 +168,9 @@ def frozen_mix_response(
     FrozenResponse
     """
     game = A if isinstance(A, MatrixGame) else None
-    A = _matrix(A)
+    A = payoff_matrix(A)
     m = A.shape[0]
-    X = np.atleast_2d(np.asarray(mixes, dtype=float))
-    if X.shape[1] != m or np.any(X < -1e-12) or not np.allclose(X.sum(axis=1), 1.0):
-        raise LctInputError(f"mixes must be rows of {m} nonnegative shares summing to 1")
-    X = np.clip(X, 0.0, None)
-    X /= X.sum(axis=1, keepdims=True)
+    X = _mix_rows(mixes, m)
     P, B, n = X.shape[0], int(batches), int(learners)
     if B < 1 or n < 1:
         raise LctInputError("learners and batches must be at least 1")

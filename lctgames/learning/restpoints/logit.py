@@ -21,20 +21,19 @@ import itertools
 import math
 
 import numpy as np
-from scipy import optimize
 
-from lctgames.core.numeric import tv_distance
+from lctgames.core.numeric import payoff_span, tv_distance
 from lctgames.core.validation import generator
 from lctgames.errors import LctInputError
 from lctgames.learning.dynamics import logit_rhs
 from lctgames.learning.restpoints.common import (
     RestPoint,
-    _classify,
-    _dedupe_points,
-    _matrix,
-    _numeric_jacobian,
-    _order,
-    _tangent_eigenvalues,
+    classify_growth,
+    dedupe_points,
+    numeric_jacobian,
+    order_points,
+    payoff_matrix,
+    tangent_eigenvalues,
 )
 
 
@@ -62,6 +61,9 @@ def _logit_system(A: np.ndarray, w: np.ndarray, lam: float):
 def _newton_at(A, w0, lam, *, tol=1e-12, maxiter=60):
     """Solve ``H(w, λ) = 0`` at fixed λ from ``w0`` (scipy's hybrid method, analytic
     Jacobian); None if it fails."""
+    # scipy.optimize is imported where it is used (here and in logit_qre_2x2), so that
+    # importing the rest-point package does not pay for it
+    from scipy import optimize
 
     def fun(w):
         H, Hw, _ = _logit_system(A, w, lam)
@@ -166,7 +168,7 @@ def logit_qre(A, temperature: float, *, starts: int = 48, seed=0) -> tuple[RestP
     ----------
     McKelvey and Palfrey (1995); Turocy (2005); Fudenberg and Levine (1998), ch. 4.
     """
-    A = _matrix(A)
+    A = payoff_matrix(A)
     if not (temperature > 0 and math.isfinite(temperature)):
         raise LctInputError(f"temperature must be a positive finite number, got {temperature}")
     m = A.shape[0]
@@ -187,17 +189,17 @@ def logit_qre(A, temperature: float, *, starts: int = 48, seed=0) -> tuple[RestP
         if w is not None:
             found.append((w, False))
     points = []
-    span = max(float(np.ptp(A)), 1e-300)
+    span = payoff_span(A)
     for w, principal in found:
         x = _logit_x(w)
-        J = _numeric_jacobian(lambda y: logit_rhs(A, y, temperature), x)
-        g = float(np.max(np.real(_tangent_eigenvalues(J))))
+        J = numeric_jacobian(lambda y: logit_rhs(A, y, temperature), x)
+        g = float(np.max(np.real(tangent_eigenvalues(J))))
         res = float(tv_distance(x, _logit_x(lam * ((A @ x)[1:] - (A @ x)[0]))))
         points.append(
             RestPoint(
                 tuple(float(v) for v in x),
                 "logit-qre",
-                _classify(g, 1.0 + span / temperature, 1e-6),
+                classify_growth(g, 1.0 + span / temperature, 1e-6),
                 g,
                 res,
                 note="principal branch" if principal else "",
@@ -205,7 +207,7 @@ def logit_qre(A, temperature: float, *, starts: int = 48, seed=0) -> tuple[RestP
         )
     # keep the principal-branch label when a Newton start found the same point
     points.sort(key=lambda p: p.note != "principal branch")
-    return _order(_dedupe_points(points, 1e-7))
+    return order_points(dedupe_points(points, 1e-7))
 
 
 def logit_qre_2x2(A, temperature: float) -> tuple[float, ...]:
@@ -223,13 +225,14 @@ def logit_qre_2x2(A, temperature: float) -> tuple[float, ...]:
     tuple of float
         Increasing shares of method 0 (one or three for a generic game).
     """
-    A = _matrix(A)
+    A = payoff_matrix(A)
     if A.shape != (2, 2):
         raise LctInputError(f"logit_qre_2x2 needs a 2 x 2 game, got {A.shape}")
     tau = float(temperature)
     if not (tau > 0 and math.isfinite(tau)):
         raise LctInputError(f"temperature must be a positive finite number, got {temperature}")
     a, b = A[0, 0] - A[1, 0], A[0, 1] - A[1, 1]
+    from scipy import optimize  # imported where used (see _newton_at)
 
     def sig(w):
         return 0.5 * (1.0 + math.tanh(w / 2.0))

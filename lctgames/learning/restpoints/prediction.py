@@ -10,11 +10,17 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from lctgames.core.numeric import payoff_span
 from lctgames.errors import LctInputError
 from lctgames.games.matrix import MatrixGame
 from lctgames.learning.dynamics import rest_point
 from lctgames.learning.restpoints.best_response import perturbed_br_equilibria
-from lctgames.learning.restpoints.common import Prediction, _matrix, _nearest, _start
+from lctgames.learning.restpoints.common import (
+    Prediction,
+    nearest_candidate,
+    payoff_matrix,
+    start_mix,
+)
 from lctgames.learning.restpoints.logit import logit_qre
 from lctgames.learning.restpoints.q_learning import q_rest_points
 from lctgames.learning.restpoints.replicator import replicator_rest_points
@@ -34,11 +40,14 @@ def _exact_prediction(A, learner, cands, x_start, settings, note) -> Prediction:
         tol = 0.02  # Euler steps of the discontinuous dynamics chatter around ties
         method = "perturbed-best-response"
     else:
-        # the replicator from an interior start; a start on the boundary stays there
-        end = rest_point(A, x_start, "replicator", horizon=2000.0)
+        # the replicator from an interior start; a start on the boundary stays there.
+        # Its speed is proportional to the payoffs: at least 2000 time units of the
+        # game's own scale 1 / payoff_span, so that a game times 1e-6 gets there too
+        horizon = 2000.0 * max(1.0, 1.0 / payoff_span(A))
+        end = rest_point(A, x_start, "replicator", horizon=horizon)
         tol = 1e-3
         method = "replicator-rest-point"
-    idx = _nearest(cands, end, tol)
+    idx = nearest_candidate(cands, end, tol)
     mix = ci = None
     if idx is not None:
         mix = cands[idx].mix
@@ -118,13 +127,13 @@ def predict(
     Prediction
         With the game's method names.
     """
-    local = game if isinstance(game, MatrixGame) else MatrixGame.symmetric(_matrix(game))
-    _matrix(local)  # symmetric
+    local = game if isinstance(game, MatrixGame) else MatrixGame.symmetric(payoff_matrix(game))
+    payoff_matrix(local)  # symmetric
     rule = RewardRule.coerce(reward_rule)
     learned = rule.learned_game(local)
-    A = _matrix(learned)
+    A = payoff_matrix(learned)
     m = A.shape[0]
-    x_start = _start(init_mix, m)
+    x_start = start_mix(init_mix, m)
     name = getattr(learner, "name", "")
     exact_progress = progress is not None and (name != "q" or not rule.static)
     if exact_progress:

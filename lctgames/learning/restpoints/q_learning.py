@@ -10,37 +10,37 @@ batches.  Thesis Algorithm 1 (ε-greedy or Boltzmann choice).
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
-from scipy import stats
 
-from lctgames.core.numeric import tv_distance
+from lctgames.core.numeric import t_half_width, tv_distance
 from lctgames.core.validation import generator
 from lctgames.games.matrix import MatrixGame
 from lctgames.learning.restpoints.best_response import perturbed_br_equilibria
 from lctgames.learning.restpoints.common import (
     Prediction,
     RestPoint,
-    _classify,
-    _matrix,
-    _names,
-    _nearest,
-    _order,
-    _start,
+    classify_growth,
+    method_names,
+    nearest_candidate,
+    order_points,
+    payoff_matrix,
+    start_mix,
 )
 from lctgames.learning.restpoints.frozen import frozen_mix_response, settling_rounds
 from lctgames.learning.restpoints.logit import logit_qre
 from lctgames.learning.restpoints.simplex import (
-    _affine_fit,
-    _grid,
-    _grid_resolution,
-    _newton_step,
-    _pl_flow,
-    _pl_roots,
-    _project,
-    _simplices,
-    _stencil,
-    _to_mix,
+    affine_fit,
+    capped_newton_step,
+    clip_to_simplex,
+    grid_resolution,
+    kuhn_simplices,
+    pl_flow,
+    pl_roots,
+    simplex_grid,
+    stencil,
+    to_mix,
 )
 from lctgames.team import RewardRule
 
@@ -118,14 +118,51 @@ def q_rest_points(
     Prediction
         ``method="frozen-mix-fixed-point"``.
     """
-    A_in, A = A, _matrix(A)
-    names = _names(A_in, A.shape[0])
+    A_in, A = A, payoff_matrix(A)
+    m = A.shape[0]
+    names = method_names(A_in, m)
     local = A_in if isinstance(A_in, MatrixGame) else MatrixGame.symmetric(A)
     rule = RewardRule.coerce(reward_rule)
     learned_A = np.asarray(rule.learned_game(local).A, dtype=float)
-    m = A.shape[0]
-    x_start = _start(start, m)
+    x_start = start_mix(start, m)
     rng = generator(seed)
+    tick = _Ticks(progress, 2 + _MAX_ITER)
+    settings = _q_settings(learner, m, learners, batches, grid_learners, grid)
+    if m == 1:
+        pt = RestPoint((1.0,), "frozen-mix", "stable", None, 0.0, ((1.0, 1.0),))
+        tick(tick.steps)
+        return _q_prediction((pt,), 0, learner, x_start, seed, settings, learned_A, names)
+    kw = {"rewards": rewards, "reward_rule": rule}
+    search = _seed_search(local, learner, learned_A, x_start, seeds, settings, rng, kw)
+    tick()
+    roots = _refine(
+        local, learner, search.seeds, search.spacing, settings["settling_run"],
+        settings["batches"], settings["learners"], rng, kw, tick,
+    )  # fmt: skip
+    cands = _merge_roots(roots)
+    idx = _landing(cands, x_start, search)
+    tick(tick.steps)
+    return _q_prediction(cands, idx, learner, x_start, seed, settings, learned_A, names)
+
+
+class _Ticks:
+    """``progress(done, steps)`` after each stage (at most ``steps``); ``progress(0, steps)``
+    at once."""
+
+    def __init__(self, progress, steps: int):
+        self.progress, self.steps, self.done = progress, steps, 0
+        if progress is not None:
+            progress(0, steps)
+
+    def __call__(self, n: int = 1) -> None:
+        self.done = min(self.done + n, self.steps)
+        if self.progress is not None:
+            self.progress(self.done, self.steps)
+
+
+def _q_settings(learner, m: int, learners, batches, grid_learners, grid) -> dict:
+    """The sizes of a run: learners per batch and per grid point, batches, grid resolution
+    and the settling run (recorded in :attr:`Prediction.settings`)."""
     run = max(100, settling_rounds(learner, m)[1])
     # a learner's choices persist for about a settling run, so the precision depends on
     # the number of learners more than on the rounds: fewer learners for slow learners
@@ -134,59 +171,59 @@ def q_rest_points(
         learners = int(np.clip(80_000 // run, 64, 400))
     if grid_learners is None:
         grid_learners = int(np.clip(40_000 // run, 64, 200))
-    k = _grid_resolution(m) if grid is None else int(grid)
-    kw = {"rewards": rewards, "reward_rule": rule}
-    steps = 2 + _MAX_ITER
-    done = 0
-
-    def tick(n=1):
-        nonlocal done
-        done = min(done + n, steps)
-        if progress is not None:
-            progress(done, steps)
-
-    if progress is not None:
-        progress(0, steps)
-    settings = {
+    return {
         "learners": int(learners),
         "batches": int(batches),
-        "grid": k,
+        "grid": grid_resolution(m) if grid is None else int(grid),
         "grid_learners": int(grid_learners),
         "settling_run": run,
     }
-    if m == 1:
-        pt = RestPoint((1.0,), "frozen-mix", "stable", None, 0.0, ((1.0, 1.0),))
-        tick(steps)
-        return _q_prediction((pt,), 0, learner, x_start, seed, settings, learned_A, names)
 
-    # 1. grid search
+
+class _Search(NamedTuple):
+    """Phase 1 of :func:`q_rest_points`: the seeds of the refinement, their spacing, and
+    the grid values of ``G = F(x) - x`` (None without a grid) for the landing flow."""
+
+    seeds: list
+    spacing: float
+    G: np.ndarray | None
+    grid_index: dict | None
+    k: int | None
+
+
+def _seed_search(local, learner, learned_A, x_start, seeds, settings, rng, kw) -> _Search:
+    """Seeds of the quasi-Newton refinement: the piecewise-linear roots of ``G`` estimated
+    on a grid (up to 4 methods), or the small-step limit's stable points, the start and
+    the centre (more methods); with the extra ``seeds``, deduplicated."""
+    m = local.shape[0]
+    k, run = settings["grid"], settings["settling_run"]
     cand = [np.asarray(s, dtype=float) for s in (seeds or ())]
     Gg = index = None
     if k:
-        pts, index = _grid(m, k)
+        pts, index = simplex_grid(m, k)
         fr = frozen_mix_response(
-            local, learner, pts, learners=grid_learners, rounds=run, burn=3 * run, seed=rng, **kw
-        )
+            local, learner, pts, learners=settings["grid_learners"], rounds=run, burn=3 * run,
+            seed=rng, **kw,
+        )  # fmt: skip
         Gg = fr.response - pts
-        cand += _pl_roots(pts, Gg, _simplices(m, k, index))
+        cand += pl_roots(pts, Gg, kuhn_simplices(m, k, index))
         spacing = 1.0 / k
     else:
         # too many methods for a grid: start from the small-step limit's stable points
         cand += [x_start, np.full(m, 1.0 / m)]
         cand += [np.array(c.mix) for c in _q_limit(learned_A, learner) if c.stability == "stable"]
         spacing = 0.2
-    cand = [_project(c) for c in cand]
     uniq: list[np.ndarray] = []
-    for c in cand:
+    for c in (clip_to_simplex(c) for c in cand):
         if not any(np.max(np.abs(c - u)) < spacing / 4 for u in uniq):
             uniq.append(c)
+    return _Search(uniq, spacing, Gg, index, k)
 
-    # 2. refine every seed (independent batches, common random numbers on a stencil)
-    B, n_b = int(batches), int(learners)
-    tick()
-    roots = _refine(local, learner, uniq, spacing, run, B, n_b, rng, kw, tick)
 
-    # 3. merge roots within their intervals
+def _merge_roots(roots: list[RestPoint]) -> tuple[RestPoint, ...]:
+    """Roots closer than three of their interval half-widths (or 0.01) merged, the one
+    with the smaller residual kept; in :func:`order_points` order."""
+
     def half_width(p: RestPoint) -> float:
         assert p.ci is not None  # _refine gives every root its interval
         return max(hi - lo for lo, hi in p.ci) / 2
@@ -200,16 +237,16 @@ def q_rest_points(
             for o in merged
         ):
             merged.append(r)
-    cands = _order(merged)
+    return order_points(merged)
 
-    # landing point from the start
-    if Gg is not None:
-        end = _pl_flow(x_start, Gg, index, k)
-        idx = _nearest(cands, end, 2.0 * spacing)
-    else:
-        idx = _nearest(cands, x_start, 2.0)
-    tick(steps)
-    return _q_prediction(cands, idx, learner, x_start, seed, settings, learned_A, names)
+
+def _landing(cands, x_start, search: _Search) -> int | None:
+    """Index of the stable root ``dx/dt = G(x)`` on the interpolated grid values reaches
+    from the start (the stable root nearest the start without a grid), or None."""
+    if search.G is not None:
+        end = pl_flow(x_start, search.G, search.grid_index, search.k)
+        return nearest_candidate(cands, end, 2.0 * search.spacing)
+    return nearest_candidate(cands, x_start, 2.0)
 
 
 _MAX_ITER = 6
@@ -238,20 +275,20 @@ def _refine(A, learner, seeds, spacing, run, B, n_b, rng, kw, tick) -> list[Rest
     m, d = A.shape[0], A.shape[0] - 1
     max_iter = _MAX_ITER
     S = len(seeds)
-    Y = np.vstack([_stencil(x, 0.5 * spacing) for x in seeds])  # (S * (M + 1), M)
+    Y = np.vstack([stencil(x, 0.5 * spacing) for x in seeds])  # (S * (M + 1), M)
     fr = frozen_mix_response(
         A, learner, Y, learners=n_b, batches=B, rounds=run, burn=3 * run, seed=rng,
         keep_state=True, **kw,
     )  # fmt: skip
     G = (fr.response - Y).reshape(S, m + 1, m)
     Ys = Y.reshape(S, m + 1, m)
-    fits = [_affine_fit(Ys[i], G[i]) for i in range(S)]
+    fits = [affine_fit(Ys[i], G[i]) for i in range(S)]
     J = [f[1] for f in fits]
     g_prev = [f[0] for f in fits]
     x_prev = [np.asarray(x, dtype=float) for x in seeds]
     X = np.array(
         [
-            _project(_to_mix(x, _newton_step(g, j, 2 * spacing)))
+            clip_to_simplex(to_mix(x, capped_newton_step(g, j, 2 * spacing)))
             for x, g, j in zip(x_prev, g_prev, J, strict=True)
         ]
     )
@@ -260,7 +297,6 @@ def _refine(A, learner, seeds, spacing, run, B, n_b, rng, kw, tick) -> list[Rest
     state = fr.state[near]
     tick()
     c_prev = [np.zeros(d) for _ in range(S)]
-    tq = stats.t.ppf(0.975, B - 1) if B > 1 else 0.0
     result: list[RestPoint | None] = [None] * S
     active = list(range(S))
     for it in range(max_iter):
@@ -278,37 +314,23 @@ def _refine(A, learner, seeds, spacing, run, B, n_b, rng, kw, tick) -> list[Rest
             se = fr.batch[row, :, :d].std(axis=0, ddof=1).max() / math.sqrt(B) if B > 1 else 0.0
             if np.max(np.abs(J[i] @ dx)) > 10.0 * se:
                 J[i] = J[i] + np.outer(g - g_prev[i] - J[i] @ dx, dx) / float(dx @ dx)
-            c = _newton_step(g, J[i], spacing)
-            xb = np.array(
-                [_to_mix(x, _newton_step(gb[:d] - x[:d], J[i], spacing)) for gb in fr.batch[row]]
-            )
-            half = tq * xb.std(axis=0, ddof=1) / math.sqrt(B) if B > 1 else np.zeros(m)
-            x_new = _project(_to_mix(x, c))
+            c = capped_newton_step(g, J[i], spacing)
+            # each batch's own root, with the pooled slope: the spread gives the interval
+            steps = [capped_newton_step(gb[:d] - x[:d], J[i], spacing) for gb in fr.batch[row]]
+            xb = np.array([to_mix(x, step) for step in steps])
+            half = t_half_width(xb.std(axis=0, ddof=1), B) if B > 1 else np.zeros(m)
+            x_new = clip_to_simplex(to_mix(x, c))
             # done once the correction is within a few intervals: from there the new
             # estimate's error is its interval (the linearisation error is smaller)
             done = it > 0 and np.max(np.abs(x_new - x)) <= max(3.0 * float(np.max(half)), 1e-4)
             if done or it == max_iter - 1:
-                half = np.maximum(half, 0 if done else np.abs(x_new - x))
-                growth = float(np.max(np.real(np.linalg.eigvals(J[i]))))
-                ci = tuple(
-                    (float(max(0.0, v - hw)), float(min(1.0, v + hw)))
-                    for v, hw in zip(x_new, half, strict=True)
-                )
-                result[i] = RestPoint(
-                    tuple(float(v) for v in x_new),
-                    "frozen-mix",
-                    _classify(growth, 1.0, 1e-3),
-                    growth,
-                    float(tv_distance(fr.response[row], x)),
-                    ci,
-                    note="" if done else "quasi-Newton steps did not settle: interval widened",
-                )
+                result[i] = _root(x_new, x, half, J[i], fr.response[row], done)
                 X[i] = x_new
             else:
                 still.append((row, i))
                 # a step reversing the last one: the slope is off along it, or the steps
                 # chase the noise; half a step there
-                X[i] = x_new if c @ c_prev[i] >= 0 else _project(_to_mix(x, 0.5 * c))
+                X[i] = x_new if c @ c_prev[i] >= 0 else clip_to_simplex(to_mix(x, 0.5 * c))
             x_prev[i], g_prev[i], c_prev[i] = x, g, c
         tick()
         if not still:
@@ -319,6 +341,27 @@ def _refine(A, learner, seeds, spacing, run, B, n_b, rng, kw, tick) -> list[Rest
     roots = [r for r in result if r is not None]
     assert len(roots) == S  # the last iteration settles every seed still open
     return roots
+
+
+def _root(x_new, x, half, J, response, done: bool) -> RestPoint:
+    """The root reached at ``x_new`` from ``x`` (where the response was ``response``),
+    with its 95% interval (widened by the last step unless ``done``) and the stability
+    from the eigenvalues of the slope ``J``."""
+    half = np.maximum(half, 0 if done else np.abs(x_new - x))
+    growth = float(np.max(np.real(np.linalg.eigvals(J))))
+    ci = tuple(
+        (float(max(0.0, v - hw)), float(min(1.0, v + hw)))
+        for v, hw in zip(x_new, half, strict=True)
+    )
+    return RestPoint(
+        tuple(float(v) for v in x_new),
+        "frozen-mix",
+        classify_growth(growth, 1.0, 1e-3),
+        growth,
+        float(tv_distance(response, x)),
+        ci,
+        note="" if done else "quasi-Newton steps did not settle: interval widened",
+    )
 
 
 def _q_prediction(cands, idx, learner, x_start, seed, settings, A, names) -> Prediction:

@@ -9,16 +9,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from lctgames.core.numeric import payoff_span
 from lctgames.learning.dynamics import replicator_rhs
-from lctgames.learning.restpoints.best_response import _face_points, _supports
+from lctgames.learning.restpoints.best_response import face_points, support_faces
 from lctgames.learning.restpoints.common import (
     RestPoint,
-    _classify,
-    _dedupe_points,
-    _matrix,
-    _numeric_jacobian,
-    _order,
-    _tangent_eigenvalues,
+    classify_growth,
+    dedupe_points,
+    numeric_jacobian,
+    order_points,
+    payoff_matrix,
+    tangent_eigenvalues,
 )
 
 
@@ -38,21 +39,21 @@ def replicator_rest_points(A, *, tol: float = 1e-9) -> tuple[RestPoint, ...]:
     tuple of RestPoint
         ``kind="replicator"``, stable ones first.
     """
-    A = _matrix(A)
+    A = payoff_matrix(A)
     m = A.shape[0]
-    span = max(float(np.ptp(A)), 1.0)
+    span = payoff_span(A)
     points = []
-    for x, _, S, degenerate in _face_points(A, 0.0, _supports(m), inequalities=False, tol=tol):
-        J = _numeric_jacobian(lambda y: replicator_rhs(A, y), x)
-        g = float(np.max(np.real(_tangent_eigenvalues(J)))) if m > 1 else -1.0
+    for x, _, S, degenerate in face_points(A, 0.0, support_faces(m), inequalities=False, tol=tol):
+        J = numeric_jacobian(lambda y: replicator_rhs(A, y), x)
+        g = float(np.max(np.real(tangent_eigenvalues(J)))) if m > 1 else -1.0
         points.append(
             RestPoint(
                 tuple(float(v) for v in x),
                 "replicator",
-                _classify(g, span, 1e-6),
+                classify_growth(g, span, 1e-6),
                 g,
                 support=S,
                 note="degenerate: a continuum of rest points on this face" if degenerate else "",
             )
         )
-    return _order(_dedupe_points(points, 1e-9))
+    return order_points(dedupe_points(points, 1e-9))

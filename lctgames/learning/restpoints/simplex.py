@@ -19,7 +19,7 @@ import itertools
 import numpy as np
 
 
-def _grid(m: int, k: int) -> tuple[np.ndarray, dict]:
+def simplex_grid(m: int, k: int) -> tuple[np.ndarray, dict]:
     """Points ``c / k`` of the simplex (integer ``c``, ``sum c = k``) and their index by
     cumulative coordinates ``s_j = c_0 + ... + c_{j-1}`` (j = 1..M-1)."""
     pts: list[np.ndarray] = []
@@ -31,7 +31,7 @@ def _grid(m: int, k: int) -> tuple[np.ndarray, dict]:
     return np.array(pts).reshape(-1, m), index
 
 
-def _simplices(m: int, k: int, index: dict):
+def kuhn_simplices(m: int, k: int, index: dict):
     """Freudenthal (Kuhn) triangulation of the grid: lists of vertex indices."""
     d = m - 1
     out = []
@@ -68,7 +68,7 @@ def _pl_value(x, G, index, k):
     return val
 
 
-def _pl_roots(points, G, simplices):
+def pl_roots(points, G, simplices):
     """Zeros of the piecewise-linear interpolant of ``G`` (tangent coordinates: its
     first M-1 components) in each grid simplex."""
     m = points.shape[1]
@@ -87,13 +87,13 @@ def _pl_roots(points, G, simplices):
     return out
 
 
-def _stencil(x: np.ndarray, h: float) -> np.ndarray:
+def stencil(x: np.ndarray, h: float) -> np.ndarray:
     """``x`` and ``(1 - h) x + h e_j`` for each method: inside the simplex, spanning it."""
     m = x.size
     return np.vstack([x[None], (1 - h) * x[None] + h * np.eye(m)])
 
 
-def _affine_fit(Y: np.ndarray, G: np.ndarray):
+def affine_fit(Y: np.ndarray, G: np.ndarray):
     """``G(y) ≈ g0 + J (y - y0)`` in tangent coordinates (first M-1 components):
     ``g0 = G(y0)`` itself (so a stencil's curvature does not move the root estimate
     near a root, where ``g0`` is small) and ``J`` by least squares from the differences
@@ -105,7 +105,7 @@ def _affine_fit(Y: np.ndarray, G: np.ndarray):
     return G[0, :d], J
 
 
-def _to_mix(x0: np.ndarray, c: np.ndarray) -> np.ndarray:
+def to_mix(x0: np.ndarray, c: np.ndarray) -> np.ndarray:
     """``x0`` moved by the tangent coordinates ``c`` (last share takes the rest)."""
     x = x0.copy()
     x[:-1] += c
@@ -113,17 +113,19 @@ def _to_mix(x0: np.ndarray, c: np.ndarray) -> np.ndarray:
     return x
 
 
-def _project(x: np.ndarray) -> np.ndarray:
+def clip_to_simplex(x: np.ndarray) -> np.ndarray:
+    """``x`` with negative shares set to 0, renormalised to sum 1 (a mix again after a
+    step that left the simplex)."""
     x = np.clip(x, 0.0, None)
     return x / x.sum()
 
 
-def _grid_resolution(m: int) -> int | None:
+def grid_resolution(m: int) -> int | None:
     """Grid resolution for the first search (None: too many methods for a grid)."""
     return {1: 1, 2: 8, 3: 6, 4: 4}.get(m)
 
 
-def _newton_step(g0, J, cap: float) -> np.ndarray:
+def capped_newton_step(g0, J, cap: float) -> np.ndarray:
     """Newton step ``-J^{-1} g0`` in tangent coordinates, its size capped at ``cap``."""
     try:
         c = -np.linalg.solve(J, g0)
@@ -135,12 +137,12 @@ def _newton_step(g0, J, cap: float) -> np.ndarray:
     return c
 
 
-def _pl_flow(x0, G, index, k, *, dt=0.05, steps=4000):
+def pl_flow(x0, G, index, k, *, dt=0.05, steps=4000):
     """Integrate ``dx/dt = G(x)`` on the interpolated grid values (Euler) from ``x0``."""
     x = np.asarray(x0, dtype=float).copy()
     for _ in range(steps):
         v = _pl_value(x, G, index, k)
-        x = _project(x + dt * v)
+        x = clip_to_simplex(x + dt * v)
         if np.max(np.abs(v)) < 1e-4:
             break
     return x
