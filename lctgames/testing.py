@@ -37,8 +37,8 @@ from lctgames.games.matrix import MatrixGame
 from lctgames.learning.matching import (
     EmpiricalEIRewards,
     MatrixRewards,
-    _setup,
     pairing_method,
+    prepare_run,
     random_pairing,
 )
 from lctgames.team import RewardRule
@@ -176,7 +176,7 @@ def simulate_reference(
     state : ndarray, shape (K, N, M)
         The final learner state.
     """
-    game, ctx, rewards, n_pair, init_mix, rule = _setup(
+    game, ctx, rewards, n_pair, init_mix, rule = prepare_run(
         game, agents, rounds, replicates, conflict_fraction, rewards, init_mix, reward_rule
     )
     rng = np.random.default_rng(concrete_seed(seed))

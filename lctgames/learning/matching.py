@@ -65,6 +65,7 @@ __all__ = [
     "random_pairing",
     "pairing_method",
     "PAIRINGS",
+    "prepare_run",
 ]
 
 
@@ -359,7 +360,7 @@ class _Pairings:
             self.pool.shutdown(wait=True)
 
 
-def _setup(
+def prepare_run(
     game: MatrixGame | ArrayLike,
     agents: int,
     rounds: int,
@@ -372,7 +373,30 @@ def _setup(
     MatrixGame, Context, MatrixRewards | EmpiricalEIRewards, int, np.ndarray | None, BoundRewardRule
 ]:
     """Validate the arguments shared by :func:`simulate` and the reference loop
-    (:func:`lctgames.testing.simulate_reference`) and derive what both need."""
+    (:func:`lctgames.testing.simulate_reference`) and derive what both need.
+
+    Returns
+    -------
+    game : MatrixGame
+        The symmetric game (a square array becomes one).
+    ctx : Context
+        What the learners know: the learned game's matrix and a lower bound of their
+        rewards.
+    rewards : MatrixRewards or EmpiricalEIRewards
+        The reward model (default: the game's matrix without noise).
+    n_pair : int
+        Agents in a conflict each round (``2 * floor(f N / 2)``).
+    init_mix : ndarray or None
+        The starting mix, renormalised.
+    rule : BoundRewardRule
+        The learning reward bound to ``game``.
+
+    Raises
+    ------
+    LctInputError
+        For a non-symmetric game, a bad size, fraction or initial mix, or a run over
+        the budget.
+    """
     if not isinstance(game, MatrixGame):
         game = MatrixGame.symmetric(game)
     if not game.is_symmetric:
@@ -538,7 +562,7 @@ def simulate(
     LctInputError
         For a non-symmetric game or a bad size, fraction or initial mix.
     """
-    game, ctx, rewards, n_pair, init_mix, rule = _setup(
+    game, ctx, rewards, n_pair, init_mix, rule = prepare_run(
         game, agents, rounds, replicates, conflict_fraction, rewards, init_mix, reward_rule
     )
     shaped = rule.kind != "local"
@@ -550,76 +574,107 @@ def simulate(
     full = n_pair == N
     if full:
         ctx = ctx._replace(rows=np.arange(K * N, dtype=np.intp))
-    stride = max(1, R // max(1, state_records))
-
-    actions_rec = np.empty((R, K, m))
-    greedy_rec = np.empty((R, K, m))
-    payoff_rec = np.empty((R, K))
-    s_rounds, s_rec = [], []
+    rec = _Records(R, K, m, N, n_pair, max(1, R // max(1, state_records)))
 
     pairings = _Pairings(pair_rng, K, N, pairing_method(pairing))
     try:
         for t in range(R):
+            # the draws of a round, in the reference loop's order
             u = rng.random((K, N))
             act, grd = learner.choose(ctx, state, u)
             z = rewards.noise((K, N), rng)
             perm = pairings.next()
             if full:
-                # opponents' actions in agent order: gather along the permutation,
-                # swap within pairs, scatter back (cheaper than an opponent-index map)
-                pairs = perm.reshape(-1, 2)
-                acts_p = act.reshape(-1)[perm.reshape(-1)].reshape(-1, 2)
-                opp = np.empty_like(act)
-                opp_flat = opp.reshape(-1)
-                opp_flat[pairs[:, 0]] = acts_p[:, 1]
-                opp_flat[pairs[:, 1]] = acts_p[:, 0]
-                own = act
-                r = rewards.values(own, opp, z)
-                agents_idx = None
-                if shaped:  # the partner's reward, in agent order like r
-                    r_flat = r.reshape(-1)
-                    rp = np.empty_like(r)
-                    rp_flat = rp.reshape(-1)
-                    rp_flat[pairs[:, 0]] = r_flat[pairs[:, 1]]
-                    rp_flat[pairs[:, 1]] = r_flat[pairs[:, 0]]
+                own, opp, r, rp, agents_idx = _play_all(act, perm, z, rewards, shaped)
             else:
-                idx = perm[:, :n_pair]
-                own = act.reshape(-1)[idx]
-                opp = own.reshape(K, n_pair // 2, 2)[:, :, ::-1].reshape(K, n_pair)
-                r = rewards.values(own, opp, None if z is None else z.reshape(-1)[idx])
-                agents_idx = idx.reshape(-1)
-                if shaped:  # pair order: partners are adjacent
-                    rp = r.reshape(K, n_pair // 2, 2)[:, :, ::-1].reshape(K, n_pair)
+                own, opp, r, rp, agents_idx = _play_some(act, perm, z, rewards, shaped, n_pair)
             learn = rule.apply(r, rp, own, opp) if shaped else r
             learner.update(
                 ctx, state, agents_idx, own.reshape(-1), learn.reshape(-1), opp.reshape(-1)
             )
-            for j in range(m - 1):  # the last count is what is left
-                actions_rec[t, :, j] = np.count_nonzero(own == j, axis=1)
-                greedy_rec[t, :, j] = np.count_nonzero(grd == j, axis=1)
-            actions_rec[t, :, m - 1] = n_pair - actions_rec[t, :, : m - 1].sum(axis=1)
-            greedy_rec[t, :, m - 1] = N - greedy_rec[t, :, : m - 1].sum(axis=1)
-            payoff_rec[t] = r.mean(axis=1)
-            if (t + 1) % stride == 0 or t == R - 1:
-                s_rounds.append(t + 1)
-                s_rec.append(learner.mix_state(state))
+            rec.record(t, own, grd, r, learner, state)
             if progress is not None:
                 progress(t + 1, R)
     finally:
         pairings.close()
 
-    actions_rec /= n_pair
-    greedy_rec /= N
     eq = np.zeros((0, m)) if equilibria is None else np.asarray(equilibria, float).reshape(-1, m)
-    traj = Trajectory(
-        tuple(game.methods),
-        np.arange(1, R + 1),
-        actions_rec,
-        greedy_rec,
-        payoff_rec,
-        np.asarray(s_rounds),
-        np.asarray(s_rec).reshape(-1, K, m),
-        eq,
-        _info(game, learner, N, K, conflict_fraction, seed, rewards, init_mix, rule),
-    )
+    info = _info(game, learner, N, K, conflict_fraction, seed, rewards, init_mix, rule)
+    traj = rec.trajectory(tuple(game.methods), eq, info)
     return (traj, state) if return_state else traj
+
+
+def _play_all(act, perm, z, rewards, shaped: bool):
+    """Every agent in a conflict: ``(own, opp, rewards, partner's rewards or None, None)``,
+    all in agent order, shape (K, N)."""
+    # opponents' actions in agent order: gather along the permutation, swap within
+    # pairs, scatter back (cheaper than an opponent-index map)
+    pairs = perm.reshape(-1, 2)
+    acts_p = act.reshape(-1)[perm.reshape(-1)].reshape(-1, 2)
+    opp = np.empty_like(act)
+    opp_flat = opp.reshape(-1)
+    opp_flat[pairs[:, 0]] = acts_p[:, 1]
+    opp_flat[pairs[:, 1]] = acts_p[:, 0]
+    r = rewards.values(act, opp, z)
+    rp = None
+    if shaped:  # the partner's reward, in agent order like r
+        r_flat = r.reshape(-1)
+        rp = np.empty_like(r)
+        rp_flat = rp.reshape(-1)
+        rp_flat[pairs[:, 0]] = r_flat[pairs[:, 1]]
+        rp_flat[pairs[:, 1]] = r_flat[pairs[:, 0]]
+    return act, opp, r, rp, None
+
+
+def _play_some(act, perm, z, rewards, shaped: bool, n_pair: int):
+    """The first ``n_pair`` agents of each permutation in a conflict: ``(own, opp,
+    rewards, partner's rewards or None, flat agent indices)`` in pair order (partners
+    adjacent), shape (K, n_pair)."""
+    K = act.shape[0]
+    idx = perm[:, :n_pair]
+    own = act.reshape(-1)[idx]
+    opp = own.reshape(K, n_pair // 2, 2)[:, :, ::-1].reshape(K, n_pair)
+    r = rewards.values(own, opp, None if z is None else z.reshape(-1)[idx])
+    rp = r.reshape(K, n_pair // 2, 2)[:, :, ::-1].reshape(K, n_pair) if shaped else None
+    return own, opp, r, rp, idx.reshape(-1)
+
+
+class _Records:
+    """The per-round record of :func:`simulate`: mixes of realised actions and of greedy
+    intentions, mean reward, and every ``stride`` rounds the learner's mean state."""
+
+    def __init__(self, R: int, K: int, m: int, N: int, n_pair: int, stride: int):
+        self.R, self.K, self.m, self.N, self.n_pair, self.stride = R, K, m, N, n_pair, stride
+        self.actions = np.empty((R, K, m))
+        self.greedy = np.empty((R, K, m))
+        self.payoff = np.empty((R, K))
+        self.s_rounds: list[int] = []
+        self.s_rec: list[np.ndarray] = []
+
+    def record(self, t: int, own, grd, r, learner, state) -> None:
+        m = self.m
+        for j in range(m - 1):  # the last count is what is left
+            self.actions[t, :, j] = np.count_nonzero(own == j, axis=1)
+            self.greedy[t, :, j] = np.count_nonzero(grd == j, axis=1)
+        self.actions[t, :, m - 1] = self.n_pair - self.actions[t, :, : m - 1].sum(axis=1)
+        self.greedy[t, :, m - 1] = self.N - self.greedy[t, :, : m - 1].sum(axis=1)
+        self.payoff[t] = r.mean(axis=1)
+        if (t + 1) % self.stride == 0 or t == self.R - 1:
+            self.s_rounds.append(t + 1)
+            self.s_rec.append(learner.mix_state(state))
+
+    def trajectory(self, methods: tuple, equilibria: np.ndarray, info: dict) -> Trajectory:
+        """The :class:`Trajectory` of the recorded rounds (counts turned into shares)."""
+        self.actions /= self.n_pair
+        self.greedy /= self.N
+        return Trajectory(
+            methods,
+            np.arange(1, self.R + 1),
+            self.actions,
+            self.greedy,
+            self.payoff,
+            np.asarray(self.s_rounds),
+            np.asarray(self.s_rec).reshape(-1, self.K, self.m),
+            equilibria,
+            info,
+        )
