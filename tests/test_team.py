@@ -27,6 +27,7 @@ from lctgames.games.examples import coordination, hawk_dove, prisoners_dilemma
 from lctgames.learning.convergence import check, default_tolerance, mix_regret
 from lctgames.learning.learners import ErevRoth, FictitiousPlay, QLearner, StochasticFictitiousPlay
 from lctgames.learning.matching import EmpiricalEIRewards, MatrixRewards, simulate
+from lctgames.learning.team_outcome import team_outcome
 from lctgames.team import (
     Baseline,
     RewardRule,
@@ -37,7 +38,6 @@ from lctgames.team import (
     team_game,
     team_matrix,
     team_optimum,
-    team_outcome,
     team_value,
 )
 from lctgames.testing import simulate_reference
@@ -570,10 +570,13 @@ def test_check_reward_mistakes_exit_2(cli, dilemma, extra, fragment):
 def test_docstring_examples():
     import doctest
 
+    import lctgames.learning.team_outcome
     import lctgames.team
 
     failures, tried = doctest.testmod(lctgames.team)
     assert tried >= 6 and failures == 0
+    failures, tried = doctest.testmod(lctgames.learning.team_outcome)
+    assert tried >= 2 and failures == 0
     from lctgames.extensive import symbolic
 
     finder = doctest.DocTestFinder()

@@ -366,7 +366,7 @@ def run(args: argparse.Namespace) -> int:
         found = simulation_mean_field(traj, learned.A, learner, low=low)
         if found is not None:
             mf, data["mean_field_gap"] = found
-    from lctgames.team import team_outcome
+    from lctgames.learning.team_outcome import team_outcome
 
     # did the population reach the team optimum (of the local game's pair total)?
     team = team_outcome(res.final_mix, game, tol=res.tolerance, learner=learner, learned=learned)

@@ -84,8 +84,9 @@ minus the baseline, computed from the expected game, so that it adds no noise).
 The package has one module per concern; it re-exports their public names, so
 ``from lctgames.team import RewardRule`` works: :mod:`~lctgames.team.optimum` (the team
 game and the team optimum), :mod:`~lctgames.team.prices` (prices of anarchy and
-stability, :func:`team_outcome`) and :mod:`~lctgames.team.rewards` (aligned rewards and
-the reward rules of population learning).
+stability) and :mod:`~lctgames.team.rewards` (aligned rewards and the reward rules of
+population learning).  Whether a learning run reached the team optimum is judged with
+the run: :func:`lctgames.learning.team_outcome.team_outcome`.
 
 References
 ----------
@@ -125,7 +126,6 @@ from lctgames.team.prices import (
     TeamAnalysis,
     price_ratio,
     team_analysis,
-    team_outcome,
 )
 from lctgames.team.rewards import (
     REWARD_KINDS,
@@ -155,7 +155,6 @@ __all__ = [
     "aligned_game",
     "RewardRule",
     "BoundRewardRule",
-    "team_outcome",
 ]
 
 #: ``doctest.testmod(lctgames.team)`` runs the examples of the public functions, which the

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from lctgames.core.numeric import payoff_span
 from lctgames.errors import LctInputError
 from lctgames.games.matrix import MatrixGame
 
@@ -61,11 +62,6 @@ def team_value(game: MatrixGame, p: ArrayLike, q: ArrayLike | None = None) -> fl
     x = np.asarray(p, dtype=float)
     y = x if q is None else np.asarray(q, dtype=float)
     return float(x @ team_matrix(game) @ y)
-
-
-def _span(M: np.ndarray) -> float:
-    s = float(np.ptp(M))
-    return s if s > 0 else 1.0
 
 
 # ---------------------------------------------------------------------------------------
@@ -134,7 +130,7 @@ def _ascent(Q: np.ndarray, steps: int = 20_000):
     the simplex; Bomze 1998); started from the centre and from near every vertex.
     """
     m = Q.shape[0]
-    P = (Q - Q.min()) / _span(Q) + 1.0
+    P = (Q - Q.min()) / payoff_span(Q) + 1.0
     X = np.vstack([np.full(m, 1.0 / m), 0.9 * np.eye(m) + 0.1 / m])  # one start per row
     for _ in range(steps):
         PX = X @ P  # P is symmetric
@@ -181,11 +177,11 @@ def best_symmetric_mix(
     m = S.shape[0]
     Q = (S + S.T) / 2.0  # x.S.x only sees the symmetric part
     exact = method == "exact" or (method == "auto" and m <= MAX_EXACT_METHODS)
-    Qn = (Q - Q.min()) / _span(Q)  # same maximisers; well-scaled systems
+    Qn = (Q - Q.min()) / payoff_span(Q)  # same maximisers; well-scaled systems
     X = _kkt_points(Qn, 10 * tol) if exact else _ascent(Q)
     vals = np.einsum("ki,ij,kj->k", X, Q, X)
     best = float(vals.max())
-    eps = 10 * tol * _span(Q)
+    eps = 10 * tol * payoff_span(Q)
     keep = X[vals >= best - eps]
     key = np.round(keep / max(tol, 1e-12) / 1e3).astype(np.int64)
     _, first = np.unique(key, axis=0, return_index=True)
@@ -276,6 +272,8 @@ def team_optimum(game: MatrixGame, *, tol: float = 1e-9) -> TeamOptimum:
     >>> opt.symmetric_value, opt.mix.tolist(), opt.joint_value
     (6.0, [1.0, 0.0], 6.0)
     """
+    # imported where used: equilibria.nash brings scipy.optimize (~0.8 s), which the
+    # simulators importing this package for its reward rules never need
     from lctgames.equilibria.nash import social_optimum
 
     if not isinstance(game, MatrixGame):

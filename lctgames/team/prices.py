@@ -1,5 +1,6 @@
-"""Prices of anarchy and stability of a game's equilibria, and whether learners reached
-the team optimum (see :mod:`lctgames.team` for the convention).
+"""Prices of anarchy and stability of a game's equilibria (see :mod:`lctgames.team` for
+the convention).  Whether learners reached the team optimum is judged with the learning
+run, in :mod:`lctgames.learning.team_outcome`.
 
 References
 ----------
@@ -17,14 +18,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-import numpy as np
-from numpy.typing import ArrayLike
-
+from lctgames.core.numeric import payoff_span
 from lctgames.errors import LctInputError
 from lctgames.games.matrix import MatrixGame
-from lctgames.team.optimum import TeamOptimum, _span, team_matrix, team_optimum
+from lctgames.team.optimum import TeamOptimum, team_matrix, team_optimum
 
-if TYPE_CHECKING:  # lctgames.equilibria.nash is imported lazily (it imports this module's users)
+if TYPE_CHECKING:  # lctgames.equilibria.nash is imported where used (see team_analysis)
     from lctgames.equilibria.nash import Equilibrium, EquilibriumSet
 
 #: How :func:`price_ratio` and :class:`Price` define the prices (also in the README).
@@ -119,7 +118,7 @@ class Price:
         return {
             "over": self.over,
             "reference": self.reference,
-            "ratio": _json_ratio(self.ratio),
+            "ratio": json_ratio(self.ratio),
             "gap": self.gap,
             "value": self.value,
             "optimum": self.optimum,
@@ -130,7 +129,13 @@ class Price:
 _CLASSES = ("symmetric", "ess", "nash")
 
 
-def _json_ratio(r: float | None) -> float | None:
+def json_ratio(r: float | None) -> float | None:
+    """A ratio as JSON shows it: None when undefined or infinite (then the gap says how
+    much was lost), else a float.
+
+    >>> json_ratio(1.5), json_ratio(math.inf), json_ratio(None)
+    (1.5, None, None)
+    """
     return None if r is None or not math.isfinite(r) else float(r)
 
 
@@ -225,6 +230,8 @@ def team_analysis(
     >>> ta.anarchy["symmetric"].ratio, ta.anarchy["symmetric"].gap
     (3.0, 4.0)
     """
+    # equilibria.nash brings scipy.optimize (~0.8 s): the simulators, which import this
+    # package for its reward rules, never need it
     from lctgames.equilibria.nash import nash_equilibria
 
     if not isinstance(game, MatrixGame):
@@ -240,7 +247,7 @@ def team_analysis(
     eqs = nash_equilibria(game, tol=tol) if equilibria is None else equilibria
     opt = team_optimum(measure, tol=tol)
     S = team_matrix(measure)
-    eps = 100 * tol * _span(S)
+    eps = 100 * tol * payoff_span(S)
     values = tuple(float(e.p @ S @ e.q) for e in eqs)
     members = {
         "symmetric": [k for k, e in enumerate(eqs) if e.symmetric],
@@ -278,84 +285,3 @@ def team_analysis(
     return TeamAnalysis(
         game.name or "game", opt, values, anarchy, stability, complete, notes=tuple(notes)
     )
-
-
-# ---------------------------------------------------------------------------------------
-# Did learners reach the team optimum?
-
-
-def team_outcome(
-    final_mix: ArrayLike,
-    game: MatrixGame,
-    optimum: TeamOptimum | None = None,
-    *,
-    tol: float,
-    learner=None,
-    learned: MatrixGame | None = None,
-) -> dict:
-    """How a population's final mix compares with the team optimum.
-
-    Parameters
-    ----------
-    final_mix : array_like, shape (m,)
-        The population's realised mix (e.g. ``ConvergenceResult.final_mix``).
-    game : MatrixGame
-        The team measure's game (its ``A + B``; e.g. the −EI game).
-    optimum : TeamOptimum, optional
-        Default: :func:`team_optimum` of ``game``.
-    tol : float
-        TV tolerance (as in the convergence verdict).
-    learner : optional
-        For the shift its exploration or logit choice imposes
-        (:func:`lctgames.learning.convergence.expected_point`).
-    learned : MatrixGame, optional
-        The game the learners optimise, in which that shift is computed (logit
-        choice depends on the payoff scale); default the team game.
-
-    Returns
-    -------
-    dict
-        ``team_value`` of the final mix (``x·S·x``), the optimum's ``optimum_value``
-        and ``optimum_mix`` (the nearest maximiser), ``gap`` and ``ratio`` (as the
-        prices; the ratio is None when undefined or infinite), ``distance`` (TV to
-        the optimum mix), ``expected_point`` (where the
-        learner would settle at the optimum) with its ``expected_value``, and
-        ``reached``: within ``tol`` (TV) of the optimum mix or of that expected point,
-        or with a pair total at least the expected point's (or the optimum's, if
-        lower) minus ``tol`` times the range of the pair totals.
-    """
-    from lctgames.core.numeric import tv_distance
-    from lctgames.learning.convergence import expected_point
-
-    opt = team_optimum(game) if optimum is None else optimum
-    if opt.symmetric_value is None:
-        raise LctInputError("the team optimum of a population needs a symmetric game")
-    x = np.asarray(final_mix, dtype=float)
-    S = team_matrix(game)
-    mixes = np.array(opt.symmetric_mixes)
-    d = tv_distance(x[None], mixes)
-    j = int(np.argmin(d))
-    star = mixes[j]
-    L = S if learned is None else np.asarray(learned.A, dtype=float)
-    exp = star if learner is None else expected_point(L, star, learner)
-    value = float(x @ S @ x)
-    eps = 1e-9 * _span(S)
-    d_exp = float(tv_distance(x, exp))
-    exp_value = float(exp @ S @ exp)
-    # a flat optimum (e.g. a continuum of maximisers) is reached by its value
-    good_value = value >= min(exp_value, opt.symmetric_value) - tol * _span(S)
-    return {
-        "team_value": value,
-        "optimum_value": opt.symmetric_value,
-        "optimum_mix": [float(v) for v in star],
-        "gap": opt.symmetric_value - value,
-        "ratio": _json_ratio(
-            price_ratio(opt.symmetric_value, min(value, opt.symmetric_value), eps)
-        ),
-        "distance": float(d[j]),
-        "expected_point": [float(v) for v in exp],
-        "expected_value": exp_value,
-        "distance_expected": d_exp,
-        "reached": bool(d[j] <= tol or d_exp <= tol or good_value),
-        "tolerance": float(tol),
-    }
