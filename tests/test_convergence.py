@@ -278,3 +278,51 @@ def test_rock_paper_scissors_is_never_called_converged(learner, win, loss):
     )
     assert eqs[0].stability in ("neutral", "unstable")
     assert res.verdict != "converged"
+
+
+def _scaled(game: MatrixGame, c: float) -> MatrixGame:
+    return MatrixGame.symmetric(c * np.asarray(game.A), game.methods, f"{game.name} x {c:g}")
+
+
+@pytest.mark.parametrize("c", [1e-6, 1e6])
+def test_verdict_prediction_and_team_outcome_are_invariant_under_scaling_the_game(c):
+    """Tolerances are relative to core.numeric.payoff_span, which has no floor: a game and
+    the game times 1e-6 or 1e6 get the same verdict, the same predicted landing point
+    and rest-point stabilities, and the same team outcome (regrets and values scale by
+    c).  With a span floored at 1 the Erev-Roth rest points of Hawk-Dove x 1e-6 were all
+    "neutral" (growth rates of order 1e-6 under an absolute 1e-6 band), so no landing
+    point was predicted."""
+    from lctgames.learning.restpoints import predict
+    from lctgames.learning.team_outcome import team_outcome
+
+    cases = [
+        (HD, ErevRoth(), {}),
+        (HD, FictitiousPlay(beta=0.1), {}),
+        (RPS_UNSTABLE, ErevRoth(), {}),
+        (COORD, StochasticFictitiousPlay(temperature=0.2), {"temperature": 0.2}),
+    ]
+    for game, learner, scaled_params in cases:
+        big = _scaled(game, c)
+        scaled_learner = learner
+        if scaled_params:  # a logit temperature is in payoff units
+            scaled_learner = type(learner)(**{k: v * c for k, v in scaled_params.items()})
+        p1, pc = predict(game, learner, seed=3), predict(big, scaled_learner, seed=3)
+        assert (p1.mix is None) == (pc.mix is None), (game.name, learner)
+        if p1.mix is not None:
+            np.testing.assert_allclose(pc.mix, p1.mix, atol=1e-7)
+        assert [r.stability for r in pc.candidates] == [r.stability for r in p1.candidates]
+        for r1, rc in zip(p1.candidates, pc.candidates, strict=True):
+            np.testing.assert_allclose(rc.mix, r1.mix, atol=1e-7)
+
+        # one run judged against the game and against its rescaling
+        res, traj, _ = check(game, learner, agents=200, rounds=400, replicates=2, seed=4)
+        again = convergence_verdict(traj, big, learner=learner, prediction=pc)
+        assert (again.verdict, again.equilibrium) == (res.verdict, res.equilibrium)
+        assert again.final_mix == res.final_mix and again.distances == res.distances
+        assert again.regret == pytest.approx(c * res.regret, rel=1e-9, abs=1e-300)
+        assert again.at_predicted == res.at_predicted
+
+        t1 = team_outcome(res.final_mix, game, tol=res.tolerance, learner=learner)
+        tc = team_outcome(res.final_mix, big, tol=res.tolerance, learner=learner)
+        assert tc["reached"] == t1["reached"]
+        assert tc["gap"] == pytest.approx(c * t1["gap"], rel=1e-9, abs=1e-12 * c)

@@ -41,16 +41,18 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from lctgames.core.numeric import tv_distance
+from lctgames.equilibria.nash import nash_equilibria
 from lctgames.games.matrix import MatrixGame
 from lctgames.learning.convergence_evidence import (
-    _Window,
-    _window_evidence,
+    WindowEvidence,
     default_tolerance,
     expected_point,
     mix_regret,
+    window_evidence,
 )
 from lctgames.learning.matching import Trajectory, simulate
 from lctgames.learning.restpoints import Prediction, predict, settling_rounds
+from lctgames.team import RewardRule
 
 __all__ = [
     "VERDICTS",
@@ -113,7 +115,7 @@ class ConvergenceResult:
         drift of the learner's mean state (payoff units scaled by the payoff range).
     velocity : float or None
         For learners with a step falling like 1/t: speed of their mean dynamics at
-        the reached point (see ``lctgames.learning.convergence_evidence._mean_velocity``); must
+        the reached point (see :mod:`lctgames.learning.convergence_evidence`); must
         be <= ``tolerance``.
     entered_round, entered_round_range : int or None, (int, int) or None
         Median over replicates of the round after which the smoothed mix stays within
@@ -343,7 +345,7 @@ class _Standing:
     attractor: bool
 
 
-def _standing(traj: Trajectory, w: _Window, equilibria) -> _Standing:
+def _standing(traj: Trajectory, w: WindowEvidence, equilibria) -> _Standing:
     """Classify each replicate and the mean mix against the symmetric equilibria and the
     learner's expected points; regrets; is the game trivial; is the point reached an
     attractor."""
@@ -443,7 +445,7 @@ class _Judgement:
     evidence: list[str] = field(default_factory=list)
 
 
-def _judge_trivial(w: _Window, s: _Standing) -> _Judgement:
+def _judge_trivial(w: WindowEvidence, s: _Standing) -> _Judgement:
     """A trivial game: every mix is an equilibrium, so the run converged."""
     equilibrium = None
     if s.all_in:
@@ -462,7 +464,7 @@ def _judge_trivial(w: _Window, s: _Standing) -> _Judgement:
     return _Judgement("converged", stability, True, equilibrium=equilibrium, evidence=[text])
 
 
-def _judge_converged(w: _Window, s: _Standing, reached: int) -> _Judgement:
+def _judge_converged(w: WindowEvidence, s: _Standing, reached: int) -> _Judgement:
     """Every replicate at an attracting equilibrium (``reached``, the most common one)."""
     evidence = []
     if s.counts is not None and np.count_nonzero(s.counts) > 1:
@@ -479,7 +481,7 @@ def _judge_converged(w: _Window, s: _Standing, reached: int) -> _Judgement:
 
 
 def _judge_elsewhere(
-    w: _Window, s: _Standing, equilibria, prediction: Prediction | None, at_pred: bool | None
+    w: WindowEvidence, s: _Standing, equilibria, prediction: Prediction | None, at_pred: bool | None
 ) -> _Judgement:
     """Stationary off every equilibrium: within the learner's expected shift or not."""
     tol, r, nearest, shift = w.tol, s.nearest_row, s.nearest, s.shift
@@ -519,7 +521,7 @@ def _judge_elsewhere(
     )
 
 
-def _judge_not_converged(w: _Window, s: _Standing) -> _Judgement:
+def _judge_not_converged(w: WindowEvidence, s: _Standing) -> _Judgement:
     """Cycling, drifting, too short, or resting at a point that attracts nothing."""
     tol, W, nearest, reached = w.tol, w.W, s.nearest, s.reached
     evidence = []
@@ -577,7 +579,7 @@ def _judge_not_converged(w: _Window, s: _Standing) -> _Judgement:
 def _result(
     traj: Trajectory,
     game: MatrixGame,
-    w: _Window,
+    w: WindowEvidence,
     s: _Standing,
     j: _Judgement,
     seed,
@@ -672,11 +674,9 @@ def convergence_verdict(
     -------
     ConvergenceResult
     """
-    from lctgames.equilibria.nash import nash_equilibria
-
     if equilibria is None:
         equilibria = nash_equilibria(game)
-    w = _window_evidence(traj, game, equilibria, learner, tol, window)
+    w = window_evidence(traj, game, equilibria, learner, tol, window)
     s = _standing(traj, w, equilibria)
     tv_pred = at_pred = None
     if prediction is not None:
@@ -726,9 +726,6 @@ def check(
     :func:`lctgames.learning.restpoints.predict` (with the run's reward model and rule, initial
     mix and seed) and compared in the verdict; pass a ready ``prediction`` to reuse one.
     """
-    from lctgames.equilibria.nash import nash_equilibria
-    from lctgames.team import RewardRule
-
     judged = RewardRule.coerce(simulate_kw.get("reward_rule")).learned_game(game)
     if equilibria is None:
         equilibria = nash_equilibria(judged)

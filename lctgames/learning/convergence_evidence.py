@@ -19,15 +19,22 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy import stats
 
+from lctgames.core.numeric import payoff_span, t_half_width
 from lctgames.errors import LctInputError
 from lctgames.games.matrix import MatrixGame
 from lctgames.learning.dynamics import rest_point
+from lctgames.learning.learners import make_learner
 from lctgames.learning.matching import Trajectory
 from lctgames.learning.restpoints import settling_rounds
 
-__all__ = ["default_tolerance", "mix_regret", "expected_point"]
+__all__ = [
+    "default_tolerance",
+    "mix_regret",
+    "expected_point",
+    "WindowEvidence",
+    "window_evidence",
+]
 
 
 def default_tolerance(agents_in_conflict: int) -> float:
@@ -106,8 +113,9 @@ def _mean_velocity(A, traj, learner, W) -> float | None:
 
 
 @dataclass(frozen=True)
-class _Window:
-    """The evidence of the judged window of a run (phase 1 of :func:`convergence_verdict`)."""
+class WindowEvidence:
+    """The evidence of the judged window of a run (:func:`window_evidence`; phase 1 of
+    :func:`lctgames.learning.convergence.convergence_verdict`)."""
 
     A: np.ndarray
     R: int  # rounds
@@ -118,7 +126,7 @@ class _Window:
     frac: float  # conflict fraction
     tol: float
     W: int  # window length
-    span: float  # payoff range (1 for a constant game)
+    span: float  # payoff scale (core.numeric.payoff_span)
     eqs: list
     sym: list  # (index, equilibrium) of the symmetric equilibria
     profiles: np.ndarray  # (len(sym), m)
@@ -139,12 +147,37 @@ class _Window:
     stationary: bool
 
 
-def _window_evidence(
+def window_evidence(
     traj: Trajectory, game: MatrixGame, equilibria, learner, tol, window
-) -> _Window:
-    """Measure the window: the final mix and its interval, range and drift of the mix and
-    of the learner's state, the mean-dynamics velocity, whether the run is long enough for
-    this learner, and so whether it is stationary."""
+) -> WindowEvidence:
+    """Measure the last window of ``traj``: the final mix and its 95% t-interval over
+    replicates, range and drift of the mix and of the learner's state, the mean-dynamics
+    velocity, whether the run is long enough for this learner, and so whether it is
+    stationary.
+
+    Parameters
+    ----------
+    traj : Trajectory
+    game : MatrixGame
+        The symmetric game judged.
+    equilibria : EquilibriumSet
+        Its equilibria (the symmetric ones are the profiles).
+    learner : optional
+        For the expected points and the settling rounds (None: made from ``traj.info``).
+    tol : float or None
+        TV tolerance (None: :func:`default_tolerance` of the agents in conflict).
+    window : int or None
+        Rounds at the end (None: the last 20%, at least 10).
+
+    Returns
+    -------
+    WindowEvidence
+
+    Raises
+    ------
+    LctInputError
+        For a tolerance that is not positive.
+    """
     A = np.asarray(game.A, dtype=float)
     R, K, m = traj.actions.shape
     info = traj.info
@@ -156,7 +189,7 @@ def _window_evidence(
         raise LctInputError(f"tolerance must be > 0, got {tol}")
     W = int(window) if window is not None else max(10, R // 5)
     W = min(max(W, 1), R)
-    span = float(np.ptp(A)) or 1.0
+    span = payoff_span(A)
 
     eqs = list(equilibria.equilibria)
     sym = [(i, e) for i, e in enumerate(eqs) if e.symmetric]
@@ -168,7 +201,7 @@ def _window_evidence(
     xk = win.mean(axis=0)  # (K, m)
     xbar = xk.mean(axis=0)
     if K > 1:
-        half = stats.t.ppf(0.975, K - 1) * xk.std(axis=0, ddof=1) / math.sqrt(K)
+        half = t_half_width(xk.std(axis=0, ddof=1), K)
     else:
         half = np.zeros(m)
     smooth_w = max(1, W // 10)
@@ -188,8 +221,6 @@ def _window_evidence(
             state_drift = float(np.abs(st[:hs].mean(axis=0) - st[hs:].mean(axis=0)).max() / scale)
 
     if learner is None and info.get("learner"):
-        from lctgames.learning.learners import make_learner
-
         learner = make_learner(info["learner"], **info.get("params", {}))
     velocity = _mean_velocity(A, traj, learner, W)
     need_w, need_r = settling_rounds(learner, m) if learner is not None else (0, 0)
@@ -203,7 +234,7 @@ def _window_evidence(
         and (velocity is None or velocity <= tol)
         and not too_short
     )
-    return _Window(
+    return WindowEvidence(
         A=A,
         R=R,
         K=K,
