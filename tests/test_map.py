@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from lctgames.errors import LctInputError
+from lctgames.figures.map_plots import save_map_plot
 from lctgames.games.examples import hawk_dove
 from lctgames.learning.convergence import check
 from lctgames.learning.convergence_map import (
@@ -18,7 +19,6 @@ from lctgames.learning.convergence_map import (
     auto_rounds,
     parse_axis,
     run_map,
-    save_map_plot,
     validate_axes,
     vary_parameters,
 )

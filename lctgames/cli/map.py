@@ -171,7 +171,8 @@ def run(args: argparse.Namespace) -> int:
     from lctgames.cli.outputs import FIGURE_SUFFIXES, JSONL_SUFFIXES, FileSpec, plan_outputs
     from lctgames.cli.report import format_equilibria
     from lctgames.core.progress import ProgressBar
-    from lctgames.learning.convergence_map import parse_axis, run_map, save_map_plot, validate_axes
+    from lctgames.figures.map_plots import save_map_plot
+    from lctgames.learning.convergence_map import parse_axis, run_map, validate_axes
     from lctgames.learning.learners import make_learner
     from lctgames.sweep import SweepAborted, manifest_path
 

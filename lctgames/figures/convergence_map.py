@@ -7,9 +7,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from lctgames.figures.map_plots import plot_landing
 from lctgames.figures.plotting import PAGE_WIDTH, save_figure
 from lctgames.games.examples import hawk_dove
-from lctgames.learning.convergence_map import plot_landing, run_map
+from lctgames.learning.convergence_map import run_map
 
 FIGURES = {
     "convergence_map": "where learners land on Hawk-Dove (V = 2, C = 3): (a) ε-greedy "
