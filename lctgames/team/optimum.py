@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from lctgames.core.numeric import payoff_span
+from lctgames.equilibria.nash import social_optimum
 from lctgames.errors import LctInputError
 from lctgames.games.matrix import MatrixGame
 
@@ -272,10 +273,6 @@ def team_optimum(game: MatrixGame, *, tol: float = 1e-9) -> TeamOptimum:
     >>> opt.symmetric_value, opt.mix.tolist(), opt.joint_value
     (6.0, [1.0, 0.0], 6.0)
     """
-    # imported where used: equilibria.nash brings scipy.optimize (~0.8 s), which the
-    # simulators importing this package for its reward rules never need
-    from lctgames.equilibria.nash import social_optimum
-
     if not isinstance(game, MatrixGame):
         raise TypeError(f"game must be a MatrixGame, got {type(game).__name__}")
     # social_optimum finds the best joint cells; no equilibria needed for that

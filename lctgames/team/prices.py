@@ -16,15 +16,12 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 from lctgames.core.numeric import payoff_span
+from lctgames.equilibria.nash import Equilibrium, EquilibriumSet, nash_equilibria
 from lctgames.errors import LctInputError
 from lctgames.games.matrix import MatrixGame
 from lctgames.team.optimum import TeamOptimum, team_matrix, team_optimum
-
-if TYPE_CHECKING:  # lctgames.equilibria.nash is imported where used (see team_analysis)
-    from lctgames.equilibria.nash import Equilibrium, EquilibriumSet
 
 #: How :func:`price_ratio` and :class:`Price` define the prices (also in the README).
 PRICE_CONVENTION = (
@@ -230,10 +227,6 @@ def team_analysis(
     >>> ta.anarchy["symmetric"].ratio, ta.anarchy["symmetric"].gap
     (3.0, 4.0)
     """
-    # equilibria.nash brings scipy.optimize (~0.8 s): the simulators, which import this
-    # package for its reward rules, never need it
-    from lctgames.equilibria.nash import nash_equilibria
-
     if not isinstance(game, MatrixGame):
         raise TypeError(f"game must be a MatrixGame, got {type(game).__name__}")
     measure = game if measure is None else measure
