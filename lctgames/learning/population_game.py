@@ -42,7 +42,14 @@ from numpy.typing import ArrayLike
 from lctgames.core.numeric import payoff_span
 from lctgames.core.validation import generator
 from lctgames.errors import LctInputError
-from lctgames.learning.restpoints.common import RestPoint
+from lctgames.learning.restpoints.common import (
+    RestPoint,
+    classify_growth,
+    numeric_jacobian,
+    order_points,
+    tangent_eigenvalues,
+)
+from lctgames.learning.restpoints.simplex import simplex_grid
 
 __all__ = [
     "simplex_lattice",
@@ -72,12 +79,7 @@ def simplex_lattice(m: int, step: float) -> np.ndarray:
     k = round(1.0 / step)
     if abs(k * step - 1.0) > 1e-9:
         raise LctInputError(f"--step must divide 1 into a whole number of steps, got {step}")
-    m = int(m)
-    pts = [
-        np.diff(np.concatenate([[0], cuts, [k]]))
-        for cuts in itertools.combinations_with_replacement(range(k + 1), m - 1)
-    ]
-    X = np.array(pts, dtype=float).reshape(-1, m) / k
+    X = simplex_grid(int(m), k)[0]
     return X[np.lexsort(-X.T[::-1])]
 
 
@@ -388,36 +390,19 @@ def fit_payoffs(
 
 def replicator_growth(f: Callable[[np.ndarray], np.ndarray], x: ArrayLike) -> np.ndarray:
     """Eigenvalues of the replicator dynamic's Jacobian at ``x`` on the simplex's tangent
-    space (in the chart of the first M−1 shares), by central differences.
+    space, by central differences.
 
     All real parts negative: ``x`` is asymptotically stable; one positive: unstable.  At
     a boundary mix the eigenvalues include the invasion rates ``f_k(x) − x·f(x)`` of the
     absent methods.
     """
     x = np.asarray(x, dtype=float)
-    m = x.size
-    if m < 2:
-        return np.zeros(0)
 
-    def velocity(y: np.ndarray) -> np.ndarray:
-        z = np.append(y, 1.0 - y.sum())
+    def velocity(z: np.ndarray) -> np.ndarray:
         g = f(z)
-        return (z * (g - z @ g))[:-1]
+        return z * (g - z @ g)
 
-    y0 = x[:-1]
-    h = 1e-6
-    J = np.empty((m - 1, m - 1))
-    for j in range(m - 1):
-        e = np.zeros(m - 1)
-        e[j] = h
-        J[:, j] = (velocity(y0 + e) - velocity(y0 - e)) / (2 * h)
-    return np.linalg.eigvals(J)
-
-
-def _face_mix(support: Sequence[int], t: np.ndarray, m: int) -> np.ndarray:
-    x = np.zeros(m)
-    x[list(support)] = np.append(t, 1.0 - np.sum(t))
-    return x
+    return tangent_eigenvalues(numeric_jacobian(velocity, x))
 
 
 def _face_roots(f, support: Sequence[int], m: int, grid: int, tol: float) -> list[np.ndarray]:
@@ -528,7 +513,7 @@ def population_equilibria(
         v = f(x)
         eig = replicator_growth(f, x)
         growth = float(np.max(eig.real)) if eig.size else 0.0
-        stability = _stability(growth, scale)
+        stability = classify_growth(growth, scale)
         ci, share = None, ""
         if isinstance(fit, PayoffFit) and fit.bootstrap:
             ci, share = _bootstrap_interval(fit, x, S, 1e3 * atol, level)
@@ -544,16 +529,7 @@ def population_equilibria(
                 note=share,
             )
         )
-    rank = {"stable": 0, "neutral": 1, "unstable": 2}
-    return tuple(sorted(out, key=lambda p: (rank[p.stability], tuple(-a for a in p.mix))))
-
-
-def _stability(growth: float, scale: float) -> str:
-    if growth < -1e-7 * scale:
-        return "stable"
-    if growth > 1e-7 * scale:
-        return "unstable"
-    return "neutral"
+    return order_points(out)
 
 
 def _polish(f, S: Sequence[int], m: int, x0: np.ndarray, atol: float) -> np.ndarray | None:
