@@ -11,8 +11,8 @@ from hypothesis import strategies as st
 from lctgames.errors import EventDataError
 from lctgames.events import (
     EventLog,
-    _read_csv_reference,
     intervals,
+    read_csv_reference,
     read_events,
     reciprocal_pairs,
     with_horizon,
@@ -20,6 +20,7 @@ from lctgames.events import (
 )
 from lctgames.events.ei import cell_stats
 from lctgames.events.synth import synthesize
+from lctgames.events.timeline import passive_times
 from lctgames.games.lct import lct_games
 
 HEADER = "trial,robot,start,resolved,method,cost,opponent,opponent_method,horizon\n"
@@ -333,7 +334,7 @@ def test_reference_reader_and_fast_reader_agree_on_unusual_but_valid_files(tmp_p
     path = tmp_path / "odd.csv"
     path.write_bytes(b"\xef\xbb\xbf" + (PAIR_HEADER.strip() + ",note\r\n" + body).encode())
     log = read_events(path)
-    ref = _read_csv_reference(path.read_bytes(), str(path))
+    ref = read_csv_reference(path.read_bytes(), str(path))
     for name, col in ref.columns.items():
         np.testing.assert_array_equal(log.columns[name], col, err_msg=name)
     assert set(log.robot.tolist()) == {'Robot "Ä"', "b"}
@@ -470,7 +471,7 @@ def test_any_row_order_and_dialect_builds_the_same_game(tmp_path, rows, rnd, crl
         np.testing.assert_allclose(game_a, game_b, rtol=1e-12)
     np.testing.assert_array_equal(intervals(a).passive[a.order], intervals(b).passive[b.order])
     # the fast reader and the reference reader give the same log
-    ref = _read_csv_reference(other.read_bytes(), str(other))
+    ref = read_csv_reference(other.read_bytes(), str(other))
     for name, col in ref.columns.items():
         np.testing.assert_array_equal(b.columns[name], col, err_msg=name)
 
@@ -582,11 +583,22 @@ def test_ordinary_files_take_the_fast_path(tmp_path, monkeypatch, name, data):
     def refuse(*args):
         raise AssertionError("the reference reader was used")
 
-    monkeypatch.setattr(ev, "_read_csv_reference", refuse)
-    monkeypatch.setattr(ev, "_read_jsonl_reference", refuse)
+    monkeypatch.setattr(ev, "read_csv_reference", refuse)
+    monkeypatch.setattr(ev, "read_jsonl_reference", refuse)
     path = tmp_path / name
     path.write_bytes(data)
     assert len(read_events(path)) >= 1
+
+
+@pytest.mark.parametrize("name", ["empty.csv", "empty.jsonl"])
+def test_a_file_with_no_rows_is_an_empty_log(tmp_path, name):
+    # the header alone (CSV) or blank lines (JSON Lines): no rows, every accessor works
+    path = write(tmp_path, "", HEADER if name.endswith(".csv") else "\n\n", name)
+    log = read_events(path)
+    assert len(log) == 0 and log.trials == () and log.methods == ()
+    assert log.lines.tolist() == [] and log.order.tolist() == []
+    assert intervals(with_horizon(log, 5.0)).passive.tolist() == []
+    assert len(log.select(np.zeros(0, dtype=bool))) == 0
 
 
 def test_select_keeps_only_the_labels_its_rows_use(tmp_path):
@@ -608,9 +620,10 @@ def test_intervals_match_a_slow_reference(rows, rnd, horizon_known):
     cols = {c: [r[c] for r in rows] for c in rows[0]}
     log = EventLog(**cols)
     fast = intervals(log)
-    log._intervals = None  # the general path (used after with_horizon) must agree
-    again = intervals(log)
-    np.testing.assert_array_equal(fast.passive, again.passive)
+    # the general path (used after with_horizon) must agree with the validation's
+    trial, robot = log.codes("trial")[0], log.codes("robot")[0]
+    again = passive_times(trial, robot, log.order, log.start, log.resolved, log.horizon)
+    np.testing.assert_array_equal(fast.passive, again)
     for i, r in enumerate(rows):
         mine = [q for q in rows if (q["trial"], q["robot"]) == (r["trial"], r["robot"])]
         later = [q["start"] for q in mine if q["start"] > r["start"]]

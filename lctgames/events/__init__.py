@@ -45,50 +45,81 @@ first violation):
 exactly like a horizon column: it closes every robot's last passive interval and is
 refused if a conflict is resolved after it.
 
-The package has one module per concern; it re-exports their public names, so
-``from lctgames.events import read_events`` works:
+The package has one module per concern, in import order (each imports only the ones
+listed before it); this face re-exports their public names, so
+``from lctgames.events import read_events`` (or ``cell_stats``, ``synthesize``) works:
 
 - :mod:`~lctgames.events.columns`: column names and their encoding (integer codes into
   sorted labels);
-- :mod:`~lctgames.events.log`: the data object, :class:`EventLog`;
-- :mod:`~lctgames.events.checks`: the validation (the rules above), one named check
-  each;
 - :mod:`~lctgames.events.pairs`: the two rows of one conflict (:func:`reciprocal_pairs`,
   :func:`contradictions`);
-- :mod:`~lctgames.events.timeline`: :class:`Intervals`, :func:`intervals`,
-  :func:`with_horizon`;
+- :mod:`~lctgames.events.timeline`: :class:`Intervals` and the passive intervals of sorted
+  rows;
+- :mod:`~lctgames.events.checks`: the validation (the rules above), one named check
+  each, on the encoded columns;
+- :mod:`~lctgames.events.log`: the data object, :class:`EventLog`, its
+  :func:`intervals` and :func:`with_horizon`;
 - :mod:`~lctgames.events.readers`: :func:`read_events` (pyarrow streaming, with the
-  reference reader of the standard library as the definition of validity; its
-  docstring has the measurements behind the choice of reader);
-- :mod:`~lctgames.events.writer`: :func:`write_events`.
+  reference readers of the standard library, :func:`read_csv_reference` and
+  :func:`read_jsonl_reference`, as the definition of validity; its docstring has the
+  measurements behind the choice of reader);
+- :mod:`~lctgames.events.writer`: :func:`write_events`;
+- :mod:`~lctgames.events.ei`: the Effectiveness Index per event, method and joint cell
+  (:func:`event_ei`, :func:`summarize`, :func:`method_stats`, :func:`cell_stats`);
+- :mod:`~lctgames.events.synth`: synthetic logs with known ground truth
+  (:func:`synthesize`, :class:`SynthModel`, :class:`Dist`, :func:`default_model`).
 """
 
 from __future__ import annotations
 
-from lctgames.events.columns import ALL_COLUMNS as ALL_COLUMNS
 from lctgames.events.columns import (
+    ALL_COLUMNS,
     EVENT_SUFFIXES,
     OPTIONAL_COLUMNS,
     REQUIRED_COLUMNS,
+    Column,
 )
-from lctgames.events.columns import Column as Column
-from lctgames.events.log import EventLog
+from lctgames.events.ei import (
+    CellStats,
+    MethodStats,
+    Summary,
+    cell_stats,
+    event_ei,
+    method_stats,
+    summarize,
+)
+from lctgames.events.log import EventLog, intervals, with_horizon
 from lctgames.events.pairs import contradictions, reciprocal_pairs
-from lctgames.events.readers import _read_csv_reference as _read_csv_reference  # for tests
-from lctgames.events.readers import read_events
-from lctgames.events.timeline import Intervals, intervals, with_horizon
+from lctgames.events.readers import read_csv_reference, read_events, read_jsonl_reference
+from lctgames.events.synth import Dist, SynthModel, default_model, synthesize
+from lctgames.events.timeline import Intervals
 from lctgames.events.writer import write_events
 
 __all__ = [
     "REQUIRED_COLUMNS",
     "OPTIONAL_COLUMNS",
+    "ALL_COLUMNS",
     "EVENT_SUFFIXES",
+    "Column",
     "EventLog",
     "Intervals",
     "read_events",
+    "read_csv_reference",
+    "read_jsonl_reference",
     "write_events",
     "intervals",
     "with_horizon",
     "reciprocal_pairs",
     "contradictions",
+    "event_ei",
+    "Summary",
+    "summarize",
+    "MethodStats",
+    "CellStats",
+    "method_stats",
+    "cell_stats",
+    "Dist",
+    "SynthModel",
+    "synthesize",
+    "default_model",
 ]

@@ -1,27 +1,50 @@
 """The validation of an event log: the checks of the module docstring of
 :mod:`lctgames.events`, vectorized over the integer codes.
 
-:func:`_validate` runs the checks of each value (required, finite, in range) and then
+:func:`validate` runs the checks of each value (required, finite, in range) and then
 the checks across rows (:func:`_validate_structure`), each a named function: no
 overlapping conflicts of one robot, per-trial constants, the group size, opponents and
 the agreement of both rows of one conflict.  The first violation raises
-:class:`~lctgames.events.columns._Invalid` at its row.
+:class:`~lctgames.events.columns.InvalidRow` at its row.  It works on the encoded columns
+(the ones :class:`~lctgames.events.EventLog` holds) and returns what it derived on the way
+(:class:`Validated`), so it needs no log object.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from lctgames.core.validation import MAX_MAGNITUDE
-from lctgames.events.columns import _MAX_GROUP, _NUMERIC, _REF, _Invalid, _stable_order
+from lctgames.events.columns import (
+    MAX_GROUP_SIZE,
+    NUMERIC_COLUMNS,
+    ROW_REF,
+    InvalidRow,
+    stable_order,
+)
 from lctgames.events.pairs import contradictions
-from lctgames.events.timeline import Intervals, _make_intervals
+from lctgames.events.timeline import Intervals, make_intervals
 
-if TYPE_CHECKING:
-    from lctgames.events.log import EventLog
+__all__ = ["Validated", "validate"]
+
+
+@dataclass(frozen=True, eq=False)
+class Validated:
+    """What the validation derived on the way.
+
+    Attributes
+    ----------
+    order : ndarray of int
+        Row indices sorted by (trial, robot, start).
+    intervals : Intervals or None
+        The log's intervals (None for an empty log: computed when asked for).
+    """
+
+    order: np.ndarray
+    intervals: Intervals | None
 
 
 def _too_large(value: float) -> str:
@@ -31,24 +54,46 @@ def _too_large(value: float) -> str:
     )
 
 
-def _validate(log: EventLog) -> None:
-    c, codes, labels = log._nums, log._codes, log._labels
+def validate(
+    codes: Mapping[str, np.ndarray],
+    labels: Mapping[str, np.ndarray],
+    nums: Mapping[str, np.ndarray],
+) -> Validated:
+    """Check the encoded columns of a log (every rule of :mod:`lctgames.events`).
+
+    Parameters
+    ----------
+    codes, labels : mapping column -> ndarray
+        Each identifier column as integer codes into its sorted labels (``""``: unknown).
+    nums : mapping column -> ndarray
+        Each numeric column as floats (NaN: unknown).
+
+    Returns
+    -------
+    Validated
+
+    Raises
+    ------
+    InvalidRow
+        At the row of the first violation.
+    """
+    c = nums
     n = len(c["start"])
     for name in ("trial", "robot", "method"):
         empty = np.flatnonzero(labels[name] == "")
         if empty.size:
             bad = np.flatnonzero(codes[name] == empty[0])
             if bad.size:
-                raise _Invalid("required value is empty", bad[0], name)
+                raise InvalidRow("required value is empty", bad[0], name)
     for name in ("start", "resolved", "cost"):
         bad = np.flatnonzero(~np.isfinite(c[name]))
         if bad.size:
-            raise _Invalid(f"must be a finite number, got {c[name][bad[0]]}", bad[0], name)
+            raise InvalidRow(f"must be a finite number, got {c[name][bad[0]]}", bad[0], name)
     for name in ("horizon", "group_size"):
         bad = np.flatnonzero(np.isinf(c[name]))
         if bad.size:
-            raise _Invalid(f"must be finite, got {c[name][bad[0]]}", bad[0], name)
-    start, resolved, cost, horizon, gs = (c[k] for k in _NUMERIC)
+            raise InvalidRow(f"must be finite, got {c[name][bad[0]]}", bad[0], name)
+    start, resolved, cost, horizon, gs = (c[k] for k in NUMERIC_COLUMNS)
     with np.errstate(invalid="ignore"):
         checks = (
             (start < 0, "start", lambda i: f"negative time: start must be >= 0, got {start[i]}"),
@@ -73,9 +118,9 @@ def _validate(log: EventLog) -> None:
             ),
             (gs < 0, "group_size", lambda i: f"group_size must be >= 0, got {gs[i]}"),
             (
-                gs > _MAX_GROUP,
+                gs > MAX_GROUP_SIZE,
                 "group_size",
-                lambda i: f"group_size must be at most {_MAX_GROUP}, got {gs[i]:g}",
+                lambda i: f"group_size must be at most {MAX_GROUP_SIZE}, got {gs[i]:g}",
             ),
             (
                 np.isfinite(gs) & (gs != np.round(gs)),
@@ -86,10 +131,10 @@ def _validate(log: EventLog) -> None:
         for mask, field, message in checks:
             bad = np.flatnonzero(mask)
             if bad.size:
-                raise _Invalid(message(bad[0]), bad[0], field)
-    log._order = np.zeros(0, dtype=np.intp)
-    if n:
-        _validate_structure(log)
+                raise InvalidRow(message(bad[0]), bad[0], field)
+    if not n:
+        return Validated(np.zeros(0, dtype=np.intp), None)
+    return _validate_structure(codes, labels, nums)
 
 
 class _Keys:
@@ -98,9 +143,9 @@ class _Keys:
 
     __slots__ = ("trial", "trials", "names", "robot", "opponent", "width", "n_trials")
 
-    def __init__(self, log: EventLog) -> None:
-        self.trial, self.trials = log.codes("trial")
-        (rc, rl), (oc, ol) = log.codes("robot"), log.codes("opponent")
+    def __init__(self, codes: Mapping[str, np.ndarray], labels: Mapping[str, np.ndarray]):
+        self.trial, self.trials = codes["trial"], labels["trial"]
+        rc, rl, oc, ol = codes["robot"], labels["robot"], codes["opponent"], labels["opponent"]
         names, inverse = np.unique(np.concatenate([rl, ol]), return_inverse=True)
         inverse = inverse.astype(np.int32)
         self.names = names
@@ -134,26 +179,27 @@ class _Sorted:
         return keys.trial[self.order[rows]]
 
 
-def _validate_structure(log: EventLog) -> None:
+def _validate_structure(codes, labels, nums) -> Validated:
     """The checks across rows (module docstring), in order; the first violation raises.
 
-    Sets ``log._order`` (rows by trial, robot and start) and ``log._intervals`` on the way.
-    Memory matters here (10^6-row logs): int32 codes, and each step's temporaries are
-    dropped when it returns.
+    Derives the order of the rows by trial, robot and start, and the intervals, on the
+    way.  Memory matters here (10^6-row logs): int32 codes, and each step's temporaries
+    are dropped when it returns.
     """
-    c = log._nums
-    keys = _Keys(log)
+    c = nums
+    keys = _Keys(codes, labels)
     by_start = np.argsort(c["start"])
     rows = _sort_rows(keys, c["start"], c["resolved"], by_start)
-    log._order = rows.order
+    order = rows.order
     _check_no_overlap(keys, rows)
     horizon, group_size = _check_trial_constants(keys, c["horizon"], c["group_size"])
     present, robots = _robots_per_trial(keys, rows)
     if group_size is not None:
         _check_group_size(keys, c["group_size"], group_size, robots)
-    log._intervals = _sorted_intervals(keys, rows, horizon, c["start"], c["resolved"])
+    intervals = _sorted_intervals(keys, rows, horizon, c["start"], c["resolved"])
     del rows
-    _check_opponents(log, keys, present, by_start)
+    _check_opponents(codes, labels, nums, keys, present, by_start)
+    return Validated(order, intervals)
 
 
 def _sort_rows(
@@ -168,7 +214,7 @@ def _sort_rows(
         group = tc * np.int32(width) + rc
     else:
         group = np.unique(tc.astype(np.int64) * width + rc, return_inverse=True)[1]
-    order = _stable_order(group, by_start)
+    order = stable_order(group, by_start)
     g = group[order]
     del group
     return _Sorted(order, g, g[1:] == g[:-1], start[order], resolved[order], compact)
@@ -182,9 +228,9 @@ def _check_no_overlap(keys: _Keys, rows: _Sorted) -> None:
     if dup.size:
         k = dup[0]
         i, second = sorted((order[k], order[k + 1]))
-        raise _Invalid(
+        raise InvalidRow(
             f"duplicate row: robot {keys.robot_name(i)} of trial {keys.trial_name(i)} "
-            f"already has a conflict starting at {s[k]:g} ({_REF})",
+            f"already has a conflict starting at {s[k]:g} ({ROW_REF})",
             second,
             "start",
             refs=(i,),
@@ -193,9 +239,9 @@ def _check_no_overlap(keys: _Keys, rows: _Sorted) -> None:
     if overlap.size:
         k = overlap[0]
         i = order[k]
-        raise _Invalid(
+        raise InvalidRow(
             f"next conflict starts at {s[k + 1]:g}, before the previous conflict of robot "
-            f"{keys.robot_name(i)} is resolved at {e[k]:g} ({_REF})",
+            f"{keys.robot_name(i)} is resolved at {e[k]:g} ({ROW_REF})",
             order[k + 1],
             "start",
             refs=(i,),
@@ -228,7 +274,7 @@ def _check_trial_constants(
             rows = np.flatnonzero((tc == tc[first]) & np.isfinite(vals))
             ref = vals[rows[0]]  # the first known value in file order
             k = rows[np.flatnonzero(vals[rows] != ref)[0]]
-            raise _Invalid(
+            raise InvalidRow(
                 f"differs within trial {keys.trial_name(k)}: {vals[k]:g} vs {ref:g}", k, field
             )
     return per_trial[0], per_trial[1]
@@ -261,7 +307,7 @@ def _check_group_size(
         seen = np.unique(rc[tc == t])
         shown = ", ".join(repr(str(x)) for x in keys.names[seen][:6])
         shown += ", ..." if seen.size > 6 else ""
-        raise _Invalid(
+        raise InvalidRow(
             f"group_size {group_size[k]:g} is less than the {robots[t]} robots with rows "
             f"in trial {str(keys.trials[t])!r} ({shown})",
             k,
@@ -290,11 +336,11 @@ def _sorted_intervals(
     passive = np.empty(n)
     passive[rows.order] = passive_sorted
     del passive_sorted
-    return _make_intervals(resolved - start, passive)
+    return make_intervals(resolved - start, passive)
 
 
 def _check_opponents(
-    log: EventLog, keys: _Keys, present: np.ndarray | None, by_start: np.ndarray
+    codes, labels, nums, keys: _Keys, present: np.ndarray | None, by_start: np.ndarray
 ) -> None:
     """Opponents are robots of the same trial, never the robot itself, and both rows of
     one conflict agree on each other's method."""
@@ -313,7 +359,7 @@ def _check_opponents(
     del is_robot
     if missing.size:
         i = missing[0]
-        raise _Invalid(
+        raise InvalidRow(
             f"opponent {str(names[oc[i]])!r} is not a robot of trial {keys.trial_name(i)}",
             i,
             "opponent",
@@ -321,31 +367,31 @@ def _check_opponents(
     selfish = np.flatnonzero(has & (oc == rc))
     if selfish.size:
         i = selfish[0]
-        raise _Invalid(f"robot {str(names[oc[i]])!r} cannot be its own opponent", i, "opponent")
-    _check_reciprocal(log, tc, rc, np.where(has, oc, np.int32(-1)), by_start)
+        raise InvalidRow(f"robot {str(names[oc[i]])!r} cannot be its own opponent", i, "opponent")
+    _check_reciprocal(codes, labels, nums, tc, rc, np.where(has, oc, np.int32(-1)), by_start)
 
 
-def _check_reciprocal(log, tc, rc, oc, by_start) -> None:
+def _check_reciprocal(codes, labels, nums, tc, rc, oc, by_start) -> None:
     """Both rows of one conflict must agree on each other's method (module docstring)."""
-    (mc, ml), (omc, oml) = log.codes("method"), log.codes("opponent_method")
-    labels, inverse = np.unique(np.concatenate([ml, oml]), return_inverse=True)
+    mc, ml = codes["method"], labels["method"]
+    omc, oml = codes["opponent_method"], labels["opponent_method"]
+    names, inverse = np.unique(np.concatenate([ml, oml]), return_inverse=True)
     inverse = inverse.astype(np.int32)
     own = inverse[: ml.size][mc]
-    unknown = np.flatnonzero(labels == "")
+    unknown = np.flatnonzero(names == "")
     table = inverse[ml.size :]
     if unknown.size:
         table = np.where(table == unknown[0], -1, table)
     opp_m = table[omc]
-    c = log._nums
-    claim, about = contradictions(tc, rc, oc, c["start"], c["resolved"], own, opp_m, by_start)
+    claim, about = contradictions(tc, rc, oc, nums["start"], nums["resolved"], own, opp_m, by_start)
     if claim.size == 0:
         return
     k = 0
     i, j = int(claim[k]), int(about[k])
-    robot_j = str(log._labels["robot"][log._codes["robot"][j]])
-    raise _Invalid(
-        f"opponent_method {str(labels[opp_m[i]])!r} contradicts the opponent's own row of "
-        f"this conflict ({_REF}): robot {robot_j!r} used {str(labels[own[j]])!r}",
+    robot_j = str(labels["robot"][codes["robot"][j]])
+    raise InvalidRow(
+        f"opponent_method {str(names[opp_m[i]])!r} contradicts the opponent's own row of "
+        f"this conflict ({ROW_REF}): robot {robot_j!r} used {str(names[own[j]])!r}",
         i,
         "opponent_method",
         refs=(j,),

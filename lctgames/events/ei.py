@@ -14,12 +14,12 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.special import stdtrit  # Student t quantile; scipy.stats costs 45 MB to import
 
 from lctgames.core.io import json_ready
+from lctgames.core.numeric import t_half_width
 from lctgames.core.validation import MAX_MAGNITUDE, check_nonnegative
 from lctgames.errors import EventDataError, LctInputError
-from lctgames.events import EventLog, intervals
+from lctgames.events.log import EventLog, intervals
 
 __all__ = [
     "event_ei",
@@ -62,7 +62,7 @@ def event_ei(log: EventLog, weight: float = 1.0) -> np.ndarray:
             f"weight {w:g}, cost {log.cost[i]:g}, cycle {cycle[i]:g}); use other units or a "
             "smaller weight",
             log.source,
-            log._line(i),
+            log.line(i),
             "cost",
         )
     return ei
@@ -114,7 +114,7 @@ def summarize(values: ArrayLike, confidence: float = 0.95) -> Summary:
     if n < 2:
         return Summary(1, mean, np.nan, -np.inf, np.inf)
     std = float(x.std(ddof=1))
-    half = float(stdtrit(n - 1, 0.5 + confidence / 2)) * std / np.sqrt(n)
+    half = float(t_half_width(std, n, confidence))
     return Summary(n, mean, std, mean - half, mean + half)
 
 
@@ -291,10 +291,9 @@ def cell_stats(
         resid[u] = (
             iv.active[u] + w * log.cost[u] - ratio[cell[u]] * (iv.active[u] + iv.passive[u])
         ) / (mean_a + mean_p)[cell[u]]
-        ratio_se = np.sqrt(per_cell(resid**2, usable) / (cnt - 1) / cnt)
-        tq = stdtrit(np.maximum(cnt - 1, 1), 0.975)
-        ei_half = tq * ei_std / np.sqrt(cnt)
-        ratio_half = tq * ratio_se
+        ratio_sd = np.sqrt(per_cell(resid**2, usable) / (cnt - 1))
+        ei_half = t_half_width(ei_std, cnt)
+        ratio_half = t_half_width(ratio_sd, cnt)
     few = cnt < 2  # no interval from fewer than two values
     ei_half[few] = np.inf
     ratio_half[few] = np.inf

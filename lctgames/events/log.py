@@ -1,28 +1,34 @@
-"""The event-log data object: :class:`EventLog` (validated when it is built)."""
+"""The event-log data object, :class:`EventLog` (validated when it is built), and its
+intervals.
+
+:func:`intervals` gives each event's active and passive interval (derived while the log
+was validated); :func:`with_horizon` applies a horizon given from outside (the CLI's
+``--horizon``) like a ``horizon`` column (thesis ch. 3; docs/pipeline.md §1).
+"""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
-from typing import TYPE_CHECKING
+from collections.abc import Callable, Iterable, Mapping
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from lctgames.core.validation import POSITIVE
 from lctgames.errors import EventDataError
-from lctgames.events.checks import _validate
+from lctgames.events.checks import validate
 from lctgames.events.columns import (
-    _REF,
-    _STRING,
     ALL_COLUMNS,
+    ROW_REF,
+    STRING_COLUMNS,
     Column,
-    _categorical,
-    _compact,
-    _float_column,
-    _Invalid,
+    InvalidRow,
+    categorical_column,
+    compact_codes,
+    float_column,
 )
+from lctgames.events.timeline import Intervals, make_intervals, passive_times
 
-if TYPE_CHECKING:
-    from lctgames.events.timeline import Intervals
+__all__ = ["EventLog", "intervals", "with_horizon"]
 
 
 class EventLog:
@@ -67,7 +73,7 @@ class EventLog:
         "_order",
         "_intervals",
     )
-    # (set by _setup and by the validation, which sorts the rows and derives intervals)
+    # (set by _setup from the validation, which sorts the rows and derives intervals)
     _codes: dict[str, np.ndarray]
     _labels: dict[str, np.ndarray]
     _nums: dict[str, np.ndarray]
@@ -105,9 +111,9 @@ class EventLog:
             opponent_method=opponent_method,
             state=state,
         )
-        cats = {name: _categorical(given[name], name, n, source) for name in _STRING}
+        cats = {name: categorical_column(given[name], name, n, source) for name in STRING_COLUMNS}
         nums = {
-            name: _float_column(values, name, n, source)
+            name: float_column(values, name, n, source)
             for name, values in (
                 ("start", start),
                 ("resolved", resolved),
@@ -119,8 +125,35 @@ class EventLog:
         self._setup(cats, nums, source, lines, None)
 
     @classmethod
-    def _from_parts(cls, cats, nums, source, lines=None, line_finder=None) -> EventLog:
-        """A log from encoded columns (the readers' path; validates)."""
+    def from_encoded(
+        cls,
+        cats: Mapping[str, tuple[np.ndarray, np.ndarray]],
+        nums: Mapping[str, np.ndarray],
+        source: str,
+        lines: ArrayLike | None = None,
+        line_finder: Callable[[], ArrayLike] | None = None,
+    ) -> EventLog:
+        """A log from encoded columns (the readers' path), validated.
+
+        Parameters
+        ----------
+        cats : mapping column -> (codes, labels)
+            Every identifier column (:data:`~lctgames.events.columns.STRING_COLUMNS`) as
+            ``int32`` codes into sorted unique labels (``""``: unknown).
+        nums : mapping column -> ndarray
+            Every numeric column as floats (NaN: unknown; ``group_size`` 0 or NaN).
+        source : str
+            For error messages.
+        lines : array_like of int, optional
+            File line of each row.
+        line_finder : callable, optional
+            Returns the lines when first needed (an error message, :attr:`lines`).
+
+        Raises
+        ------
+        EventDataError
+            As the constructor.
+        """
         self = object.__new__(cls)
         self._setup(cats, nums, source, lines, line_finder)
         return self
@@ -136,9 +169,11 @@ class EventLog:
         gs = nums["group_size"]
         self._nums = dict(nums)
         try:
-            _validate(self)
-        except _Invalid as bad:
+            checked = validate(self._codes, self._labels, self._nums)
+        except InvalidRow as bad:
             self._raise(bad)
+        self._order = checked.order
+        self._intervals = checked.intervals
         self._nums["group_size"] = np.where(np.isnan(gs), 0, gs).astype(np.int64)
         for arr in (*self._codes.values(), *self._labels.values(), *self._nums.values()):
             arr.setflags(write=False)
@@ -146,21 +181,27 @@ class EventLog:
         self._methods = tuple(sorted(used - {""}))
 
     # -- errors ----------------------------------------------------------------------
-    def _line(self, i: int) -> int:
+    def _find_lines(self) -> np.ndarray | None:
+        # the fast readers find the file lines only when a message or a caller needs them
         if self._lines is None and self._line_finder is not None:
             self._lines = np.asarray(self._line_finder(), dtype=np.int64)
             self._line_finder = None
-        return int(self._lines[i]) if self._lines is not None else int(i)
+        return self._lines
+
+    def line(self, i: int) -> int:
+        """File line of row ``i`` (its index for in-memory data), for messages."""
+        lines = self._find_lines()
+        return int(lines[i]) if lines is not None else int(i)
 
     def _where(self, i: int) -> str:
         # the same word as EventDataError uses for the row the message is about
-        return f"{'row' if self.source == '<events>' else 'line'} {self._line(i)}"
+        return f"{'row' if self.source == '<events>' else 'line'} {self.line(i)}"
 
-    def _raise(self, bad: _Invalid):
-        row = None if bad.index is None else self._line(int(bad.index))
+    def _raise(self, bad: InvalidRow):
+        row = None if bad.index is None else self.line(int(bad.index))
         message = bad.message
         for j in bad.refs:
-            message = message.replace(_REF, self._where(int(j)), 1)
+            message = message.replace(ROW_REF, self._where(int(j)), 1)
         raise EventDataError(message, self.source, row, bad.field)
 
     # -- access ----------------------------------------------------------------------
@@ -212,9 +253,7 @@ class EventLog:
     @property
     def lines(self) -> np.ndarray | None:
         """File line of each row (None for in-memory data)."""
-        if self._lines is None and self._line_finder is not None:
-            self._line(0)
-        return self._lines
+        return self._find_lines()
 
     @property
     def columns(self) -> dict[str, np.ndarray]:
@@ -257,17 +296,75 @@ class EventLog:
     def select(self, mask: ArrayLike) -> EventLog:
         """The rows where ``mask`` is true, as a new (re-validated) log."""
         mask = np.asarray(mask)
-        cats = {k: (self._codes[k][mask], self._labels[k]) for k in _STRING}
+        cats = {k: (self._codes[k][mask], self._labels[k]) for k in STRING_COLUMNS}
         nums = {k: v[mask] for k, v in self._nums.items()}
         gs = nums["group_size"].astype(float)
         gs[gs == 0] = np.nan
         nums["group_size"] = gs
         lines = self.lines
-        cats = {k: _compact(*v) for k, v in cats.items()}  # labels of the rows kept only
-        return EventLog._from_parts(cats, nums, self.source, None if lines is None else lines[mask])
+        cats = {k: compact_codes(*v) for k, v in cats.items()}  # labels of the rows kept only
+        kept = None if lines is None else lines[mask]
+        return EventLog.from_encoded(cats, nums, self.source, kept)
 
     def __repr__(self) -> str:
         return (
             f"EventLog({len(self)} events, {len(self.trials)} trials, "
             f"methods={self.methods}, source={self.source!r})"
         )
+
+
+def intervals(log: EventLog) -> Intervals:
+    """Derive active and passive intervals per robot and trial (docs/pipeline.md).
+
+    Parameters
+    ----------
+    log : EventLog
+
+    Returns
+    -------
+    Intervals
+        Computed once per log and kept (a log is immutable).
+    """
+    if log._intervals is not None:
+        return log._intervals  # computed while validating, or by an earlier call
+    passive = passive_times(
+        log._codes["trial"], log._codes["robot"], log._order, log.start, log.resolved, log.horizon
+    )
+    log._intervals = make_intervals(log.resolved - log.start, passive)
+    return log._intervals
+
+
+def with_horizon(log: EventLog, horizon: float, option: str = "--horizon") -> EventLog:
+    """The log with the task horizon ``T`` of every trial set to ``horizon``.
+
+    It acts exactly like a ``horizon`` column holding ``horizon`` in every row (replacing
+    the log's own): each robot's last passive interval runs to it (no event is censored),
+    and it must not come before any conflict is resolved.
+
+    Parameters
+    ----------
+    log : EventLog
+    horizon : float
+        Positive and finite.
+    option : str
+        How the user gave it, for messages.
+
+    Raises
+    ------
+    LctInputError
+        If ``horizon`` is not a positive finite number.
+    EventDataError
+        If a conflict is resolved after it (naming the first such row's line and the
+        option).
+    """
+    T = POSITIVE.check(option, horizon)
+    late = np.flatnonzero(log.resolved > T)
+    if late.size:
+        i = int(late[0])
+        raise EventDataError(
+            f"conflict resolved at {log.resolved[i]:g}, after the horizon {option} {T:g}",
+            log.source,
+            log.line(i),
+            "resolved",
+        )
+    return log._replace(horizon=np.full(len(log), T))

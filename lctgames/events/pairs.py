@@ -11,7 +11,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lctgames.events.columns import _stable_order
+from lctgames.events.columns import stable_order
+
+__all__ = ["reciprocal_pairs", "contradictions"]
 
 _CHUNK = 1 << 18  # rows per block when pairing rows (bounds the temporaries)
 
@@ -38,7 +40,7 @@ def _pair_blocks(trial, robot, opponent, start, resolved, by_start=None):
         by_start = np.argsort(start)
     pos = np.full(len(start), -1, dtype=rows.dtype)
     pos[rows] = np.arange(rows.size, dtype=rows.dtype)
-    local = _stable_order(pair, pos[by_start[has[by_start]]])  # by pair, then start
+    local = stable_order(pair, pos[by_start[has[by_start]]])  # by pair, then start
     del pos
     p = pair[local]
     del pair

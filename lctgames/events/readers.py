@@ -43,16 +43,18 @@ import numpy as np
 
 from lctgames.errors import EventDataError
 from lctgames.events.columns import (
-    _BOM,
-    _JSONL,
-    _NUMERIC,
-    _STRING,
     ALL_COLUMNS,
     EVENT_SUFFIXES,
+    JSONL_SUFFIXES,
+    NUMERIC_COLUMNS,
     REQUIRED_COLUMNS,
-    _normalise,
+    STRING_COLUMNS,
+    UTF8_BOM,
+    normalise_codes,
 )
 from lctgames.events.log import EventLog
+
+__all__ = ["read_events", "read_csv_reference", "read_jsonl_reference"]
 
 # ---------------------------------------------------------------------------------------
 # Reading: the reference reader (defines validity, exact lines) ...
@@ -78,9 +80,9 @@ class _Builder:
 
     def __init__(self, source: str):
         self.source = source
-        self.index: dict[str, dict[str, int]] = {c: {} for c in _STRING}
-        self.codes = {c: array("i") for c in _STRING}
-        self.nums = {c: array("d") for c in _NUMERIC}
+        self.index: dict[str, dict[str, int]] = {c: {} for c in STRING_COLUMNS}
+        self.codes = {c: array("i") for c in STRING_COLUMNS}
+        self.nums = {c: array("d") for c in NUMERIC_COLUMNS}
         self.lines = array("q")
 
     def text(self, column: str, value: str) -> None:
@@ -94,14 +96,14 @@ class _Builder:
         """The validated log (columns never filled are unknown throughout)."""
         n = len(self.lines)
         cats, nums = {}, {}
-        for c in _STRING:
+        for c in STRING_COLUMNS:
             raw = self.codes[c]
             codes = np.frombuffer(raw, dtype=np.int32) if raw else np.zeros(n, np.int32)
-            cats[c] = _normalise(codes, list(self.index[c]) or [""])
-        for c in _NUMERIC:
+            cats[c] = normalise_codes(codes, list(self.index[c]) or [""])
+        for c in NUMERIC_COLUMNS:
             vals = self.nums[c]
             nums[c] = np.frombuffer(vals, dtype=float).copy() if vals else np.full(n, np.nan)
-        return EventLog._from_parts(cats, nums, self.source, np.frombuffer(self.lines, np.int64))
+        return EventLog.from_encoded(cats, nums, self.source, np.frombuffer(self.lines, np.int64))
 
 
 def _check_header(header: list[str], source: str) -> list[str]:
@@ -130,7 +132,25 @@ def _decode(data: bytes, source: str) -> str:
         raise EventDataError(f"not UTF-8 text ({exc.reason})", source, line, None) from None
 
 
-def _read_csv_reference(data: bytes, source: str) -> EventLog:
+def read_csv_reference(data: bytes, source: str) -> EventLog:
+    """Read CSV event data with :mod:`csv`, one row at a time: the reference reader.
+
+    It defines which files are valid (:func:`read_events` reads with pyarrow and hands
+    over to it on anything unusual or invalid) and names the line and field of the first
+    problem.
+
+    Parameters
+    ----------
+    data : bytes
+        The file's content (UTF-8, an optional byte-order mark).
+    source : str
+        The file name, for messages.
+
+    Raises
+    ------
+    EventDataError
+        Naming ``source``, the line and the field of the first problem.
+    """
     reader = csv.reader(io.StringIO(_decode(data, source), newline=""))
     try:
         header = next(reader)
@@ -141,8 +161,8 @@ def _read_csv_reference(data: bytes, source: str) -> EventLog:
     header = _check_header(header, source)
     width = len(header)
     b = _Builder(source)
-    text_cols = [(c, header.index(c)) for c in _STRING if c in header]
-    num_cols = [(c, header.index(c), c in REQUIRED_COLUMNS) for c in _NUMERIC if c in header]
+    text_cols = [(c, header.index(c)) for c in STRING_COLUMNS if c in header]
+    num_cols = [(c, header.index(c), c in REQUIRED_COLUMNS) for c in NUMERIC_COLUMNS if c in header]
     nums, lines = b.nums, b.lines
     try:
         for row in reader:
@@ -174,7 +194,15 @@ def _json_lines(text: str):
             yield line, raw
 
 
-def _read_jsonl_reference(data: bytes, source: str) -> EventLog:
+def read_jsonl_reference(data: bytes, source: str) -> EventLog:
+    """Read JSON Lines event data with :mod:`json`, one line at a time: the reference
+    reader (see :func:`read_csv_reference`).
+
+    Raises
+    ------
+    EventDataError
+        Naming ``source``, the line and the field of the first problem.
+    """
     b = _Builder(source)
     nums, lines = b.nums, b.lines
     for line, raw in _json_lines(_decode(data, source)):
@@ -189,7 +217,7 @@ def _read_jsonl_reference(data: bytes, source: str) -> EventLog:
             raise EventDataError(
                 f"missing required field(s) {', '.join(missing)}", source, line, missing[0]
             )
-        for c in _STRING:
+        for c in STRING_COLUMNS:
             v = rec.get(c)
             if v is None or (isinstance(v, str) and v.strip() == ""):
                 if c in REQUIRED_COLUMNS:
@@ -198,7 +226,7 @@ def _read_jsonl_reference(data: bytes, source: str) -> EventLog:
             elif isinstance(v, float) and v.is_integer():
                 v = str(int(v))
             b.text(c, str(v).strip())
-        for c in _NUMERIC:
+        for c in NUMERIC_COLUMNS:
             v = rec.get(c)
             required = c in REQUIRED_COLUMNS
             if v is None:
@@ -246,11 +274,11 @@ class _Columns:
 
     def __init__(self, present):
         self.present = present
-        self.labels = {c: {} for c in _STRING}
+        self.labels = {c: {} for c in STRING_COLUMNS}
         self.parts = {c: [] for c in present}
 
     def add_text(self, column: str, arr) -> None:
-        import pyarrow as pa
+        import pyarrow as pa  # heavy: imported where a file is read
         import pyarrow.compute as pc
 
         if arr.null_count:
@@ -266,7 +294,7 @@ class _Columns:
         self.parts[column].append(table[local] if table.size else local.astype(np.int32))
 
     def add_number(self, column: str, arr) -> None:
-        import pyarrow as pa
+        import pyarrow as pa  # heavy: imported where a file is read
 
         if not pa.types.is_float64(arr.type):
             arr = arr.cast(pa.float64(), safe=False)  # JSON integers: rounded like float()
@@ -282,15 +310,15 @@ class _Columns:
 
     def log(self, source: str, n: int, line_finder) -> EventLog:
         cats, nums = {}, {}
-        for c in _STRING:
+        for c in STRING_COLUMNS:
             if c in self.present:
                 parts = self.parts.pop(c)  # freed as soon as joined
                 codes = np.concatenate(parts) if parts else np.zeros(0, np.int32)
                 del parts
-                cats[c] = _normalise(codes, list(self.labels[c]) or [""])
+                cats[c] = normalise_codes(codes, list(self.labels[c]) or [""])
             else:
                 cats[c] = (np.zeros(n, dtype=np.int32), np.array([""]))
-        for c in _NUMERIC:
+        for c in NUMERIC_COLUMNS:
             if c in self.present:
                 parts = self.parts.pop(c)
                 nums[c] = np.concatenate(parts) if parts else np.zeros(0)
@@ -298,7 +326,7 @@ class _Columns:
             else:
                 nums[c] = np.full(n, np.nan)
         try:
-            return EventLog._from_parts(cats, nums, source, None, line_finder)
+            return EventLog.from_encoded(cats, nums, source, None, line_finder)
         except EventDataError:
             raise _Fallback from None
 
@@ -314,7 +342,7 @@ def _csv_lines(path: Path):
 def _check_utf8(data: bytes) -> None:
     """Validate the whole buffer as UTF-8 without copying it (the reference decodes
     everything, so the fast path must not accept what it would reject)."""
-    import pyarrow as pa
+    import pyarrow as pa  # heavy: imported where a file is read
 
     offsets = pa.py_buffer(np.array([0, len(data)], dtype=np.int64))
     text = pa.Array.from_buffers(pa.large_string(), 1, [None, offsets, pa.py_buffer(data)])
@@ -327,12 +355,12 @@ def _read_csv_fast(path: Path, source: str) -> EventLog:
     Every column is converted, extra ones as strings, so that pyarrow checks the UTF-8
     of every field (the header line is decoded here); quoted fields may hold newlines.
     """
-    import pyarrow as pa
+    import pyarrow as pa  # heavy: imported where a file is read
     import pyarrow.csv as pcsv
 
     with open(path, "rb") as fh:
         head = fh.readline()
-    if head.startswith(_BOM):
+    if head.startswith(UTF8_BOM):
         head = head[3:]
     head = head.rstrip(b"\n").rstrip(b"\r")
     if b'"' in head or b"\r" in head:
@@ -346,7 +374,7 @@ def _read_csv_fast(path: Path, source: str) -> EventLog:
     header = _check_header(header, source)
     present = [c for c in ALL_COLUMNS if c in header]
     names = [h if h in present else f"extra {k}" for k, h in enumerate(header)]
-    types = {h: (pa.float64() if h in _NUMERIC else pa.string()) for h in names}
+    types = {h: (pa.float64() if h in NUMERIC_COLUMNS else pa.string()) for h in names}
     reader = pcsv.open_csv(
         path,
         read_options=pcsv.ReadOptions(column_names=names, skip_rows=1, block_size=_BLOCK),
@@ -363,7 +391,7 @@ def _read_csv_fast(path: Path, source: str) -> EventLog:
     for batch in reader:
         for c in present:
             arr = batch.column(c)
-            if c in _STRING:
+            if c in STRING_COLUMNS:
                 cols.add_text(c, arr)
             else:
                 cols.add_number(c, arr)
@@ -382,7 +410,7 @@ def _scan_jsonl(path: Path) -> int:
     with open(path, "rb") as fh:
         first = True
         while chunk := fh.read(16 << 20):
-            if first and chunk.startswith(_BOM):
+            if first and chunk.startswith(UTF8_BOM):
                 chunk = chunk[3:]
             first = False
             data = rest + chunk
@@ -403,7 +431,7 @@ def _scan_jsonl(path: Path) -> int:
 
 def _read_jsonl_fast(path: Path, source: str) -> EventLog:
     """pyarrow's JSON reader (streaming where this pyarrow has it), batch by batch."""
-    import pyarrow as pa
+    import pyarrow as pa  # heavy: imported where a file is read
     import pyarrow.json as pjson
 
     n_lines = _scan_jsonl(path)
@@ -424,7 +452,7 @@ def _read_jsonl_fast(path: Path, source: str) -> EventLog:
         for c in cols.present:
             arr = batch.column(c)
             kind = arr.type
-            if c in _STRING:
+            if c in STRING_COLUMNS:
                 if pa.types.is_integer(kind):
                     arr = arr.cast(pa.string())
                 elif pa.types.is_null(kind) and c not in REQUIRED_COLUMNS:
@@ -475,11 +503,11 @@ def read_events(path: str | Path) -> EventLog:
         raise EventDataError(
             f"unknown event file type {path.suffix!r}: use .csv, .jsonl or .ndjson", source
         )
-    jsonl = suffix in _JSONL
+    jsonl = suffix in JSONL_SUFFIXES
     with open(path, "rb"):  # missing, unreadable or a directory: the OSError says so
         pass
     try:
-        import pyarrow as pa
+        import pyarrow as pa  # heavy: imported where a file is read
 
         try:
             return (_read_jsonl_fast if jsonl else _read_csv_fast)(path, source)
@@ -488,4 +516,4 @@ def read_events(path: str | Path) -> EventLog:
     except ImportError:  # pragma: no cover - pyarrow is a dependency
         pass
     data = path.read_bytes()
-    return (_read_jsonl_reference if jsonl else _read_csv_reference)(data, source)
+    return (read_jsonl_reference if jsonl else read_csv_reference)(data, source)

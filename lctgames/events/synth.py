@@ -27,7 +27,8 @@ from numpy.typing import ArrayLike
 from lctgames.core import budget
 from lctgames.core.validation import COUNT, POSITIVE, Rule, generator
 from lctgames.errors import LctInputError
-from lctgames.events import EventLog, reciprocal_pairs
+from lctgames.events.log import EventLog
+from lctgames.events.pairs import reciprocal_pairs
 
 __all__ = ["Dist", "SynthModel", "synthesize", "default_model"]
 
@@ -150,7 +151,21 @@ def default_model() -> SynthModel:
     return SynthModel(methods, active, passive, cost, "gamma", 0.6)
 
 
-def _strategy_matrix(strategy, n_robots: int, n_methods: int) -> np.ndarray:
+def strategy_matrix(strategy, n_robots: int, n_methods: int) -> np.ndarray:
+    """Every robot's mixed strategy over the methods, as an ``(n_robots, n_methods)`` array.
+
+    Parameters
+    ----------
+    strategy : array_like or None
+        One probability vector for all robots (shape ``(n_methods,)``), one per robot
+        (``(n_robots, n_methods)``), or None for the uniform mix.
+    n_robots, n_methods : int
+
+    Raises
+    ------
+    LctInputError
+        On another shape, or rows that are not probability vectors.
+    """
     if strategy is None:
         return np.full((n_robots, n_methods), 1.0 / n_methods)
     s = np.array(strategy, dtype=float)
@@ -204,7 +219,7 @@ def synthesize(
     budget.synthetic_log(robots, trials, horizon, shortest).require()
     rng = generator(seed)
     n = len(model.methods)
-    cum = np.cumsum(_strategy_matrix(strategy, robots, n), axis=1)
+    cum = np.cumsum(strategy_matrix(strategy, robots, n), axis=1)
     dist = Dist(model.family, 1.0, model.cv)
 
     batch = trials * robots

@@ -1,22 +1,20 @@
-"""Active and passive intervals of each event, censoring, and the task horizon.
+"""Active and passive intervals of each event, and censoring, from the column arrays.
 
-:func:`intervals` derives ``I^a = resolved - start`` and ``I^p = next start - resolved``
-per robot and trial (thesis ch. 3; docs/pipeline.md §1); :func:`with_horizon` applies a
-horizon given from outside (the CLI's ``--horizon``) like a ``horizon`` column.
+``I^a = resolved - start`` and ``I^p = next start - resolved`` per robot and trial
+(thesis ch. 3; docs/pipeline.md §1).  :class:`Intervals` holds them; :func:`passive_times`
+derives the passive intervals from the rows sorted by (trial, robot, start).  The
+validation (:mod:`lctgames.events.checks`) derives them on the way from its own sorted
+arrays; :func:`lctgames.events.intervals` returns them for a log (and computes them here
+for a log whose horizon was set from outside by :func:`lctgames.events.with_horizon`).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from lctgames.core.validation import POSITIVE
-from lctgames.errors import EventDataError
-
-if TYPE_CHECKING:
-    from lctgames.events.log import EventLog
+__all__ = ["Intervals"]
 
 
 @dataclass(frozen=True)
@@ -45,79 +43,52 @@ class Intervals:
         return int(self.censored.sum())
 
 
-def intervals(log: EventLog) -> Intervals:
-    """Derive active and passive intervals per robot and trial (docs/pipeline.md).
-
-    Parameters
-    ----------
-    log : EventLog
-
-    Returns
-    -------
-    Intervals
-        Computed once per log and kept (a log is immutable).
-    """
-    if log._intervals is not None:
-        return log._intervals  # computed while validating, or by an earlier call
-    n = len(log)
-    start, resolved, horizon = log.start, log.resolved, log.horizon
-    passive = np.empty(n)
-    if n:
-        tc, tl = log.codes("trial")
-        h_trial = np.full(len(tl), -np.inf)
-        np.fmax.at(h_trial, tc, horizon)  # the trial's horizon, from any row giving it
-        h_trial[~np.isfinite(h_trial)] = np.nan
-        order = log._order  # sorted by (trial, robot, start) during validation
-        rc = log._codes["robot"][order]
-        t = tc[order]
-        nxt = np.empty(n)
-        nxt[:-1] = start[order][1:]
-        last = np.ones(n, dtype=bool)
-        last[:-1] = (t[1:] != t[:-1]) | (rc[1:] != rc[:-1])
-        nxt[last] = h_trial[t[last]]
-        passive[order] = nxt - resolved[order]
-    log._intervals = _make_intervals(resolved - start, passive)
-    return log._intervals
-
-
-def _make_intervals(active: np.ndarray, passive: np.ndarray) -> Intervals:
+def make_intervals(active: np.ndarray, passive: np.ndarray) -> Intervals:
+    """Read-only :class:`Intervals` of these arrays; censored where ``passive`` is NaN."""
     censored = np.isnan(passive)
     for arr in (active, passive, censored):
         arr.setflags(write=False)
     return Intervals(active, passive, censored)
 
 
-def with_horizon(log: EventLog, horizon: float, option: str = "--horizon") -> EventLog:
-    """The log with the task horizon ``T`` of every trial set to ``horizon``.
-
-    It acts exactly like a ``horizon`` column holding ``horizon`` in every row (replacing
-    the log's own): each robot's last passive interval runs to it (no event is censored),
-    and it must not come before any conflict is resolved.
+def passive_times(
+    trial: np.ndarray,
+    robot: np.ndarray,
+    order: np.ndarray,
+    start: np.ndarray,
+    resolved: np.ndarray,
+    horizon: np.ndarray,
+) -> np.ndarray:
+    """Passive interval of every row: the robot's next start, or for its last conflict
+    the trial's horizon (from any row giving it; NaN when none does), minus ``resolved``.
 
     Parameters
     ----------
-    log : EventLog
-    horizon : float
-        Positive and finite.
-    option : str
-        How the user gave it, for messages.
+    trial, robot : ndarray of int
+        Codes of each row's trial and robot (``trial`` codes index ``0 .. max``).
+    order : ndarray of int
+        Row indices sorted by (trial, robot, start), as a valid log's
+        :attr:`~lctgames.events.EventLog.order`.
+    start, resolved, horizon : ndarray of float
+        ``horizon`` is NaN where unknown.
 
-    Raises
-    ------
-    LctInputError
-        If ``horizon`` is not a positive finite number.
-    EventDataError
-        If a conflict is resolved after it (naming the first such row's line and the
-        option).
+    Returns
+    -------
+    ndarray
+        Aligned with the rows.
     """
-    T = POSITIVE.check(option, horizon)
-    late = np.flatnonzero(log.resolved > T)
-    if late.size:
-        i = int(late[0])
-        raise EventDataError(
-            f"conflict resolved at {log.resolved[i]:g}, after the horizon {option} {T:g}",
-            log.source,
-            log._line(i) if (log._lines is not None or log._line_finder is not None) else i,
-            "resolved",
-        )
-    return log._replace(horizon=np.full(len(log), T))
+    n = len(start)
+    passive = np.empty(n)
+    if n:
+        h_trial = np.full(int(trial.max()) + 1, -np.inf)
+        np.fmax.at(h_trial, trial, horizon)  # the trial's horizon, from any row giving it
+        h_trial[~np.isfinite(h_trial)] = np.nan
+        rc = robot[order]
+        t = trial[order]
+        nxt = np.empty(n)
+        nxt[:-1] = start[order][1:]
+        last = np.ones(n, dtype=bool)
+        last[:-1] = (t[1:] != t[:-1]) | (rc[1:] != rc[:-1])
+        nxt[last] = h_trial[t[last]]
+        passive[order] = nxt - resolved[order]
+    return passive

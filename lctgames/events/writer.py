@@ -10,15 +10,18 @@ from pathlib import Path
 
 import numpy as np
 
+from lctgames.core.io import atomic_write_text
 from lctgames.errors import LctInputError
 from lctgames.events.columns import (
-    _JSONL,
-    _STRING,
     EVENT_SUFFIXES,
+    JSONL_SUFFIXES,
     OPTIONAL_COLUMNS,
     REQUIRED_COLUMNS,
+    STRING_COLUMNS,
 )
 from lctgames.events.log import EventLog
+
+__all__ = ["write_events"]
 
 
 def _present_columns(log: EventLog) -> list[str]:
@@ -27,7 +30,7 @@ def _present_columns(log: EventLog) -> list[str]:
 
 def _cell(data: dict, col: str, i: int):
     v = data[col][i]
-    if col in _STRING:
+    if col in STRING_COLUMNS:
         return str(v)
     if col == "group_size":
         return int(v) if v > 0 else None
@@ -47,8 +50,6 @@ def write_events(log: EventLog, path: str | Path) -> None:
     LctInputError
         For any other file type (nothing is written).
     """
-    from lctgames.core.io import atomic_write_text
-
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in EVENT_SUFFIXES:
@@ -57,7 +58,7 @@ def write_events(log: EventLog, path: str | Path) -> None:
         )
     cols = _present_columns(log)
     data = {c: getattr(log, c) for c in cols}
-    if suffix in _JSONL:
+    if suffix in JSONL_SUFFIXES:
         out = []
         for i in range(len(log)):
             rec = {c: _cell(data, c, i) for c in cols}
@@ -70,7 +71,7 @@ def write_events(log: EventLog, path: str | Path) -> None:
     as_text = []
     for c in cols:
         v = data[c]
-        if c in _STRING:
+        if c in STRING_COLUMNS:
             as_text.append(v.astype(str))
         elif c == "group_size":
             as_text.append(np.where(v > 0, v.astype(str), ""))

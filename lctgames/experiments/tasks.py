@@ -456,7 +456,7 @@ def _synth_setup(params: dict):
     """The synth-game run's model and horizon (what the task and its check build)."""
     from dataclasses import replace
 
-    from lctgames.events.synth import _strategy_matrix, default_model
+    from lctgames.events.synth import default_model, strategy_matrix
 
     model = default_model()
     if params["family"] is not None:
@@ -464,7 +464,7 @@ def _synth_setup(params: dict):
     if params["cv"] is not None:
         model = replace(model, cv=float(params["cv"]))
     if params["strategy"] is not None:
-        _strategy_matrix(params["strategy"], int(params["robots"]), len(model.methods))
+        strategy_matrix(params["strategy"], int(params["robots"]), len(model.methods))
     return model, 60.0 * float(params["minutes"])
 
 
