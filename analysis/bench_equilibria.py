@@ -124,7 +124,7 @@ def bench(args) -> None:
 
 
 def agreement(args) -> None:
-    from lctgames.gambit.nfg import compare_with_gambit
+    from lctgames.gambit import compare_with_gambit
 
     rng = np.random.default_rng(args.seed)
     agree = degenerate = 0

@@ -28,7 +28,7 @@ from lctgames.extensive import (
     stationary_payoffs,
     tree_regret,
 )
-from lctgames.gambit.efg import efg_text
+from lctgames.gambit import efg_text
 from lctgames.testing import reference_stationary_payoffs, reference_tree
 
 

@@ -10,8 +10,7 @@ import pytest
 from lctgames.cli import COMMANDS
 from lctgames.events import write_events
 from lctgames.events.synth import synthesize
-from lctgames.gambit.efg import read_efg
-from lctgames.gambit.nfg import read_nfg
+from lctgames.gambit import read_efg, read_nfg
 from lctgames.games import MatrixGame, save_game
 
 PUCKS = {

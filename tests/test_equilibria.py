@@ -408,7 +408,7 @@ def test_agrees_with_quantecon_on_nondegenerate_random_games(n):
 def test_cli_json_has_components_and_budget_reason(tmp_path, cli):
     import json
 
-    from lctgames.gambit.nfg import write_nfg
+    from lctgames.gambit import write_nfg
 
     A = np.array([[1.0, 1.0, 0.0], [1.0, 1.0, 0.0], [0.0, 0.0, 2.0]])
     path = tmp_path / "square.nfg"

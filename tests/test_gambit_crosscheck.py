@@ -17,14 +17,17 @@ from lctgames.extensive import (  # noqa: E402
     induced_matrix,
     reduction_check,
 )
-from lctgames.gambit.efg import read_efg, write_efg  # noqa: E402
-from lctgames.gambit.nfg import (  # noqa: E402
+from lctgames.gambit import (  # noqa: E402
     compare_with_gambit,
+    efg_text,
     gambit_equilibria,
     nfg_text,
+    parse_efg,
     parse_nfg,
+    read_efg,
     to_pygambit,
     unique_labels,
+    write_efg,
 )
 from lctgames.games import MatrixGame  # noqa: E402
 
@@ -226,8 +229,6 @@ def test_tree_regret_equals_gambit_max_regret(observed, horizon):
 
 def test_chance_tree_round_trip_through_pygambit():
     from test_interop import BAYES
-
-    from lctgames.gambit.efg import efg_text, parse_efg
 
     tree = parse_efg(BAYES, "bayes.efg")
     g = gbt.read_efg(io.StringIO(efg_text(tree)))

@@ -9,8 +9,17 @@ from hypothesis import strategies as st
 
 from lctgames.errors import GameFileError, LctInputError
 from lctgames.extensive import CycleModel, build_tree, expected_payoffs
-from lctgames.gambit.efg import efg_text, parse_efg, read_efg, write_efg
-from lctgames.gambit.nfg import nfg_text, parse_nfg, read_nfg, unique_labels, write_nfg
+from lctgames.gambit import (
+    efg_text,
+    nfg_text,
+    parse_efg,
+    parse_nfg,
+    read_efg,
+    read_nfg,
+    unique_labels,
+    write_efg,
+    write_nfg,
+)
 from lctgames.games import MatrixGame
 
 # Gambit documentation examples ("The strategic game (.nfg) file format"): the same game
@@ -303,14 +312,17 @@ def test_nfg_text_lists_player1_fastest():
     assert body.index('"" 1, 5') < body.index('"" 3, 7') < body.index('"" 2, 6')
 
 
-def test_efg_functions_still_importable_from_interop():
-    import lctgames.gambit.efg
-    from lctgames.gambit import nfg as interop
+def test_the_gambit_face_exports_each_module_s_names():
+    import lctgames.gambit as face
+    from lctgames.gambit import bridge, efg, nfg
 
-    for name in ("efg_text", "write_efg", "read_efg", "parse_efg"):
-        assert getattr(interop, name) is getattr(lctgames.gambit.efg, name)
-    with pytest.raises(AttributeError):
-        interop.no_such_function  # noqa: B018
+    modules = (nfg, efg, bridge)
+    assert sorted(face.__all__) == sorted(n for m in modules for n in m.__all__)
+    for m in modules:
+        for name in m.__all__:
+            assert getattr(face, name) is getattr(m, name), name
+    # one home per name: the .efg functions are not aliased in the .nfg module any more
+    assert not hasattr(nfg, "read_efg") and not hasattr(nfg, "to_pygambit")
 
 
 def test_efg_fast_line_path_equals_token_parser():
@@ -329,3 +341,19 @@ def test_efg_fast_line_path_equals_token_parser():
     for key in ("parent", "action", "player", "infoset", "infoset_player", "payoffs"):
         np.testing.assert_array_equal(getattr(fast, key), getattr(slow, key), err_msg=key)
     assert fast.infoset_actions == slow.infoset_actions and fast.title == slow.title
+
+
+def test_a_tree_without_decisions_reads_and_round_trips():
+    # chance and terminal nodes only: no information set (this raised IndexError before)
+    text = """EFG 2 R "lottery" { "1" "2" }
+c "" 1 "" { "a" 1/4 "b" 3/4 } 1 "entry" { 1, -1 }
+t "" 2 "" { 2, 0 }
+t "" 3 "" { 0, 4 }
+"""
+    tree = parse_efg(text)
+    assert tree.n_infosets == 0 and tree.infoset.tolist() == [-1, -1, -1]
+    np.testing.assert_allclose(tree.edge_prob[1:], [0.25, 0.75])
+    np.testing.assert_allclose(tree.payoffs[tree.leaves], [[3, -1], [1, 3]])  # entry + leaf
+    again = parse_efg(efg_text(tree))  # the leaves carry the final payoffs
+    np.testing.assert_array_equal(again.payoffs[again.leaves], tree.payoffs[tree.leaves])
+    np.testing.assert_array_equal(again.infoset, tree.infoset)

@@ -161,7 +161,7 @@ def _game_from_file(path: Path, args: argparse.Namespace) -> GameInput:
             )
 
     if path.suffix.lower() == ".nfg":
-        from lctgames.gambit.nfg import read_nfg
+        from lctgames.gambit import read_nfg
 
         return GameInput(read_nfg(path), str(path), "file")
     game = load_game(path)

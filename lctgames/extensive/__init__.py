@@ -5,7 +5,7 @@ re-exports their public names, so ``from lctgames.extensive import build_tree`` 
 
 - :mod:`~lctgames.extensive.gametree`: any finite extensive-form game as flat arrays
   (:class:`GameTree`) and its evaluation: expected payoffs, best responses, regret.
-  Nothing LCT-specific; :mod:`lctgames.gambit.nfg` reads and writes it as .efg.
+  Nothing LCT-specific; :mod:`lctgames.gambit.efg` reads and writes it as .efg.
 - :mod:`~lctgames.extensive.cycle_model`: the LCT cycle model (:class:`CycleModel`,
   intervals and costs per conflict index, robot and joint choice) and its constructors:
   arrays, the model JSON file (:func:`model_from_dict`, :func:`load_model`), per-cell

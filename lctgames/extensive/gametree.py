@@ -7,7 +7,7 @@ terminal, ``-2`` chance), ``infoset`` (global id, ``-1`` if none), ``payoffs`` (
 payoff from the root, so at a leaf the final payoff), ``edge_prob`` (chance probability of
 the edge into the node), plus per-infoset ``infoset_player`` and action labels.  Nothing
 here knows about LCT tasks: the LCT builder (:mod:`lctgames.extensive.lct_tree`) and the
-.efg reader (:mod:`lctgames.gambit.nfg`) both produce a :class:`GameTree`.
+.efg reader (:mod:`lctgames.gambit.efg`) both produce a :class:`GameTree`.
 
 Evaluation works on *behaviour profiles* ``sigma[i, a]`` (probability of action ``a`` at
 information set ``i``), level by level with vectorized NumPy: expected payoffs

@@ -13,7 +13,7 @@ Reading has two parsers: a fast one for the common layout (one node per line, as
 :func:`efg_text` writes it), which gives up on anything unusual, and a token parser for
 everything else, which reports errors with line numbers.  Malformed files raise
 :class:`~lctgames.errors.GameFileError` naming the file, the line and what is wrong.  The
-tokenizer and the shared header are those of :mod:`lctgames.gambit.nfg` (.nfg files).
+tokenizer and the header it shares with .nfg files are in :mod:`lctgames.gambit.text`.
 
 Examples
 --------
@@ -51,7 +51,7 @@ from lctgames.core.io import atomic_write_text
 from lctgames.errors import GameFileError, LctInputError
 from lctgames.extensive.gametree import GameTree
 from lctgames.extensive.lct_tree import LctTree
-from lctgames.gambit.nfg import _fmt, _prologue, _quote, _read_text, _Tokens
+from lctgames.gambit.text import Tokens, format_number, quote, read_prologue, read_text
 
 __all__ = ["efg_text", "write_efg", "parse_efg", "read_efg"]
 
@@ -102,7 +102,7 @@ def efg_text(tree: GameTree, title: str | None = None) -> str:
     acts_cache: dict[tuple, str] = {}
     leaf_number = np.cumsum(tree.player == -1)
     title = tree.title if title is None else title
-    lines = [f"EFG 2 R {_quote(title)} {{ {' '.join(_quote(p) for p in tree.players)} }}", '""', ""]
+    lines = [f"EFG 2 R {quote(title)} {{ {' '.join(quote(p) for p in tree.players)} }}", '""', ""]
     player = tree.player.tolist()
     infoset = tree.infoset.tolist()
     fc = tree.first_child.tolist()
@@ -115,16 +115,16 @@ def efg_text(tree: GameTree, title: str | None = None) -> str:
             iset = infoset[node]
             acts = tree.infoset_actions[iset]
             if acts not in acts_cache:
-                acts_cache[acts] = " ".join(_quote(a) for a in acts)
+                acts_cache[acts] = " ".join(quote(a) for a in acts)
             lines.append(
-                f'p "" {pl + 1} {local[iset]} {_quote(ilabel[iset])} {{ {acts_cache[acts]} }} 0'
+                f'p "" {pl + 1} {local[iset]} {quote(ilabel[iset])} {{ {acts_cache[acts]} }} 0'
             )
         elif pl == -2:
             kids = range(fc[node], fc[node] + nc[node])
-            body = " ".join(f'"{k - fc[node] + 1}" {_fmt(probs[k])}' for k in kids)
+            body = " ".join(f'"{k - fc[node] + 1}" {format_number(probs[k])}' for k in kids)
             lines.append(f'c "" {node + 1} "" {{ {body} }} 0')
         else:
-            u = ", ".join(_fmt(x) for x in pay[node])
+            u = ", ".join(format_number(x) for x in pay[node])
             lines.append(f't "" {leaf_number[node]} "" {{ {u} }}')
     return "\n".join(lines) + "\n"
 
@@ -288,8 +288,8 @@ class _TokenParser:
     """
 
     def __init__(self, text: str, source: str):
-        self.toks = _Tokens(text, source)
-        self.title, self.players = _prologue(self.toks, "EFG", "2")
+        self.toks = Tokens(text, source)
+        self.title, self.players = read_prologue(self.toks, "EFG", "2")
         self.P = len(self.players)
         if (tok := self.toks.peek()) is not None and tok.kind == "str":
             self.toks.next("comment")
@@ -534,7 +534,8 @@ def _bfs_tree(
             remap[old[node]] = seen
             seen += 1
     inv = np.argsort(remap)
-    new_iset = np.where(old >= 0, remap[np.maximum(old, 0)], -1)
+    new_iset = np.full(N, -1, dtype=np.int64)
+    new_iset[dec] = remap[old[dec]]  # (a tree of chance and terminal nodes has no sets)
     try:
         return GameTree(
             players=tuple(players),
@@ -561,7 +562,7 @@ def read_efg(path: str | Path) -> GameTree:
         Unreadable or malformed file (file, line and what).
     """
     try:
-        return parse_efg(_read_text(path), str(path))
+        return parse_efg(read_text(path), str(path))
     except GameFileError as exc:
         msg = str(exc)
         if not msg.startswith(str(path)):
