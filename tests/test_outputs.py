@@ -156,8 +156,6 @@ def test_unwritable_folder_and_read_only_file(tmp_path):
 
 
 def test_write_failures_name_the_users_path(tmp_path, monkeypatch):
-    import lctgames.core.io as lio
-
     out = tmp_path / "g.json"
     plan = OutputPlan("t").activate()
     plan.file(out, "--out", (".json",))
@@ -171,7 +169,6 @@ def test_write_failures_name_the_users_path(tmp_path, monkeypatch):
     monkeypatch.undo()
     plan.abort()
     assert str(info.value) == f"--out {out}: cannot write: No space left on device"
-    assert lio  # the writer used is lctgames.core.io's
 
 
 def test_output_folder_collects_every_file_and_is_removed_if_it_was_made(tmp_path):
@@ -204,12 +201,12 @@ def test_unstaged_outputs_are_only_checked(tmp_path):
 
 
 def test_the_folder_is_proved_writable_before_computing(tmp_path, monkeypatch):
-    import lctgames.core.io as lio
+    import lctgames.cli.outputs as outputs
 
     def denied(folder, name, data=None):
         raise PermissionError(13, "Permission denied", str(folder / f".{name}.x.tmp"))
 
-    monkeypatch.setattr(lio, "write_temp", denied)
+    monkeypatch.setattr(outputs, "write_temp", denied)  # the plan's probe of the folder
     with pytest.raises(LctInputError) as info:
         plan_outputs("t", files={"--out": (tmp_path / "x.csv", (".csv",))})
     expected = f"--out {tmp_path / 'x.csv'}: cannot write in its folder: Permission denied"
@@ -223,3 +220,41 @@ def test_plans_do_not_nest(tmp_path):
         with pytest.raises(RuntimeError, match="'outer' is still active"):
             OutputPlan("inner").activate()
     assert active_plan() is None and listing(tmp_path) == []
+
+
+def test_a_plan_is_the_stager_of_core_io_while_it_is_active(tmp_path):
+    from lctgames.core.io import STAGING
+
+    out = tmp_path / "a.json"
+    assert STAGING.get() is None
+    with OutputPlan("t") as plan:
+        plan.file(out, "--out", (".json",))
+        assert STAGING.get() is plan and active_plan() is plan
+        atomic_write_text(out, "{}")
+        assert not out.exists()  # staged by the plan, not written in place
+    assert STAGING.get() is None and out.read_text() == "{}"
+
+
+def test_core_io_writes_through_any_stager(tmp_path):
+    from lctgames.core.io import STAGING
+
+    class Recorder:
+        def __init__(self):
+            self.got = {}
+
+        def stages(self, path):
+            return str(path).endswith(".staged")
+
+        def write_bytes(self, path, data):
+            self.got[str(path)] = data
+
+    rec = Recorder()
+    token = STAGING.set(rec)
+    try:
+        atomic_write_text(tmp_path / "x.staged", "s")
+        atomic_write_text(tmp_path / "y.txt", "t")
+        assert active_plan() is None  # a stager that is not an output plan
+    finally:
+        STAGING.reset(token)
+    assert rec.got == {str(tmp_path / "x.staged"): b"s"}
+    assert listing(tmp_path) == ["y.txt"] and (tmp_path / "y.txt").read_text() == "t"

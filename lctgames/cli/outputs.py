@@ -43,7 +43,6 @@ print "wrote ..." only once the files are in place.
 
 from __future__ import annotations
 
-import contextvars
 import os
 import secrets
 import stat
@@ -51,6 +50,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from lctgames.core.io import STAGING, write_temp
 from lctgames.errors import LctInputError
 
 #: A file or folder path as callers give it.
@@ -83,10 +83,6 @@ NFG_SUFFIXES = (".nfg",)
 EFG_SUFFIXES = (".efg",)
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
 JSONL_SUFFIXES = (".jsonl", ".ndjson")
-
-_ACTIVE: contextvars.ContextVar[OutputPlan | None] = contextvars.ContextVar(
-    "lctgames_output_plan", default=None
-)
 
 
 def _kind(mode: int) -> str:
@@ -273,8 +269,6 @@ class OutputPlan:
         # Creating the temporary file now proves the folder is writable (permissions,
         # read-only file systems, quotas) before any computing starts.
         try:
-            from lctgames.core.io import write_temp
-
             tmp = write_temp(folder, target.name)
         except OSError as exc:
             raise LctInputError(f"{where}: cannot write in its folder: {_strerror(exc)}") from None
@@ -315,8 +309,6 @@ class OutputPlan:
             for d in reversed(missing):
                 d.mkdir()
                 created.append(d)
-            from lctgames.core.io import write_temp
-
             os.unlink(write_temp(target, "probe"))
         except OSError as exc:
             for d in reversed(created):
@@ -373,8 +365,6 @@ class OutputPlan:
         entry = self._entry(path)
         if entry is None or self._closed:
             raise LctInputError(f"{path}: not an output planned for {self.command}")
-        from lctgames.core.io import write_temp
-
         try:
             if entry.tmp is not None and entry.tmp.exists():
                 with open(entry.tmp, "wb") as fh:
@@ -466,22 +456,23 @@ class OutputPlan:
 
     def _close(self) -> None:
         self._closed = True
-        if _ACTIVE.get() is self:
-            _ACTIVE.set(None)
+        if STAGING.get() is self:
+            STAGING.set(None)
 
     # -- activation ----------------------------------------------------------------------
     def activate(self) -> OutputPlan:
-        """Make this the plan the library's writes go through; returns ``self``.
+        """Make this the plan the library's writes go through (installed as the stager of
+        :data:`lctgames.core.io.STAGING`); returns ``self``.
 
         Raises
         ------
         RuntimeError
             If another plan is active and not yet committed or aborted (plans do not nest).
         """
-        current = _ACTIVE.get()
+        current = active_plan()
         if current is not None and current is not self and not current._closed:
             raise RuntimeError(f"an output plan of {current.command!r} is still active")
-        _ACTIVE.set(self)
+        STAGING.set(self)
         return self
 
     def __enter__(self) -> OutputPlan:
@@ -545,13 +536,14 @@ def plan_outputs(
 
 def active_plan() -> OutputPlan | None:
     """The plan the library's writes currently go through, if any."""
-    return _ACTIVE.get()
+    stager = STAGING.get()
+    return stager if isinstance(stager, OutputPlan) else None
 
 
 def finish_active(ok: bool) -> None:
     """Commit (``ok``) or abort the active plan, if any, and deactivate it (used by the CLI
     after each command)."""
-    plan = _ACTIVE.get()
+    plan = active_plan()
     if plan is None:
         return
     try:
@@ -560,4 +552,4 @@ def finish_active(ok: bool) -> None:
         else:
             plan.abort()
     finally:
-        _ACTIVE.set(None)
+        STAGING.set(None)

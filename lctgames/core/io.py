@@ -3,18 +3,28 @@ naming file and line, and results made into plain JSON data.
 
 Every file the library writes goes through :func:`atomic_write_bytes`: the content is
 written to a temporary file in the target's folder and moved over the target with
-:func:`os.replace`, so a reader never sees a partly written file.  While a command's
-:class:`lctgames.cli.outputs.OutputPlan` is active, writes to the paths it planned are
-*staged* instead (written to their temporary file and committed together with the
-command's other outputs at the end; see :mod:`lctgames.cli.outputs`).
+:func:`os.replace`, so a reader never sees a partly written file.  While a *stager* is
+installed in :data:`STAGING` (the CLI's :class:`lctgames.cli.outputs.OutputPlan` installs
+itself when a command activates it), writes to the paths it stages go to it instead
+(written to their temporary file and committed together with the command's other outputs
+at the end; see :mod:`lctgames.cli.outputs`).  The dependency runs one way: this module
+knows only the small :class:`Stager` protocol.
 """
 
 from __future__ import annotations
 
+import contextvars
+import json
+import math
 import os
 import tempfile
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
+
+import numpy as np
+
+from lctgames.errors import LctInputError
 
 __all__ = [
     "atomic_write_text",
@@ -23,7 +33,28 @@ __all__ = [
     "require_file",
     "json_ready",
     "write_temp",
+    "Stager",
+    "STAGING",
 ]
+
+
+class Stager(Protocol):
+    """What :func:`atomic_write_bytes` hands a write to while it is installed in
+    :data:`STAGING` (for example an active :class:`lctgames.cli.outputs.OutputPlan`)."""
+
+    def stages(self, path: str | os.PathLike[str]) -> bool:
+        """Whether a write to ``path`` goes to this stager."""
+        ...
+
+    def write_bytes(self, path: str | os.PathLike[str], data: bytes) -> None:
+        """Take ``data`` as the new content of ``path``."""
+        ...
+
+
+#: The stager the library's writes currently go through (None: write in place).
+STAGING: contextvars.ContextVar[Stager | None] = contextvars.ContextVar(
+    "lctgames_staging", default=None
+)
 
 
 def _umask() -> int:
@@ -66,14 +97,13 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file in the same folder.
 
     The target either keeps its old content or gets the whole new content: a crash or
-    an error never leaves a partly written file.  If an output plan is active and has
-    planned ``path``, the write is staged there instead (committed with the plan).
+    an error never leaves a partly written file.  If a stager is installed in
+    :data:`STAGING` (an active output plan) and stages ``path``, the write goes there
+    instead (committed with the plan).
     """
-    from lctgames.cli.outputs import active_plan
-
-    plan = active_plan()
-    if plan is not None and plan.stages(path):
-        plan.write_bytes(path, data)
+    stager = STAGING.get()
+    if stager is not None and stager.stages(path):
+        stager.write_bytes(path, data)
         return
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
@@ -98,10 +128,6 @@ def read_json_file(
 ) -> Any:
     """Parse a JSON file; a missing, unreadable or malformed file raises ``error``
     (an :class:`lctgames.errors.LctInputError` subclass) naming the file and the line."""
-    import json
-
-    from lctgames.errors import LctInputError
-
     error = error or LctInputError
     path = require_file(path, what, error)
     try:
@@ -129,8 +155,6 @@ def require_file(
         (or ``error``, a subclass) ``"PATH: no such file"`` or ``"PATH: is a directory,
         expected a WHAT"``.
     """
-    from lctgames.errors import LctInputError
-
     error = error or LctInputError
     p = Path(path)
     if p.is_dir():
@@ -157,11 +181,6 @@ def json_ready(x: Any, where: str = "value") -> Any:
     >>> json_ready({"x": np.array([1.0, np.nan]), "n": np.int64(3), "t": (np.inf,)})
     {'x': [1.0, None], 'n': 3, 't': [None]}
     """
-    import math
-    from collections.abc import Mapping
-
-    import numpy as np
-
     if isinstance(x, Mapping):
         return {str(k): json_ready(v, f"{where}.{k}") for k, v in x.items()}
     if isinstance(x, list | tuple):
