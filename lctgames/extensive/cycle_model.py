@@ -84,11 +84,12 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from lctgames.core.io import read_json_file
 from lctgames.core.validation import (
     NON_NEGATIVE,
     POSITIVE,
@@ -97,11 +98,8 @@ from lctgames.core.validation import (
     check_positive,
 )
 from lctgames.errors import LctInputError
+from lctgames.events import CellStats, EventLog, cell_stats, intervals
 from lctgames.games.gains import Gain
-
-if TYPE_CHECKING:
-    from lctgames.events import EventLog
-    from lctgames.events.ei import CellStats
 
 __all__ = [
     "CycleModel",
@@ -511,8 +509,6 @@ def model_from_dict(data: Any, source: str = "<model>") -> CycleModel:
 
 def load_model(path: str | Path) -> tuple[CycleModel, float | None]:
     """Read a model JSON file; returns the model and its ``horizon`` field (or None)."""
-    from lctgames.core.io import read_json_file
-
     path = Path(path)
     data = read_json_file(path, "model file")
     model = model_from_dict(data, str(path))
@@ -587,9 +583,6 @@ def model_from_events(
     LctInputError
         Missing joint cells, a cell without any usable event, bad ``schedule``.
     """
-    from lctgames.events import intervals
-    from lctgames.events.ei import cell_stats
-
     cells = cell_stats(log, weight=weight)
     base = model_from_cells(cells, gain, weight, name)
     if schedule is None:

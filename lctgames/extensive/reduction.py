@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from lctgames.core.numeric import clean_zero
 from lctgames.core.validation import check_positive
 from lctgames.equilibria.nash import nash_equilibria, pure_equilibrium_cells, unmatched
 from lctgames.extensive.cycle_model import CycleModel
@@ -145,8 +146,6 @@ class ReductionReport:
 
     def summary(self) -> str:
         """A plain-text report of the reduction check (rounding noise prints as 0)."""
-        from lctgames.core.numeric import clean_zero
-
         m = self.model.methods
         scale = float(np.abs(self.tree_game.A).max())
         lines = [

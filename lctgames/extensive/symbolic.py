@@ -53,7 +53,9 @@ from typing import Any
 import numpy as np
 import sympy as sp
 
+from lctgames.core.numeric import clean_zero
 from lctgames.errors import LctInputError
+from lctgames.extensive.reduction import assumption1_game
 from lctgames.games.gains import Gain
 from lctgames.games.lct import reduced_payoff
 
@@ -422,8 +424,6 @@ class ThesisTables:
 
     def latex(self, digits: int = 3) -> str:
         """Three ``tabular`` blocks (Tables 5.1, 5.2 and 5.3 of the thesis, with numbers)."""
-        from lctgames.core.numeric import clean_zero
-
         m = [str(x).replace("_", r"\_") for x in self.methods]
         n = len(m)
         scale = float(max(np.abs(self.team).max(), np.abs(self.individual).max(), 1.0))
@@ -476,8 +476,6 @@ def thesis_tables(model: Any, horizon: float, basis: Any = "mean") -> ThesisTabl
     ----------
     thesis §5.2, Tables 5.1–5.3.
     """
-    from lctgames.extensive.reduction import assumption1_game
-
     game = assumption1_game(model, horizon, basis)
     base = model.basis(basis)
     L = base.cycle_length[0]

@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from lctgames.core.io import atomic_write_text, read_json_file
 from lctgames.core.validation import check_magnitudes, check_number
 from lctgames.errors import GameFileError, LctInputError
 
@@ -196,7 +197,7 @@ class MatrixGame:
 
     def to_nashpy(self) -> nashpy.Game:
         """This game as a :class:`nashpy.Game` (``Game(A, B)``, never the zero-sum default)."""
-        import nashpy
+        import nashpy  # optional (tests and benchmarks): imported when it is used
 
         return nashpy.Game(np.array(self.A), np.array(self.B))
 
@@ -270,13 +271,9 @@ def load_game(path: str | Path) -> MatrixGame:
         If the file cannot be read, is not JSON, or its fields are invalid; the message
         names the file and the field.
     """
-    from lctgames.core.io import read_json_file
-
     return game_from_dict(read_json_file(path, "game file", GameFileError), str(path))
 
 
 def save_game(game: MatrixGame, path: str | Path) -> None:
     """Write ``game`` as a JSON game file, atomically (no partial file on failure)."""
-    from lctgames.core.io import atomic_write_text
-
     atomic_write_text(path, json.dumps(game.to_dict(), indent=2) + "\n")

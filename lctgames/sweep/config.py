@@ -6,11 +6,13 @@ from __future__ import annotations
 import importlib
 import itertools
 import math
+import tomllib
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from lctgames.core import budget
 from lctgames.core.io import read_json_file, require_file
 from lctgames.errors import LctInputError
 from lctgames.sweep.keys import canonical_json, run_key, run_seed
@@ -228,8 +230,6 @@ def estimate_sweep(config: SweepConfig, workers: int = 1, recorded: Iterable[Map
     -------
     lctgames.core.budget.Estimate
     """
-    from lctgames.core import budget
-
     done: dict[str, int] = {}
     for rec in recorded:
         key = canonical_json(rec.get("params", {}))
@@ -280,8 +280,6 @@ def load_config(path: str | Path) -> SweepConfig:
     suffix = path.suffix.lower()
     try:
         if suffix == ".toml":
-            import tomllib
-
             with open(path, "rb") as fh:
                 data = tomllib.load(fh)
         elif suffix == ".json":

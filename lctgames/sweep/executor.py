@@ -19,7 +19,8 @@ import signal
 import threading
 import time
 from collections.abc import Callable, Iterable, Iterator, Mapping
-from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any
 
@@ -87,7 +88,7 @@ def dask_client(scheduler):
     """A connected ``distributed.Client`` for ``scheduler`` (an address or a client), and
     whether the caller owns it (and must close it)."""
     try:
-        from distributed import Client
+        from distributed import Client  # optional (the dask extra): imported when used
     except ImportError:
         raise LctInputError(
             "--scheduler needs dask.distributed, which is not installed: "
@@ -109,8 +110,6 @@ class _LocalPool:
     """
 
     def __init__(self, workers: int):
-        from concurrent.futures import ProcessPoolExecutor
-
         self.slots = 2 * workers
         self._before = set(multiprocessing.active_children())
         self.executor: Executor = ProcessPoolExecutor(
@@ -207,8 +206,6 @@ def execute(
             if len(pending) >= pool.slots:
                 return
             job = next(it, None)
-
-    from concurrent.futures.process import BrokenProcessPool
 
     try:
         fill(first)

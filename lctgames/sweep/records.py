@@ -8,6 +8,7 @@ import platform
 import warnings
 from collections.abc import Iterable, Mapping
 from datetime import UTC, datetime
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -121,8 +122,6 @@ def records_table(records) -> dict[str, list]:
 
 
 def package_versions(extra: Iterable[str] = ()) -> dict:
-    from importlib import metadata
-
     out: dict[str, str | None] = {"python": platform.python_version()}
     for name in ("lctgames", "numpy", "scipy", "nashpy", *extra):
         try:
@@ -143,7 +142,7 @@ class RecordFile:
         self.path = path
         self.fd = os.open(path, os.O_RDWR | os.O_APPEND | os.O_CREAT, 0o644)
         try:
-            import fcntl
+            import fcntl  # POSIX only: imported here so that other systems run without a lock
         except ImportError:  # pragma: no cover - not POSIX: no lock
             return
         else:

@@ -31,8 +31,8 @@ mean is a proportion.
 
 **Interval.**  Student's t interval for the mean over the field's observations,
 ``mean ± t_{(1+c)/2, n-1} s / √n`` with the sample standard deviation ``s``
-(:func:`lctgames.events.ei.summarize`); with fewer than two observations there is no interval
-(JSON null).  Pooling over grid points (``by``) treats the pooled observations as one
+(:func:`lctgames.core.numeric.t_half_width`); with fewer than two observations there is no
+interval (JSON null).  Pooling over grid points (``by``) treats the pooled observations as one
 sample, so the interval then describes the mean of that mixture of settings.  Null
 values (a NaN or infinity in a run's result is recorded as null) are left out of the
 observations and counted as ``missing``, never averaged in; a record that lacks a field
@@ -57,8 +57,11 @@ from typing import overload
 
 import numpy as np
 
-from lctgames.core.io import json_ready, require_file
+from lctgames.core.io import json_ready, read_json_file, require_file
+from lctgames.core.numeric import t_half_width
 from lctgames.errors import LctInputError
+from lctgames.sweep.records import manifest_path, read_records, records_table
+from lctgames.sweep.registry import get_task
 
 __all__ = ["FieldSummary", "CellSummary", "SweepSummary", "summarize_sweep"]
 
@@ -303,8 +306,6 @@ def _numeric(v) -> np.ndarray:
 def _task_info(task_name: str) -> tuple[tuple[str, ...] | None, set[str]]:
     """The task's ``per_trial`` declaration (None: none) and parameter names;
     nothing when the task is not available here (its records can still be summarised)."""
-    from lctgames.sweep import get_task
-
     try:
         task = get_task(task_name)
     except Exception:  # unknown, or its module fails to import here: use the length rule
@@ -338,8 +339,6 @@ def _element(name: str, index: tuple) -> str:
 def _columns(records: list) -> dict[str, list]:
     """Flattened fields (:func:`lctgames.sweep.records_table`), with :data:`_ABSENT`
     where a record lacks a field (a null stays None)."""
-    from lctgames.sweep import records_table
-
     rows = [{k: v[0] for k, v in records_table([r]).items()} for r in records]
     names = dict.fromkeys(k for row in rows for k in row)
     return {k: [row.get(k, _ABSENT) for row in rows] for k in names}
@@ -363,9 +362,6 @@ def _numeric_kinds(table: dict) -> dict[str, str]:
 
 def _grid_axes(path) -> tuple[str, ...]:
     """The grid axes of the config in the sweep's manifest (none without a manifest)."""
-    from lctgames.core.io import read_json_file
-    from lctgames.sweep import manifest_path
-
     mpath = manifest_path(path)
     if not mpath.is_file():
         return ()
@@ -464,9 +460,6 @@ def summarize_sweep(
     >>> f.unit, f.count, f.mean, round(f.ci_low, 3), round(f.ci_high, 3)
     ('run', 3, 2.0, -0.484, 4.484)
     """
-    from lctgames.events.ei import summarize
-    from lctgames.sweep import read_records
-
     if not (isinstance(confidence, int | float) and 0 < confidence < 1):
         raise LctInputError(f"confidence must be a number in (0, 1), got {confidence!r}")
     axes: tuple[str, ...] = ()
@@ -538,16 +531,25 @@ def summarize_sweep(
                 continue  # no record of the cell has the field
             x = np.concatenate(parts.get(name) or [np.empty(0)])
             ok = np.isfinite(x)
-            s = summarize(x[ok], confidence)
             missing = int((~ok).sum()) + nulls.get(col, 0)
-            summaries[name] = FieldSummary(
-                u, s.count, missing, *map(float, (s.mean, s.std, s.ci_low, s.ci_high))
-            )
+            summaries[name] = _field_summary(u, x[ok], missing, confidence)
         cells.append(CellSummary(dict(zip(by_names, vals, strict=True)), len(idx), summaries))
     return SweepSummary(
         source, len(records), tasks, tuple(by_names), {k: u for k, (_, u) in elements.items()},
         tuple(left_out), float(confidence), tuple(cells),
     )  # fmt: skip
+
+
+def _field_summary(unit: str, x: np.ndarray, missing: int, confidence: float) -> FieldSummary:
+    """Mean, standard deviation and Student-t interval of the observations ``x``; no
+    interval (``-inf, inf``) and no deviation (NaN) from fewer than two."""
+    n = x.size
+    mean = float(x.mean()) if n else math.nan
+    if n < 2:
+        return FieldSummary(unit, n, missing, mean, math.nan, -math.inf, math.inf)
+    std = float(x.std(ddof=1))
+    half = float(t_half_width(std, n, confidence))
+    return FieldSummary(unit, n, missing, mean, std, mean - half, mean + half)
 
 
 def _choose(fields, table, kinds, unit, records, info, source) -> tuple[list, list]:
