@@ -17,12 +17,11 @@ import contextvars
 import json
 import math
 import os
+import sys
 import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Protocol
-
-import numpy as np
 
 from lctgames.errors import LctInputError
 
@@ -181,13 +180,16 @@ def json_ready(x: Any, where: str = "value") -> Any:
     >>> json_ready({"x": np.array([1.0, np.nan]), "n": np.int64(3), "t": (np.inf,)})
     {'x': [1.0, None], 'n': 3, 't': [None]}
     """
+    # A NumPy value exists only once NumPy is imported: looked up, not imported, so that
+    # the command line's output plan (which imports this module) needs no NumPy.
+    np = sys.modules.get("numpy")
     if isinstance(x, Mapping):
         return {str(k): json_ready(v, f"{where}.{k}") for k, v in x.items()}
     if isinstance(x, list | tuple):
         return [json_ready(v, f"{where}[{i}]") for i, v in enumerate(x)]
-    if isinstance(x, np.ndarray):
+    if np is not None and isinstance(x, np.ndarray):
         return json_ready(x.tolist(), where)
-    if isinstance(x, np.generic):
+    if np is not None and isinstance(x, np.generic):
         x = x.item()
     if isinstance(x, float) and not math.isfinite(x):
         return None
