@@ -9,7 +9,9 @@ from typing import TYPE_CHECKING
 from lctgames.cli import COMMANDS
 from lctgames.cli.common import EVENT_SUFFIXES, GameInput, add_game_options, load_game_input
 from lctgames.cli.outputs import GAME_SUFFIXES, plan_outputs
+from lctgames.cli.report import format_cells, format_game
 from lctgames.errors import LctInputError
+from lctgames.games.matrix import game_from_dict, save_game
 
 if TYPE_CHECKING:
     from lctgames.events import EventLog
@@ -61,8 +63,6 @@ def build_game_dict(gi: GameInput) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
-    from lctgames.cli.report import format_cells, format_game
-    from lctgames.games.matrix import game_from_dict, save_game
 
     if Path(args.events).suffix.lower() not in EVENT_SUFFIXES:
         raise LctInputError(f"{args.events}: build needs an event log (.csv or .jsonl)")

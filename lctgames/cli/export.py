@@ -8,6 +8,8 @@ from lctgames.cli import COMMANDS
 from lctgames.cli.common import add_game_options, load_game_input
 from lctgames.cli.outputs import GAME_SUFFIXES, NFG_SUFFIXES, plan_outputs
 from lctgames.errors import LctInputError
+from lctgames.gambit import write_nfg
+from lctgames.games.matrix import save_game
 
 HELP = COMMANDS["export"]
 
@@ -27,8 +29,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from lctgames.gambit.nfg import write_nfg
-    from lctgames.games.matrix import save_game
 
     if not args.nfg and not args.json:
         raise LctInputError("nothing to do: give --nfg OUT.nfg and/or --json OUT.json")

@@ -3,13 +3,19 @@
 from __future__ import annotations
 
 import argparse
+import io
 import math
+import textwrap
 from pathlib import Path
 
 from lctgames.cli import COMMANDS, types
+from lctgames.cli.common import print_json
+from lctgames.cli.outputs import plan_outputs
 from lctgames.core import budget
+from lctgames.core.io import atomic_write_bytes
+from lctgames.core.progress import ProgressBar
 from lctgames.errors import LctInputError
-from lctgames.experiments.density import LEVEL
+from lctgames.experiments.density import LEVEL, MODEL, fit_density_series, read_density
 
 HELP = COMMANDS["fit-density"]
 
@@ -37,9 +43,6 @@ PLOT_SUFFIXES = (".png", ".pdf", ".svg")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    import argparse
-    import textwrap
-
     p = sub.add_parser(
         "fit-density",
         help=HELP,
@@ -112,9 +115,7 @@ def _table(rows: list[list[str]]) -> str:
 
 
 def _plot(fits, data, path: str) -> None:
-    import io
-
-    from lctgames.core.io import atomic_write_bytes
+    # matplotlib: imported only when --plot asks for a figure
     from lctgames.figures.plotting import density_fit_figure, paper_style
 
     with paper_style():
@@ -132,13 +133,7 @@ def _plot(fits, data, path: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from lctgames.cli.common import print_json
-    from lctgames.core.progress import ProgressBar
-    from lctgames.experiments.density import MODEL, fit_density_series, read_density
-
     _check_plot(args.plot)
-    from lctgames.cli.outputs import plan_outputs
-
     plan_outputs(
         "fit-density",
         inputs={"RESULTS": args.results},

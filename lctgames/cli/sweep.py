@@ -2,10 +2,29 @@
 
 from __future__ import annotations
 
+import argparse
 import json
+import os
+import sys
+from pathlib import Path
 
-from lctgames.cli import COMMANDS, types
+from lctgames.cli import COMMANDS, sweep_summary, types
+from lctgames.cli.outputs import JSONL_SUFFIXES, plan_outputs
+from lctgames.core import budget
+from lctgames.core.progress import ProgressBar
 from lctgames.errors import LctInputError
+from lctgames.sweep import (
+    SweepAborted,
+    estimate_sweep,
+    expand_runs,
+    load_config,
+    manifest_path,
+    record_key,
+    run_sweep,
+    scan_records,
+    task_listing,
+)
+from lctgames.sweep.config import RUN_BYTES
 
 HELP = COMMANDS["sweep"]
 
@@ -27,8 +46,6 @@ tasks:
 
 
 def _task_lines() -> str:
-    from lctgames.sweep import task_listing
-
     lines = []
     for name, description, params in task_listing():
         what = (description or "").rstrip(".")
@@ -39,16 +56,10 @@ def _task_lines() -> str:
 
 
 def _cpus() -> int:
-    import os
-
     return os.cpu_count() or 1
 
 
 def register(sub) -> None:
-    import argparse
-
-    from lctgames.cli import sweep_summary
-
     p = sub.add_parser(
         "sweep",
         help=HELP,
@@ -96,12 +107,6 @@ def register(sub) -> None:
 
 
 def _dry_run(config, out, workers) -> int:
-    from pathlib import Path
-
-    from lctgames.core import budget
-    from lctgames.sweep import estimate_sweep, expand_runs, record_key, scan_records
-    from lctgames.sweep.config import RUN_BYTES
-
     records = []
     if out is not None and Path(out).exists():
         records = scan_records(Path(out).read_bytes(), str(out))[0]
@@ -132,13 +137,6 @@ def _dry_run(config, out, workers) -> int:
 
 
 def run(args) -> int:
-    import sys
-    from pathlib import Path
-
-    from lctgames.cli import sweep_summary
-    from lctgames.core.progress import ProgressBar
-    from lctgames.sweep import SweepAborted, load_config, run_sweep
-
     if args.config == sweep_summary.WORD:
         return sweep_summary.run(args)
     sweep_summary.refuse_summary_options(args)
@@ -147,9 +145,6 @@ def run(args) -> int:
     if args.dry_run:
         return _dry_run(config, out, args.workers if args.workers is not None else _cpus())
     if out is not None:
-        from lctgames.cli.outputs import JSONL_SUFFIXES, plan_outputs
-        from lctgames.sweep import manifest_path
-
         # checked, not staged: the sweep appends each finished run at once (resumable)
         plan_outputs(
             "sweep",

@@ -8,9 +8,16 @@ parser (:func:`add_options`) and hands the run here when its first argument is t
 from __future__ import annotations
 
 import argparse
+import sys
+import warnings
+from pathlib import Path
 
+from lctgames.cli.common import print_json
+from lctgames.cli.outputs import JSONL_SUFFIXES
 from lctgames.cli.types import name_list
+from lctgames.core.io import require_file
 from lctgames.errors import LctInputError
+from lctgames.sweep.summary import summarize_sweep
 
 #: The first argument of ``lctgames sweep`` that asks for a summary instead of a run.
 WORD = "summarize"
@@ -83,15 +90,6 @@ def refuse_summary_options(args: argparse.Namespace) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """``lctgames sweep summarize RESULTS``: print the summary; exit status 0."""
-    import sys
-    import warnings
-    from pathlib import Path
-
-    from lctgames.cli.common import print_json
-    from lctgames.cli.outputs import JSONL_SUFFIXES
-    from lctgames.core.io import require_file
-    from lctgames.sweep.summary import summarize_sweep
-
     for dest, flag, default in getattr(args, "_run_options", []):
         if getattr(args, dest, default) != default:
             raise LctInputError(f"{flag} applies to running a sweep, not to '{WORD}'")

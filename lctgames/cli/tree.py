@@ -4,16 +4,29 @@ summary and the Assumption-1 reduction check."""
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from lctgames.cli import COMMANDS, types
-from lctgames.cli.common import EVENT_SUFFIXES
+from lctgames.cli.common import EVENT_SUFFIXES, load_event_log, print_json
 from lctgames.cli.outputs import EFG_SUFFIXES, plan_outputs
-from lctgames.errors import LctInputError
+from lctgames.core.io import require_file
+from lctgames.core.validation import check_positive
+from lctgames.errors import LctInputError, TreeTooLargeError
+from lctgames.events import cell_stats
+from lctgames.extensive.cycle_model import (
+    CycleModel,
+    load_model,
+    model_from_cells,
+    model_from_events,
+)
+from lctgames.extensive.lct_tree import build_tree
+from lctgames.extensive.reduction import reduction_check
+from lctgames.gambit import write_efg
+from lctgames.games.gains import Gain
 
 if TYPE_CHECKING:
     from lctgames.events.ei import CellStats
-    from lctgames.extensive.cycle_model import CycleModel
 
 HELP = COMMANDS["tree"]
 
@@ -94,9 +107,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _load(args: argparse.Namespace) -> tuple[CycleModel, float | None, list[str], CellStats | None]:
-    from lctgames.core.io import require_file
-    from lctgames.extensive.cycle_model import load_model, model_from_events
-    from lctgames.games.gains import Gain
 
     path = require_file(args.input)
     suffix = path.suffix.lower()
@@ -106,8 +116,6 @@ def _load(args: argparse.Namespace) -> tuple[CycleModel, float | None, list[str]
             raise LctInputError("--schedule applies to event logs; a model file has its own")
         model, horizon = load_model(path)
         if args.gain is not None:
-            from dataclasses import replace
-
             model = replace(model, gain=Gain.from_spec(args.gain, "--gain"))
         return model, horizon, notes, None
     if suffix not in EVENT_SUFFIXES:
@@ -115,9 +123,6 @@ def _load(args: argparse.Namespace) -> tuple[CycleModel, float | None, list[str]
             f"{args.input}: unknown input type {suffix!r}: expected a cycle model (.json) or an "
             f"event log ({', '.join(EVENT_SUFFIXES)})"
         )
-    from lctgames.cli.common import load_event_log
-    from lctgames.events.ei import cell_stats
-
     log = load_event_log(path, args.horizon)
     cells = cell_stats(log, weight=args.weight)
     model = model_from_events(
@@ -143,10 +148,6 @@ def _load(args: argparse.Namespace) -> tuple[CycleModel, float | None, list[str]
 
 
 def run(args: argparse.Namespace) -> int:
-    from lctgames.core.validation import check_positive
-    from lctgames.errors import TreeTooLargeError
-    from lctgames.extensive.lct_tree import build_tree
-    from lctgames.extensive.reduction import reduction_check
 
     plan = plan_outputs(
         "tree", inputs={"INPUT": args.input}, files={"--efg": (args.efg, EFG_SUFFIXES)}
@@ -170,8 +171,6 @@ def run(args: argparse.Namespace) -> int:
     basis = args.basis
     if cells is not None and args.schedule is not None:
         # Assumption 1 applied to these data: the all-events cell means
-        from lctgames.extensive.cycle_model import model_from_cells
-
         basis = model_from_cells(cells, model.gain, args.weight, name="all events")
         notes.append("Assumption-1 basis: the per-cell means over all events")
     try:
@@ -180,15 +179,11 @@ def run(args: argparse.Namespace) -> int:
         msg = str(exc)
         raise LctInputError(msg if msg.startswith(args.input) else f"{args.input}: {msg}") from None
     if args.efg:
-        from lctgames.gambit.efg import write_efg
-
         assert tree is not None  # with --efg a failed build is raised above
         write_efg(tree, args.efg)
         plan.commit()
         notes.append(f"wrote {args.efg}")
     if args.json:
-        from lctgames.cli.common import print_json
-
         s = tree.summary() if tree is not None else None
         print_json(
             {
@@ -251,8 +246,8 @@ def run(args: argparse.Namespace) -> int:
     print()
     print(rep.summary())
     if args.latex:
+        # sympy (about 1 s): imported only when --latex asks for the derivation
         from lctgames.extensive.symbolic import derive_payoff, thesis_tables
-        from lctgames.games.gains import Gain
 
         print()
         print(thesis_tables(model, T, basis).latex())
