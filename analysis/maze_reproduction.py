@@ -24,8 +24,10 @@ import time
 
 import numpy as np
 
+from lctgames.events import intervals
 from lctgames.experiments.density import fit_sweep_cells
-from lctgames.sim.maze import DEFAULT_METHODS, MazeConfig, goals_sweep, simulate_maze
+from lctgames.experiments.maze import goals_sweep
+from lctgames.sim.maze import DEFAULT_METHODS, STATE_LABELS, MazeConfig, load_maze, simulate_maze
 
 LEARNERS = ("msl1", "msl2", "ssl")
 
@@ -67,8 +69,6 @@ def verdict(label, cells, rows, a, b, min_n=1):
 
 def ei_by_state(args, n=10):
     """Mean EI per observed state and method under RND (all methods sampled everywhere)."""
-    from lctgames.events import intervals
-    from lctgames.sim.maze import STATE_LABELS
 
     cfg = MazeConfig("two", n, args.steps)
     res = simulate_maze(
@@ -135,7 +135,6 @@ def traffic(maze, sizes, trials, steps, seed) -> None:
     per agent, the share of agent-steps that move, conflicts per agent, the share of
     head-on conflicts and the share of agent-steps on a shortest route between two goals
     (the lanes every agent's path follows)."""
-    from lctgames.sim.maze import STATE_LABELS, load_maze
 
     mz = load_maze(maze)
     goals = mz.goals

@@ -45,9 +45,8 @@ from lctgames.team import RewardRule
 
 if TYPE_CHECKING:
     from lctgames.sim.contract import Selector
-    from lctgames.sim.maze.engine import MazeConfig, MazeResult
-    from lctgames.sim.maze.world import Maze
-    from lctgames.sim.patrol.simulation import PatrolConfig, PatrolResult
+    from lctgames.sim.maze import Maze, MazeConfig, MazeResult
+    from lctgames.sim.patrol import PatrolConfig, PatrolResult
     from lctgames.team import BoundRewardRule
 
 __all__ = [
@@ -442,7 +441,7 @@ def simulate_patrol_reference(
     Same arguments and, for the same inputs and seed, exactly the same result as the
     vectorised simulator.
     """
-    from lctgames.sim.patrol.simulation import run_patrol
+    from lctgames.sim.patrol.engine import run_patrol
 
     return run_patrol(
         config,

@@ -7,8 +7,9 @@ import json
 import numpy as np
 import pytest
 
+from lctgames.cli import main
 from lctgames.errors import LctInputError
-from lctgames.experiments.foraging import aibo_preliminary_q
+from lctgames.experiments.foraging import aibo_experiment, aibo_preliminary_q
 from lctgames.sim.foraging import ForagingConfig, simulate
 from lctgames.sim.selectors import EISelector
 
@@ -144,8 +145,6 @@ def test_same_seed_same_result(aibo_runs):
 
 
 def test_cli_preset_q_out_q_init_and_pretrain(tmp_path, capsys):
-    from lctgames.cli import main
-
     q = tmp_path / "q.json"
     assert main(["forage", "--preset", "aibo", "--trials", "1", "--q-out", str(q)]) == 0
     doc = json.loads(q.read_text())
@@ -172,8 +171,6 @@ def test_cli_preset_q_out_q_init_and_pretrain(tmp_path, capsys):
     ],
 )
 def test_cli_aibo_errors_exit_2(argv, capsys, tmp_path, monkeypatch):
-    from lctgames.cli import main
-
     monkeypatch.chdir(tmp_path)
     with pytest.raises(SystemExit) if argv[:2] == ["--preset", "nao"] else _nothing():
         assert main(["forage", "--preset", "aibo", "--trials", "1"] + argv) == 2
@@ -191,8 +188,6 @@ class _nothing:
 
 
 def test_aibo_experiment_shapes_and_bookkeeping():
-    from lctgames.experiments.foraging import aibo_experiment
-
     r = aibo_experiment(trials=3, prelim_minutes=2.0, seed=5)
     assert r["q_init"].shape == (3, 2) and r["methods"] == ("noise", "repel")
     for s in ("ei", "noise", "repel"):

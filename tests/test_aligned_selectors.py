@@ -15,7 +15,7 @@ import pytest
 from lctgames.errors import LctInputError
 from lctgames.experiments.team import SOCIAL_DILEMMA, pairwise_world
 from lctgames.games import MatrixGame
-from lctgames.sim.contract import ChoiceSpace
+from lctgames.sim.contract import ChoiceSpace, get_simulator
 from lctgames.sim.ei_learner import EILearner
 from lctgames.sim.pair_rewards import TeamReward
 from lctgames.sim.selectors import EISelector, parse_selector
@@ -301,8 +301,6 @@ class _Spy:
 
 @pytest.mark.parametrize("sim", ["maze", "forage"])
 def test_opponents_and_announced_methods_match_the_event_log(sim):
-    from lctgames.sim.contract import get_simulator
-
     info = get_simulator(sim)
     if sim == "maze":
         cfg = info.config(maze="two", n_agents=8, steps=150)
@@ -348,8 +346,6 @@ def test_opponents_and_announced_methods_match_the_event_log(sim):
 
 @pytest.mark.parametrize("sim", ["maze", "forage"])
 def test_team_selectors_are_deterministic_and_learn(sim):
-    from lctgames.sim.contract import get_simulator
-
     info = get_simulator(sim)
     if sim == "maze":
         cfg = info.config(maze="two", n_agents=8, steps=200)

@@ -7,8 +7,10 @@ import json
 import numpy as np
 import pytest
 
+from lctgames.cli import main
 from lctgames.errors import LctInputError
 from lctgames.events import read_events
+from lctgames.experiments.foraging import group_sweep
 from lctgames.sim.foraging import ForagingConfig, simulate
 from lctgames.sim.foraging.methods import parse_method, parse_methods
 
@@ -128,8 +130,6 @@ def test_same_seed_same_result_over_the_product():
 
 
 def test_build_gives_the_product_game(tmp_path, capsys):
-    from lctgames.cli import main
-
     ev = tmp_path / "ev.csv"
     game = tmp_path / "game.json"
     rc = main(
@@ -146,8 +146,6 @@ def test_build_gives_the_product_game(tmp_path, capsys):
 
 
 def test_forage_help_documents_the_syntax(capsys):
-    from lctgames.cli import main
-
     with pytest.raises(SystemExit):
         main(["forage", "--help"])
     text = " ".join(capsys.readouterr().out.split())
@@ -155,8 +153,6 @@ def test_forage_help_documents_the_syntax(capsys):
 
 
 def test_group_sweep_does_not_depend_on_workers():
-    from lctgames.experiments.foraging import group_sweep
-
     cfg = _cfg(minutes=0.5)
     calls = []
     a = group_sweep(cfg, ["rnd", "repel@8"], [3, 6], trials=2, seed=1, workers=1)

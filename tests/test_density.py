@@ -20,12 +20,15 @@ from lctgames.errors import LctInputError
 from lctgames.experiments.density import (
     best_size,
     density_data,
+    density_from_cells,
     density_from_records,
     fit_density,
     fit_density_series,
+    fit_sweep_cells,
     productivity,
     read_density,
 )
+from lctgames.sweep import parse_config, run_sweep
 
 SIZES = np.array([2, 5, 10, 15, 20, 30, 40, 50, 60], dtype=float)
 
@@ -429,8 +432,6 @@ def test_records_pool_trials_and_split_series_by_varying_axes():
 
 
 def test_real_maze_sweep_records_are_read(tmp_path):
-    from lctgames.sweep import parse_config, run_sweep
-
     cfg = parse_config(
         {
             "task": "maze",
@@ -471,7 +472,12 @@ def test_plots_label_band_and_bars(tmp_path):
     import matplotlib
 
     matplotlib.use("Agg")
-    from lctgames.figures.plotting import density_fit_figure, density_overlay, paper_style
+    from lctgames.figures.plotting import (  # matplotlib: after the backend is chosen
+        density_fit_figure,
+        density_overlay,
+        legend_overlaps,
+        paper_style,
+    )
 
     fits = {
         s: fit_density(*sample(truth(b, r), 4, rel=0.05, seed=i), bootstrap=30, series=s)
@@ -484,7 +490,6 @@ def test_plots_label_band_and_bars(tmp_path):
         assert {"ei", "rnd", "mean ± s.e.", "95% bootstrap band"} <= set(texts)
         assert bottom.get_ylabel() == "mean − fit" and bottom.get_xlabel() == "robots"
         fig.savefig(tmp_path / "f.png")
-        from lctgames.figures.plotting import legend_overlaps
 
         # six selectors fill the panel: the legend sits beside the curves, not on them
         # (inside the axes, as before, it covered one of them)
@@ -597,7 +602,6 @@ def test_cli_errors_are_one_line_exit_2(cli, tmp_path, setup, args, message):
 def test_sweep_cells_are_fitted_per_series_like_records():
     """In-memory sweep cells ({(size, series): summary}) give the same fits as the
     equivalent observations, and a series the law cannot describe is skipped or refused."""
-    from lctgames.experiments.density import density_from_cells, fit_sweep_cells
 
     n, y = sample(truth(1.5, 0.5), trials=4, rel=0.03, seed=3)
     cells = {}

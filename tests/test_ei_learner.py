@@ -10,6 +10,7 @@ from lctgames.sim.contract import ChoiceSpace, SelectorState
 from lctgames.sim.ei_learner import EILearner
 from lctgames.sim.selectors import (
     AcimSelector,
+    AcimTable,
     EISelector,
     FixedSelector,
     PolicySelector,
@@ -228,7 +229,6 @@ def test_initial_choice_is_epsilon_greedy_on_the_initial_q():
 def test_every_selector_state_has_the_protocol():
     space = ChoiceSpace(("noise", "repel"), 3)
     rng = np.random.default_rng(0)
-    from lctgames.sim.selectors import AcimTable
 
     table = AcimTable(("noise", "repel"), np.ones((2, 3)), np.ones((2, 3)), np.ones((2, 3)))
     for spec in (

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 
@@ -10,6 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from lctgames.cli import main
 from lctgames.errors import LctInputError
 from lctgames.events import EventLog, read_events, write_events
 from lctgames.experiments.foraging import default_demo_events
@@ -23,6 +25,7 @@ from lctgames.sim.foraging import (
     train_acim,
 )
 from lctgames.sim.foraging.methods import parse_method, parse_methods
+from lctgames.sim.foraging.world import Run, respawn_points
 from lctgames.sim.selectors import (
     AcimSelector,
     AcimTable,
@@ -30,6 +33,7 @@ from lctgames.sim.selectors import (
     FixedSelector,
     parse_selector,
 )
+from lctgames.sweep import get_task
 
 # A small, crowded world: many conflicts in few ticks.
 SMALL = dict(arena=(6.0, 6.0), n_pucks=12, n_moving=6, minutes=1.0)
@@ -104,15 +108,13 @@ def test_pucks_conserved(runs):
 
 
 def test_respawn_keeps_the_supply_and_places_pucks_outside_the_goal():
-    from lctgames.sim.foraging.world import Run, _respawn_points
-
     # three pucks, twelve robots: without respawning at most 3 could be delivered
     cfg = small(n_agents=12, n_pucks=3, n_moving=0, minutes=2.0)
     res = simulate(cfg, "rnd", trials=2, seed=0)
     assert res.delivered.min() > cfg.n_pucks
     assert np.all(np.isnan(res.finish_time))  # never "all pucks in"
     run = Run(cfg, 1)
-    x, y = _respawn_points(run, np.random.default_rng(0), 5000)
+    x, y = respawn_points(run, np.random.default_rng(0), 5000)
     gx, gy = cfg.goal_xy
     assert np.all(np.hypot(x - gx, y - gy) >= cfg.goal_radius + 0.3)
     assert x.min() >= 0.1 and x.max() <= cfg.arena[0] - 0.1
@@ -286,8 +288,6 @@ def test_fuel_model_validation_and_summary():
 
 
 def _digest(res) -> str:
-    import hashlib
-
     h = hashlib.sha256()
     for a in (res.delivered, res.fuel, res.fuel_reported, res.task_fuel, res.death_time):
         h.update(np.ascontiguousarray(a, dtype=float).tobytes())
@@ -608,8 +608,6 @@ def test_default_demo_events_fills_every_cell():
 
 
 def test_cli_forage(tmp_path, capsys):
-    from lctgames.cli import main
-
     out = tmp_path / "events.csv"
     rc = main(
         [
@@ -661,8 +659,6 @@ def test_cli_forage(tmp_path, capsys):
 
 
 def test_cli_forage_world_options(capsys):
-    from lctgames.cli import main
-
     def run(*argv):
         assert main(["forage", "--minutes", "0.2", "--trials", "1", "--json", *argv]) == 0
         return json.loads(capsys.readouterr().out)
@@ -796,8 +792,6 @@ def test_finish_time_is_each_trials_own_last_delivery():
 
 
 def test_sweep_task_takes_the_world_and_the_fuel_model():
-    from lctgames.sweep import get_task
-
     task = get_task("forage")
     params = {**task.defaults, "agents": 3, "minutes": 0.2, "trials": 1}
     out = task.func({**params, "preset": "classic", "fuel_model": "distance"}, 1)

@@ -4,6 +4,8 @@ import numpy as np
 import pytest
 
 from lctgames.sim.grid import AGENT_SYMBOLS, agent_range, draw_frame, legend
+from lctgames.sim.maze.world import LEGEND as MAZE
+from lctgames.sim.patrol.world import LEGEND as PATROL
 
 
 def test_draw_frame_puts_each_agent_on_its_cell():
@@ -34,9 +36,6 @@ def test_legend_wraps_between_entries():
 
 
 def test_maze_and_patrol_legends_share_the_format():
-    from lctgames.sim.maze.world import LEGEND as MAZE
-    from lctgames.sim.patrol.world import LEGEND as PATROL
-
     for text in (MAZE, PATROL):
         assert text.startswith("legend: # wall")
         assert all(ln.startswith(" " * 8) for ln in text.splitlines()[1:])

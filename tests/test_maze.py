@@ -6,7 +6,13 @@ from collections import deque
 import numpy as np
 import pytest
 
+from lctgames.cli import main
 from lctgames.errors import LctInputError
+from lctgames.events import intervals, read_events
+from lctgames.events.ei import cell_stats
+from lctgames.experiments.maze import goals_sweep
+from lctgames.games.lct import lct_games
+from lctgames.sim.grid import AGENT_SYMBOLS, resolve_moves
 from lctgames.sim.maze import (
     MAPS,
     STATE_LABELS,
@@ -16,7 +22,7 @@ from lctgames.sim.maze import (
     parse_maze_method,
     simulate_maze,
 )
-from lctgames.sim.maze.world import resolve_moves
+from lctgames.sim.maze.world import LEGEND
 from lctgames.sim.selectors import parse_selector
 from lctgames.testing import maze_resolve_reference, simulate_maze_reference
 
@@ -192,10 +198,6 @@ def test_conflicts_states_and_head_on():
 
 
 def test_events_validate_and_feed_the_analysis():
-    from lctgames.events import intervals
-    from lctgames.events.ei import cell_stats
-    from lctgames.games.lct import lct_games
-
     cfg = MazeConfig("five", 10, 300)
     res = simulate_maze(cfg, "msl2", trials=2, seed=3, record_events=True)
     log = res.event_log()
@@ -238,11 +240,6 @@ def test_summary_and_q_carry_over():
 
 
 def test_cli_maze(tmp_path, capsys):
-    import json
-
-    from lctgames.cli import main
-    from lctgames.events import read_events
-
     out = tmp_path / "ev.csv"
     args = ["maze", "--agents", "6", "--steps", "150", "--trials", "2", "--selector", "msl2"]
     assert main(args + ["--out", str(out), "--json"]) == 0
@@ -270,8 +267,6 @@ def test_random_states_control():
 
 
 def test_goals_sweep_cells():
-    from lctgames.sim.maze import goals_sweep
-
     calls = []
     cells = goals_sweep(
         "two",
@@ -313,10 +308,6 @@ def test_policy_in_the_maze():
 
 
 def test_cli_maze_show_draws_every_agent_once_under_a_legend(capsys):
-    from lctgames.cli import main
-    from lctgames.sim.grid import AGENT_SYMBOLS
-    from lctgames.sim.maze.world import LEGEND
-
     n = 12
     assert main(["maze", "--agents", str(n), "--steps", "40", "--trials", "1", "--show"]) == 0
     text = capsys.readouterr().out

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import replace
 
@@ -13,13 +14,15 @@ from hypothesis import strategies as st
 from lctgames.errors import LctInputError
 from lctgames.events import read_events, write_events
 from lctgames.events.ei import event_ei
+from lctgames.experiments.multiforage import cell_stats, diversity_performance, findings, pool
+from lctgames.sim.contract import ConflictResult, SimResult
 from lctgames.sim.multiforage import (
     BEHAVIOURS,
     FEATURES,
     N_STATES,
     MultiForageConfig,
+    engine,
     hand_coded_policy,
-    kernel,
     make_environments,
     perceive,
     policy_q,
@@ -37,6 +40,8 @@ from lctgames.sim.multiforage.rewards import (
     r_shaped,
     step_rewards,
 )
+from lctgames.sim.multiforage.world import Setup, World, gripper, move
+from lctgames.sweep import get_task
 
 CFG = MultiForageConfig()
 SHORT = MultiForageConfig(minutes=1.0)
@@ -227,7 +232,7 @@ def test_policy_changes_agree_with_a_full_table_reference(seed):
 def _setup(cfg, robots, attractors, obstacles=None):
     B, N = 1, len(robots)
     obst = np.zeros((1, 0, 2)) if obstacles is None else np.array([obstacles], dtype=float)
-    su = kernel.Setup(
+    su = Setup(
         cfg,
         np.zeros(B, dtype=np.int64),
         np.zeros(B),
@@ -236,7 +241,7 @@ def _setup(cfg, robots, attractors, obstacles=None):
         np.array([attractors], dtype=float),
         np.array([robots], dtype=float),
     )
-    w = kernel._World.fresh(su, np.random.default_rng(0))
+    w = World.fresh(su, np.random.default_rng(0))
     return su, w
 
 
@@ -249,7 +254,7 @@ def test_gripper_delivers_drops_and_picks_up():
     act = np.array([[B_["wander"], B_["stay_near_home"], B_["acquire_red"], B_["acquire_red"]]])
     near_r = np.array([[-1, -1, 2, 2]])  # both field robots reach for red attractor 2
     near_b = np.full((1, 4), -1)
-    delivered, dropped, picked = kernel._gripper(su, w, act, w.carry_colour(su), near_r, near_b)
+    delivered, dropped, picked = gripper(su, w, act, w.carry_colour(su), near_r, near_b)
     assert delivered.tolist() == [[True, False, False, False]]
     assert dropped.tolist() == [[False, True, False, False]]  # red in the blue bin
     assert picked.tolist() == [[False, False, True, False]]  # the lower index wins
@@ -259,7 +264,7 @@ def test_gripper_delivers_drops_and_picks_up():
     # deliver behaviours keep the gripper closed, even in the bin
     su, w = _setup(cfg, robots[:1], [(0, 0), (0, 0), (9, 9), (2, 2)])
     w.carry[0, 0] = 0
-    out = kernel._gripper(
+    out = gripper(
         su, w, np.array([[B_["deliver_red"]]]), w.carry_colour(su), near_b[:, :1], near_b[:, :1]
     )
     assert not any(a.any() for a in out) and w.carry[0, 0] == 0
@@ -280,12 +285,12 @@ def test_moves_into_robots_obstacles_and_walls_are_stopped():
     x0, y0 = w.x.copy(), w.y.copy()
     d2 = (x0[:, :, None] - x0[:, None, :]) ** 2 + (y0[:, :, None] - y0[:, None, :]) ** 2
     d2[:, range(4), range(4)] = np.inf
-    kernel._move(su, w, ux, uy, d2)
+    move(su, w, ux, uy, d2)
     assert w.x[0, :3].tolist() == x0[0, :3].tolist()  # both undone, and the obstacle's
     assert w.x[0, 3] == pytest.approx(r)  # clipped at the wall
     # moving apart is fine
     su, w = _setup(cfg, robots[:2], [(9, 9), (9, 9)])
-    kernel._move(su, w, -ux[:, :2], uy[:, :2], d2[:, :2, :2])
+    move(su, w, -ux[:, :2], uy[:, :2], d2[:, :2, :2])
     assert w.x[0].tolist() == pytest.approx([2.0 - step, 2.0 + gap + step])
 
 
@@ -363,13 +368,13 @@ def test_event_log_validates_and_round_trips(run, tmp_path, cli):
 
 def test_in_loop_ei_is_the_event_log_ei(monkeypatch):
     seen = []
-    real = kernel.step_rewards
+    real = engine.step_rewards
 
     def spy(*args, **kw):
         seen.append(kw["closed_ei"].copy())
         return real(*args, **kw)
 
-    monkeypatch.setattr(kernel, "step_rewards", spy)
+    monkeypatch.setattr(engine, "step_rewards", spy)
     res = run_teams(SHORT, ["ei"], [6], trials=2, train=1, evaluate=1, seed=3, log_events="all")
     n = SHORT.n_steps
     ei = event_ei(res.event_log(phase="all"))
@@ -446,8 +451,6 @@ def test_simulate_is_one_cell_and_bad_input_is_refused():
 
 
 def test_cli_json_and_event_log(tmp_path, cli):
-    import json
-
     out = tmp_path / "ev.csv"
     args = ["--robots", "1,3", "--reward", "local,shaped+ei", "--train", "1", "--evaluate", "1"]
     args += ["--trials", "2", "--minutes", "1", "--seed", "4", "--log", "all"]
@@ -504,8 +507,6 @@ def _record(perf, div, changes, teams=4, seed=0):
 
 
 def test_pool_and_the_seed_claims():
-    from lctgames.experiments.multiforage import cell_stats, diversity_performance, findings, pool
-
     sizes = (2, 4, 8)
     # the paper's picture: local = shaped > global; diversity global > local > shaped
     perf = {(r, n): {"local": 10, "shaped": 10, "global": 6}[r] + n for r in SEED3 for n in sizes}
@@ -549,10 +550,6 @@ SEED3 = ("local", "global", "shaped")
 
 
 def test_simulate_keeps_the_simulator_contract():
-    import json
-
-    from lctgames.sim.contract import ConflictResult, SimResult
-
     cfg = replace(SHORT, n_agents=3)
     calls = []
     res = simulate(
@@ -584,9 +581,6 @@ def test_simulate_keeps_the_simulator_contract():
 
 
 def test_sweep_task_runs_pools_and_is_reproducible():
-    from lctgames.experiments.multiforage import pool
-    from lctgames.sweep import get_task
-
     task = get_task("multiforage")
     params = {**task.defaults, "rewards": ["local", "ei"], "agents": [2], "trials": 2}
     params.update(train=1, evaluate=1, minutes=0.5)

@@ -1,18 +1,25 @@
 """Path choice (thesis §6.3): travel-time model, congestion equilibria, learning, logs."""
 
 import itertools
+import json
+import re
 
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from lctgames.cli import main
 from lctgames.errors import LctInputError
+from lctgames.events import read_events
+from lctgames.events.ei import cell_stats, event_ei
+from lctgames.games.lct import lct_games
 from lctgames.learning.learners import ei_q_update, epsilon_greedy, init_q
 from lctgames.sim.paths import (
     PathConfig,
     congestion_equilibria,
     simulate_paths,
+    split_text,
     travel_times,
 )
 from lctgames.sim.selectors import parse_selector
@@ -126,15 +133,12 @@ def test_same_seed_and_events():
     log = a.event_log()
     assert len(log) == 3 * 5 * 4
     assert set(log.methods) == {"path1", "path2"}
-    from lctgames.events.ei import event_ei
 
     # EI of the log = EI the learners saw
     ei = event_ei(log, weight=1.0)
     order = np.lexsort((log.start, log.robot.astype(int), log.trial.astype(int)))
     want = np.transpose(a.ei, (0, 2, 1)).ravel()
     np.testing.assert_allclose(ei[order], want)
-    from lctgames.events.ei import cell_stats
-    from lctgames.games.lct import lct_games
 
     log20 = simulate_paths(cfg, trials=20, seed=1).event_log()
     assert lct_games(cell_stats(log20)).neg_ei.shape == (2, 2)
@@ -161,11 +165,6 @@ def test_bad_config():
 
 
 def test_cli_paths(tmp_path, capsys):
-    import json
-
-    from lctgames.cli import main
-    from lctgames.events import read_events
-
     out = tmp_path / "p.jsonl"
     assert main(["paths", "--trials", "5", "--out", str(out), "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
@@ -186,10 +185,6 @@ def test_ranked_path_counts():
 
 @given(st.lists(st.integers(0, 12), min_size=2, max_size=6))
 def test_split_text_reads_back_as_the_split(split):
-    import re
-
-    from lctgames.sim.paths import split_text
-
     parts = split_text(split).split(", ")
     assert len(parts) == len(split)
     for p, (part, n) in enumerate(zip(parts, split, strict=True)):
@@ -203,8 +198,6 @@ def test_split_text_reads_back_as_the_split(split):
 
 
 def test_cli_paths_prints_splits_in_words(capsys):
-    from lctgames.cli import main
-
     assert main(["paths", "--trials", "2", "--seed", "1"]) == 0
     text = capsys.readouterr().out
     assert (

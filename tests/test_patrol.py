@@ -2,19 +2,23 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from lctgames.cli import main
 from lctgames.errors import LctInputError
 from lctgames.events import EventLog, read_events, write_events
+from lctgames.events.ei import cell_stats
+from lctgames.games.lct import lct_games
 from lctgames.sim.patrol import (
     FIGURE_STATES,
     PatrolConfig,
     simulate_patrol,
 )
-from lctgames.sim.patrol.engine import division_of_labour
 from lctgames.sim.patrol.learning import (
     BASE_Q,
     greedy_actions,
@@ -22,14 +26,16 @@ from lctgames.sim.patrol.learning import (
     q_update,
     shaped_reward,
 )
+from lctgames.sim.patrol.methods import parse_patrol_method
+from lctgames.sim.patrol.result import division_of_labour
 from lctgames.sim.patrol.world import (
     CELL_KINDS,
     LEGEND,
     load_patrol_map,
     parse_patrol_map,
-    parse_patrol_method,
     render_frame,
 )
+from lctgames.sweep import get_task, parse_config, run_sweep
 from lctgames.testing import simulate_patrol_reference
 
 CROSS = "#.#\n.H.\n#.#"
@@ -322,9 +328,6 @@ def test_swap_exchanges_two_patrollers():
 
 
 def test_event_log_validates_and_feeds_the_game(tmp_path):
-    from lctgames.events.ei import cell_stats
-    from lctgames.games.lct import lct_games
-
     cfg = PatrolConfig("B", 4, episodes=2)
     r = simulate_patrol(cfg, "rnd", trials=3, seed=4, record_events=True)
     log = r.event_log()
@@ -372,10 +375,6 @@ def test_greedy_picks_a_best_open_side(q, mask, u):
 
 
 def test_cli_runs_writes_events_and_shows_frames(tmp_path, capsys):
-    import json
-
-    from lctgames.cli import main
-
     out = tmp_path / "ev.jsonl"
     argv = ["patrol", "--map", "B", "--agents", "3", "--episodes", "2", "--trials", "2"]
     assert main(argv + ["--seed", "1", "--out", str(out), "--json"]) == 0
@@ -401,10 +400,6 @@ def test_cli_runs_writes_events_and_shows_frames(tmp_path, capsys):
 
 
 def test_sweep_task_runs_through_the_sweep(tmp_path):
-    import json
-
-    from lctgames.sweep import get_task, parse_config, run_sweep
-
     task = get_task("patrol")
     params = {**task.defaults, "map": "B", "agents": 2, "episodes": 1, "trials": 2}
     a = task.func(params, 5)

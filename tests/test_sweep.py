@@ -363,7 +363,7 @@ def test_lazy_tasks_are_not_imported_until_used():
     with pytest.raises(LctInputError, match="has no attribute 'no_such_task'"):
         get_task("lctgames.sweep:no_such_task")
     # A reference to a registered function keeps its declaration.
-    task = get_task("lctgames.experiments.tasks:equilibria_random_task")
+    task = get_task("lctgames.experiments.games:equilibria_random_task")
     assert task.defaults == get_task("equilibria-random").defaults
     assert task.func({"n": 2, "payoffs": "normal"}, 0)["n_ess"] in (1, 2)
 

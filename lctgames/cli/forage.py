@@ -228,8 +228,7 @@ def run(args: argparse.Namespace) -> int:
     from lctgames.core.progress import ProgressBar
     from lctgames.events import write_events
     from lctgames.experiments.foraging import aibo_preliminary_q
-    from lctgames.sim.foraging import ForagingConfig, simulate, train_acim
-    from lctgames.sim.foraging.config import PRESETS
+    from lctgames.sim.foraging import PRESETS, ForagingConfig, simulate, train_acim
     from lctgames.sim.selectors import AcimSelector, parse_selector
 
     plan_outputs(

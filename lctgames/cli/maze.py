@@ -87,7 +87,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _load_map(text: str):
     from pathlib import Path
 
-    from lctgames.sim.maze.engine import MAPS, parse_maze
+    from lctgames.sim.maze import MAPS, parse_maze
 
     if text in MAPS:
         return text
@@ -107,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
     from lctgames.cli.outputs import EVENT_SUFFIXES, plan_outputs
     from lctgames.core.progress import ProgressBar
     from lctgames.events import write_events
-    from lctgames.sim.maze.engine import MazeConfig, simulate_maze
+    from lctgames.sim.maze import MazeConfig, simulate_maze
     from lctgames.sim.selectors import parse_selector
 
     plan_outputs("maze", inputs={"--map": args.map}, files={"--out": (args.out, EVENT_SUFFIXES)})

@@ -9,7 +9,7 @@ from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import as_options
 from lctgames.core import budget
 from lctgames.errors import LctInputError
-from lctgames.sim.multiforage.simulation import EVALUATE, TEAM_SIZE, TRAIN, TRIALS
+from lctgames.sim.multiforage.config import EVALUATE, TEAM_SIZE, TRAIN, TRIALS
 
 HELP = COMMANDS["multiforage"]
 
@@ -142,7 +142,7 @@ def run(args: argparse.Namespace) -> int:
     from lctgames.cli.outputs import EVENT_SUFFIXES, plan_outputs
     from lctgames.core.progress import ProgressBar
     from lctgames.events import write_events
-    from lctgames.sim.multiforage.simulation import DEFAULT_THRESHOLD, MultiForageConfig, run_teams
+    from lctgames.sim.multiforage import DEFAULT_THRESHOLD, MultiForageConfig, run_teams
 
     plan_outputs(
         "multiforage",

@@ -75,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
     from lctgames.cli.outputs import EVENT_SUFFIXES, plan_outputs
     from lctgames.core.progress import ProgressBar
     from lctgames.events import write_events
-    from lctgames.sim.paths.simulation import (
+    from lctgames.sim.paths import (
         PathConfig,
         congestion_equilibria,
         simulate_paths,

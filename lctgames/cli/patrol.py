@@ -188,7 +188,7 @@ def run(args: argparse.Namespace) -> int:
     from lctgames.cli.outputs import EVENT_SUFFIXES, plan_outputs
     from lctgames.core.progress import ProgressBar
     from lctgames.events import write_events
-    from lctgames.sim.patrol.simulation import PatrolConfig, simulate_patrol
+    from lctgames.sim.patrol import PatrolConfig, simulate_patrol
     from lctgames.sim.selectors import parse_selector
 
     plan_outputs("patrol", inputs={"--map": args.map}, files={"--out": (args.out, EVENT_SUFFIXES)})

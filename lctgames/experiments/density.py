@@ -65,6 +65,7 @@ from lctgames.experiments.density_data import (
     density_from_records,
     read_density,
 )
+from lctgames.sweep import run_seed
 
 #: A confidence level.
 LEVEL = Rule(low=0.0, high=1.0, low_open=True, high_open=True)
@@ -413,7 +414,7 @@ def _starts(s, ybar, w, offset, how_many: int = 3) -> list[np.ndarray]:
 
 def _fit_means(s, ybar, w, offset, starts):
     """Best curve_fit over the starting values: (theta, weighted SSE of the means)."""
-    from scipy.optimize import OptimizeWarning, curve_fit
+    from scipy.optimize import OptimizeWarning, curve_fit  # ~0.5 s to import: only to fit
 
     f, jac = (_f4, _j4) if offset else (_f3, _j3)
     k = 4 if offset else 3
@@ -675,7 +676,7 @@ def _goodness(data: DensityData, uniq, inverse, counts, means, params: dict) -> 
     lof = None
     df_lof, df_pe = len(uniq) - k, n_obs - len(uniq)
     if df_pe > 0:
-        from scipy.stats import f as f_dist
+        from scipy.stats import f as f_dist  # scipy.stats: ~1 s, for this one p value
 
         if ss_pe > 0:
             F = (ss_lof / df_lof) / (ss_pe / df_pe)
@@ -766,8 +767,6 @@ def fit_density_series(
     LctInputError
         As :func:`fit_density`, for the first series with bad data.
     """
-    from lctgames.sweep import run_seed
-
     seed = SEED.check("seed", seed)
     names = data.series_names
     budget.bootstrap(bootstrap, len(data), len(names)).require()

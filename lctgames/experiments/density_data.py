@@ -23,6 +23,7 @@ import numpy as np
 
 from lctgames.core.io import require_file
 from lctgames.errors import LctInputError
+from lctgames.sweep import canonical_json, read_records, records_table
 
 __all__ = [
     "TASK_FIELDS",
@@ -252,8 +253,6 @@ def density_from_records(
         No records, records of several tasks, an unknown field, or a bad value
         (naming the record number, counted from 1, and the field).
     """
-    from lctgames.sweep import canonical_json, read_records, records_table
-
     if isinstance(records, str | os.PathLike):
         source = str(records)
         records = read_records(source)

@@ -1,35 +1,51 @@
-"""Foraging experiments: the AIBO study, group-size sweeps, the demo.
+"""Foraging experiments: the AIBO study, group-size sweeps, the demo, the sweep task.
 
-Helpers that run :func:`lctgames.sim.foraging.simulate` several times: :func:`aibo_preliminary_q`
-and
-:func:`aibo_experiment` (thesis §4.3), :func:`group_sweep` (pucks against group size, thesis
-Figs 4.1-4.4, 6.1, 6.2) and :func:`default_demo_events` (the ``lctgames demo`` log).
+Helpers that run :func:`lctgames.sim.foraging.simulate` several times:
+:func:`aibo_preliminary_q` and :func:`aibo_experiment` (thesis §4.3), :func:`group_sweep`
+(pucks against group size, thesis Figs 4.1-4.4, 6.1, 6.2) and :func:`default_demo_events`
+(the ``lctgames demo`` log); and the ``forage`` sweep task (:func:`forage_task`, registered
+with :func:`lctgames.sweep.register_task`).
 """
 
 from __future__ import annotations
 
+import inspect
+import math
 from dataclasses import replace
+from time import perf_counter, process_time
 
 import numpy as np
 
+from lctgames.core import budget
 from lctgames.core.progress import ProgressCallback
+from lctgames.core.validation import COUNT, POSITIVE, Rule
 from lctgames.errors import LctInputError
-from lctgames.sim.contract import check_trials
-from lctgames.sim.foraging.config import MAX_AGENTS, ForagingConfig, _int, _num
-from lctgames.sim.foraging.engine import simulate
+from lctgames.events import EventLog
+from lctgames.sim.contract import Selector, check_trials
+from lctgames.sim.foraging import (
+    FUEL_MODELS,
+    MAX_AGENTS,
+    PRESETS,
+    ForagingConfig,
+    simulate,
+    train_acim,
+)
 from lctgames.sim.selectors import (
+    AcimSelector,
     AcimTable,
     EISelector,
     RandomSelector,
     as_selector,
     parse_selector,
 )
+from lctgames.sweep import Param, fingerprint, one_of, register_task, run_grid, text
 
 __all__ = [
     "aibo_preliminary_q",
     "aibo_experiment",
     "group_sweep",
     "default_demo_events",
+    "forage_task",
 ]
 
 
@@ -74,7 +90,7 @@ def aibo_preliminary_q(
     sel = EISelector() if selector is None else as_selector(selector, "forage", cfg.methods)
     if not sel.learns:
         raise LctInputError(f"selector {sel.label!r} has no Q tables to learn")
-    total = _num("minutes", minutes, lo=0, lo_open=True, hi=10000) * 60.0
+    total = Rule(low=0, high=10000, low_open=True).check("minutes", minutes) * 60.0
     left = total
     rng = np.random.default_rng(seed)
     q = None
@@ -153,8 +169,6 @@ def aibo_experiment(
 
 def _group_cell(params: dict, seed: int) -> dict:
     """One (group size, selector) cell of :func:`group_sweep` (a :func:`run_grid` task)."""
-    from time import perf_counter, process_time
-
     t0, c0 = perf_counter(), process_time()
     cfg = replace(params["config"], n_agents=params["size"])
     sel = params["parsed"][params["selector"]]
@@ -221,13 +235,12 @@ def group_sweep(
     ----------
     Thesis §4.2 and §6.1 (Figures 4.1, 6.1 and 6.2: pucks against group size).
     """
-    from lctgames.sweep import fingerprint, run_grid
-
     sels = list(dict.fromkeys(str(x) for x in selectors))
     # fails early on a bad name
     parsed = {s: parse_selector(s, "forage", methods=config.methods, table=table) for s in sels}
     trials = check_trials(trials)
-    sizes = sorted({_int("group size", n, 1, MAX_AGENTS) for n in sizes}, reverse=True)
+    size_rule = Rule(integer=True, low=1, high=MAX_AGENTS)
+    sizes = sorted({size_rule.check("group size", n) for n in sizes}, reverse=True)
     records = run_grid(
         _group_cell,
         # big groups first keeps the workers busy to the end
@@ -239,12 +252,11 @@ def group_sweep(
         scheduler=scheduler,
         out=out,
         progress=progress,
-        preload=("lctgames.sim.foraging",),
     )
     return {(r["params"]["size"], r["params"]["selector"]): r["result"] for r in records}
 
 
-def default_demo_events(seed=0):
+def default_demo_events(seed=0) -> EventLog:
     """A small, informative foraging event log for ``lctgames demo``.
 
     Ten robots with noise, aggression and repel, chosen at random at every conflict
@@ -263,3 +275,74 @@ def default_demo_events(seed=0):
     """
     cfg = ForagingConfig(n_agents=10, methods=("noise", "aggression", "repel"), minutes=5.0)
     return simulate(cfg, RandomSelector(), trials=4, seed=seed).event_log()
+
+
+# ---------------------------------------------------------------------------
+# The sweep task
+
+
+def _forage_setup(params: dict) -> tuple[ForagingConfig, Selector]:
+    """The foraging run's config and selector (an ACIM selector still without its table)."""
+    fuel = params["fuel_limit"]
+    cfg = ForagingConfig.preset(
+        str(params["preset"]),
+        n_agents=params["agents"],
+        methods=params["methods"],
+        minutes=float(params["minutes"]),
+        fuel_limit=math.inf if fuel is None else float(fuel),
+        fuel_model=params["fuel_model"],
+    )
+    return cfg, parse_selector(str(params["selector"]), "forage", methods=cfg.methods)
+
+
+def forage_task(params: dict, seed: int) -> dict:
+    """Foraging trials: the summary of :meth:`ForagingResult.summary` (thesis Figs 4.1-4.4).
+
+    Parameters (see :class:`lctgames.sim.foraging.ForagingConfig`): ``agents``,
+    ``selector`` (``rnd``, ``ei``, ``ei:W``, ``acim``, ``acim:WT,WF`` or a method; an
+    ACIM table is trained first, with ``acim_trials`` RND trials per group size),
+    ``methods``, ``minutes``, ``trials``, ``fuel_limit`` (null = unlimited),
+    ``fuel_model`` (``motion``, ``coordinating``, ``distance``) and ``preset`` (the world:
+    ``default``, ``classic``, ``slow``, ``aibo``; see
+    :data:`lctgames.sim.foraging.PRESETS`).
+    """
+    cfg, sel = _forage_setup(params)
+    rng = np.random.default_rng(seed)
+    if isinstance(sel, AcimSelector):
+        sel = sel.with_table(train_acim(cfg, trials=int(params["acim_trials"]), seed=rng))
+    return simulate(cfg, sel, trials=int(params["trials"]), seed=rng).summary()
+
+
+def _forage_estimate(params: dict) -> budget.Estimate:
+    cfg, sel = _forage_setup(params)
+    runs = [budget.foraging(cfg.n_agents, params["trials"], cfg.minutes, cfg.dt)]
+    if isinstance(sel, AcimSelector):  # training: RND trials at each of its group sizes
+        sizes = inspect.signature(train_acim).parameters["group_sizes"].default
+        for g in sizes:
+            runs.append(budget.foraging(g, params["acim_trials"], cfg.minutes, cfg.dt))
+    return budget.total(runs, "one forage run")
+
+
+_FORAGE_PARAMS = {
+    "agents": Param(10, COUNT),
+    "selector": Param("rnd", text("a selector name")),
+    "methods": Param("noise,aggression,repel", text("comma-separated methods")),
+    "minutes": Param(20.0, POSITIVE),
+    "trials": Param(1, COUNT),
+    "fuel_limit": Param(None, POSITIVE, nullable=True),
+    "fuel_model": Param("motion", one_of(*FUEL_MODELS)),
+    "preset": Param("default", one_of(*PRESETS)),
+    "acim_trials": Param(2, COUNT),
+}
+# Result lists with one value per trial (lctgames.sweep.summary pools them over trials).
+_FORAGE_PER_TRIAL = (
+    "delivered", "delivered_half", "dead", "conflicts", "trial_minutes",
+    "pucks_per_minute", "mean_fuel",
+)  # fmt: skip
+register_task(
+    "forage",
+    params=_FORAGE_PARAMS,
+    check=_forage_setup,
+    estimate=_forage_estimate,
+    per_trial=_FORAGE_PER_TRIAL,
+)(forage_task)

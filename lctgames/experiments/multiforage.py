@@ -1,7 +1,7 @@
 """Balch's study of reward and diversity: pooling runs and testing its findings.
 
-A study is a set of sweep records of the ``multiforage`` task
-(:func:`lctgames.experiments.tasks.multiforage_task`), one per run; each holds, per (reward,
+A study is a set of sweep records of the ``multiforage`` task (:func:`multiforage_task`,
+defined here), one per run; each holds, per (reward,
 team size) cell, every team's performance, diversity and curves.  Runs with different
 seeds have different environments, so :func:`pool` concatenates their teams; the team
 (one environment) is the independent unit of every interval.
@@ -25,11 +25,28 @@ perform worse?
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from dataclasses import replace
+from typing import Any
 
 import numpy as np
 from scipy import stats
 
+from lctgames.core import budget
+from lctgames.core.validation import POSITIVE, PROBABILITY
+from lctgames.errors import LctInputError
 from lctgames.events.ei import summarize
+from lctgames.sim.multiforage import (
+    EVALUATE,
+    TEAM_SIZE,
+    TRAIN,
+    TRIALS,
+    MultiForageConfig,
+    hand_coded_policy,
+    parse_reward,
+    policy_q,
+    run_teams,
+)
+from lctgames.sweep import Param, flag, list_of, register_task, text
 
 __all__ = [
     "SEED_REWARDS",
@@ -37,6 +54,7 @@ __all__ = [
     "cell_stats",
     "diversity_performance",
     "findings",
+    "multiforage_task",
 ]
 
 #: The three rewards of Balch 1999.
@@ -257,3 +275,86 @@ def _verdict(all_parts, any_parts):
     if any(any_parts):
         return "partly"
     return False
+
+
+# ---------------------------------------------------------------------------
+# The sweep task
+
+
+def multiforage_task(params: dict, seed: int) -> dict:
+    """Learning multi-foraging teams (Balch 1999 Figs 2-4): per (reward, size) cell.
+
+    Parameters (see :func:`lctgames.sim.multiforage.run_teams`): ``rewards`` (list of
+    reward names), ``agents`` (list of team sizes), ``trials`` (independent trials: one
+    environment and one team each), ``train``, ``evaluate``, ``minutes``, ``threshold``
+    (clustering distance of H) and ``hand_coded`` (also evaluate
+    :func:`~lctgames.sim.multiforage.hand_coded_policy` in the same environments, as the
+    reward ``"hand-coded"``).  Every team's values and curves are kept, so runs with other
+    seeds (other environments) can be pooled (:func:`pool`).
+    """
+    cfg, rewards, sizes = _multiforage_setup(params)
+    common: dict[str, Any] = {
+        "trials": int(params["trials"]),
+        "evaluate": int(params["evaluate"]),
+        "seed": seed,
+        "log_events": "none",
+    }
+    res = run_teams(cfg, rewards, sizes, train=int(params["train"]), **common)
+    threshold = float(params["threshold"])
+    out = res.summary(threshold=threshold, team_curves=True)
+    if params["hand_coded"]:
+        hand = run_teams(
+            replace(cfg, eval_learning=False),
+            "local",
+            sizes,
+            train=0,
+            q_init=policy_q(hand_coded_policy()),
+            **common,
+        )
+        for cell in hand.summary(threshold=threshold)["cells"]:
+            out["cells"].append({**cell, "reward": "hand-coded"})
+    return out
+
+
+def _multiforage_setup(params: dict) -> tuple[MultiForageConfig, list[str], list[int]]:
+    """The multi-foraging run's config, rewards and team sizes, checked as run_teams
+    checks them."""
+    cfg = MultiForageConfig(minutes=float(params["minutes"]))
+    rewards = [parse_reward(r).name for r in params["rewards"]]
+    if len(set(rewards)) != len(rewards):
+        raise LctInputError(f"rewards repeat: {', '.join(rewards)}")
+    sizes = [int(n) for n in params["agents"]]
+    if len(set(sizes)) != len(sizes):
+        raise LctInputError(f"team sizes repeat: {sizes}")
+    return cfg, rewards, sizes
+
+
+def _multiforage_estimate(params: dict) -> budget.Estimate:
+    cfg, rewards, sizes = _multiforage_setup(params)
+    args = (params["trials"], params["train"], params["evaluate"], cfg.n_steps)
+    run = budget.multiforage(len(rewards), sizes, *args)
+    if not params["hand_coded"]:
+        return run
+    hand = budget.multiforage(1, sizes, params["trials"], 0, params["evaluate"], cfg.n_steps)
+    return budget.total([run, hand], "one multiforage run")
+
+
+_MULTIFORAGE_PARAMS = {
+    "rewards": Param(["local", "global", "shaped"], list_of(text("a reward", parse_reward))),
+    "agents": Param([1, 2, 3, 4, 5, 6, 7, 8], list_of(TEAM_SIZE)),
+    "trials": Param(5, TRIALS),
+    "train": Param(300, TRAIN),
+    "evaluate": Param(10, EVALUATE),
+    "minutes": Param(10.0, POSITIVE),
+    "threshold": Param(0.25, PROBABILITY),
+    "hand_coded": Param(True, flag),
+}
+register_task(
+    "multiforage",
+    params=_MULTIFORAGE_PARAMS,
+    check=_multiforage_setup,
+    estimate=_multiforage_estimate,
+    per_trial=("delivered", "hierarchic_entropy"),
+)(multiforage_task)
+# one value per independent trial, at the top of a one-cell record (one reward, one size);
+# records of several cells are pooled by pool()

@@ -10,7 +10,8 @@
 * :func:`gamma_study` — steps of the first episode against γ (paper §4: "experiments of one
   episode with values from 0.1 to 0.9");
 * :func:`sharing_study` — a team of agents with and without shared explored sets: steps
-  per episode and the division of labour.
+  per episode and the division of labour;
+* :func:`patrol_task` — the ``patrol`` sweep task (one batch of trials per run).
 
 Every function takes a ``seed``; its runs use seeds derived from it and the run's
 position in the study (``[seed, i]``), so a study is reproducible and its parts are
@@ -24,16 +25,21 @@ from typing import Any
 
 import numpy as np
 
+from lctgames.core import budget
+from lctgames.core.numeric import t_half_width
 from lctgames.core.progress import ProgressCallback
+from lctgames.core.validation import COUNT, POSITIVE, PROBABILITY, WEIGHT
 from lctgames.errors import LctInputError
-from lctgames.sim.patrol.simulation import (
+from lctgames.sim.contract import Selector
+from lctgames.sim.patrol import (
     FIGURE_STATES,
     PatrolConfig,
+    PatrolMap,
     PatrolResult,
     simulate_patrol,
 )
-from lctgames.sim.patrol.world import PatrolMap
-from lctgames.sweep.keys import run_seed
+from lctgames.sim.selectors import parse_selector
+from lctgames.sweep import Param, flag, register_task, run_seed, text
 
 __all__ = [
     "MULTIPLIERS",
@@ -42,6 +48,7 @@ __all__ = [
     "multiplier_study",
     "gamma_study",
     "sharing_study",
+    "patrol_task",
 ]
 
 #: The paper's multipliers of the initial Q values.
@@ -94,8 +101,6 @@ def mean_band(
     confidence interval of the mean (t quantile); ``kind="spread"``, the 2.5 and 97.5
     percentiles of the values (where single runs lie).  NaN where fewer than ``min_n``
     values are known."""
-    from scipy.stats import t as student
-
     x = np.asarray(x, dtype=float)
     ok = np.isfinite(x)
     n = ok.sum(axis=0)
@@ -111,7 +116,8 @@ def mean_band(
         elif kind == "ci":
             dev = np.where(ok, x - mean, 0.0)
             sd = np.sqrt((dev**2).sum(axis=0) / np.maximum(n - 1, 1))
-            half = student.ppf(0.975, np.maximum(n - 1, 1)) * sd / np.sqrt(np.maximum(n, 1))
+            # one value has no interval: a zero-width band (NaN anyway below min_n >= 2)
+            half = np.where(n >= 2, t_half_width(sd, n), 0.0)
             lo, hi = mean - half, mean + half
         else:
             raise LctInputError(f"kind must be 'ci' or 'spread', got {kind!r}")
@@ -217,3 +223,78 @@ def sharing_study(
         if progress is not None:
             progress(i + 1, 2)
     return out
+
+
+# ---------------------------------------------------------------------------
+# The sweep task
+
+
+def _patrol_setup(params: dict) -> tuple[PatrolConfig, Selector]:
+    """The patrol run's config and selector."""
+    cfg = PatrolConfig(
+        params["map"],
+        params["agents"],
+        params["episodes"],
+        methods=params["methods"],
+        multiplier=params["multiplier"],
+        gamma=params["gamma"],
+        epsilon=params["epsilon"],
+        incremental=params["incremental"],
+        share=params["share"],
+        battery=params["battery"],
+        max_episode_steps=params["max_episode_steps"],
+    )
+    sel = parse_selector(params["selector"], "patrol", methods=cfg.labels, weight=params["weight"])
+    return cfg, sel
+
+
+def patrol_task(params: dict, seed: int) -> dict:
+    """Grid patrol trials (Hernández et al. 2012): the summary of
+    :meth:`PatrolResult.summary` (steps to eat all dots per episode, idleness, division of
+    labour, conflicts).
+
+    Parameters (see :class:`lctgames.sim.patrol.PatrolConfig`): ``map`` (``A``, ``B`` or map
+    text), ``agents``, ``episodes``, ``multiplier``, ``gamma``, ``epsilon``,
+    ``incremental``, ``share``, ``battery`` (null = unlimited), ``max_episode_steps``
+    (null = the default cap), ``methods``, ``selector`` (``ei``, ``msl1``, ``msl2``,
+    ``rnd`` or a method), ``weight`` (EI cost weight), ``trials``.
+    """
+    try:
+        cfg, sel = _patrol_setup(params)
+    except (TypeError, ValueError) as exc:
+        raise LctInputError(f"patrol task: {exc}") from None
+    return simulate_patrol(cfg, sel, trials=int(params["trials"]), seed=seed).summary()
+
+
+def _patrol_estimate(params: dict) -> budget.Estimate:
+    cfg, _ = _patrol_setup(params)
+    return budget.patrol(cfg.n_agents, params["trials"], cfg.episodes, cfg.max_episode_steps, False)
+
+
+_PATROL_PARAMS = {
+    "map": Param("A", text("a built-in map (A, B) or a map as text")),
+    "agents": Param(4, COUNT),
+    "episodes": Param(5, COUNT),
+    "multiplier": Param(100.0, POSITIVE),
+    "gamma": Param(0.1, PROBABILITY),
+    "epsilon": Param(0.0, PROBABILITY),
+    "incremental": Param("streak", text("an incremental-reward rule (PatrolConfig)")),
+    "share": Param(True, flag),
+    "battery": Param(None, COUNT, nullable=True),
+    "max_episode_steps": Param(None, COUNT, nullable=True),
+    "methods": Param("wait:4,back:4,swap:3", text("comma-separated methods")),
+    "selector": Param("ei", text("a selector name")),
+    "weight": Param(1.0, WEIGHT),
+    "trials": Param(1, COUNT),
+}
+_PATROL_PER_TRIAL = (
+    "episode_steps", "complete", "idleness_mean", "idleness_worst", "overlap", "exclusive",
+    "conflicts", "homing_trips", "stranded",
+)  # fmt: skip
+register_task(
+    "patrol",
+    params=_PATROL_PARAMS,
+    check=_patrol_setup,
+    estimate=_patrol_estimate,
+    per_trial=_PATROL_PER_TRIAL,
+)(patrol_task)

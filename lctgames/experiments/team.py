@@ -40,6 +40,7 @@ from numpy.typing import ArrayLike
 
 from lctgames.core.progress import ProgressCallback
 from lctgames.core.validation import SeedLike
+from lctgames.equilibria.nash import nash_equilibria
 from lctgames.errors import LctInputError
 from lctgames.events.ei import cell_stats, event_ei, summarize
 from lctgames.games.lct import lct_games
@@ -265,8 +266,6 @@ def data_game_prices(
     LctInputError
         A joint cell without data (:func:`lctgames.games.lct.lct_games`).
     """
-    from lctgames.equilibria.nash import nash_equilibria
-
     info = get_simulator(simulator)
     w = info.default_weight if weight is None else float(weight)
     methods = info.choice_space(config).labels

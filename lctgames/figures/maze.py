@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from lctgames.experiments.maze import goals_sweep
 from lctgames.figures.plotting import (
     PAGE_WIDTH,
     errors_note,
@@ -13,7 +14,6 @@ from lctgames.figures.plotting import (
     method_colors,
     save_figure,
 )
-from lctgames.sim.maze.engine import goals_sweep
 
 SELECTORS = ("msl1", "msl2", "ssl", "rnd", "back:3", "wait:5")
 GOALS = {"two": 2, "five": 5}

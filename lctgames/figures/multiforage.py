@@ -19,7 +19,12 @@ from matplotlib.ticker import MaxNLocator
 from scipy import stats
 
 from lctgames.errors import LctInputError
-from lctgames.experiments.multiforage import SEED_REWARDS, diversity_performance, pool
+from lctgames.experiments.multiforage import (
+    SEED_REWARDS,
+    diversity_performance,
+    multiforage_task,
+    pool,
+)
 from lctgames.figures.plotting import (
     COLUMN_WIDTH,
     PAGE_WIDTH,
@@ -46,8 +51,6 @@ STYLE = {"hand-coded": {"ls": "--", "marker": "s", "color": "0.3"}}
 def study_records(quick: bool) -> list[dict]:
     """The study's task records: a tiny one computed here, or the full sweep's."""
     if quick:
-        from lctgames.experiments.tasks import multiforage_task
-
         return [multiforage_task(dict(QUICK), seed=3)]
     from lctgames.sweep import load_config, read_records, run_sweep
 

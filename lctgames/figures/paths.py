@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from lctgames.figures.plotting import COLUMN_WIDTH, errors_note, legend_outside, save_figure
-from lctgames.sim.paths.simulation import (
+from lctgames.sim.paths import (
     PathConfig,
     congestion_equilibria,
     simulate_paths,

@@ -33,7 +33,7 @@ from lctgames.experiments.team import (
 )
 from lctgames.figures.plotting import PAGE_WIDTH, save_figure
 from lctgames.sim.foraging import ForagingConfig
-from lctgames.sim.maze.engine import MazeConfig
+from lctgames.sim.maze import MazeConfig
 from lctgames.sim.pair_rewards import TeamReward
 from lctgames.sim.selectors import EISelector
 

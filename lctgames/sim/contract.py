@@ -298,9 +298,9 @@ _REGISTRY: dict[str, SimulatorInfo] = {}
 #: Built-in simulators, imported on first lookup.
 _BUILTIN = {
     "forage": "lctgames.sim.foraging",
-    "maze": "lctgames.sim.maze.engine",
-    "paths": "lctgames.sim.paths.simulation",
-    "patrol": "lctgames.sim.patrol.simulation",
+    "maze": "lctgames.sim.maze",
+    "paths": "lctgames.sim.paths",
+    "patrol": "lctgames.sim.patrol",
 }
 
 

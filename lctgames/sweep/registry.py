@@ -33,18 +33,18 @@ __all__ = [
 #: Built-in task -> (the module that registers it, one line for listings).
 BUILTIN_TASKS: dict[str, tuple[str, str]] = {
     "synth-game": (
-        "lctgames.experiments.tasks",
+        "lctgames.experiments.games",
         "synthetic events -> LCT game -> equilibria and ESS",
     ),
     "equilibria-random": (
-        "lctgames.experiments.tasks",
+        "lctgames.experiments.games",
         "random symmetric games -> equilibria and ESS",
     ),
-    "forage": ("lctgames.experiments.tasks", "foraging simulator runs"),
-    "check": ("lctgames.experiments.tasks", "population learning verdicts"),
-    "maze": ("lctgames.experiments.tasks", "corridor-maze runs"),
-    "patrol": ("lctgames.experiments.tasks", "grid-patrol runs (Hernández et al. 2012)"),
-    "multiforage": ("lctgames.experiments.tasks", "learning multi-foraging teams"),
+    "forage": ("lctgames.experiments.foraging", "foraging simulator runs"),
+    "check": ("lctgames.experiments.population", "population learning verdicts"),
+    "maze": ("lctgames.experiments.maze", "corridor-maze runs"),
+    "patrol": ("lctgames.experiments.patrol", "grid-patrol runs (Hernández et al. 2012)"),
+    "multiforage": ("lctgames.experiments.multiforage", "learning multi-foraging teams"),
     "convergence-map": ("lctgames.learning.convergence_map", "convergence map points"),
 }
 

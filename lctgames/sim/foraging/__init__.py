@@ -82,12 +82,15 @@ Randomness: one ``numpy.random.Generator`` per call, seeded once; the same confi
 selector, number of trials and seed give identical results.
 
 Code: :mod:`~lctgames.sim.foraging.config` (the world's parameters),
+:mod:`~lctgames.sim.foraging.methods` (the coordination methods' names),
 :mod:`~lctgames.sim.foraging.engine` (:func:`simulate`: the tick loop over phase kernels),
-:mod:`~lctgames.sim.foraging.world` (sensing, motion, pucks),
+:mod:`~lctgames.sim.foraging.world` (sensing, motion, pucks; disc placement and moves
+without overlap are :mod:`lctgames.sim.arena`'s),
 :mod:`~lctgames.sim.foraging.conflicts` (conflicts, coordination methods, the event log),
 :mod:`~lctgames.sim.foraging.fuel` (fuel accounting), :mod:`~lctgames.sim.foraging.result`
-(:class:`ForagingResult` and its summary) and :mod:`~lctgames.experiments.foraging`
-(ACIM training, the AIBO study, group-size sweeps).  The simulator follows the contract of
+(:class:`ForagingResult` and its summary) and :mod:`~lctgames.sim.foraging.acim` (ACIM's
+off-line table, :func:`train_acim`); the studies (the AIBO study, group-size sweeps) are in
+:mod:`lctgames.experiments.foraging`.  The simulator follows the contract of
 :mod:`lctgames.sim.contract` and is registered as ``"forage"``.
 
 References
@@ -115,8 +118,10 @@ from lctgames.sim.foraging.config import (
     PRESETS,
     THESIS_FUEL_LIMIT,
     ForagingConfig,
+    choice_space,
 )
-from lctgames.sim.foraging.engine import choice_space, method_key, simulate
+from lctgames.sim.foraging.engine import simulate
+from lctgames.sim.foraging.methods import method_key
 from lctgames.sim.foraging.result import ForagingResult
 
 __all__ = [

@@ -12,8 +12,9 @@ from dataclasses import replace
 import numpy as np
 
 from lctgames.core.progress import ProgressCallback, part
+from lctgames.core.validation import Rule
 from lctgames.errors import LctInputError
-from lctgames.sim.foraging.config import ForagingConfig, _int
+from lctgames.sim.foraging.config import ForagingConfig
 from lctgames.sim.foraging.engine import simulate
 from lctgames.sim.selectors import AcimTable, RandomSelector
 
@@ -62,7 +63,7 @@ def train_acim(
     Rosenfeld et al. 2008 (ACIM, CCC estimated off-line against robot density);
     thesis §4.2 (the ACIM t:1,f:0 and t:.7,f:.3 baselines).
     """
-    n_bins = _int("n_bins", n_bins, 1, 1000)
+    n_bins = Rule(integer=True, low=1, high=1000).check("n_bins", n_bins)
     rng = np.random.default_rng(seed)
     M = len(config.methods)
     tsum = np.zeros((M, n_bins))

@@ -6,12 +6,19 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
+from lctgames.core.validation import NON_NEGATIVE, POSITIVE, Rule
 from lctgames.errors import LctInputError
-from lctgames.sim.foraging.methods import parse_methods
+from lctgames.sim.contract import ChoiceSpace
+from lctgames.sim.foraging.methods import method_key, parse_methods
 
-__all__ = ["THESIS_FUEL_LIMIT", "MAX_AGENTS", "FUEL_MODELS", "PRESETS", "ForagingConfig"]
+__all__ = [
+    "THESIS_FUEL_LIMIT",
+    "MAX_AGENTS",
+    "FUEL_MODELS",
+    "PRESETS",
+    "ForagingConfig",
+    "choice_space",
+]
 
 #: The thesis's fuel limit (500 TeamBots cycles of 0.1 s) in this module's unit (s of motion).
 THESIS_FUEL_LIMIT = 50.0
@@ -21,29 +28,6 @@ FUEL_MODELS = ("motion", "coordinating", "distance")
 
 #: Largest group size (the pairwise geometry is O(N^2) per tick and trial).
 MAX_AGENTS = 200
-
-
-def _num(name, value, *, lo=None, hi=None, lo_open=False, allow_inf=False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise LctInputError(f"{name} must be a number, got {value!r}") from None
-    if math.isnan(v) or (math.isinf(v) and not allow_inf):
-        raise LctInputError(f"{name} must be a finite number, got {value!r}")
-    if lo is not None and (v < lo or (lo_open and v == lo)):
-        op = ">" if lo_open else ">="
-        raise LctInputError(f"{name} must be {op} {lo:g}, got {v:g}")
-    if hi is not None and v > hi:
-        raise LctInputError(f"{name} must be <= {hi:g}, got {v:g}")
-    return v
-
-
-def _int(name, value, lo, hi) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise LctInputError(f"{name} must be an integer, got {value!r}")
-    if not lo <= value <= hi:
-        raise LctInputError(f"{name} must be in {lo}..{hi}, got {value}")
-    return int(value)
 
 
 @dataclass(frozen=True)
@@ -171,28 +155,36 @@ class ForagingConfig:
 
     def __post_init__(self):
         s = object.__setattr__
-        s(self, "n_agents", _int("n_agents", self.n_agents, 1, MAX_AGENTS))
+        s(
+            self,
+            "n_agents",
+            Rule(integer=True, low=1, high=MAX_AGENTS).check("n_agents", self.n_agents),
+        )
         specs = parse_methods(self.methods)
         s(self, "specs", specs)
         s(self, "methods", tuple(sp.label for sp in specs))
-        s(self, "dt", _num("dt", self.dt, lo=0.01, hi=1.0))
-        s(self, "minutes", _num("minutes", self.minutes, lo=0, lo_open=True, hi=10000))
+        s(self, "dt", Rule(low=0.01, high=1.0).check("dt", self.dt))
+        s(self, "minutes", Rule(low=0, high=10000, low_open=True).check("minutes", self.minutes))
         try:
             w, h = self.arena
         except (TypeError, ValueError):
             raise LctInputError(f"arena must be (width, height), got {self.arena!r}") from None
-        w = _num("arena width", w, lo=1.0, hi=1000)
-        h = _num("arena height", h, lo=1.0, hi=1000)
+        w = Rule(low=1.0, high=1000).check("arena width", w)
+        h = Rule(low=1.0, high=1000).check("arena height", h)
         s(self, "arena", (w, h))
-        s(self, "robot_radius", _num("robot_radius", self.robot_radius, lo=0, lo_open=True))
+        s(self, "robot_radius", POSITIVE.check("robot_radius", self.robot_radius))
         r = self.robot_radius
-        s(self, "goal_radius", _num("goal_radius", self.goal_radius, lo=0, lo_open=True))
+        s(self, "goal_radius", POSITIVE.check("goal_radius", self.goal_radius))
         if self.goal is not None:
             try:
                 gx, gy = self.goal
             except (TypeError, ValueError):
                 raise LctInputError(f"goal must be (x, y) or None, got {self.goal!r}") from None
-            s(self, "goal", (_num("goal x", gx, lo=0, hi=w), _num("goal y", gy, lo=0, hi=h)))
+            s(
+                self,
+                "goal",
+                (Rule(low=0, high=w).check("goal x", gx), Rule(low=0, high=h).check("goal y", gy)),
+            )
             gx, gy = self.goal
             # a robot centre stays r from the walls: it must be able to enter the goal disc
             cx, cy = min(max(gx, r), w - r), min(max(gy, r), h - r)
@@ -212,23 +204,28 @@ class ForagingConfig:
             raise LctInputError(
                 f"goal_radius {self.goal_radius:g} is too large for a {w:g} x {h:g} arena"
             )
-        s(self, "n_pucks", _int("n_pucks", self.n_pucks, 0, 10000))
-        s(self, "n_moving", _int("n_moving", self.n_moving, 0, self.n_pucks))
-        s(self, "puck_speed", _num("puck_speed", self.puck_speed, lo=0))
-        s(self, "speed", _num("speed", self.speed, lo=0, lo_open=True))
+        s(self, "n_pucks", Rule(integer=True, low=0, high=10000).check("n_pucks", self.n_pucks))
+        s(
+            self,
+            "n_moving",
+            Rule(integer=True, low=0, high=self.n_pucks).check("n_moving", self.n_moving),
+        )
+        s(self, "puck_speed", NON_NEGATIVE.check("puck_speed", self.puck_speed))
+        s(self, "speed", POSITIVE.check("speed", self.speed))
         if self.speed * self.dt > r:
             raise LctInputError(
                 f"speed * dt = {self.speed * self.dt:g} m per tick exceeds the robot radius "
                 f"{r:g} m; use a shorter tick"
             )
-        s(self, "vision", _num("vision", self.vision, lo=0))
-        s(self, "conflict_distance", _num("conflict_distance", self.conflict_distance, lo=0))
+        s(self, "vision", NON_NEGATIVE.check("vision", self.vision))
         s(
             self,
-            "fuel_limit",
-            _num("fuel_limit", self.fuel_limit, lo=0, lo_open=True, allow_inf=True),
+            "conflict_distance",
+            NON_NEGATIVE.check("conflict_distance", self.conflict_distance),
         )
-        s(self, "fuel_rate", _num("fuel_rate", self.fuel_rate, lo=0))
+        if self.fuel_limit != math.inf:  # inf: unlimited fuel
+            s(self, "fuel_limit", POSITIVE.check("fuel_limit", self.fuel_limit))
+        s(self, "fuel_rate", NON_NEGATIVE.check("fuel_rate", self.fuel_rate))
         model = str(self.fuel_model).strip().lower()
         if model not in FUEL_MODELS:
             raise LctInputError(
@@ -246,13 +243,13 @@ class ForagingConfig:
                     f"leak given for method {label!r}, which is not among the methods "
                     f"{', '.join(self.methods)}"
                 )
-            norm.append((lab, _num(f"leak of {lab}", value, lo=0)))
+            norm.append((lab, NON_NEGATIVE.check(f"leak of {lab}", value)))
         s(self, "leaks", tuple(sorted(norm)))
         for name in ("max_conflict", "aggression_stop", "aggression_meek", "aggression_push"):
-            s(self, name, _num(name, getattr(self, name), lo=self.dt))
-        s(self, "density_radius", _num("density_radius", self.density_radius, lo=0))
-        s(self, "wander_turn", _num("wander_turn", self.wander_turn, lo=0))
-        s(self, "record_every", _num("record_every", self.record_every, lo=self.dt))
+            s(self, name, Rule(low=self.dt).check(name, getattr(self, name)))
+        s(self, "density_radius", NON_NEGATIVE.check("density_radius", self.density_radius))
+        s(self, "wander_turn", NON_NEGATIVE.check("wander_turn", self.wander_turn))
+        s(self, "record_every", Rule(low=self.dt).check("record_every", self.record_every))
         # enough room to place the robots at random without overlap
         if self.n_agents * (2 * r + 0.05) ** 2 > 0.4 * w * h:
             raise LctInputError(
@@ -334,6 +331,12 @@ class ForagingConfig:
     def leak_of(self, label: str) -> float:
         """Leak (units per second of motion) of a method label."""
         return dict(self.leaks).get(label, 0.0)
+
+
+def choice_space(config: ForagingConfig) -> ChoiceSpace:
+    """The selectors' view of a foraging world: its methods, and the local density (other
+    robots within ``density_radius``, ``0..n_agents-1``) as the state of a conflict."""
+    return ChoiceSpace(config.methods, config.n_agents, method_key)
 
 
 #: Named worlds (field overrides of the defaults) for :meth:`ForagingConfig.preset` and

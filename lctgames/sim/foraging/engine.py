@@ -25,10 +25,10 @@ import numpy as np
 
 from lctgames.core import budget
 from lctgames.core.progress import ProgressCallback
-from lctgames.core.validation import concrete_seed, generator
+from lctgames.core.validation import Rule, concrete_seed, generator
 from lctgames.errors import LctInputError
-from lctgames.sim.contract import ChoiceSpace, check_trials
-from lctgames.sim.foraging.config import ForagingConfig, _int
+from lctgames.sim.contract import check_trials
+from lctgames.sim.foraging.config import ForagingConfig, choice_space
 from lctgames.sim.foraging.conflicts import (
     Conflicts,
     advance,
@@ -37,23 +37,11 @@ from lctgames.sim.foraging.conflicts import (
     steer,
 )
 from lctgames.sim.foraging.fuel import Tank, charge, motion_share
-from lctgames.sim.foraging.methods import parse_method
 from lctgames.sim.foraging.result import ForagingResult
 from lctgames.sim.foraging.world import Run, World, handle_pucks, move, neighbours, sense
 from lctgames.sim.selectors import as_selector
 
-__all__ = ["simulate", "choice_space", "method_key"]
-
-
-def method_key(name: str):
-    """Identity of a foraging method name (``"repel"`` and ``"repel:3"`` are one method)."""
-    return parse_method(name).key
-
-
-def choice_space(config: ForagingConfig) -> ChoiceSpace:
-    """The selectors' view of a foraging world: its methods, and the local density (other
-    robots within ``density_radius``, ``0..n_agents-1``) as the state of a conflict."""
-    return ChoiceSpace(config.methods, config.n_agents, method_key)
+__all__ = ["simulate"]
 
 
 def _q_init(q_init, T: int, N: int, M: int) -> np.ndarray:
@@ -133,7 +121,7 @@ def simulate(
     budget.foraging(config.n_agents, T, config.minutes, config.dt).require()
     sel = as_selector(selector, "forage", config.methods)
     if trace_every is not None:
-        trace_every = _int("trace_every", trace_every, 1, 10**9)
+        trace_every = Rule(integer=True, low=1, high=10**9).check("trace_every", trace_every)
     seed = concrete_seed(seed)  # what the result records (a Generator: one integer drawn)
     rng = generator(seed)
     run = Run(config, T)

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 from lctgames.errors import LctInputError
 
-__all__ = ["MethodSpec", "parse_method", "parse_methods", "KINDS", "DEFAULT_PARAMS"]
+__all__ = ["MethodSpec", "parse_method", "parse_methods", "method_key", "KINDS", "DEFAULT_PARAMS"]
 
 #: Method families, in the order of their integer codes inside the simulator.
 KINDS = ("noise", "aggression", "repel")
@@ -176,3 +176,8 @@ def parse_methods(methods: str | Iterable[str | MethodSpec]) -> tuple[MethodSpec
             )
         seen[key] = s.label
     return specs
+
+
+def method_key(name: str) -> tuple:
+    """Identity of a foraging method name (``"repel"`` and ``"repel:3"`` are one method)."""
+    return parse_method(name).key

@@ -4,14 +4,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from lctgames.events import EventLog, contradictions
 from lctgames.sim.foraging.config import ForagingConfig
-
-if TYPE_CHECKING:
-    from lctgames.events import EventLog
 
 __all__ = ["ForagingResult"]
 
@@ -153,8 +150,6 @@ class ForagingResult:
         naming this robot: that happens when one robot's conflict spans two of the other's,
         and the log would read the two rows as one conflict seen two ways.
         """
-        from lctgames.events import EventLog, contradictions
-
         c = self.columns
         n = self.config.n_agents
         has_rows = np.zeros(self.trials * n, dtype=bool)

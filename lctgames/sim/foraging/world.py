@@ -14,10 +14,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lctgames.errors import LctInputError
+from lctgames.sim.arena import place_discs, undo_overlaps
 from lctgames.sim.foraging.config import ForagingConfig
 
-__all__ = ["Run", "World", "Task", "Neighbours", "sense", "neighbours", "move", "handle_pucks"]
+__all__ = [
+    "Run",
+    "World",
+    "Task",
+    "Neighbours",
+    "sense",
+    "neighbours",
+    "move",
+    "respawn_points",
+    "handle_pucks",
+]
 
 
 class Run:
@@ -64,29 +74,6 @@ class Run:
         self.tidx = np.arange(self.T)[:, None]
 
 
-def _place_discs(rng, trials, n, w, h, margin, min_dist, goal, goal_clear):
-    """Random non-overlapping points per trial (rejection sampling, vectorized over trials)."""
-    xs = np.empty((trials, n))
-    ys = np.empty((trials, n))
-    for i in range(n):
-        todo = np.arange(trials)
-        for _ in range(10000):
-            px = rng.uniform(margin, w - margin, size=len(todo))
-            py = rng.uniform(margin, h - margin, size=len(todo))
-            ok = (px - goal[0]) ** 2 + (py - goal[1]) ** 2 >= goal_clear**2
-            if i:
-                d2 = (xs[todo, :i] - px[:, None]) ** 2 + (ys[todo, :i] - py[:, None]) ** 2
-                ok &= np.all(d2 >= min_dist**2, axis=1)
-            xs[todo[ok], i] = px[ok]
-            ys[todo[ok], i] = py[ok]
-            todo = todo[~ok]
-            if not len(todo):
-                break
-        else:  # pragma: no cover - guarded by the config's area check
-            raise LctInputError("could not place the robots without overlap; enlarge the arena")
-    return xs, ys
-
-
 class World:
     """Robots, pucks and the trial clock of a batch (mutable arrays, updated in place).
 
@@ -100,9 +87,9 @@ class World:
     def __init__(self, run: Run, rng: np.random.Generator):
         cfg, T, N, P, r = run.cfg, run.T, run.N, run.P, run.r
         goal = (run.gx, run.gy)
-        self.x, self.y = _place_discs(rng, T, N, run.W, run.H, r, 2 * r + 0.05, goal, 0.0)
+        self.x, self.y = place_discs(rng, T, N, run.W, run.H, r, 2 * r + 0.05, goal, 0.0)
         self.head = rng.uniform(-np.pi, np.pi, size=(T, N))
-        self.px, self.py = _place_discs(
+        self.px, self.py = place_discs(
             rng, T, P, run.W, run.H, 0.1, 0.0, goal, cfg.goal_radius + 0.3
         )
         self.phead = rng.uniform(-np.pi, np.pi, size=(T, P))
@@ -228,7 +215,7 @@ def move(run: Run, w: World, vx, vy, spd, nb: Neighbours, moving) -> np.ndarray:
     undo moves that would make discs overlap (iterated until none does).
 
     Returns the distance each robot actually travelled (m), shape ``(trials, robots)``."""
-    x, y, r, T, N = w.x, w.y, run.r, run.T, run.N
+    x, y, r = w.x, w.y, run.r
     step = spd * run.dt
     nx = np.clip(x + step * vx, r, run.W - r)
     ny = np.clip(y + step * vy, r, run.H - r)
@@ -236,32 +223,16 @@ def move(run: Run, w: World, vx, vy, spd, nb: Neighbours, moving) -> np.ndarray:
     hit_y = ny != y + step * vy
     head = np.where(hit_x, np.pi - w.head, w.head)
     w.head = np.where(hit_y, -head, head)
-    moved = moving.copy()
-    min_c = run.min_c
     # only pairs closer than 2r + 2 steps before the move can overlap after it
     qt, qi, qj = nb.pairs
     close = (qi < qj) & (nb.d2[qt, qi, qj] < run.near_lim * run.near_lim)
-    qt, qi, qj = qt[close], qi[close], qj[close]
-    while len(qt):
-        ddx = nx[qt, qi] - nx[qt, qj]
-        ddy = ny[qt, qi] - ny[qt, qj]
-        hit = ddx * ddx + ddy * ddy < min_c * min_c * (1 - 1e-9)
-        if not hit.any():
-            break
-        bad = np.zeros((T, N), dtype=bool)
-        bad[qt[hit], qi[hit]] = True
-        bad[qt[hit], qj[hit]] = True
-        bad &= moved
-        if not bad.any():  # pragma: no cover - the state before the move had no overlap
-            break
-        nx = np.where(bad, x, nx)
-        ny = np.where(bad, y, ny)
-        moved &= ~bad
+    pairs = (qt[close], qi[close], qj[close])
+    nx, ny = undo_overlaps(pairs, x, y, nx, ny, moving.copy(), run.min_c)
     w.x, w.y = nx, ny
     return np.hypot(nx - x, ny - y)
 
 
-def _respawn_points(run: Run, rng, n: int):
+def respawn_points(run: Run, rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray]:
     """``n`` uniform puck positions in the arena, outside the goal's clearance (as at the
     start: 0.1 m from the walls, ``goal_radius + 0.3`` from the goal centre)."""
     x, y = np.empty(n), np.empty(n)
@@ -294,7 +265,7 @@ def handle_pucks(run: Run, w: World, task: Task, running, now: float, rng, on_do
         w.carry[ti, ri] = -1
         if cfg.respawn:
             # a delivered puck comes back at once somewhere else: the supply never runs out
-            w.px[ti, pk], w.py[ti, pk] = _respawn_points(run, rng, len(ti))
+            w.px[ti, pk], w.py[ti, pk] = respawn_points(run, rng, len(ti))
             w.pstate[ti, pk] = 0
         else:
             w.pstate[ti, pk] = 2

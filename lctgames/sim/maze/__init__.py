@@ -114,9 +114,12 @@ Randomness: one ``numpy.random.Generator`` per call; per step one array of unifo
 ``(3, agents)`` (next-cell tie-break and coordination moves, claim priority, next goal)
 plus the selector's draws.  Same inputs and seed, same result.
 
-Code: the maps, methods and step kernels are in :mod:`lctgames.sim.maze_world`; this
-module holds the experiment (:class:`MazeConfig`, :func:`simulate_maze`,
-:class:`MazeResult`, :func:`goals_sweep`).  The simulator follows the contract of
+Code: :mod:`~lctgames.sim.maze.config` (:class:`MazeConfig`),
+:mod:`~lctgames.sim.maze.world` (the maps and the agents), :mod:`~lctgames.sim.maze.methods`
+(the coordination methods), :mod:`~lctgames.sim.maze.engine` (:func:`simulate_maze`: the
+step loop over the grid kernels of :mod:`lctgames.sim.grid`) and
+:mod:`~lctgames.sim.maze.result` (:class:`MazeResult`); the sweeps of Figures 6.4 and 6.5
+are :func:`lctgames.experiments.maze.goals_sweep`.  The simulator follows the contract of
 :mod:`lctgames.sim.contract` and is registered as ``"maze"``; its learners (SSL, MSL1,
 MSL2) are :class:`lctgames.sim.ei_learner.EILearner`.
 
@@ -127,25 +130,20 @@ at random; the maps here are new designs of the same character, the thesis's exa
 maps being unreadable in the source).
 """
 
-from lctgames.sim.maze.engine import (  # noqa: F401
+from lctgames.sim.contract import SimulatorInfo, register_simulator
+from lctgames.sim.grid import N_STATES, STATE_LABELS
+from lctgames.sim.maze.config import MazeConfig, choice_space
+from lctgames.sim.maze.engine import simulate_maze
+from lctgames.sim.maze.methods import (
     DEFAULT_METHODS,
-    MAPS,
-    MAX_AGENTS,
     METHOD_KINDS,
-    SIMULATOR,
-    STATE_LABELS,
-    Maze,
-    MazeConfig,
     MazeMethod,
-    MazeResult,
-    choice_space,
-    goals_sweep,
-    load_maze,
-    parse_maze,
+    method_key,
     parse_maze_method,
     parse_maze_methods,
-    simulate_maze,
 )
+from lctgames.sim.maze.result import MazeResult
+from lctgames.sim.maze.world import MAPS, MAX_AGENTS, Maze, load_maze, parse_maze
 
 __all__ = [
     "MAPS",
@@ -153,6 +151,7 @@ __all__ = [
     "METHOD_KINDS",
     "DEFAULT_METHODS",
     "STATE_LABELS",
+    "N_STATES",
     "SIMULATOR",
     "Maze",
     "MazeMethod",
@@ -162,7 +161,22 @@ __all__ = [
     "load_maze",
     "parse_maze_method",
     "parse_maze_methods",
+    "method_key",
     "choice_space",
     "simulate_maze",
-    "goals_sweep",
 ]
+
+#: The maze simulator's registration (:mod:`lctgames.sim.contract`).
+SIMULATOR = register_simulator(
+    SimulatorInfo(
+        name="maze",
+        description="agents walking between goals in a corridor maze (thesis §6.2)",
+        selectors=("rnd", "ei", "msl1", "msl2", "ei-team", "aei", "policy", "fixed"),
+        method_key=method_key,
+        default_selector="msl1",
+        simulate=simulate_maze,
+        config=MazeConfig,
+        choice_space=choice_space,
+        default_weight=1.0,
+    )
+)

@@ -31,7 +31,8 @@ other bin included) it is *dropped* and lies there to be picked up again.  An ac
 behaviour grasps the nearest visible attractor of its colour once it is within reach
 (robot radius + 0.1 m); two robots reaching for one attractor in one step: the lower index
 gets it.  Hard contact: a move that would overlap an obstacle or another robot is undone
-(the overlap loop of :mod:`lctgames.sim.foraging`); robots stay inside the walls.
+(:func:`lctgames.sim.arena.undo_overlaps`, as in :mod:`lctgames.sim.foraging`); robots
+stay inside the walls.
 
 Perceptual state (Balch 1999 Table 1), nine bits, bit ``k`` of the state number is
 ``FEATURES[k]``: red/blue attractor visible (a free attractor within ``vision`` metres,
@@ -43,7 +44,7 @@ Learning: each robot has its own Q table over (512 states, 6 behaviours), unifor
 in [0, 1) at the start ("random policies"), and at every movement step selects a
 behaviour epsilon-greedily and applies one-step Q-learning,
 ``Q[s,a] += alpha (r + gamma max_b Q[s',b] - Q[s,a])``, with the reward ``r`` of
-:mod:`lctgames.sim.multiforage_rewards`.  Exploration decays per trial,
+:mod:`lctgames.sim.multiforage.rewards`.  Exploration decays per trial,
 ``epsilon * epsilon_decay ** trial``.  A team learns for ``train`` trials in one random
 *environment* (obstacles, attractors and the robots' starting points, restored at the
 start of every trial; the paper trains 300 trials in each of five environments), then is
@@ -55,18 +56,23 @@ learning lowers that choice's value until another one wins.  Parameter values
 (``alpha``, ``gamma``, ``epsilon``, speed, vision, avoidance gains) are not given by the
 seed; the defaults are documented choices, not fitted to its figures.
 
-Modules: :mod:`~lctgames.sim.multiforage_world` (configuration, layouts, perception),
-:mod:`~lctgames.sim.multiforage_rewards`, :mod:`~lctgames.sim.multiforage_kernel` (the
-per-step phases), :mod:`lctgames.sim.qlearning` (the Q tables); this module runs
-batches of teams and holds their results.
+Modules: :mod:`~lctgames.sim.multiforage.config` (:class:`MultiForageConfig`),
+:mod:`~lctgames.sim.multiforage.world` (layouts, perception, the physics of a step),
+:mod:`~lctgames.sim.multiforage.conflicts`, :mod:`~lctgames.sim.multiforage.rewards`,
+:mod:`~lctgames.sim.multiforage.learning` (the Q tables),
+:mod:`~lctgames.sim.multiforage.policies` (fixed policies),
+:mod:`~lctgames.sim.multiforage.engine` (:func:`run_teams`: the trials of a batch of teams),
+:mod:`~lctgames.sim.multiforage.result` (:class:`MultiForageResult`) and
+:mod:`~lctgames.sim.multiforage.diversity` (social entropy); the study of Balch's findings
+is :mod:`lctgames.experiments.multiforage`.
 
 Metrics: attractors delivered per trial; *policy changes* per robot and trial (Q updates
 that change the greedy behaviour of the updated state, seed §5); the greedy policies and
-the states visited in evaluation, from which :mod:`lctgames.diversity` computes social
-entropy.  Conflicts (another robot ahead within ``conflict_distance`` robot radii,
-edge to edge, as in :mod:`lctgames.sim.foraging`) are logged in the lctgames event
-schema with the behaviour as the "method", the opponent's behaviour, and the perceptual
-state, so ``lctgames build``, ``equilibria`` and ``check`` apply.
+the states visited in evaluation, from which :mod:`~lctgames.sim.multiforage.diversity`
+computes social entropy.  Conflicts (another robot ahead within ``conflict_distance``
+robot radii, edge to edge, as in :mod:`lctgames.sim.foraging`) are logged in the lctgames
+event schema with the behaviour as the "method", the opponent's behaviour, and the
+perceptual state, so ``lctgames build``, ``equilibria`` and ``check`` apply.
 
 Vectorisation: every array has shape ``(teams, robots, ...)``; teams of every reward,
 size and environment run together in one batch (smaller teams are padded with inactive
@@ -79,28 +85,21 @@ Balch 1998 (PhD thesis, Georgia Tech); Arkin 1989 (motor schemas); Watkins & Day
 (Q-learning); Mataric 1997 (shaped reinforcement).
 """
 
-from lctgames.sim.multiforage.simulation import (  # noqa: F401
+from lctgames.sim.multiforage.config import (
     BEHAVIOURS,
-    DEFAULT_THRESHOLD,
     EVALUATE,
     FEATURES,
     N_STATES,
     TEAM_SIZE,
     TRAIN,
     TRIALS,
-    Environment,
     MultiForageConfig,
-    MultiForageResult,
-    RewardSpec,
-    hand_coded_policy,
-    make_environments,
-    parse_reward,
-    perceive,
-    policy_q,
-    run_teams,
-    simulate,
-    state_bits,
 )
+from lctgames.sim.multiforage.engine import run_teams, simulate
+from lctgames.sim.multiforage.policies import hand_coded_policy, policy_q
+from lctgames.sim.multiforage.result import DEFAULT_THRESHOLD, MultiForageResult
+from lctgames.sim.multiforage.rewards import RewardSpec, parse_reward
+from lctgames.sim.multiforage.world import Environment, make_environments, perceive, state_bits
 
 __all__ = [
     "BEHAVIOURS",

@@ -21,10 +21,11 @@ distance (here: a share of states or of time, so ``0 <= S <= log2 N``).
 Policies are compared by :func:`policy_distances`: the (weighted) share of perceptual
 states in which two agents select different actions, computed with SciPy's weighted
 Hamming distance.  The weights say which states matter; the multi-foraging simulator
-(:mod:`lctgames.sim.multiforage.simulation`) weights each state by the share of time the team spent
-in it, so states nobody visits (whose actions are still the random initial ones) do not
-count as differences.  Clustering is :func:`scipy.cluster.hierarchy.linkage`; its
-``complete`` method (the default) makes every group's diameter at most the cut distance.
+(:meth:`lctgames.sim.multiforage.MultiForageResult.diversity`) weights each state by the
+share of time the team spent in it, so states nobody visits (whose actions are still the
+random initial ones) do not count as differences.  Clustering is
+:func:`scipy.cluster.hierarchy.linkage`; its ``complete`` method (the default) makes every
+group's diameter at most the cut distance.
 
 References
 ----------
@@ -40,8 +41,6 @@ import math
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.cluster.hierarchy import fcluster, linkage
-from scipy.spatial.distance import pdist, squareform
 
 from lctgames.errors import LctInputError
 
@@ -128,6 +127,9 @@ def policy_distances(policies: ArrayLike, weights: ArrayLike | None = None) -> n
             raise LctInputError("state weights are all zero: no state to compare policies on")
         keep = w > 0  # SciPy wants positive weights; zero-weight states add nothing
         pol, w = pol[:, keep], w[keep]
+    # scipy.spatial and scipy.cluster take about a second to import: only where used
+    from scipy.spatial.distance import pdist
+
     return pdist(pol, metric="hamming", w=w)
 
 
@@ -138,6 +140,9 @@ def _condensed(distances: ArrayLike) -> np.ndarray:
             raise LctInputError(f"a distance matrix must be square, got shape {d.shape}")
         if d.shape[0] < 2:
             return np.zeros(0)
+        # scipy.spatial and scipy.cluster take about a second to import: only where used
+        from scipy.spatial.distance import squareform
+
         d = squareform(d, checks=False)
     elif d.ndim != 1:
         raise LctInputError(f"distances must be condensed or square, got shape {d.shape}")
@@ -158,6 +163,9 @@ def _linkage(d: np.ndarray, method: str) -> np.ndarray:
         raise LctInputError(
             f"linkage method {method!r} is not supported; choose {', '.join(LINKAGE_METHODS)}"
         )
+    # scipy.spatial and scipy.cluster take about a second to import: only where used
+    from scipy.cluster.hierarchy import linkage
+
     return linkage(d, method=method)
 
 
@@ -187,6 +195,9 @@ def cluster_groups(distances: ArrayLike, threshold: float, method: str = "comple
         n = 1 if np.asarray(distances).ndim == 1 else max(1, np.asarray(distances).shape[0])
         return np.ones(n, dtype=np.int64)
     _n_agents(d)
+    # scipy.spatial and scipy.cluster take about a second to import: only where used
+    from scipy.cluster.hierarchy import fcluster
+
     return fcluster(_linkage(d, method), t, criterion="distance").astype(np.int64)
 
 

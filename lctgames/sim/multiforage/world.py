@@ -1,14 +1,18 @@
-"""The multi-foraging world of Balch 1999: field, layouts, and the robots' perception.
+"""The multi-foraging world of Balch 1999: layouts, perception and the physics of a step.
 
-Configuration (:class:`MultiForageConfig`), random environments
-(:func:`make_environments`: obstacles, attractors, robot starting points) and the
-nine-bit perceptual state of Balch 1999 Table 1 (:func:`perceive`).  The model as a whole
-is described in :mod:`lctgames.sim.multiforage.simulation`.
+Random environments (:func:`make_environments`: obstacles, attractors, robot starting
+points), the nine-bit perceptual state of Balch 1999 Table 1 (:func:`perceive`), and the
+state of one trial of a batch of teams (:class:`Setup`, fixed over the trials, and
+:class:`World`, updated in place) with the phases of a step that move things:
+:func:`task_vectors` (what each behaviour steers towards), :func:`avoidance` (robots,
+obstacles, walls, noise: the motor-schema sum), :func:`move` (walls, no overlap) and
+:func:`gripper` (drop, deliver, pick up).  The model as a whole is described in
+:mod:`lctgames.sim.multiforage`.
 
 References
 ----------
 Balch, "Reward and diversity in multirobot foraging" (Balch 1999) §2 (field, attractors,
-obstacles), Table 1 (perceptual features).
+obstacles), §3 (motor schemas), Table 1 (perceptual features); Arkin 1989 (motor schemas).
 """
 
 from __future__ import annotations
@@ -20,226 +24,27 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike
 
-from lctgames.core.validation import check_unit
+from lctgames.core.validation import Rule
 from lctgames.errors import LctInputError
-from lctgames.sim.foraging.config import _int, _num
-from lctgames.sim.foraging.world import _place_discs
+from lctgames.sim.arena import place_discs, undo_overlaps
+from lctgames.sim.multiforage.config import FEATURES, MultiForageConfig
 
 __all__ = [
-    "BEHAVIOURS",
-    "FEATURES",
-    "N_STATES",
-    "MultiForageConfig",
     "Environment",
     "make_environments",
     "perceive",
     "state_bits",
     "dist_to_boxes",
+    "Buffers",
+    "Setup",
+    "World",
+    "task_vectors",
+    "avoidance",
+    "move",
+    "gripper",
 ]
 
-#: The six behaviours (actions), in the order of their indices.
-BEHAVIOURS = (
-    "wander",
-    "stay_near_home",
-    "acquire_red",
-    "acquire_blue",
-    "deliver_red",
-    "deliver_blue",
-)
-#: The nine perceptual features of Balch 1999 Table 1; feature k is bit k of the state.
-FEATURES = (
-    "red_visible",
-    "blue_visible",
-    "red_visible_outside_homezone",
-    "blue_visible_outside_homezone",
-    "red_in_gripper",
-    "blue_in_gripper",
-    "close_to_homezone",
-    "close_to_red_bin",
-    "close_to_blue_bin",
-)
-#: Number of perceptual states (2 ** 9).
-N_STATES = 1 << len(FEATURES)
-
-
-@dataclass(frozen=True)
-class MultiForageConfig:
-    """The multi-foraging world and the learners' parameters (validated at construction).
-
-    Lengths in metres, times in seconds.  Defaults follow Balch 1999 §2 where it gives a
-    value (field, attractors, obstacles, home-zone radius, 10-minute trials); the others
-    are documented choices (see the module notes).
-
-    Parameters
-    ----------
-    n_agents : int
-        Team size of :func:`~lctgames.sim.multiforage.simulation.simulate`, 1..50 (4);
-        :func:`~lctgames.sim.multiforage.simulation.run_teams` takes a list of sizes instead.
-    field : (float, float)
-        Width and height of the field (10 x 10).
-    n_red, n_blue : int
-        Attractors of each colour (20 and 20).
-    n_obstacles : int
-        Obstacles (5), discs of area ``obstacle_area`` (1 m²).
-    minutes : float
-        Trial length (10).
-    dt : float
-        Movement step (1 s): each step a robot perceives, selects a behaviour, learns.
-    robot_radius, speed : float
-        Disc radius (0.247 m, TeamBots' Nomad 150) and speed (0.2 m/s; a step moves
-        less than a radius).
-    vision, fov : float
-        A robot sees attractors up to ``vision`` metres away (2 m) within ``fov``
-        degrees around its heading (90; 360 = all round).  Balch 1999 Fig. 1 draws the
-        sensing range as arcs; the Nomad 150s carried a forward-looking colour camera.
-
-    Notes
-    -----
-    Speed and vision were chosen so that a trial is not capped by the 40 attractors:
-    with 0.45 m/s and 3 m all-round vision one robot running :func:`hand_coded_policy
-    <lctgames.sim.multiforage.simulation.hand_coded_policy>` delivers about 33 of them in 10
-    minutes and two about 38, so team size and reward could not show.  With these
-    defaults the hand-coded team delivers about 19, 26, 34 and 38 with 1, 2, 4 and 8
-    robots (Balch's laboratory robot, Table 2, delivered 8 of 20 in a smaller field).
-    home_radius : float
-        Radius of the home zone around the homebase (3 m, seed Table 1).
-    bin_size, bin_gap : float
-        Side of the two square bins and the gap between them (1 m and 1 m), side by side
-        at the homebase, the centre of the field; red on the left.
-    reach : float
-        How far beyond its radius a robot grasps an attractor or reaches into a bin.
-    conflict_distance : float
-        Another robot ahead (within 90 degrees of the heading) closer than this many
-        robot radii, edge to edge, is a conflict (2, as in the foraging simulator).
-    avoid_obstacle, avoid_robot : float
-        Spheres of influence (edge distance, m) of the obstacle and robot repulsion.
-    avoid_gain, noise_gain, home_gain : float
-        Strength of the repulsion at contact, of the per-step noise, and of the
-        attraction of ``stay_near_home`` at the home-zone edge (the task vector has 1).
-    wander_turn : float
-        Standard deviation of the wander heading's change, rad per sqrt(s).
-    alpha, gamma : float
-        Q-learning rate and discount per step.
-    epsilon, epsilon_decay : float
-        Exploration in the first training trial and its decay per trial.
-    """
-
-    n_agents: int = 4
-    field: tuple = (10.0, 10.0)
-    n_red: int = 20
-    n_blue: int = 20
-    n_obstacles: int = 5
-    obstacle_area: float = 1.0
-    minutes: float = 10.0
-    dt: float = 1.0
-    robot_radius: float = 0.247
-    speed: float = 0.2
-    vision: float = 2.0
-    fov: float = 90.0
-    home_radius: float = 3.0
-    bin_size: float = 1.0
-    bin_gap: float = 1.0
-    reach: float = 0.1
-    conflict_distance: float = 2.0
-    avoid_obstacle: float = 0.6
-    avoid_robot: float = 0.5
-    avoid_gain: float = 1.5
-    noise_gain: float = 0.2
-    home_gain: float = 1.0
-    wander_turn: float = 1.0
-    alpha: float = 0.2
-    gamma: float = 0.95
-    epsilon: float = 0.1
-    epsilon_decay: float = 0.99
-    eval_learning: bool = True
-    eval_epsilon: float = 0.0
-
-    def __post_init__(self):
-        s = object.__setattr__
-        try:
-            w, h = self.field
-        except (TypeError, ValueError):
-            raise LctInputError(f"field must be (width, height), got {self.field!r}") from None
-        w, h = _num("field width", w, lo=4.0, hi=1000), _num("field height", h, lo=4.0, hi=1000)
-        s(self, "field", (w, h))
-        s(self, "n_agents", _int("n_agents", self.n_agents, 1, 50))
-        s(self, "n_red", _int("n_red", self.n_red, 0, 10000))
-        s(self, "n_blue", _int("n_blue", self.n_blue, 0, 10000))
-        if self.n_red + self.n_blue == 0:
-            raise LctInputError("the field needs at least one attractor")
-        s(self, "n_obstacles", _int("n_obstacles", self.n_obstacles, 0, 1000))
-        s(self, "obstacle_area", _num("obstacle_area", self.obstacle_area, lo=0, lo_open=True))
-        s(self, "minutes", _num("minutes", self.minutes, lo=0, lo_open=True, hi=10000))
-        s(self, "dt", _num("dt", self.dt, lo=0.01, hi=5.0))
-        s(self, "robot_radius", _num("robot_radius", self.robot_radius, lo=0.01, hi=2.0))
-        s(self, "speed", _num("speed", self.speed, lo=0, lo_open=True))
-        if self.speed * self.dt > self.robot_radius:
-            raise LctInputError(
-                f"speed * dt = {self.speed * self.dt:g} m per step exceeds the robot radius "
-                f"{self.robot_radius:g} m; use a shorter step"
-            )
-        s(self, "fov", _num("fov", self.fov, lo=0, lo_open=True, hi=360))
-        for name in ("vision", "reach", "conflict_distance", "avoid_obstacle", "avoid_robot"):
-            s(self, name, _num(name, getattr(self, name), lo=0))
-        for name in ("avoid_gain", "noise_gain", "home_gain", "wander_turn"):
-            s(self, name, _num(name, getattr(self, name), lo=0))
-        s(self, "home_radius", _num("home_radius", self.home_radius, lo=0, lo_open=True))
-        s(self, "bin_size", _num("bin_size", self.bin_size, lo=0, lo_open=True))
-        s(self, "bin_gap", _num("bin_gap", self.bin_gap, lo=0))
-        for name in ("alpha", "gamma", "epsilon", "epsilon_decay", "eval_epsilon"):
-            s(self, name, check_unit(name, getattr(self, name)))
-        s(self, "eval_learning", bool(self.eval_learning))
-        span = 2 * self.bin_size + self.bin_gap + 2 * (self.robot_radius + self.reach)
-        if span >= min(w, h) - 1.0:
-            raise LctInputError(f"bins of size {self.bin_size:g} do not fit a {w:g} x {h:g} field")
-        r_o = self.obstacle_radius
-        free = w * h - self.n_obstacles * math.pi * (r_o + 2 * self.robot_radius) ** 2
-        if free < 0.5 * w * h:
-            raise LctInputError(
-                f"{self.n_obstacles} obstacles of {self.obstacle_area:g} m² leave too little "
-                f"room in a {w:g} x {h:g} field"
-            )
-
-    @property
-    def n_attractors(self) -> int:
-        return self.n_red + self.n_blue
-
-    @property
-    def obstacle_radius(self) -> float:
-        """Radius of an obstacle disc of area ``obstacle_area``."""
-        return math.sqrt(self.obstacle_area / math.pi)
-
-    @property
-    def home(self) -> tuple[float, float]:
-        """The homebase: the centre of the field."""
-        return (self.field[0] / 2.0, self.field[1] / 2.0)
-
-    @property
-    def bins(self) -> np.ndarray:
-        """Bin squares as ``[[x0, y0, x1, y1] (red), [...] (blue)]``."""
-        hx, hy = self.home
-        half, off = self.bin_size / 2.0, (self.bin_gap + self.bin_size) / 2.0
-        return np.array(
-            [
-                [hx - off - half, hy - half, hx - off + half, hy + half],
-                [hx + off - half, hy - half, hx + off + half, hy + half],
-            ]
-        )
-
-    @property
-    def bin_reach(self) -> float:
-        """A robot centre this close to a bin square can drop into it."""
-        return self.robot_radius + self.reach
-
-    @property
-    def n_steps(self) -> int:
-        """Movement steps per trial."""
-        return max(1, int(round(self.minutes * 60.0 / self.dt)))
-
-    @property
-    def horizon(self) -> float:
-        """Trial length in seconds (whole steps)."""
-        return self.n_steps * self.dt
+_WANDER, _STAY, _ACQ_R, _ACQ_B, _DEL_R, _DEL_B = range(6)
 
 
 # ---------------------------------------------------------------------------------------
@@ -321,7 +126,7 @@ def make_environments(
     """``n`` random environments (Balch 1999 §5: "five randomly generated environments").
 
     Obstacles are placed clear of the bins (so both bins can be reached) and at least a
-    robot diameter apart (:mod:`lctgames.sim.foraging`'s disc placement); attractors
+    robot diameter apart (:func:`lctgames.sim.arena.place_discs`); attractors
     clear of obstacles and bins (none starts delivered); robots clear of obstacles, bins
     and each other.  Environment ``e`` is drawn from the ``e``-th child of ``seed``'s
     :class:`numpy.random.SeedSequence`, so it is the same whatever ``n`` and
@@ -341,8 +146,8 @@ def make_environments(
     Environment
     """
     cfg = config
-    n = _int("environments", n, 1, 100000)
-    max_robots = _int("max_robots", max_robots, 1, 100)
+    n = Rule(integer=True, low=1, high=100000).check("environments", n)
+    max_robots = Rule(integer=True, low=1, high=100).check("max_robots", max_robots)
     ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
     r, r_o = cfg.robot_radius, cfg.obstacle_radius
     w, h = cfg.field
@@ -354,7 +159,7 @@ def make_environments(
     robots = np.empty((n, max_robots, 2))
     for e, child in enumerate(ss.spawn(n)):
         r_obs, r_att, r_rob = (np.random.default_rng(c) for c in child.spawn(3))
-        ox, oy = _place_discs(
+        ox, oy = place_discs(
             r_obs, 1, cfg.n_obstacles, w, h, r_o, 2 * r_o + 4 * r, cfg.home, corner + r_o + 2 * r
         )
         obstacles[e] = np.stack([ox[0], oy[0]], axis=-1)
@@ -498,3 +303,215 @@ def perceive(
         ]
     )
     return state, (nearest[0], nearest[1])
+
+
+# ---------------------------------------------------------------------------------------
+# One step of a batch of teams
+
+
+class Setup:
+    """What stays fixed over the trials of one batch of teams.
+
+    Parameters
+    ----------
+    config : MultiForageConfig
+    codes, lam : ndarray, shape (teams,)
+        Base reward code and EI-penalty weight of each team.
+    active : ndarray of bool, shape (teams, robots)
+        Robot slots in use (smaller teams are padded).
+    obstacles : ndarray, shape (teams, obstacles, 2)
+    attractors : ndarray, shape (teams, attractors, 2)
+        Initial attractor positions (restored every trial).
+    start : ndarray, shape (teams, robots, 2)
+        Starting points (padding slots far outside the field).
+    """
+
+    def __init__(
+        self,
+        config: MultiForageConfig,
+        codes: np.ndarray,
+        lam: np.ndarray,
+        active: np.ndarray,
+        obstacles: np.ndarray,
+        attractors: np.ndarray,
+        start: np.ndarray,
+    ) -> None:
+        cfg = self.cfg = config
+        self.codes, self.lam, self.active = codes, lam, active
+        self.att0, self.start = attractors, start
+        B, N = active.shape
+        self.shape = (B, N)
+        self.flat_active = np.flatnonzero(active.ravel())
+        self.ox = obstacles[..., 0][:, None, :]
+        self.oy = obstacles[..., 1][:, None, :]
+        b = cfg.bins
+        self.bcx = (b[:, 0] + b[:, 2]) / 2.0
+        self.bcy = (b[:, 1] + b[:, 3]) / 2.0
+        self.colour = (np.arange(cfg.n_attractors) >= cfg.n_red).astype(np.int64)
+        r = cfg.robot_radius
+        self.conflict_thr = 2 * r + cfg.conflict_distance * r  # centre distance
+        self.near_lim = 2 * r + 2 * cfg.speed * cfg.dt + 1e-9
+        self.upper = np.triu(np.ones((N, N), dtype=bool), 1)[None]
+        self.diag = np.arange(N)
+        self.tidx = np.arange(B)[:, None]
+        self.wander_sd = cfg.wander_turn * math.sqrt(cfg.dt)
+        self.buffers = Buffers()
+
+
+@dataclass
+class World:
+    """Mutable state of one trial of every team."""
+
+    x: np.ndarray
+    y: np.ndarray
+    head: np.ndarray
+    ax: np.ndarray
+    ay: np.ndarray
+    astate: np.ndarray  # 0 free, 1 carried, 2 delivered
+    carry: np.ndarray  # attractor held, -1 none
+    delivered: np.ndarray  # per team
+
+    @classmethod
+    def fresh(cls, su: Setup, rng: np.random.Generator) -> World:
+        B, N = su.shape
+        P = su.att0.shape[1]
+        return cls(
+            x=su.start[..., 0].copy(),
+            y=su.start[..., 1].copy(),
+            head=rng.uniform(-np.pi, np.pi, size=(B, N)),
+            ax=su.att0[..., 0].copy(),
+            ay=su.att0[..., 1].copy(),
+            astate=np.zeros((B, P), dtype=np.int8),
+            carry=np.full((B, N), -1, dtype=np.int64),
+            delivered=np.zeros(B, dtype=np.int64),
+        )
+
+    def carry_colour(self, su: Setup) -> np.ndarray:
+        return np.where(self.carry >= 0, su.colour[np.maximum(self.carry, 0)], -1)
+
+
+def task_vectors(su: Setup, w: World, act, near_r, near_b, rng):
+    """The task vector of each robot's behaviour (unit length except stay_near_home)."""
+    cfg, x, y = su.cfg, w.x, w.y
+    w.head = w.head + rng.normal(0.0, su.wander_sd, size=su.shape)
+    wx, wy = np.cos(w.head), np.sin(w.head)
+    hx, hy = cfg.home
+    hdx, hdy = hx - x, hy - y
+    hd = np.hypot(hdx, hdy)
+    # the homebase pulls as hard as wandering pushes once the robot is at the zone's edge
+    pull = cfg.home_gain * np.minimum(hd / cfg.home_radius, 1.0) / np.maximum(hd, 1e-12)
+    goals = []
+    for near in (near_r, near_b):
+        j = np.maximum(near, 0)
+        tdx, tdy = w.ax[su.tidx, j] - x, w.ay[su.tidx, j] - y
+        tn = np.maximum(np.hypot(tdx, tdy), 1e-12)
+        goals.append((np.where(near >= 0, tdx / tn, wx), np.where(near >= 0, tdy / tn, wy)))
+    bins = []
+    for c in (0, 1):
+        bdx, bdy = su.bcx[c] - x, su.bcy[c] - y
+        bn = np.maximum(np.hypot(bdx, bdy), 1e-12)
+        bins.append((bdx / bn, bdy / bn, bn))
+    gx = np.choose(act, (wx, wx + pull * hdx, goals[0][0], goals[1][0], bins[0][0], bins[1][0]))
+    gy = np.choose(act, (wy, wy + pull * hdy, goals[0][1], goals[1][1], bins[0][1], bins[1][1]))
+    return gx, gy, (bins[0][2], bins[1][2])
+
+
+def avoidance(su: Setup, w: World, rng: np.random.Generator):
+    """Repulsion from other robots, obstacles and walls, plus noise; and the robot pairs.
+
+    Returns ``(vx, vy, dx, dy, d2)``: the summed vectors and the pairwise offsets and
+    squared centre distances of the robots (``inf`` on the diagonal).
+    """
+    cfg, x, y = su.cfg, w.x, w.y
+    r = cfg.robot_radius
+    W, H = cfg.field
+    dx = x[:, :, None] - x[:, None, :]
+    dy = y[:, :, None] - y[:, None, :]
+    d2 = dx * dx + dy * dy
+    d2[:, su.diag, su.diag] = np.inf
+    cd = np.sqrt(d2)
+    vx, vy = _repel(dx, dy, cd, cd - 2 * r, cfg.avoid_robot, cfg.avoid_gain)
+    odx, ody = x[:, :, None] - su.ox, y[:, :, None] - su.oy
+    od = np.hypot(odx, ody)
+    ox, oy = _repel(
+        odx, ody, od, od - (cfg.obstacle_radius + r), cfg.avoid_obstacle, cfg.avoid_gain
+    )
+    sw = max(cfg.avoid_obstacle, 1e-12)
+    g = cfg.avoid_gain
+    vx += ox + g * (np.clip(1 - (x - r) / sw, 0, 1) - np.clip(1 - (W - r - x) / sw, 0, 1))
+    vy += oy + g * (np.clip(1 - (y - r) / sw, 0, 1) - np.clip(1 - (H - r - y) / sw, 0, 1))
+    phi = rng.uniform(-np.pi, np.pi, size=su.shape)
+    vx += cfg.noise_gain * np.cos(phi)
+    vy += cfg.noise_gain * np.sin(phi)
+    return vx, vy, dx, dy, d2
+
+
+def _repel(dx, dy, dist, edge, sphere, gain):
+    """Repulsion summed over the last axis: ``gain * (1 - edge / sphere)`` inside ``sphere``.
+
+    ``dx, dy`` point from each obstacle (or robot) to the robot, ``dist`` is their length
+    (> 0: discs never overlap; an infinite distance gives no push) and ``edge`` the
+    distance between the disc edges.
+    """
+    mag = np.clip(1.0 - edge / max(sphere, 1e-12), 0.0, 1.0)
+    mag *= gain
+    mag /= dist
+    return np.einsum("ijk,ijk->ij", mag, dx), np.einsum("ijk,ijk->ij", mag, dy)
+
+
+def move(su: Setup, w: World, ux, uy, d2) -> None:
+    """Move every active robot one step along ``(ux, uy)``; stay inside the walls; undo a
+    move into an obstacle, and moves that would overlap two robots (the foraging
+    simulator's rule, :func:`lctgames.sim.arena.undo_overlaps`: only pairs closer than two
+    radii plus two steps can collide)."""
+    cfg, x, y, active = su.cfg, w.x, w.y, su.active
+    r = cfg.robot_radius
+    W, H = cfg.field
+    step = cfg.speed * cfg.dt
+    nx = np.where(active, np.clip(x + step * ux, r, W - r), x)
+    ny = np.where(active, np.clip(y + step * uy, r, H - r), y)
+    if cfg.n_obstacles:
+        reach2 = (cfg.obstacle_radius + r) ** 2
+        hit = np.any((nx[:, :, None] - su.ox) ** 2 + (ny[:, :, None] - su.oy) ** 2 < reach2, 2)
+        nx = np.where(hit, x, nx)
+        ny = np.where(hit, y, ny)
+    moved = active & ((nx != x) | (ny != y))
+    qt, qi, qj = np.nonzero((d2 < su.near_lim * su.near_lim) & su.upper)
+    w.x, w.y = undo_overlaps((qt, qi, qj), x, y, nx, ny, moved, 2 * r)
+
+
+def gripper(su: Setup, w: World, act, carry_col, near_r, near_b):
+    """Open grippers release (delivered into the bin of the colour, else dropped where
+    the robot is); acquire behaviours grasp their target once within reach (two robots
+    on one attractor: the lower index gets it).  Returns (delivered, dropped, picked)."""
+    cfg = su.cfg
+    held = w.carry >= 0
+    release = held & ((act == _WANDER) | (act == _STAY))
+    in_bin = dist_to_boxes(w.x, w.y, cfg.bins) <= cfg.bin_reach
+    match = np.where(carry_col == 1, in_bin[..., 1], in_bin[..., 0])
+    delivered = release & match
+    dropped = release & ~match
+    if release.any():
+        ti, ri = np.nonzero(release)
+        j = w.carry[ti, ri]
+        w.astate[ti, j] = np.where(delivered[ti, ri], 2, 0)
+        w.ax[ti, j] = w.x[ti, ri]
+        w.ay[ti, j] = w.y[ti, ri]
+        w.carry[ti, ri] = -1
+        w.delivered += delivered.sum(axis=1)
+    target = np.where(act == _ACQ_R, near_r, np.where(act == _ACQ_B, near_b, -1))
+    picked = np.zeros(su.shape, dtype=bool)
+    want = ~held & (target >= 0)
+    if want.any():
+        ti, ri = np.nonzero(want)
+        j = target[ti, ri]
+        reach2 = (cfg.robot_radius + cfg.reach) ** 2
+        ok = (w.ax[ti, j] - w.x[ti, ri]) ** 2 + (w.ay[ti, j] - w.y[ti, ri]) ** 2 <= reach2
+        ti, ri, j = ti[ok], ri[ok], j[ok]
+        if len(ti):
+            _, first = np.unique(ti * w.ax.shape[1] + j, return_index=True)
+            ti, ri, j = ti[first], ri[first], j[first]
+            w.carry[ti, ri] = j
+            w.astate[ti, j] = 1
+            picked[ti, ri] = True
+    return delivered, dropped, picked

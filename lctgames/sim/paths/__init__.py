@@ -25,8 +25,9 @@ free-flow time of the shortest path, ``I^a = T_i - min_p L_p`` (detour plus crow
 slowness) — and the **passive interval** is the rest of the run, ``I^p = R - I^a``.  So
 ``EI = I^a / R`` (no other resources: cost 0), and ranking paths by ``-EI`` is ranking
 them by travel time.  Each agent learns ``Q[path]`` with thesis Algorithm 1 (the shared
-:func:`lctgames.learners.ei_q_update` / :func:`~lctgames.learners.epsilon_greedy` /
-:func:`~lctgames.learners.init_q`), the EI of run ``j`` closing cycle ``j``; the Q values
+:func:`lctgames.learning.learners.ei_q_update`,
+:func:`~lctgames.learning.learners.epsilon_greedy`,
+:func:`~lctgames.learning.learners.init_q`), the EI of run ``j`` closing cycle ``j``; the Q values
 carry over from run to run (the thesis saved its EI values between its 21 runs).  The
 learner is the simulators' one (:class:`lctgames.sim.ei_learner.EILearner`, SSL): each run
 is a conflict at ``j R`` resolved at ``j R + I^a``, the next run's conflict closes its
@@ -39,6 +40,11 @@ The corresponding game is the K-player congestion game with cost ``L_p + c (n_p 
 so it does not change best responses in expectation); :func:`congestion_equilibria`
 enumerates all ``P^K`` pure profiles and returns the pure Nash equilibria.
 
+Code: :mod:`~lctgames.sim.paths.config` (:class:`PathConfig`, the path names),
+:mod:`~lctgames.sim.paths.world` (:func:`travel_times`), :mod:`~lctgames.sim.paths.game`
+(the congestion game), :mod:`~lctgames.sim.paths.engine` (:func:`simulate_paths`) and
+:mod:`~lctgames.sim.paths.result` (:class:`PathResult`).
+
 References
 ----------
 Thesis §6.3 and Figure 6.7 (four VR-Forces robots, two paths, path 1 slightly shorter;
@@ -47,18 +53,12 @@ Rosenthal, R. W. (1973), "A class of games possessing pure-strategy Nash equilib
 International Journal of Game Theory 2:65–67 (congestion games).
 """
 
-from lctgames.sim.paths.simulation import (  # noqa: F401
-    SIMULATOR,
-    CongestionEquilibria,
-    PathConfig,
-    PathResult,
-    choice_space,
-    congestion_equilibria,
-    method_key,
-    simulate_paths,
-    split_text,
-    travel_times,
-)
+from lctgames.sim.contract import SimulatorInfo, register_simulator
+from lctgames.sim.paths.config import PathConfig, choice_space, method_key
+from lctgames.sim.paths.engine import simulate_paths
+from lctgames.sim.paths.game import CongestionEquilibria, congestion_equilibria, split_text
+from lctgames.sim.paths.result import PathResult
+from lctgames.sim.paths.world import travel_times
 
 __all__ = [
     "SIMULATOR",
@@ -72,3 +72,18 @@ __all__ = [
     "method_key",
     "simulate_paths",
 ]
+
+#: The path-choice simulator's registration (:mod:`lctgames.sim.contract`).
+SIMULATOR = register_simulator(
+    SimulatorInfo(
+        name="paths",
+        description="agents choosing between paths with crowding delays (thesis §6.3)",
+        selectors=("rnd", "ei", "fixed"),
+        method_key=method_key,
+        default_selector="ei",
+        simulate=simulate_paths,
+        config=PathConfig,
+        choice_space=choice_space,
+        default_weight=0.0,
+    )
+)

@@ -1,14 +1,15 @@
 """The patrol simulator's step loop, vectorised over all agents of all trials.
 
-The domain and its rules are described in :mod:`lctgames.sim.patrol.simulation`; this module runs
-them.  One step, for every agent of every trial still running (flat agent index
-``trial * n_agents + agent``, each trial on its own copy of the cells):
+The domain and its rules are described in :mod:`lctgames.sim.patrol`; this module runs
+them (:func:`simulate_patrol`).  One step, for every agent of every trial still running
+(flat agent index ``trial * n_agents + agent``, each trial on its own copy of the cells):
 
-1. targets: a patroller's greedy action (:func:`~lctgames.sim.patrol.learning.greedy_actions`),
-   a homing agent's shortest step home and a coordinating agent's method move (both by
-   the maze's grid kernel), or stay;
-2. simultaneous move resolution (the maze's ``resolve``), then the swaps agreed by two
-   swapping agents;
+1. targets: a patroller's greedy action
+   (:func:`~lctgames.sim.patrol.learning.greedy_actions`), a homing agent's shortest step
+   home and a coordinating agent's method move (both by the grid kernel
+   :func:`~lctgames.sim.grid.step_targets`), or stay;
+2. simultaneous move resolution (:func:`~lctgames.sim.grid.resolve_moves`), then the swaps
+   agreed by two swapping agents;
 3. arrivals: dots eaten, states explored, rewards, idleness and visits;
 4. Q-learning of the patrollers that moved by their own choice;
 5. coordination progress (methods end; the selector learns the cost);
@@ -20,22 +21,148 @@ them.  One step, for every agent of every trial still running (flat agent index
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from lctgames.core import budget
 from lctgames.core.progress import ProgressCallback
-from lctgames.sim.contract import SelectorState
-from lctgames.sim.maze.world import N_STATES, resolve_moves, step_targets
+from lctgames.core.validation import NON_NEGATIVE_INT, concrete_seed, generator
+from lctgames.errors import LctInputError
+from lctgames.sim.contract import SelectorState, check_trials, flat_q_init
+from lctgames.sim.grid import (
+    N_STATES,
+    ConflictRows,
+    conflict_states,
+    resolve_moves,
+    step_targets,
+)
+from lctgames.sim.patrol.config import PatrolConfig, choice_space
 from lctgames.sim.patrol.learning import greedy_actions, initial_q, q_update, shaped_reward
+from lctgames.sim.patrol.result import PatrolResult, division_of_labour
+from lctgames.sim.selectors import as_selector
 
-if TYPE_CHECKING:  # lctgames.sim.patrol.simulation imports this module
-    from lctgames.sim.patrol.simulation import PatrolConfig
-
-__all__ = ["patrol_loop", "division_of_labour"]
+__all__ = ["simulate_patrol", "run_patrol", "patrol_loop"]
 
 _PATROL, _HOMING, _CHARGING = 0, 1, 2
 _SWAP = "swap"
+
+
+def simulate_patrol(
+    config: PatrolConfig,
+    selector="ei",
+    *,
+    trials: int = 1,
+    seed=None,
+    progress: ProgressCallback | None = None,
+    q_init: np.ndarray | None = None,
+    record_events: bool = False,
+    trace_steps: int = 0,
+    watch: int | None = None,
+    observer: Callable[[int, dict], None] | None = None,
+) -> PatrolResult:
+    """Run ``trials`` independent patrol trials at once (vectorised over trials and agents).
+
+    Parameters
+    ----------
+    config : PatrolConfig
+    selector : str or Selector
+        How a conflict's coordination method is chosen: ``ei`` (EI learning, thesis
+        Algorithm 1; ``ei:<w>`` with cost weight ``w``, default 1), ``msl1``, ``msl2``,
+        ``rnd``, ``policy:<m0>;...;<m5>``, or a method name (see
+        :func:`lctgames.sim.selectors.parse_selector` for the learner parameters).
+    trials : int
+    seed : int, Generator or None
+    progress : callable, optional
+        ``progress(done, total)`` in episodes over all trials.
+    q_init : ndarray, shape (trials, agents, S, methods), optional
+        Initial Q values of a learning conflict selector.
+    record_events : bool
+        Keep one row per conflict (:meth:`PatrolResult.event_log`).
+    trace_steps : int
+        Record rewards, ``γ max Q(s')`` and positions for the first steps
+        (:attr:`PatrolResult.trace`).
+    watch : int, optional
+        A free cell (e.g. that of :data:`FIGURE_STATES`) whose learning steps are all
+        recorded (``trace["visits"]``); with ``trace_steps`` also its Q values per step.
+    observer : callable, optional
+        Called after every step as ``observer(step, frame)``, ``frame`` a dict of
+        read-only arrays: ``positions``, ``busy``, ``homing`` (trials, agents),
+        ``dots_left`` (trials, cells), ``episode``, ``ended``, ``coverage`` (trials,); on
+        the step an episode ends, before its dots come back.
+
+    Returns
+    -------
+    PatrolResult
+
+    References
+    ----------
+    Hernández et al. (2012) (the patrol task and its Q-learning); thesis Algorithm 1 (EI).
+    """
+    return run_patrol(
+        config,
+        selector,
+        trials=trials,
+        seed=seed,
+        progress=progress,
+        q_init=q_init,
+        record_events=record_events,
+        trace_steps=trace_steps,
+        watch=watch,
+        observer=observer,
+    )
+
+
+def run_patrol(
+    config: PatrolConfig,
+    selector,
+    *,
+    trials=1,
+    seed=None,
+    progress=None,
+    q_init=None,
+    record_events=False,
+    trace_steps=0,
+    watch=None,
+    observer=None,
+    **kernels,
+) -> PatrolResult:
+    """:func:`simulate_patrol` with the step kernels as keyword arguments (``choose_fn``,
+    ``update_fn``, ``step_fn``, ``resolve_fn`` of
+    :func:`patrol_loop`: by default the vectorised ones; the
+    per-agent references of :mod:`lctgames.testing` must give the same result)."""
+    if not isinstance(config, PatrolConfig):
+        raise LctInputError(f"config must be a PatrolConfig, got {type(config).__name__}")
+    B = check_trials(trials)
+    budget.patrol(
+        config.n_agents, B, config.episodes, config.max_episode_steps, record_events
+    ).require()
+    sel = as_selector(selector, "patrol", config.labels)
+    trace_steps = NON_NEGATIVE_INT.check("trace_steps", trace_steps)
+    if watch is not None:
+        if isinstance(watch, bool) or not isinstance(watch, (int, np.integer)):
+            raise LctInputError(f"watch must be a free-cell index, got {watch!r}")
+        if not 0 <= watch < config.map.n_free:
+            raise LctInputError(f"watch must be in 0..{config.map.n_free - 1}, got {watch}")
+        watch = int(watch)
+    seed = concrete_seed(seed)  # what the result records (a Generator: one integer drawn)
+    rng = generator(seed)
+    A = B * config.n_agents
+    state = sel.make_state(
+        choice_space(config), A, rng, q_init=flat_q_init(q_init, A, len(config.methods))
+    )
+    out = patrol_loop(
+        config,
+        state,
+        B,
+        rng,
+        progress=progress,
+        record_events=record_events,
+        trace_steps=trace_steps,
+        watch=watch,
+        observer=observer,
+        **kernels,
+    )
+    return PatrolResult(config=config, selector=sel.label, seed=seed, **out)
 
 
 class _Team:
@@ -184,10 +311,10 @@ def patrol_loop(
     ``choose_fn`` and ``update_fn`` are the Q-learning kernels
     (:func:`~lctgames.sim.patrol.learning.greedy_actions`,
     :func:`~lctgames.sim.patrol.learning.q_update`), ``step_fn`` and ``resolve_fn`` the
-    maze's grid kernels (:func:`~lctgames.sim.maze.world.step_targets`,
-    :func:`~lctgames.sim.maze.world.resolve_moves`); or per-agent references of all four
+    grid kernels (:func:`~lctgames.sim.grid.step_targets`,
+    :func:`~lctgames.sim.grid.resolve_moves`); or per-agent references of all four
     that must give the same result (tests, benchmark).  Returns the dict of fields of a
-    :class:`~lctgames.sim.patrol.simulation.PatrolResult` (without ``config``, ``selector``,
+    :class:`~lctgames.sim.patrol.result.PatrolResult` (without ``config``, ``selector``,
     ``seed``).
     """
     tm = _Team(cfg, B, rng)
@@ -197,7 +324,7 @@ def patrol_loop(
         np.array([m.steps for m in cfg.methods], dtype=np.int64),
     )
     n_dots = int(tm.is_dot.sum())
-    buf: list[np.ndarray] | None = [] if record_events else None
+    buf = ConflictRows() if record_events else None
     cov = []
     tr = _Trace(trace_steps, tm.A, watch)
     total, done_units = B * cfg.episodes, 0
@@ -259,7 +386,7 @@ def patrol_loop(
 
 def _targets(tm: _Team, cfg, live, u, choose_fn, step_fn):
     """Where every agent wants to go: a patroller's greedy action, a homing agent's
-    shortest step home and a coordinating agent's method move (the maze's grid kernel,
+    shortest step home and a coordinating agent's method move (the grid kernel,
     with the home or the opponent's cell as the goal), otherwise its own cell.
 
     Returns the patrollers, their actions and every agent's target cell."""
@@ -283,7 +410,7 @@ def _targets(tm: _Team, cfg, live, u, choose_fn, step_fn):
 
 
 def _moves(tm: _Team, pm, live, tgt, u, resolve_fn):
-    """Simultaneous moves (the maze's resolution: claims by priority, chains, no
+    """Simultaneous moves (the grid resolution: claims by priority, chains, no
     head-on swaps), then the swaps two swapping agents agreed on.
 
     Returns ``ok``, ``opp``, ``lost`` of the resolution, the swapping agents and all
@@ -325,7 +452,7 @@ def _collect(tm: _Team, state, buf, cov, tr) -> dict:
         visits_count=tm.Ncount.reshape(B, N, F, 4, 4),
         q=None if q is None else q.reshape(B, N, *q.shape[1:]).copy(),
         trace=tr.result(B, N),
-        events=None if buf is None else _columns(buf),
+        events=None if buf is None else buf.columns(),
     )
 
 
@@ -395,13 +522,10 @@ def _coordinate(tm: _Team, swapped, now: int, state, buf, live) -> None:
 
 def _begin_conflicts(tm, pm, new, opp, lost, tgt, now, state, rng, methods) -> None:
     """Agents ``new`` (their own move refused) enter a conflict now: the observed state
-    (the maze's place x relation), the selector's method, the bookkeeping."""
+    (the grid worlds' place x relation), the selector's method, the bookkeeping."""
     kcodes, swaps, durs = methods
     o = opp[new]
-    place = (pm.degree[tm.pos[new]] >= 3).astype(np.int64)
-    headon = tgt[o] == tm.pos[new]
-    rel = np.where(headon, 0, np.where(lost[new], 1, 2))
-    st = place * 3 + rel
+    st = conflict_states(pm.degree[tm.pos[new]] >= 3, tgt[o] == tm.pos[new], lost[new])
     choice = np.asarray(state.conflict(new, st, now, rng), dtype=np.int64)
     tm.coord[new] = True
     tm.meth[new] = choice
@@ -463,47 +587,6 @@ def _end_episodes(tm: _Team, cfg, ended: np.ndarray, now: int, rng) -> None:
     if finished.size:
         tm.active[finished] = False
         tm.end[finished] = now
-
-
-def division_of_labour(visited: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Overlap of the agents' visited cells in each trial.
-
-    Parameters
-    ----------
-    visited : ndarray of bool, shape (trials, agents, cells)
-
-    Returns
-    -------
-    overlap : ndarray, shape (trials,)
-        Mean over pairs of agents of the Jaccard index ``|V_i ∩ V_j| / |V_i ∪ V_j|``
-        (1: every agent covered the same cells; 0: disjoint territories; NaN for one
-        agent).
-    exclusive : ndarray, shape (trials,)
-        Share of the cells visited by anyone that exactly one agent visited.
-
-    Examples
-    --------
-    >>> v = np.array([[[1, 1, 0, 0], [0, 1, 1, 0]]], dtype=bool)
-    >>> [x.round(3).tolist() for x in division_of_labour(v)]
-    [[0.333], [0.667]]
-    """
-    V = np.asarray(visited, dtype=bool)
-    n = V.shape[1]
-    Vi = V.astype(np.int64)
-    inter = np.einsum("bif,bjf->bij", Vi, Vi)
-    size = Vi.sum(axis=2)
-    union = size[:, :, None] + size[:, None, :] - inter
-    iu = np.triu_indices(n, 1)
-    if n < 2:
-        overlap = np.full(V.shape[0], np.nan)
-    else:
-        j = np.divide(inter, union, out=np.zeros(inter.shape), where=union > 0)
-        overlap = j[:, iu[0], iu[1]].mean(axis=1)
-    by = Vi.sum(axis=1)
-    covered = (by > 0).sum(axis=1)
-    exclusive = np.divide((by == 1).sum(axis=1), covered, out=np.full(V.shape[0], np.nan),
-                          where=covered > 0)  # fmt: skip
-    return overlap, exclusive
 
 
 def _frame(tm: _Team, ended) -> dict:
@@ -584,22 +667,6 @@ class _Trace:
         return out
 
 
-_EVENT_FIELDS = ("agent", "start", "resolved", "method", "cost", "opponent", "opponent_method",
-                 "state")  # fmt: skip
-
-
-def _record(buf: list[np.ndarray], tm: _Team, agents: np.ndarray, end) -> None:
-    if agents.size:
-        buf.append(
-            np.stack(
-                [agents, tm.c_start[agents], np.asarray(end), tm.meth[agents], tm.cost[agents],
-                 tm.c_opp[agents], tm.c_oppm[agents], tm.c_state[agents]]
-            ).astype(np.int64)
-        )  # fmt: skip
-
-
-def _columns(buf: list[np.ndarray]) -> dict[str, np.ndarray]:
-    if not buf:
-        return {k: np.zeros(0, dtype=np.int64) for k in _EVENT_FIELDS}
-    a = np.concatenate(buf, axis=1)
-    return dict(zip(_EVENT_FIELDS, a, strict=True))
+def _record(buf: ConflictRows, tm: _Team, agents: np.ndarray, end) -> None:
+    """The conflicts of ``agents``, ended at ``end`` (a step, or one per agent), as rows."""
+    buf.add(agents, end, tm.c_start, tm.meth, tm.cost, tm.c_opp, tm.c_oppm, tm.c_state)

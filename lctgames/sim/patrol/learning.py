@@ -2,7 +2,7 @@
 update, reward.
 
 The pieces are plain functions on arrays, vectorised over agents, so the simulator
-(:mod:`lctgames.sim.patrol.simulation`) and the tests use the same code:
+(:mod:`lctgames.sim.patrol.engine`) and the tests use the same code:
 
 * :func:`initial_q` — the paper's ordering of the initial Q values, ``north`` first, then
   ``west`` or ``east``, ``south`` last, scaled by a multiplier;
@@ -31,7 +31,7 @@ import numpy as np
 
 from lctgames.core.validation import check_positive
 from lctgames.errors import LctInputError
-from lctgames.sim.maze.world import pick_true
+from lctgames.sim.grid import pick_true
 
 __all__ = [
     "BASE_Q",

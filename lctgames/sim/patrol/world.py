@@ -1,11 +1,11 @@
 """The patrol world: ASCII grid maps of corridors, the dots on them, and rendering.
 
-The domain is described in :mod:`lctgames.sim.patrol.simulation` (Hernández et al. 2012, a Ms.
-Pac-Man-like
-grid world).  This module holds what does not depend on learning: the map format
-(:func:`parse_patrol_map`, :func:`load_patrol_map`, the built-in :data:`MAPS` ``A`` and
-``B``), its neighbour, distance and cell-kind tables (:class:`PatrolMap`), and ASCII
-frames of a running patrol (:func:`render_frame`, :data:`LEGEND`).
+The domain is described in :mod:`lctgames.sim.patrol` (Hernández et al. 2012, a Ms.
+Pac-Man-like grid world).  This module holds what does not depend on learning: the map
+format (:func:`parse_patrol_map`, :func:`load_patrol_map`, the built-in :data:`MAPS` ``A``
+and ``B``), its neighbour, distance and cell-kind tables (:class:`PatrolMap`), the
+T-junctions of the paper's figures (:data:`FIGURE_STATES`) and ASCII frames of a running
+patrol (:func:`render_frame`, :data:`LEGEND`).
 
 Map format
 ----------
@@ -37,7 +37,6 @@ corridors, junctions, intersections and L-turns; dots of fixed and variable valu
 
 from __future__ import annotations
 
-from collections.abc import Iterable
 from dataclasses import dataclass, field
 from importlib import resources
 
@@ -46,7 +45,6 @@ from numpy.typing import ArrayLike
 
 from lctgames.errors import LctInputError
 from lctgames.sim.grid import AGENT_SYMBOLS, agent_range, draw_frame, legend
-from lctgames.sim.maze.world import parse_kind_steps, parse_method_list
 
 __all__ = [
     "ACTIONS",
@@ -54,14 +52,9 @@ __all__ = [
     "CELL_KINDS",
     "MAPS",
     "LEGEND",
-    "METHOD_KINDS",
-    "DEFAULT_METHODS",
+    "FIGURE_STATES",
     "PatrolMap",
-    "PatrolMethod",
     "parse_patrol_map",
-    "parse_patrol_method",
-    "parse_patrol_methods",
-    "method_key",
     "load_patrol_map",
     "render_frame",
 ]
@@ -84,13 +77,10 @@ _CHARS = {_WALL, _DOT, _VAR, _EMPTY, _HOME}
 #: Built-in maps (package data ``lctgames/data/patrol_map_<name>.txt``).
 MAPS = ("A", "B")
 
-#: Coordination methods of patrollers in conflict (see :mod:`lctgames.sim.patrol.simulation`).
-_DEFAULT_STEPS = {"wait": 4, "back": 4, "swap": 3, "aside": 2, "random": 2}
-METHOD_KINDS = tuple(_DEFAULT_STEPS)
-DEFAULT_METHODS = ("wait:4", "back:4", "swap:3")
-#: Kind code of each method in the maze's grid kernel (wait 0, aside 1, back 2, random
-#: 3); a swap holds still there (code 0) and is carried out by the patrol simulator.
-_KERNEL_CODE = {"wait": 0, "aside": 1, "back": 2, "random": 3, "swap": 0}
+#: The T-junctions of the paper's Figures 2-4 on the built-in maps: ``(cell, orientation)``
+#: with the cell as a 0-based free-cell index (the paper's state 13 of A, 34 of B) and the
+#: orientation ``E`` ("when each state is reached with east orientation").
+FIGURE_STATES = {"A": (12, 3), "B": (33, 3)}
 
 #: What the characters of :func:`render_frame` mean.
 LEGEND = legend(
@@ -124,7 +114,7 @@ class PatrolMap:
         ``moves >= 0``.
     nbr : ndarray of int, shape (F, 4)
         The same neighbours in the maze's order ``N, S, W, E`` (for the grid kernels of
-        :mod:`lctgames.sim.maze.engine`).
+        :mod:`lctgames.sim.grid`).
     degree : ndarray of int, shape (F,)
         Number of open sides.
     kind : ndarray of int, shape (F,)
@@ -288,6 +278,7 @@ def _distances(moves: np.ndarray) -> np.ndarray:
 
     scipy's breadth-first search on the sparse adjacency graph (``unweighted=True``).
     """
+    # scipy.sparse.csgraph takes about 0.5 s to import: only when a map is parsed
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import shortest_path
 
@@ -358,47 +349,3 @@ def render_frame(
             s = "+"
         symbols.append(s)
     return draw_frame(g, free[at], symbols)
-
-
-@dataclass(frozen=True)
-class PatrolMethod:
-    """A coordination method of a patroller: ``kind`` (:data:`METHOD_KINDS`) for ``steps``.
-
-    ``wait``, ``aside``, ``back`` and ``random`` are the maze's methods
-    (:mod:`lctgames.sim.maze.engine`), run by its grid kernel with the opponent's cell in place of
-    the goal (``back`` moves away from the opponent); ``swap`` is the patrol's own.
-    """
-
-    kind: str
-    steps: int
-
-    @property
-    def label(self) -> str:
-        return f"{self.kind}:{self.steps}"
-
-    @property
-    def kernel_code(self) -> int:
-        return _KERNEL_CODE[self.kind]
-
-
-def parse_patrol_method(text: str) -> PatrolMethod:
-    """Parse ``wait``, ``wait:3``, ``back:6``, ``swap``, ``aside:2``, ``random:2`` ...
-
-    Raises
-    ------
-    LctInputError
-        An unknown kind, or a step count that is not an integer in 1..50.
-    """
-    return PatrolMethod(*parse_kind_steps(text, _DEFAULT_STEPS, "patrol method"))
-
-
-def parse_patrol_methods(
-    methods: str | Iterable[str | PatrolMethod],
-) -> tuple[PatrolMethod, ...]:
-    """Parse a comma-separated string or a sequence of method names (no duplicates)."""
-    return parse_method_list(methods, PatrolMethod, parse_patrol_method, "patrol")
-
-
-def method_key(name: str) -> str:
-    """The identity of a method name (its canonical label: ``"wait"`` is ``"wait:4"``)."""
-    return parse_patrol_method(name).label
