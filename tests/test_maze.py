@@ -197,6 +197,21 @@ def test_conflicts_states_and_head_on():
     assert res.goals[0] <= 2
 
 
+# the first two runs have such an opponent (their logs were refused before)
+@pytest.mark.parametrize("maze,n,seed", [("five", 3, 0), ("five", 3, 3), ("two", 2, 1)])
+def test_small_groups_log_opponents_without_rows_as_unknown(maze, n, seed):
+    """An agent can block another without ever being blocked itself; the log (which knows
+    only robots with rows in the trial) names no such opponent, and names every other."""
+    res = simulate_maze(MazeConfig(maze, n, 150), "msl1", trials=2, seed=seed, record_events=True)
+    log = res.event_log()  # validated: every named opponent has rows of its own
+    ev = res.events
+    order = np.lexsort((ev["start"], ev["agent"]))
+    has_rows = np.isin(ev["opponent"][order], ev["agent"])
+    named = log.opponent != ""
+    assert not np.any(named & ~has_rows)
+    assert np.all(log.opponent[named] == (ev["opponent"][order][named] % n).astype(str))
+
+
 def test_events_validate_and_feed_the_analysis():
     cfg = MazeConfig("five", 10, 300)
     res = simulate_maze(cfg, "msl2", trials=2, seed=3, record_events=True)

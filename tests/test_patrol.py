@@ -420,3 +420,17 @@ def test_sweep_task_runs_through_the_sweep(tmp_path):
     assert sorted(r["result"]["multiplier"] for r in rows) == [10.0, 100.0]
     with pytest.raises(LctInputError, match="patrol task"):
         task.func({**params, "agents": 9}, 1)
+
+
+@pytest.mark.parametrize("selector,seed", [("ei", 5), ("msl1", 0)])
+def test_an_opponent_without_rows_of_its_own_is_unknown_in_the_log(selector, seed):
+    """Two patrollers with short episodes: one blocks the other and never is blocked; its
+    name is left out of the other's rows (the schema knows robots with rows only)."""
+    cfg = PatrolConfig("A", 2, 3, max_episode_steps=80, incremental="none")
+    res = simulate_patrol(cfg, selector, trials=2, seed=seed, record_events=True)
+    log = res.event_log()  # validated
+    ev = res.events
+    order = np.lexsort((ev["start"], ev["agent"]))
+    has_rows = np.isin(ev["opponent"][order], ev["agent"])
+    assert not has_rows.all()  # the case at hand
+    assert np.all((log.opponent == "") == ~has_rows)

@@ -99,6 +99,11 @@ def conflict_event_log(
     """The conflicts of grid agents (the maze's and the patrol's) as an
     :class:`lctgames.events.EventLog`.
 
+    A row's opponent is written "" (unknown) where the opponent has no conflict of its own
+    in that trial (the event schema knows only robots with rows), and where the row's
+    ``opponent_method`` contradicts the opponent's own overlapping row naming this agent
+    (:func:`lctgames.events.contradictions`).
+
     Parameters
     ----------
     ev : dict of ndarray or None
@@ -138,6 +143,9 @@ def conflict_event_log(
         ev["resolved"][order], ev["method"][order], ev["opponent_method"][order],
     )  # fmt: skip
     opponent[claim] = ""
+    # the schema knows only robots with rows of their own in the trial: an opponent that
+    # blocked without ever being blocked itself is unknown there (flat ids are per trial)
+    opponent[~np.isin(ev["opponent"][order], ev["agent"])] = ""
     return EventLog(
         trial=(trial + trial_offset).astype(str),
         robot=(ev["agent"][order] % N).astype(str),
