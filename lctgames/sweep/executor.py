@@ -3,7 +3,8 @@ Dask cluster.
 
 Every parallel run in lctgames goes through :func:`execute`: :func:`lctgames.sweep.run_sweep`
 (records, manifest, resume), :func:`lctgames.sweep.run_grid` (results in memory, e.g.
-:func:`lctgames.experiments.foraging.group_sweep` and :func:`lctgames.sim.maze.engine.goals_sweep`).
+:func:`lctgames.experiments.foraging.group_sweep` and
+:func:`lctgames.experiments.maze.goals_sweep`).
 Local processes and Dask both appear as a :class:`concurrent.futures.Executor`
 (:class:`~concurrent.futures.ProcessPoolExecutor`, or ``distributed.Client.get_executor()``),
 so one loop submits, waits and collects for both.  A bounded number of runs is in flight
