@@ -65,7 +65,7 @@ def use_table(res, sizes, sel) -> str:
     for m in COMBOS:
         rows.append(
             f"| {m} | "
-            + " | ".join(f"{100 * res[(n, sel)]['method_use'][m]:4.0f}%" for n in sizes)
+            + " | ".join(f"{100 * res[(n, sel)]['method_share'][m]:4.0f}%" for n in sizes)
             + " |"
         )
     return "\n".join(rows)

@@ -162,9 +162,9 @@ def test_group_sweep_does_not_depend_on_workers():
     assert calls == [(0, 4), (1, 4), (2, 4), (3, 4), (4, 4)]  # progress(done, total) in cells
     assert set(a) == {(3, "rnd"), (6, "rnd"), (3, "repel@8"), (6, "repel@8")}
     for k in a:
-        for field in ("delivered", "conflicts", "trial_minutes", "method_use"):
+        for field in ("delivered", "conflicts", "trial_minutes", "method_share"):
             assert a[k][field] == b[k][field], (k, field)
-    assert a[(6, "repel@8")]["method_use"]["repel@8"] == 1.0
+    assert a[(6, "repel@8")]["method_share"]["repel@8"] == 1.0
     with pytest.raises(LctInputError):
         group_sweep(cfg, ["bogus@"], [3], trials=1)
 

@@ -8,11 +8,10 @@ import io
 import json
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import add_game_options, load_game_input, print_json
 from lctgames.core import budget
+from lctgames.core.validation import mix_shares
 from lctgames.errors import LctInputError
 
 if TYPE_CHECKING:
@@ -206,16 +205,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _parse_mix(shares: tuple, m: int) -> np.ndarray:
-    vals = np.asarray(shares, dtype=float)
-    if vals.size != m or vals.sum() <= 0:
-        raise LctInputError(
-            f"--init-mix needs {m} nonnegative shares, not all zero (one per method), got "
-            + ",".join(f"{v:g}" for v in vals)
-        )
-    return vals / vals.sum()
-
-
 def _learner(args):
     from lctgames.learning.learners import make_learner
 
@@ -321,7 +310,7 @@ def run(args: argparse.Namespace) -> int:
     names = budget.options("agents", "rounds", "replicates")
     budget.matching(args.agents, args.rounds, args.replicates, m, names).require()
     learner = _learner(args)
-    init = _parse_mix(args.init_mix, m) if args.init_mix is not None else None
+    init = mix_shares("--init-mix", args.init_mix, m) if args.init_mix is not None else None
     rewards = _rewards(gi, args)
     rule = _reward_rule(args, game)
     learned = rule.learned_game(game)  # the verdict is judged against its equilibria

@@ -324,7 +324,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"{'mean':>5}  {d.mean():>9.2f}  {res.dead.mean():>4.1f}  (sd of delivered {sd:.2f})")
     print()
     print(
-        "method use: " + ", ".join(f"{m} {100 * v:.1f}%" for m, v in summary["method_use"].items())
+        "method share: " + ", ".join(f"{m} {100 * v:.1f}%" for m, v in summary["method_share"].items())
     )
     if res.q is not None:
         print(

@@ -7,6 +7,7 @@ import textwrap
 
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import add_game_options, load_game_input, print_json
+from lctgames.core.validation import mix_shares
 from lctgames.errors import LctInputError
 
 HELP = COMMANDS["map"]
@@ -167,7 +168,7 @@ def run(args: argparse.Namespace) -> int:
 
     import numpy as np
 
-    from lctgames.cli.check import LEARNER_OPTIONS, _parse_mix
+    from lctgames.cli.check import LEARNER_OPTIONS
     from lctgames.cli.outputs import FIGURE_SUFFIXES, JSONL_SUFFIXES, FileSpec, plan_outputs
     from lctgames.cli.report import format_equilibria
     from lctgames.core.progress import ProgressBar
@@ -194,7 +195,11 @@ def run(args: argparse.Namespace) -> int:
     axes = validate_axes([parse_axis(t) for t in args.vary], args.learner, learner_params, given)
     if args.plot and len(axes) > 2:
         raise LctInputError(f"--plot draws one or two varied parameters, got {len(axes)}")
-    init = _parse_mix(args.init_mix, game.shape[0]) if args.init_mix is not None else None
+    init = (
+        mix_shares("--init-mix", args.init_mix, game.shape[0])
+        if args.init_mix is not None
+        else None
+    )
     n = 1
     for a in axes:
         n *= len(a.values)

@@ -295,6 +295,31 @@ def check_nonnegative(name: str, value: Any) -> float:
     return NON_NEGATIVE.check(name, value)
 
 
+def mix_shares(name: str, values: Any, m: int | None = None) -> np.ndarray:
+    """``values`` as a mix: finite shares ``>= 0`` with a positive sum, normalised to 1
+    (one per method when ``m`` is given).  ``values`` may be a sequence of numbers or
+    their comma-separated text (``"1,1,2"``).
+
+    >>> mix_shares("--mix", "1,1,2").tolist()
+    [0.25, 0.25, 0.5]
+    """
+    if isinstance(values, str):
+        try:
+            values = [float(v) for v in values.split(",")]
+        except ValueError:
+            raise LctInputError(f"{name} must be comma-separated numbers, got {values!r}") from None
+    x = check_magnitudes(f"{name} share", values).astype(float).ravel()
+    if x.size == 0 or np.any(x < 0) or x.sum() <= 0:
+        shown = ",".join(f"{v:g}" for v in x)
+        raise LctInputError(
+            f"{name} needs finite shares >= 0 with a positive sum, got {shown or 'none'}"
+        )
+    if m is not None and x.size != m:
+        shown = ",".join(f"{v:g}" for v in x)
+        raise LctInputError(f"{name} needs {m} shares (one per method), got {x.size}: {shown}")
+    return x / x.sum()
+
+
 def concrete_seed(seed: SeedLike) -> int | list[int] | None:
     """The seed a run uses and records in its result: plain JSON data that, passed again,
     gives the same run.

@@ -228,7 +228,7 @@ def group_sweep(
     dict
         ``{(size, selector): summary}``: the cell's :meth:`ForagingResult.summary` (per
         trial ``delivered``, ``delivered_half``, ``dead``, ``conflicts``,
-        ``trial_minutes``, ...; ``method_use``, ``q_mean``) plus ``wall`` and ``cpu``
+        ``trial_minutes``, ...; ``method_share``, ``q_mean``) plus ``wall`` and ``cpu``
         (seconds of wall and of CPU time the cell took), as JSON data (NaN as None).
 
     References

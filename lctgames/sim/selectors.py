@@ -23,6 +23,11 @@ is part of its registration (:class:`~lctgames.sim.contract.SimulatorInfo`):
 
 ``rnd``
     a uniformly random method at every conflict (thesis §4.2 baseline);
+``mix:<p1>,<p2>,...``
+    a fixed mix: every conflict's method an independent draw with probabilities
+    ``p_i / sum p`` in the order of the methods (``rnd`` is the mix of equal shares);
+    accepted wherever ``rnd`` is, it measures a world at one population mix
+    (:mod:`lctgames.experiments.landscape`);
 ``fixed:<method>`` or a bare method name
     always that method;
 ``ei`` / ``ei:<w>`` (also spelt ``ssl`` / ``ssl:<w>``)
@@ -59,6 +64,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from numpy.typing import ArrayLike
 
+from lctgames.core.validation import mix_shares
 from lctgames.errors import LctInputError
 from lctgames.sim.contract import ChoiceSpace, Selector, SelectorState, SimulatorInfo, get_simulator
 from lctgames.sim.ei_learner import VARIANTS, EILearner, check_learner_params
@@ -69,6 +75,7 @@ __all__ = [
     "SELECTOR_SYNTAX",
     "FixedSelector",
     "RandomSelector",
+    "MixSelector",
     "EISelector",
     "PolicySelector",
     "AcimTable",
@@ -80,6 +87,7 @@ __all__ = [
 #: The name of each selector kind as written on the command line.
 SELECTOR_SYNTAX = {
     "rnd": "rnd",
+    "mix": "mix:P1,P2,... (a fixed mix, shares in the order of the methods)",
     "ei": "ei, ei:W (W = EI cost weight)",
     "msl1": "msl1[:W]",
     "msl2": "msl2[:W]",
@@ -193,6 +201,68 @@ class _RandomState(_Stateless):
 
     def initial(self, n: int, rng: np.random.Generator) -> np.ndarray:
         return rng.integers(0, self.m, size=n)
+
+
+@dataclass(frozen=True)
+class MixSelector:
+    """A fixed mix: every conflict's method an independent draw from ``shares``.
+
+    ``shares`` are checked and normalised when the selector is made (finite, ``>= 0``,
+    positive sum), one per method in the simulator's order (checked when a run starts).
+    ``MixSelector((1, 1, 1))`` draws like :class:`RandomSelector` (the same distribution,
+    not the same random numbers).
+    """
+
+    shares: tuple[float, ...]
+    learns = False
+
+    def __post_init__(self) -> None:
+        x = mix_shares("mix selector shares", self.shares)
+        object.__setattr__(self, "shares", tuple(float(v) for v in x))
+
+    @property
+    def label(self) -> str:
+        return "mix:" + ",".join(f"{v:.6g}" for v in self.shares)
+
+    def make_state(
+        self,
+        space: ChoiceSpace,
+        n_agents: int,
+        rng: np.random.Generator,
+        *,
+        q_init: np.ndarray | None = None,
+    ) -> SelectorState:
+        _no_q(self, q_init)
+        if len(self.shares) != space.n_methods:
+            raise LctInputError(
+                f"{self.label} has {len(self.shares)} shares but the run has "
+                f"{space.n_methods} methods ({', '.join(space.labels)})"
+            )
+        return _MixState(np.cumsum(self.shares))
+
+
+class _MixState(_Stateless):
+    def __init__(self, cumulative: np.ndarray) -> None:
+        self.cum = cumulative
+        self.last = len(cumulative) - 1
+
+    def _draw(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        # side="right" skips methods of share 0 (a draw on their boundary goes past them)
+        k = np.searchsorted(self.cum, rng.random(n), side="right")
+        return np.minimum(k, self.last).astype(np.int64)
+
+    def conflict(
+        self,
+        agents: np.ndarray,
+        states: np.ndarray,
+        now: ArrayLike,
+        rng: np.random.Generator,
+        opponents: np.ndarray | None = None,
+    ) -> np.ndarray:
+        return self._draw(len(agents), rng)
+
+    def initial(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        return self._draw(n, rng)
 
 
 @dataclass(frozen=True)
@@ -445,7 +515,8 @@ class _AcimState(_Stateless):
 
 
 def _syntax(info: SimulatorInfo) -> str:
-    return "; ".join(SELECTOR_SYNTAX[k] for k in info.selectors)
+    kinds = [k for k in info.selectors for k in ((k, "mix") if k == "rnd" else (k,))]
+    return "; ".join(SELECTOR_SYNTAX[k] for k in kinds)
 
 
 def _weight(text: str, rest: str) -> float:
@@ -472,10 +543,10 @@ def parse_selector(
     Parameters
     ----------
     text : str
-        ``rnd``, ``ei``, ``ei:<w>``, ``ssl``, ``msl1``, ``msl2``, ``ei-team``, ``aei``,
-        ``msl1-team``, ``msl1-aei`` (..., with options ``:est``, ``:<w>``, ``:est,<w>``),
-        ``policy:<m0>;...``, ``acim``, ``acim:<wt>,<wf>``, ``fixed:<method>`` or a bare
-        method name — those of the kinds the simulator accepts.
+        ``rnd``, ``mix:<p1>,...``, ``ei``, ``ei:<w>``, ``ssl``, ``msl1``, ``msl2``,
+        ``ei-team``, ``aei``, ``msl1-team``, ``msl1-aei`` (..., with options ``:est``,
+        ``:<w>``, ``:est,<w>``), ``policy:<m0>;...``, ``acim``, ``acim:<wt>,<wf>``,
+        ``fixed:<method>`` or a bare method name — those of the kinds the simulator accepts.
     simulator : str or SimulatorInfo
         ``"forage"``, ``"maze"``, ``"paths"`` or a registered simulator.
     methods : sequence of str, optional
@@ -493,7 +564,7 @@ def parse_selector(
 
     Returns
     -------
-    FixedSelector, RandomSelector, EISelector, PolicySelector or AcimSelector
+    FixedSelector, RandomSelector, MixSelector, EISelector, PolicySelector or AcimSelector
 
     Raises
     ------
@@ -526,6 +597,13 @@ def parse_selector(
         )
     if kind == "rnd" and not sep:
         return RandomSelector()
+    if kind == "mix":
+        if "rnd" not in info.selectors:
+            raise refuse(f"{info.name} has no selector {text!r}")
+        if not rest:
+            raise refuse(f"selector {text!r}: expected 'mix:P1,P2,...'")
+        x = mix_shares(f"selector {text!r}", rest, None if methods is None else len(methods))
+        return MixSelector(tuple(float(v) for v in x))
     if kind in ("ei", "msl1", "msl2"):
         w, partner = _ei_options(text, rest if sep else None, team is not None)
         if w is None:

@@ -16,12 +16,12 @@ Weibull, J. W. (1995), *Evolutionary Game Theory* (local shifts of payoffs).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from lctgames.core.validation import mix_shares
 from lctgames.errors import LctInputError
 from lctgames.games.matrix import MatrixGame
 from lctgames.team.optimum import team_game, team_matrix
@@ -63,14 +63,8 @@ class Baseline:
         if self.kind == "default" and not self.method:
             raise LctInputError("the default baseline needs a method: 'default:METHOD'")
         if self.mix is not None:
-            p = tuple(float(v) for v in self.mix)
-            if not p or any(not math.isfinite(v) or v < 0 for v in p) or sum(p) <= 0:
-                raise LctInputError(
-                    "a baseline mix needs finite nonnegative shares with a positive sum, "
-                    f"got {list(p)}"
-                )
-            s = sum(p)
-            object.__setattr__(self, "mix", tuple(v / s for v in p))
+            x = mix_shares("a baseline mix", self.mix)
+            object.__setattr__(self, "mix", tuple(float(v) for v in x))
 
     @classmethod
     def parse(cls, text: str | Baseline | None) -> Baseline:
@@ -84,13 +78,7 @@ class Baseline:
         if kind == "default":
             return cls("default", method=rest.strip())
         if kind == "mix" and rest.strip():
-            try:
-                vals = tuple(float(v) for v in rest.split(","))
-            except ValueError:
-                raise LctInputError(
-                    f"baseline mix must be comma-separated numbers, got {rest!r}"
-                ) from None
-            return cls("mix", mix=vals)
+            return cls("mix", mix=tuple(mix_shares("a baseline mix", rest.strip())))
         if rest.strip():
             raise LctInputError(f"baseline {kind!r} takes no argument, got {text!r}")
         return cls(kind)

@@ -100,7 +100,8 @@ class ForagingResult:
         no delivery samples), ``dead`` (robots out of fuel), ``conflicts``,
         ``trial_minutes`` (until the last puck when the trial ends early),
         ``pucks_per_minute``, ``mean_fuel`` (fuel spent, mean over robots); then
-        ``method_use`` (fraction of conflicts per method), ``q_mean`` (mean final Q per
+        ``method_share`` (the realised fraction of conflicts per method; also under its
+        earlier name ``method_use``, deprecated), ``q_mean`` (mean final Q per
         robot and method over the trials, or null), ``mean_delivered`` and ``mean_dead``.
         """
         cfg = self.config
@@ -111,6 +112,7 @@ class ForagingResult:
             k = max(int(np.searchsorted(self.times, self.times[-1] / 2, side="right")) - 1, 0)
             half = self.delivered_curve[:, k].tolist()
         n_events = len(c["method"])
+        share = {m: float(np.mean(c["method"] == m)) if n_events else 0.0 for m in cfg.methods}
         return {
             "simulator": "forage",
             "selector": self.selector,
@@ -131,9 +133,8 @@ class ForagingResult:
             "trial_minutes": minutes.tolist(),
             "pucks_per_minute": (self.delivered / minutes).tolist(),
             "mean_fuel": self.fuel.mean(axis=1).tolist(),
-            "method_use": {
-                m: float(np.mean(c["method"] == m)) if n_events else 0.0 for m in cfg.methods
-            },
+            "method_share": share,
+            "method_use": share,
             "q_mean": None if self.q is None else self.q.mean(axis=0).tolist(),
             "mean_delivered": float(self.delivered.mean()),
             "mean_dead": float(self.dead.mean()),

@@ -64,8 +64,10 @@ class PathResult:
 
     def summary(self) -> dict:
         """JSON-ready summary: the runs on path 1 by agent rank (mean over trials), mean
-        travel time and EI, and per trial the mean travel time."""
+        travel time and EI, per trial the mean travel time, and ``method_share`` (the
+        realised fraction of choices per path)."""
         cfg = self.config
+        P, n = cfg.n_paths, max(self.choices.size, 1)
         return {
             "simulator": "paths",
             "selector": self.selector,
@@ -80,6 +82,13 @@ class PathResult:
             "trial_mean_time": self.times.mean(axis=(1, 2)).tolist(),
             "mean_time": float(self.times.mean()),
             "mean_ei": float(self.ei.mean()),
+            "method_share": dict(
+                zip(
+                    cfg.labels,
+                    (np.bincount(self.choices.ravel(), minlength=P) / n).tolist(),
+                    strict=True,
+                )
+            ),
         }
 
     def event_log(self) -> EventLog:
