@@ -16,6 +16,8 @@ from lctgames.errors import LctInputError
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
+    from lctgames.sim.foraging import ForagingConfig
+
 HELP = COMMANDS["forage"]
 
 DESCRIPTION = (
@@ -64,17 +66,7 @@ DEFAULT_AGENTS = 15
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("forage", help=HELP, description=DESCRIPTION)
-    p.add_argument(
-        "--preset",
-        choices=("classic", "slow", "aibo"),
-        help="a documented world: 'classic' (earlier default, saturates), 'slow', 'aibo' = "
-        "thesis 4.3 (other world options override it)",
-    )
-    p.add_argument(
-        "--agents",
-        type=types.positive_int,
-        help=f"robots per trial, 1..200 (default {DEFAULT_AGENTS}; aibo preset 3)",
-    )
+    add_world_options(p)
     p.add_argument(
         "--selector",
         default="ei",
@@ -89,6 +81,56 @@ def register(sub: argparse._SubParsersAction) -> None:
         "default), mix:P1,P2,..., default:METHOD or population (the opponents' methods seen)",
     )
     p.add_argument(
+        "--trials", type=types.positive_int, default=10, help="independent trials (default 10)"
+    )
+    p.add_argument("--seed", type=types.seed, default=0, help="random seed >= 0 (default 0)")
+    p.add_argument("--out", "-o", metavar="EVENTS.csv", help="write the event log (.csv/.jsonl)")
+    p.add_argument(
+        "--q-init",
+        metavar="Q.json",
+        help="EI only: start from these Q tables (a --q-out file: 'q' of shape robots x "
+        "methods, or trials x robots x methods with 1 or --trials rows)",
+    )
+    p.add_argument(
+        "--q-out",
+        metavar="Q.json",
+        help="write the final Q tables (learned -EI per method per robot) as JSON",
+    )
+    p.add_argument(
+        "--pretrain",
+        type=types.positive_float,
+        metavar="MIN",
+        help="EI only: first learn for MIN simulated minutes (chained trials with fresh "
+        "pucks, thesis 4.3's 15-minute preliminary run) and start every trial from that Q",
+    )
+    p.add_argument(
+        "--acim-trials",
+        type=types.positive_int,
+        default=2,
+        metavar="K",
+        help="trials per group size for training the ACIM table (default 2)",
+    )
+    p.add_argument("--json", action="store_true", help="print a JSON summary instead of a table")
+    p.add_argument(
+        "--progress", action="store_true", default=None, help="progress bar even if not a TTY"
+    )
+    p.set_defaults(func=run)
+
+
+def add_world_options(p: argparse.ArgumentParser) -> None:
+    """The foraging world's options (also those of ``lctgames landscape forage``)."""
+    p.add_argument(
+        "--preset",
+        choices=("classic", "slow", "aibo"),
+        help="a documented world: 'classic' (earlier default, saturates), 'slow', 'aibo' = "
+        "thesis 4.3 (other world options override it)",
+    )
+    p.add_argument(
+        "--agents",
+        type=types.positive_int,
+        help=f"robots per trial, 1..200 (default {DEFAULT_AGENTS}; aibo preset 3)",
+    )
+    p.add_argument(
         "--methods",
         help="comma-separated coordination methods, METHOD[:PARAM][@RADII] (default "
         "noise,aggression,repel; aibo preset noise,repel)",
@@ -98,11 +140,6 @@ def register(sub: argparse._SubParsersAction) -> None:
         type=types.positive_float,
         help="trial length (default 20; aibo preset 10, ends early when all pucks are in)",
     )
-    p.add_argument(
-        "--trials", type=types.positive_int, default=10, help="independent trials (default 10)"
-    )
-    p.add_argument("--seed", type=types.seed, default=0, help="random seed >= 0 (default 0)")
-    p.add_argument("--out", "-o", metavar="EVENTS.csv", help="write the event log (.csv/.jsonl)")
     p.add_argument(
         "--fuel-limit",
         type=types.positive_float,
@@ -157,36 +194,6 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="goal region radius in m (default 0.5; slow 0.35)",
     )
     p.add_argument("--dt", type=types.positive_float, help="tick length in seconds (default 0.2)")
-    p.add_argument(
-        "--q-init",
-        metavar="Q.json",
-        help="EI only: start from these Q tables (a --q-out file: 'q' of shape robots x "
-        "methods, or trials x robots x methods with 1 or --trials rows)",
-    )
-    p.add_argument(
-        "--q-out",
-        metavar="Q.json",
-        help="write the final Q tables (learned -EI per method per robot) as JSON",
-    )
-    p.add_argument(
-        "--pretrain",
-        type=types.positive_float,
-        metavar="MIN",
-        help="EI only: first learn for MIN simulated minutes (chained trials with fresh "
-        "pucks, thesis 4.3's 15-minute preliminary run) and start every trial from that Q",
-    )
-    p.add_argument(
-        "--acim-trials",
-        type=types.positive_int,
-        default=2,
-        metavar="K",
-        help="trials per group size for training the ACIM table (default 2)",
-    )
-    p.add_argument("--json", action="store_true", help="print a JSON summary instead of a table")
-    p.add_argument(
-        "--progress", action="store_true", default=None, help="progress bar even if not a TTY"
-    )
-    p.set_defaults(func=run)
 
 
 def _parse_leaks(items) -> dict:
@@ -220,25 +227,14 @@ _OPTION_NAMES = {
 }
 
 
-def run(args: argparse.Namespace) -> int:
-    import numpy as np
+def world_config(args: argparse.Namespace) -> ForagingConfig:
+    """The :class:`~lctgames.sim.foraging.ForagingConfig` of the world options (a preset and
+    the options that override it); a mistake names the option."""
+    from lctgames.sim.foraging import PRESETS, ForagingConfig
 
-    from lctgames.cli.common import print_json
-    from lctgames.cli.outputs import EVENT_SUFFIXES, JSON_SUFFIXES, plan_outputs
-    from lctgames.core.progress import ProgressBar
-    from lctgames.events import write_events
-    from lctgames.experiments.foraging import aibo_preliminary_q
-    from lctgames.sim.foraging import PRESETS, ForagingConfig, simulate, train_acim
-    from lctgames.sim.selectors import AcimSelector, parse_selector
-
-    plan_outputs(
-        "forage",
-        inputs={"--q-init": args.q_init},
-        files={"--out": (args.out, EVENT_SUFFIXES), "--q-out": (args.q_out, JSON_SUFFIXES)},
-    )
     kw = {field: getattr(args, opt) for opt, field in _WORLD.items()}
     kw = {k: v for k, v in kw.items() if v is not None}
-    preset = args.preset or "default"
+    preset = getattr(args, "preset", None) or "default"
     if "n_pucks" in kw and "n_moving" not in kw:
         # keep the preset's share of moving pucks (half by default, none for aibo)
         base = ForagingConfig.preset(preset)
@@ -248,6 +244,26 @@ def run(args: argparse.Namespace) -> int:
     kw.update(fuel_limit=args.fuel_limit, leaks=_parse_leaks(args.leak))
     with as_options(_OPTION_NAMES):
         cfg = ForagingConfig.preset(preset, **kw)
+    return cfg
+
+
+def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from lctgames.cli.common import print_json
+    from lctgames.cli.outputs import EVENT_SUFFIXES, JSON_SUFFIXES, plan_outputs
+    from lctgames.core.progress import ProgressBar
+    from lctgames.events import write_events
+    from lctgames.experiments.foraging import aibo_preliminary_q
+    from lctgames.sim.foraging import simulate, train_acim
+    from lctgames.sim.selectors import AcimSelector, parse_selector
+
+    plan_outputs(
+        "forage",
+        inputs={"--q-init": args.q_init},
+        files={"--out": (args.out, EVENT_SUFFIXES), "--q-out": (args.q_out, JSON_SUFFIXES)},
+    )
+    cfg = world_config(args)
     # the run's size before anything is simulated (or trained, or pretrained)
     opts = budget.options("agents", "trials", "minutes")
     budget.foraging(cfg.n_agents, args.trials, cfg.minutes, cfg.dt, opts).require()
@@ -305,7 +321,7 @@ def run(args: argparse.Namespace) -> int:
     )
     pucks = f"{cfg.n_pucks} pucks" + (" (respawning)" if cfg.respawn else "")
     print(
-        f"world: {preset}, {cfg.arena[0]:g} m x {cfg.arena[1]:g} m, {pucks}, "
+        f"world: {args.preset or 'default'}, {cfg.arena[0]:g} m x {cfg.arena[1]:g} m, {pucks}, "
         f"speed {cfg.speed:g} m/s, goal radius {cfg.goal_radius:g} m"
     )
     print()
@@ -324,7 +340,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"{'mean':>5}  {d.mean():>9.2f}  {res.dead.mean():>4.1f}  (sd of delivered {sd:.2f})")
     print()
     print(
-        "method share: " + ", ".join(f"{m} {100 * v:.1f}%" for m, v in summary["method_share"].items())
+        "method share: "
+        + ", ".join(f"{m} {100 * v:.1f}%" for m, v in summary["method_share"].items())
     )
     if res.q is not None:
         print(

@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import argparse
 import time
+from typing import TYPE_CHECKING
 
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import as_options
 from lctgames.core import budget
 from lctgames.errors import LctInputError
+
+if TYPE_CHECKING:
+    from lctgames.sim.maze import MazeConfig
 
 HELP = COMMANDS["maze"]
 
@@ -29,15 +33,7 @@ DESCRIPTION = (
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("maze", help=HELP, description=DESCRIPTION)
-    p.add_argument(
-        "--map", default="two", help="built-in map 'two' or 'five', or a text file (default two)"
-    )
-    p.add_argument(
-        "--agents", type=types.positive_int, default=10, help="agents per trial, 1..20 (default 10)"
-    )
-    p.add_argument(
-        "--steps", type=types.positive_int, default=1000, help="steps per trial (default 1000)"
-    )
+    add_world_options(p)
     p.add_argument(
         "--trials", type=types.positive_int, default=10, help="independent trials (default 10)"
     )
@@ -54,11 +50,6 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="SPEC",
         help="aligned selectors only: the counterfactual replacing the agent's method: mix "
         "(uniform, default), mix:P1,P2,..., default:METHOD or population",
-    )
-    p.add_argument(
-        "--methods",
-        default="wait:5,aside:2,back:3,random:2",
-        help="comma-separated grid methods KIND[:STEPS] (default wait:5,aside:2,back:3,random:2)",
     )
     p.add_argument(
         "--beta", type=types.unit_interval, default=0.2, help="exploration (default 0.2)"
@@ -84,6 +75,24 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def add_world_options(p: argparse.ArgumentParser) -> None:
+    """The maze world's options (also those of ``lctgames landscape maze``)."""
+    p.add_argument(
+        "--map", default="two", help="built-in map 'two' or 'five', or a text file (default two)"
+    )
+    p.add_argument(
+        "--agents", type=types.positive_int, default=10, help="agents per trial, 1..20 (default 10)"
+    )
+    p.add_argument(
+        "--steps", type=types.positive_int, default=1000, help="steps per trial (default 1000)"
+    )
+    p.add_argument(
+        "--methods",
+        default="wait:5,aside:2,back:3,random:2",
+        help="comma-separated grid methods KIND[:STEPS] (default wait:5,aside:2,back:3,random:2)",
+    )
+
+
 def _load_map(text: str):
     from pathlib import Path
 
@@ -102,18 +111,26 @@ def _load_map(text: str):
         raise LctInputError(f"{text}: {exc}") from None
 
 
+def world_config(args: argparse.Namespace) -> MazeConfig:
+    """The :class:`~lctgames.sim.maze.MazeConfig` of the world options (the map read from
+    its file when it is not a built-in one); a mistake names the option."""
+    from lctgames.sim.maze import MazeConfig
+
+    maze = _load_map(args.map)
+    with as_options({"n_agents": "--agents", "steps": "--steps"}):
+        return MazeConfig(maze=maze, n_agents=args.agents, steps=args.steps, methods=args.methods)
+
+
 def run(args: argparse.Namespace) -> int:
     from lctgames.cli.common import print_json
     from lctgames.cli.outputs import EVENT_SUFFIXES, plan_outputs
     from lctgames.core.progress import ProgressBar
     from lctgames.events import write_events
-    from lctgames.sim.maze import MazeConfig, simulate_maze
+    from lctgames.sim.maze import simulate_maze
     from lctgames.sim.selectors import parse_selector
 
     plan_outputs("maze", inputs={"--map": args.map}, files={"--out": (args.out, EVENT_SUFFIXES)})
-    maze = _load_map(args.map)
-    with as_options({"n_agents": "--agents", "steps": "--steps"}):
-        cfg = MazeConfig(maze=maze, n_agents=args.agents, steps=args.steps, methods=args.methods)
+    cfg = world_config(args)
     opts = budget.options("agents", "trials", "steps")
     budget.maze(cfg.n_agents, args.trials, cfg.steps, bool(args.out), opts).require()
     selector = parse_selector(

@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import argparse
 import time
+from typing import TYPE_CHECKING
 
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import as_options
 from lctgames.core import budget
+
+if TYPE_CHECKING:
+    from lctgames.sim.paths import PathConfig
 
 HELP = COMMANDS["paths"]
 
@@ -23,6 +27,29 @@ DESCRIPTION = (
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("paths", help=HELP, description=DESCRIPTION)
+    add_world_options(p)
+    p.add_argument(
+        "--trials", type=types.positive_int, default=1, help="independent experiments (default 1)"
+    )
+    p.add_argument("--selector", default="ei", help="ei, rnd or fixed:<path number> (default ei)")
+    p.add_argument(
+        "--beta", type=types.unit_interval, default=0.2, help="exploration (default 0.2)"
+    )
+    p.add_argument(
+        "--rho", type=types.learning_rate, default=0.8, help="learning rate (default 0.8)"
+    )
+    p.add_argument("--gamma", type=types.unit_interval, default=1.0, help="discount (default 1.0)")
+    p.add_argument("--seed", type=types.seed, default=0, help="random seed >= 0 (default 0)")
+    p.add_argument("--out", "-o", metavar="EVENTS.csv", help="write the event log (.csv/.jsonl)")
+    p.add_argument("--json", action="store_true", help="print a JSON summary instead of a table")
+    p.add_argument(
+        "--progress", action="store_true", default=None, help="progress bar even if not a TTY"
+    )
+    p.set_defaults(func=run)
+
+
+def add_world_options(p: argparse.ArgumentParser) -> None:
+    """The paths world's options (also those of ``lctgames landscape paths``)."""
     p.add_argument("--agents", type=types.positive_int, default=4, help="agents, 2..12 (default 4)")
     p.add_argument(
         "--lengths",
@@ -48,24 +75,26 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--runs", type=types.positive_int, default=21, help="runs per experiment (default 21)"
     )
-    p.add_argument(
-        "--trials", type=types.positive_int, default=1, help="independent experiments (default 1)"
-    )
-    p.add_argument("--selector", default="ei", help="ei, rnd or fixed:<path number> (default ei)")
-    p.add_argument(
-        "--beta", type=types.unit_interval, default=0.2, help="exploration (default 0.2)"
-    )
-    p.add_argument(
-        "--rho", type=types.learning_rate, default=0.8, help="learning rate (default 0.8)"
-    )
-    p.add_argument("--gamma", type=types.unit_interval, default=1.0, help="discount (default 1.0)")
-    p.add_argument("--seed", type=types.seed, default=0, help="random seed >= 0 (default 0)")
-    p.add_argument("--out", "-o", metavar="EVENTS.csv", help="write the event log (.csv/.jsonl)")
-    p.add_argument("--json", action="store_true", help="print a JSON summary instead of a table")
-    p.add_argument(
-        "--progress", action="store_true", default=None, help="progress bar even if not a TTY"
-    )
-    p.set_defaults(func=run)
+
+
+def world_config(args: argparse.Namespace) -> PathConfig:
+    """The :class:`~lctgames.sim.paths.PathConfig` of the world options; a mistake names
+    the option."""
+    from lctgames.sim.paths import PathConfig
+
+    names = {
+        "n_agents": "--agents",
+        "lengths, crowding, exponent": "--lengths, --crowding, --exponent",
+    }
+    with as_options(names):
+        return PathConfig(
+            n_agents=args.agents,
+            lengths=args.lengths,
+            crowding=args.crowding,
+            exponent=args.exponent,
+            jitter=args.jitter,
+            runs=args.runs,
+        )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -76,7 +105,6 @@ def run(args: argparse.Namespace) -> int:
     from lctgames.core.progress import ProgressBar
     from lctgames.events import write_events
     from lctgames.sim.paths import (
-        PathConfig,
         congestion_equilibria,
         simulate_paths,
         split_text,
@@ -84,19 +112,7 @@ def run(args: argparse.Namespace) -> int:
     from lctgames.sim.selectors import parse_selector
 
     plan_outputs("paths", files={"--out": (args.out, EVENT_SUFFIXES)})
-    names = {
-        "n_agents": "--agents",
-        "lengths, crowding, exponent": "--lengths, --crowding, --exponent",
-    }
-    with as_options(names):
-        cfg = PathConfig(
-            n_agents=args.agents,
-            lengths=args.lengths,
-            crowding=args.crowding,
-            exponent=args.exponent,
-            jitter=args.jitter,
-            runs=args.runs,
-        )
+    cfg = world_config(args)
     opts = budget.options("agents", "trials", "runs")
     budget.paths(cfg.n_agents, args.trials, cfg.runs, cfg.n_paths, opts).require()
     selector = parse_selector(

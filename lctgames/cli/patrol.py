@@ -7,10 +7,14 @@ import argparse
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from lctgames.cli import COMMANDS
 from lctgames.core import budget
 from lctgames.errors import LctInputError
+
+if TYPE_CHECKING:
+    from lctgames.sim.patrol import PatrolConfig
 
 HELP = COMMANDS["patrol"]
 
@@ -31,13 +35,57 @@ def register(sub: argparse._SubParsersAction) -> None:
         learning_rate,
         non_negative_float,
         non_negative_int,
-        positive_float,
         positive_int,
         seed,
         unit_interval,
     )
 
     p = sub.add_parser("patrol", help=HELP, description=DESCRIPTION)
+    add_world_options(p)
+    p.add_argument("--trials", type=positive_int, default=5, help="independent trials (default 5)")
+    c = p.add_argument_group("conflicts")
+    c.add_argument(
+        "--selector", default="ei",
+        help="ei (EI learning, thesis Algorithm 1; ei:W with cost weight W), msl1, msl2, rnd, "
+        "policy:M0;...;M5, or a method name (default ei)",
+    )  # fmt: skip
+    c.add_argument("--beta", type=unit_interval, default=0.2, help="EI exploration (default 0.2)")
+    c.add_argument("--rho", type=learning_rate, default=0.8, help="EI learning rate (default 0.8)")
+    c.add_argument("--ei-gamma", type=unit_interval, default=1.0, help="EI discount (default 1.0)")
+    c.add_argument(
+        "--weight",
+        type=non_negative_float,
+        default=1.0,
+        help="EI cost weight of the moves (default 1)",
+    )
+    o = p.add_argument_group("output")
+    o.add_argument("--seed", type=seed, default=0, help="random seed (default 0)")
+    o.add_argument("--out", "-o", metavar="EVENTS.csv", help="write the event log (.csv/.jsonl)")
+    o.add_argument("--json", action="store_true", help="print a JSON summary instead of tables")
+    o.add_argument(
+        "--progress", action="store_true", default=None, help="progress bar even if not a TTY"
+    )
+    o.add_argument(
+        "--show", action="store_true",
+        help="print ASCII frames of trial 0 (start and end of each episode) with a legend",
+    )  # fmt: skip
+    o.add_argument(
+        "--show-every", type=non_negative_int, default=0, metavar="K",
+        help="with --show, also a frame every K steps",
+    )  # fmt: skip
+    p.set_defaults(func=run)
+
+
+def add_world_options(p: argparse.ArgumentParser) -> None:
+    """The patrol world's options: the map, the patrollers and their Q-learning of the task,
+    and the coordination methods (also those of ``lctgames landscape patrol``)."""
+    from lctgames.cli.types import (
+        non_negative_int,
+        positive_float,
+        positive_int,
+        unit_interval,
+    )
+
     w = p.add_argument_group("world")
     w.add_argument(
         "--map", default="A", help="built-in map A or B, or a map file (default A; format: "
@@ -47,7 +95,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     w.add_argument(
         "--episodes", type=positive_int, default=10, help="episodes per trial (default 10)"
     )
-    w.add_argument("--trials", type=positive_int, default=5, help="independent trials (default 5)")
     w.add_argument(
         "--max-episode-steps", type=positive_int, default=None, metavar="S",
         help="cap on an episode's steps (default 100 x the free cells)",
@@ -89,42 +136,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--no-share", dest="share", action="store_false",
         help="agents do not tell each other what they explored",
     )  # fmt: skip
-    c = p.add_argument_group("conflicts")
-    c.add_argument(
-        "--selector", default="ei",
-        help="ei (EI learning, thesis Algorithm 1; ei:W with cost weight W), msl1, msl2, rnd, "
-        "policy:M0;...;M5, or a method name (default ei)",
-    )  # fmt: skip
-    c.add_argument(
+    w.add_argument(
         "--methods", default="wait:4,back:4,swap:3",
         help="coordination methods KIND[:STEPS], kinds wait, back, swap, aside, random "
         "(default wait:4,back:4,swap:3)",
     )  # fmt: skip
-    c.add_argument("--beta", type=unit_interval, default=0.2, help="EI exploration (default 0.2)")
-    c.add_argument("--rho", type=learning_rate, default=0.8, help="EI learning rate (default 0.8)")
-    c.add_argument("--ei-gamma", type=unit_interval, default=1.0, help="EI discount (default 1.0)")
-    c.add_argument(
-        "--weight",
-        type=non_negative_float,
-        default=1.0,
-        help="EI cost weight of the moves (default 1)",
-    )
-    o = p.add_argument_group("output")
-    o.add_argument("--seed", type=seed, default=0, help="random seed (default 0)")
-    o.add_argument("--out", "-o", metavar="EVENTS.csv", help="write the event log (.csv/.jsonl)")
-    o.add_argument("--json", action="store_true", help="print a JSON summary instead of tables")
-    o.add_argument(
-        "--progress", action="store_true", default=None, help="progress bar even if not a TTY"
-    )
-    o.add_argument(
-        "--show", action="store_true",
-        help="print ASCII frames of trial 0 (start and end of each episode) with a legend",
-    )  # fmt: skip
-    o.add_argument(
-        "--show-every", type=non_negative_int, default=0, metavar="K",
-        help="with --show, also a frame every K steps",
-    )  # fmt: skip
-    p.set_defaults(func=run)
 
 
 def _load_map(text: str):
@@ -183,19 +199,15 @@ class _Frames:
             print(f"\n{fr}", file=stream)
 
 
-def run(args: argparse.Namespace) -> int:
-    from lctgames.cli.common import as_options, print_json
-    from lctgames.cli.outputs import EVENT_SUFFIXES, plan_outputs
-    from lctgames.core.progress import ProgressBar
-    from lctgames.events import write_events
-    from lctgames.sim.patrol import PatrolConfig, simulate_patrol
-    from lctgames.sim.selectors import parse_selector
+def world_config(args: argparse.Namespace) -> PatrolConfig:
+    """The :class:`~lctgames.sim.patrol.PatrolConfig` of the world options; a mistake names
+    the option."""
+    from lctgames.cli.common import as_options
+    from lctgames.sim.patrol import PatrolConfig
 
-    plan_outputs("patrol", inputs={"--map": args.map}, files={"--out": (args.out, EVENT_SUFFIXES)})
     pmap = _load_map(args.map)
-    names = {"n_agents": "--agents"}
-    with as_options(names):
-        cfg = PatrolConfig(
+    with as_options({"n_agents": "--agents"}):
+        return PatrolConfig(
             map=pmap,
             n_agents=args.agents,
             episodes=args.episodes,
@@ -210,6 +222,18 @@ def run(args: argparse.Namespace) -> int:
             charge_steps=args.charge_steps,
             max_episode_steps=args.max_episode_steps,
         )
+
+
+def run(args: argparse.Namespace) -> int:
+    from lctgames.cli.common import print_json
+    from lctgames.cli.outputs import EVENT_SUFFIXES, plan_outputs
+    from lctgames.core.progress import ProgressBar
+    from lctgames.events import write_events
+    from lctgames.sim.patrol import simulate_patrol
+    from lctgames.sim.selectors import parse_selector
+
+    plan_outputs("patrol", inputs={"--map": args.map}, files={"--out": (args.out, EVENT_SUFFIXES)})
+    cfg = world_config(args)
     opts = budget.options("agents", "trials", "episodes", "max_episode_steps")
     budget.patrol(
         cfg.n_agents, args.trials, cfg.episodes, cfg.max_episode_steps, bool(args.out), opts
