@@ -15,7 +15,11 @@ and modelled here:
   trials for its uncertainty;
 - :func:`population_equilibria`: every mix ``x*`` where each method in the support earns
   the same, maximal payoff (pure and mixed), with its stability under the replicator
-  dynamic ``dx_i/dt = x_i (f_i(x) − x·f(x))`` on the simplex, and bootstrap intervals.
+  dynamic ``dx_i/dt = x_i (f_i(x) − x·f(x))`` on the simplex, and bootstrap intervals;
+- :func:`predict_landing`: where constant-step Q-learners (thesis Algorithm 1) facing
+  these payoffs settle: the fixed points ``x = F(x)`` of their frozen-mix response
+  (:mod:`lctgames.learning.restpoints`), with rewards drawn from the fitted ``f̂(x)`` and
+  the reward noise measured at the lattice (:class:`PopulationRewards`).
 
 A world whose payoffs do not depend on the mix has ``f(x) = A x`` for its matrix game
 ``A``: then the fit is linear and the equilibria are the game's symmetric equilibria.
@@ -42,6 +46,7 @@ from numpy.typing import ArrayLike
 from lctgames.core.numeric import payoff_span
 from lctgames.core.validation import generator
 from lctgames.errors import LctInputError
+from lctgames.games.matrix import MatrixGame
 from lctgames.learning.restpoints.common import (
     RestPoint,
     classify_growth,
@@ -49,6 +54,7 @@ from lctgames.learning.restpoints.common import (
     order_points,
     tangent_eigenvalues,
 )
+from lctgames.learning.restpoints.q_learning import q_rest_points
 from lctgames.learning.restpoints.simplex import simplex_grid
 
 __all__ = [
@@ -58,6 +64,8 @@ __all__ = [
     "fit_payoffs",
     "population_equilibria",
     "replicator_growth",
+    "PopulationRewards",
+    "predict_landing",
 ]
 
 
@@ -265,7 +273,7 @@ def _fit_method(Y: np.ndarray, y: np.ndarray, w: np.ndarray, degree: int) -> np.
 
 
 def _cv_error(Y: np.ndarray, y: np.ndarray, w: np.ndarray, degree: int) -> tuple[float, float]:
-    """Leave-one-mix-out weighted RMSE and the standard error of its mean square."""
+    """Leave-one-mix-out weighted mean squared error and its standard error."""
     k = len(_exponents(Y.shape[1], degree))
     if len(y) <= k:
         return math.nan, math.nan
@@ -276,8 +284,8 @@ def _cv_error(Y: np.ndarray, y: np.ndarray, w: np.ndarray, degree: int) -> tuple
         err[j] = (_design(Y[j : j + 1], _exponents(Y.shape[1], degree)) @ coef)[0] - y[j]
     wn = w / w.sum()
     mse = float(np.sum(wn * err**2))
-    se = float(np.sqrt(np.sum(wn * (err**2 - mse) ** 2) / max(len(y) - 1, 1)))
-    return math.sqrt(mse), se
+    spread = float(np.sqrt(np.sum(wn * (err**2 - mse) ** 2) * len(y) / max(len(y) - 1, 1)))
+    return mse, spread / math.sqrt(len(y))
 
 
 def _r2(y: np.ndarray, yhat: np.ndarray, w: np.ndarray) -> float:
@@ -349,7 +357,7 @@ def fit_payoffs(
             raise LctInputError(f"method {obs.methods[i]} was not used at any mix")
         se = np.full(top + 1, np.nan)
         for d in range(top + 1):
-            cv[d, i], se[d] = _cv_error(Y[rows], y, w, d)
+            cv[d, i], se[d] = _cv_error(Y[rows], y, w, d)  # mean squared errors
         if degree is not None:
             if len(rows) <= len(_exponents(m - 1, int(degree))) - 1:
                 raise LctInputError(
@@ -368,6 +376,7 @@ def fit_payoffs(
         degrees.append(d_i)
         coefs.append(coef)
         r2[i] = _r2(y, yhat, w)
+    cv = np.sqrt(cv)  # reported as root mean squared errors
     chosen = np.array([cv[d, i] for i, d in enumerate(degrees)])
     base = PayoffFit(obs.methods, tuple(degrees), tuple(coefs), r2, chosen, cv, points)
     if bootstrap == 0:
@@ -573,3 +582,132 @@ def _bootstrap_interval(fit: PayoffFit, x: np.ndarray, S, atol: float, level: fl
     lo, hi = np.quantile(arr, a, axis=0), np.quantile(arr, 1 - a, axis=0)
     ci = tuple((float(p), float(q)) for p, q in zip(lo, hi, strict=True))
     return ci, f"found in {len(near)} of {len(fit.bootstrap)} bootstrap refits"
+
+
+# ---------------------------------------------------------------------------------------
+# Where learners facing a population game land
+
+
+@dataclass(frozen=True, eq=False)
+class PopulationRewards:
+    """Rewards of a population game for the frozen-mix response of learners.
+
+    A learner using method ``i`` when the population plays ``x`` gets ``f̂_i(x)`` (the fit)
+    plus Gaussian noise whose standard deviation is the per-event spread of method
+    ``i``'s payoff measured at the lattice mix nearest ``x`` (in TV distance) where ``i``
+    was used.  The opponent's method does not enter: ``f̂_i(x)`` already averages over
+    the opponents a population at ``x`` sends.  It implements
+    :class:`lctgames.learning.restpoints.frozen.MixDependentRewards`.
+
+    Attributes
+    ----------
+    fit : PayoffFit
+    mixes : ndarray (P, M)
+        The lattice mixes where the spread was measured.
+    sd : ndarray (P, M)
+        Per-event standard deviation of each method's payoff there (NaN: no data).
+    """
+
+    fit: PayoffFit
+    mixes: np.ndarray
+    sd: np.ndarray
+
+    def __post_init__(self) -> None:
+        X = np.asarray(self.mixes, dtype=float)
+        S = np.asarray(self.sd, dtype=float)
+        if X.shape != S.shape or X.ndim != 2 or X.shape[1] != self.fit.m:
+            raise LctInputError(
+                f"the noise needs mixes and spreads of shape (P, {self.fit.m}), got "
+                f"{X.shape} and {S.shape}"
+            )
+        if np.any(np.all(~np.isfinite(S), axis=0)):
+            raise LctInputError("every method needs a measured spread at some mix")
+        object.__setattr__(self, "mixes", X)
+        object.__setattr__(self, "sd", np.where(np.isfinite(S), np.maximum(S, 0.0), np.nan))
+
+    def spread(self, X: np.ndarray) -> np.ndarray:
+        """The noise's standard deviation per mix of ``X`` (P', M) and method."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        d = 0.5 * np.abs(X[:, None, :] - self.mixes[None, :, :]).sum(axis=2)  # (P', P)
+        out = np.empty((len(X), self.fit.m))
+        for i in range(self.fit.m):
+            have = np.flatnonzero(np.isfinite(self.sd[:, i]))
+            out[:, i] = self.sd[have[np.argmin(d[:, have], axis=1)], i]
+        return out
+
+    @property
+    def low(self) -> float:
+        """A lower bound of the rewards: the smallest fitted payoff on the lattice, 4
+        standard deviations below."""
+        return float(np.min(self.fit(self.mixes) - 4.0 * np.nanmax(self.sd)))
+
+    def at(self, mixes: np.ndarray) -> _RewardsAtMixes:
+        X = np.atleast_2d(np.asarray(mixes, dtype=float))
+        return _RewardsAtMixes(self.fit(X), self.spread(X), self.low)
+
+
+@dataclass(frozen=True, eq=False)
+class _RewardsAtMixes:
+    """The reward model at fixed mixes (the first axis of the agents' arrays)."""
+
+    mean: np.ndarray
+    sd: np.ndarray
+    low: float
+
+    def noise(self, shape: tuple[int, ...], rng: np.random.Generator) -> np.ndarray:
+        return rng.standard_normal(shape)
+
+    def values(self, own: np.ndarray, opp: np.ndarray, z: np.ndarray | None) -> np.ndarray:
+        P = self.mean.shape[0]
+        flat = own.reshape(P, -1)
+        r = np.take_along_axis(self.mean, flat, axis=1)
+        if z is not None:
+            r = r + np.take_along_axis(self.sd, flat, axis=1) * np.reshape(z, (P, -1))
+        return r.reshape(own.shape)
+
+
+def predict_landing(
+    fit: PayoffFit,
+    learner,
+    rewards: PopulationRewards,
+    *,
+    start: ArrayLike | None = None,
+    seed=None,
+    progress=None,
+    **settings,
+):
+    """Where a population of constant-step learners facing the population game lands.
+
+    The fixed points ``x = F(x)`` of the learners' frozen-mix response
+    (:func:`lctgames.learning.restpoints.q_learning.q_rest_points`), where a learner
+    facing a population frozen at ``x`` gets the rewards of ``rewards`` at ``x``; the
+    landing point is the stable fixed point the mean flow reaches from ``start``.  For a
+    world whose payoffs do not depend on the mix this is the prediction of
+    :func:`lctgames.learning.restpoints.predict` for its matrix game.
+
+    Parameters
+    ----------
+    fit : PayoffFit
+    learner : QLearner
+        The learners (thesis Algorithm 1: ρ, γ, β of the world's EI selector).
+    rewards : PopulationRewards
+    start : array_like, optional
+        The mix the population starts from (default uniform).
+    seed : int, Generator or None
+    progress : callable, optional
+    **settings
+        Passed to ``q_rest_points`` (``learners``, ``batches``, ``grid``, ...).
+
+    Returns
+    -------
+    lctgames.learning.restpoints.Prediction
+    """
+    m = fit.m
+    centre = fit(np.full(m, 1.0 / m))
+    # the learners' context and the perturbed best-response seeds take one matrix: the
+    # game a population at the centre of the simplex faces (the rewards follow the mix)
+    A = np.repeat(centre[:, None], m, axis=1)
+    game = MatrixGame.symmetric(A, methods=fit.methods)
+    return q_rest_points(
+        game, learner, rewards=rewards, start=start, seed=seed, progress=progress, **settings
+    )

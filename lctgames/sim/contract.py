@@ -281,6 +281,10 @@ class SimulatorInfo:
         choose among in a world.
     default_weight : float
         The EI cost weight ``w`` of its learners when the selector names none.
+    output : str or None
+        The summary field that holds the team's task output, one number per trial
+        (``"delivered"`` pucks, ``"goals"``, ...), and ``output_better`` whether more is
+        better (``"higher"``) or less (``"lower"``, e.g. steps per episode).
     """
 
     name: str
@@ -292,6 +296,8 @@ class SimulatorInfo:
     config: type
     choice_space: Callable[[Any], ChoiceSpace]
     default_weight: float = 0.0
+    output: str | None = None
+    output_better: str = "higher"
 
 
 _REGISTRY: dict[str, SimulatorInfo] = {}

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -66,6 +67,18 @@ def settling_rounds(learner, m: int) -> tuple[int, int]:
         w = math.ceil(1.0 / learner.phi)
         return w, w
     return 0, 0
+
+
+@runtime_checkable
+class MixDependentRewards(Protocol):
+    """Rewards whose distribution depends on the population's mix (a population game):
+    ``at(mixes)`` returns a reward model for those mixes whose ``values(own, opp, z)``
+    take arrays with the mixes along their first axis."""
+
+    @property
+    def low(self) -> float: ...
+
+    def at(self, mixes: np.ndarray) -> Any: ...
 
 
 @dataclass(frozen=True, eq=False)
@@ -149,8 +162,12 @@ def frozen_mix_response(
     rounds, burn : int, optional
         Measured and discarded rounds; default: the learner's settling run (see
         :func:`settling_rounds`; at least 100) and three times it.
-    rewards : MatrixRewards or EmpiricalEIRewards, optional
-        Reward model (default: the matrix ``A`` without noise).
+    rewards : MatrixRewards, EmpiricalEIRewards or MixDependentRewards, optional
+        Reward model (default: the matrix ``A`` without noise).  A
+        :class:`MixDependentRewards` (a population game's payoffs, e.g.
+        :class:`lctgames.learning.population_game.PopulationRewards`) gives the rewards at
+        each mix of ``mixes`` through its ``at(mixes)``; ``A`` then only seeds the
+        learners' context.
     seed : int, Generator or None
     state : ndarray, optional
         Initial learner states ``(P, B, learners, M)`` (or broadcastable), e.g. the
@@ -182,6 +199,8 @@ def frozen_mix_response(
     # a tiny step size needs a settling run of ~M / (rho beta) rounds: size it first
     _response_estimate(learner.name, P * B * n, rounds + burn, m).require()
     rewards = MatrixRewards(A) if rewards is None else rewards
+    if isinstance(rewards, MixDependentRewards):
+        rewards = rewards.at(X)  # payoffs that depend on the frozen mix: one model per mix
     rule = RewardRule.coerce(reward_rule)
     if not rule.static:
         raise LctInputError(

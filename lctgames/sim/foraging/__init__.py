@@ -150,5 +150,7 @@ SIMULATOR = register_simulator(
         config=ForagingConfig,
         choice_space=choice_space,
         default_weight=0.0,
+        output="delivered",
+        output_better="higher",
     )
 )

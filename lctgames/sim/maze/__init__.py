@@ -178,5 +178,7 @@ SIMULATOR = register_simulator(
         config=MazeConfig,
         choice_space=choice_space,
         default_weight=1.0,
+        output="goals",
+        output_better="higher",
     )
 )

@@ -85,5 +85,7 @@ SIMULATOR = register_simulator(
         config=PathConfig,
         choice_space=choice_space,
         default_weight=0.0,
+        output="trial_mean_time",
+        output_better="lower",
     )
 )

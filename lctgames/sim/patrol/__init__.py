@@ -179,5 +179,7 @@ SIMULATOR = register_simulator(
         config=PatrolConfig,
         choice_space=choice_space,
         default_weight=1.0,
+        output="trial_steps_mean",
+        output_better="lower",
     )
 )

@@ -117,7 +117,7 @@ class PatrolResult:
         """JSON-ready summary: per-trial metrics (lists) and their means.
 
         ``episode_steps`` is a list per trial; ``steps_mean`` the mean over trials per
-        episode; ``overlap`` and ``exclusive`` are each trial's mean over its episodes.
+        episode, ``trial_steps_mean`` each trial's mean steps per episode; ``overlap`` and ``exclusive`` are each trial's mean over its episodes.
         """
         cfg = self.config
         steps = self.episode_steps.astype(float)
@@ -142,6 +142,7 @@ class PatrolResult:
             "episode_steps": self.episode_steps.tolist(),
             "complete": self.complete.tolist(),
             "steps_mean": steps.mean(axis=0).tolist(),
+            "trial_steps_mean": steps.mean(axis=1).tolist(),
             "first_episode_steps_mean": float(steps[:, 0].mean()),
             "last_episode_steps_mean": float(steps[:, -1].mean()),
             "complete_share": float(self.complete.mean()),
