@@ -117,7 +117,8 @@ class PatrolResult:
         """JSON-ready summary: per-trial metrics (lists) and their means.
 
         ``episode_steps`` is a list per trial; ``steps_mean`` the mean over trials per
-        episode, ``trial_steps_mean`` each trial's mean steps per episode; ``overlap`` and ``exclusive`` are each trial's mean over its episodes.
+        episode, ``trial_steps_mean`` each trial's mean steps per episode; ``overlap`` and
+        ``exclusive`` are each trial's mean over its episodes.
         """
         cfg = self.config
         steps = self.episode_steps.astype(float)
