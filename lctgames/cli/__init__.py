@@ -39,6 +39,9 @@ COMMANDS: dict[str, str] = {
     "check": (
         "simulate a population of learners under random anonymous matching and judge convergence"
     ),
+    "landscape": (
+        "a world's payoffs at every population mix, its population game and where its learners land"
+    ),
     "map": (
         "a grid over learner parameters: where the population lands, against the NE and "
         "the predicted rest point"

@@ -247,6 +247,12 @@ def world_config(args: argparse.Namespace) -> ForagingConfig:
     return cfg
 
 
+def world_budget(cfg: ForagingConfig, trials: int, record: bool = True) -> budget.Estimate:
+    """The size of ``trials`` foraging trials of this world (checked before a run)."""
+    opts = budget.options("agents", "trials", "minutes")
+    return budget.foraging(cfg.n_agents, trials, cfg.minutes, cfg.dt, opts)
+
+
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
@@ -265,8 +271,7 @@ def run(args: argparse.Namespace) -> int:
     )
     cfg = world_config(args)
     # the run's size before anything is simulated (or trained, or pretrained)
-    opts = budget.options("agents", "trials", "minutes")
-    budget.foraging(cfg.n_agents, args.trials, cfg.minutes, cfg.dt, opts).require()
+    world_budget(cfg, args.trials).require()
     if args.pretrain is not None:
         names = {"minutes": "--pretrain"}
         budget.foraging(cfg.n_agents, 1, args.pretrain, cfg.dt, names).require()

@@ -121,6 +121,12 @@ def world_config(args: argparse.Namespace) -> MazeConfig:
         return MazeConfig(maze=maze, n_agents=args.agents, steps=args.steps, methods=args.methods)
 
 
+def world_budget(cfg: MazeConfig, trials: int, record: bool = True) -> budget.Estimate:
+    """The size of ``trials`` maze trials of this world (``record``: keeping the events)."""
+    opts = budget.options("agents", "trials", "steps")
+    return budget.maze(cfg.n_agents, trials, cfg.steps, record, opts)
+
+
 def run(args: argparse.Namespace) -> int:
     from lctgames.cli.common import print_json
     from lctgames.cli.outputs import EVENT_SUFFIXES, plan_outputs
@@ -131,8 +137,7 @@ def run(args: argparse.Namespace) -> int:
 
     plan_outputs("maze", inputs={"--map": args.map}, files={"--out": (args.out, EVENT_SUFFIXES)})
     cfg = world_config(args)
-    opts = budget.options("agents", "trials", "steps")
-    budget.maze(cfg.n_agents, args.trials, cfg.steps, bool(args.out), opts).require()
+    world_budget(cfg, args.trials, bool(args.out)).require()
     selector = parse_selector(
         args.selector,
         "maze",

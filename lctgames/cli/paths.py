@@ -97,6 +97,12 @@ def world_config(args: argparse.Namespace) -> PathConfig:
         )
 
 
+def world_budget(cfg: PathConfig, trials: int, record: bool = True) -> budget.Estimate:
+    """The size of ``trials`` path-choice experiments of this world."""
+    opts = budget.options("agents", "trials", "runs")
+    return budget.paths(cfg.n_agents, trials, cfg.runs, cfg.n_paths, opts)
+
+
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
@@ -113,8 +119,7 @@ def run(args: argparse.Namespace) -> int:
 
     plan_outputs("paths", files={"--out": (args.out, EVENT_SUFFIXES)})
     cfg = world_config(args)
-    opts = budget.options("agents", "trials", "runs")
-    budget.paths(cfg.n_agents, args.trials, cfg.runs, cfg.n_paths, opts).require()
+    world_budget(cfg, args.trials).require()
     selector = parse_selector(
         args.selector, "paths", methods=cfg.labels, beta=args.beta, rho=args.rho, gamma=args.gamma
     )

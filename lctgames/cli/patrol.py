@@ -224,6 +224,12 @@ def world_config(args: argparse.Namespace) -> PatrolConfig:
         )
 
 
+def world_budget(cfg: PatrolConfig, trials: int, record: bool = True) -> budget.Estimate:
+    """The size of ``trials`` patrol trials of this world (``record``: keeping the events)."""
+    opts = budget.options("agents", "trials", "episodes", "max_episode_steps")
+    return budget.patrol(cfg.n_agents, trials, cfg.episodes, cfg.max_episode_steps, record, opts)
+
+
 def run(args: argparse.Namespace) -> int:
     from lctgames.cli.common import print_json
     from lctgames.cli.outputs import EVENT_SUFFIXES, plan_outputs
@@ -234,10 +240,7 @@ def run(args: argparse.Namespace) -> int:
 
     plan_outputs("patrol", inputs={"--map": args.map}, files={"--out": (args.out, EVENT_SUFFIXES)})
     cfg = world_config(args)
-    opts = budget.options("agents", "trials", "episodes", "max_episode_steps")
-    budget.patrol(
-        cfg.n_agents, args.trials, cfg.episodes, cfg.max_episode_steps, bool(args.out), opts
-    ).require()
+    world_budget(cfg, args.trials, bool(args.out)).require()
     selector = parse_selector(
         args.selector,
         "patrol",

@@ -59,6 +59,8 @@ from lctgames.learning.restpoints.simplex import simplex_grid
 
 __all__ = [
     "simplex_lattice",
+    "lattice_size",
+    "MAX_LATTICE",
     "PayoffObservations",
     "PayoffFit",
     "fit_payoffs",
@@ -67,6 +69,29 @@ __all__ = [
     "PopulationRewards",
     "predict_landing",
 ]
+
+
+#: The most mixes a lattice may have (a landscape runs a world at each).
+MAX_LATTICE = 100_000
+
+
+def lattice_size(m: int, step: float) -> int:
+    """The number of mixes of :func:`simplex_lattice` (without building it).
+
+    >>> lattice_size(3, 0.25), lattice_size(6, 0.01)
+    (15, 96560646)
+    """
+    k = _steps(step)
+    return math.comb(k + int(m) - 1, int(m) - 1)
+
+
+def _steps(step: float) -> int:
+    if not (isinstance(step, int | float) and math.isfinite(step) and 0 < step <= 1):
+        raise LctInputError(f"--step must be a number in (0, 1], got {step}")
+    k = round(1.0 / step)
+    if abs(k * step - 1.0) > 1e-9:
+        raise LctInputError(f"--step must divide 1 into a whole number of steps, got {step}")
+    return k
 
 
 def simplex_lattice(m: int, step: float) -> np.ndarray:
@@ -82,11 +107,13 @@ def simplex_lattice(m: int, step: float) -> np.ndarray:
     """
     if int(m) != m or m < 1:
         raise LctInputError(f"a lattice needs at least one method, got {m}")
-    if not (isinstance(step, int | float) and math.isfinite(step) and 0 < step <= 1):
-        raise LctInputError(f"--step must be a number in (0, 1], got {step}")
-    k = round(1.0 / step)
-    if abs(k * step - 1.0) > 1e-9:
-        raise LctInputError(f"--step must divide 1 into a whole number of steps, got {step}")
+    k = _steps(step)
+    n = lattice_size(m, step)
+    if n > MAX_LATTICE:
+        raise LctInputError(
+            f"--step {step:g} gives {n} mixes of {m} methods, more than {MAX_LATTICE}: "
+            "use a larger step"
+        )
     X = simplex_grid(int(m), k)[0]
     return X[np.lexsort(-X.T[::-1])]
 
