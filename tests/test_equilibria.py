@@ -310,18 +310,21 @@ def edge_set(eqs):
 
 
 @pytest.mark.parametrize("seed", range(12))
-def test_qhull_path_and_exact_pivoting_find_the_same_equilibria(seed):
+def test_qhull_path_pivoting_and_bases_find_the_same_equilibria(seed):
     rng = np.random.default_rng(500 + seed)
     m, n = (int(v) for v in rng.integers(2, 9, 2))
     if seed % 3 == 0:
         g = MatrixGame.symmetric(rng.random((m, m)))
     else:
         g = MatrixGame(rng.random((m, n)), rng.random((m, n)))
-    fast, exact = nash_equilibria(g), nash_equilibria(g, engine="pivot")
+    fast, exact = nash_equilibria(g, engine="qhull"), nash_equilibria(g, engine="pivot")
+    bases = nash_equilibria(g, engine="exhaustive")
     assert fast.engine == "qhull+partner" and exact.engine == "lex-pivoting"
-    assert edge_set(fast) == edge_set(exact)
+    assert bases.engine == "exhaustive"
+    assert edge_set(fast) == edge_set(exact) == edge_set(bases)
     assert [e.symmetric for e in fast] == [e.symmetric for e in exact]
     assert fast.components == exact.components == tuple((k,) for k in range(len(fast)))
+    assert fast.degenerate == exact.degenerate == bases.degenerate is False
 
 
 def brute_force_nash_subsets(eqs, tol=1e-7):

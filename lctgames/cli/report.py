@@ -7,11 +7,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from lctgames.equilibria.nash import (
-    Agreement,
-    EquilibriumSet,
-    SocialOptimum,
-)
+from lctgames.equilibria.compare import Agreement, SocialOptimum
+from lctgames.equilibria.nash import EquilibriumSet
 from lctgames.events.ei import CellStats, MethodStats
 from lctgames.games.matrix import MatrixGame
 

@@ -37,43 +37,48 @@ Kaplan (2000), "A test for copositive matrices", Linear Algebra Appl. 313:203-20
 Hopkins (1999), "Learning, matching, and aggregation", Games Econ. Behav. 26:79-110.
 """
 
-from lctgames.equilibria.ess import is_ess, symmetric_stability, tangent_definiteness
-from lctgames.equilibria.extreme import extreme_equilibria, maximal_nash_subsets
-from lctgames.equilibria.lemke_howson import lemke_howson_paths
-from lctgames.equilibria.nash import (
+from lctgames.equilibria.compare import (
     Agreement,
-    Equilibrium,
-    EquilibriumSet,
     SocialOptimum,
     compare_games,
     dominated_strategies,
     iterated_dominance,
+    social_optimum,
+)
+from lctgames.equilibria.ess import is_ess, symmetric_stability, tangent_definiteness
+from lctgames.equilibria.extreme import extreme_equilibria, maximal_nash_subsets
+from lctgames.equilibria.lemke_howson import lemke_howson_paths
+from lctgames.equilibria.nash import (
+    Equilibrium,
+    EquilibriumSet,
     nash_equilibria,
     pure_equilibrium_cells,
     regret,
-    social_optimum,
     unmatched,
 )
 from lctgames.equilibria.polytopes import Budget
 
 __all__ = [
+    # enumeration and its results
+    "nash_equilibria",
     "Equilibrium",
     "EquilibriumSet",
-    "nash_equilibria",
-    "pure_equilibrium_cells",
-    "unmatched",
-    "regret",
-    "is_ess",
-    "tangent_definiteness",
-    "symmetric_stability",
-    "dominated_strategies",
-    "iterated_dominance",
-    "SocialOptimum",
-    "social_optimum",
-    "Agreement",
-    "compare_games",
     "extreme_equilibria",
     "maximal_nash_subsets",
     "lemke_howson_paths",
     "Budget",
+    "pure_equilibrium_cells",
+    "regret",
+    "unmatched",
+    # evolutionary stability
+    "is_ess",
+    "symmetric_stability",
+    "tangent_definiteness",
+    # comparisons of strategies and games
+    "compare_games",
+    "Agreement",
+    "social_optimum",
+    "SocialOptimum",
+    "iterated_dominance",
+    "dominated_strategies",
 ]

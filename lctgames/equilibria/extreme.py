@@ -35,19 +35,19 @@ two-player games", Economic Theory 42:9-37.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from lctgames.equilibria.bases import EXHAUSTIVE_BASES, basis_count, exhaustive_vertices
 from lctgames.equilibria.polytopes import (
-    EXHAUSTIVE_BASES,
+    KAPPA_SINGULAR,
     Budget,
     Vertices,
-    exhaustive_vertices,
     pack,
     pivot_vertices,
     qhull_vertices,
+    rounding_band,
     row_keys,
 )
 
@@ -57,7 +57,12 @@ __all__ = [
     "maximal_nash_subsets",
     "complementary_pairs",
     "positive_payoffs",
+    "ENGINES",
+    "SMALL_BASES",
 ]
+
+#: The vertex-enumeration engines :func:`extreme_equilibria` accepts.
+ENGINES = ("auto", "qhull", "pivot", "exhaustive")
 
 _PAIR_BLOCK = 1 << 22  # pair tests per vectorised block in the superset join
 
@@ -74,7 +79,9 @@ class Extreme:
         Vertex ids: equal ids mean equal vertices (row ids and column ids are separate,
         except in a symmetric game, where both index the one polytope).
     degenerate : bool
-        A vertex with more labels than its dimension was met.
+        Some extreme equilibrium is degenerate: its two label sets overlap (a player
+        has more pure best replies than the other's support size).  Decided from the
+        equilibria's labels, so every engine agrees.
     complete : bool
         Every extreme equilibrium is listed (False only when the budget ran out).
     engine : str
@@ -82,6 +89,9 @@ class Extreme:
     bases : int
         Bases visited over all polytopes.
     notes : tuple of str
+    band : ndarray, shape (E,)
+        Each equilibrium's rounding band (scaled payoffs): the larger of its two
+        vertices' (:func:`lctgames.equilibria.polytopes.rounding_band`).
     """
 
     X: np.ndarray
@@ -92,12 +102,21 @@ class Extreme:
     engine: str
     bases: int
     notes: tuple[str, ...] = ()
+    band: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+
+#: Smallest entry of the positive payoffs: :func:`positive_payoffs` maps to [c, 1 + c].
+#: A smaller offset keeps the bases better conditioned (the all-ones part of ``M`` that
+#: the offset adds makes them nearly rank one); on von Stengel's 6 x 6 game with 75
+#: equilibria the largest condition numbers fall about tenfold from c = 1 to c = 1/4.
+PAYOFF_OFFSET = 0.25
 
 
 def positive_payoffs(M: np.ndarray) -> np.ndarray:
-    """Positive affine image of ``M`` with entries in [1, 2] (equilibria unchanged)."""
+    """Positive affine image of ``M`` with entries in ``[c, 1 + c]`` (``c`` =
+    :data:`PAYOFF_OFFSET`); equilibria are unchanged."""
     span = np.ptp(M)
-    return 1.0 + (M - M.min()) / (span if span > 0 else 1.0)
+    return PAYOFF_OFFSET + (M - M.min()) / (span if span > 0 else 1.0)
 
 
 def complementary_pairs(LP: np.ndarray, LQ: np.ndarray, m: int) -> np.ndarray:
@@ -158,21 +177,20 @@ def complementary_pairs(LP: np.ndarray, LQ: np.ndarray, m: int) -> np.ndarray:
 
 
 def _partners(
-    VP: Vertices, A: np.ndarray, tol: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool] | None:
-    """Partner ``y`` of each simple vertex of P by one solve, or None if some is singular.
+    X: np.ndarray, L: np.ndarray, A: np.ndarray, tol: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+    """Partner ``y`` of each simple vertex of P (points ``X``, labels ``L``) by one solve,
+    or None if some system is singular.
 
-    Returns ``(rows, Y, LQ, degenerate)``: the P vertices with a feasible partner, the
-    partners (unnormalised, in Q), their label sets (game order) and whether some
-    partner has more than ``n`` labels.
+    Returns ``(rows, Y, LQ, band)``: the P vertices with a feasible partner, the partners
+    (unnormalised, in Q), their label sets (game order) and their rounding bands.
     """
     m, n = A.shape
-    L = VP.labels
     S = ~L[:, :m]  # support of x
     C = L[:, m:]  # best-reply columns
     k = S.sum(axis=1)
-    row_parts: list[np.ndarray] = []
-    Ys: list[np.ndarray] = []
+    norm_A = float(A.sum(axis=1).max())
+    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
     for size in np.unique(k):
         if size == 0:
             continue  # the origin has no partner
@@ -180,33 +198,58 @@ def _partners(
         si = np.nonzero(S[idx])[1].reshape(len(idx), size)
         cj = np.nonzero(C[idx])[1].reshape(len(idx), size)
         sub = A[si[:, :, None], cj[:, None, :]]  # (V, k, k): A[S, C]
-        try:
-            yc = np.linalg.solve(sub, np.ones((len(idx), size, 1)))[:, :, 0]
-        except np.linalg.LinAlgError:
+        with np.errstate(all="ignore"):
+            det = np.linalg.det(sub)
+            if not (np.isfinite(det) & (det != 0)).all():
+                return None
+            inv = np.linalg.inv(sub)
+        kappa = norm_A * np.abs(inv).sum(axis=2).max(axis=1)
+        if not (np.isfinite(kappa) & (kappa < KAPPA_SINGULAR)).all():
             return None
-        resid = np.abs(np.matmul(sub, yc[:, :, None])[:, :, 0] - 1.0).max(axis=1)
-        if not np.isfinite(yc).all() or (resid > 1e-6).any():
-            return None
+        band = np.maximum(tol, rounding_band(kappa, int(size)))
         Y = np.zeros((len(idx), n))
-        Y[np.arange(len(idx))[:, None], cj] = yc
-        feas = (Y >= -tol).all(axis=1) & ((Y @ A.T) <= 1.0 + tol).all(axis=1)
-        row_parts.append(idx[feas])
-        Ys.append(np.clip(Y[feas], 0.0, None))
-    if not row_parts:
-        return np.zeros(0, np.intp), np.zeros((0, n)), np.zeros((0, m + n), bool), False
-    rows = np.concatenate(row_parts)
-    Y = np.concatenate(Ys)
-    tight_rows = (1.0 - Y @ A.T) <= tol
-    zero = Y <= tol
+        Y[np.arange(len(idx))[:, None], cj] = inv.sum(axis=2)
+        feas = (Y >= -band[:, None]).all(axis=1) & ((1.0 - Y @ A.T) >= -band[:, None]).all(axis=1)
+        parts.append((idx[feas], np.clip(Y[feas], 0.0, None), band[feas]))
+    if not parts:
+        return np.zeros(0, np.intp), np.zeros((0, n)), np.zeros((0, m + n), bool), np.zeros(0)
+    rows = np.concatenate([p[0] for p in parts])
+    Y = np.concatenate([p[1] for p in parts])
+    band = np.concatenate([p[2] for p in parts])
+    tight_rows = np.abs(1.0 - Y @ A.T) <= band[:, None]
+    zero = Y <= band[:, None]
+    Y[zero] = 0.0
     LQ = np.concatenate([tight_rows, zero], axis=1)  # game order: rows, then columns
-    degenerate = bool((LQ.sum(axis=1) > n).any())
-    return rows, Y, LQ, degenerate
+    return rows, Y, LQ, band
 
 
 def _game_order_q(VQ: Vertices, m: int) -> np.ndarray:
     """Q's labels (``y_j = 0`` first, then row ``i`` tight) in game order (rows first)."""
     n = VQ.Z.shape[1]
     return np.concatenate([VQ.labels[:, n:], VQ.labels[:, :n]], axis=1)
+
+
+#: Largest number of bases (``C(m + n, m)``) for which both polytopes are solved basis by
+#: basis rather than by qhull (measured in analysis/bench_equilibria.py: the batched
+#: solves win up to n = 6 on square games, and a 2 x 2 game imports no SciPy).
+SMALL_BASES = 1_000
+#: qhull is used under a time budget only when its expected time, about
+#: ``1e-5 s * 2.2^d`` for a d-dimensional polytope of a random game (measured), is a
+#: small part of the time left: it cannot be interrupted.
+_QHULL_GROWTH = 2.2
+
+
+def _engine_for(engine: str, m: int, n: int, budget: Budget | None) -> str:
+    """The engine ``"auto"`` stands for, given the size and the budget."""
+    if engine != "auto":
+        return engine
+    if basis_count(m, n) <= SMALL_BASES:
+        return "exhaustive"
+    if budget is not None and budget.limited:
+        expected = 1e-5 * _QHULL_GROWTH ** min(m, n)
+        if budget.max_vertices is not None or expected > 0.2 * budget.remaining():
+            return "exact"
+    return "qhull"
 
 
 def extreme_equilibria(
@@ -228,63 +271,74 @@ def extreme_equilibria(
         ``B == A.T``: both players' polytopes are one, enumerated once; a symmetric
         equilibrium is a pair of one vertex with itself.
     tol : float
-        Slack below which a label counts as tight (payoffs scaled to [1, 2]).
+        Smallest slack band (payoffs scaled to [1/4, 5/4]); each basis's rounding band is
+        used where larger.
     budget : Budget, optional
-        When set, the interruptible pivoting engine is used throughout.
-    engine : {"auto", "qhull", "pivot"}
-        "auto": the qhull fast path when it certifies, else the exact path (basis by
-        basis for small polytopes, pivoting otherwise); "pivot": always pivoting (for
-        tests and benchmarks).
+        Time, vertex and memory budget, checked inside the engines' loops.
+    engine : {"auto", "qhull", "pivot", "exhaustive"}
+        "auto": every basis solved in batches for small games (``C(m + n, m) <=
+        SMALL_BASES``), else the qhull fast path when it certifies (and, under a
+        budget, when it is expected to finish well within it), else the exact path;
+        the others force one engine (for tests and benchmarks).  The equilibria found
+        are the same.
 
     Returns
     -------
     Extreme
     """
-    if engine not in ("auto", "qhull", "pivot"):
-        raise ValueError(f"engine must be 'auto', 'qhull' or 'pivot', got {engine!r}")
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
     m, n = A.shape
     Ap, Bp = positive_payoffs(A), positive_payoffs(B)
     notes: list[str] = []
-    limited = budget is not None and budget.limited
-    if engine != "pivot" and not limited:
+    budget = budget or Budget()
+    chosen = _engine_for(engine, m, n, budget)
+    if chosen == "qhull":
         fast = _fast_path(Ap, Bp, symmetric, tol)
         if fast is not None:
             return fast
         if engine == "qhull":
             notes.append("qhull could not certify a nondegenerate polytope: used pivoting")
-    budget = budget or Budget()
-    small = engine == "auto" and math.comb(m + n, m) <= EXHAUSTIVE_BASES
+    if chosen == "exhaustive" or (
+        chosen in ("qhull", "exact") and basis_count(m, n) <= EXHAUSTIVE_BASES
+    ):
 
-    def vertices(M, stage):
-        return exhaustive_vertices(M, tol) if small else pivot_vertices(M, tol, budget, stage)
+        def vertices(M, stage):
+            return exhaustive_vertices(M, tol, budget, stage)
+    else:
+
+        def vertices(M, stage):
+            return pivot_vertices(M, tol, budget, stage)
 
     VP = vertices(Bp, "P")
     bases = VP.bases
-    if symmetric:
-        VQ = VP
-    elif VP.complete:
-        VQ = vertices(Ap.T, "Q")
-        bases += VQ.bases
-    else:
-        VQ = None
+    VQ = VP if symmetric else vertices(Ap.T, "Q") if VP.complete else None
     if VQ is not None:
+        bases += VQ.bases if VQ is not VP else 0
         LQ = _game_order_q(VQ, m) if not symmetric else _swap_halves(VP.labels, m)
         pairs = complementary_pairs(VP.labels, LQ, m)
         # the origins of P and Q form the artificial pair (0, 0)
         pairs = pairs[VP.Z[pairs[:, 0]].any(axis=1) & VQ.Z[pairs[:, 1]].any(axis=1)]
         X, Y = VP.Z[pairs[:, 0]], VQ.Z[pairs[:, 1]]
         ids = pairs
-        degenerate = VP.degenerate or VQ.degenerate
+        band = np.maximum(VP.band[pairs[:, 0]], VQ.band[pairs[:, 1]])
+        degenerate = _overlap(VP.labels[pairs[:, 0]], LQ[pairs[:, 1]])
         complete = VP.complete and VQ.complete
     else:
         # P was cut short: pair its simple vertices by partner solves (nothing else is
         # possible without Q); singular systems are skipped.
-        X, Y, ids, degenerate = _partial_partners(VP, Ap, tol)
+        X, Y, ids, band, degenerate = _partial_partners(VP, Ap, tol)
         complete = False
         notes.append("Q was not enumerated: equilibria come from partner solves of P's vertices")
     if not complete and budget.reason:
         notes.insert(0, f"stopped: {budget.reason}")
-    return Extreme(X, Y, ids, degenerate, complete, VP.engine, bases, tuple(notes))
+    return Extreme(X, Y, ids, degenerate, complete, VP.engine, bases, tuple(notes), band)
+
+
+def _overlap(LP: np.ndarray, LQ: np.ndarray) -> bool:
+    """Some pair's label sets overlap: a player has more pure best replies than the
+    other's support size (a degenerate equilibrium)."""
+    return bool(len(LP)) and bool((LP & LQ).any())
 
 
 def _swap_halves(L: np.ndarray, m: int) -> np.ndarray:
@@ -297,28 +351,35 @@ def _swap_halves(L: np.ndarray, m: int) -> np.ndarray:
     return np.concatenate([L[:, m:], L[:, :m]], axis=1)
 
 
+#: Slack band of qhull's certificate (scaled payoffs): a facet's d labels must be within
+#: it and every other inequality clearly outside; nearly tied data fail and go exact.
+QHULL_BAND = 1e-10
+
+
 def _fast_path(Ap, Bp, symmetric, tol) -> Extreme | None:
     m, n = Ap.shape
     # Tied pure best replies make P degenerate at a pure strategy: skip qhull then.
     top = Bp.max(axis=1, keepdims=True)
-    if ((Bp >= top - tol).sum(axis=1) > 1).any():
+    if ((Bp >= top - QHULL_BAND).sum(axis=1) > 1).any():
         return None
-    VP = qhull_vertices(Bp, tol)
+    VP = qhull_vertices(Bp, max(tol, QHULL_BAND))
     if VP is None:
         return None
-    part = _partners(VP, Ap, tol)
+    part = _partners(VP.Z, VP.labels, Ap, tol)
     if part is None:
         return None
-    rows, Y, LQ, degenerate = part
+    rows, Y, LQ, band = part
     keep = (VP.labels[rows] | LQ).all(axis=1)
-    rows, Y, LQ = rows[keep], Y[keep], LQ[keep]
+    rows, Y, LQ, band = rows[keep], Y[keep], LQ[keep], band[keep]
     if symmetric:
         # the partner is a vertex of the same polytope: identify it by its label set
         key = _label_ids(np.vstack([VP.labels, _swap_halves(LQ, m)]))
         ids = np.column_stack([key[rows], key[len(VP.labels) :]])
     else:
         ids = np.column_stack([rows, _label_ids(LQ)])
-    return Extreme(VP.Z[rows], Y, ids, degenerate, True, "qhull+partner", VP.bases)
+    degenerate = _overlap(VP.labels[rows], LQ)
+    band = np.maximum(band, VP.band[rows])
+    return Extreme(VP.Z[rows], Y, ids, degenerate, True, "qhull+partner", VP.bases, (), band)
 
 
 def _label_ids(L: np.ndarray) -> np.ndarray:
@@ -327,32 +388,32 @@ def _label_ids(L: np.ndarray) -> np.ndarray:
     return inv.ravel()
 
 
-def _partial_partners(
-    VP: Vertices, Ap: np.ndarray, tol: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+def _partial_partners(VP: Vertices, Ap: np.ndarray, tol: float):
+    """``(X, Y, ids, band, degenerate)`` of the equilibria that partner solves of P's
+    simple vertices give (a budget stopped P's enumeration)."""
     m, n = Ap.shape
     L = VP.labels
-    simple = L.sum(axis=1) == m
-    sub = Vertices(VP.Z[simple], L[simple], False, False, VP.engine, VP.bases)
+    simple = np.flatnonzero(L.sum(axis=1) == m)
     X: list[np.ndarray] = []
     Y: list[np.ndarray] = []
-    id_parts: list[np.ndarray] = []
-    rows_all = np.flatnonzero(simple)
+    bands: list[np.ndarray] = []
+    degenerate = False
     # solve block by block so that one singular system does not drop the rest
-    for blk in np.array_split(np.arange(len(sub.Z)), max(1, len(sub.Z) // 256)):
-        part = _partners(Vertices(sub.Z[blk], sub.labels[blk], False, False, "", 0), Ap, tol)
+    for blk in np.array_split(simple, max(1, len(simple) // 256)):
+        part = _partners(VP.Z[blk], L[blk], Ap, tol)
         if part is None:
             continue
-        rows, Yb, LQ, _ = part
-        keep = (sub.labels[blk][rows] | LQ).all(axis=1)
-        X.append(sub.Z[blk][rows[keep]])
+        rows, Yb, LQ, band = part
+        keep = (L[blk][rows] | LQ).all(axis=1)
+        degenerate |= _overlap(L[blk][rows[keep]], LQ[keep])
+        X.append(VP.Z[blk][rows[keep]])
         Y.append(Yb[keep])
-        id_parts.append(np.column_stack([rows_all[blk][rows[keep]], np.arange(keep.sum())]))
+        bands.append(band[keep])
     if not X:
-        return np.zeros((0, m)), np.zeros((0, n)), np.zeros((0, 2), np.intp), VP.degenerate
-    ids = np.concatenate(id_parts)
-    ids[:, 1] = np.arange(len(ids))  # partners are distinct points per P vertex
-    return np.concatenate(X), np.concatenate(Y), ids, VP.degenerate
+        return np.zeros((0, m)), np.zeros((0, n)), np.zeros((0, 2), np.intp), np.zeros(0), False
+    E = sum(len(x) for x in X)
+    ids = np.column_stack([np.arange(E), np.arange(E)])  # distinct points per P vertex
+    return np.concatenate(X), np.concatenate(Y), ids, np.concatenate(bands), degenerate
 
 
 def maximal_nash_subsets(ids: np.ndarray) -> list[list[int]]:

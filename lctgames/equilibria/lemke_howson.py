@@ -15,12 +15,18 @@ von Stengel (2002), "Computing equilibria for two-person games", Handbook of Gam
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
+from functools import partial
+
 import numpy as np
 
 from lctgames.equilibria.extreme import positive_payoffs
 from lctgames.games.matrix import MatrixGame
 
 __all__ = ["lemke_howson_paths"]
+
+Profile = tuple[np.ndarray, np.ndarray]
 
 
 def _pivot(T: np.ndarray, basis: list, col: int, eps: float) -> int | None:
@@ -37,7 +43,7 @@ def _pivot(T: np.ndarray, basis: list, col: int, eps: float) -> int | None:
     return leaving
 
 
-def _lemke_howson(A: np.ndarray, B: np.ndarray, label: int, max_pivots: int):
+def _lemke_howson(A: np.ndarray, B: np.ndarray, label: int, max_pivots: int, clock: _Clock):
     """One Lemke-Howson path dropping ``label`` (A, B positive), or None if it fails.
 
     Tableaux ``B.T x + r = 1`` and ``A y + s = 1``; in both, variable index = label
@@ -54,6 +60,8 @@ def _lemke_howson(A: np.ndarray, B: np.ndarray, label: int, max_pivots: int):
     side = 0 if label < m else 1
     entering = label
     for _ in range(max_pivots):
+        if not clock.tick():
+            return None
         leaving = _pivot(tabs[side], bases[side], entering, eps)
         if leaving is None:
             return None
@@ -74,7 +82,7 @@ def _lemke_howson(A: np.ndarray, B: np.ndarray, label: int, max_pivots: int):
     return x / x.sum(), y / y.sum()
 
 
-def _symmetric_lemke(A: np.ndarray, label: int, max_pivots: int):
+def _symmetric_lemke(A: np.ndarray, label: int, max_pivots: int, clock: _Clock):
     """A symmetric equilibrium ``(x, x)`` of the symmetric game ``A`` (A positive).
 
     Complementary pivoting on the single polytope ``A x + s = 1``: ``x_i`` and ``s_i``
@@ -86,6 +94,8 @@ def _symmetric_lemke(A: np.ndarray, label: int, max_pivots: int):
     basis = list(range(m, 2 * m))
     entering = label
     for _ in range(max_pivots):
+        if not clock.tick():
+            return None
         leaving = _pivot(T, basis, entering, 1e-12)
         if leaving is None:
             return None
@@ -101,7 +111,12 @@ def _symmetric_lemke(A: np.ndarray, label: int, max_pivots: int):
     return None if x.sum() <= 0 else (x / x.sum(), x / x.sum())
 
 
-def lemke_howson_paths(game: MatrixGame) -> list[tuple[np.ndarray, np.ndarray]]:
+def lemke_howson_paths(
+    game: MatrixGame,
+    *,
+    deadline: float | None = None,
+    max_pivots: int | None = None,
+) -> list[tuple[np.ndarray, np.ndarray]]:
     """Lemke-Howson from every initial dropped label; paths that fail are skipped.
 
     Finds at least one equilibrium of a nondegenerate game, usually several, but never
@@ -110,6 +125,12 @@ def lemke_howson_paths(game: MatrixGame) -> list[tuple[np.ndarray, np.ndarray]]:
     Parameters
     ----------
     game : MatrixGame
+    deadline : float, optional
+        ``time.perf_counter()`` value after which no further pivot is made (the paths
+        finished by then are returned): the share of a time budget the caller allows.
+    max_pivots : int, optional
+        Pivots over all paths together (each pivot costs about one tableau update, as
+        a basis of the vertex enumeration does).
 
     Returns
     -------
@@ -126,7 +147,36 @@ def lemke_howson_paths(game: MatrixGame) -> list[tuple[np.ndarray, np.ndarray]]:
     """
     A, B = positive_payoffs(game.A), positive_payoffs(game.B)
     m, n = game.shape
-    out = [_lemke_howson(A, B, k, 50 * (m + n)) for k in range(m + n)]
-    if game.is_symmetric:  # symmetric paths guarantee a symmetric equilibrium
-        out += [_symmetric_lemke(A, k, 100 * m) for k in range(m)]
-    return [pq for pq in out if pq is not None]
+    clock = _Clock(deadline, max_pivots)
+    # symmetric paths first: they guarantee a symmetric equilibrium
+    jobs: list[Callable[[], Profile | None]] = []
+    if game.is_symmetric:
+        jobs += [partial(_symmetric_lemke, A, k, 100 * m, clock) for k in range(m)]
+    jobs += [partial(_lemke_howson, A, B, k, 50 * (m + n), clock) for k in range(m + n)]
+    out = []
+    for job in jobs:
+        if clock.out():
+            break
+        pq = job()
+        if pq is not None:
+            out.append(pq)
+    return out
+
+
+class _Clock:
+    """Pivots and time left for the paths (both unlimited by default)."""
+
+    def __init__(self, deadline: float | None, max_pivots: int | None) -> None:
+        self.deadline = deadline
+        self.left = max_pivots
+
+    def out(self) -> bool:
+        if self.left is not None and self.left <= 0:
+            return True
+        return self.deadline is not None and time.perf_counter() >= self.deadline
+
+    def tick(self) -> bool:
+        """Count one pivot; False once pivots or time are used up."""
+        if self.left is not None:
+            self.left -= 1
+        return not self.out()

@@ -49,9 +49,9 @@ from numpy.typing import ArrayLike
 
 from lctgames.core.numeric import payoff_span
 from lctgames.equilibria.ess import is_ess, symmetric_stability
-from lctgames.equilibria.extreme import extreme_equilibria, maximal_nash_subsets
+from lctgames.equilibria.extreme import ENGINES, extreme_equilibria, maximal_nash_subsets
 from lctgames.equilibria.lemke_howson import lemke_howson_paths
-from lctgames.equilibria.polytopes import Budget, StageProgress
+from lctgames.equilibria.polytopes import Budget, StageProgress, rounding_band
 from lctgames.games.matrix import MatrixGame
 
 __all__ = [
@@ -61,12 +61,10 @@ __all__ = [
     "pure_equilibrium_cells",
     "unmatched",
     "regret",
-    "dominated_strategies",
-    "iterated_dominance",
-    "SocialOptimum",
-    "social_optimum",
-    "Agreement",
-    "compare_games",
+    "regrets",
+    "degenerate_profiles",
+    "resolution_notes",
+    "RESOLUTION",
 ]
 
 #: A strategy profile ``(p, q)``: the row and the column player's mixed strategies.
@@ -220,12 +218,6 @@ class EquilibriumSet:
 # Helpers
 
 
-def _scale(game: MatrixGame) -> float:
-    """The game's payoff scale (:func:`lctgames.core.numeric.payoff_span`): tolerances are
-    relative to it, so that a game and its positive rescalings get one answer."""
-    return payoff_span(game.A, game.B)
-
-
 def regret(game: MatrixGame, p: ArrayLike, q: ArrayLike) -> float:
     """Largest gain from a unilateral deviation from ``(p, q)``: zero at an equilibrium."""
     x = np.asarray(p, dtype=float)
@@ -266,15 +258,16 @@ def pure_equilibrium_cells(game: MatrixGame, tol: float = 1e-9) -> list[tuple[in
     >>> pure_equilibrium_cells(prisoners_dilemma())
     [(1, 1)]
     """
-    eps = tol * _scale(game)
+    eps = tol * payoff_span(game.A, game.B)
     rows = game.A >= game.A.max(axis=0, keepdims=True) - eps
     cols = game.B >= game.B.max(axis=1, keepdims=True) - eps
     return [(int(i), int(j)) for i, j in np.argwhere(rows & cols)]
 
 
-def _pure_equilibria(game: MatrixGame, tol: float):
-    """Every pure equilibrium as a pair of unit vectors."""
+def _pure_equilibria(game: MatrixGame) -> list[Profile]:
+    """Every pure equilibrium as a pair of unit vectors (ties decided to rounding)."""
     m, n = game.shape
+    tol = float(rounding_band(_PATH_KAPPA, m + n))
     return [(np.eye(m)[i], np.eye(n)[j]) for i, j in pure_equilibrium_cells(game, tol)]
 
 
@@ -322,7 +315,9 @@ def _indifference(M: np.ndarray, tol: float):
 
 
 def _order(e: Equilibrium):
-    return (not e.symmetric, not e.pure, tuple(-e.p), tuple(-e.q))
+    # rounded so that probabilities equal up to rounding sort by the next key, whichever
+    # engine computed them
+    return (not e.symmetric, not e.pure, tuple(-np.round(e.p, 12)), tuple(-np.round(e.q, 12)))
 
 
 def nash_equilibria(
@@ -334,6 +329,7 @@ def nash_equilibria(
     max_vertices: int | None = None,
     engine: str = "auto",
     progress: StageProgress | None = None,
+    max_bytes: float | None = None,
 ) -> EquilibriumSet:
     """All extreme Nash equilibria of a two-player matrix game, and its maximal Nash subsets.
 
@@ -341,24 +337,36 @@ def nash_equilibria(
     ----------
     game : MatrixGame
     tol : float
-        Tolerance relative to the payoff range, used for labels, ties and the final
-        zero-regret check.
+        Tolerance relative to the payoff range for the tests made on the equilibria
+        found (ESS, stability).  The enumeration itself decides every tie against the
+        rounding error of the basis it comes from (exact ties are ties, payoff
+        differences down to about 1e-13 of the range in well-conditioned games are
+        differences), so which equilibria are found does not depend on ``tol``, on the
+        engine or on a budget that did not run out.
     method : {"auto", "vertex", "support", "lemke-howson"}
         "auto" and "vertex": vertex enumeration (complete, degenerate games included,
         no size limit); "support": equal-size support enumeration (complete for
         nondegenerate games); "lemke-howson": all pure equilibria plus Lemke-Howson
         from every starting label (fast, incomplete).
     max_seconds : float, optional
-        Stop the enumeration after about this many seconds (checked between blocks of
-        pivots); the result is then flagged incomplete with the reason.
+        Stop the enumeration after about this many seconds (checked inside the
+        engines' loops, between blocks of a fraction of a second); the result is then
+        flagged incomplete with the reason, and what was found is listed with the
+        pure equilibria and those Lemke-Howson paths reach within half as long again.
     max_vertices : int, optional
         Stop after visiting this many polytope bases (vertices, for nondegenerate games).
-    engine : {"auto", "qhull", "pivot"}
-        Vertex enumeration engine: "auto" uses the certified qhull fast path when it
-        applies (never under a budget, as qhull cannot be interrupted), "pivot" always
-        lexicographic pivoting.  The result is the same.
+    engine : {"auto", "qhull", "pivot", "exhaustive"}
+        Vertex enumeration engine (:func:`lctgames.equilibria.extreme.extreme_equilibria`):
+        "auto" solves every basis of a small game in batches, uses the certified qhull
+        fast path for larger ones (under a time budget only where it is expected to
+        finish well within it: qhull cannot be interrupted) and lexicographic pivoting
+        otherwise.  The result is the same.
     progress : callable, optional
-        ``progress(stage, bases)`` after each block of pivots (for progress displays).
+        ``progress(stage, bases)`` after each block of work (for progress displays).
+    max_bytes : float, optional
+        Working memory the enumeration may hold; when the next layer of the pivoting
+        search would need more it stops, flagged incomplete (the CLI passes the limit of
+        :func:`lctgames.core.budget.memory_limit`).
 
     Returns
     -------
@@ -379,20 +387,17 @@ def nash_equilibria(
     [[0.667, 0.333]]
     """
     _check_arguments(game, tol, method, engine, max_seconds, max_vertices)
-    # Labels use a slightly looser tolerance than the regret check, so that vertices
-    # computed with rounding error still match; the regret check rejects false pairs.
-    label_tol = 10 * tol
     if method in ("auto", "vertex"):
-        budget = Budget(max_seconds, max_vertices, progress)
-        cand = _vertex_candidates(game, label_tol, budget, engine)
+        budget = Budget(max_seconds, max_vertices, progress, max_bytes)
+        cand = _vertex_candidates(game, budget, engine)
     else:
-        cand = _path_candidates(game, method, label_tol)
-    notes = cand.notes
+        cand = _path_candidates(game, method)
+    notes = cand.notes + resolution_notes(game)
     if cand.degenerate:
         notes.append(
             "degenerate game: equilibria may form continua; their extreme points are listed"
         )
-    found, merged = _keep_equilibria(game, cand, tol, label_tol)
+    found, merged = _keep_equilibria(game, cand, tol)
     comps = _nash_subsets(found, merged, cand.components, notes)
     return EquilibriumSet(
         game,
@@ -408,6 +413,39 @@ def nash_equilibria(
     )
 
 
+#: A payoff difference below this share of the range is below float64's resolution in
+#: the enumeration (:data:`lctgames.equilibria.polytopes.BAND_FACTOR` times rounding).
+RESOLUTION = 1e-13
+
+
+def resolution_notes(game: MatrixGame) -> list[str]:
+    """A note when some payoffs one player compares differ by less than float64 resolves
+    (:data:`RESOLUTION` of the range, or 64 units in the last place of the largest
+    payoff): the float result may then treat them as ties; ``exact=True`` decides them.
+
+    >>> from lctgames.games.matrix import MatrixGame
+    >>> g = MatrixGame([[1.0, 0.0], [1.0 - 1e-15, 0.0]], [[1.0, 0.0], [0.0, 1.0]])
+    >>> resolution_notes(g)[0][:24]
+    'payoffs 1e-15 apart (1e-'
+    """
+    span = payoff_span(game.A, game.B)
+    big = float(max(np.abs(game.A).max(), np.abs(game.B).max()))
+    floor = max(RESOLUTION * span, 64 * float(np.spacing(big)))
+    smallest = math.inf
+    for M in (game.A, game.B.T):  # each player compares payoffs down a column of M
+        gaps = np.diff(np.sort(M, axis=0), axis=0)
+        gaps = gaps[gaps > 0]
+        if gaps.size:
+            smallest = min(smallest, float(gaps.min()))
+    if smallest >= floor:
+        return []
+    return [
+        f"payoffs {smallest:.2g} apart ({smallest / span:.2g} of the range) are below "
+        "float64's resolution for this game; ties may be assumed where there are none: "
+        "use exact=True (equilibria --exact) for the exact set"
+    ]
+
+
 def _check_arguments(game, tol, method, engine, max_seconds, max_vertices) -> None:
     """The argument checks of :func:`nash_equilibria` (TypeError, ValueError)."""
     if not isinstance(game, MatrixGame):
@@ -418,8 +456,8 @@ def _check_arguments(game, tol, method, engine, max_seconds, max_vertices) -> No
         raise ValueError(
             f"method must be 'auto', 'vertex', 'support' or 'lemke-howson', got {method!r}"
         )
-    if engine not in ("auto", "qhull", "pivot"):
-        raise ValueError(f"engine must be 'auto', 'qhull' or 'pivot', got {engine!r}")
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {', '.join(map(repr, ENGINES))}, got {engine!r}")
     if max_seconds is not None and not (max_seconds > 0 and math.isfinite(max_seconds)):
         raise ValueError(f"max_seconds must be a positive number of seconds, got {max_seconds!r}")
     if max_vertices is not None and (
@@ -432,10 +470,12 @@ def _check_arguments(game, tol, method, engine, max_seconds, max_vertices) -> No
 class _Candidates:
     """Candidate profiles of one method, before the regret check, and how they were found."""
 
-    pairs: list
-    # vertex ids of each pair (vertex enumeration only; None for pairs found otherwise)
-    edges: list[tuple[int, ...] | None] | None
-    components: list[list[int]]  # maximal Nash subsets, as indices into pairs
+    P: np.ndarray  # (E, m) row strategies
+    Q: np.ndarray  # (E, n) column strategies
+    # vertex ids of each pair (vertex enumeration only; -1 for pairs found otherwise)
+    edges: np.ndarray
+    band: np.ndarray  # each pair's rounding band (scaled payoffs); nan when unknown
+    components: list[list[int]]  # maximal Nash subsets, as indices into the pairs
     degenerate: bool
     complete: bool
     reason: str | None  # why the list may be incomplete
@@ -444,28 +484,39 @@ class _Candidates:
     notes: list[str]
 
 
-def _vertex_candidates(game: MatrixGame, label_tol: float, budget: Budget, engine: str):
+#: Band of candidates that no enumeration certified (Lemke-Howson, support enumeration):
+#: the rounding of a basis of condition number up to 1e4.
+_PATH_KAPPA = 1e4
+
+
+def _vertex_candidates(game: MatrixGame, budget: Budget, engine: str) -> _Candidates:
     """Vertex enumeration (:func:`lctgames.equilibria.extreme.extreme_equilibria`); when
     the budget runs out, every pure equilibrium and the Lemke-Howson paths' are added."""
     ext = extreme_equilibria(
-        game.A, game.B, symmetric=game.is_symmetric, tol=label_tol, budget=budget, engine=engine
+        game.A, game.B, symmetric=game.is_symmetric, tol=0.0, budget=budget, engine=engine
     )
     notes = list(ext.notes)
-    pairs = [(x / x.sum(), y / y.sum()) for x, y in zip(ext.X, ext.Y, strict=True)]
-    edges: list[tuple[int, ...] | None] = [tuple(int(v) for v in e) for e in ext.ids]
+    P = ext.X / ext.X.sum(axis=1, keepdims=True)
+    Q = ext.Y / ext.Y.sum(axis=1, keepdims=True)
+    edges, band = ext.ids.astype(np.intp), ext.band
     reason = None
     if not ext.complete:
         reason = budget.reason or "budget reached"
-        extra = _pure_equilibria(game, label_tol) + lemke_howson_paths(game)
+        extra = _pure_equilibria(game) + lemke_howson_paths(game, **_path_budget(budget))
         notes.append(
-            f"{len(pairs)} extreme equilibria found before the budget ran out; every pure "
+            f"{len(P)} extreme equilibria found before the budget ran out; every pure "
             "equilibrium and those found by Lemke-Howson paths are added"
         )
-        pairs += extra
-        edges += [None] * len(extra)
+        if extra:
+            P = np.vstack([P, [p for p, _ in extra]])
+            Q = np.vstack([Q, [q for _, q in extra]])
+            edges = np.vstack([edges, np.full((len(extra), 2), -1)])
+            band = np.concatenate([band, np.full(len(extra), np.nan)])
     return _Candidates(
-        pairs,
+        P,
+        Q,
         edges,
+        band,
         maximal_nash_subsets(ext.ids),
         ext.degenerate,
         ext.complete,
@@ -476,71 +527,120 @@ def _vertex_candidates(game: MatrixGame, label_tol: float, budget: Budget, engin
     )
 
 
-def _path_candidates(game: MatrixGame, method: str, label_tol: float) -> _Candidates:
+def _path_budget(budget: Budget) -> dict:
+    """Lemke-Howson's share after a budget ran out: half the time budget again, and as
+    many pivots as the vertex budget (a path costs about one basis per pivot)."""
+    out: dict = {}
+    if budget.max_seconds is not None:
+        out["deadline"] = budget.start + 1.5 * budget.max_seconds
+    if budget.max_vertices is not None:
+        out["max_pivots"] = max(int(budget.max_vertices), 100)
+    return out
+
+
+def _path_candidates(game: MatrixGame, method: str) -> _Candidates:
     """Equal-size support enumeration (``method="support"``), or every pure equilibrium
     and the Lemke-Howson paths' (``"lemke-howson"``); both may miss equilibria."""
+    m, n = game.shape
     if method == "support":
-        pairs = _support_enumeration(game, label_tol)
-        degenerate = _looks_degenerate(game, pairs, label_tol)
-        reason = None
-        if degenerate:
-            reason = "support enumeration may miss equilibria of degenerate games"
+        pairs = _support_enumeration(game, 1e-9)
+    else:
+        pairs = _pure_equilibria(game) + lemke_howson_paths(game)
+    P = np.array([p for p, _ in pairs]).reshape(-1, m)
+    Q = np.array([q for _, q in pairs]).reshape(-1, n)
+    edges = np.full((len(P), 2), -1)
+    band = np.full(len(P), np.nan)
+    degenerate = degenerate_profiles(game, P, Q)
+    if method == "support":
+        reason = (
+            "support enumeration may miss equilibria of degenerate games" if degenerate else None
+        )
         notes = [reason] if reason else []
         name = "support-enumeration"
-        return _Candidates(pairs, None, [], degenerate, not degenerate, reason, name, "", notes)
-    pairs = _pure_equilibria(game, label_tol) + lemke_howson_paths(game)
-    degenerate = _looks_degenerate(game, pairs, label_tol)
+        return _Candidates(
+            P, Q, edges, band, [], degenerate, not degenerate, reason, name, "", notes
+        )
     reason = "Lemke-Howson paths need not reach every equilibrium"
-    return _Candidates(pairs, None, [], degenerate, False, reason, "pure+lemke-howson", "", [])
+    name = "pure+lemke-howson"
+    return _Candidates(P, Q, edges, band, [], degenerate, False, reason, name, "", [])
 
 
-def _keep_equilibria(game: MatrixGame, cand: _Candidates, tol: float, label_tol: float):
-    """The candidates that are equilibria (zero regret up to ``100 tol`` of the payoff
-    range), duplicates within ``label_tol`` merged: ``(found, merged)`` with ``found``
-    sorted ``(Equilibrium, pair index or None)`` and ``merged`` mapping a dropped
-    duplicate's pair index to the one it duplicates."""
-    scale = _scale(game)
-    pairs, edges = cand.pairs, cand.edges
-    found: list[tuple[Equilibrium, int | None]] = []
+def degenerate_profiles(game: MatrixGame, P: np.ndarray, Q: np.ndarray) -> bool:
+    """Whether some profile ``(P[k], Q[k])`` has a player with more pure best replies
+    (within rounding) than the other's support size: a degenerate equilibrium."""
+    if not len(P):
+        return False
+    scale = payoff_span(game.A, game.B)
+    eps = float(rounding_band(_PATH_KAPPA, sum(game.shape))) * scale
+    AQ = Q @ game.A.T  # (E, m)
+    PB = P @ game.B  # (E, n)
+    br_rows = (AQ >= AQ.max(axis=1, keepdims=True) - eps).sum(axis=1)
+    br_cols = (PB >= PB.max(axis=1, keepdims=True) - eps).sum(axis=1)
+    more = (br_rows > (Q > 1e-12).sum(axis=1)) | (br_cols > (P > 1e-12).sum(axis=1))
+    return bool(more.any())
+
+
+def regrets(game: MatrixGame, P: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """:func:`regret` of each profile ``(P[k], Q[k])``, vectorised."""
+    AQ = Q @ game.A.T
+    PB = P @ game.B
+    r1 = AQ.max(axis=1, initial=-np.inf) - (P * AQ).sum(axis=1)
+    r2 = PB.max(axis=1, initial=-np.inf) - (PB * Q).sum(axis=1)
+    return np.maximum(np.maximum(r1, r2), 0.0)
+
+
+def _keep_equilibria(game: MatrixGame, cand: _Candidates, tol: float):
+    """The candidates that are equilibria, duplicates merged: ``(found, merged)`` with
+    ``found`` sorted ``(Equilibrium, pair index or None)`` and ``merged`` mapping a
+    dropped duplicate's pair index to the one it duplicates.
+
+    A candidate is kept when its regret is within its rounding band (scaled back to
+    payoff units, plus the rounding of the regret's own sums): what the enumeration
+    certified is then an equilibrium up to rounding, and an epsilon-equilibrium whose
+    epsilon float64 resolves is not.
+    """
+    scale = payoff_span(game.A, game.B)
+    big = float(max(np.abs(game.A).max(), np.abs(game.B).max()))
     m, n = game.shape
-    kept_p, kept_q = np.zeros((len(pairs), m)), np.zeros((len(pairs), n))
-    merged: dict[int, int] = {}  # pair index -> pair index it duplicates (within tol)
-    first_of: dict[int, int] = {}  # kept slot -> pair index
-    for k, (p, q) in enumerate(pairs):
-        edge = edges[k] if edges is not None else None
-        nk = len(first_of)
-        if nk and (cand.degenerate or edge is None):
-            # nearly degenerate data can give vertices closer than tol: one equilibrium
-            same = (np.abs(kept_p[:nk] - p).max(axis=1) <= label_tol) & (
-                np.abs(kept_q[:nk] - q).max(axis=1) <= label_tol
+    band = np.where(np.isnan(cand.band), rounding_band(_PATH_KAPPA, m + n), cand.band)
+    limit = 4 * band * scale + 8 * (m + n) * float(np.spacing(big))
+    r = regrets(game, cand.P, cand.Q)
+    found: list[tuple[Equilibrium, int | None]] = []
+    merged: dict[int, int] = {}  # pair index -> pair index it duplicates
+    kept: list[int] = []
+    for k in np.flatnonzero(r <= limit).tolist():
+        enumerated = bool(cand.edges[k, 0] >= 0)
+        if not enumerated and kept:
+            # a path's end point that the enumeration (or another path) already has
+            same = (np.abs(cand.P[kept] - cand.P[k]).max(axis=1) <= 1e-9) & (
+                np.abs(cand.Q[kept] - cand.Q[k]).max(axis=1) <= 1e-9
             )
             if same.any():
-                merged[k] = first_of[int(np.argmax(same))]
+                merged[k] = kept[int(np.argmax(same))]
                 continue
-        r = regret(game, p, q)
-        if r > 10 * label_tol * scale:  # = 100 tol, relative to the payoff range
-            continue
-        kept_p[nk], kept_q[nk] = p, q
-        first_of[nk] = k
-        eq = _equilibrium(game, p, q, edge, r, tol, label_tol)
-        found.append((eq, k if edge is not None else None))
+        kept.append(k)
+        edge = (int(cand.edges[k, 0]), int(cand.edges[k, 1])) if enumerated else None
+        eq = _equilibrium(game, cand.P[k], cand.Q[k], edge, float(r[k]), tol)
+        found.append((eq, k if enumerated else None))
     found.sort(key=lambda t: _order(t[0]))
     return found, merged
 
 
-def _equilibrium(game: MatrixGame, p, q, edge, r: float, tol: float, label_tol: float):
-    """One :class:`Equilibrium`: support cleaned to ``label_tol``, symmetry decided (by
-    the vertex ids when there are any), ESS and stability of a symmetric one."""
+def _equilibrium(game: MatrixGame, p, q, edge, r: float, tol: float) -> Equilibrium:
+    """One :class:`Equilibrium`: support cleaned (vertex coordinates are exact zeros
+    already), symmetry decided (by the vertex ids when there are any), ESS and stability
+    of a symmetric one."""
     symmetric_game = game.is_symmetric
-    p = np.where(p > label_tol, p, 0.0)
-    q = np.where(q > label_tol, q, 0.0)
-    p, q = p / p.sum(), q / q.sum()
+    if edge is None:
+        p = np.where(p > 1e-12, p, 0.0)
+        q = np.where(q > 1e-12, q, 0.0)
+        p, q = p / p.sum(), q / q.sum()
     if symmetric_game and edge is not None:
         sym = edge[0] == edge[1]  # one vertex of the one polytope, paired with itself
     else:
-        sym = symmetric_game and bool(np.allclose(p, q, atol=label_tol))
-    if sym:
-        q = p
+        sym = symmetric_game and bool(np.allclose(p, q, atol=1e-9))
+    p = p.copy()
+    q = p if sym else q.copy()
     supp = (tuple(np.flatnonzero(p).tolist()), tuple(np.flatnonzero(q).tolist()))
     ess = stab = None
     if sym:
@@ -548,17 +648,9 @@ def _equilibrium(game: MatrixGame, p, q, edge, r: float, tol: float, label_tol: 
         stab = symmetric_stability(game.A, p, tol)
     for arr in (p, q):
         arr.setflags(write=False)
-    return Equilibrium(
-        p,
-        q,
-        game.payoffs(p, q),
-        supp,
-        sym,
-        len(supp[0]) == 1 and len(supp[1]) == 1,
-        ess,
-        stab,
-        r,
-    )
+    payoffs = (float(p @ game.A @ q), float(p @ game.B @ q))
+    pure = len(supp[0]) == 1 and len(supp[1]) == 1
+    return Equilibrium(p, q, payoffs, supp, sym, pure, ess, stab, r)
 
 
 def _nash_subsets(found, merged: dict[int, int], components, notes: list[str]) -> list:
@@ -582,198 +674,3 @@ def _nash_subsets(found, merged: dict[int, int], components, notes: list[str]) -
             "convex combination within one subset (conv X x conv Y) is an equilibrium"
         )
     return comps
-
-
-def _looks_degenerate(game: MatrixGame, pairs, tol: float) -> bool:
-    """A profile with more pure best replies than its support size signals degeneracy."""
-    scale = _scale(game)
-    for p, q in pairs:
-        br_rows = np.sum(game.A @ q >= (game.A @ q).max() - tol * scale)
-        br_cols = np.sum(p @ game.B >= (p @ game.B).max() - tol * scale)
-        if br_rows > np.sum(q > tol) or br_cols > np.sum(p > tol):
-            return True
-    # Ties between pure strategies against a pure opponent are the common source.
-    for M in (game.A, game.B.T):
-        for j in range(M.shape[1]):
-            col = np.sort(M[:, j])[::-1]
-            if len(col) > 1 and col[0] - col[1] <= tol * scale:
-                return True
-    return False
-
-
-# ---------------------------------------------------------------------------------------
-# Dominance, social optimum, agreement
-
-
-def dominated_strategies(
-    game: MatrixGame, player: int = 0, *, mixed: bool = True, tol: float = 1e-9
-) -> dict[int, str]:
-    """Strictly dominated strategies of one player.
-
-    Parameters
-    ----------
-    game : MatrixGame
-    player : {0, 1}
-        0 for the row player, 1 for the column player.
-    mixed : bool
-        Also test domination by mixed strategies (a linear program per strategy).
-
-    Returns
-    -------
-    dict
-        ``{index: description}`` naming a dominating strategy for each dominated one.
-    """
-    M = game.A if player == 0 else game.B.T
-    labels = game.methods if player == 0 else game.col_methods
-    eps = tol * _scale(game)
-    out: dict[int, str] = {}
-    k = M.shape[0]
-    for i in range(k):
-        for j in range(k):
-            if j != i and np.all(M[j] > M[i] + eps):
-                out[i] = f"strictly dominated by {labels[j]}"
-                break
-        if i in out or not mixed or k < 3:
-            continue
-        # maximise e subject to sigma @ M >= M[i] + e, sigma in the simplex, sigma_i = 0.
-        others = [j for j in range(k) if j != i]
-        c = np.zeros(len(others) + 1)
-        c[-1] = -1.0
-        A_ub = np.hstack([-M[others].T, np.ones((M.shape[1], 1))])
-        b_ub = -M[i]
-        A_eq = np.append(np.ones(len(others)), 0.0)[None, :]
-        from scipy.optimize import linprog  # about 0.3 s to import: only for mixed dominance
-
-        res = linprog(
-            c,
-            A_ub=A_ub,
-            b_ub=b_ub,
-            A_eq=A_eq,
-            b_eq=[1.0],
-            bounds=[(0, None)] * len(others) + [(None, None)],
-            method="highs",
-        )
-        if res.status == 0 and -res.fun > eps:
-            sigma = res.x[:-1]
-            mix = ", ".join(
-                f"{labels[j]}:{s:.3g}" for j, s in zip(others, sigma, strict=True) if s > 1e-9
-            )
-            out[i] = f"strictly dominated by the mix ({mix})"
-    return out
-
-
-def iterated_dominance(
-    game: MatrixGame, *, mixed: bool = True, tol: float = 1e-9
-) -> tuple[tuple[int, ...], tuple[int, ...]]:
-    """Iterated elimination of strictly dominated strategies.
-
-    Returns
-    -------
-    (tuple of int, tuple of int)
-        Surviving row and column strategy indices.
-    """
-    rows = list(range(game.shape[0]))
-    cols = list(range(game.shape[1]))
-    while True:
-        sub = MatrixGame(
-            game.A[np.ix_(rows, cols)],
-            game.B[np.ix_(rows, cols)],
-            [game.methods[i] for i in rows],
-            [game.col_methods[j] for j in cols],
-        )
-        dr = dominated_strategies(sub, 0, mixed=mixed, tol=tol)
-        dc = dominated_strategies(sub, 1, mixed=mixed, tol=tol)
-        if not dr and not dc:
-            return tuple(rows), tuple(cols)
-        rows = [r for k, r in enumerate(rows) if k not in dr]
-        cols = [c for k, c in enumerate(cols) if k not in dc]
-
-
-@dataclass(frozen=True)
-class SocialOptimum:
-    """Cells maximising the sum of payoffs and the equilibria that reach that sum."""
-
-    cells: tuple[tuple[int, int], ...]
-    value: float
-    reached_by: tuple[int, ...]
-
-
-def social_optimum(
-    game: MatrixGame, equilibria: Iterable[Equilibrium] | None = None, tol: float = 1e-9
-) -> SocialOptimum:
-    """The pure cells with the largest ``A + B`` and which equilibria attain it."""
-    total = game.A + game.B
-    best = float(total.max())
-    eps = tol * _scale(game)
-    cells = tuple((int(i), int(j)) for i, j in np.argwhere(total >= best - eps))
-    eqs = equilibria if equilibria is not None else nash_equilibria(game, tol=tol)
-    reached = tuple(k for k, e in enumerate(eqs) if sum(e.payoffs) >= best - 10 * eps)
-    return SocialOptimum(cells, best, reached)
-
-
-@dataclass(frozen=True)
-class Agreement:
-    """How two games on the same methods compare (e.g. the −EI game and the payoff game).
-
-    Attributes
-    ----------
-    same_equilibria : bool
-    only_first, only_second : tuple of (p, q)
-        Equilibrium profiles found in one game only.
-    same_best_responses : bool
-    best_response_differences : tuple of str
-        One line per pure opponent strategy whose best-reply sets differ.
-    """
-
-    same_equilibria: bool
-    only_first: tuple
-    only_second: tuple
-    same_best_responses: bool
-    best_response_differences: tuple[str, ...]
-
-    @property
-    def agree(self) -> bool:
-        return self.same_equilibria and self.same_best_responses
-
-
-def _best_replies(M: np.ndarray, eps: float) -> list[set[int]]:
-    return [set(np.flatnonzero(M[:, j] >= M[:, j].max() - eps).tolist()) for j in range(M.shape[1])]
-
-
-def compare_games(first: MatrixGame, second: MatrixGame, *, tol: float = 1e-9) -> Agreement:
-    """Compare equilibria and best responses of two games on the same strategies.
-
-    Raises
-    ------
-    ValueError
-        If the games have different shapes or labels.
-    """
-    if first.shape != second.shape or first.methods != second.methods:
-        raise ValueError("games must have the same strategies to be compared")
-    e1 = nash_equilibria(first, tol=tol)
-    e2 = nash_equilibria(second, tol=tol)
-    atol = max(tol * 1e4, 1e-6)
-
-    def missing(a, b):
-        return tuple((x.p, x.q) for x in unmatched(a, b, atol=atol))
-
-    only1, only2 = missing(e1, e2), missing(e2, e1)
-    diffs = []
-    for player, (M1, M2, own, other) in enumerate(
-        (
-            (first.A, second.A, first.methods, first.col_methods),
-            (first.B.T, second.B.T, first.col_methods, first.methods),
-        )
-    ):
-        br1 = _best_replies(M1, tol * _scale(first))
-        br2 = _best_replies(M2, tol * _scale(second))
-        for j, (s1, s2) in enumerate(zip(br1, br2, strict=True)):
-            if s1 != s2:
-                who = "row" if player == 0 else "column"
-                diffs.append(
-                    f"{who} player's best reply to {other[j]}: "
-                    f"{sorted(own[i] for i in s1)} vs {sorted(own[i] for i in s2)}"
-                )
-        if first.is_symmetric and second.is_symmetric:
-            break  # the column player's best replies mirror the row player's
-    return Agreement(not only1 and not only2, only1, only2, not diffs, tuple(diffs))

@@ -50,7 +50,6 @@ ACM Trans. Math. Softw. 22:469-483.
 
 from __future__ import annotations
 
-import itertools
 import math
 import time
 from collections.abc import Callable
@@ -66,15 +65,31 @@ __all__ = [
     "row_keys",
     "qhull_vertices",
     "pivot_vertices",
-    "exhaustive_vertices",
-    "EXHAUSTIVE_BASES",
+    "labels_of",
+    "unique_rows",
+    "rounding_band",
+    "BAND_FACTOR",
+    "KAPPA_SINGULAR",
 ]
 
-#: Tableau entries below this count as zero in ratio tests (payoffs scaled to [1, 2]).
+#: Tableau entries below this count as zero in ratio tests (payoffs scaled to [1/4, 5/4]).
 PIVOT_EPS = 1e-9
-#: Polytopes with at most this many bases (``C(d + k, d)``) are solved basis by basis.
-EXHAUSTIVE_BASES = 3_500
-_CHUNK = 4096  # bases per vectorised block (bounds memory at about d * N * 8 * _CHUNK bytes)
+#: A slack counts as zero when it is within ``BAND_FACTOR * d * kappa * eps`` of it
+#: (``kappa``: the condition number of the basis it was computed from, ``eps``: the
+#: float64 machine epsilon): the first-order forward error bound of a backward-stable
+#: solve, with a small factor.  Exact ties (which degenerate integer games have
+#: everywhere) fall inside the band; payoff differences larger than it, down to about
+#: 1e-13 of the payoff range in well-conditioned games, are resolved.  The factor was
+#: chosen on von Stengel's 6 x 6 game with 75 equilibria (condition numbers up to
+#: 1e9): 4 to 16 give its 75 equilibria and, with a column duplicated, the 113 extreme
+#: equilibria in 75 maximal Nash subsets, where 64 adds false ties; and on 300 integer
+#: games with duplicated rows and columns, every factor from 1 to 16 agreed with
+#: Gambit's rational enummixed.
+BAND_FACTOR = 8.0
+#: Bases with a larger condition number are singular as far as float64 can tell.
+KAPPA_SINGULAR = 1e13
+_CHUNK = 4096  # at most this many bases per vectorised block
+_CHUNK_BYTES = 64 * 2**20  # and about this much working memory per block
 
 
 @dataclass(frozen=True, eq=False)
@@ -96,6 +111,9 @@ class Vertices:
         "qhull", "exhaustive" or "lex-pivoting".
     bases : int
         Bases visited (equals ``V`` for qhull and for simple polytopes).
+    band : ndarray, shape (V,)
+        The slack below which each vertex's inequalities were counted as tight (its
+        rounding band, :func:`rounding_band`).
     """
 
     Z: np.ndarray
@@ -104,6 +122,7 @@ class Vertices:
     complete: bool
     engine: str
     bases: int
+    band: np.ndarray
 
 
 #: ``progress(stage, bases_so_far)``: bases visited so far while enumerating ``stage``.
@@ -128,9 +147,11 @@ class Budget:
         max_seconds: float | None = None,
         max_vertices: int | None = None,
         progress: StageProgress | None = None,
+        max_bytes: float | None = None,
     ) -> None:
         self.max_seconds = max_seconds
         self.max_vertices = max_vertices
+        self.max_bytes = max_bytes
         self.progress = progress
         self.start = time.perf_counter()
         self.used = 0
@@ -138,21 +159,45 @@ class Budget:
 
     @property
     def limited(self) -> bool:
+        """A time or vertex budget was set (a memory limit alone does not count)."""
         return self.max_seconds is not None or self.max_vertices is not None
 
     def elapsed(self) -> float:
         return time.perf_counter() - self.start
+
+    def remaining(self) -> float:
+        """Seconds left (inf without a time budget)."""
+        if self.max_seconds is None:
+            return math.inf
+        return self.max_seconds - self.elapsed()
 
     def spend(self, bases: int, stage: str) -> bool:
         """Count ``bases`` more; return False (and record why) once the budget is used up."""
         self.used += bases
         if self.progress is not None:
             self.progress(stage, self.used)
-        if self.max_vertices is not None and self.used >= self.max_vertices:
-            self.reason = f"max_vertices={self.max_vertices} reached ({self.used} bases visited)"
-        elif self.max_seconds is not None and self.elapsed() >= self.max_seconds:
-            self.reason = f"max_seconds={self.max_seconds:g} reached after {self.elapsed():.2f} s"
+        if self.reason is None:
+            if self.max_vertices is not None and self.used >= self.max_vertices:
+                self.reason = (
+                    f"max_vertices={self.max_vertices} reached ({self.used} bases visited)"
+                )
+            elif self.max_seconds is not None and self.elapsed() >= self.max_seconds:
+                self.reason = (
+                    f"max_seconds={self.max_seconds:g} reached after {self.elapsed():.2f} s"
+                )
         return self.reason is None
+
+    def fits(self, nbytes: float, what: str) -> bool:
+        """Whether ``nbytes`` more of working memory fit the memory limit; records why
+        not (the search then stops with what it has, instead of being killed)."""
+        if self.max_bytes is None or nbytes <= self.max_bytes:
+            return True
+        if self.reason is None:
+            self.reason = (
+                f"memory limit reached: {what} needs about {nbytes / 2**30:.3g} GiB, "
+                f"over the {self.max_bytes / 2**30:.3g} GiB allowed"
+            )
+        return False
 
 
 def pack(bits: ArrayLike) -> np.ndarray:
@@ -171,10 +216,18 @@ def _constraints(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.vstack([-np.eye(d), M.T]), np.concatenate([np.zeros(d), np.ones(k)])
 
 
-def _labels_of(Z: np.ndarray, M: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
-    """Slacks (``z`` and ``1 - M.T z``) and tight-label bits of the points ``Z``."""
+def rounding_band(kappa: ArrayLike, size: int | ArrayLike) -> np.ndarray:
+    """The slack below which a computed slack is zero, for bases of condition number
+    ``kappa`` and dimension ``size`` (see :data:`BAND_FACTOR`)."""
+    return BAND_FACTOR * np.asarray(size) * np.asarray(kappa) * np.finfo(float).eps
+
+
+def labels_of(Z: np.ndarray, M: np.ndarray, band: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Slacks (``z`` and ``1 - M.T z``) and tight-label bits of the points ``Z``; ``band``
+    is a scalar or one value per point."""
     slack = np.concatenate([Z, 1.0 - Z @ M], axis=1)
-    return slack, slack <= tol
+    b = np.asarray(band, dtype=float)
+    return slack, np.abs(slack) <= (b[:, None] if b.ndim else b)
 
 
 # ---------------------------------------------------------------------------------------
@@ -216,7 +269,7 @@ def qhull_vertices(M: np.ndarray, tol: float) -> Vertices | None:
     if not (eq[:, -1] < 0).all():
         return None
     Z = -eq[:, :-1] / eq[:, -1:] + c
-    slack, tight = _labels_of(Z, M, tol)
+    slack, tight = labels_of(Z, M, tol)
     simp = hull.simplices
     V = len(Z)
     # Certificate 1: feasible, exactly d tight labels, the others clearly slack, and the
@@ -232,11 +285,11 @@ def qhull_vertices(M: np.ndarray, tol: float) -> Vertices | None:
     shared = np.bitwise_count(words[nb] & words[:, None, :]).sum(axis=2)
     if not (shared == d - 1).all():
         return None
-    if len(_unique_rows(words)[1]) != V:
+    if len(unique_rows(words)[1]) != V:
         return None
     Z = np.clip(Z, 0.0, None)
     Z[tight[:, :d]] = 0.0
-    return Vertices(Z, tight, False, True, "qhull", V)
+    return Vertices(Z, tight, False, True, "qhull", V, np.full(V, tol))
 
 
 # ---------------------------------------------------------------------------------------
@@ -272,7 +325,8 @@ def _lex_break(nW, T, f, k, cand, eps):
         with np.errstate(divide="ignore", invalid="ignore"):
             val = np.where(c, val / piv[live], np.inf)
         vmin = val.min(axis=1, keepdims=True)
-        keep = val <= vmin + eps * np.maximum(1.0, np.abs(vmin))
+        e = eps[live][:, None]
+        keep = val <= vmin + e * np.maximum(1.0, np.abs(vmin))
         c &= keep | ~keep.any(axis=1, keepdims=True)  # never drop every candidate
         cand[live] = c
         live = live[c.sum(axis=1) > 1]
@@ -301,6 +355,23 @@ def _refresh(G, h, T, nW, s):
     return nW, s
 
 
+def _chunk_size(N: int, d: int, budget: Budget | None) -> int:
+    """Bases per vectorised block: about 8 arrays of ``N * d`` floats per basis, within
+    ``_CHUNK_BYTES`` (or a tenth of the budget's memory limit), so that one block takes a
+    fraction of a second and Ctrl-C or a time budget acts between blocks."""
+    per = 8.0 * 8 * N * d
+    cap = float(_CHUNK_BYTES)
+    if budget is not None and budget.max_bytes is not None:
+        cap = min(cap, budget.max_bytes / 10)
+    return int(max(1, min(_CHUNK, cap // per)))
+
+
+def _inverse_norms(nW: np.ndarray, d: int) -> np.ndarray:
+    """``||M_b^-1||_inf`` of each basis from its tableau: the rows of ``z_i >= 0`` hold
+    the rows of the inverse basis matrix."""
+    return np.abs(nW[:, :d, :]).sum(axis=2).max(axis=1)
+
+
 def pivot_vertices(
     M: np.ndarray, tol: float, budget: Budget | None = None, stage: str = "P"
 ) -> Vertices:
@@ -311,10 +382,11 @@ def pivot_vertices(
     M : ndarray, shape (d, k)
         Positive matrix.
     tol : float
-        Slack below which an inequality counts as tight.
+        Smallest slack band (scaled payoffs); each basis's own rounding band
+        (:func:`rounding_band` of its condition number) is used where larger.
     budget : Budget, optional
-        Checked after each block of bases; when it runs out the vertices found so far
-        are returned with ``complete=False``.
+        Checked after each block of bases (time, vertices, memory); when it runs out
+        the vertices found so far are returned with ``complete=False``.
     stage : str
         Name passed to the budget's progress callback.
 
@@ -325,6 +397,8 @@ def pivot_vertices(
     """
     G, h = _constraints(M)
     N, d = G.shape
+    norm_M = max(1.0, float(M.sum(axis=0).max()))  # ||M_b||_inf bound: rows of G
+    chunk = _chunk_size(N, d, budget)
     T = np.arange(d)[None, :]
     nW = np.zeros((1, N, d))
     nW[0, d:] = M.T  # W = G(-I)^-1 = -G: basic rows -M.T, so -W = M.T
@@ -334,63 +408,58 @@ def pivot_vertices(
     # Every basis seen so far: in exact arithmetic a layer's neighbours lie in the layers
     # next to it, but rounding on nearly degenerate data can break that symmetry.
     seen = _sorted_rows(words_T)
-    out_s, out_T = [s], [T]
+    band = np.maximum(tol, rounding_band(norm_M * _inverse_norms(nW, d), d))
+    out_s, out_band = [s], [band]
     bases = 1
     complete = True
     degenerate = False
     eye_bits = pack(np.eye(N, dtype=bool))  # (N, w) one word row per label
     layer = 0
-    while len(T):
+    while len(T) and complete:
         layer += 1
         new_T: list[np.ndarray] = []
         new_nW: list[np.ndarray] = []
         new_s: list[np.ndarray] = []
         new_keys: list[np.ndarray] = []
-        for c0 in range(0, len(T), _CHUNK):
-            Tc, nWc, sc = T[c0 : c0 + _CHUNK], nW[c0 : c0 + _CHUNK], s[c0 : c0 + _CHUNK]
+        for c0 in range(0, len(T), chunk):
+            Tc, nWc, sc = T[c0 : c0 + chunk], nW[c0 : c0 + chunk], s[c0 : c0 + chunk]
+            bc = band[c0 : c0 + chunk]
             F = len(Tc)
+            pos = nWc > PIVOT_EPS
             with np.errstate(divide="ignore", invalid="ignore"):
-                r = np.where(nWc > PIVOT_EPS, sc[:, :, None] / nWc, np.inf)  # (F, N, d)
+                r = np.where(pos, sc[:, :, None] / nWc, np.inf)  # (F, N, d)
             l = np.argmin(r, axis=1)  # (F, d)
             rmin = np.take_along_axis(r, l[:, None, :], axis=1)
-            tie = r <= rmin + tol * np.maximum(1.0, rmin)  # ties as the labels see them
-            ntie = tie.sum(axis=1)  # (F, d)
-            tied = np.argwhere(ntie > 1)
+            # a tie: the row's slack after the pivot is zero within the basis's band
+            with np.errstate(invalid="ignore"):
+                tie = pos & (sc[:, :, None] - rmin * nWc <= bc[:, None, None])
+            tied = np.argwhere(tie.sum(axis=1) > 1)
             if len(tied):
-                degenerate = True
                 f, kk = tied[:, 0], tied[:, 1]
-                l[f, kk] = _lex_break(nWc, Tc, f, kk, tie[f, :, kk], tol)
+                l[f, kk] = _lex_break(nWc, Tc, f, kk, tie[f, :, kk], bc[f])
             # child keys: the parent's label words with T[k] removed and l added
             keyT = pack(_basis_bits(Tc, N))  # (F, w)
             child = (keyT[:, None, :] ^ eye_bits[Tc]) | eye_bits[l]  # (F, d, w)
             flat = child.reshape(F * d, -1)
-            uk, idx = _unique_rows(flat)
+            uk, idx = unique_rows(flat)
             fresh = ~_isin_rows(uk, seen)
             if new_keys:
                 fresh &= ~_isin_rows(uk, _sorted_rows(np.vstack(new_keys)))
             uk, idx = uk[fresh], idx[fresh]
-            if not len(uk):
-                continue
-            f, kk = idx // d, idx % d
-            ll = l[f, kk]
-            C = len(f)
-            a = np.arange(C)
-            Wp, sp = nWc[f], sc[f]
-            col = Wp[a, :, kk]  # (C, N)
-            rowl = Wp[a, ll, :]  # (C, d)
-            piv = rowl[a, kk]
-            Wn = Wp - col[:, :, None] * (rowl / piv[:, None])[:, None, :]
-            Wn[a, :, kk] = -col / piv[:, None]
-            Wn[a, ll, :] = 0.0  # keep the entering row exact: later pivots rely on it
-            Wn[a, ll, kk] = -1.0
-            sn = sp - col * (sp[a, ll] / piv)[:, None]
-            sn[a, ll] = 0.0
-            Tn = Tc[f]
-            Tn[a, kk] = ll
-            new_T.append(Tn)
-            new_nW.append(Wn)
-            new_s.append(sn)
-            new_keys.append(uk)
+            if len(uk):
+                Tn, Wn, sn = _pivot_block(Tc, nWc, sc, idx // d, idx % d, l)
+                new_T.append(Tn)
+                new_nW.append(Wn)
+                new_s.append(sn)
+                new_keys.append(uk)
+            if budget is not None:
+                grown = sum(len(t) for t in new_T)
+                if not budget.fits(8.0 * N * d * (grown + len(T)) * 2, "the pivoting tableaux"):
+                    complete = False
+                elif not budget.spend(len(uk), stage):
+                    complete = False
+                if not complete:
+                    break
         if not new_keys:
             break
         T = np.concatenate(new_T)
@@ -398,23 +467,46 @@ def pivot_vertices(
         s = np.concatenate(new_s)
         if layer % 8 == 0:
             nW, s = _refresh(G, h, T, nW, s)
+        band = np.maximum(tol, rounding_band(norm_M * _inverse_norms(nW, d), d))
         seen = np.sort(np.concatenate([seen, row_keys(np.vstack(new_keys))]))
         out_s.append(s)
-        out_T.append(T)
+        out_band.append(band)
         bases += len(T)
-        if budget is not None and not budget.spend(len(T), stage):
-            complete = False
-            break
     S = np.concatenate(out_s)
+    B = np.concatenate(out_band)
+    keep = B < rounding_band(KAPPA_SINGULAR, d)  # a basis float64 cannot resolve: skip it
+    S, B = S[keep], B[keep]
     Z = np.clip(S[:, :d], 0.0, None)
-    slack, tight = _labels_of(Z, M, tol)
+    slack, tight = labels_of(Z, M, B)
     words = pack(tight)
-    _, first = _unique_rows(words)
-    first = np.sort(first)
-    Z, tight = Z[first], tight[first]
+    # one vertex per label set; keep its best-conditioned basis
+    order = np.argsort(B, kind="stable")
+    _, first = unique_rows(words[order])
+    first = np.sort(order[first])
+    Z, tight, B = Z[first], tight[first], B[first]
     Z[tight[:, :d]] = 0.0
     degenerate = degenerate or bool((tight.sum(axis=1) > d).any())
-    return Vertices(Z, tight, degenerate, complete, "lex-pivoting", bases)
+    return Vertices(Z, tight, degenerate, complete, "lex-pivoting", bases, B)
+
+
+def _pivot_block(Tc, nWc, sc, f, kk, l):
+    """Tableaux after basis ``f[i]`` swaps position ``kk[i]`` for row ``l[f, kk]``."""
+    ll = l[f, kk]
+    C = len(f)
+    a = np.arange(C)
+    Wp, sp = nWc[f], sc[f]
+    col = Wp[a, :, kk]  # (C, N)
+    rowl = Wp[a, ll, :]  # (C, d)
+    piv = rowl[a, kk]
+    Wn = Wp - col[:, :, None] * (rowl / piv[:, None])[:, None, :]
+    Wn[a, :, kk] = -col / piv[:, None]
+    Wn[a, ll, :] = 0.0  # keep the entering row exact: later pivots rely on it
+    Wn[a, ll, kk] = -1.0
+    sn = sp - col * (sp[a, ll] / piv)[:, None]
+    sn[a, ll] = 0.0
+    Tn = Tc[f]
+    Tn[a, kk] = ll
+    return Tn, Wn, sn
 
 
 def _basis_bits(T: np.ndarray, N: int) -> np.ndarray:
@@ -436,7 +528,7 @@ def row_keys(words: np.ndarray) -> np.ndarray:
     return words.view(np.dtype((np.void, words.dtype.itemsize * words.shape[1]))).ravel()
 
 
-def _unique_rows(words: np.ndarray):
+def unique_rows(words: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Distinct rows of ``words`` and the index of each one's first occurrence."""
     v = row_keys(words)
     _, idx = np.unique(v, return_index=True)
@@ -451,51 +543,3 @@ def _isin_rows(words: np.ndarray, sorted_void: np.ndarray) -> np.ndarray:
     i = np.searchsorted(sorted_void, v)
     i = np.minimum(i, len(sorted_void) - 1)
     return sorted_void[i] == v
-
-
-def exhaustive_vertices(M: np.ndarray, tol: float) -> Vertices:
-    """All vertices of ``{z >= 0 : M.T z <= 1}`` by solving every basis (small polytopes).
-
-    For each support size ``s`` and each pair (support rows, tight columns) of that
-    size, solve ``M[rows, cols].T z = 1`` in vectorised batches and keep the feasible
-    solutions; points within ``tol`` of each other are one vertex.
-
-    Parameters
-    ----------
-    M : ndarray, shape (d, k)
-        Positive matrix.
-    tol : float
-        Feasibility and tight-label tolerance.
-
-    Returns
-    -------
-    Vertices
-    """
-    d, k = M.shape
-    found = [np.zeros((1, d))]  # the origin
-    for size in range(1, min(d, k) + 1):
-        rows = np.array(list(itertools.combinations(range(d), size)), dtype=np.intp)
-        cols = np.array(list(itertools.combinations(range(k), size)), dtype=np.intp)
-        R = np.repeat(rows, len(cols), axis=0)
-        C = np.tile(cols, (len(rows), 1))
-        for start in range(0, len(R), 200_000):
-            r, c = R[start : start + 200_000], C[start : start + 200_000]
-            sub = M[r[:, :, None], c[:, None, :]].transpose(0, 2, 1)  # (b, s, s)
-            ok = np.abs(np.linalg.det(sub)) > 1e-12
-            if not ok.any():
-                continue
-            sub, r = sub[ok], r[ok]
-            zs = np.linalg.solve(sub, np.ones((len(sub), size, 1)))[:, :, 0]
-            Z = np.zeros((len(zs), d))
-            np.put_along_axis(Z, r, zs, axis=1)
-            feasible = (Z >= -tol).all(axis=1) & ((Z @ M) <= 1 + tol).all(axis=1)
-            found.append(np.clip(Z[feasible], 0.0, None))
-    Z = np.concatenate(found)
-    # a degenerate vertex is reached from several bases: one vertex per tight-label set
-    _, tight = _labels_of(Z, M, tol)
-    _, first = _unique_rows(pack(tight))
-    first = np.sort(first)
-    Z, tight = Z[first], tight[first]
-    Z[tight[:, :d]] = 0.0
-    degenerate = bool((tight.sum(axis=1) > d).any())
-    return Vertices(Z, tight, degenerate, True, "exhaustive", math.comb(d + k, d))

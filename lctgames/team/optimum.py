@@ -276,7 +276,7 @@ def team_optimum(game: MatrixGame, *, tol: float = 1e-9) -> TeamOptimum:
     >>> opt.symmetric_value, opt.mix.tolist(), opt.joint_value
     (6.0, [1.0, 0.0], 6.0)
     """
-    from lctgames.equilibria.nash import social_optimum
+    from lctgames.equilibria.compare import social_optimum
 
     if not isinstance(game, MatrixGame):
         raise TypeError(f"game must be a MatrixGame, got {type(game).__name__}")
