@@ -1,12 +1,13 @@
-"""Vertices of small best-response polytopes, every basis solved in vectorised batches.
+"""Vertices of small best-response polytopes, every basis solved in one vectorised batch.
 
-A vertex of ``{z >= 0 : M.T z <= 1}`` (``M`` positive, shape ``(d, k)``) with support
-``S`` and tight columns ``C`` (``|S| = |C| = s``) solves ``M[S, C].T z_S = 1``.  For small
-polytopes it is fastest to solve all ``sum_s C(d, s) C(k, s) = C(d + k, d) - 1`` such
-systems at once with NumPy's batched inverse than to pivot or call qhull: the result
-does not depend on the order of the strategies, and no SciPy module is imported, which
-is what a 2 x 2 game from the command line pays for most (measured in
-``analysis/bench_equilibria.py``).
+A vertex of ``{z >= 0 : M.T z <= 1}`` (``M`` positive, shape ``(d, k)``) is where ``d``
+of its ``N = d + k`` inequalities are tight: writing them ``G z <= h`` (rows ``-e_i``
+with ``h = 0``, then the columns of ``M`` with ``h = 1``), each ``d``-subset ``T`` of rows
+gives the candidate ``z = G[T]^-1 h[T]``.  For small polytopes it is fastest to solve
+all ``C(N, d)`` candidates with one batched inverse than to pivot or call qhull (a
+dozen NumPy calls in all, whatever the size): the result does not depend on the order of
+the strategies, and no SciPy module is imported, which is what a 2 x 2 game from the
+command line pays for most (measured in ``analysis/bench_equilibria.py``).
 
 Every decision is taken against the basis's own rounding band
 (:func:`lctgames.equilibria.polytopes.rounding_band` of its condition number), not a
@@ -19,6 +20,7 @@ ties while payoff differences of 1e-12 of the range are seen as differences.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 
@@ -28,17 +30,16 @@ from lctgames.equilibria.polytopes import (
     KAPPA_SINGULAR,
     Budget,
     Vertices,
-    labels_of,
     pack,
     rounding_band,
     unique_rows,
 )
 
-__all__ = ["exhaustive_vertices", "EXHAUSTIVE_BASES", "basis_count"]
+__all__ = ["exhaustive_vertices", "exhaustive_vertex_sets", "EXHAUSTIVE_BASES", "basis_count"]
 
 #: Polytopes with at most this many bases (``C(d + k, d)``) may be solved basis by basis.
 EXHAUSTIVE_BASES = 3_500
-_BLOCK_FLOATS = 2_000_000  # matrix entries per batch (about 16 MB per array)
+_BLOCK_BASES = 4_096  # bases per batch: the budget is checked between batches
 
 
 def basis_count(d: int, k: int) -> int:
@@ -46,8 +47,15 @@ def basis_count(d: int, k: int) -> int:
     return math.comb(d + k, d)
 
 
-def _combinations(n: int, s: int) -> np.ndarray:
-    return np.array(list(itertools.combinations(range(n), s)), dtype=np.intp).reshape(-1, s)
+@functools.lru_cache(maxsize=64)
+def _subsets(N: int, d: int) -> tuple[np.ndarray, np.ndarray]:
+    """All ``d``-subsets ``T`` of ``range(N)`` as rows, and ``h[T]`` (1 where the row is
+    a column inequality); cached, as games of one size repeat."""
+    T = np.array(list(itertools.combinations(range(N), d)), dtype=np.intp).reshape(-1, d)
+    hT = (T >= d).astype(float)
+    T.setflags(write=False)
+    hT.setflags(write=False)
+    return T, hT
 
 
 def exhaustive_vertices(
@@ -73,60 +81,76 @@ def exhaustive_vertices(
         One vertex per tight-label set (a degenerate vertex solves several bases); its
         band is that of its best-conditioned basis.
     """
-    d, k = M.shape
-    norm_M = float(M.sum(axis=0).max())  # ||M[S, C].T||_inf <= the largest column sum
-    Zs = [np.zeros((1, d))]  # the origin
-    bands = [np.array([tol])]
+    return exhaustive_vertex_sets([M], tol, budget, stage)[0]
+
+
+def exhaustive_vertex_sets(
+    Ms: list[np.ndarray], tol: float, budget: Budget | None = None, stage: str = "P"
+) -> list[Vertices]:
+    """:func:`exhaustive_vertices` of several polytopes of one shape, solved together
+    (a square game's two polytopes: half the NumPy calls, which is what small games cost)."""
+    d, k = Ms[0].shape
+    N, P = d + k, len(Ms)
+    G = np.stack([np.vstack([-np.eye(d), M.T]) for M in Ms])  # (P, N, d)
+    h = np.concatenate([np.zeros(d), np.ones(k)])
+    norm_G = np.array([max(1.0, float(M.sum(axis=0).max())) for M in Ms])
+    T_all, hT_all = _subsets(N, d)
+    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
     complete = True
-    spent = 1
-    for size in range(1, min(d, k) + 1):
-        rows, cols = _combinations(d, size), _combinations(k, size)
-        total = len(rows) * len(cols)
-        step = max(1, _BLOCK_FLOATS // (size * size))
-        for start in range(0, total, step):
-            pick = np.arange(start, min(total, start + step))
-            r, c = rows[pick // len(cols)], cols[pick % len(cols)]
-            sub = M[r[:, :, None], c[:, None, :]].transpose(0, 2, 1)  # (b, s, s)
-            Z, band = _solve_block(sub, r, d, norm_M, size, tol)
-            if len(Z):
-                feasible = (Z >= -band[:, None]).all(axis=1) & (
-                    (1.0 - Z @ M) >= -band[:, None]
-                ).all(axis=1)
-                Zs.append(np.clip(Z[feasible], 0.0, None))
-                bands.append(band[feasible])
-            spent += len(pick)
-            if budget is not None and not budget.spend(len(pick), stage):
-                complete = False
-                break
-        if not complete:
+    spent = 0
+    for start in range(0, len(T_all), _BLOCK_BASES):
+        T, hT = T_all[start : start + _BLOCK_BASES], hT_all[start : start + _BLOCK_BASES]
+        b = len(T)
+        spent += b
+        which = np.repeat(np.arange(P), b)
+        inv, which, hT = _inverses(G[:, T].reshape(P * b, d, d), which, np.tile(hT, (P, 1)))
+        kappa = norm_G[which] * np.abs(inv).sum(axis=2).max(axis=1)
+        good = kappa < KAPPA_SINGULAR  # False for nan and inf too
+        if not good.all():
+            inv, which, hT, kappa = inv[good], which[good], hT[good], kappa[good]
+        Z = (inv * hT[:, None, :]).sum(axis=2)  # G[T]^-1 h[T]
+        slack = h - np.einsum("bi,bni->bn", Z, G[which])
+        band = rounding_band(kappa, d)
+        if tol > 0:
+            band = np.maximum(band, tol)
+        feasible = (slack >= -band[:, None]).all(axis=1)
+        parts.append((which[feasible], Z[feasible], slack[feasible], band[feasible]))
+        if budget is not None and not budget.spend(P * b, stage):
+            complete = False
             break
-    Z, band = np.concatenate(Zs), np.concatenate(bands)
-    _, tight = labels_of(Z, M, band)
-    order = np.argsort(band, kind="stable")
-    _, first = unique_rows(pack(tight[order]))
-    first = np.sort(order[first])
-    Z, tight, band = Z[first], tight[first], band[first]
-    Z[tight[:, :d]] = 0.0
+    which, Z, slack, band = (np.concatenate(x) for x in zip(*parts, strict=True))
+    return [
+        _vertices(Z[which == i], slack[which == i], band[which == i], d, complete, spent)
+        for i in range(P)
+    ]
+
+
+def _vertices(Z, slack, band, d: int, complete: bool, spent: int) -> Vertices:
+    """The feasible basic solutions of one polytope as :class:`Vertices`."""
+    tight = np.abs(slack) <= band[:, None]
     degenerate = bool((tight.sum(axis=1) > d).any())
+    if degenerate:
+        # a degenerate vertex solves several bases: one per label set, its best basis
+        order = np.argsort(band, kind="stable")
+        _, first = unique_rows(pack(tight[order]))
+        first = np.sort(order[first])
+        Z, tight, band = Z[first], tight[first], band[first]
+    Z[tight[:, :d]] = 0.0  # exact zeros (and no negative rounding) where z_i >= 0 is tight
     return Vertices(Z, tight, degenerate, complete, "exhaustive", spent, band)
 
 
-def _solve_block(sub, r, d, norm_M, size, tol):
-    """Solutions ``z`` (on rows ``r``) of the nonsingular systems ``sub z = 1``, with
-    their rounding bands; singular ones (condition number over KAPPA_SINGULAR) dropped."""
+def _inverses(GT: np.ndarray, T: np.ndarray, hT: np.ndarray):
+    """Inverses of the nonsingular matrices of ``GT`` (with their ``T`` and ``h[T]``).
+
+    One batched inverse when none is exactly singular (the rule for random games); else
+    the exactly singular ones (LU meets a zero pivot: det is 0) are dropped first.
+    """
+    try:
+        with np.errstate(all="ignore"):
+            return np.linalg.inv(GT), T, hT
+    except np.linalg.LinAlgError:
+        pass
     with np.errstate(all="ignore"):
-        det = np.linalg.det(sub)
-    ok = np.isfinite(det) & (det != 0.0)  # LU met no exact zero pivot: inv cannot fail
-    if not ok.all():
-        sub, r = sub[ok], r[ok]
-    if not len(sub):
-        return np.zeros((0, d)), np.zeros(0)
-    with np.errstate(all="ignore"):
-        inv = np.linalg.inv(sub)
-    kappa = norm_M * np.abs(inv).sum(axis=2).max(axis=1)
-    good = np.isfinite(kappa) & (kappa < KAPPA_SINGULAR)
-    inv, r, kappa = inv[good], r[good], kappa[good]
-    zs = inv.sum(axis=2)  # inv @ 1
-    Z = np.zeros((len(zs), d))
-    np.put_along_axis(Z, r, zs, axis=1)
-    return Z, np.maximum(tol, rounding_band(kappa, size))
+        det = np.linalg.det(GT)
+        ok = np.isfinite(det) & (det != 0.0)
+        return np.linalg.inv(GT[ok]), T[ok], hT[ok]

@@ -39,7 +39,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lctgames.equilibria.bases import EXHAUSTIVE_BASES, basis_count, exhaustive_vertices
+from lctgames.equilibria.bases import (
+    EXHAUSTIVE_BASES,
+    basis_count,
+    exhaustive_vertex_sets,
+    exhaustive_vertices,
+)
 from lctgames.equilibria.polytopes import (
     KAPPA_SINGULAR,
     Budget,
@@ -115,8 +120,9 @@ PAYOFF_OFFSET = 0.25
 def positive_payoffs(M: np.ndarray) -> np.ndarray:
     """Positive affine image of ``M`` with entries in ``[c, 1 + c]`` (``c`` =
     :data:`PAYOFF_OFFSET`); equilibria are unchanged."""
-    span = np.ptp(M)
-    return PAYOFF_OFFSET + (M - M.min()) / (span if span > 0 else 1.0)
+    lo = M.min()
+    span = M.max() - lo
+    return PAYOFF_OFFSET + (M - lo) / (span if span > 0 else 1.0)
 
 
 def complementary_pairs(LP: np.ndarray, LQ: np.ndarray, m: int) -> np.ndarray:
@@ -137,6 +143,8 @@ def complementary_pairs(LP: np.ndarray, LQ: np.ndarray, m: int) -> np.ndarray:
     n = N - m
     if not len(LP) or not len(LQ):
         return np.zeros((0, 2), dtype=np.intp)
+    if len(LP) * len(LQ) * N <= _PAIR_BLOCK:  # small: test every pair at once
+        return np.argwhere((LP[:, None, :] | LQ[None, :, :]).all(axis=2)).astype(np.intp)
     need = pack(~LP)  # labels the partner must have
     have = pack(LQ)
     cp, cq = LP.sum(axis=1), LQ.sum(axis=1)
@@ -310,11 +318,15 @@ def extreme_equilibria(
         def vertices(M, stage):
             return pivot_vertices(M, tol, budget, stage)
 
-    VP = vertices(Bp, "P")
-    bases = VP.bases
-    VQ = VP if symmetric else vertices(Ap.T, "Q") if VP.complete else None
+    if chosen == "exhaustive" and not symmetric and m == n:
+        VP, VQ = exhaustive_vertex_sets([Bp, Ap.T], tol, budget, "P+Q")
+        bases = VP.bases
+    else:
+        VP = vertices(Bp, "P")
+        bases = VP.bases
+        VQ = VP if symmetric else vertices(Ap.T, "Q") if VP.complete else None
     if VQ is not None:
-        bases += VQ.bases if VQ is not VP else 0
+        bases += VQ.bases if VQ is not VP and chosen != "exhaustive" else 0
         LQ = _game_order_q(VQ, m) if not symmetric else _swap_halves(VP.labels, m)
         pairs = complementary_pairs(VP.labels, LQ, m)
         # the origins of P and Q form the artificial pair (0, 0)
@@ -434,6 +446,8 @@ def maximal_nash_subsets(ids: np.ndarray) -> list[list[int]]:
     E = len(ids)
     if not E:
         return []
+    if len(np.unique(ids[:, 0])) == E and len(np.unique(ids[:, 1])) == E:
+        return [[e] for e in range(E)]  # no vertex in two equilibria: all isolated
     edge = {(int(a), int(b)): e for e, (a, b) in enumerate(ids)}
     nbr: dict[int, int] = {}  # row vertex -> bitmask over column vertices
     cols = {int(b): i for i, b in enumerate(np.unique(ids[:, 1]))}

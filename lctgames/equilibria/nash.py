@@ -418,6 +418,15 @@ def nash_equilibria(
 RESOLUTION = 1e-13
 
 
+def _scales(game: MatrixGame) -> tuple[float, float]:
+    """The payoff span (:func:`lctgames.core.numeric.payoff_span`) and the largest
+    payoff magnitude."""
+    A, B = game.A, game.B
+    big = float(max(np.abs(A).max(), np.abs(B).max()))
+    span = float(max(A.max() - A.min(), B.max() - B.min()))
+    return (span if span > 0 else big if big > 0 else 1.0), big
+
+
 def resolution_notes(game: MatrixGame) -> list[str]:
     """A note when some payoffs one player compares differ by less than float64 resolves
     (:data:`RESOLUTION` of the range, or 64 units in the last place of the largest
@@ -428,15 +437,14 @@ def resolution_notes(game: MatrixGame) -> list[str]:
     >>> resolution_notes(g)[0][:24]
     'payoffs 1e-15 apart (1e-'
     """
-    span = payoff_span(game.A, game.B)
-    big = float(max(np.abs(game.A).max(), np.abs(game.B).max()))
+    span, big = _scales(game)
     floor = max(RESOLUTION * span, 64 * float(np.spacing(big)))
-    smallest = math.inf
-    for M in (game.A, game.B.T):  # each player compares payoffs down a column of M
-        gaps = np.diff(np.sort(M, axis=0), axis=0)
-        gaps = gaps[gaps > 0]
-        if gaps.size:
-            smallest = min(smallest, float(gaps.min()))
+    # each player compares payoffs down a column of A (the row player), along a row of B
+    gaps = np.concatenate(
+        (np.diff(np.sort(game.A, axis=0), axis=0).ravel(), np.diff(np.sort(game.B), axis=1).ravel())
+    )
+    gaps = gaps[gaps > 0]
+    smallest = float(gaps.min()) if gaps.size else math.inf
     if smallest >= floor:
         return []
     return [
@@ -599,12 +607,12 @@ def _keep_equilibria(game: MatrixGame, cand: _Candidates, tol: float):
     certified is then an equilibrium up to rounding, and an epsilon-equilibrium whose
     epsilon float64 resolves is not.
     """
-    scale = payoff_span(game.A, game.B)
-    big = float(max(np.abs(game.A).max(), np.abs(game.B).max()))
+    scale, big = _scales(game)
     m, n = game.shape
     band = np.where(np.isnan(cand.band), rounding_band(_PATH_KAPPA, m + n), cand.band)
     limit = 4 * band * scale + 8 * (m + n) * float(np.spacing(big))
     r = regrets(game, cand.P, cand.Q)
+    symmetric = game.is_symmetric
     found: list[tuple[Equilibrium, int | None]] = []
     merged: dict[int, int] = {}  # pair index -> pair index it duplicates
     kept: list[int] = []
@@ -620,25 +628,26 @@ def _keep_equilibria(game: MatrixGame, cand: _Candidates, tol: float):
                 continue
         kept.append(k)
         edge = (int(cand.edges[k, 0]), int(cand.edges[k, 1])) if enumerated else None
-        eq = _equilibrium(game, cand.P[k], cand.Q[k], edge, float(r[k]), tol)
+        eq = _equilibrium(game, symmetric, cand.P[k], cand.Q[k], edge, float(r[k]), tol)
         found.append((eq, k if enumerated else None))
     found.sort(key=lambda t: _order(t[0]))
     return found, merged
 
 
-def _equilibrium(game: MatrixGame, p, q, edge, r: float, tol: float) -> Equilibrium:
+def _equilibrium(
+    game: MatrixGame, symmetric: bool, p, q, edge, r: float, tol: float
+) -> Equilibrium:
     """One :class:`Equilibrium`: support cleaned (vertex coordinates are exact zeros
     already), symmetry decided (by the vertex ids when there are any), ESS and stability
     of a symmetric one."""
-    symmetric_game = game.is_symmetric
     if edge is None:
         p = np.where(p > 1e-12, p, 0.0)
         q = np.where(q > 1e-12, q, 0.0)
         p, q = p / p.sum(), q / q.sum()
-    if symmetric_game and edge is not None:
+    if symmetric and edge is not None:
         sym = edge[0] == edge[1]  # one vertex of the one polytope, paired with itself
     else:
-        sym = symmetric_game and bool(np.allclose(p, q, atol=1e-9))
+        sym = symmetric and bool(np.allclose(p, q, atol=1e-9))
     p = p.copy()
     q = p if sym else q.copy()
     supp = (tuple(np.flatnonzero(p).tolist()), tuple(np.flatnonzero(q).tolist()))
@@ -646,8 +655,8 @@ def _equilibrium(game: MatrixGame, p, q, edge, r: float, tol: float) -> Equilibr
     if sym:
         ess = is_ess(game.A, p, tol)
         stab = symmetric_stability(game.A, p, tol)
-    for arr in (p, q):
-        arr.setflags(write=False)
+    p.flags.writeable = False
+    q.flags.writeable = False
     payoffs = (float(p @ game.A @ q), float(p @ game.B @ q))
     pure = len(supp[0]) == 1 and len(supp[1]) == 1
     return Equilibrium(p, q, payoffs, supp, sym, pure, ess, stab, r)

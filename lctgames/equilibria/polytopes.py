@@ -86,6 +86,7 @@ PIVOT_EPS = 1e-9
 #: games with duplicated rows and columns, every factor from 1 to 16 agreed with
 #: Gambit's rational enummixed.
 BAND_FACTOR = 8.0
+_EPS = float(np.finfo(float).eps)
 #: Bases with a larger condition number are singular as far as float64 can tell.
 KAPPA_SINGULAR = 1e13
 _CHUNK = 4096  # at most this many bases per vectorised block
@@ -219,7 +220,7 @@ def _constraints(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def rounding_band(kappa: ArrayLike, size: int | ArrayLike) -> np.ndarray:
     """The slack below which a computed slack is zero, for bases of condition number
     ``kappa`` and dimension ``size`` (see :data:`BAND_FACTOR`)."""
-    return BAND_FACTOR * np.asarray(size) * np.asarray(kappa) * np.finfo(float).eps
+    return (BAND_FACTOR * _EPS) * np.asarray(size) * np.asarray(kappa)
 
 
 def labels_of(Z: np.ndarray, M: np.ndarray, band: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
