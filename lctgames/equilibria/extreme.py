@@ -318,6 +318,7 @@ def extreme_equilibria(
         def vertices(M, stage):
             return pivot_vertices(M, tol, budget, stage)
 
+    VQ: Vertices | None
     if chosen == "exhaustive" and not symmetric and m == n:
         VP, VQ = exhaustive_vertex_sets([Bp, Ap.T], tol, budget, "P+Q")
         bases = VP.bases
