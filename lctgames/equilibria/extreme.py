@@ -97,6 +97,9 @@ class Extreme:
     band : ndarray, shape (E,)
         Each equilibrium's rounding band (scaled payoffs): the larger of its two
         vertices' (:func:`lctgames.equilibria.polytopes.rounding_band`).
+    LP, LQ : ndarray of bool, shape (E, m + n)
+        The tight labels of each equilibrium's two vertices, in game order (rows,
+        then columns): what exact certification re-solves.
     """
 
     X: np.ndarray
@@ -108,6 +111,8 @@ class Extreme:
     bases: int
     notes: tuple[str, ...] = ()
     band: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    LP: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), bool))
+    LQ: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), bool))
 
 
 #: Smallest entry of the positive payoffs: :func:`positive_payoffs` maps to [c, 1 + c].
@@ -335,17 +340,50 @@ def extreme_equilibria(
         X, Y = VP.Z[pairs[:, 0]], VQ.Z[pairs[:, 1]]
         ids = pairs
         band = np.maximum(VP.band[pairs[:, 0]], VQ.band[pairs[:, 1]])
-        degenerate = _overlap(VP.labels[pairs[:, 0]], LQ[pairs[:, 1]])
+        LPe, LQe = VP.labels[pairs[:, 0]], LQ[pairs[:, 1]]
+        degenerate = _overlap(LPe, LQe)
         complete = VP.complete and VQ.complete
     else:
         # P was cut short: pair its simple vertices by partner solves (nothing else is
         # possible without Q); singular systems are skipped.
-        X, Y, ids, band, degenerate = _partial_partners(VP, Ap, tol)
+        X, Y, ids, band, LPe, LQe = _partial_partners(VP, Ap, tol)
+        degenerate = _overlap(LPe, LQe)
         complete = False
         notes.append("Q was not enumerated: equilibria come from partner solves of P's vertices")
     if not complete and budget.reason:
         notes.insert(0, f"stopped: {budget.reason}")
-    return Extreme(X, Y, ids, degenerate, complete, VP.engine, bases, tuple(notes), band)
+    X, Y = polish(X, LPe, Bp), polish(Y, _q_from_game(LQe, m), Ap.T)
+    return Extreme(X, Y, ids, degenerate, complete, VP.engine, bases, tuple(notes), band, LPe, LQe)
+
+
+def _q_from_game(LQ: np.ndarray, m: int) -> np.ndarray:
+    """Q's labels in Q's own order (``y_j = 0`` first, then row ``i`` tight)."""
+    return np.concatenate([LQ[:, m:], LQ[:, :m]], axis=1)
+
+
+def polish(Z: np.ndarray, L: np.ndarray, M: np.ndarray) -> np.ndarray:
+    """Degenerate vertices re-solved from all their tight inequalities at once.
+
+    A degenerate vertex (more labels than its dimension) was computed from one of its
+    bases, which can be far worse conditioned than the whole (consistent) system of its
+    tight inequalities; the least-squares solution of that system on the vertex's
+    support recovers the digits the basis lost (a 1e-8 near tie: 2e-9 off, then 1e-16).
+    ``L`` holds the labels in the polytope's own order (``z_i = 0``, then columns).
+    """
+    d = M.shape[0]
+    rows = np.flatnonzero(L.sum(axis=1) > d) if len(L) else np.zeros(0, np.intp)
+    if not len(rows):
+        return Z
+    Z = Z.copy()
+    for r in rows:
+        S = np.flatnonzero(~L[r, :d])
+        C = np.flatnonzero(L[r, d:])
+        if not len(S) or len(C) < len(S):
+            continue
+        sol, *_ = np.linalg.lstsq(M[np.ix_(S, C)].T, np.ones(len(C)), rcond=None)
+        if np.all(sol >= 0) and np.allclose(sol, Z[r, S], rtol=1e-6, atol=1e-9):
+            Z[r, S] = sol
+    return Z
 
 
 def _overlap(LP: np.ndarray, LQ: np.ndarray) -> bool:
@@ -390,9 +428,12 @@ def _fast_path(Ap, Bp, symmetric, tol) -> Extreme | None:
         ids = np.column_stack([key[rows], key[len(VP.labels) :]])
     else:
         ids = np.column_stack([rows, _label_ids(LQ)])
-    degenerate = _overlap(VP.labels[rows], LQ)
+    LP = VP.labels[rows]
     band = np.maximum(band, VP.band[rows])
-    return Extreme(VP.Z[rows], Y, ids, degenerate, True, "qhull+partner", VP.bases, (), band)
+    Y = polish(Y, _q_from_game(LQ, m), Ap.T)
+    return Extreme(
+        VP.Z[rows], Y, ids, _overlap(LP, LQ), True, "qhull+partner", VP.bases, (), band, LP, LQ
+    )
 
 
 def _label_ids(L: np.ndarray) -> np.ndarray:
@@ -402,15 +443,16 @@ def _label_ids(L: np.ndarray) -> np.ndarray:
 
 
 def _partial_partners(VP: Vertices, Ap: np.ndarray, tol: float):
-    """``(X, Y, ids, band, degenerate)`` of the equilibria that partner solves of P's
-    simple vertices give (a budget stopped P's enumeration)."""
+    """``(X, Y, ids, band, LP, LQ)`` of the equilibria that partner solves of P's simple
+    vertices give (a budget stopped P's enumeration)."""
     m, n = Ap.shape
     L = VP.labels
     simple = np.flatnonzero(L.sum(axis=1) == m)
     X: list[np.ndarray] = []
     Y: list[np.ndarray] = []
     bands: list[np.ndarray] = []
-    degenerate = False
+    LPs: list[np.ndarray] = []
+    LQs: list[np.ndarray] = []
     # solve block by block so that one singular system does not drop the rest
     for blk in np.array_split(simple, max(1, len(simple) // 256)):
         part = _partners(VP.Z[blk], L[blk], Ap, tol)
@@ -418,15 +460,25 @@ def _partial_partners(VP: Vertices, Ap: np.ndarray, tol: float):
             continue
         rows, Yb, LQ, band = part
         keep = (L[blk][rows] | LQ).all(axis=1)
-        degenerate |= _overlap(L[blk][rows[keep]], LQ[keep])
         X.append(VP.Z[blk][rows[keep]])
         Y.append(Yb[keep])
         bands.append(band[keep])
+        LPs.append(L[blk][rows[keep]])
+        LQs.append(LQ[keep])
     if not X:
-        return np.zeros((0, m)), np.zeros((0, n)), np.zeros((0, 2), np.intp), np.zeros(0), False
+        none = np.zeros((0, m + n), bool)
+        return (
+            np.zeros((0, m)),
+            np.zeros((0, n)),
+            np.zeros((0, 2), np.intp),
+            np.zeros(0),
+            none,
+            none,
+        )
     E = sum(len(x) for x in X)
     ids = np.column_stack([np.arange(E), np.arange(E)])  # distinct points per P vertex
-    return np.concatenate(X), np.concatenate(Y), ids, np.concatenate(bands), degenerate
+    cat = np.concatenate
+    return cat(X), cat(Y), ids, cat(bands), cat(LPs), cat(LQs)
 
 
 def maximal_nash_subsets(ids: np.ndarray) -> list[list[int]]:

@@ -43,12 +43,14 @@ import itertools
 import math
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
+from fractions import Fraction
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from lctgames.core.numeric import payoff_span
 from lctgames.equilibria.ess import is_ess, symmetric_stability
+from lctgames.equilibria.exact import exact_equilibria, fraction_text
 from lctgames.equilibria.extreme import ENGINES, extreme_equilibria, maximal_nash_subsets
 from lctgames.equilibria.lemke_howson import lemke_howson_paths
 from lctgames.equilibria.polytopes import Budget, StageProgress, rounding_band
@@ -97,6 +99,8 @@ class Equilibrium:
         (see :func:`symmetric_stability`).
     regret : float
         The largest gain either player could get by deviating (zero up to rounding).
+    p_exact, q_exact, payoffs_exact : tuple of Fraction, optional
+        The same in rational arithmetic (``nash_equilibria(..., exact=True)``).
     """
 
     p: np.ndarray
@@ -108,13 +112,24 @@ class Equilibrium:
     ess: bool | None
     stability: str | None
     regret: float
+    p_exact: tuple[Fraction, ...] | None = None
+    q_exact: tuple[Fraction, ...] | None = None
+    payoffs_exact: tuple[Fraction, Fraction] | None = None
 
     def to_dict(
         self, methods: Sequence[str] | None = None, col_methods: Sequence[str] | None = None
     ) -> dict:
-        """Plain-JSON form; supports are given by label when labels are passed."""
+        """Plain-JSON form; supports are given by label when labels are passed, and exact
+        values as strings ("2/3") beside the floats."""
         rows = methods or [str(i) for i in range(len(self.p))]
         cols = col_methods or rows
+        exact = {}
+        if self.p_exact is not None and self.q_exact is not None:
+            exact = {
+                "p_exact": [fraction_text(x) for x in self.p_exact],
+                "q_exact": [fraction_text(x) for x in self.q_exact],
+                "payoffs_exact": [fraction_text(x) for x in self.payoffs_exact or ()],
+            }
         return {
             "p": [float(x) for x in self.p],
             "q": [float(x) for x in self.q],
@@ -125,6 +140,7 @@ class Equilibrium:
             "ess": self.ess,
             "stability": self.stability,
             "regret": float(self.regret),
+            **exact,
         }
 
 
@@ -160,7 +176,10 @@ class EquilibriumSet:
         Why the list may be incomplete (the budget that ran out, or the method).
     engine : str
         How the vertices were found: "qhull+partner", "exhaustive" or "lex-pivoting" ("" for the
-        other methods).
+        other methods), with "+exact" when certified in rational arithmetic or
+        "exact-bases" when every basis was solved in integers.
+    exact : bool
+        The equilibria are exact (``exact=True``): each has ``p_exact``, ``q_exact``.
     """
 
     game: MatrixGame
@@ -173,6 +192,7 @@ class EquilibriumSet:
     components: tuple[tuple[int, ...], ...] = field(default=())
     incomplete_reason: str | None = None
     engine: str = ""
+    exact: bool = False
 
     def __len__(self) -> int:
         return len(self.equilibria)
@@ -207,6 +227,7 @@ class EquilibriumSet:
             "degenerate": self.degenerate,
             "incomplete_reason": self.incomplete_reason,
             "engine": self.engine,
+            "exact": self.exact,
             "tol": self.tol,
             "notes": list(self.notes),
             "equilibria": [e.to_dict(g.methods, g.col_methods) for e in self.equilibria],
@@ -330,6 +351,8 @@ def nash_equilibria(
     engine: str = "auto",
     progress: StageProgress | None = None,
     max_bytes: float | None = None,
+    exact: bool = False,
+    payoffs: tuple[ArrayLike, ArrayLike] | None = None,
 ) -> EquilibriumSet:
     """All extreme Nash equilibria of a two-player matrix game, and its maximal Nash subsets.
 
@@ -367,6 +390,19 @@ def nash_equilibria(
         Working memory the enumeration may hold; when the next layer of the pivoting
         search would need more it stops, flagged incomplete (the CLI passes the limit of
         :func:`lctgames.core.budget.memory_limit`).
+    exact : bool
+        Certify the equilibria in rational arithmetic and attach them as fractions
+        (``p_exact``, ``q_exact``, ``payoffs_exact``; :mod:`lctgames.equilibria.exact`):
+        small games, and games whose float payoffs float64 cannot resolve, are solved
+        basis by basis in integers; larger ones take the float enumeration's vertices
+        and re-solve each one exactly from its labels (any mismatch sends the game
+        basis by basis).  Vertex enumeration only.
+    payoffs : (array_like, array_like), optional
+        The exact payoffs ``(A, B)`` for ``exact=True``: integers, fractions or strings
+        such as ``"2/3"`` (default: the game's floats at their exact binary values, so
+        0.1 is 3602879701896397/36028797018963968).  Their floats must be the game's
+        up to float64 rounding; integers beyond 2**53 (which float64 rounds) are
+        where exact payoffs matter.
 
     Returns
     -------
@@ -387,6 +423,8 @@ def nash_equilibria(
     [[0.667, 0.333]]
     """
     _check_arguments(game, tol, method, engine, max_seconds, max_vertices)
+    if exact and method not in ("auto", "vertex"):
+        raise ValueError("exact=True needs vertex enumeration (method 'auto' or 'vertex')")
     if method in ("auto", "vertex"):
         budget = Budget(max_seconds, max_vertices, progress, max_bytes)
         cand = _vertex_candidates(game, budget, engine)
@@ -397,6 +435,8 @@ def nash_equilibria(
         notes.append(
             "degenerate game: equilibria may form continua; their extreme points are listed"
         )
+    if exact:
+        return _exact_set(game, cand, tol, payoffs, notes)
     found, merged = _keep_equilibria(game, cand, tol)
     comps = _nash_subsets(found, merged, cand.components, notes)
     return EquilibriumSet(
@@ -410,6 +450,62 @@ def nash_equilibria(
         tuple(comps),
         cand.reason,
         cand.engine,
+    )
+
+
+#: Games with at most this many bases per polytope are solved basis by basis in
+#: integers in exact mode (up to 4 x 4: a few milliseconds, less than certifying).
+EXACT_SMALL_BASES = 70
+
+
+def _exact_set(game: MatrixGame, cand: _Candidates, tol, payoffs, notes) -> EquilibriumSet:
+    """The exact counterpart of the float candidates (``nash_equilibria(exact=True)``)."""
+    m, n = game.shape
+    brute = math.comb(m + n, m) <= EXACT_SMALL_BASES or bool(resolution_notes(game))
+    xs = exact_equilibria(
+        game,
+        payoffs,
+        cand.LP,
+        cand.LQ,
+        complete=cand.complete,
+        engine=cand.engine,
+        brute=brute,
+    )
+    symmetric = game.is_symmetric
+    found = []
+    for k, ((p, q), pay) in enumerate(zip(xs.strategies, xs.payoffs, strict=True)):
+        pf = np.array([float(x) for x in p])
+        qf = np.array([float(x) for x in q])
+        sym = symmetric and xs.ids[k, 0] == xs.ids[k, 1]
+        ess = is_ess(game.A, pf, tol) if sym else None
+        stab = symmetric_stability(game.A, pf, tol) if sym else None
+        supp = (tuple(i for i, x in enumerate(p) if x), tuple(j for j, x in enumerate(q) if x))
+        pf.flags.writeable = qf.flags.writeable = False
+        pure = len(supp[0]) == 1 and len(supp[1]) == 1
+        pays = (float(pay[0]), float(pay[1]))
+        eq = Equilibrium(pf, qf, pays, supp, bool(sym), pure, ess, stab, 0.0, p, q, pay)
+        found.append((eq, k))
+    found.sort(key=lambda t: _order(t[0]))
+    notes = [x for x in notes if not x.startswith("degenerate game")] + xs.notes
+    degenerate = any(xs.overlap)
+    if degenerate:
+        notes.append(
+            "degenerate game: equilibria may form continua; their extreme points are listed"
+        )
+    comps = _nash_subsets(found, {}, maximal_nash_subsets(xs.ids), notes)
+    reason = None if xs.complete else (cand.reason or "exact certification incomplete")
+    return EquilibriumSet(
+        game,
+        tuple(e for e, _ in found),
+        cand.name,
+        xs.complete,
+        degenerate,
+        tol,
+        tuple(notes),
+        tuple(comps),
+        reason,
+        xs.engine,
+        exact=True,
     )
 
 
@@ -483,6 +579,8 @@ class _Candidates:
     # vertex ids of each pair (vertex enumeration only; -1 for pairs found otherwise)
     edges: np.ndarray
     band: np.ndarray  # each pair's rounding band (scaled payoffs); nan when unknown
+    LP: np.ndarray  # labels (game order) of the enumerated pairs' P vertices
+    LQ: np.ndarray  # and Q vertices
     components: list[list[int]]  # maximal Nash subsets, as indices into the pairs
     degenerate: bool
     complete: bool
@@ -525,6 +623,8 @@ def _vertex_candidates(game: MatrixGame, budget: Budget, engine: str) -> _Candid
         Q,
         edges,
         band,
+        ext.LP,
+        ext.LQ,
         maximal_nash_subsets(ext.ids),
         ext.degenerate,
         ext.complete,
@@ -558,6 +658,7 @@ def _path_candidates(game: MatrixGame, method: str) -> _Candidates:
     Q = np.array([q for _, q in pairs]).reshape(-1, n)
     edges = np.full((len(P), 2), -1)
     band = np.full(len(P), np.nan)
+    L = np.zeros((0, m + n), dtype=bool)
     degenerate = degenerate_profiles(game, P, Q)
     if method == "support":
         reason = (
@@ -566,11 +667,11 @@ def _path_candidates(game: MatrixGame, method: str) -> _Candidates:
         notes = [reason] if reason else []
         name = "support-enumeration"
         return _Candidates(
-            P, Q, edges, band, [], degenerate, not degenerate, reason, name, "", notes
+            P, Q, edges, band, L, L, [], degenerate, not degenerate, reason, name, "", notes
         )
     reason = "Lemke-Howson paths need not reach every equilibrium"
     name = "pure+lemke-howson"
-    return _Candidates(P, Q, edges, band, [], degenerate, False, reason, name, "", [])
+    return _Candidates(P, Q, edges, band, L, L, [], degenerate, False, reason, name, "", [])
 
 
 def degenerate_profiles(game: MatrixGame, P: np.ndarray, Q: np.ndarray) -> bool:

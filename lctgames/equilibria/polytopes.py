@@ -447,6 +447,9 @@ def pivot_vertices(
             if new_keys:
                 fresh &= ~_isin_rows(uk, _sorted_rows(np.vstack(new_keys)))
             uk, idx = uk[fresh], idx[fresh]
+            # a direction with no positive entry (unbounded: only rounding makes one)
+            ok = np.take_along_axis(pos, l[:, None, :], axis=1)[:, 0, :].ravel()[idx]
+            uk, idx = uk[ok], idx[ok]
             if len(uk):
                 Tn, Wn, sn = _pivot_block(Tc, nWc, sc, idx // d, idx % d, l)
                 new_T.append(Tn)
