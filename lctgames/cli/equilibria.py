@@ -59,6 +59,16 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="show the enumeration's progress on stderr (default: when stderr is a terminal)",
     )
+    p.add_argument(
+        "--exact",
+        action="store_true",
+        help="compute the equilibria in rational arithmetic and print them as fractions "
+        '(JSON: strings such as "2/3" beside the floats). A JSON game\'s numbers are '
+        "read exactly as written (integers of any size, 0.1 as 1/10); a .nfg game's are "
+        "read as the simplest fraction of denominator at most 10^6 that gives the same "
+        "float (1/3 stays 1/3), else at the float's exact binary value; a game built "
+        "from an event log is taken at its floats' exact binary values",
+    )
     p.add_argument("--json", action="store_true", help="print the result as JSON for scripts")
     p.set_defaults(func=run)
 
@@ -91,12 +101,15 @@ class _Status:
             sys.stderr.flush()
 
 
-def analyse(gi: GameInput, tol: float = 1e-9, **budget: Any) -> tuple[str, dict]:
+def analyse(
+    gi: GameInput, tol: float = 1e-9, *, exact: bool = False, **budget: Any
+) -> tuple[str, dict]:
     """Equilibria, dominance, social optimum and agreement of a loaded game.
 
-    ``budget`` (``max_seconds``, ``max_vertices``, ``progress``) is passed to
-    :func:`lctgames.equilibria.nash.nash_equilibria`.  Returns the report for people and the
-    same content as a JSON-ready dict.
+    ``budget`` (``max_seconds``, ``max_vertices``, ``progress``, ``max_bytes``) is passed
+    to :func:`lctgames.equilibria.nash.nash_equilibria`; ``exact`` computes the equilibria
+    in rational arithmetic from the file's exact numbers (:func:`exact_payoffs_of`).
+    Returns the report for people and the same content as a JSON-ready dict.
     """
     from lctgames.cli.report import (
         format_agreement,
@@ -112,10 +125,18 @@ def analyse(gi: GameInput, tol: float = 1e-9, **budget: Any) -> tuple[str, dict]
     )
 
     game = gi.game
-    eqs = nash_equilibria(game, tol=tol, **budget)
-    dom = {"row": dominated_strategies(game, 0, tol=tol)}
+    start = time.perf_counter()
+    if exact:
+        eqs = nash_equilibria(game, tol=tol, exact=True, payoffs=exact_payoffs_of(gi), **budget)
+    else:
+        eqs = nash_equilibria(game, tol=tol, **budget)
+    seconds = budget.get("max_seconds")
+    # the dominance LPs get what is left of twice the time budget, less a tenth for the rest
+    deadline = None if seconds is None else start + 1.8 * seconds
+    dom = {"row": dominated_strategies(game, 0, tol=tol, deadline=deadline)}
     if not game.is_symmetric:
-        dom["column"] = dominated_strategies(game, 1, tol=tol)
+        dom["column"] = dominated_strategies(game, 1, tol=tol, deadline=deadline)
+    dominance_cut = deadline is not None and time.perf_counter() > deadline
     so = social_optimum(game, eqs, tol=tol)
     data = eqs.to_dict()
     data["game"] = {
@@ -135,13 +156,18 @@ def analyse(gi: GameInput, tol: float = 1e-9, **budget: Any) -> tuple[str, dict]
         "reached_by": list(so.reached_by),
     }
     text = [format_game(game), "", format_equilibria(eqs)]
+    if eqs.exact:
+        text += _exact_lines(eqs)
     for who, d in dom.items():
         for i, why in d.items():
             text.append(f"{who} strategy {labels[who][i]} is {why}")
+    if dominance_cut:
+        text.append("note: --max-seconds reached: domination by mixed strategies not fully tested")
+        data["dominance_complete"] = False
     text.append(format_social_optimum(so, game))
     if gi.other is not None:
         neg, pay = (game, gi.other) if gi.kind == "neg-ei" else (gi.other, game)
-        ag = compare_games(neg, pay, tol=tol)
+        ag = compare_games(neg, pay, tol=tol, **budget)
         text.append(format_agreement(ag))
         data["agreement"] = {
             "agree": ag.agree,
@@ -188,16 +214,103 @@ def _team_block(gi: GameInput, eqs, tol: float) -> tuple[list[str], dict]:
     return text, data
 
 
+def _exact_lines(eqs) -> list[str]:
+    """The equilibria as fractions, one line each (numbered as in the table above)."""
+    from lctgames.equilibria.exact import fraction_text
+
+    g = eqs.game
+    out = ["", "exact equilibria (rational arithmetic):"]
+    for k, e in enumerate(eqs):
+
+        def mix(x, labels) -> str:
+            return ", ".join(f"{labels[i]} {fraction_text(v)}" for i, v in enumerate(x) if v)
+
+        pay = " / ".join(fraction_text(v) for v in e.payoffs_exact)
+        out.append(
+            f"  {k}: row ({mix(e.p_exact, g.methods)}), column ({mix(e.q_exact, g.col_methods)})"
+            f", payoffs {pay}"
+        )
+    return out
+
+
+def exact_payoffs_of(gi: GameInput) -> tuple[list, list] | None:
+    """The game file's payoffs as exact numbers, or None to take the game's floats at
+    their binary values (a game built from an event log).
+
+    A JSON file is read again with its numbers kept as written (integers of any size,
+    decimals as decimal fractions); a .nfg file's floats are read as the simplest fraction
+    of denominator at most 10^6 with the same float (the fractions such files hold).
+    """
+    from fractions import Fraction
+    from pathlib import Path
+
+    game = gi.game
+    if gi.kind != "file":
+        return None
+    path = Path(gi.source)
+    if path.suffix.lower() == ".json":
+        import json
+
+        data = json.loads(path.read_text(encoding="utf-8"), parse_float=Fraction)
+        A = data["A"]
+        B = data.get("B")
+        if B is None:  # a symmetric game: the column player's payoff is A transposed
+            B = [list(col) for col in zip(*A, strict=True)]
+        return A, B
+
+    def simplest(x: float) -> Fraction:
+        r = Fraction(x).limit_denominator(10**6)
+        return r if float(r) == x else Fraction(x)
+
+    return (
+        [[simplest(float(v)) for v in row] for row in game.A],
+        [[simplest(float(v)) for v in row] for row in game.B],
+    )
+
+
+def _check_budget(gi: GameInput, args: argparse.Namespace) -> float:
+    """Refuse up front a game whose complete enumeration would not fit the limits (one
+    line: the estimate and how to raise the limit or set --max-seconds); the memory
+    limit, which the engine itself also honours, is returned."""
+    from lctgames.core import budget
+
+    m, n = gi.game.shape
+    what = f"{gi.source}: the equilibria of a {m} x {n} game"
+    if args.max_seconds is None and args.max_vertices is None:
+        what += " (set --max-seconds to stop early)"
+    est = budget.equilibria(
+        m, n, max_seconds=args.max_seconds, symmetric=gi.game.is_symmetric, what=what
+    )
+    if args.max_vertices is not None:  # bases visited bound the work as a time budget does
+        vert = budget.equilibria(m, n, symmetric=gi.game.is_symmetric, what=what)
+        per = vert.seconds / max(budget.equilibria_vertices(m, n), 1.0)
+        est = budget.Estimate(
+            what, min(est.bytes, vert.bytes), min(est.seconds, args.max_vertices * per), est.work
+        )
+    est.require()
+    return budget.memory_limit()[0]
+
+
 def run(args: argparse.Namespace) -> int:
     gi = load_game_input(args.input, args)
+    max_bytes = _check_budget(gi, args)
+    exact_payoffs = exact_payoffs_of(gi) if not args.exact else None
+    if exact_payoffs is not None and _rounded(gi, exact_payoffs):
+        print(
+            f"warning: {gi.source}: payoffs beyond float64's resolution were rounded "
+            "(integers over 2^53); the float result is that of the rounded game: use --exact",
+            file=sys.stderr,
+        )
     status = _Status(args.progress or sys.stderr.isatty())
     try:
         text, data = analyse(
             gi,
             args.tol,
+            exact=args.exact,
             max_seconds=args.max_seconds,
             max_vertices=args.max_vertices,
             progress=status,
+            max_bytes=max_bytes,
         )
     finally:
         status.close()
@@ -206,3 +319,14 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(text)
     return 0
+
+
+def _rounded(gi: GameInput, payoffs: tuple[list, list]) -> bool:
+    """Whether some integer payoff of the file is not the float the game holds."""
+    A, B = payoffs
+    for exact, floats in ((A, gi.game.A), (B, gi.game.B)):
+        for row, frow in zip(exact, floats, strict=True):
+            for v, f in zip(row, frow, strict=True):
+                if isinstance(v, int) and not isinstance(v, bool) and v != int(f):
+                    return True  # int(f) is exact: a float64 holding an integer value
+    return False

@@ -9,8 +9,10 @@ largest payoff sum and the equilibria that reach it.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -29,7 +31,12 @@ __all__ = [
 
 
 def dominated_strategies(
-    game: MatrixGame, player: int = 0, *, mixed: bool = True, tol: float = 1e-9
+    game: MatrixGame,
+    player: int = 0,
+    *,
+    mixed: bool = True,
+    tol: float = 1e-9,
+    deadline: float | None = None,
 ) -> dict[int, str]:
     """Strictly dominated strategies of one player.
 
@@ -40,6 +47,9 @@ def dominated_strategies(
         0 for the row player, 1 for the column player.
     mixed : bool
         Also test domination by mixed strategies (a linear program per strategy).
+    deadline : float, optional
+        ``time.perf_counter()`` value after which no further linear program is solved
+        (pure domination is still tested for every strategy): a time budget's share.
 
     Returns
     -------
@@ -57,6 +67,8 @@ def dominated_strategies(
                 out[i] = f"strictly dominated by {labels[j]}"
                 break
         if i in out or not mixed or k < 3:
+            continue
+        if deadline is not None and time.perf_counter() > deadline:
             continue
         # maximise e subject to sigma @ M >= M[i] + e, sigma in the simplex, sigma_i = 0.
         others = [j for j in range(k) if j != i]
@@ -163,8 +175,13 @@ def _best_replies(M: np.ndarray, eps: float) -> list[set[int]]:
     return [set(np.flatnonzero(M[:, j] >= M[:, j].max() - eps).tolist()) for j in range(M.shape[1])]
 
 
-def compare_games(first: MatrixGame, second: MatrixGame, *, tol: float = 1e-9) -> Agreement:
+def compare_games(
+    first: MatrixGame, second: MatrixGame, *, tol: float = 1e-9, **budget: Any
+) -> Agreement:
     """Compare equilibria and best responses of two games on the same strategies.
+
+    ``budget`` (``max_seconds``, ``max_vertices``, ``progress``, ``max_bytes``) is passed
+    to both enumerations.
 
     Raises
     ------
@@ -173,8 +190,8 @@ def compare_games(first: MatrixGame, second: MatrixGame, *, tol: float = 1e-9) -
     """
     if first.shape != second.shape or first.methods != second.methods:
         raise ValueError("games must have the same strategies to be compared")
-    e1 = nash_equilibria(first, tol=tol)
-    e2 = nash_equilibria(second, tol=tol)
+    e1 = nash_equilibria(first, tol=tol, **budget)
+    e2 = nash_equilibria(second, tol=tol, **budget)
     atol = max(tol * 1e4, 1e-6)
 
     def missing(a, b):

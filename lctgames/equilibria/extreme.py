@@ -35,10 +35,12 @@ two-player games", Economic Theory 42:9-37.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from lctgames.core.budget import equilibria as estimate_equilibria
 from lctgames.equilibria.bases import (
     EXHAUSTIVE_BASES,
     basis_count,
@@ -243,23 +245,23 @@ def _game_order_q(VQ: Vertices, m: int) -> np.ndarray:
 
 
 #: Largest number of bases (``C(m + n, m)``) for which both polytopes are solved basis by
-#: basis rather than by qhull (measured in analysis/bench_equilibria.py: the batched
-#: solves win up to n = 6 on square games, and a 2 x 2 game imports no SciPy).
-SMALL_BASES = 1_000
-#: qhull is used under a time budget only when its expected time, about
-#: ``1e-5 s * 2.2^d`` for a d-dimensional polytope of a random game (measured), is a
-#: small part of the time left: it cannot be interrupted.
-_QHULL_GROWTH = 2.2
+#: basis rather than by qhull (measured in analysis/bench_equilibria.py on random square
+#: games: the batched solves take 0.6 and 0.9 of the qhull path's time at n = 3 and 4,
+#: 1.6 at n = 5 (252 bases); and a game this small imports no SciPy).
+SMALL_BASES = 126
 
 
 def _engine_for(engine: str, m: int, n: int, budget: Budget | None) -> str:
-    """The engine ``"auto"`` stands for, given the size and the budget."""
+    """The engine ``"auto"`` stands for, given the size and the budget: qhull cannot be
+    stopped between blocks, so under a time budget it is used only when its expected
+    time (:func:`lctgames.core.budget.equilibria`) is a fifth of the time left, and
+    never under a vertex budget."""
     if engine != "auto":
         return engine
     if basis_count(m, n) <= SMALL_BASES:
         return "exhaustive"
     if budget is not None and budget.limited:
-        expected = 1e-5 * _QHULL_GROWTH ** min(m, n)
+        expected = estimate_equilibria(m, n).seconds
         if budget.max_vertices is not None or expected > 0.2 * budget.remaining():
             return "exact"
     return "qhull"
@@ -307,7 +309,8 @@ def extreme_equilibria(
     budget = budget or Budget()
     chosen = _engine_for(engine, m, n, budget)
     if chosen == "qhull":
-        fast = _fast_path(Ap, Bp, symmetric, tol)
+        deadline = None if budget.max_seconds is None else budget.start + budget.max_seconds
+        fast = _fast_path(Ap, Bp, symmetric, tol, deadline)
         if fast is not None:
             return fast
         if engine == "qhull":
@@ -346,7 +349,8 @@ def extreme_equilibria(
     else:
         # P was cut short: pair its simple vertices by partner solves (nothing else is
         # possible without Q); singular systems are skipped.
-        X, Y, ids, band, LPe, LQe = _partial_partners(VP, Ap, tol)
+        late = None if budget.max_seconds is None else budget.start + 1.5 * budget.max_seconds
+        X, Y, ids, band, LPe, LQe = _partial_partners(VP, Ap, tol, late)
         degenerate = _overlap(LPe, LQe)
         complete = False
         notes.append("Q was not enumerated: equilibria come from partner solves of P's vertices")
@@ -407,13 +411,13 @@ def _swap_halves(L: np.ndarray, m: int) -> np.ndarray:
 QHULL_BAND = 1e-10
 
 
-def _fast_path(Ap, Bp, symmetric, tol) -> Extreme | None:
+def _fast_path(Ap, Bp, symmetric, tol, deadline=None) -> Extreme | None:
     m, n = Ap.shape
     # Tied pure best replies make P degenerate at a pure strategy: skip qhull then.
     top = Bp.max(axis=1, keepdims=True)
     if ((Bp >= top - QHULL_BAND).sum(axis=1) > 1).any():
         return None
-    VP = qhull_vertices(Bp, max(tol, QHULL_BAND))
+    VP = qhull_vertices(Bp, max(tol, QHULL_BAND), deadline)
     if VP is None:
         return None
     part = _partners(VP.Z, VP.labels, Ap, tol)
@@ -442,9 +446,10 @@ def _label_ids(L: np.ndarray) -> np.ndarray:
     return inv.ravel()
 
 
-def _partial_partners(VP: Vertices, Ap: np.ndarray, tol: float):
+def _partial_partners(VP: Vertices, Ap: np.ndarray, tol: float, deadline: float | None):
     """``(X, Y, ids, band, LP, LQ)`` of the equilibria that partner solves of P's simple
-    vertices give (a budget stopped P's enumeration)."""
+    vertices give (a budget stopped P's enumeration), until ``deadline``
+    (``time.perf_counter()``) if there is one."""
     m, n = Ap.shape
     L = VP.labels
     simple = np.flatnonzero(L.sum(axis=1) == m)
@@ -455,6 +460,8 @@ def _partial_partners(VP: Vertices, Ap: np.ndarray, tol: float):
     LQs: list[np.ndarray] = []
     # solve block by block so that one singular system does not drop the rest
     for blk in np.array_split(simple, max(1, len(simple) // 256)):
+        if deadline is not None and time.perf_counter() > deadline:
+            break
         part = _partners(VP.Z[blk], L[blk], Ap, tol)
         if part is None:
             continue

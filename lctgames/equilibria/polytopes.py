@@ -51,6 +51,7 @@ ACM Trans. Math. Softw. 22:469-483.
 from __future__ import annotations
 
 import math
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -235,7 +236,35 @@ def labels_of(Z: np.ndarray, M: np.ndarray, band: ArrayLike) -> tuple[np.ndarray
 # qhull
 
 
-def qhull_vertices(M: np.ndarray, tol: float) -> Vertices | None:
+#: qhull runs in a worker thread (it releases the GIL) for polytopes of this dimension and
+#: more, so that Ctrl-C and a deadline act within a tenth of a second while it works;
+#: below it a call takes milliseconds and a thread would cost more than it saves.
+QHULL_THREAD_DIM = 12
+
+
+def _hull(G: np.ndarray, deadline: float | None):
+    """``scipy.spatial.ConvexHull(G)``, None if qhull fails or the deadline passes."""
+    from scipy.spatial import ConvexHull, QhullError  # imported where a hull is built
+
+    def build():
+        try:
+            return ConvexHull(G)
+        except (QhullError, ValueError):
+            return None
+
+    if G.shape[1] < QHULL_THREAD_DIM:
+        return build()
+    box: list = []
+    worker = threading.Thread(target=lambda: box.append(build()), daemon=True)
+    worker.start()
+    while worker.is_alive():
+        worker.join(0.1)  # a KeyboardInterrupt is raised here, in the main thread
+        if deadline is not None and time.perf_counter() > deadline:
+            return None  # the daemon thread is abandoned; it ends with qhull or the process
+    return box[0] if box else None
+
+
+def qhull_vertices(M: np.ndarray, tol: float, deadline: float | None = None) -> Vertices | None:
     """Vertices of a *simple* polytope by qhull, or None when that cannot be certified.
 
     Parameters
@@ -244,15 +273,15 @@ def qhull_vertices(M: np.ndarray, tol: float) -> Vertices | None:
         Positive matrix.
     tol : float
         Slack below which an inequality counts as tight.
+    deadline : float, optional
+        ``time.perf_counter()`` value after which qhull's result is not waited for.
 
     Returns
     -------
     Vertices or None
         None when the polytope looks degenerate or qhull's output fails the
-        certificate (see the module docstring), or qhull raises.
+        certificate (see the module docstring), or qhull raises, or the deadline passed.
     """
-    from scipy.spatial import ConvexHull, QhullError
-
     d, k = M.shape
     if d == 1:
         return None  # qhull needs dimension >= 2; the pivoting engine is instant here
@@ -262,9 +291,8 @@ def qhull_vertices(M: np.ndarray, tol: float) -> Vertices | None:
     c = 0.5 / colsum.max()
     rhs = 1.0 - c * colsum  # > 0.5
     G = np.vstack([-np.eye(d) / c, (M / rhs).T])
-    try:
-        hull = ConvexHull(G)
-    except (QhullError, ValueError):
+    hull = _hull(G, deadline)
+    if hull is None:
         return None
     eq = hull.equations  # facets n . g + off = 0, off < 0 for a hull around the origin
     if not (eq[:, -1] < 0).all():
@@ -360,7 +388,7 @@ def _chunk_size(N: int, d: int, budget: Budget | None) -> int:
     """Bases per vectorised block: about 8 arrays of ``N * d`` floats per basis, within
     ``_CHUNK_BYTES`` (or a tenth of the budget's memory limit), so that one block takes a
     fraction of a second and Ctrl-C or a time budget acts between blocks."""
-    per = 8.0 * 8 * N * d
+    per = 8.0 * N * d * (8 + 2 * d)  # the block's arrays and up to d children per basis
     cap = float(_CHUNK_BYTES)
     if budget is not None and budget.max_bytes is not None:
         cap = min(cap, budget.max_bytes / 10)
@@ -421,6 +449,7 @@ def pivot_vertices(
         new_T: list[np.ndarray] = []
         new_nW: list[np.ndarray] = []
         new_s: list[np.ndarray] = []
+        new_band: list[np.ndarray] = []
         new_keys: list[np.ndarray] = []
         for c0 in range(0, len(T), chunk):
             Tc, nWc, sc = T[c0 : c0 + chunk], nW[c0 : c0 + chunk], s[c0 : c0 + chunk]
@@ -443,18 +472,19 @@ def pivot_vertices(
             child = (keyT[:, None, :] ^ eye_bits[Tc]) | eye_bits[l]  # (F, d, w)
             flat = child.reshape(F * d, -1)
             uk, idx = unique_rows(flat)
-            fresh = ~_isin_rows(uk, seen)
-            if new_keys:
-                fresh &= ~_isin_rows(uk, _sorted_rows(np.vstack(new_keys)))
+            fresh = ~_isin_rows(uk, seen)  # (duplicates across blocks go at the layer's end)
             uk, idx = uk[fresh], idx[fresh]
             # a direction with no positive entry (unbounded: only rounding makes one)
             ok = np.take_along_axis(pos, l[:, None, :], axis=1)[:, 0, :].ravel()[idx]
             uk, idx = uk[ok], idx[ok]
             if len(uk):
                 Tn, Wn, sn = _pivot_block(Tc, nWc, sc, idx // d, idx % d, l)
+                if layer % 8 == 0:
+                    Wn, sn = _refresh(G, h, Tn, Wn, sn)
                 new_T.append(Tn)
                 new_nW.append(Wn)
                 new_s.append(sn)
+                new_band.append(np.maximum(tol, rounding_band(norm_M * _inverse_norms(Wn, d), d)))
                 new_keys.append(uk)
             if budget is not None:
                 grown = sum(len(t) for t in new_T)
@@ -466,16 +496,24 @@ def pivot_vertices(
                     break
         if not new_keys:
             break
-        T = np.concatenate(new_T)
-        nW = np.concatenate(new_nW)
         s = np.concatenate(new_s)
-        if layer % 8 == 0:
-            nW, s = _refresh(G, h, T, nW, s)
-        band = np.maximum(tol, rounding_band(norm_M * _inverse_norms(nW, d), d))
-        seen = np.sort(np.concatenate([seen, row_keys(np.vstack(new_keys))]))
+        band = np.concatenate(new_band)
         out_s.append(s)
         out_band.append(band)
-        bases += len(T)
+        bases += len(s)
+        if not complete:
+            break  # stopped: the next layer's tableaux are not needed
+        # a child reached from two blocks of this layer: keep its first tableau
+        keys = row_keys(np.vstack(new_keys))
+        _, first = np.unique(keys, return_index=True)
+        first = np.sort(first)
+        T = np.concatenate(new_T)[first]
+        nW = np.concatenate(new_nW)[first]
+        del new_nW  # the layer's tableaux are held once
+        s, band = s[first], band[first]
+        out_s[-1], out_band[-1] = s, band
+        bases += len(s) - len(keys)
+        seen = np.sort(np.concatenate([seen, keys[first]]))
     S = np.concatenate(out_s)
     B = np.concatenate(out_band)
     keep = B < rounding_band(KAPPA_SINGULAR, d)  # a basis float64 cannot resolve: skip it
