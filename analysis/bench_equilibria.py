@@ -1,41 +1,50 @@
-"""Benchmark: lctgames.nash_equilibria against QuantEcon and Gambit on the same games.
+"""Benchmark: lctgames.nash_equilibria against QuantEcon, pygambit and lrsnash on the same games.
 
-For each size n and kind of game, the same n x n bimatrix games are solved in this one
-process by
+For each size n the same n x n games are solved in this one process, each game by every
+solver before the next game (so that the machine's load affects them alike), each timed
+as the best of ``--repeat`` runs, by
 
-- lctgames ``nash_equilibria`` (complete: extreme equilibria and maximal Nash subsets),
-- QuantEcon ``vertex_enumeration`` (qhull on both polytopes; assumes a nondegenerate
-  game, so on degenerate games its count can differ),
-- pygambit's float ``enummixed`` (only up to ``--gambit-max-n``: it is slow).
+- lctgames ``nash_equilibria`` (complete: extreme equilibria and maximal Nash subsets;
+  the column "engine" counts the engines that served the games),
+- QuantEcon ``vertex_enumeration`` (qhull on both polytopes and numba; it assumes a
+  nondegenerate game, so on degenerate games its count can differ),
+- pygambit's ``enummixed_solve`` in floats (up to ``--gambit-max-n``: it is slow),
+- lrsnash (lrslib, exact arithmetic in C) when it is on PATH: the wall time of one run
+  of the program on a prepared input file, as a user pays it.
 
-Kinds: "random" (uniform payoffs, nondegenerate) and "degenerate" (integer payoffs in
-{0, 1, 2}: ties everywhere).  It prints the median time per game, the ratios
-lctgames / QuantEcon and lctgames / Gambit (below 1: lctgames is faster) and the median
-equilibrium counts, plus for lctgames how many games each engine solved.  Each game goes
-through every solver before the next game (so that the machine's load affects them
-alike), timed as the best of ``--repeat`` runs; the ratio is the median of the per-game
-ratios.
-
-``--agreement N`` instead compares lctgames with Gambit's *rational* enummixed on N
-small random games (2-6 strategies, half of them degenerate) and prints how many agree.
+Kinds: "random" (integer payoffs 0..999: nondegenerate in practice) and "degenerate"
+(integer payoffs 0..3: ties everywhere).  The table gives median milliseconds per game,
+the median equilibrium counts and the medians of the per-game ratios lctgames / peer
+(below 1: lctgames is faster).  ``--exact`` times ``nash_equilibria(exact=True)``
+against lrsnash and pygambit's rational enummixed, and checks that the three give the
+same sets.  ``--scale 16,18,20`` compares with QuantEcon at large sizes (QuantEcon needs
+minutes at n = 20), three games each by default.
 
 Usage::
 
-    pip install -e ".[bench,gambit]"
-    python analysis/bench_equilibria.py --sizes 4,6,8,10,12,14,16 --games 5
-    python analysis/bench_equilibria.py --agreement 1000
+    pip install -e ".[bench,gambit]"; apt-get install lrslib
+    python analysis/bench_equilibria.py                     # n = 2..16, random + degenerate
+    python analysis/bench_equilibria.py --exact --sizes 2,4,6,8,10
+    python analysis/bench_equilibria.py --scale 16,18,20 --games 3
 """
 
 from __future__ import annotations
 
 import argparse
+import shutil
+import subprocess
+import tempfile
 import time
 import warnings
+from fractions import Fraction
+from pathlib import Path
 
 import numpy as np
 
 from lctgames.equilibria import nash_equilibria
 from lctgames.games import MatrixGame
+
+LRSNASH = shutil.which("lrsnash")
 
 
 def best_time(fn, repeat: int):
@@ -48,118 +57,161 @@ def best_time(fn, repeat: int):
 
 
 def make_game(kind: str, n: int, rng) -> MatrixGame:
-    if kind == "random":
-        return MatrixGame(rng.random((n, n)), rng.random((n, n)))
-    return MatrixGame(rng.integers(0, 3, (n, n)), rng.integers(0, 3, (n, n)))
+    hi = 1000 if kind == "random" else 4
+    return MatrixGame(
+        rng.integers(0, hi, (n, n)).astype(float), rng.integers(0, hi, (n, n)).astype(float)
+    )
 
 
-def solvers(gambit_max_n: int):
-    """The peers that are installed: name -> (function of a MatrixGame, max n)."""
+def lrs_input(g: MatrixGame, folder: Path, k: int) -> Path:
+    """The game in lrsnash's format (integer payoffs made positive)."""
+    m, n = g.shape
+    A = (g.A - g.A.min() + 1).astype(np.int64)
+    B = (g.B - g.B.min() + 1).astype(np.int64)
+    text = f"{m} {n}\n\n" + "\n".join(" ".join(map(str, r)) for r in A)
+    text += "\n\n" + "\n".join(" ".join(map(str, r)) for r in B) + "\n"
+    path = folder / f"game{k}.txt"
+    path.write_text(text)
+    return path
+
+
+def lrs_run(path: Path) -> set:
+    """lrsnash's extreme equilibria (blocks of "2 q.." and "1 p.." lines: all their pairs)."""
+    out = subprocess.run([LRSNASH, str(path)], capture_output=True, text=True, check=True).stdout
+    found, ps, qs = set(), [], []
+    for line in out.splitlines() + [""]:
+        parts = line.split()
+        if parts and parts[0] in ("1", "2"):
+            if parts[0] == "2" and ps:
+                found |= {(p, q) for p in ps for q in qs}
+                ps, qs = [], []
+            vals = tuple(Fraction(v) for v in parts[1:-1])
+            (ps if parts[0] == "1" else qs).append(vals)
+        elif not parts and (ps or qs):
+            found |= {(p, q) for p in ps for q in qs}
+            ps, qs = [], []
+    return found
+
+
+def peers(gambit_max_n: int, rational: bool = False):
+    """The installed peers: name -> (function of (game, lrs input path), max n)."""
     out = {}
     try:
         from quantecon.game_theory import NormalFormGame, Player, vertex_enumeration
 
-        def qe(g):
+        def qe(g, _path):
             game = NormalFormGame((Player(np.array(g.A)), Player(np.array(g.B.T))))
             return len(vertex_enumeration(game))
 
-        qe(MatrixGame(np.eye(2)))  # compile numba before timing
-        out["quantecon"] = (qe, 10**9)
+        qe(MatrixGame(np.eye(2)), None)  # compile numba before timing
+        if not rational:
+            out["quantecon"] = (qe, 10**9)
     except ImportError:
         print("quantecon not installed (pip install -e '.[bench]'): skipped")
+    if LRSNASH:
+        out["lrsnash"] = (lambda g, path: len(lrs_run(path)), 10**9)
+    else:
+        print("lrsnash not on PATH (apt-get install lrslib): skipped")
     try:
         import pygambit as gbt
 
-        def gambit(g):
-            game = gbt.Game.from_arrays(np.array(g.A), np.array(g.B))
-            return len(gbt.nash.enummixed_solve(game, rational=False).equilibria)
+        def gambit(g, _path):
+            A, B = (
+                (np.array(g.A), np.array(g.B))
+                if not rational
+                else (g.A.astype(int).astype(object), g.B.astype(int).astype(object))
+            )
+            game = gbt.Game.from_arrays(A, B)
+            return len(gbt.nash.enummixed_solve(game, rational=rational).equilibria)
 
-        out["gambit-float"] = (gambit, gambit_max_n)
+        out["gambit-rational" if rational else "gambit-float"] = (gambit, gambit_max_n)
     except ImportError:
         print("pygambit not installed (pip install -e '.[gambit]'): skipped")
     return out
 
 
-def bench(args) -> None:
-    peers = solvers(args.gambit_max_n)
-    head = f"{'kind':<10} {'n':>3} {'lctgames':>11} {'eq':>5}  engines"
-    for name in peers:
-        head += f" | {name:>12} {'eq':>5} {'ratio':>6}"
+def table(args, sizes, kinds, exact: bool) -> None:
+    solvers = peers(args.gambit_max_n, rational=exact)
+    head = f"{'kind':<10} {'n':>3} {'games':>5} {'lctgames':>10} {'eq':>5}  {'engines':<26}"
+    for name in solvers:
+        head += f" | {name:>15} {'eq':>5} {'lct/' + name[:6]:>11}"
     print(head)
     rng = np.random.default_rng(args.seed)
-    for kind in args.kinds.split(","):
-        for n in (int(s) for s in args.sizes.split(",")):
-            times = {name: [] for name in ("lctgames", *peers)}
-            counts = {name: [] for name in times}
-            engines: dict[str, int] = {}
-            for _ in range(args.games):
-                g = make_game(kind, n, rng)
-                # one game at a time through every solver, so that the machine's load
-                # affects them alike
-                t, eqs = best_time(lambda g=g: nash_equilibria(g), args.repeat)
-                assert eqs.complete
-                times["lctgames"].append(t)
-                counts["lctgames"].append(len(eqs))
-                engines[eqs.engine] = engines.get(eqs.engine, 0) + 1
-                for name, (fn, max_n) in peers.items():
-                    if n > max_n:
+    with tempfile.TemporaryDirectory() as tmp:
+        for kind in kinds:
+            for n in sizes:
+                games = args.games if n < 14 else min(args.games, 3)
+                times = {name: [] for name in ("lctgames", *solvers)}
+                counts = {name: [] for name in times}
+                engines: dict[str, int] = {}
+                for k in range(games):
+                    g = make_game(kind, n, rng)
+                    path = lrs_input(g, Path(tmp), k)
+                    t, eqs = best_time(lambda g=g: nash_equilibria(g, exact=exact), args.repeat)
+                    assert eqs.complete
+                    times["lctgames"].append(t)
+                    counts["lctgames"].append(len(eqs))
+                    engines[eqs.engine] = engines.get(eqs.engine, 0) + 1
+                    if exact and LRSNASH:
+                        ours = {(e.p_exact, e.q_exact) for e in eqs}
+                        assert ours == lrs_run(path), (
+                            f"exact set differs from lrsnash: {g.A}, {g.B}"
+                        )
+                    for name, (fn, max_n) in solvers.items():
+                        if n > max_n:
+                            continue
+                        with warnings.catch_warnings():
+                            warnings.simplefilter("ignore")
+                            t, c = best_time(lambda g=g, fn=fn, p=path: fn(g, p), args.repeat)
+                        times[name].append(t)
+                        counts[name].append(c)
+                if exact:
+                    for name in solvers:  # exact counts must agree
+                        if times[name] and name != "quantecon":
+                            assert counts[name] == counts["lctgames"], (name, n, counts)
+                ml = float(np.median(times["lctgames"]))
+                eng = ",".join(f"{e}:{c}" for e, c in sorted(engines.items()))
+                line = f"{kind:<10} {n:>3} {games:>5} {ml * 1e3:>8.2f}ms "
+                line += f"{np.median(counts['lctgames']):>5.0f}  {eng:<26}"
+                for name in solvers:
+                    if not times[name]:
+                        line += f" | {'-':>15} {'-':>5} {'-':>11}"
                         continue
-                    with warnings.catch_warnings():
-                        warnings.simplefilter("ignore")
-                        t, c = best_time(lambda g=g, fn=fn: fn(g), args.repeat)
-                    times[name].append(t)
-                    counts[name].append(c)
-            ml = float(np.median(times["lctgames"]))
-            line = f"{kind:<10} {n:>3} {ml * 1e3:>9.1f}ms {np.median(counts['lctgames']):>5.0f}  "
-            line += ",".join(f"{k}:{v}" for k, v in sorted(engines.items()))
-            for name in peers:
-                if not times[name]:
-                    line += f" | {'-':>12} {'-':>5} {'-':>6}"
-                    continue
-                mp = float(np.median(times[name]))
-                # ratio of the per-game ratios' median: robust to games of unequal size
-                ratio = float(np.median(np.array(times["lctgames"]) / np.array(times[name])))
-                line += f" | {mp * 1e3:>10.1f}ms {np.median(counts[name]):>5.0f} {ratio:>6.2f}"
-            print(line, flush=True)
-
-
-def agreement(args) -> None:
-    from lctgames.gambit.nfg import compare_with_gambit
-
-    rng = np.random.default_rng(args.seed)
-    agree = degenerate = 0
-    t0 = time.perf_counter()
-    for k in range(args.agreement):
-        m, n = (int(v) for v in rng.integers(2, 7, 2))
-        if k % 2:
-            g = MatrixGame(rng.integers(0, 3, (m, n)), rng.integers(0, 3, (m, n)))
-        else:
-            g = MatrixGame(rng.random((m, n)), rng.random((m, n)))
-        comp = compare_with_gambit(g, "enummixed", rational=bool(k % 2), tol=1e-6)
-        agree += comp.agree
-        degenerate += nash_equilibria(g).degenerate
-        if not comp.agree:
-            print("disagree:", g.A.tolist(), g.B.tolist(), comp.summary())
-    print(
-        f"{agree} of {args.agreement} games agree with Gambit's enummixed "
-        f"({degenerate} degenerate; {time.perf_counter() - t0:.0f} s)"
-    )
+                    mp = float(np.median(times[name]))
+                    k = len(times[name])
+                    ratio = float(
+                        np.median(np.array(times["lctgames"][:k]) / np.array(times[name]))
+                    )
+                    line += f" | {mp * 1e3:>13.2f}ms {np.median(counts[name]):>5.0f} {ratio:>11.2f}"
+                print(line, flush=True)
 
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--games", type=int, default=5, help="games per size and kind (default 5)")
-    ap.add_argument("--sizes", default="4,6,8,10,12,14,16", help="comma-separated sizes n")
+    ap.add_argument(
+        "--games", type=int, default=10, help="games per size and kind (default 10; 3 from n = 14)"
+    )
+    ap.add_argument(
+        "--sizes", default=",".join(map(str, range(2, 17))), help="comma-separated sizes n"
+    )
     ap.add_argument("--kinds", default="random,degenerate", help="random and/or degenerate")
-    ap.add_argument("--repeat", type=int, default=1, help="time each game as best of K runs")
-    ap.add_argument("--gambit-max-n", type=int, default=10, help="largest n for Gambit")
-    ap.add_argument("--agreement", type=int, default=0, metavar="N", help="agreement check")
+    ap.add_argument("--repeat", type=int, default=3, help="time each game as best of K runs")
+    ap.add_argument("--gambit-max-n", type=int, default=8, help="largest n for pygambit")
+    ap.add_argument(
+        "--exact", action="store_true", help="exact mode against lrsnash and Gambit rational"
+    )
+    ap.add_argument(
+        "--scale", default="", metavar="N,..", help="large sizes against QuantEcon only"
+    )
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
-    if args.agreement:
-        agreement(args)
-    else:
-        bench(args)
+    if args.scale:
+        args.gambit_max_n = 0
+        global LRSNASH
+        LRSNASH = None  # lrsnash needs hours at these sizes
+        table(args, [int(s) for s in args.scale.split(",")], ["random"], exact=False)
+        return
+    table(args, [int(s) for s in args.sizes.split(",")], args.kinds.split(","), args.exact)
 
 
 if __name__ == "__main__":

@@ -311,6 +311,9 @@ def extreme_equilibria(
     if chosen == "qhull":
         deadline = None if budget.max_seconds is None else budget.start + budget.max_seconds
         fast = _fast_path(Ap, Bp, symmetric, tol, deadline)
+        if fast is None and not symmetric:
+            # P has ties (integer payoffs often do); Q may not: enumerate Q instead
+            fast = _swapped(_fast_path(Bp.T, Ap.T, False, tol, deadline), m, n)
         if fast is not None:
             return fast
         if engine == "qhull":
@@ -438,6 +441,21 @@ def _fast_path(Ap, Bp, symmetric, tol, deadline=None) -> Extreme | None:
     return Extreme(
         VP.Z[rows], Y, ids, _overlap(LP, LQ), True, "qhull+partner", VP.bases, (), band, LP, LQ
     )
+
+
+def _swapped(ext: Extreme | None, m: int, n: int) -> Extreme | None:
+    """The extreme equilibria of the transposed game ``(B.T, A.T)`` (players swapped) read
+    as those of ``(A, B)``, which is ``m x n``."""
+    if ext is None:
+        return None
+
+    def back(L):  # game order of the transposed game (n rows, then m) -> of (A, B)
+        return np.concatenate([L[:, n:], L[:, :n]], axis=1)
+
+    return Extreme(
+        ext.Y, ext.X, ext.ids[:, ::-1].copy(), ext.degenerate, ext.complete, ext.engine,
+        ext.bases, ext.notes, ext.band, back(ext.LQ), back(ext.LP),
+    )  # fmt: skip
 
 
 def _label_ids(L: np.ndarray) -> np.ndarray:
