@@ -199,3 +199,58 @@ def test_integer_solver_and_fraction_text():
         x = [Fraction(v, sol[1]) for v in sol[0]]
         assert [sum(M[i][j] * x[j] for j in range(4)) for i in range(4)] == b.tolist()
     assert fraction_text(Fraction(-6, 4)) == "-3/2"
+
+
+def test_cli_exact_prints_fractions_and_json_strings(tmp_path, cli):
+    import json
+
+    path = tmp_path / "hd.json"
+    path.write_text('{"methods": ["hawk", "dove"], "A": [[-0.5, 2], [0, 1]]}')
+    code, out, _ = cli("equilibria", path, "--exact")
+    assert code == 0 and "exact equilibria (rational arithmetic)" in out
+    assert "row (hawk 2/3, dove 1/3)" in out  # -0.5 read as -1/2 from the file's text
+    code, out, _ = cli("equilibria", path, "--exact", "--json")
+    data = json.loads(out)
+    assert data["exact"] is True
+    assert ["2/3", "1/3"] in [d["p_exact"] for d in data["equilibria"]]
+
+
+def test_cli_reads_json_integers_beyond_float_resolution(tmp_path, cli):
+    import json
+
+    path = tmp_path / "large.json"
+    path.write_text(
+        '{"A": [[9999999999999999999, 2], [-1, 10000000000000000000]],'
+        ' "B": [[-9999999999999999999, -2], [1, -10000000000000000000]]}'
+    )
+    code, out, err = cli("equilibria", path)
+    assert code == 0 and "beyond float64's resolution" in err and "--exact" in err
+    code, out, err = cli("equilibria", path, "--exact", "--json")
+    assert code == 0 and "warning" not in err
+    (eq,) = json.loads(out)["equilibria"]
+    # the exact game's row player is indifferent at q, exactly
+    A = [[Fraction(9999999999999999999), Fraction(2)], [Fraction(-1), Fraction(10**19)]]
+    q = [Fraction(v) for v in eq["q_exact"]]
+    assert A[0][0] * q[0] + A[0][1] * q[1] == A[1][0] * q[0] + A[1][1] * q[1]
+
+
+def test_cli_nfg_fractions_are_exact(tmp_path, cli):
+    import json
+
+    text = (
+        'NFG 1 R "thirds" { "1" "2" }\n\n{ { "a" "b" } { "x" "y" } }\n""\n\n'
+        '{\n{ "" 1/3, 0 }\n{ "" 0, 1 }\n{ "" 0, 2/7 }\n{ "" 1, 0 }\n}\n1 2 3 4\n'
+    )
+    path = tmp_path / "thirds.nfg"
+    path.write_text(text)
+    code, out, _ = cli("equilibria", path, "--exact", "--json")
+    assert code == 0
+    data = json.loads(out)
+    ref = nash_equilibria(
+        MatrixGame([[1 / 3, 0.0], [0.0, 1.0]], [[0.0, 2 / 7], [1.0, 0.0]]),
+        exact=True,
+        payoffs=([["1/3", 0], [0, 1]], [[0, "2/7"], [1, 0]]),
+    )
+    assert sorted(d["p_exact"] for d in data["equilibria"]) == sorted(
+        [fraction_text(x) for x in e.p_exact] for e in ref
+    )

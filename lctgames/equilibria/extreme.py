@@ -4,7 +4,10 @@ An extreme equilibrium is a pair of vertices ``x`` of ``P = {x >= 0 : B.T x <= 1
 ``y`` of ``Q = {y >= 0 : A y <= 1}`` whose labels together cover every pure strategy
 (von Stengel 2002).  :func:`extreme_equilibria` finds all of them:
 
-1. **Fast path** (nondegenerate ``P``): the vertices of ``P`` by qhull with a
+0. **Small games** (at most :data:`SMALL_BASES` bases): both polytopes basis by basis in
+   one batch (:func:`lctgames.equilibria.bases.exhaustive_vertex_sets`), then pairs.
+1. **Fast path** (nondegenerate ``P``, or else nondegenerate ``Q`` with the players'
+   roles swapped): the vertices of ``P`` by qhull with a
    certificate (:func:`lctgames.equilibria.polytopes.qhull_vertices`), then each vertex's partner
    by one linear solve: a vertex with support ``S`` and best-reply columns ``C``
    (``|S| = |C|``) can only pair with the ``y`` on ``C`` that makes every row of ``S``
@@ -13,10 +16,14 @@ An extreme equilibrium is a pair of vertices ``x`` of ``P = {x >= 0 : B.T x <= 1
    hashes their labels (measured in ``analysis/bench_equilibria.py``).
 2. **Exact path** (a degenerate polytope, a singular partner system, or a budget): both
    polytopes by lexicographic pivoting (:func:`lctgames.equilibria.polytopes.pivot_vertices`), or
-   basis by basis when they are small (:func:`lctgames.equilibria.polytopes.exhaustive_vertices`);
+   basis by basis when they are small (:func:`lctgames.equilibria.bases.exhaustive_vertices`);
    a symmetric game's two polytopes are one, then every pair whose labels cover all
    strategies: complementary label sets by a hash join, pairs involving a degenerate
    vertex (more labels than its dimension) by a vectorised superset test on bit words.
+
+Degenerate equilibrium vertices are then re-solved from all their tight inequalities
+(:func:`polish`), and each equilibrium carries its rounding band and label sets, from
+which :mod:`lctgames.equilibria.exact` certifies it in rational arithmetic.
 
 Maximal Nash subsets (:func:`maximal_nash_subsets`) are the maximal complete bipartite
 subgraphs ``X x Y`` of the graph of extreme equilibria: every convex combination of
@@ -213,11 +220,11 @@ def _partners(
         si = np.nonzero(S[idx])[1].reshape(len(idx), size)
         cj = np.nonzero(C[idx])[1].reshape(len(idx), size)
         sub = A[si[:, :, None], cj[:, None, :]]  # (V, k, k): A[S, C]
-        with np.errstate(all="ignore"):
-            det = np.linalg.det(sub)
-            if not (np.isfinite(det) & (det != 0)).all():
-                return None
-            inv = np.linalg.inv(sub)
+        try:
+            with np.errstate(all="ignore"):
+                inv = np.linalg.inv(sub)  # raises for an exactly singular system
+        except np.linalg.LinAlgError:
+            return None
         kappa = norm_A * np.abs(inv).sum(axis=2).max(axis=1)
         if not (np.isfinite(kappa) & (kappa < KAPPA_SINGULAR)).all():
             return None

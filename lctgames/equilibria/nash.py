@@ -1,40 +1,44 @@
-"""Nash equilibria, ESS and stability of two-player matrix games.
+"""Nash equilibria of two-player matrix games: every extreme one and the maximal Nash subsets.
 
-:func:`nash_equilibria` lists every extreme Nash equilibrium, and the maximal Nash
-subsets they form, by vertex enumeration of the two best-response polytopes (the
-algorithm behind Gambit's ``enummixed``; :mod:`lctgames.equilibria.extreme`):
+:func:`nash_equilibria` enumerates the vertices of the two best-response polytopes (the
+algorithm behind Gambit's ``enummixed``; :mod:`lctgames.equilibria.extreme`), by
+whichever engine is fastest for the size, with the same result from each:
 
-- a nondegenerate row polytope is enumerated by qhull (``scipy.spatial``) under a
-  certificate of completeness, and each vertex's partner is found by one linear solve;
-- anything degenerate (ties, which -EI matrices built from rounded data can have) goes
-  through lexicographic pivoting (the rule of lrs), which visits every vertex of the
-  perturbed polytope and so finds every extreme equilibrium; the result is flagged
-  ``degenerate`` and ``components`` lists the maximal Nash subsets (every convex
-  combination within one is an equilibrium too).
+- small games (``C(m + n, m) <= 126`` bases): every basis of both polytopes solved in one
+  batched inverse (:mod:`lctgames.equilibria.bases`; no SciPy import);
+- larger nondegenerate ones: qhull on one polytope under a certificate of completeness,
+  and each vertex's partner by one linear solve;
+- anything degenerate (ties, which -EI matrices built from rounded data can have):
+  lexicographic pivoting (the rule of lrs), which visits every vertex of the perturbed
+  polytope and so finds every extreme equilibrium.
 
-Measured in ``analysis/bench_equilibria.py`` (same games, one process), this is faster
-than QuantEcon's ``vertex_enumeration`` (qhull on both polytopes) on random games up to
-16 x 16 and complete on degenerate ones.  There is no size cut-off: the list is
-incomplete (``complete=False``, with the reason) only when a budget the caller set
-(``max_seconds``, ``max_vertices``) runs out; then the equilibria found so far are
-listed, plus every pure equilibrium and those Lemke-Howson paths reach.  Equal-size
-support enumeration and Lemke-Howson alone are available on request.  Every reported
-profile is checked to have zero regret.
+Every tie is decided against the rounding error of the basis it comes from, not against
+a tolerance: exact ties are ties, and payoff differences down to about 1e-13 of the range
+(in well-conditioned games) are differences, so epsilon-equilibria are not reported;
+payoffs float64 cannot resolve get a note, and ``exact=True`` computes the set in
+rational arithmetic (:mod:`lctgames.equilibria.exact`).  ``degenerate`` means that some
+extreme equilibrium is degenerate (a player has more pure best replies than the other's
+support size); then equilibria may form continua, and ``components`` lists the maximal
+Nash subsets (every convex combination within one is an equilibrium too).
+
+The list is incomplete (``complete=False``, with the reason) only when a budget the
+caller set (``max_seconds``, ``max_vertices``, ``max_bytes``) runs out; then the
+equilibria found so far are listed, plus every pure equilibrium and those Lemke-Howson
+paths reach.  Equal-size support enumeration and Lemke-Howson alone are available on
+request.  Speed against QuantEcon, lrsnash and pygambit is measured in
+``analysis/bench_equilibria.py``.
 
 For symmetric games (``B = A.T``) both players' polytopes are one, enumerated once; a
 symmetric equilibrium ``(p, p)`` is a vertex paired with itself, so symmetry is decided
 exactly, not by comparing floats.  Each symmetric equilibrium also gets the ESS test
-(Maynard Smith's conditions, decided exactly on the cone of alternative best replies)
-and a stability class from the definiteness of ``A`` on the tangent space of its support
-face (Hofbauer and Sigmund 1998; docs/pipeline.md).
+and a stability class (:mod:`lctgames.equilibria.ess`; docs/pipeline.md).
 
 References
 ----------
 Avis, Rosenberg, Savani & von Stengel (2010), "Enumeration of Nash equilibria for
 two-player games", Economic Theory 42:9-37.
-Maynard Smith (1982), *Evolution and the Theory of Games*.
-Kaplan (2000), "A test for copositive matrices", Linear Algebra Appl. 313:203-206.
-Hopkins (1999), "Learning, matching, and aggregation", Games Econ. Behav. 26:79-110.
+von Stengel (2002), "Computing equilibria for two-person games", Handbook of Game
+Theory 3, ch. 45.
 """
 
 from __future__ import annotations

@@ -19,21 +19,19 @@ chosen by measurement (``analysis/bench_equilibria.py``):
   labels of that ridge.  Then the set is closed under the pivots of a simple
   polytope, and as the vertex graph is connected it holds every vertex.  Anything else
   returns ``None`` and the caller uses the exact engine.
-- :func:`exhaustive_vertices`: every basis solved in vectorised batches, for small
-  polytopes (at most ``EXHAUSTIVE_BASES`` bases: up to 7 x 7 games).  Degenerate or
-  nearly degenerate (within the tolerance) small games get a result that does not
-  depend on the order of the strategies, which a pivoting path cannot promise when
-  rounding decides ties.  Measured on {0, 1, 2} payoffs it is also faster than
-  pivoting there (0.8 against 1.7 ms at 6 x 6, even at 7 x 7, three times slower at
-  8 x 8, hence the bound).
+- :func:`lctgames.equilibria.bases.exhaustive_vertices` (in its own module): every basis
+  solved in one batch, for small polytopes.
 - :func:`pivot_vertices`: breadth-first search over the feasible bases with the
   *lexicographic* ratio test, i.e. over the vertices of the symbolically perturbed
   polytope ``{M.T z <= 1 + eps^j}`` (the rule of lrs; Avis 2000), which is simple, so
   every basis has exactly ``d`` neighbours and the search visits each perturbed vertex
   once.  Degenerate polytopes are handled exactly in this sense: bases of one true
   vertex are merged by their tight-label sets.  Tableaux are updated by vectorised
-  rank-one pivots layer by layer, and the search stops cleanly at a time or vertex
-  budget.
+  rank-one pivots layer by layer, in blocks sized by memory, and the search stops
+  cleanly between blocks at a time, vertex or memory budget.
+
+Every slack is compared with the rounding band of the basis it was computed from
+(:func:`rounding_band`), never with a fixed tolerance.
 
 Label sets are bit matrices (one row per vertex); :func:`pack` turns them into rows of
 ``uint64`` words for set operations.
