@@ -222,16 +222,29 @@ def _partners(
         sub = A[si[:, :, None], cj[:, None, :]]  # (V, k, k): A[S, C]
         try:
             with np.errstate(all="ignore"):
-                inv = np.linalg.inv(sub)  # raises for an exactly singular system
-        except np.linalg.LinAlgError:
+                yc = np.linalg.solve(sub, np.ones((len(idx), size, 1)))[:, :, 0]
+        except np.linalg.LinAlgError:  # an exactly singular system
             return None
-        kappa = norm_A * np.abs(inv).sum(axis=2).max(axis=1)
-        if not (np.isfinite(kappa) & (kappa < KAPPA_SINGULAR)).all():
+        if not np.isfinite(yc).all():
+            return None
+        Y = np.zeros((len(idx), n))
+        Y[np.arange(len(idx))[:, None], cj] = yc
+        slack = 1.0 - Y @ A.T
+        # ||A_SC^-1 1|| bounds ||A_SC^-1|| from below: its band decides nothing unless a
+        # decision lies near zero or the system looks ill-conditioned, and only there is
+        # the inverse computed (the filter keeps the partner solves at one solve each)
+        kappa = norm_A * np.abs(yc).max(axis=1)
+        slack_out = np.where(S[idx], np.inf, np.abs(slack))  # rows of S are tight by design
+        near = (np.abs(yc).min(axis=1) < _NEAR) | (slack_out.min(axis=1) < _NEAR)
+        near |= rounding_band(kappa, int(size)) > _NEAR * 1e-3
+        if near.any():
+            with np.errstate(all="ignore"):
+                inv = np.linalg.inv(sub[near])
+            kappa[near] = norm_A * np.abs(inv).sum(axis=2).max(axis=1)
+        if not (kappa < KAPPA_SINGULAR).all():
             return None
         band = np.maximum(tol, rounding_band(kappa, int(size)))
-        Y = np.zeros((len(idx), n))
-        Y[np.arange(len(idx))[:, None], cj] = inv.sum(axis=2)
-        feas = (Y >= -band[:, None]).all(axis=1) & ((1.0 - Y @ A.T) >= -band[:, None]).all(axis=1)
+        feas = (Y >= -band[:, None]).all(axis=1) & (slack >= -band[:, None]).all(axis=1)
         parts.append((idx[feas], np.clip(Y[feas], 0.0, None), band[feas]))
     if not parts:
         return np.zeros(0, np.intp), np.zeros((0, n)), np.zeros((0, m + n), bool), np.zeros(0)
@@ -243,6 +256,11 @@ def _partners(
     Y[zero] = 0.0
     LQ = np.concatenate([tight_rows, zero], axis=1)  # game order: rows, then columns
     return rows, Y, LQ, band
+
+
+#: Partner decisions (a coordinate, a slack) closer to zero than this, in scaled payoffs,
+#: get the exact condition number of their system (:func:`_partners`).
+_NEAR = 1e-6
 
 
 def _game_order_q(VQ: Vertices, m: int) -> np.ndarray:
