@@ -131,8 +131,9 @@ def analyse(
     else:
         eqs = nash_equilibria(game, tol=tol, **budget)
     seconds = budget.get("max_seconds")
-    # the dominance LPs get what is left of twice the time budget, less a tenth for the rest
-    deadline = None if seconds is None else start + 1.8 * seconds
+    # the dominance LPs get what is left of 1.6 times the time budget: the rest of twice
+    # the budget is for starting the program, reading the game and writing the report
+    deadline = None if seconds is None else start + 1.6 * seconds
     dom = {"row": dominated_strategies(game, 0, tol=tol, deadline=deadline)}
     if not game.is_symmetric:
         dom["column"] = dominated_strategies(game, 1, tol=tol, deadline=deadline)
@@ -177,9 +178,15 @@ def analyse(
             "only_payoff": [{"p": p, "q": q} for p, q in ag.only_second],
             "best_response_differences": list(ag.best_response_differences),
         }
-    team_text, team_data = _team_block(gi, eqs, tol)
-    text += team_text
-    data.update(team_data)
+    if deadline is not None and time.perf_counter() > deadline:
+        # the team optimum is an optimisation of its own (minutes at 200 x 200): a time
+        # budget that is used up leaves it out rather than run past twice the time asked
+        text.append("note: --max-seconds reached: team optimum and prices not computed")
+        data["team_skipped"] = True
+    else:
+        team_text, team_data = _team_block(gi, eqs, tol)
+        text += team_text
+        data.update(team_data)
     return "\n".join(text), data
 
 

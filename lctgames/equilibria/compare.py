@@ -61,6 +61,7 @@ def dominated_strategies(
     eps = tol * payoff_span(game.A, game.B)
     out: dict[int, str] = {}
     k = M.shape[0]
+    last_lp = 0.0
     for i in range(k):
         for j in range(k):
             if j != i and np.all(M[j] > M[i] + eps):
@@ -68,8 +69,8 @@ def dominated_strategies(
                 break
         if i in out or not mixed or k < 3:
             continue
-        if deadline is not None and time.perf_counter() > deadline:
-            continue
+        if deadline is not None and time.perf_counter() + last_lp > deadline:
+            continue  # the next program would end past the deadline (as the last took)
         # maximise e subject to sigma @ M >= M[i] + e, sigma in the simplex, sigma_i = 0.
         others = [j for j in range(k) if j != i]
         c = np.zeros(len(others) + 1)
@@ -79,6 +80,7 @@ def dominated_strategies(
         A_eq = np.append(np.ones(len(others)), 0.0)[None, :]
         from scipy.optimize import linprog  # about 0.3 s to import: only for mixed dominance
 
+        started = time.perf_counter()
         res = linprog(
             c,
             A_ub=A_ub,
@@ -88,6 +90,7 @@ def dominated_strategies(
             bounds=[(0, None)] * len(others) + [(None, None)],
             method="highs",
         )
+        last_lp = time.perf_counter() - started
         if res.status == 0 and -res.fun > eps:
             sigma = res.x[:-1]
             mix = ", ".join(

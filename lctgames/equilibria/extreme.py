@@ -271,8 +271,8 @@ def _game_order_q(VQ: Vertices, m: int) -> np.ndarray:
 
 #: Largest number of bases (``C(m + n, m)``) for which both polytopes are solved basis by
 #: basis rather than by qhull (measured in analysis/bench_equilibria.py on random square
-#: games: the batched solves take 0.6 and 0.9 of the qhull path's time at n = 3 and 4,
-#: 1.6 at n = 5 (252 bases); and a game this small imports no SciPy).
+#: games, same process: the batched solves took 0.58 and 0.69 of the qhull path's time at
+#: n = 3 and 4, 1.3 at n = 5 (252 bases); and a game this small imports no SciPy).
 SMALL_BASES = 126
 
 
@@ -377,7 +377,7 @@ def extreme_equilibria(
     else:
         # P was cut short: pair its simple vertices by partner solves (nothing else is
         # possible without Q); singular systems are skipped.
-        late = None if budget.max_seconds is None else budget.start + 1.5 * budget.max_seconds
+        late = None if budget.max_seconds is None else budget.start + 1.2 * budget.max_seconds
         X, Y, ids, band, LPe, LQe = _partial_partners(VP, Ap, tol, late)
         degenerate = _overlap(LPe, LQe)
         complete = False

@@ -379,7 +379,7 @@ def nash_equilibria(
         Stop the enumeration after about this many seconds (checked inside the
         engines' loops, between blocks of a fraction of a second); the result is then
         flagged incomplete with the reason, and what was found is listed with the
-        pure equilibria and those Lemke-Howson paths reach within half as long again.
+        pure equilibria and those Lemke-Howson paths reach within a quarter as long again.
     max_vertices : int, optional
         Stop after visiting this many polytope bases (vertices, for nondegenerate games).
     engine : {"auto", "qhull", "pivot", "exhaustive"}
@@ -640,11 +640,11 @@ def _vertex_candidates(game: MatrixGame, budget: Budget, engine: str) -> _Candid
 
 
 def _path_budget(budget: Budget) -> dict:
-    """Lemke-Howson's share after a budget ran out: half the time budget again, and as
-    many pivots as the vertex budget (a path costs about one basis per pivot)."""
+    """Lemke-Howson's share after a budget ran out: a quarter of the time budget again,
+    and as many pivots as the vertex budget (a path costs about one basis per pivot)."""
     out: dict = {}
     if budget.max_seconds is not None:
-        out["deadline"] = budget.start + 1.5 * budget.max_seconds
+        out["deadline"] = budget.start + 1.25 * budget.max_seconds
     if budget.max_vertices is not None:
         out["max_pivots"] = max(int(budget.max_vertices), 100)
     return out
