@@ -165,10 +165,8 @@ def table(args, sizes, kinds, exact: bool) -> None:
                             t, c = best_time(lambda g=g, fn=fn, p=path: fn(g, p), args.repeat)
                         times[name].append(t)
                         counts[name].append(c)
-                if exact:
-                    for name in solvers:  # exact counts must agree
-                        if times[name] and name != "quantecon":
-                            assert counts[name] == counts["lctgames"], (name, n, counts)
+                if exact and "lrsnash" in solvers:  # checked set by set above
+                    assert counts["lrsnash"] == counts["lctgames"], (n, counts)
                 ml = float(np.median(times["lctgames"]))
                 eng = ",".join(f"{e}:{c}" for e, c in sorted(engines.items()))
                 line = f"{kind:<10} {n:>3} {games:>5} {ml * 1e3:>8.2f}ms "
@@ -182,7 +180,12 @@ def table(args, sizes, kinds, exact: bool) -> None:
                     ratio = float(
                         np.median(np.array(times["lctgames"][:k]) / np.array(times[name]))
                     )
-                    line += f" | {mp * 1e3:>13.2f}ms {np.median(counts[name]):>5.0f} {ratio:>11.2f}"
+                    # "*": a count that differs from lctgames' in some game (QuantEcon assumes
+                    # nondegenerate games; Gambit's enummixed lists some degenerate
+                    # equilibria more than once)
+                    odd = "*" if counts[name] != counts["lctgames"][:k] else " "
+                    line += f" | {mp * 1e3:>13.2f}ms {np.median(counts[name]):>4.0f}{odd}"
+                    line += f" {ratio:>11.2f}"
                 print(line, flush=True)
 
 

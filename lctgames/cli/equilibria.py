@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
+from fractions import Fraction
+from pathlib import Path
 from typing import Any
 
 from lctgames.cli import types
@@ -248,16 +251,11 @@ def exact_payoffs_of(gi: GameInput) -> tuple[list, list] | None:
     decimals as decimal fractions); a .nfg file's floats are read as the simplest fraction
     of denominator at most 10^6 with the same float (the fractions such files hold).
     """
-    from fractions import Fraction
-    from pathlib import Path
-
     game = gi.game
     if gi.kind != "file":
         return None
     path = Path(gi.source)
     if path.suffix.lower() == ".json":
-        import json
-
         data = json.loads(path.read_text(encoding="utf-8"), parse_float=Fraction)
         A = data["A"]
         B = data.get("B")

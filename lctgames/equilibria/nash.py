@@ -458,7 +458,9 @@ def nash_equilibria(
 
 
 #: Games with at most this many bases per polytope are solved basis by basis in
-#: integers in exact mode (up to 4 x 4: a few milliseconds, less than certifying).
+#: integers in exact mode (up to 4 x 4); larger ones certify the float vertices
+#: (analysis/bench_equilibria.py --exact, degenerate 4 x 4 games: 8.8 ms basis by basis,
+#: 11.5 ms certifying).
 EXACT_SMALL_BASES = 70
 
 
