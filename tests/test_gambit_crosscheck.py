@@ -331,9 +331,10 @@ def test_equilibria_with_the_exact_engine_equal_gambit_on_larger_degenerate_game
     for _ in range(6):
         m, n = (int(v) for v in rng.integers(5, 8, 2))
         game = MatrixGame(rng.integers(0, 3, (m, n)), rng.integers(0, 3, (m, n)))
-        assert nash_equilibria(game).engine == "exhaustive"
+        assert nash_equilibria(game).engine in ("exhaustive", "lex-pivoting")  # the exact path
         comp = compare_with_gambit(game, "enummixed", rational=True, tol=1e-6)
         assert comp.agree, comp.summary()
         ours = {tuple(np.round(e.p, 6)) + tuple(np.round(e.q, 6)) for e in nash_equilibria(game)}
-        piv = nash_equilibria(game, engine="pivot")
-        assert {tuple(np.round(e.p, 6)) + tuple(np.round(e.q, 6)) for e in piv} == ours
+        for engine in ("pivot", "exhaustive"):
+            other = nash_equilibria(game, engine=engine)
+            assert {tuple(np.round(e.p, 6)) + tuple(np.round(e.q, 6)) for e in other} == ours

@@ -37,8 +37,11 @@ from lctgames.equilibria.polytopes import (
 
 __all__ = ["exhaustive_vertices", "exhaustive_vertex_sets", "EXHAUSTIVE_BASES", "basis_count"]
 
-#: Polytopes with at most this many bases (``C(d + k, d)``) may be solved basis by basis.
-EXHAUSTIVE_BASES = 3_500
+#: Polytopes with at most this many bases (``C(d + k, d)``) are solved basis by basis on
+#: the exact path (degenerate games): measured on payoffs 0..3, CPU time per game against
+#: lexicographic pivoting 2.5 vs 5.9 ms at 4 x 4, 5.3 vs 8.4 at 5 x 5 (252 bases), 12.5
+#: vs 9.5 at 6 x 6 (924 bases) and 41 vs 12 at 7 x 7.
+EXHAUSTIVE_BASES = 500
 _BLOCK_BASES = 4_096  # bases per batch: the budget is checked between batches
 
 
