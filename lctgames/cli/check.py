@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from lctgames.cli import types
+from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import add_game_options, load_game_input, print_json
 from lctgames.core import budget
 from lctgames.errors import LctInputError
@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     from lctgames.learning.dynamics import DynamicsResult
     from lctgames.learning.matching import Trajectory
 
-HELP = "simulate a population of learners under random anonymous matching and judge convergence"
+HELP = COMMANDS["check"]
 
 LEARNER_OPTIONS = ("rho", "gamma", "beta", "choice", "temperature", "s0", "shift", "phi", "w0")
 
@@ -366,7 +366,7 @@ def run(args: argparse.Namespace) -> int:
         found = simulation_mean_field(traj, learned.A, learner, low=low)
         if found is not None:
             mf, data["mean_field_gap"] = found
-    from lctgames.team import team_outcome
+    from lctgames.learning.team_outcome import team_outcome
 
     # did the population reach the team optimum (of the local game's pair total)?
     team = team_outcome(res.final_mix, game, tol=res.tolerance, learner=learner, learned=learned)

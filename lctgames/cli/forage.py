@@ -8,7 +8,7 @@ import time
 from argparse import ArgumentTypeError
 from typing import TYPE_CHECKING
 
-from lctgames.cli import types
+from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import as_options
 from lctgames.core import budget
 from lctgames.errors import LctInputError
@@ -16,7 +16,7 @@ from lctgames.errors import LctInputError
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
-HELP = "simulate TeamBots-style multi-robot foraging and write the conflict-event log"
+HELP = COMMANDS["forage"]
 
 DESCRIPTION = (
     HELP + ". Robots search for pucks and carry them to a central goal; every spatial "
@@ -228,8 +228,7 @@ def run(args: argparse.Namespace) -> int:
     from lctgames.core.progress import ProgressBar
     from lctgames.events import write_events
     from lctgames.experiments.foraging import aibo_preliminary_q
-    from lctgames.sim.foraging import ForagingConfig, simulate, train_acim
-    from lctgames.sim.foraging.config import PRESETS
+    from lctgames.sim.foraging import PRESETS, ForagingConfig, simulate, train_acim
     from lctgames.sim.selectors import AcimSelector, parse_selector
 
     plan_outputs(

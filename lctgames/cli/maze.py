@@ -5,12 +5,12 @@ from __future__ import annotations
 import argparse
 import time
 
-from lctgames.cli import types
+from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import as_options
 from lctgames.core import budget
 from lctgames.errors import LctInputError
 
-HELP = "simulate agents walking between goals in a corridor maze (SSL / MSL1 / MSL2 EI learning)"
+HELP = COMMANDS["maze"]
 
 DESCRIPTION = (
     HELP + ". Up to 20 agents move N/S/E/W on a grid of walls and narrow corridors, each "
@@ -87,7 +87,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _load_map(text: str):
     from pathlib import Path
 
-    from lctgames.sim.maze.engine import MAPS, parse_maze
+    from lctgames.sim.maze import MAPS, parse_maze
 
     if text in MAPS:
         return text
@@ -107,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
     from lctgames.cli.outputs import EVENT_SUFFIXES, plan_outputs
     from lctgames.core.progress import ProgressBar
     from lctgames.events import write_events
-    from lctgames.sim.maze.engine import MazeConfig, simulate_maze
+    from lctgames.sim.maze import MazeConfig, simulate_maze
     from lctgames.sim.selectors import parse_selector
 
     plan_outputs("maze", inputs={"--map": args.map}, files={"--out": (args.out, EVENT_SUFFIXES)})

@@ -8,13 +8,11 @@ import sys
 import time
 from pathlib import Path
 
+from lctgames.cli import COMMANDS
 from lctgames.core import budget
 from lctgames.errors import LctInputError
 
-HELP = (
-    "simulate Q-learning patrollers eating the dots of a grid world (Hernández et al. 2012), "
-    "EI at conflicts"
-)
+HELP = COMMANDS["patrol"]
 
 DESCRIPTION = (
     HELP + ". Agents move N/W/S/E on an ASCII map of corridors and junctions, each learning "
@@ -190,7 +188,7 @@ def run(args: argparse.Namespace) -> int:
     from lctgames.cli.outputs import EVENT_SUFFIXES, plan_outputs
     from lctgames.core.progress import ProgressBar
     from lctgames.events import write_events
-    from lctgames.sim.patrol.simulation import PatrolConfig, simulate_patrol
+    from lctgames.sim.patrol import PatrolConfig, simulate_patrol
     from lctgames.sim.selectors import parse_selector
 
     plan_outputs("patrol", inputs={"--map": args.map}, files={"--out": (args.out, EVENT_SUFFIXES)})

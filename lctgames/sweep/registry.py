@@ -3,7 +3,7 @@
 There is one way to declare a task: decorate ``func(params: dict, seed: int) -> dict`` with
 :func:`register_task`, giving its parameters (:class:`~lctgames.sweep.params.Param`), its
 per-run check and estimate.  The built-in tasks are declared so in
-:mod:`lctgames.experiments.tasks` and :mod:`lctgames.learning.convergence_map`;
+:mod:`lctgames.experiments` (one module per domain) and :mod:`lctgames.learning.convergence_map`;
 :data:`BUILTIN_TASKS` says
 which module declares which, so a module is imported only when a sweep uses one of its
 tasks.  A config may also name a function as ``"package.module:function"`` (a decorated
@@ -33,18 +33,18 @@ __all__ = [
 #: Built-in task -> (the module that registers it, one line for listings).
 BUILTIN_TASKS: dict[str, tuple[str, str]] = {
     "synth-game": (
-        "lctgames.experiments.tasks",
+        "lctgames.experiments.games",
         "synthetic events -> LCT game -> equilibria and ESS",
     ),
     "equilibria-random": (
-        "lctgames.experiments.tasks",
+        "lctgames.experiments.games",
         "random symmetric games -> equilibria and ESS",
     ),
-    "forage": ("lctgames.experiments.tasks", "foraging simulator runs"),
-    "check": ("lctgames.experiments.tasks", "population learning verdicts"),
-    "maze": ("lctgames.experiments.tasks", "corridor-maze runs"),
-    "patrol": ("lctgames.experiments.tasks", "grid-patrol runs (Hernández et al. 2012)"),
-    "multiforage": ("lctgames.experiments.tasks", "learning multi-foraging teams"),
+    "forage": ("lctgames.experiments.foraging", "foraging simulator runs"),
+    "check": ("lctgames.experiments.population", "population learning verdicts"),
+    "maze": ("lctgames.experiments.maze", "corridor-maze runs"),
+    "patrol": ("lctgames.experiments.patrol", "grid-patrol runs (Hernández et al. 2012)"),
+    "multiforage": ("lctgames.experiments.multiforage", "learning multi-foraging teams"),
     "convergence-map": ("lctgames.learning.convergence_map", "convergence map points"),
 }
 
