@@ -106,12 +106,17 @@ def exhaustive_vertex_sets(
         b = len(T)
         spent += b
         which = np.repeat(np.arange(P), b)
-        inv, which, hT = _inverses(G[:, T].reshape(P * b, d, d), which, np.tile(hT, (P, 1)))
+        GT = G[:, T].reshape(P * b, d, d)
+        inv, keep = _inverses(GT)
+        GT, which, hT = GT[keep], which[keep], np.tile(hT, (P, 1))[keep]
         kappa = norm_G[which] * np.abs(inv).sum(axis=2).max(axis=1)
         good = kappa < KAPPA_SINGULAR  # False for nan and inf too
         if not good.all():
-            inv, which, hT, kappa = inv[good], which[good], hT[good], kappa[good]
+            inv, GT, which, hT, kappa = inv[good], GT[good], which[good], hT[good], kappa[good]
         Z = (inv * hT[:, None, :]).sum(axis=2)  # G[T]^-1 h[T]
+        # one step of iterative refinement: the residual's correction brings the vertex to
+        # about the rounding of its coordinates (an explicit inverse alone is a few ulp off)
+        Z += np.einsum("bij,bj->bi", inv, hT - np.einsum("bij,bj->bi", GT, Z))
         slack = h - np.einsum("bi,bni->bn", Z, G[which])
         band = rounding_band(kappa, d)
         if tol > 0:
@@ -142,18 +147,18 @@ def _vertices(Z, slack, band, d: int, complete: bool, spent: int) -> Vertices:
     return Vertices(Z, tight, degenerate, complete, "exhaustive", spent, band)
 
 
-def _inverses(GT: np.ndarray, T: np.ndarray, hT: np.ndarray):
-    """Inverses of the nonsingular matrices of ``GT`` (with their ``T`` and ``h[T]``).
+def _inverses(GT: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Inverses of the nonsingular matrices of ``GT``, and which those are.
 
     One batched inverse when none is exactly singular (the rule for random games); else
     the exactly singular ones (LU meets a zero pivot: det is 0) are dropped first.
     """
     try:
         with np.errstate(all="ignore"):
-            return np.linalg.inv(GT), T, hT
+            return np.linalg.inv(GT), np.ones(len(GT), dtype=bool)
     except np.linalg.LinAlgError:
         pass
     with np.errstate(all="ignore"):
         det = np.linalg.det(GT)
         ok = np.isfinite(det) & (det != 0.0)
-        return np.linalg.inv(GT[ok]), T[ok], hT[ok]
+        return np.linalg.inv(GT[ok]), ok
