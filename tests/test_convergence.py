@@ -318,7 +318,13 @@ def test_verdict_prediction_and_team_outcome_are_invariant_under_scaling_the_gam
         res, traj, _ = check(game, learner, agents=200, rounds=400, replicates=2, seed=4)
         again = convergence_verdict(traj, big, learner=learner, prediction=pc)
         assert (again.verdict, again.equilibrium) == (res.verdict, res.equilibrium)
-        assert again.final_mix == res.final_mix and again.distances == res.distances
+        assert again.final_mix == res.final_mix
+        # the equilibria of a game and of its rescaling agree to rounding (1-2 ulp)
+        a, b = again.distances, res.distances
+        assert [x is None for x in a] == [x is None for x in b]
+        x = [u for u in a if u is not None]
+        y = [v for v in b if v is not None]
+        np.testing.assert_allclose(x, y, rtol=1e-12, atol=1e-15)
         assert again.regret == pytest.approx(c * res.regret, rel=1e-9, abs=1e-300)
         assert again.at_predicted == res.at_predicted
 

@@ -153,7 +153,14 @@ EQUILIBRIA_RANDOM_PARAMS = {
 EQUILIBRIA_RANDOM_DEFAULTS = {k: par.default for k, par in EQUILIBRIA_RANDOM_PARAMS.items()}
 
 
-@register_task("equilibria-random", params=EQUILIBRIA_RANDOM_PARAMS)
+def _equilibria_random_estimate(params: dict) -> budget.Estimate:
+    n = int(params["n"])
+    return budget.equilibria(n, n, symmetric=True, what=f"equilibria-random n = {n}")
+
+
+@register_task(
+    "equilibria-random", params=EQUILIBRIA_RANDOM_PARAMS, estimate=_equilibria_random_estimate
+)
 def equilibria_random_task(params: dict, seed: int) -> dict:
     """A random symmetric n x n game -> its numbers of equilibria and ESS.
 
