@@ -199,17 +199,19 @@ def test_the_learners_prediction_in_a_flat_world_is_the_matrix_games():
     from lctgames.learning.matching import EmpiricalEIRewards
     from lctgames.learning.restpoints import predict
 
-    land = run_landscape("toy-matrix", ToyConfig(rounds=40), step=0.125, trials=3, seed=2)
+    land = run_landscape("toy-matrix", ToyConfig(rounds=60), step=0.125, trials=6, seed=2)
     sel = parse_selector("ei", "toy-matrix", methods=("hawk", "dove"), rho=0.1, beta=0.1)
     an = land.analyse(weight=0.0, bootstrap=0, learner=sel, seed=3)
     assert an.predicted is not None and an.predicted.mix is not None
-    # the same learners on the matrix game with rewards resampled from the cells' events
-    log = _toy_simulate(ToyConfig(rounds=40), "rnd", trials=3, seed=2).event_log()
+    # the same learners on the matrix game, rewards resampled from a large RND log's cells
+    log = _toy_simulate(ToyConfig(rounds=200), "rnd", trials=6, seed=2).event_log()
     cells = cell_stats(log, 0.0, methods=("hawk", "dove"))
     game = MatrixGame.symmetric(-np.array(cells.ei_mean), methods=("hawk", "dove"))
     rewards = EmpiricalEIRewards.from_cell_stats(cells)
     ref = predict(game, QLearner(rho=0.1, beta=0.1), rewards=rewards, seed=3)
-    assert an.predicted.mix[0] == pytest.approx(ref.mix[0], abs=0.03)
+    # near its landing point this learner's response moves about 7 x the payoff gap's
+    # error, so the fit's error of a few thousandths shows as a few hundredths here
+    assert an.predicted.mix[0] == pytest.approx(ref.mix[0], abs=0.04)
 
 
 def test_a_multi_state_learner_gets_no_prediction_and_says_why():

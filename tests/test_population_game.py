@@ -176,3 +176,29 @@ def test_a_method_never_used_cannot_be_fitted():
     vals[:, :, 1], cnt[:, :, 1] = np.nan, 0
     with pytest.raises(LctInputError, match="not used at any mix"):
         fit_payoffs(PayoffObservations(obs.methods, obs.mixes, vals, cnt), bootstrap=0)
+
+
+def test_learners_on_a_flat_population_game_land_where_they_do_on_the_matrix_game():
+    # Hawk-Dove with noise: the rewards of a method at x are A[i, j] + noise with j ~ x;
+    # as deviations from f_i(x) = (A x)_i they give the same learners the same landing.
+    from lctgames.learning.learners import QLearner
+    from lctgames.learning.matching import MatrixRewards
+    from lctgames.learning.population_game import PopulationRewards, predict_landing
+    from lctgames.learning.restpoints import predict
+
+    A = np.array([[-0.5, 2.0], [0.0, 1.0]])
+    rng = np.random.default_rng(0)
+    X = simplex_lattice(2, 0.05)
+    K = 4000
+    dev = np.full((len(X), 2, K), np.nan)
+    for p, x in enumerate(X):
+        for i in range(2):
+            if x[i] > 0:
+                j = rng.choice(2, size=K, p=x)
+                dev[p, i] = A[i, j] + rng.normal(0, 0.3, K) - (A @ x)[i]
+    obs = observations(linear(A), m=2, step=0.05, noise=1e-3)
+    fit = fit_payoffs(obs, bootstrap=0)
+    learner = QLearner(rho=0.1, beta=0.1)
+    got = predict_landing(fit, learner, PopulationRewards(fit, X, dev), seed=1)
+    ref = predict(MatrixGame.symmetric(A), learner, rewards=MatrixRewards(A, noise_sd=0.3), seed=1)
+    assert got.mix[0] == pytest.approx(ref.mix[0], abs=0.01)

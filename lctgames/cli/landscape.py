@@ -94,6 +94,11 @@ def _add_landscape_options(p: argparse.ArgumentParser) -> None:
         help="bootstrap refits over trials for bands and intervals (default 200)",
     )  # fmt: skip
     g.add_argument(
+        "--prediction-refits", type=types.non_negative_int, default=0, metavar="K",
+        help="also predict on K bootstrap refits of the payoffs, for the prediction's "
+        "interval from the fit (each costs one prediction; default 0: Monte Carlo only)",
+    )  # fmt: skip
+    g.add_argument(
         "--max-degree", type=types.non_negative_int, default=3, metavar="D",
         help="largest polynomial degree of the fit (default 3)",
     )  # fmt: skip
@@ -158,6 +163,7 @@ def run(args: argparse.Namespace) -> int:
         analysis = land.analyse(
             weight=weight, bootstrap=args.bootstrap, max_degree=args.max_degree,
             learner=learner, seed=args.seed, progress=bar,
+            prediction_refits=args.prediction_refits,
         )  # fmt: skip
     if args.compare and learner is not None:
         learned = learned_landing(

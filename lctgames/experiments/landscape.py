@@ -78,7 +78,9 @@ def _point(params: dict, seed: int) -> dict:
         info, params["config"], MixSelector(tuple(params["mix"])), params["trials"], seed
     )
     summary = res.summary()
-    moments = point_moments(res.event_log(), methods, params["trials"])
+    moments = point_moments(
+        res.event_log(), methods, params["trials"], np.random.default_rng([seed, 1])
+    )
     out = summary.get(info.output) if info.output else None
     return {
         "moments": moments.to_dict(),
@@ -157,6 +159,7 @@ class Landscape:
         max_degree: int = 3,
         learner: EISelector | None = None,
         prediction_settings: dict | None = None,
+        prediction_refits: int = 0,
         seed: int = 0,
         progress: ProgressCallback | None = None,
     ) -> LandscapeAnalysis:
@@ -175,6 +178,9 @@ class Landscape:
             fitted payoffs and the per-event reward spread measured at the points.
         prediction_settings : dict, optional
             Passed to :func:`lctgames.learning.population_game.predict_landing`.
+        prediction_refits : int
+            Also predict on this many bootstrap refits of the payoffs: the spread of their
+            landings is the prediction's uncertainty from the fit (each costs a prediction).
         seed : int
             Seeds the bootstrap and the prediction's Monte Carlo.
         progress : callable, optional
@@ -188,9 +194,11 @@ class Landscape:
             fit_payoffs(o, max_degree=max_degree, bootstrap=0, seed=seed)
             for o in self.cell_observations(w)
         ]
-        predicted, note = None, ""
+        predicted, note, refit_landings = None, "", ()
         if learner is not None:
-            predicted, note = _predict(self, fit, learner, w, seed, prediction_settings, progress)
+            predicted, note, refit_landings = _predict(
+                self, fit, learner, w, seed, prediction_settings, progress, prediction_refits
+            )
         return LandscapeAnalysis(
             landscape=self,
             weight=w,
@@ -201,25 +209,46 @@ class Landscape:
             points=tuple(_point_table(self, p, w) for p in range(len(self.mixes))),
             predicted=predicted,
             prediction_note=note,
+            refit_landings=refit_landings,
             learner=None if learner is None else learner.label,
         )
 
 
-def _predict(land, fit, learner, weight, seed, settings, progress):
+def _predict(land, fit, learner, weight, seed, settings, progress, refits):
+    """The learner's predicted landing, and the landings on ``refits`` bootstrap refits of
+    the payoffs (the prediction's uncertainty from the fit; its own interval is the Monte
+    Carlo error of the frozen-mix response only)."""
     if learner.variant != "ssl" or learner.reward is not None:
-        return None, (
-            f"{learner.label}: the prediction is for single-state EI learners with their own "
-            "-EI as reward (ei, ei:W); multi-state learners keep one Q table per conflict "
-            "state and measure their cycles per state, and team rewards are not the payoffs "
-            "measured here"
+        return (
+            None,
+            (
+                f"{learner.label}: the prediction is for single-state EI learners with their own "
+                "-EI as reward (ei, ei:W); multi-state learners keep one Q table per conflict "
+                "state and measure their cycles per state, and team rewards are not the payoffs "
+                "measured here"
+            ),
+            (),
         )
-    sd = np.stack([pm.pooled(weight)[1] for pm in land.moments])
-    rewards = PopulationRewards(fit, land.mixes, sd)
+    deviations = np.stack([pm.deviations(weight) for pm in land.moments])
     q = QLearner(rho=learner.rho, gamma=learner.gamma, beta=learner.beta)
-    pred = predict_landing(fit, q, rewards, seed=seed, progress=progress, **(settings or {}))
-    return pred, (
-        "constant-step Q (thesis Algorithm 1) against the fitted payoffs, with the per-event "
-        "reward spread measured at the nearest lattice point"
+    kw = settings or {}
+    pred = predict_landing(
+        fit, q, PopulationRewards(fit, land.mixes, deviations), seed=seed, progress=progress, **kw
+    )
+    others = []
+    for k, b in enumerate(fit.bootstrap[:refits]):
+        p = predict_landing(
+            b, q, PopulationRewards(b, land.mixes, deviations), seed=seed + 1 + k, **kw
+        )
+        if p.mix is not None:
+            others.append(tuple(p.mix))
+    return (
+        pred,
+        (
+            "constant-step Q (thesis Algorithm 1) against the fitted payoffs, with the rewards' "
+            "deviations resampled from the events measured at the nearest lattice mixes"
+        ),
+        tuple(others),
     )
 
 
@@ -350,7 +379,11 @@ class LandscapeAnalysis:
         ``game`` (the −EI game of ``build`` on the methods with complete cells) and
         its ``ess``.
     predicted : Prediction or None
+        Its ``ci`` is the Monte Carlo error of the learners' response only.
     prediction_note : str
+    refit_landings : tuple of mixes
+        The predicted landing on bootstrap refits of the payoffs (see
+        :attr:`prediction_fit_ci`).
     learner : str or None
     learned : Learned or None
         Filled by :meth:`with_learned`.
@@ -365,11 +398,22 @@ class LandscapeAnalysis:
     points: tuple[dict, ...]
     predicted: Prediction | None = None
     prediction_note: str = ""
+    refit_landings: tuple = ()
     learner: str | None = None
     learned: Learned | None = None
 
     def with_learned(self, learned: Learned) -> LandscapeAnalysis:
         return replace(self, learned=learned)
+
+    @property
+    def prediction_fit_ci(self) -> list | None:
+        """The 2.5-97.5 percentile interval of each share over :attr:`refit_landings`
+        (None with fewer than two)."""
+        if len(self.refit_landings) < 2:
+            return None
+        a = np.asarray(self.refit_landings)
+        lo, hi = np.quantile(a, 0.025, axis=0), np.quantile(a, 0.975, axis=0)
+        return [[float(x), float(y)] for x, y in zip(lo, hi, strict=True)]
 
     @property
     def tv_learned_predicted(self) -> float | None:
@@ -402,6 +446,8 @@ class LandscapeAnalysis:
             "learner": self.learner,
             "predicted": None if self.predicted is None else self.predicted.to_dict(),
             "prediction_note": self.prediction_note,
+            "prediction_refits": [list(x) for x in self.refit_landings],
+            "prediction_fit_ci": self.prediction_fit_ci,
             "learned": learned,
             "tv_learned_predicted": self.tv_learned_predicted,
         }

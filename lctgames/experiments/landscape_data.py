@@ -19,7 +19,7 @@ import numpy as np
 from lctgames.core.numeric import t_half_width
 from lctgames.events import EventLog, intervals
 
-__all__ = ["MOMENTS", "CELL_SUMS", "PointMoments", "point_moments"]
+__all__ = ["MOMENTS", "CELL_SUMS", "SAMPLES", "PointMoments", "point_moments"]
 
 #: Per-event sums kept per trial and method (and per trial and cell).
 MOMENTS = ("n", "u", "v", "uu", "vv", "uv")
@@ -42,6 +42,10 @@ class PointMoments:
         Per trial and cell, the sums :data:`CELL_SUMS`.
     censored : int
         Events without a passive interval (kept out).
+    samples : ndarray (M, K, 2)
+        ``K`` of each method's events drawn with replacement, as their ``(u, v)`` (NaN
+        where the method had no event): the shape of the reward distribution, for the
+        learners' predicted landing.
     """
 
     methods: tuple[str, ...]
@@ -49,6 +53,7 @@ class PointMoments:
     cell: np.ndarray
     cell_sums: np.ndarray
     censored: int
+    samples: np.ndarray
 
     def to_dict(self) -> dict:
         return {
@@ -57,6 +62,7 @@ class PointMoments:
             "cell": self.cell.tolist(),
             "cell_sums": self.cell_sums.tolist(),
             "censored": self.censored,
+            "samples": np.round(self.samples, 6).tolist(),
         }
 
     @classmethod
@@ -67,6 +73,7 @@ class PointMoments:
             np.asarray(d["cell"], dtype=float),
             np.asarray(d["cell_sums"], dtype=float),
             int(d["censored"]),
+            np.asarray(d["samples"], dtype=float),
         )
 
     # -- the statistics at a weight ------------------------------------------------------
@@ -99,6 +106,15 @@ class PointMoments:
             "count": n,
         }
 
+    def deviations(self, weight: float) -> np.ndarray:
+        """Each sampled event's payoff −EI minus the samples' mean, shape (M, K) (NaN rows
+        for methods without events): the shape of the reward distribution, centred so
+        that its mean comes from the fit alone (a sample's own mean is off by its
+        sampling error, and learners comparing close payoffs feel that)."""
+        pay = -(self.samples[..., 0] + weight * self.samples[..., 1])
+        with np.errstate(invalid="ignore"):
+            return pay - np.mean(pay, axis=1, keepdims=True)
+
     def realised(self) -> np.ndarray:
         """The shares of the methods among the conflicts (uncensored events)."""
         n = self.method[..., 0].sum(axis=0)
@@ -121,7 +137,17 @@ def _pooled(S: np.ndarray, weight: float) -> tuple[np.ndarray, np.ndarray, np.nd
     return mean, np.sqrt(np.maximum(var, 0.0)), n
 
 
-def point_moments(log: EventLog, methods: tuple[str, ...], trials: int) -> PointMoments:
+#: Events kept per method as the shape of its reward distribution.
+SAMPLES = 500
+
+
+def point_moments(
+    log: EventLog,
+    methods: tuple[str, ...],
+    trials: int,
+    rng: np.random.Generator,
+    samples: int = SAMPLES,
+) -> PointMoments:
     """Reduce a fixed-mix run's event log to its EI moments.
 
     Parameters
@@ -134,6 +160,10 @@ def point_moments(log: EventLog, methods: tuple[str, ...], trials: int) -> Point
     trials : int
         Trials of the run (its trial labels are ``0 .. trials - 1``; a trial without
         conflicts has zero sums).
+    rng : Generator
+        Draws the events kept as :attr:`PointMoments.samples`.
+    samples : int
+        How many per method.
     """
     m = len(methods)
     iv = intervals(log)
@@ -160,10 +190,17 @@ def point_moments(log: EventLog, methods: tuple[str, ...], trials: int) -> Point
     sums = np.stack([iv.active, log.cost, cycle], axis=1)
     cell_sums = np.zeros((trials * m * m, len(CELL_SUMS)))
     np.add.at(cell_sums, idx[celled], np.where(celled[:, None], sums, 0.0)[celled])
+    kept = np.full((m, samples, 2), np.nan)
+    for i in range(m):
+        rows = np.flatnonzero(keep & (own == i))
+        if rows.size:
+            pick = rows[rng.integers(0, rows.size, size=samples)]
+            kept[i] = np.stack([u[pick], v[pick]], axis=1)
     return PointMoments(
         tuple(methods),
         method.reshape(trials, m, len(MOMENTS)),
         cell.reshape(trials, m, m, len(MOMENTS)),
         cell_sums.reshape(trials, m, m, len(CELL_SUMS)),
         int(iv.censored.sum()),
+        kept,
     )

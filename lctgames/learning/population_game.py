@@ -620,76 +620,103 @@ class PopulationRewards:
     """Rewards of a population game for the frozen-mix response of learners.
 
     A learner using method ``i`` when the population plays ``x`` gets ``f̂_i(x)`` (the fit)
-    plus Gaussian noise whose standard deviation is the per-event spread of method
-    ``i``'s payoff measured at the lattice mix nearest ``x`` (in TV distance) where ``i``
-    was used.  The opponent's method does not enter: ``f̂_i(x)`` already averages over
-    the opponents a population at ``x`` sends.  It implements
+    plus a deviation drawn from those measured for method ``i`` at the lattice mixes
+    nearest ``x`` where ``i`` was used (each measured payoff minus that mix's mean for the
+    method; a mixture of the ``M`` nearest mixes weighted by inverse distance,
+    :meth:`mixture`).  So the rewards keep the measured spread *and shape*
+    (−EI is bounded and skewed; a constant-step learner with a large step ρ compares
+    nearly single rewards, so the shape matters), while their mean follows the fit
+    between the lattice mixes.  The opponent's method does not enter: ``f̂_i(x)`` already
+    averages over the opponents a population at ``x`` sends.  It implements
     :class:`lctgames.learning.restpoints.frozen.MixDependentRewards`.
 
     Attributes
     ----------
     fit : PayoffFit
     mixes : ndarray (P, M)
-        The lattice mixes where the spread was measured.
-    sd : ndarray (P, M)
-        Per-event standard deviation of each method's payoff there (NaN: no data).
+        The lattice mixes where payoffs were measured.
+    deviations : ndarray (P, M, K)
+        ``K`` measured deviations per mix and method (drawn with replacement from its
+        events; NaN rows where a method had no event).
     """
 
     fit: PayoffFit
     mixes: np.ndarray
-    sd: np.ndarray
+    deviations: np.ndarray
 
     def __post_init__(self) -> None:
         X = np.asarray(self.mixes, dtype=float)
-        S = np.asarray(self.sd, dtype=float)
-        if X.shape != S.shape or X.ndim != 2 or X.shape[1] != self.fit.m:
+        D = np.asarray(self.deviations, dtype=float)
+        if X.ndim != 2 or X.shape[1] != self.fit.m or D.ndim != 3 or D.shape[:2] != X.shape:
             raise LctInputError(
-                f"the noise needs mixes and spreads of shape (P, {self.fit.m}), got "
-                f"{X.shape} and {S.shape}"
+                f"the deviations need shape (P, {self.fit.m}, K) for mixes (P, {self.fit.m}), "
+                f"got {D.shape} and {X.shape}"
             )
-        if np.any(np.all(~np.isfinite(S), axis=0)):
-            raise LctInputError("every method needs a measured spread at some mix")
+        have = np.all(np.isfinite(D), axis=2)
+        if np.any(~have.any(axis=0)):
+            raise LctInputError("every method needs measured payoffs at some mix")
         object.__setattr__(self, "mixes", X)
-        object.__setattr__(self, "sd", np.where(np.isfinite(S), np.maximum(S, 0.0), np.nan))
+        object.__setattr__(self, "deviations", np.where(have[..., None], D, np.nan))
 
-    def spread(self, X: np.ndarray) -> np.ndarray:
-        """The noise's standard deviation per mix of ``X`` (P', M) and method."""
+    def mixture(self, X: np.ndarray) -> np.ndarray:
+        """The deviations at each mix of ``X`` (P', M): for each method, a mixture of the
+        deviations measured at the ``M`` nearest lattice mixes where it was used, weighted
+        by inverse TV distance (linear interpolation between two neighbours on an edge),
+        as ``K`` values, shape (P', M, K)."""
         X = np.atleast_2d(np.asarray(X, dtype=float))
+        P, m, K = len(X), self.fit.m, self.deviations.shape[2]
         d = 0.5 * np.abs(X[:, None, :] - self.mixes[None, :, :]).sum(axis=2)  # (P', P)
-        out = np.empty((len(X), self.fit.m))
-        for i in range(self.fit.m):
-            have = np.flatnonzero(np.isfinite(self.sd[:, i]))
-            out[:, i] = self.sd[have[np.argmin(d[:, have], axis=1)], i]
+        out = np.empty((P, m, K))
+        for i in range(m):
+            have = np.flatnonzero(np.isfinite(self.deviations[:, i, 0]))
+            near = np.argsort(d[:, have], axis=1)[:, :m]  # (P', <= m)
+            dist = np.take_along_axis(d[:, have], near, axis=1)
+            w = np.where(
+                dist[:, :1] < 1e-12, (dist < 1e-12).astype(float), 1.0 / np.maximum(dist, 1e-12)
+            )
+            w /= w.sum(axis=1, keepdims=True)
+            # take the first round(w K) draws of each neighbour (its draws are independent)
+            counts = np.floor(np.cumsum(w, axis=1) * K + 0.5).astype(int)
+            counts = np.diff(np.concatenate([np.zeros((P, 1), int), counts], axis=1), axis=1)
+            for r in range(P):
+                parts = [
+                    self.deviations[have[near[r, j]], i, : counts[r, j]]
+                    for j in range(near.shape[1])
+                ]
+                mix = np.concatenate(parts)
+                out[r, i] = mix - mix.mean()  # the fit alone sets the mean
         return out
 
     @property
     def low(self) -> float:
-        """A lower bound of the rewards: the smallest fitted payoff on the lattice, 4
-        standard deviations below."""
-        return float(np.min(self.fit(self.mixes) - 4.0 * np.nanmax(self.sd)))
+        """A lower bound of the rewards: the smallest fitted payoff on the lattice plus
+        the most negative measured deviation."""
+        return float(np.min(self.fit(self.mixes)) + np.nanmin(self.deviations))
 
     def at(self, mixes: np.ndarray) -> _RewardsAtMixes:
         X = np.atleast_2d(np.asarray(mixes, dtype=float))
-        return _RewardsAtMixes(self.fit(X), self.spread(X), self.low)
+        return _RewardsAtMixes(self.fit(X), self.mixture(X), self.low)
 
 
 @dataclass(frozen=True, eq=False)
 class _RewardsAtMixes:
-    """The reward model at fixed mixes (the first axis of the agents' arrays)."""
+    """The reward model at fixed mixes (the first axis of the agents' arrays): the fitted
+    mean plus a measured deviation picked by the round's uniform draw."""
 
-    mean: np.ndarray
-    sd: np.ndarray
+    mean: np.ndarray  # (P, M)
+    deviations: np.ndarray  # (P, M, K)
     low: float
 
     def noise(self, shape: tuple[int, ...], rng: np.random.Generator) -> np.ndarray:
-        return rng.standard_normal(shape)
+        return rng.random(shape)
 
     def values(self, own: np.ndarray, opp: np.ndarray, z: np.ndarray | None) -> np.ndarray:
-        P = self.mean.shape[0]
+        P, M, K = self.deviations.shape
         flat = own.reshape(P, -1)
         r = np.take_along_axis(self.mean, flat, axis=1)
         if z is not None:
-            r = r + np.take_along_axis(self.sd, flat, axis=1) * np.reshape(z, (P, -1))
+            k = np.minimum((np.reshape(z, (P, -1)) * K).astype(np.intp), K - 1)
+            r = r + self.deviations[np.arange(P)[:, None], flat, k]
         return r.reshape(own.shape)
 
 
