@@ -214,6 +214,14 @@ class Landscape:
         )
 
 
+#: Learners per batch of the landing prediction's frozen-mix responses (q_rest_points'
+#: own default, 80,000 / the settling run, is 400 for the thesis's learner: too few for
+#: a world's noisy rewards, whose refinement then can stop short of the root).
+PREDICTION_LEARNERS = 2000
+#: The largest TV residual |F(x) - x| of an accepted landing point.
+RESIDUAL_TOLERANCE = 0.02
+
+
 def _predict(land, fit, learner, weight, seed, settings, progress, refits):
     """The learner's predicted landing, and the landings on ``refits`` bootstrap refits of
     the payoffs (the prediction's uncertainty from the fit; its own interval is the Monte
@@ -231,15 +239,22 @@ def _predict(land, fit, learner, weight, seed, settings, progress, refits):
         )
     deviations = np.stack([pm.deviations(weight) for pm in land.moments])
     q = QLearner(rho=learner.rho, gamma=learner.gamma, beta=learner.beta)
-    kw = settings or {}
-    pred = predict_landing(
-        fit, q, PopulationRewards(fit, land.mixes, deviations), seed=seed, progress=progress, **kw
-    )
+    kw = {"learners": PREDICTION_LEARNERS, **(settings or {})}
+
+    def landing(f: PayoffFit, s: int, progress=None) -> Prediction:
+        rewards = PopulationRewards(f, land.mixes, deviations)
+        pred = predict_landing(f, q, rewards, seed=s, progress=progress, **kw)
+        # a refinement that stopped short (its root's residual above the tolerance) is
+        # run once more with twice the learners and fresh random numbers
+        if pred.index is not None and pred.candidates[pred.index].residual > RESIDUAL_TOLERANCE:
+            more = {**kw, "learners": 2 * kw["learners"]}
+            pred = predict_landing(f, q, rewards, seed=s + 1000, progress=progress, **more)
+        return pred
+
+    pred = landing(fit, seed, progress)
     others = []
     for k, b in enumerate(fit.bootstrap[:refits]):
-        p = predict_landing(
-            b, q, PopulationRewards(b, land.mixes, deviations), seed=seed + 1 + k, **kw
-        )
+        p = landing(b, seed + 1 + k)
         if p.mix is not None:
             others.append(tuple(p.mix))
     return (

@@ -1,0 +1,33 @@
+"""docs/population-game.md says what its recorded results say (its generated section is
+rendered from docs/results/ by analysis/landscape_reproduction.py)."""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).parent.parent
+
+
+def _reproduction():
+    path = ROOT / "analysis" / "landscape_reproduction.py"
+    spec = importlib.util.spec_from_file_location("landscape_reproduction", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["landscape_reproduction"] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_generated_section_is_rendered_from_the_recorded_results():
+    rep = _reproduction()
+    page = (ROOT / "docs" / "population-game.md").read_text(encoding="utf-8")
+    section = page.split(rep.BEGIN, 1)[1].split(rep.END, 1)[0].strip("\n")
+    assert section == rep.render_section(rep.load_results()).strip("\n")
+
+
+def test_the_recorded_results_are_complete_analyses():
+    rep = _reproduction()
+    for d in rep.load_results():
+        assert len(d["points"]) == 15 and d["step"] == 0.25
+        assert d["equilibria"] and d["predicted"]["mix"] and d["learned"]["mix"]
+        assert abs(sum(d["learned"]["mix"]) - 1) < 1e-9
+        assert d["tv_learned_predicted"] is not None
