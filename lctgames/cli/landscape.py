@@ -6,7 +6,6 @@ from __future__ import annotations
 import argparse
 import importlib
 import math
-import sys
 
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import print_json
@@ -216,7 +215,7 @@ def _ci(ci) -> str:
     return " [" + ", ".join(f"{a:.3f}-{b:.3f}" for a, b in ci) + "]"
 
 
-def _report(analysis, args, out=sys.stdout) -> None:
+def _report(analysis, args, out=None) -> None:
     land = analysis.landscape
     names = land.methods
     print(

@@ -289,7 +289,7 @@ _PATROL_PARAMS = {
 }
 _PATROL_PER_TRIAL = (
     "episode_steps", "complete", "idleness_mean", "idleness_worst", "overlap", "exclusive",
-    "conflicts", "homing_trips", "stranded",
+    "conflicts", "homing_trips", "stranded", "trial_steps_mean",
 )  # fmt: skip
 register_task(
     "patrol",
