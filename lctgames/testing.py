@@ -37,17 +37,16 @@ from lctgames.games.matrix import MatrixGame
 from lctgames.learning.matching import (
     EmpiricalEIRewards,
     MatrixRewards,
-    _setup,
     pairing_method,
+    prepare_run,
     random_pairing,
 )
 from lctgames.team import RewardRule
 
 if TYPE_CHECKING:
     from lctgames.sim.contract import Selector
-    from lctgames.sim.maze.engine import MazeConfig, MazeResult
-    from lctgames.sim.maze.world import Maze
-    from lctgames.sim.patrol.simulation import PatrolConfig, PatrolResult
+    from lctgames.sim.maze import Maze, MazeConfig, MazeResult
+    from lctgames.sim.patrol import PatrolConfig, PatrolResult
     from lctgames.team import BoundRewardRule
 
 __all__ = [
@@ -176,7 +175,7 @@ def simulate_reference(
     state : ndarray, shape (K, N, M)
         The final learner state.
     """
-    game, ctx, rewards, n_pair, init_mix, rule = _setup(
+    game, ctx, rewards, n_pair, init_mix, rule = prepare_run(
         game, agents, rounds, replicates, conflict_fraction, rewards, init_mix, reward_rule
     )
     rng = np.random.default_rng(concrete_seed(seed))
@@ -442,7 +441,7 @@ def simulate_patrol_reference(
     Same arguments and, for the same inputs and seed, exactly the same result as the
     vectorised simulator.
     """
-    from lctgames.sim.patrol.simulation import run_patrol
+    from lctgames.sim.patrol.engine import run_patrol
 
     return run_patrol(
         config,

@@ -7,8 +7,10 @@ import json
 import numpy as np
 import pytest
 
+from lctgames.cli import main
 from lctgames.errors import LctInputError
 from lctgames.events import read_events
+from lctgames.experiments.foraging import group_sweep
 from lctgames.sim.foraging import ForagingConfig, simulate
 from lctgames.sim.foraging.methods import parse_method, parse_methods
 
@@ -128,8 +130,6 @@ def test_same_seed_same_result_over_the_product():
 
 
 def test_build_gives_the_product_game(tmp_path, capsys):
-    from lctgames.cli import main
-
     ev = tmp_path / "ev.csv"
     game = tmp_path / "game.json"
     rc = main(
@@ -146,8 +146,6 @@ def test_build_gives_the_product_game(tmp_path, capsys):
 
 
 def test_forage_help_documents_the_syntax(capsys):
-    from lctgames.cli import main
-
     with pytest.raises(SystemExit):
         main(["forage", "--help"])
     text = " ".join(capsys.readouterr().out.split())
@@ -155,8 +153,6 @@ def test_forage_help_documents_the_syntax(capsys):
 
 
 def test_group_sweep_does_not_depend_on_workers():
-    from lctgames.experiments.foraging import group_sweep
-
     cfg = _cfg(minutes=0.5)
     calls = []
     a = group_sweep(cfg, ["rnd", "repel@8"], [3, 6], trials=2, seed=1, workers=1)
@@ -166,9 +162,9 @@ def test_group_sweep_does_not_depend_on_workers():
     assert calls == [(0, 4), (1, 4), (2, 4), (3, 4), (4, 4)]  # progress(done, total) in cells
     assert set(a) == {(3, "rnd"), (6, "rnd"), (3, "repel@8"), (6, "repel@8")}
     for k in a:
-        for field in ("delivered", "conflicts", "trial_minutes", "method_use"):
+        for field in ("delivered", "conflicts", "trial_minutes", "method_share"):
             assert a[k][field] == b[k][field], (k, field)
-    assert a[(6, "repel@8")]["method_use"]["repel@8"] == 1.0
+    assert a[(6, "repel@8")]["method_share"]["repel@8"] == 1.0
     with pytest.raises(LctInputError):
         group_sweep(cfg, ["bogus@"], [3], trials=1)
 

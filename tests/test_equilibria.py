@@ -8,6 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
+from lctgames.core.numeric import payoff_span
 from lctgames.equilibria import (
     compare_games,
     dominated_strategies,
@@ -35,7 +36,7 @@ EXAMPLES = [
 
 def assert_all_equilibria(eqs):
     for e in eqs:
-        scale = max(np.ptp(eqs.game.A), np.ptp(eqs.game.B), 1.0)
+        scale = payoff_span(eqs.game.A, eqs.game.B)
         assert regret(eqs.game, e.p, e.q) <= 1e-7 * scale
         assert e.p.sum() == pytest.approx(1) and e.q.sum() == pytest.approx(1)
         assert np.all(e.p >= 0) and np.all(e.q >= 0)
@@ -309,18 +310,21 @@ def edge_set(eqs):
 
 
 @pytest.mark.parametrize("seed", range(12))
-def test_qhull_path_and_exact_pivoting_find_the_same_equilibria(seed):
+def test_qhull_path_pivoting_and_bases_find_the_same_equilibria(seed):
     rng = np.random.default_rng(500 + seed)
     m, n = (int(v) for v in rng.integers(2, 9, 2))
     if seed % 3 == 0:
         g = MatrixGame.symmetric(rng.random((m, m)))
     else:
         g = MatrixGame(rng.random((m, n)), rng.random((m, n)))
-    fast, exact = nash_equilibria(g), nash_equilibria(g, engine="pivot")
+    fast, exact = nash_equilibria(g, engine="qhull"), nash_equilibria(g, engine="pivot")
+    bases = nash_equilibria(g, engine="exhaustive")
     assert fast.engine == "qhull+partner" and exact.engine == "lex-pivoting"
-    assert edge_set(fast) == edge_set(exact)
+    assert bases.engine == "exhaustive"
+    assert edge_set(fast) == edge_set(exact) == edge_set(bases)
     assert [e.symmetric for e in fast] == [e.symmetric for e in exact]
     assert fast.components == exact.components == tuple((k,) for k in range(len(fast)))
+    assert fast.degenerate == exact.degenerate == bases.degenerate is False
 
 
 def brute_force_nash_subsets(eqs, tol=1e-7):
@@ -407,7 +411,7 @@ def test_agrees_with_quantecon_on_nondegenerate_random_games(n):
 def test_cli_json_has_components_and_budget_reason(tmp_path, cli):
     import json
 
-    from lctgames.gambit.nfg import write_nfg
+    from lctgames.gambit import write_nfg
 
     A = np.array([[1.0, 1.0, 0.0], [1.0, 1.0, 0.0], [0.0, 0.0, 2.0]])
     path = tmp_path / "square.nfg"

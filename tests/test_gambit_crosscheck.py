@@ -17,14 +17,17 @@ from lctgames.extensive import (  # noqa: E402
     induced_matrix,
     reduction_check,
 )
-from lctgames.gambit.efg import read_efg, write_efg  # noqa: E402
-from lctgames.gambit.nfg import (  # noqa: E402
+from lctgames.gambit import (  # noqa: E402
     compare_with_gambit,
+    efg_text,
     gambit_equilibria,
     nfg_text,
+    parse_efg,
     parse_nfg,
+    read_efg,
     to_pygambit,
     unique_labels,
+    write_efg,
 )
 from lctgames.games import MatrixGame  # noqa: E402
 
@@ -227,8 +230,6 @@ def test_tree_regret_equals_gambit_max_regret(observed, horizon):
 def test_chance_tree_round_trip_through_pygambit():
     from test_interop import BAYES
 
-    from lctgames.gambit.efg import efg_text, parse_efg
-
     tree = parse_efg(BAYES, "bayes.efg")
     g = gbt.read_efg(io.StringIO(efg_text(tree)))
     g0 = gbt.read_efg(io.StringIO(BAYES))
@@ -331,9 +332,10 @@ def test_equilibria_with_the_exact_engine_equal_gambit_on_larger_degenerate_game
     for _ in range(6):
         m, n = (int(v) for v in rng.integers(5, 8, 2))
         game = MatrixGame(rng.integers(0, 3, (m, n)), rng.integers(0, 3, (m, n)))
-        assert nash_equilibria(game).engine == "exhaustive"
+        assert nash_equilibria(game).engine in ("exhaustive", "lex-pivoting")  # the exact path
         comp = compare_with_gambit(game, "enummixed", rational=True, tol=1e-6)
         assert comp.agree, comp.summary()
         ours = {tuple(np.round(e.p, 6)) + tuple(np.round(e.q, 6)) for e in nash_equilibria(game)}
-        piv = nash_equilibria(game, engine="pivot")
-        assert {tuple(np.round(e.p, 6)) + tuple(np.round(e.q, 6)) for e in piv} == ours
+        for engine in ("pivot", "exhaustive"):
+            other = nash_equilibria(game, engine=engine)
+            assert {tuple(np.round(e.p, 6)) + tuple(np.round(e.q, 6)) for e in other} == ours

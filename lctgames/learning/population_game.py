@@ -15,7 +15,11 @@ and modelled here:
   trials for its uncertainty;
 - :func:`population_equilibria`: every mix ``x*`` where each method in the support earns
   the same, maximal payoff (pure and mixed), with its stability under the replicator
-  dynamic ``dx_i/dt = x_i (f_i(x) − x·f(x))`` on the simplex, and bootstrap intervals.
+  dynamic ``dx_i/dt = x_i (f_i(x) − x·f(x))`` on the simplex, and bootstrap intervals;
+- :func:`predict_landing`: where constant-step Q-learners (thesis Algorithm 1) facing
+  these payoffs settle: the fixed points ``x = F(x)`` of their frozen-mix response
+  (:mod:`lctgames.learning.restpoints`), with rewards drawn from the fitted ``f̂(x)`` and
+  the reward noise measured at the lattice (:class:`PopulationRewards`).
 
 A world whose payoffs do not depend on the mix has ``f(x) = A x`` for its matrix game
 ``A``: then the fit is linear and the equilibria are the game's symmetric equilibria.
@@ -42,16 +46,52 @@ from numpy.typing import ArrayLike
 from lctgames.core.numeric import payoff_span
 from lctgames.core.validation import generator
 from lctgames.errors import LctInputError
-from lctgames.learning.restpoints.common import RestPoint
+from lctgames.games.matrix import MatrixGame
+from lctgames.learning.restpoints.common import (
+    RestPoint,
+    classify_growth,
+    numeric_jacobian,
+    order_points,
+    tangent_eigenvalues,
+)
+from lctgames.learning.restpoints.q_learning import q_rest_points
+from lctgames.learning.restpoints.simplex import simplex_grid
 
 __all__ = [
     "simplex_lattice",
+    "lattice_size",
+    "MAX_LATTICE",
     "PayoffObservations",
     "PayoffFit",
     "fit_payoffs",
     "population_equilibria",
     "replicator_growth",
+    "PopulationRewards",
+    "predict_landing",
 ]
+
+
+#: The most mixes a lattice may have (a landscape runs a world at each).
+MAX_LATTICE = 100_000
+
+
+def lattice_size(m: int, step: float) -> int:
+    """The number of mixes of :func:`simplex_lattice` (without building it).
+
+    >>> lattice_size(3, 0.25), lattice_size(6, 0.01)
+    (15, 96560646)
+    """
+    k = _steps(step)
+    return math.comb(k + int(m) - 1, int(m) - 1)
+
+
+def _steps(step: float) -> int:
+    if not (isinstance(step, int | float) and math.isfinite(step) and 0 < step <= 1):
+        raise LctInputError(f"--step must be a number in (0, 1], got {step}")
+    k = round(1.0 / step)
+    if abs(k * step - 1.0) > 1e-9:
+        raise LctInputError(f"--step must divide 1 into a whole number of steps, got {step}")
+    return k
 
 
 def simplex_lattice(m: int, step: float) -> np.ndarray:
@@ -67,17 +107,14 @@ def simplex_lattice(m: int, step: float) -> np.ndarray:
     """
     if int(m) != m or m < 1:
         raise LctInputError(f"a lattice needs at least one method, got {m}")
-    if not (isinstance(step, int | float) and math.isfinite(step) and 0 < step <= 1):
-        raise LctInputError(f"--step must be a number in (0, 1], got {step}")
-    k = round(1.0 / step)
-    if abs(k * step - 1.0) > 1e-9:
-        raise LctInputError(f"--step must divide 1 into a whole number of steps, got {step}")
-    m = int(m)
-    pts = [
-        np.diff(np.concatenate([[0], cuts, [k]]))
-        for cuts in itertools.combinations_with_replacement(range(k + 1), m - 1)
-    ]
-    X = np.array(pts, dtype=float).reshape(-1, m) / k
+    k = _steps(step)
+    n = lattice_size(m, step)
+    if n > MAX_LATTICE:
+        raise LctInputError(
+            f"--step {step:g} gives {n} mixes of {m} methods, more than {MAX_LATTICE}: "
+            "use a larger step"
+        )
+    X = simplex_grid(int(m), k)[0]
     return X[np.lexsort(-X.T[::-1])]
 
 
@@ -263,7 +300,7 @@ def _fit_method(Y: np.ndarray, y: np.ndarray, w: np.ndarray, degree: int) -> np.
 
 
 def _cv_error(Y: np.ndarray, y: np.ndarray, w: np.ndarray, degree: int) -> tuple[float, float]:
-    """Leave-one-mix-out weighted RMSE and the standard error of its mean square."""
+    """Leave-one-mix-out weighted mean squared error and its standard error."""
     k = len(_exponents(Y.shape[1], degree))
     if len(y) <= k:
         return math.nan, math.nan
@@ -274,8 +311,8 @@ def _cv_error(Y: np.ndarray, y: np.ndarray, w: np.ndarray, degree: int) -> tuple
         err[j] = (_design(Y[j : j + 1], _exponents(Y.shape[1], degree)) @ coef)[0] - y[j]
     wn = w / w.sum()
     mse = float(np.sum(wn * err**2))
-    se = float(np.sqrt(np.sum(wn * (err**2 - mse) ** 2) / max(len(y) - 1, 1)))
-    return math.sqrt(mse), se
+    spread = float(np.sqrt(np.sum(wn * (err**2 - mse) ** 2) * len(y) / max(len(y) - 1, 1)))
+    return mse, spread / math.sqrt(len(y))
 
 
 def _r2(y: np.ndarray, yhat: np.ndarray, w: np.ndarray) -> float:
@@ -347,7 +384,7 @@ def fit_payoffs(
             raise LctInputError(f"method {obs.methods[i]} was not used at any mix")
         se = np.full(top + 1, np.nan)
         for d in range(top + 1):
-            cv[d, i], se[d] = _cv_error(Y[rows], y, w, d)
+            cv[d, i], se[d] = _cv_error(Y[rows], y, w, d)  # mean squared errors
         if degree is not None:
             if len(rows) <= len(_exponents(m - 1, int(degree))) - 1:
                 raise LctInputError(
@@ -366,6 +403,7 @@ def fit_payoffs(
         degrees.append(d_i)
         coefs.append(coef)
         r2[i] = _r2(y, yhat, w)
+    cv = np.sqrt(cv)  # reported as root mean squared errors
     chosen = np.array([cv[d, i] for i, d in enumerate(degrees)])
     base = PayoffFit(obs.methods, tuple(degrees), tuple(coefs), r2, chosen, cv, points)
     if bootstrap == 0:
@@ -388,36 +426,19 @@ def fit_payoffs(
 
 def replicator_growth(f: Callable[[np.ndarray], np.ndarray], x: ArrayLike) -> np.ndarray:
     """Eigenvalues of the replicator dynamic's Jacobian at ``x`` on the simplex's tangent
-    space (in the chart of the first M−1 shares), by central differences.
+    space, by central differences.
 
     All real parts negative: ``x`` is asymptotically stable; one positive: unstable.  At
     a boundary mix the eigenvalues include the invasion rates ``f_k(x) − x·f(x)`` of the
     absent methods.
     """
     x = np.asarray(x, dtype=float)
-    m = x.size
-    if m < 2:
-        return np.zeros(0)
 
-    def velocity(y: np.ndarray) -> np.ndarray:
-        z = np.append(y, 1.0 - y.sum())
+    def velocity(z: np.ndarray) -> np.ndarray:
         g = f(z)
-        return (z * (g - z @ g))[:-1]
+        return z * (g - z @ g)
 
-    y0 = x[:-1]
-    h = 1e-6
-    J = np.empty((m - 1, m - 1))
-    for j in range(m - 1):
-        e = np.zeros(m - 1)
-        e[j] = h
-        J[:, j] = (velocity(y0 + e) - velocity(y0 - e)) / (2 * h)
-    return np.linalg.eigvals(J)
-
-
-def _face_mix(support: Sequence[int], t: np.ndarray, m: int) -> np.ndarray:
-    x = np.zeros(m)
-    x[list(support)] = np.append(t, 1.0 - np.sum(t))
-    return x
+    return tangent_eigenvalues(numeric_jacobian(velocity, x))
 
 
 def _face_roots(f, support: Sequence[int], m: int, grid: int, tol: float) -> list[np.ndarray]:
@@ -528,7 +549,7 @@ def population_equilibria(
         v = f(x)
         eig = replicator_growth(f, x)
         growth = float(np.max(eig.real)) if eig.size else 0.0
-        stability = _stability(growth, scale)
+        stability = classify_growth(growth, scale)
         ci, share = None, ""
         if isinstance(fit, PayoffFit) and fit.bootstrap:
             ci, share = _bootstrap_interval(fit, x, S, 1e3 * atol, level)
@@ -544,16 +565,7 @@ def population_equilibria(
                 note=share,
             )
         )
-    rank = {"stable": 0, "neutral": 1, "unstable": 2}
-    return tuple(sorted(out, key=lambda p: (rank[p.stability], tuple(-a for a in p.mix))))
-
-
-def _stability(growth: float, scale: float) -> str:
-    if growth < -1e-7 * scale:
-        return "stable"
-    if growth > 1e-7 * scale:
-        return "unstable"
-    return "neutral"
+    return order_points(out)
 
 
 def _polish(f, S: Sequence[int], m: int, x0: np.ndarray, atol: float) -> np.ndarray | None:
@@ -597,3 +609,159 @@ def _bootstrap_interval(fit: PayoffFit, x: np.ndarray, S, atol: float, level: fl
     lo, hi = np.quantile(arr, a, axis=0), np.quantile(arr, 1 - a, axis=0)
     ci = tuple((float(p), float(q)) for p, q in zip(lo, hi, strict=True))
     return ci, f"found in {len(near)} of {len(fit.bootstrap)} bootstrap refits"
+
+
+# ---------------------------------------------------------------------------------------
+# Where learners facing a population game land
+
+
+@dataclass(frozen=True, eq=False)
+class PopulationRewards:
+    """Rewards of a population game for the frozen-mix response of learners.
+
+    A learner using method ``i`` when the population plays ``x`` gets ``f̂_i(x)`` (the fit)
+    plus a deviation drawn from those measured for method ``i`` at the lattice mixes
+    nearest ``x`` where ``i`` was used (each measured payoff minus that mix's mean for the
+    method; a mixture of the ``M`` nearest mixes weighted by inverse distance,
+    :meth:`mixture`).  So the rewards keep the measured spread *and shape*
+    (−EI is bounded and skewed; a constant-step learner with a large step ρ compares
+    nearly single rewards, so the shape matters), while their mean follows the fit
+    between the lattice mixes.  The opponent's method does not enter: ``f̂_i(x)`` already
+    averages over the opponents a population at ``x`` sends.  It implements
+    :class:`lctgames.learning.restpoints.frozen.MixDependentRewards`.
+
+    Attributes
+    ----------
+    fit : PayoffFit
+    mixes : ndarray (P, M)
+        The lattice mixes where payoffs were measured.
+    deviations : ndarray (P, M, K)
+        ``K`` measured deviations per mix and method (drawn with replacement from its
+        events; NaN rows where a method had no event).
+    """
+
+    fit: PayoffFit
+    mixes: np.ndarray
+    deviations: np.ndarray
+
+    def __post_init__(self) -> None:
+        X = np.asarray(self.mixes, dtype=float)
+        D = np.asarray(self.deviations, dtype=float)
+        if X.ndim != 2 or X.shape[1] != self.fit.m or D.ndim != 3 or D.shape[:2] != X.shape:
+            raise LctInputError(
+                f"the deviations need shape (P, {self.fit.m}, K) for mixes (P, {self.fit.m}), "
+                f"got {D.shape} and {X.shape}"
+            )
+        have = np.all(np.isfinite(D), axis=2)
+        if np.any(~have.any(axis=0)):
+            raise LctInputError("every method needs measured payoffs at some mix")
+        object.__setattr__(self, "mixes", X)
+        object.__setattr__(self, "deviations", np.where(have[..., None], D, np.nan))
+
+    def mixture(self, X: np.ndarray) -> np.ndarray:
+        """The deviations at each mix of ``X`` (P', M): for each method, a mixture of the
+        deviations measured at the ``M`` nearest lattice mixes where it was used, weighted
+        by inverse TV distance (linear interpolation between two neighbours on an edge),
+        as ``K`` values, shape (P', M, K)."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        P, m, K = len(X), self.fit.m, self.deviations.shape[2]
+        d = 0.5 * np.abs(X[:, None, :] - self.mixes[None, :, :]).sum(axis=2)  # (P', P)
+        out = np.empty((P, m, K))
+        for i in range(m):
+            have = np.flatnonzero(np.isfinite(self.deviations[:, i, 0]))
+            near = np.argsort(d[:, have], axis=1)[:, :m]  # (P', <= m)
+            dist = np.take_along_axis(d[:, have], near, axis=1)
+            w = np.where(
+                dist[:, :1] < 1e-12, (dist < 1e-12).astype(float), 1.0 / np.maximum(dist, 1e-12)
+            )
+            w /= w.sum(axis=1, keepdims=True)
+            # take the first round(w K) draws of each neighbour (its draws are independent)
+            counts = np.floor(np.cumsum(w, axis=1) * K + 0.5).astype(int)
+            counts = np.diff(np.concatenate([np.zeros((P, 1), int), counts], axis=1), axis=1)
+            for r in range(P):
+                parts = [
+                    self.deviations[have[near[r, j]], i, : counts[r, j]]
+                    for j in range(near.shape[1])
+                ]
+                mix = np.concatenate(parts)
+                out[r, i] = mix - mix.mean()  # the fit alone sets the mean
+        return out
+
+    @property
+    def low(self) -> float:
+        """A lower bound of the rewards: the smallest fitted payoff on the lattice plus
+        the most negative measured deviation."""
+        return float(np.min(self.fit(self.mixes)) + np.nanmin(self.deviations))
+
+    def at(self, mixes: np.ndarray) -> _RewardsAtMixes:
+        X = np.atleast_2d(np.asarray(mixes, dtype=float))
+        return _RewardsAtMixes(self.fit(X), self.mixture(X), self.low)
+
+
+@dataclass(frozen=True, eq=False)
+class _RewardsAtMixes:
+    """The reward model at fixed mixes (the first axis of the agents' arrays): the fitted
+    mean plus a measured deviation picked by the round's uniform draw."""
+
+    mean: np.ndarray  # (P, M)
+    deviations: np.ndarray  # (P, M, K)
+    low: float
+
+    def noise(self, shape: tuple[int, ...], rng: np.random.Generator) -> np.ndarray:
+        return rng.random(shape)
+
+    def values(self, own: np.ndarray, opp: np.ndarray, z: np.ndarray | None) -> np.ndarray:
+        P, M, K = self.deviations.shape
+        flat = own.reshape(P, -1)
+        r = np.take_along_axis(self.mean, flat, axis=1)
+        if z is not None:
+            k = np.minimum((np.reshape(z, (P, -1)) * K).astype(np.intp), K - 1)
+            r = r + self.deviations[np.arange(P)[:, None], flat, k]
+        return r.reshape(own.shape)
+
+
+def predict_landing(
+    fit: PayoffFit,
+    learner,
+    rewards: PopulationRewards,
+    *,
+    start: ArrayLike | None = None,
+    seed=None,
+    progress=None,
+    **settings,
+):
+    """Where a population of constant-step learners facing the population game lands.
+
+    The fixed points ``x = F(x)`` of the learners' frozen-mix response
+    (:func:`lctgames.learning.restpoints.q_learning.q_rest_points`), where a learner
+    facing a population frozen at ``x`` gets the rewards of ``rewards`` at ``x``; the
+    landing point is the stable fixed point the mean flow reaches from ``start``.  For a
+    world whose payoffs do not depend on the mix this is the prediction of
+    :func:`lctgames.learning.restpoints.predict` for its matrix game.
+
+    Parameters
+    ----------
+    fit : PayoffFit
+    learner : QLearner
+        The learners (thesis Algorithm 1: ρ, γ, β of the world's EI selector).
+    rewards : PopulationRewards
+    start : array_like, optional
+        The mix the population starts from (default uniform).
+    seed : int, Generator or None
+    progress : callable, optional
+    **settings
+        Passed to ``q_rest_points`` (``learners``, ``batches``, ``grid``, ...).
+
+    Returns
+    -------
+    lctgames.learning.restpoints.Prediction
+    """
+    m = fit.m
+    centre = fit(np.full(m, 1.0 / m))
+    # the learners' context and the perturbed best-response seeds take one matrix: the
+    # game a population at the centre of the simplex faces (the rewards follow the mix)
+    A = np.repeat(centre[:, None], m, axis=1)
+    game = MatrixGame.symmetric(A, methods=fit.methods)
+    return q_rest_points(
+        game, learner, rewards=rewards, start=start, seed=seed, progress=progress, **settings
+    )

@@ -281,6 +281,10 @@ class SimulatorInfo:
         choose among in a world.
     default_weight : float
         The EI cost weight ``w`` of its learners when the selector names none.
+    output : str or None
+        The summary field that holds the team's task output, one number per trial
+        (``"delivered"`` pucks, ``"goals"``, ...), and ``output_better`` whether more is
+        better (``"higher"``) or less (``"lower"``, e.g. steps per episode).
     """
 
     name: str
@@ -292,15 +296,17 @@ class SimulatorInfo:
     config: type
     choice_space: Callable[[Any], ChoiceSpace]
     default_weight: float = 0.0
+    output: str | None = None
+    output_better: str = "higher"
 
 
 _REGISTRY: dict[str, SimulatorInfo] = {}
 #: Built-in simulators, imported on first lookup.
 _BUILTIN = {
     "forage": "lctgames.sim.foraging",
-    "maze": "lctgames.sim.maze.engine",
-    "paths": "lctgames.sim.paths.simulation",
-    "patrol": "lctgames.sim.patrol.simulation",
+    "maze": "lctgames.sim.maze",
+    "paths": "lctgames.sim.paths",
+    "patrol": "lctgames.sim.patrol",
 }
 
 

@@ -365,7 +365,7 @@ def run_grid(
     """Run ``func(params, seed)`` over a grid, as a sweep, and return every record.
 
     The sweep path for library code (:func:`lctgames.experiments.foraging.group_sweep`,
-    :func:`lctgames.sim.maze.engine.goals_sweep`): the same seeds (:func:`~lctgames.sweep.run_seed`
+    :func:`lctgames.experiments.maze.goals_sweep`): the same seeds (:func:`~lctgames.sweep.run_seed`
     of ``seed`` and each run's parameters: independent of the order, of the other grid
     points and of ``workers``), the same executor loop and, with ``out``, the same
     resumable records and manifest as :func:`run_sweep`.

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -21,7 +22,7 @@ from lctgames.errors import LctInputError
 from lctgames.games.matrix import MatrixGame
 from lctgames.learning.learners import Context, new_state, sample_categorical
 from lctgames.learning.matching import MatrixRewards
-from lctgames.learning.restpoints.common import _matrix
+from lctgames.learning.restpoints.common import payoff_matrix
 from lctgames.team import RewardRule
 
 
@@ -68,6 +69,18 @@ def settling_rounds(learner, m: int) -> tuple[int, int]:
     return 0, 0
 
 
+@runtime_checkable
+class MixDependentRewards(Protocol):
+    """Rewards whose distribution depends on the population's mix (a population game):
+    ``at(mixes)`` returns a reward model for those mixes whose ``values(own, opp, z)``
+    take arrays with the mixes along their first axis."""
+
+    @property
+    def low(self) -> float: ...
+
+    def at(self, mixes: np.ndarray) -> Any: ...
+
+
 @dataclass(frozen=True, eq=False)
 class FrozenResponse:
     """Monte Carlo estimate of ``F(x)``: the long-run mix of realised actions of one
@@ -96,6 +109,15 @@ class FrozenResponse:
     burn: int
     rounds: int
     state: np.ndarray | None = None
+
+
+def _mix_rows(mixes, m: int) -> np.ndarray:
+    """``mixes`` as rows of ``m`` shares, checked, clipped at 0 and renormalised."""
+    X = np.atleast_2d(np.asarray(mixes, dtype=float))
+    if X.shape[1] != m or np.any(X < -1e-12) or not np.allclose(X.sum(axis=1), 1.0):
+        raise LctInputError(f"mixes must be rows of {m} nonnegative shares summing to 1")
+    X = np.clip(X, 0.0, None)
+    return X / X.sum(axis=1, keepdims=True)
 
 
 def frozen_mix_response(
@@ -140,8 +162,12 @@ def frozen_mix_response(
     rounds, burn : int, optional
         Measured and discarded rounds; default: the learner's settling run (see
         :func:`settling_rounds`; at least 100) and three times it.
-    rewards : MatrixRewards or EmpiricalEIRewards, optional
-        Reward model (default: the matrix ``A`` without noise).
+    rewards : MatrixRewards, EmpiricalEIRewards or MixDependentRewards, optional
+        Reward model (default: the matrix ``A`` without noise).  A
+        :class:`MixDependentRewards` (a population game's payoffs, e.g.
+        :class:`lctgames.learning.population_game.PopulationRewards`) gives the rewards at
+        each mix of ``mixes`` through its ``at(mixes)``; ``A`` then only seeds the
+        learners' context.
     seed : int, Generator or None
     state : ndarray, optional
         Initial learner states ``(P, B, learners, M)`` (or broadcastable), e.g. the
@@ -159,13 +185,9 @@ def frozen_mix_response(
     FrozenResponse
     """
     game = A if isinstance(A, MatrixGame) else None
-    A = _matrix(A)
+    A = payoff_matrix(A)
     m = A.shape[0]
-    X = np.atleast_2d(np.asarray(mixes, dtype=float))
-    if X.shape[1] != m or np.any(X < -1e-12) or not np.allclose(X.sum(axis=1), 1.0):
-        raise LctInputError(f"mixes must be rows of {m} nonnegative shares summing to 1")
-    X = np.clip(X, 0.0, None)
-    X /= X.sum(axis=1, keepdims=True)
+    X = _mix_rows(mixes, m)
     P, B, n = X.shape[0], int(batches), int(learners)
     if B < 1 or n < 1:
         raise LctInputError("learners and batches must be at least 1")
@@ -177,6 +199,8 @@ def frozen_mix_response(
     # a tiny step size needs a settling run of ~M / (rho beta) rounds: size it first
     _response_estimate(learner.name, P * B * n, rounds + burn, m).require()
     rewards = MatrixRewards(A) if rewards is None else rewards
+    if isinstance(rewards, MixDependentRewards):
+        rewards = rewards.at(X)  # payoffs that depend on the frozen mix: one model per mix
     rule = RewardRule.coerce(reward_rule)
     if not rule.static:
         raise LctInputError(
