@@ -2,10 +2,27 @@
 
 from __future__ import annotations
 
+import argparse
 import json
+import tempfile
+from pathlib import Path
 
 from lctgames.cli import COMMANDS, types
+from lctgames.cli.outputs import JSON_SUFFIXES, plan_outputs
+from lctgames.core.io import atomic_write_text
+from lctgames.core.progress import ProgressBar
 from lctgames.errors import LctInputError
+from lctgames.experiments.claims import (
+    RunOptions,
+    check_claim,
+    claim_by_id,
+    load_claims,
+    load_results,
+    record_results,
+    region_claim,
+)
+from lctgames.experiments.claims_report import findings_markdown
+from lctgames.figures.claims import region_figure
 
 HELP = COMMANDS["claims"]
 
@@ -28,8 +45,6 @@ interrupted check resumes and claims sharing an experiment share its runs."""
 
 
 def register(sub) -> None:
-    import argparse
-
     p = sub.add_parser(
         "claims",
         help=HELP,
@@ -81,8 +96,6 @@ def _refuse(args, allowed: set[str]) -> None:
 
 
 def _list(args, files) -> int:
-    from lctgames.experiments.claims import load_results
-
     _refuse(args, {"json"})
     recorded = load_results(args.results)["claims"]
     rows = []
@@ -146,19 +159,6 @@ def _print_region(claim, reg) -> None:
 
 
 def _check(args, files) -> int:
-    import tempfile
-    from pathlib import Path
-
-    from lctgames.cli.outputs import JSON_SUFFIXES, plan_outputs
-    from lctgames.core.progress import ProgressBar
-    from lctgames.experiments.claims import (
-        RunOptions,
-        check_claim,
-        claim_by_id,
-        record_results,
-        region_claim,
-    )
-
     if not args.ids:
         raise LctInputError("claims check: name the claims (ids, or 'all')")
     if args.plot is not None and not args.region:
@@ -194,8 +194,6 @@ def _check(args, files) -> int:
                 if not args.json:
                     _print_region(c, reg)
                 if args.plot is not None:
-                    from lctgames.figures.claims import region_figure
-
                     path = Path(args.plot) / f"{c.id}.png"
                     region_figure(reg, path, title=f"{c.id} ({c.source})")
                     if not args.json:
@@ -216,11 +214,6 @@ def _check(args, files) -> int:
 
 
 def _report(args, files) -> int:
-    from lctgames.cli.outputs import plan_outputs
-    from lctgames.core.io import atomic_write_text
-    from lctgames.experiments.claims import load_results
-    from lctgames.experiments.claims_report import findings_markdown
-
     _refuse(args, {"out"})
     if args.ids:
         raise LctInputError("claims report takes no claim ids (it reports every claim)")
@@ -239,8 +232,6 @@ def _report(args, files) -> int:
 
 
 def run(args) -> int:
-    from lctgames.experiments.claims import load_claims
-
     files = load_claims(args.claims)
     if args.action == "list":
         if args.ids:

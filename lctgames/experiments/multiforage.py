@@ -32,7 +32,7 @@ import numpy as np
 from scipy import stats
 
 from lctgames.core import budget
-from lctgames.core.validation import POSITIVE, PROBABILITY
+from lctgames.core.validation import NON_NEGATIVE, POSITIVE, PROBABILITY
 from lctgames.errors import LctInputError
 from lctgames.events.ei import summarize
 from lctgames.sim.multiforage import (
@@ -287,7 +287,9 @@ def multiforage_task(params: dict, seed: int) -> dict:
     Parameters (see :func:`lctgames.sim.multiforage.run_teams`): ``rewards`` (list of
     reward names), ``agents`` (list of team sizes), ``trials`` (independent trials: one
     environment and one team each), ``train``, ``evaluate``, ``minutes``, ``threshold``
-    (clustering distance of H) and ``hand_coded`` (also evaluate
+    (clustering distance of H), the learning and sensing parameters Balch leaves open
+    (``alpha``, ``gamma``, ``epsilon``, ``epsilon_decay``, ``speed``, ``vision``: the
+    :class:`~lctgames.sim.multiforage.MultiForageConfig` fields) and ``hand_coded`` (also evaluate
     :func:`~lctgames.sim.multiforage.hand_coded_policy` in the same environments, as the
     reward ``"hand-coded"``).  Every team's values and curves are kept, so runs with other
     seeds (other environments) can be pooled (:func:`pool`).
@@ -319,7 +321,15 @@ def multiforage_task(params: dict, seed: int) -> dict:
 def _multiforage_setup(params: dict) -> tuple[MultiForageConfig, list[str], list[int]]:
     """The multi-foraging run's config, rewards and team sizes, checked as run_teams
     checks them."""
-    cfg = MultiForageConfig(minutes=float(params["minutes"]))
+    cfg = MultiForageConfig(
+        minutes=float(params["minutes"]),
+        alpha=float(params["alpha"]),
+        gamma=float(params["gamma"]),
+        epsilon=float(params["epsilon"]),
+        epsilon_decay=float(params["epsilon_decay"]),
+        speed=float(params["speed"]),
+        vision=float(params["vision"]),
+    )
     rewards = [parse_reward(r).name for r in params["rewards"]]
     if len(set(rewards)) != len(rewards):
         raise LctInputError(f"rewards repeat: {', '.join(rewards)}")
@@ -348,6 +358,13 @@ _MULTIFORAGE_PARAMS = {
     "minutes": Param(10.0, POSITIVE),
     "threshold": Param(0.25, PROBABILITY),
     "hand_coded": Param(True, flag),
+    # what Balch (1999) leaves unstated, at MultiForageConfig's defaults (checked there)
+    "alpha": Param(MultiForageConfig.alpha, PROBABILITY),
+    "gamma": Param(MultiForageConfig.gamma, PROBABILITY),
+    "epsilon": Param(MultiForageConfig.epsilon, PROBABILITY),
+    "epsilon_decay": Param(MultiForageConfig.epsilon_decay, PROBABILITY),
+    "speed": Param(MultiForageConfig.speed, POSITIVE),
+    "vision": Param(MultiForageConfig.vision, NON_NEGATIVE),
 }
 register_task(
     "multiforage",
