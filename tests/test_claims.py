@@ -328,9 +328,9 @@ _CLAIMS = [c for f in _FILES for c in f.claims]
 
 
 #: Estimated seconds (the tasks' own estimates, lctgames.core.budget) of the quick checks
-#: the suite reruns: about a minute on one core; LCTGAMES_CLAIMS_ALL=1 reruns every claim's
+#: the suite reruns (about 15 s measured); LCTGAMES_CLAIMS_ALL=1 reruns every claim's
 #: quick check (about 7 minutes on one idle core).
-QUICK_BUDGET = 25.0
+QUICK_BUDGET = 12.0
 
 
 def _in_budget(claims, budget: float) -> set[str]:

@@ -21,7 +21,18 @@ import math
 
 import numpy as np
 
+from lctgames.core import budget
 from lctgames.core.validation import COUNT, NON_NEGATIVE, POSITIVE, PROBABILITY, WEIGHT, Rule
+from lctgames.errors import LctInputError
+from lctgames.events.ei import cell_stats
+from lctgames.events.synth import default_model, synthesize
+from lctgames.experiments.foraging import aibo_experiment
+from lctgames.experiments.patrol import multiplier_study
+from lctgames.extensive import build_tree, model_from_dict, reduction_check
+from lctgames.games.lct import lct_games
+from lctgames.sim.foraging import ForagingConfig
+from lctgames.sim.paths import PathConfig, congestion_equilibria, simulate_paths
+from lctgames.sim.selectors import parse_selector
 from lctgames.sweep import Param, flag, one_of, register_task, text
 
 __all__ = [
@@ -36,8 +47,6 @@ _HERE = "lctgames.experiments.claim_tasks"
 
 
 def _lengths(spec: str):
-    from lctgames.errors import LctInputError
-
     try:
         return tuple(float(x) for x in spec.split(","))
     except ValueError:
@@ -56,9 +65,6 @@ _PATHS_PARAMS = {
 
 
 def _paths_setup(params: dict):
-    from lctgames.sim.paths import PathConfig
-    from lctgames.sim.selectors import parse_selector
-
     cfg = PathConfig(
         n_agents=int(params["agents"]),
         lengths=_lengths(params["lengths"]),
@@ -70,8 +76,6 @@ def _paths_setup(params: dict):
 
 
 def _paths_estimate(params: dict):
-    from lctgames.core import budget
-
     cfg, _ = _paths_setup(params)
     return budget.paths(cfg.n_agents, params["trials"], cfg.runs, cfg.n_paths)
 
@@ -92,8 +96,6 @@ def paths_task(params: dict, seed: int) -> dict:
     70% of the runs and the last in 20–80%), ``late_at_equilibrium`` (share of the second
     half's runs whose split is a pure equilibrium split of the congestion game).
     """
-    from lctgames.sim.paths import congestion_equilibria, simulate_paths
-
     cfg, sel = _paths_setup(params)
     res = simulate_paths(cfg, sel, trials=int(params["trials"]), seed=seed)
     rc = res.ranked_path_counts()
@@ -123,8 +125,6 @@ _AIBO_PARAMS = {
 
 
 def _aibo_setup(params: dict):
-    from lctgames.sim.foraging import ForagingConfig
-
     return ForagingConfig.aibo(
         robot_radius=float(params["robot_radius"]),
         speed=float(params["speed"]),
@@ -134,8 +134,6 @@ def _aibo_setup(params: dict):
 
 
 def _aibo_estimate(params: dict):
-    from lctgames.core import budget
-
     cfg = _aibo_setup(params)
     prelim = budget.foraging(cfg.n_agents, 1, params["prelim_minutes"], cfg.dt)
     trials = budget.foraging(cfg.n_agents, params["trials"], cfg.minutes, cfg.dt)
@@ -157,8 +155,6 @@ def aibo_task(params: dict, seed: int) -> dict:
     ``prefers_repel`` per robot (1 when its final learned −EI of repel, averaged over the
     trials, is above that of noise).
     """
-    from lctgames.experiments.foraging import aibo_experiment
-
     cfg = _aibo_setup(params)
     res = aibo_experiment(
         cfg, trials=int(params["trials"]), prelim_minutes=float(params["prelim_minutes"]),
@@ -194,9 +190,6 @@ _IDENTITY_PARAMS = {
 
 
 def _identity_estimate(params: dict):
-    from lctgames.core import budget
-    from lctgames.events.synth import default_model
-
     model = default_model()
     cycle = float((model.active + model.passive).min())
     horizon = 60.0 * float(params["minutes"])
@@ -217,10 +210,6 @@ def identity_task(params: dict, seed: int) -> dict:
     identity holds); ``symbolic``: whether sympy finds ``K·u − T(1 − EI)`` identically 0
     for the gain (:func:`lctgames.extensive.symbolic.derive_payoff`; null when not asked).
     """
-    from lctgames.events.ei import cell_stats
-    from lctgames.events.synth import default_model, synthesize
-    from lctgames.games.lct import lct_games
-
     model = default_model()
     horizon = 60.0 * float(params["minutes"])
     log = synthesize(model, robots=int(params["robots"]), horizon=horizon,
@@ -247,7 +236,6 @@ _REDUCTION_PARAMS = {
 
 def _random_model(params: dict, rng: np.random.Generator):
     """A random cycle model of the kind asked, and a horizon of ``cycles`` cycles."""
-    from lctgames.extensive import model_from_dict
 
     n = int(params["methods"])
     active = rng.uniform(0.5, 3.0, (n, n))
@@ -274,7 +262,6 @@ def _random_model(params: dict, rng: np.random.Generator):
 def _reduction_estimate(params: dict):
     """The tree's nodes, at most (n²)^k per level k up to the horizon over the shortest
     cycle a random model can have (3.5 s with unequal cycles, 10 s otherwise)."""
-    from lctgames.core import budget
 
     n = int(params["methods"])
     shortest = 3.5 if params["kind"] == "unequal" else 10.0
@@ -302,8 +289,6 @@ def reduction_task(params: dict, seed: int) -> dict:
     largest regret, in the tree, of stationary play of an equilibrium of K·u, over the
     largest |K·u| (0 when every K·u equilibrium is one of the tree).
     """
-    from lctgames.extensive import build_tree, reduction_check
-
     model, horizon = _random_model(params, np.random.default_rng(seed))
     tree = build_tree(model, horizon) if params["tree"] else None
     rep = reduction_check(model, horizon, tree=tree)
@@ -342,8 +327,6 @@ def patrol_junction_task(params: dict, seed: int) -> dict:
     that chose west or east; ``later_steps`` per trial: mean steps of the episodes after
     the first (capped episodes count at the cap); ``first_steps`` per trial.
     """
-    from lctgames.experiments.patrol import multiplier_study
-
     m = float(params["multiplier"])
     study = multiplier_study(
         params["map"], [m], trials=int(params["trials"]), episodes=int(params["episodes"]),
