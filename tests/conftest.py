@@ -59,3 +59,27 @@ def files(tmp_path):
         "size,value\n" + "".join(f"{n},{2 * n + r}\n" for n in range(1, 7) for r in (0.1, 0.3))
     )
     return {"log": log, "game": game, "model": model, "cfg": cfg, "q": q, "dens": dens}
+
+
+@pytest.fixture
+def fresh_cli():
+    """Run the CLI in a fresh interpreter (for crashes, signals and the locale): returns
+    (exit status, stdout, stderr); ``env`` entries are added to the environment."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+
+    def run(*argv, env=None, timeout=120):
+        full = {**os.environ, "PYTHONPATH": str(root), **(env or {})}
+        p = subprocess.run(
+            [sys.executable, "-m", "lctgames", *map(str, argv)],
+            capture_output=True,
+            text=True,
+            env=full,
+            timeout=timeout,
+        )
+        return p.returncode, p.stdout, p.stderr
+
+    return run

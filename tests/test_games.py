@@ -68,7 +68,7 @@ def test_game_file_without_B_is_symmetric(tmp_path):
         ('{"methods": ["a"]}', "missing field 'A'"),
         ('{"A": [[1, "x"], [0, 1]]}', "field 'A' row 0 column 1"),
         ('{"A": [[1, 2], [0]]}', "row 1 has 1 entries"),
-        ('{"A": [[1, 0], [0, 1]], "methods": ["a"]}', "1 labels"),
+        ('{"A": [[1, 0], [0, 1]], "methods": ["a"]}', "field 'methods' has 1 label"),
         ("[1, 2]", "JSON object"),
     ],
 )

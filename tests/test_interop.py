@@ -205,7 +205,7 @@ def test_nfg_errors_name_file_line_and_problem(tmp_path, text, match):
 
 
 def test_missing_file_is_a_game_file_error(tmp_path):
-    with pytest.raises(GameFileError, match="cannot read"):
+    with pytest.raises(GameFileError, match="absent.nfg: no such file"):
         read_nfg(tmp_path / "absent.nfg")
 
 

@@ -1,5 +1,12 @@
-"""Small file helpers: atomic writes, input files checked and JSON files read with errors
+"""Small file helpers: atomic writes, input files checked, text and JSON read with errors
 naming file and line, and results made into plain JSON data.
+
+Every text file is read and written as UTF-8 whatever the locale (:func:`read_text_file`,
+:func:`atomic_write_text`), so a file written under one ``LANG`` reads back under any
+other.  JSON text is parsed by :func:`parse_json`, which bounds the nesting at
+:data:`MAX_JSON_DEPTH` levels *before* a parser sees it (Python's parser recurses, and
+pyarrow's crashes the process on a line nested 30 000 levels deep) and names the line of
+an integer too long to convert; :func:`read_json_file` reads a JSON file with it.
 
 Every file the library writes goes through :func:`atomic_write_bytes`: the content is
 written to a temporary file in the target's folder and moved over the target with
@@ -13,13 +20,16 @@ knows only the small :class:`Stager` protocol.
 
 from __future__ import annotations
 
+import contextlib
 import contextvars
+import csv
 import json
 import math
 import os
+import re
 import sys
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -28,7 +38,13 @@ from lctgames.errors import LctInputError
 __all__ = [
     "atomic_write_text",
     "atomic_write_bytes",
+    "MAX_JSON_DEPTH",
+    "JSONTextError",
+    "json_too_deep",
+    "parse_json",
     "read_json_file",
+    "read_text_file",
+    "csv_fields_unbounded",
     "require_file",
     "json_ready",
     "write_temp",
@@ -122,25 +138,135 @@ def atomic_write_text(path: str | Path, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
 
 
-def read_json_file(
+#: Deepest nesting of arrays and objects (or TOML arrays and tables) read from a file.
+#: Real game, model, config and event files nest a few levels; the bound keeps every
+#: parser (Python's recursive one, pyarrow's) far from its stack limit.
+MAX_JSON_DEPTH = 256
+
+# a JSON string (escapes included) or one bracket: brackets inside strings do not nest
+_JSON_TOKEN = re.compile(r'"(?:[^"\\]|\\.)*"|[\[\]{}]', re.DOTALL)
+
+
+class JSONTextError(ValueError):
+    """JSON text that cannot be read: what is wrong (``message``) and the 1-based
+    ``line`` of the text where it is."""
+
+    def __init__(self, message: str, line: int):
+        super().__init__(message)
+        self.message, self.line = message, line
+
+
+def json_too_deep(text: str, limit: int = MAX_JSON_DEPTH) -> tuple[int, int] | None:
+    """None if the arrays and objects of JSON text nest at most ``limit`` levels deep;
+    otherwise their depth and the 1-based line where it first exceeds ``limit``.
+
+    Brackets inside strings do not count.  Text with at most ``limit`` opening brackets
+    in all cannot nest deeper, and is not scanned.
+
+    >>> json_too_deep('{"a": [[1], "[[[["]}', limit=3) is None
+    True
+    >>> json_too_deep("[" * 5 + "]" * 5, limit=3)
+    (5, 1)
+    """
+    if text.count("[") + text.count("{") <= limit:
+        return None
+    depth = deepest = line = 0
+    for m in _JSON_TOKEN.finditer(text):
+        c = m.group()
+        if c == "[" or c == "{":
+            depth += 1
+            if depth > deepest:
+                deepest = depth
+                if depth > limit and not line:
+                    line = text.count("\n", 0, m.start()) + 1
+        elif c == "]" or c == "}":
+            depth -= 1
+    return (deepest, line) if line else None
+
+
+def parse_json(text: str) -> Any:
+    """Parse JSON text whose nesting is at most :data:`MAX_JSON_DEPTH` levels deep.
+
+    Raises
+    ------
+    JSONTextError
+        Not JSON, nested deeper than the bound, or an integer with more digits than
+        Python converts (naming the line of the text).
+    """
+    deep = json_too_deep(text)
+    if deep is not None:
+        depth, line = deep
+        raise JSONTextError(
+            f"arrays or objects nested {depth} levels deep; JSON data is read to a depth of "
+            f"{MAX_JSON_DEPTH}",
+            line,
+        )
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise JSONTextError(f"not valid JSON: {exc.msg}", exc.lineno) from None
+    except ValueError:  # int(): more digits than sys.get_int_max_str_digits()
+        limit = sys.get_int_max_str_digits()
+        m = re.search(rf"\d{{{limit + 1},}}", text)
+        where = text.count("\n", 0, m.start()) + 1 if m else 1
+        digits = len(m.group()) if m else limit + 1
+        raise JSONTextError(
+            f"an integer of {digits} digits: too large for any number here (at most "
+            f"{limit} digits are read)",
+            where,
+        ) from None
+
+
+def read_text_file(
     path: str | Path, what: str = "file", error: type[Exception] | None = None
-) -> Any:
-    """Parse a JSON file; a missing, unreadable or malformed file raises ``error``
-    (an :class:`lctgames.errors.LctInputError` subclass) naming the file and the line."""
+) -> str:
+    """The text of a file, decoded as UTF-8 (a byte-order mark is dropped) whatever the
+    locale; a missing, unreadable or undecodable file raises ``error`` (an
+    :class:`lctgames.errors.LctInputError` subclass) naming the file (and the line of a
+    byte that is not UTF-8)."""
     error = error or LctInputError
     path = require_file(path, what, error)
     try:
-        text = path.read_text(encoding="utf-8")
+        data = path.read_bytes()
     except FileNotFoundError:  # removed since the check
         raise error(f"{path}: no such file") from None
     except OSError as exc:
         raise error(f"{path}: cannot read {what}: {exc.strerror}") from None
-    except UnicodeDecodeError as exc:
-        raise error(f"{path}: not UTF-8 text ({exc.reason})") from None
     try:
-        return json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise error(f"{path}, line {exc.lineno}: not valid JSON: {exc.msg}") from None
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise error(f"{path}, line {line}: not UTF-8 text ({exc.reason})") from None
+
+
+def read_json_file(
+    path: str | Path, what: str = "file", error: type[Exception] | None = None
+) -> Any:
+    """Parse a JSON file (:func:`parse_json`); a missing, unreadable or malformed file
+    raises ``error`` (an :class:`lctgames.errors.LctInputError` subclass) naming the file
+    and the line."""
+    error = error or LctInputError
+    text = read_text_file(path, what, error)
+    try:
+        return parse_json(text)
+    except JSONTextError as exc:
+        raise error(f"{path}, line {exc.line}: {exc.message}") from None
+
+
+@contextlib.contextmanager
+def csv_fields_unbounded() -> Iterator[None]:
+    """Let :mod:`csv` read fields of any length while the block runs.
+
+    The module's default limit (131 072 characters) is not one of the file formats':
+    pyarrow's reader has none, and the same file must be accepted whichever reader runs.
+    The limit is module-wide, so the previous one is restored on the way out.
+    """
+    old = csv.field_size_limit()
+    csv.field_size_limit(sys.maxsize)
+    try:
+        yield
+    finally:
+        csv.field_size_limit(old)
 
 
 def require_file(

@@ -58,6 +58,7 @@ lctgames.errors.LctInputError: agents must be an integer >= 1, got 0
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, TypeAlias
@@ -85,6 +86,7 @@ __all__ = [
     "check_positive",
     "check_nonnegative",
     "check_magnitudes",
+    "check_label",
     "concrete_seed",
     "generator",
 ]
@@ -132,7 +134,8 @@ def check_number(name: str, value: Any) -> float:
     try:
         x = float(value)
     except OverflowError:  # an integer beyond the float range
-        raise _too_large(name, f"an integer of {len(str(abs(int(value))))} digits") from None
+        digits = int(abs(int(value)).bit_length() * math.log10(2)) + 1  # str() has a limit
+        raise _too_large(name, f"an integer of about {digits} digits") from None
     except (TypeError, ValueError):
         raise LctInputError(f"{name} must be a number, got {value!r:.60}") from None
     if not math.isfinite(x):
@@ -357,3 +360,62 @@ def generator(seed: SeedLike, name: str = "seed") -> np.random.Generator:
         return np.random.default_rng(seed)
     except (TypeError, ValueError) as exc:
         raise LctInputError(f"{name}: {seed!r:.60} cannot seed a generator ({exc})") from None
+
+
+#: Characters no label may hold: the control characters (NUL, tab, newline, carriage
+#: return, escape, ...); they break printed tables and the files written from the labels.
+LABEL_FORBIDDEN = re.compile("[\x00-\x1f\x7f-\x9f]")
+
+
+def _kind_of(value: Any) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, bool | np.bool_):
+        return "true" if value else "false"
+    if isinstance(value, list | tuple):
+        return "a list"
+    if isinstance(value, dict):
+        return "an object"
+    return repr(value)[:60]
+
+
+def check_label(name: str, value: Any) -> str:
+    """``value`` as a label (a method, robot, trial or state identifier): a non-empty
+    string without control characters, or a number, whose text is the label (``7`` and
+    ``7.0`` are ``"7"``).
+
+    A boolean, null, a list or an object is no label (it used to be stored as its
+    Python text, ``"True"`` or ``"['a']"``).
+
+    >>> check_label("method", 7.0)
+    '7'
+    >>> check_label("method", ["a"])
+    Traceback (most recent call last):
+        ...
+    lctgames.errors.LctInputError: method must be a string, got a list
+    >>> check_label("robot", "a" + chr(0))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    lctgames.errors.LctInputError: robot must not hold control characters ..., got 'a\\x00'
+    """
+    if isinstance(value, bool | np.bool_) or not isinstance(
+        value, str | int | float | np.integer | np.floating
+    ):
+        raise LctInputError(f"{name} must be a string, got {_kind_of(value)}")
+    if isinstance(value, float | np.floating):
+        if not math.isfinite(value):
+            raise LctInputError(f"{name} must be a string, got {value!r}")
+        text = str(int(value)) if float(value).is_integer() else repr(float(value))
+    elif isinstance(value, int | np.integer):
+        if int(value).bit_length() > 1000:  # str() refuses 4300 digits; no label is this long
+            raise LctInputError(f"{name} must be a string, got an integer of over 300 digits")
+        text = str(int(value))
+    else:
+        text = value
+    if not text.strip():
+        raise LctInputError(f"{name} must be a non-empty string, got {text!r}")
+    if LABEL_FORBIDDEN.search(text):
+        raise LctInputError(
+            f"{name} must not hold control characters or line breaks, got {text[:60]!r}"
+        )
+    return text

@@ -94,6 +94,7 @@ from lctgames.core.validation import (
     NON_NEGATIVE,
     POSITIVE,
     WEIGHT,
+    check_label,
     check_magnitudes,
     check_positive,
 )
@@ -220,7 +221,7 @@ class CycleModel:
         name: str = "",
     ) -> None:
         given = {"active": active, "passive": passive, "cost": cost}
-        names = tuple(str(m) for m in methods)
+        names = tuple(check_label(f"methods[{k}]", m) for k, m in enumerate(methods))
         n = len(names)
         if n == 0 or len(set(names)) != n:
             raise LctInputError(f"methods must be non-empty and unique, got {list(names)}")
@@ -460,6 +461,8 @@ def model_from_dict(data: Any, source: str = "<model>") -> CycleModel:
     methods = data.get("methods")
     if not isinstance(methods, list) or not methods:
         raise LctInputError(f"{source}: field 'methods' must be a non-empty list of names")
+    for k, m in enumerate(methods):
+        check_label(f"{source}: field 'methods[{k}]'", m)
     n = len(methods)
     symmetric = data.get("symmetric", True)
     if not isinstance(symmetric, bool):
@@ -499,12 +502,19 @@ def model_from_dict(data: Any, source: str = "<model>") -> CycleModel:
             Gain.from_spec(data.get("gain"), f"{source}: field 'gain'"),
             weight,
             np.array(scales),
-            str(data.get("cycle", "strict")),
-            str(data.get("name", "")),
+            _text_field(data, "cycle", "strict", source),
+            _text_field(data, "name", "", source),
         )
     except LctInputError as exc:
         msg = str(exc)
         raise LctInputError(msg if msg.startswith(source) else f"{source}: {msg}") from None
+
+
+def _text_field(data: dict, key: str, default: str, source: str) -> str:
+    value = data.get(key, default)
+    if not isinstance(value, str):
+        raise LctInputError(f"{source}: field '{key}' must be a string, got {value!r:.60}")
+    return value
 
 
 def load_model(path: str | Path) -> tuple[CycleModel, float | None]:

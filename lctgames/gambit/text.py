@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from lctgames.core.io import read_text_file
 from lctgames.errors import GameFileError
 
 __all__ = [
@@ -216,12 +217,7 @@ def read_text(path: str | Path) -> str:
     GameFileError
         If it cannot be read or is not UTF-8 text (naming the file).
     """
-    try:
-        return Path(path).read_text()
-    except OSError as exc:
-        raise GameFileError(f"{path}: cannot read file: {exc.strerror}") from None
-    except UnicodeDecodeError:
-        raise GameFileError(f"{path}: not a text file (cannot decode as UTF-8)") from None
+    return read_text_file(path, "game file", GameFileError)  # UTF-8 whatever the locale
 
 
 def read_prologue(toks: Tokens, magic: str, version: str) -> tuple[str, list[str]]:

@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from lctgames.core.io import atomic_write_text, read_json_file
-from lctgames.core.validation import check_magnitudes, check_number
+from lctgames.core.validation import check_label, check_magnitudes, check_number
 from lctgames.errors import GameFileError, LctInputError
 
 if TYPE_CHECKING:
@@ -54,7 +54,9 @@ def _as_matrix(values: ArrayLike, name: str) -> np.ndarray:
 def _labels(values: Any, n: int, name: str) -> tuple[str, ...]:
     if values is None:
         return tuple(f"s{i}" for i in range(n))
-    labels = tuple(str(v) for v in values)
+    if isinstance(values, str | bytes | dict) or not isinstance(values, Sequence | np.ndarray):
+        raise LctInputError(f"{name} must be a list of labels, got {values!r:.60}")
+    labels = tuple(check_label(f"{name}[{k}]", v) for k, v in enumerate(values))
     if len(labels) != n:
         raise LctInputError(f"{name} has {len(labels)} labels but the matrix has {n} strategies")
     if len(set(labels)) != n:
@@ -233,17 +235,42 @@ def game_from_dict(data: Any, source: str = "<dict>") -> MatrixGame:
     for key in ("A", "B"):
         if key in data and data[key] is not None:
             _check_rows(data[key], key, source)
+    _check_label_fields(data, source)
     try:
         return MatrixGame(
             data["A"],
             data.get("B"),
             data.get("methods"),
             data.get("col_methods"),
-            str(data.get("name", "")),
+            _name(data.get("name", ""), source),
             {k: v for k, v in data.items() if k not in _RESERVED},
         )
     except LctInputError as exc:
         raise GameFileError(f"{source}: {exc}") from None
+
+
+def _check_label_fields(data: dict, source: str) -> None:
+    """``methods`` and ``col_methods`` name the rows and columns of the matrices: lists
+    of as many labels (the error names the file and the field)."""
+    shape = np.shape(data["A"])
+    for key, axis, what in (("methods", 0, "rows"), ("col_methods", 1, "columns")):
+        values = data.get(key)
+        if values is None:
+            continue
+        if not isinstance(values, list):
+            raise GameFileError(
+                f"{source}: field '{key}' must be a list of labels, got {values!r:.60}"
+            )
+        for k, v in enumerate(values):
+            try:
+                check_label(f"field '{key}[{k}]'", v)
+            except LctInputError as exc:
+                raise GameFileError(f"{source}: {exc}") from None
+        if len(shape) == 2 and len(values) != shape[axis]:
+            raise GameFileError(
+                f"{source}: field '{key}' has {len(values)} label(s) but field 'A' has "
+                f"{shape[axis]} {what}"
+            )
 
 
 def _check_rows(matrix: Any, key: str, source: str) -> None:
@@ -260,6 +287,12 @@ def _check_rows(matrix: Any, key: str, source: str) -> None:
                 f"{source}: field '{key}' row {i} has {len(row)} entries, "
                 f"row 0 has {len(matrix[0])}"
             )
+
+
+def _name(value: Any, source: str) -> str:
+    if not isinstance(value, str):
+        raise GameFileError(f"{source}: field 'name' must be a string, got {value!r:.60}")
+    return value
 
 
 def load_game(path: str | Path) -> MatrixGame:
