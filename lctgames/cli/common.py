@@ -1,4 +1,5 @@
-"""Pieces shared by the subcommands: loading a game from any input, JSON output."""
+"""Pieces shared by the subcommands: loading a game from any input (an event log through
+:func:`load_event_log`, with its options from :func:`add_log_options`), JSON output."""
 
 from __future__ import annotations
 
@@ -26,12 +27,17 @@ __all__ = [
     "GameInput",
     "load_game_input",
     "load_event_log",
+    "add_log_options",
     "add_game_options",
     "print_json",
     "EVENT_SUFFIXES",
 ]
 
 GAME_KINDS = ("neg-ei", "payoff")
+#: Values of ``--on-inconsistent`` (:data:`lctgames.events.checks.INCONSISTENT_POLICIES`;
+#: spelled here so that a command's --help needs no import of the events package).
+ON_INCONSISTENT = ("error", "drop", "own", "opponent")
+_POLICY_PARAM = "on_inconsistent=drop|own|opponent"
 
 
 @contextmanager
@@ -79,9 +85,26 @@ class GameInput:
     log: EventLog | None = None
 
 
+def add_log_options(g) -> None:
+    """The options of reading an event log (every command that reads one adds them, to
+    the group of its event-log options)."""
+    g.add_argument(
+        "--on-inconsistent",
+        choices=ON_INCONSISTENT,
+        default="error",
+        help="rows whose opponent_method contradicts the opponent's own row of the same "
+        "conflict (robots joining conflicts asynchronously: one robot's conflict overlaps "
+        "two of the other's): 'error' refuses the log (default); 'drop' forgets those "
+        "claims (the rows keep their own method, times and cost but join no joint cell); "
+        "'own' keeps each row as its robot logged it; 'opponent' takes the method of the "
+        "opponent's row that overlaps the row longest. The rows found are counted on stderr",
+    )
+
+
 def add_game_options(p: argparse.ArgumentParser) -> None:
     """Options that say which game to build from an event log or a built game file."""
     g = p.add_argument_group("game from events")
+    add_log_options(g)
     g.add_argument(
         "--game",
         choices=GAME_KINDS,
@@ -115,20 +138,38 @@ def add_game_options(p: argparse.ArgumentParser) -> None:
 
 
 def load_event_log(
-    path: str | Path, horizon: float | None = None, option: str = "--horizon"
+    path: str | Path,
+    horizon: float | None = None,
+    option: str = "--horizon",
+    on_inconsistent: str = "error",
 ) -> EventLog:
     """Read an event log; with ``horizon``, apply it to every trial as a horizon column
     would (:func:`lctgames.events.with_horizon`).
 
+    ``on_inconsistent`` is ``--on-inconsistent`` (:func:`add_log_options`); the rows it
+    let through are counted in one note on stderr.
+
     Raises
     ------
     LctInputError
-        For an unreadable or invalid log, an empty one, or a horizon before some
-        conflict is resolved.
+        For an unreadable or invalid log (its message naming ``--on-inconsistent`` when
+        rows contradict each other), an empty one, or a horizon before some conflict is
+        resolved.
     """
+    from lctgames.errors import EventDataError
     from lctgames.events import read_events, with_horizon
 
-    log = read_events(path)
+    try:
+        log = read_events(path, on_inconsistent)
+    except EventDataError as exc:
+        msg = str(exc)
+        if _POLICY_PARAM not in msg:
+            raise
+        raise LctInputError(
+            msg.replace(_POLICY_PARAM, "--on-inconsistent drop|own|opponent")
+        ) from None
+    if log.inconsistent is not None:
+        print(f"note: {path}: {log.inconsistent.describe('--on-inconsistent')}", file=sys.stderr)
     if len(log) == 0:
         raise LctInputError(f"{path}: the event log has no rows")
     if horizon is not None:
@@ -140,7 +181,7 @@ def _game_from_events(path: Path, args: argparse.Namespace) -> GameInput:
     from lctgames.events.ei import cell_stats
     from lctgames.games.lct import lct_games
 
-    log = load_event_log(path, args.horizon)
+    log = load_event_log(path, args.horizon, on_inconsistent=args.on_inconsistent)
     weight = 1.0 if args.weight is None else args.weight
     cells = cell_stats(log, weight=weight)
     games = lct_games(cells, gain="identity" if args.gain is None else args.gain)
@@ -153,6 +194,8 @@ def _game_from_events(path: Path, args: argparse.Namespace) -> GameInput:
 def _game_from_file(path: Path, args: argparse.Namespace) -> GameInput:
     from lctgames.games.matrix import MatrixGame, load_game
 
+    if getattr(args, "on_inconsistent", "error") != "error":
+        raise LctInputError(f"--on-inconsistent applies to event logs; {path} is a game file")
     for option in ("horizon", "weight", "gain"):
         if getattr(args, option, None) is not None:
             raise LctInputError(

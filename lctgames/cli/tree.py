@@ -8,7 +8,7 @@ from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from lctgames.cli import COMMANDS, types
-from lctgames.cli.common import EVENT_SUFFIXES, load_event_log, print_json
+from lctgames.cli.common import EVENT_SUFFIXES, add_log_options, load_event_log, print_json
 from lctgames.cli.outputs import EFG_SUFFIXES, plan_outputs
 from lctgames.core.io import require_file
 from lctgames.core.validation import check_positive
@@ -73,6 +73,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="largest tree to build (default 2000000)",
     )
     g = p.add_argument_group("model from events")
+    add_log_options(g)
     g.add_argument(
         "--schedule",
         type=types.positive_int,
@@ -123,7 +124,7 @@ def _load(args: argparse.Namespace) -> tuple[CycleModel, float | None, list[str]
             f"{args.input}: unknown input type {suffix!r}: expected a cycle model (.json) or an "
             f"event log ({', '.join(EVENT_SUFFIXES)})"
         )
-    log = load_event_log(path, args.horizon)
+    log = load_event_log(path, args.horizon, on_inconsistent=args.on_inconsistent)
     cells = cell_stats(log, weight=args.weight)
     model = model_from_events(
         log,

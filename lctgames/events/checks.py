@@ -1,13 +1,15 @@
 """The validation of an event log: the checks of the module docstring of
 :mod:`lctgames.events`, vectorized over the integer codes.
 
-:func:`validate` runs the checks of each value (required, finite, in range) and then
-the checks across rows (:func:`_validate_structure`), each a named function: no
-overlapping conflicts of one robot, per-trial constants, the group size, opponents and
-the agreement of both rows of one conflict.  The first violation raises
-:class:`~lctgames.events.columns.InvalidRow` at its row.  It works on the encoded columns
-(the ones :class:`~lctgames.events.EventLog` holds) and returns what it derived on the way
-(:class:`Validated`), so it needs no log object.
+:func:`validate` runs the checks of each value (required, finite, in range, labels
+without control characters) and then the checks across rows
+(:func:`_validate_structure`), each a named function: no overlapping conflicts of one
+robot, per-trial constants, the group size, opponents and the agreement of both rows of
+one conflict.  The first violation raises :class:`~lctgames.events.columns.InvalidRow` at
+its row; rows that contradict the opponent's own row of their conflict are handled by
+the policy asked for (:data:`INCONSISTENT_POLICIES`, :class:`Inconsistency`).  It works on
+the encoded columns (the ones :class:`~lctgames.events.EventLog` holds) and returns what it
+derived on the way (:class:`Validated`), so it needs no log object.
 """
 
 from __future__ import annotations
@@ -17,18 +19,85 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lctgames.core.validation import MAX_MAGNITUDE
+from lctgames.core.validation import LABEL_FORBIDDEN, MAX_MAGNITUDE
+from lctgames.errors import LctInputError
 from lctgames.events.columns import (
     MAX_GROUP_SIZE,
     NUMERIC_COLUMNS,
     ROW_REF,
+    STRING_COLUMNS,
     InvalidRow,
     stable_order,
 )
-from lctgames.events.pairs import contradictions
+from lctgames.events.pairs import contradictions, reciprocal_pairs
 from lctgames.events.timeline import Intervals, make_intervals
 
-__all__ = ["Validated", "validate"]
+__all__ = ["INCONSISTENT_POLICIES", "Inconsistency", "Validated", "validate", "check_policy"]
+
+#: What to do with a row whose ``opponent_method`` contradicts the opponent's own row of
+#: the same conflict (robots that join conflicts asynchronously log such rows: one
+#: robot's conflict overlaps two of the other's).  ``error`` refuses the log; ``drop``
+#: forgets the contradicted claims (the row keeps its own method, times and cost, and
+#: leaves the joint cells: its ``opponent`` and ``opponent_method`` become unknown);
+#: ``own`` keeps every row as its robot logged it (each row in the cell of its own
+#: account); ``opponent`` believes the opponent: the claim becomes the method of the
+#: opponent's row that overlaps the claiming row longest.
+INCONSISTENT_POLICIES = ("error", "drop", "own", "opponent")
+
+
+def check_policy(on_inconsistent: str, name: str = "on_inconsistent") -> str:
+    """``on_inconsistent`` if it is one of :data:`INCONSISTENT_POLICIES`.
+
+    Raises
+    ------
+    LctInputError
+    """
+    if on_inconsistent not in INCONSISTENT_POLICIES:
+        raise LctInputError(
+            f"{name} must be one of {', '.join(INCONSISTENT_POLICIES)}, got {on_inconsistent!r}"
+        )
+    return on_inconsistent
+
+
+@dataclass(frozen=True, eq=False)
+class Inconsistency:
+    """The rows whose ``opponent_method`` contradicts the opponent's own row of their
+    conflict, and what the policy did with them.
+
+    Attributes
+    ----------
+    policy : str
+        One of :data:`INCONSISTENT_POLICIES` (not ``error``: that raises).
+    rows : ndarray of int
+        The contradicting rows (sorted row indices).
+    methods : ndarray of int
+        For ``opponent``: the method code (in the code space of ``validate``'s method
+        labels, see :attr:`labels`) each row's claim becomes; -1 elsewhere.
+    labels : ndarray of str
+        Method labels the codes of ``methods`` index.
+    changed : int
+        Rows whose claim the policy changed (``drop``: all; ``own``: none; ``opponent``:
+        those whose longest-overlapping opponent row used another method).
+    """
+
+    policy: str
+    rows: np.ndarray
+    methods: np.ndarray
+    labels: np.ndarray
+    changed: int
+
+    def describe(self, option: str = "on_inconsistent") -> str:
+        """One line: how many rows, and what was done."""
+        done = {
+            "drop": "their opponent and opponent_method left out (no joint cell)",
+            "own": "kept as each robot logged them",
+            "opponent": f"{self.changed} changed to the method of the opponent's row "
+            "overlapping them longest",
+        }[self.policy]
+        return (
+            f"{self.rows.size} row(s) contradict the opponent's own row of their conflict; "
+            f"{option} {self.policy}: {done}"
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -41,10 +110,14 @@ class Validated:
         Row indices sorted by (trial, robot, start).
     intervals : Intervals or None
         The log's intervals (None for an empty log: computed when asked for).
+    inconsistent : Inconsistency or None
+        Rows that contradict their opponent's row, when a policy other than ``error``
+        let them through.
     """
 
     order: np.ndarray
     intervals: Intervals | None
+    inconsistent: Inconsistency | None = None
 
 
 def _too_large(value: float) -> str:
@@ -54,10 +127,31 @@ def _too_large(value: float) -> str:
     )
 
 
+def _check_labels(codes: Mapping[str, np.ndarray], labels: Mapping[str, np.ndarray]) -> None:
+    """No label holds a control character or a line break (they break printed tables and
+    the files written from the log); found in one pass over each column's labels."""
+    for name in STRING_COLUMNS:
+        names = labels[name].tolist()
+        sep = "\ue000"  # a private-use character: never in LABEL_FORBIDDEN
+        joined = sep.join(names)
+        m = LABEL_FORBIDDEN.search(joined)
+        if m is None:
+            continue
+        k = joined.count(sep, 0, m.start())
+        bad = np.flatnonzero(codes[name] == k)
+        if bad.size:
+            raise InvalidRow(
+                f"must not hold control characters or line breaks, got {names[k][:60]!r}",
+                bad[0],
+                name,
+            )
+
+
 def validate(
     codes: Mapping[str, np.ndarray],
     labels: Mapping[str, np.ndarray],
     nums: Mapping[str, np.ndarray],
+    on_inconsistent: str = "error",
 ) -> Validated:
     """Check the encoded columns of a log (every rule of :mod:`lctgames.events`).
 
@@ -67,6 +161,9 @@ def validate(
         Each identifier column as integer codes into its sorted labels (``""``: unknown).
     nums : mapping column -> ndarray
         Each numeric column as floats (NaN: unknown).
+    on_inconsistent : str
+        What to do with rows that contradict the opponent's own row of their conflict
+        (:data:`INCONSISTENT_POLICIES`; ``error`` raises at the first).
 
     Returns
     -------
@@ -79,6 +176,7 @@ def validate(
     """
     c = nums
     n = len(c["start"])
+    _check_labels(codes, labels)
     for name in ("trial", "robot", "method"):
         empty = np.flatnonzero(labels[name] == "")
         if empty.size:
@@ -134,7 +232,7 @@ def validate(
                 raise InvalidRow(message(bad[0]), bad[0], field)
     if not n:
         return Validated(np.zeros(0, dtype=np.intp), None)
-    return _validate_structure(codes, labels, nums)
+    return _validate_structure(codes, labels, nums, on_inconsistent)
 
 
 class _Keys:
@@ -179,7 +277,7 @@ class _Sorted:
         return keys.trial[self.order[rows]]
 
 
-def _validate_structure(codes, labels, nums) -> Validated:
+def _validate_structure(codes, labels, nums, on_inconsistent: str) -> Validated:
     """The checks across rows (module docstring), in order; the first violation raises.
 
     Derives the order of the rows by trial, robot and start, and the intervals, on the
@@ -198,8 +296,8 @@ def _validate_structure(codes, labels, nums) -> Validated:
         _check_group_size(keys, c["group_size"], group_size, robots)
     intervals = _sorted_intervals(keys, rows, horizon, c["start"], c["resolved"])
     del rows
-    _check_opponents(codes, labels, nums, keys, present, by_start)
-    return Validated(order, intervals)
+    found = _check_opponents(codes, labels, nums, keys, present, by_start, on_inconsistent)
+    return Validated(order, intervals, found)
 
 
 def _sort_rows(
@@ -340,16 +438,22 @@ def _sorted_intervals(
 
 
 def _check_opponents(
-    codes, labels, nums, keys: _Keys, present: np.ndarray | None, by_start: np.ndarray
-) -> None:
+    codes,
+    labels,
+    nums,
+    keys: _Keys,
+    present: np.ndarray | None,
+    by_start: np.ndarray,
+    on_inconsistent: str,
+) -> Inconsistency | None:
     """Opponents are robots of the same trial, never the robot itself, and both rows of
-    one conflict agree on each other's method."""
+    one conflict agree on each other's method (or the policy says what to do)."""
     tc, rc, oc, names = keys.trial, keys.robot, keys.opponent, keys.names
     n = len(tc)
     opp_unknown = np.flatnonzero(names == "")
     has = oc != opp_unknown[0] if opp_unknown.size else np.ones(n, dtype=bool)
     if not has.any():
-        return
+        return None
     if present is not None:
         is_robot = present[tc, oc]
     else:
@@ -368,11 +472,15 @@ def _check_opponents(
     if selfish.size:
         i = selfish[0]
         raise InvalidRow(f"robot {str(names[oc[i]])!r} cannot be its own opponent", i, "opponent")
-    _check_reciprocal(codes, labels, nums, tc, rc, np.where(has, oc, np.int32(-1)), by_start)
+    opp = np.where(has, oc, np.int32(-1))
+    return _check_reciprocal(codes, labels, nums, tc, rc, opp, by_start, on_inconsistent)
 
 
-def _check_reciprocal(codes, labels, nums, tc, rc, oc, by_start) -> None:
-    """Both rows of one conflict must agree on each other's method (module docstring)."""
+def _check_reciprocal(
+    codes, labels, nums, tc, rc, oc, by_start, on_inconsistent: str
+) -> Inconsistency | None:
+    """Both rows of one conflict must agree on each other's method (module docstring),
+    or ``on_inconsistent`` says what to do with those that do not."""
     mc, ml = codes["method"], labels["method"]
     omc, oml = codes["opponent_method"], labels["opponent_method"]
     names, inverse = np.unique(np.concatenate([ml, oml]), return_inverse=True)
@@ -383,16 +491,42 @@ def _check_reciprocal(codes, labels, nums, tc, rc, oc, by_start) -> None:
     if unknown.size:
         table = np.where(table == unknown[0], -1, table)
     opp_m = table[omc]
-    claim, about = contradictions(tc, rc, oc, nums["start"], nums["resolved"], own, opp_m, by_start)
+    start, resolved = nums["start"], nums["resolved"]
+    claim, about = contradictions(tc, rc, oc, start, resolved, own, opp_m, by_start)
     if claim.size == 0:
-        return
-    k = 0
-    i, j = int(claim[k]), int(about[k])
-    robot_j = str(labels["robot"][codes["robot"][j]])
-    raise InvalidRow(
-        f"opponent_method {str(names[opp_m[i]])!r} contradicts the opponent's own row of "
-        f"this conflict ({ROW_REF}): robot {robot_j!r} used {str(names[own[j]])!r}",
-        i,
-        "opponent_method",
-        refs=(j,),
-    )
+        return None
+    rows = np.unique(claim)
+    if on_inconsistent == "error":
+        i, j = int(claim[0]), int(about[0])
+        robot_j = str(labels["robot"][codes["robot"][j]])
+        raise InvalidRow(
+            f"opponent_method {str(names[opp_m[i]])!r} contradicts the opponent's own row of "
+            f"this conflict ({ROW_REF}): robot {robot_j!r} used {str(names[own[j]])!r} "
+            f"({rows.size} row(s) of the log disagree so; on_inconsistent=drop|own|opponent "
+            "reads such a log)",
+            i,
+            "opponent_method",
+            refs=(j,),
+        )
+    methods = np.full(rows.size, -1, dtype=np.int64)
+    changed = 0 if on_inconsistent == "own" else rows.size
+    if on_inconsistent == "opponent":
+        methods = _believed_methods(rows, tc, rc, oc, start, resolved, own, by_start)
+        changed = int(np.count_nonzero(methods != opp_m[rows]))
+    return Inconsistency(on_inconsistent, rows, methods, names, changed)
+
+
+def _believed_methods(rows, tc, rc, oc, start, resolved, own, by_start) -> np.ndarray:
+    """For each row of ``rows``: the method (code) of the opponent's row of the same
+    conflict that overlaps it longest (the first such row in file order on a tie)."""
+    i, j = reciprocal_pairs(tc, rc, oc, start, resolved, by_start)
+    i, j = np.r_[i, j], np.r_[j, i]  # a pair may be listed in one direction only
+    keep = np.isin(i, rows)
+    i, j = i[keep], j[keep]
+    overlap = np.minimum(resolved[i], resolved[j]) - np.maximum(start[i], start[j])
+    # longest overlap first, then the earliest row: the first entry of each row wins
+    order = np.lexsort((j, -overlap, i))
+    i, j = i[order], j[order]
+    first = np.r_[True, i[1:] != i[:-1]]
+    best = dict(zip(i[first].tolist(), own[j[first]].tolist(), strict=True))
+    return np.array([best[int(r)] for r in rows], dtype=np.int64)

@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike
 
 from lctgames.core.validation import POSITIVE
 from lctgames.errors import EventDataError
-from lctgames.events.checks import validate
+from lctgames.events.checks import Inconsistency, check_policy, validate
 from lctgames.events.columns import (
     ALL_COLUMNS,
     ROW_REF,
@@ -53,6 +53,16 @@ class EventLog:
         Where the data came from, for error messages.
     lines : array_like of int, optional
         File line number of each row (for error messages); default: row indices.
+    on_inconsistent : {"error", "drop", "own", "opponent"}
+        What to do with rows whose ``opponent_method`` contradicts the opponent's own row
+        of their conflict (:data:`lctgames.events.checks.INCONSISTENT_POLICIES`); with a
+        policy other than ``error`` the rows found and what was done with them are in
+        :attr:`inconsistent`.
+
+    Attributes
+    ----------
+    inconsistent : Inconsistency or None
+        The contradicting rows a policy let through (None: there were none).
 
     Raises
     ------
@@ -72,6 +82,8 @@ class EventLog:
         "_methods",
         "_order",
         "_intervals",
+        "_policy",
+        "inconsistent",
     )
     # (set by _setup from the validation, which sorts the rows and derives intervals)
     _codes: dict[str, np.ndarray]
@@ -84,6 +96,8 @@ class EventLog:
     _methods: tuple[str, ...]
     _order: np.ndarray
     _intervals: Intervals | None
+    _policy: str
+    inconsistent: Inconsistency | None
 
     def __init__(
         self,
@@ -101,6 +115,7 @@ class EventLog:
         group_size: Column | None = None,
         source: str = "<events>",
         lines: Column | None = None,
+        on_inconsistent: str = "error",
     ) -> None:
         n = len(trial)
         given = dict(
@@ -122,7 +137,7 @@ class EventLog:
                 ("group_size", group_size),
             )
         }
-        self._setup(cats, nums, source, lines, None)
+        self._setup(cats, nums, source, lines, None, on_inconsistent)
 
     @classmethod
     def from_encoded(
@@ -132,6 +147,7 @@ class EventLog:
         source: str,
         lines: ArrayLike | None = None,
         line_finder: Callable[[], ArrayLike] | None = None,
+        on_inconsistent: str = "error",
     ) -> EventLog:
         """A log from encoded columns (the readers' path), validated.
 
@@ -148,6 +164,8 @@ class EventLog:
             File line of each row.
         line_finder : callable, optional
             Returns the lines when first needed (an error message, :attr:`lines`).
+        on_inconsistent : str
+            As the constructor's.
 
         Raises
         ------
@@ -155,10 +173,11 @@ class EventLog:
             As the constructor.
         """
         self = object.__new__(cls)
-        self._setup(cats, nums, source, lines, line_finder)
+        self._setup(cats, nums, source, lines, line_finder, on_inconsistent)
         return self
 
-    def _setup(self, cats, nums, source, lines, line_finder) -> None:
+    def _setup(self, cats, nums, source, lines, line_finder, on_inconsistent) -> None:
+        self._policy = check_policy(on_inconsistent)
         self.source = source
         self._lines = None if lines is None else np.asarray(lines, dtype=np.int64)
         self._line_finder = line_finder
@@ -169,16 +188,38 @@ class EventLog:
         gs = nums["group_size"]
         self._nums = dict(nums)
         try:
-            checked = validate(self._codes, self._labels, self._nums)
+            checked = validate(self._codes, self._labels, self._nums, self._policy)
         except InvalidRow as bad:
             self._raise(bad)
         self._order = checked.order
         self._intervals = checked.intervals
+        self.inconsistent = checked.inconsistent
+        if self.inconsistent is not None:
+            self._settle(self.inconsistent)
         self._nums["group_size"] = np.where(np.isnan(gs), 0, gs).astype(np.int64)
         for arr in (*self._codes.values(), *self._labels.values(), *self._nums.values()):
             arr.setflags(write=False)
         used = set(self._labels["method"].tolist()) | set(self._labels["opponent_method"].tolist())
         self._methods = tuple(sorted(used - {""}))
+
+    def _settle(self, found: Inconsistency) -> None:
+        """Apply the policy to the contradicting rows (``own``: nothing to do)."""
+        rows = found.rows
+        if found.policy == "drop":
+            for name in ("opponent", "opponent_method"):
+                codes, labels = self._codes[name], self._labels[name]
+                if labels[0] != "":  # sorted: "" comes first when present
+                    codes, labels = codes + 1, np.r_[np.array([""]), labels]
+                codes = codes.astype(np.int32)
+                codes[rows] = 0
+                self._codes[name], self._labels[name] = compact_codes(codes, labels)
+        elif found.policy == "opponent":
+            codes, labels = self._codes["opponent_method"], self._labels["opponent_method"]
+            text = labels[codes].astype(object)
+            text[rows] = found.labels[found.methods]
+            self._codes["opponent_method"], self._labels["opponent_method"] = categorical_column(
+                text.astype(str), "opponent_method", len(text), self.source
+            )
 
     # -- errors ----------------------------------------------------------------------
     def _find_lines(self) -> np.ndarray | None:
@@ -304,7 +345,7 @@ class EventLog:
         lines = self.lines
         cats = {k: compact_codes(*v) for k, v in cats.items()}  # labels of the rows kept only
         kept = None if lines is None else lines[mask]
-        return EventLog.from_encoded(cats, nums, self.source, kept)
+        return EventLog.from_encoded(cats, nums, self.source, kept, on_inconsistent=self._policy)
 
     def __repr__(self) -> str:
         return (

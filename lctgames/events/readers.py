@@ -7,7 +7,10 @@ If pyarrow cannot read the file, or anything in it is invalid, the file is read 
 the reference reader (:mod:`csv` / :mod:`json`, one row at a time into column arrays),
 which defines what is valid and names the file, line and field of the first problem.  So
 the fast path never accepts what the reference rejects, and every message is as precise
-as before.
+as before.  Both read CSV fields of any length (:func:`lctgames.core.io.csv_fields_unbounded`),
+and a JSON line nested deeper than :data:`lctgames.core.io.MAX_JSON_DEPTH` levels never
+reaches pyarrow (its parser crashes the process on 30 000 levels) and is refused by the
+reference, naming the line; extra fields are otherwise ignored, whatever they hold.
 
 Measured on a 10⁶-row CSV log (58 MB, 10 robots x 100 trials, both rows of every
 conflict), parse into columns only, best of 3 in one process, on 2 shared cores under
@@ -34,14 +37,16 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 from array import array
 from pathlib import Path
 
 import numpy as np
 
-from lctgames.errors import EventDataError
+from lctgames.core.io import MAX_JSON_DEPTH, JSONTextError, csv_fields_unbounded, parse_json
+from lctgames.core.validation import MAX_MAGNITUDE, check_label
+from lctgames.errors import EventDataError, LctInputError
+from lctgames.events.checks import check_policy
 from lctgames.events.columns import (
     ALL_COLUMNS,
     EVENT_SUFFIXES,
@@ -78,8 +83,9 @@ def _parse_float(text: str, source: str, line: int, field: str, required: bool) 
 class _Builder:
     """Column arrays filled one record at a time (identifiers interned to codes)."""
 
-    def __init__(self, source: str):
+    def __init__(self, source: str, on_inconsistent: str = "error"):
         self.source = source
+        self.policy = on_inconsistent
         self.index: dict[str, dict[str, int]] = {c: {} for c in STRING_COLUMNS}
         self.codes = {c: array("i") for c in STRING_COLUMNS}
         self.nums = {c: array("d") for c in NUMERIC_COLUMNS}
@@ -103,7 +109,8 @@ class _Builder:
         for c in NUMERIC_COLUMNS:
             vals = self.nums[c]
             nums[c] = np.frombuffer(vals, dtype=float).copy() if vals else np.full(n, np.nan)
-        return EventLog.from_encoded(cats, nums, self.source, np.frombuffer(self.lines, np.int64))
+        lines = np.frombuffer(self.lines, np.int64)
+        return EventLog.from_encoded(cats, nums, self.source, lines, on_inconsistent=self.policy)
 
 
 def _check_header(header: list[str], source: str) -> list[str]:
@@ -132,7 +139,7 @@ def _decode(data: bytes, source: str) -> str:
         raise EventDataError(f"not UTF-8 text ({exc.reason})", source, line, None) from None
 
 
-def read_csv_reference(data: bytes, source: str) -> EventLog:
+def read_csv_reference(data: bytes, source: str, on_inconsistent: str = "error") -> EventLog:
     """Read CSV event data with :mod:`csv`, one row at a time: the reference reader.
 
     It defines which files are valid (:func:`read_events` reads with pyarrow and hands
@@ -145,13 +152,20 @@ def read_csv_reference(data: bytes, source: str) -> EventLog:
         The file's content (UTF-8, an optional byte-order mark).
     source : str
         The file name, for messages.
+    on_inconsistent : str
+        As :class:`~lctgames.events.EventLog`'s.
 
     Raises
     ------
     EventDataError
         Naming ``source``, the line and the field of the first problem.
     """
-    reader = csv.reader(io.StringIO(_decode(data, source), newline=""))
+    with csv_fields_unbounded():
+        reader = csv.reader(io.StringIO(_decode(data, source), newline=""))
+        return _read_csv_rows(reader, source, on_inconsistent)
+
+
+def _read_csv_rows(reader, source: str, on_inconsistent: str) -> EventLog:
     try:
         header = next(reader)
     except StopIteration:
@@ -160,7 +174,7 @@ def read_csv_reference(data: bytes, source: str) -> EventLog:
         raise EventDataError(f"bad CSV: {exc}", source, reader.line_num or 1, None) from None
     header = _check_header(header, source)
     width = len(header)
-    b = _Builder(source)
+    b = _Builder(source, on_inconsistent)
     text_cols = [(c, header.index(c)) for c in STRING_COLUMNS if c in header]
     num_cols = [(c, header.index(c), c in REQUIRED_COLUMNS) for c in NUMERIC_COLUMNS if c in header]
     nums, lines = b.nums, b.lines
@@ -194,22 +208,65 @@ def _json_lines(text: str):
             yield line, raw
 
 
-def read_jsonl_reference(data: bytes, source: str) -> EventLog:
+def _json_text(v, source: str, line: int, c: str) -> str:
+    """An identifier of a JSON line as its label ("" for unknown)."""
+    if v is None or (isinstance(v, str) and v.strip() == ""):
+        if c in REQUIRED_COLUMNS:
+            raise EventDataError("required value is empty", source, line, c)
+        return ""
+    try:
+        return check_label(c, v.strip() if isinstance(v, str) else v)
+    except LctInputError as exc:
+        raise EventDataError(str(exc).removeprefix(f"{c} "), source, line, c) from None
+
+
+def _json_number(v, source: str, line: int, c: str) -> float:
+    """A numeric field of a JSON line (NaN for unknown)."""
+    required = c in REQUIRED_COLUMNS
+    if v is None:
+        if required:
+            raise EventDataError("required value is empty", source, line, c)
+        return math.nan
+    if isinstance(v, bool) or not isinstance(v, int | float | str):
+        raise EventDataError(f"not a number: {v!r:.60}", source, line, c)
+    if isinstance(v, str):
+        return _parse_float(v, source, line, c, required)
+    try:
+        fv = float(v)
+    except OverflowError:  # an integer beyond the float range
+        digits = int(int(v).bit_length() * math.log10(2)) + 1
+        raise EventDataError(
+            f"must be at most {MAX_MAGNITUDE:g} (use larger units), got an integer of about "
+            f"{digits} digits",
+            source,
+            line,
+            c,
+        ) from None
+    if not math.isfinite(fv):
+        raise EventDataError(f"must be a finite number, got {v!r}", source, line, c)
+    return fv
+
+
+def read_jsonl_reference(data: bytes, source: str, on_inconsistent: str = "error") -> EventLog:
     """Read JSON Lines event data with :mod:`json`, one line at a time: the reference
     reader (see :func:`read_csv_reference`).
+
+    Identifiers are strings or numbers (``7`` is the label ``"7"``); a boolean, a list or
+    an object is refused, as is a line nested deeper than
+    :data:`~lctgames.core.io.MAX_JSON_DEPTH` levels.
 
     Raises
     ------
     EventDataError
         Naming ``source``, the line and the field of the first problem.
     """
-    b = _Builder(source)
+    b = _Builder(source, on_inconsistent)
     nums, lines = b.nums, b.lines
     for line, raw in _json_lines(_decode(data, source)):
         try:
-            rec = json.loads(raw)
-        except json.JSONDecodeError as exc:
-            raise EventDataError(f"not valid JSON: {exc.msg}", source, line, None) from None
+            rec = parse_json(raw)
+        except JSONTextError as exc:
+            raise EventDataError(exc.message, source, line, None) from None
         if not isinstance(rec, dict):
             raise EventDataError("each line must be a JSON object", source, line, None)
         missing = [c for c in REQUIRED_COLUMNS if c not in rec]
@@ -218,30 +275,9 @@ def read_jsonl_reference(data: bytes, source: str) -> EventLog:
                 f"missing required field(s) {', '.join(missing)}", source, line, missing[0]
             )
         for c in STRING_COLUMNS:
-            v = rec.get(c)
-            if v is None or (isinstance(v, str) and v.strip() == ""):
-                if c in REQUIRED_COLUMNS:
-                    raise EventDataError("required value is empty", source, line, c)
-                v = ""
-            elif isinstance(v, float) and v.is_integer():
-                v = str(int(v))
-            b.text(c, str(v).strip())
+            b.text(c, _json_text(rec.get(c), source, line, c))
         for c in NUMERIC_COLUMNS:
-            v = rec.get(c)
-            required = c in REQUIRED_COLUMNS
-            if v is None:
-                if required:
-                    raise EventDataError("required value is empty", source, line, c)
-                nums[c].append(math.nan)
-            elif isinstance(v, bool) or not isinstance(v, int | float | str):
-                raise EventDataError(f"not a number: {v!r}", source, line, c)
-            elif isinstance(v, str):
-                nums[c].append(_parse_float(v, source, line, c, required))
-            else:
-                fv = float(v)
-                if not math.isfinite(fv):
-                    raise EventDataError(f"must be a finite number, got {v!r}", source, line, c)
-                nums[c].append(fv)
+            nums[c].append(_json_number(rec.get(c), source, line, c))
         lines.append(line)
     return b.log()
 
@@ -308,7 +344,7 @@ class _Columns:
                 raise _Fallback
         self.parts[column].append(values)
 
-    def log(self, source: str, n: int, line_finder) -> EventLog:
+    def log(self, source: str, n: int, line_finder, on_inconsistent: str) -> EventLog:
         cats, nums = {}, {}
         for c in STRING_COLUMNS:
             if c in self.present:
@@ -326,14 +362,14 @@ class _Columns:
             else:
                 nums[c] = np.full(n, np.nan)
         try:
-            return EventLog.from_encoded(cats, nums, source, None, line_finder)
+            return EventLog.from_encoded(cats, nums, source, None, line_finder, on_inconsistent)
         except EventDataError:
             raise _Fallback from None
 
 
 def _csv_lines(path: Path):
     """File lines of the data rows, as the reference reader counts them."""
-    with open(path, encoding="utf-8-sig", newline="") as fh:
+    with csv_fields_unbounded(), open(path, encoding="utf-8-sig", newline="") as fh:
         reader = csv.reader(fh)
         next(reader, None)
         return [reader.line_num for row in reader if row and any(cell.strip() for cell in row)]
@@ -349,7 +385,7 @@ def _check_utf8(data: bytes) -> None:
     text.validate(full=True)  # ArrowInvalid on bad UTF-8: the reference names the line
 
 
-def _read_csv_fast(path: Path, source: str) -> EventLog:
+def _read_csv_fast(path: Path, source: str, on_inconsistent: str) -> EventLog:
     """pyarrow's streaming CSV reader, straight from the file (never all of it in memory).
 
     Every column is converted, extra ones as strings, so that pyarrow checks the UTF-8
@@ -398,13 +434,34 @@ def _read_csv_fast(path: Path, source: str) -> EventLog:
         n += batch.num_rows
     del reader
     pa.default_memory_pool().release_unused()  # the columns are numpy arrays now
-    return cols.log(source, n, lambda: _csv_lines(path))
+    return cols.log(source, n, lambda: _csv_lines(path), on_inconsistent)
+
+
+def _may_nest_too_deep(piece: bytes) -> bool:
+    """Whether a line of ``piece`` (whole lines) nests deeper than
+    :data:`~lctgames.core.io.MAX_JSON_DEPTH`: only lines with more opening brackets than
+    that can, and only those are scanned (brackets in strings do not count)."""
+    if piece.count(b"[") + piece.count(b"{") <= MAX_JSON_DEPTH:
+        return False
+    buf = np.frombuffer(piece, dtype=np.uint8)
+    ends = np.flatnonzero(buf == 10)
+    opens = np.flatnonzero((buf == 91) | (buf == 123))
+    per_line = np.bincount(np.searchsorted(ends, opens), minlength=ends.size + 1)
+    for k in np.flatnonzero(per_line > MAX_JSON_DEPTH).tolist():
+        a = int(ends[k - 1]) + 1 if k else 0
+        b = int(ends[k]) if k < ends.size else len(piece)
+        try:
+            parse_json(piece[a:b].decode("utf-8"))
+        except JSONTextError:
+            return True
+    return False
 
 
 def _scan_jsonl(path: Path) -> int:
     """Lines of a JSON Lines file, read in chunks; :class:`_Fallback` unless every line
     starts with "{" (blank lines, two objects on a line, indentation: the reference
-    decides) or if it is not UTF-8 (the reference names the line)."""
+    decides), if it is not UTF-8 (the reference names the line) or if a line nests too
+    deep for pyarrow (the reference refuses it)."""
     n = starts = 0
     rest = b""
     with open(path, "rb") as fh:
@@ -418,10 +475,14 @@ def _scan_jsonl(path: Path) -> int:
             piece, rest = data[:cut], data[cut:]
             if piece:
                 _check_utf8(piece)  # cut after a newline: never inside a UTF-8 sequence
+                if _may_nest_too_deep(piece):
+                    raise _Fallback
                 n += piece.count(b"\n")
                 starts += (piece[:1] == b"{") + piece.count(b"\n{", 0, len(piece) - 1)
     if rest:
         _check_utf8(rest)
+        if _may_nest_too_deep(rest):
+            raise _Fallback
         n += 1
         starts += rest[:1] == b"{"
     if n == 0 or starts != n:
@@ -429,7 +490,7 @@ def _scan_jsonl(path: Path) -> int:
     return n
 
 
-def _read_jsonl_fast(path: Path, source: str) -> EventLog:
+def _read_jsonl_fast(path: Path, source: str, on_inconsistent: str) -> EventLog:
     """pyarrow's JSON reader (streaming where this pyarrow has it), batch by batch."""
     import pyarrow as pa  # heavy: imported where a file is read
     import pyarrow.json as pjson
@@ -479,15 +540,23 @@ def _read_jsonl_fast(path: Path, source: str) -> EventLog:
     def lines():
         return [k for k, _ in _json_lines(path.read_bytes().decode("utf-8-sig"))]
 
-    return cols.log(source, n, lines)
+    return cols.log(source, n, lines, on_inconsistent)
 
 
-def read_events(path: str | Path) -> EventLog:
+def read_events(path: str | Path, on_inconsistent: str = "error") -> EventLog:
     """Read an event log from CSV (``.csv``) or JSON Lines (``.jsonl``, ``.ndjson``).
 
     A UTF-8 byte-order mark, CRLF line ends, quoted fields, extra columns (ignored) and
     any Unicode identifiers are accepted; so are blank lines.  See the module docstring
     for the fast path and its reference.
+
+    Parameters
+    ----------
+    path : str or Path
+    on_inconsistent : {"error", "drop", "own", "opponent"}
+        What to do with rows whose ``opponent_method`` contradicts the opponent's own row
+        of their conflict (:data:`lctgames.events.checks.INCONSISTENT_POLICIES`; the
+        log's :attr:`~lctgames.events.EventLog.inconsistent` says what was found).
 
     Raises
     ------
@@ -496,6 +565,7 @@ def read_events(path: str | Path) -> EventLog:
     FileNotFoundError, IsADirectoryError, PermissionError
         If the file cannot be opened.
     """
+    check_policy(on_inconsistent)
     path = Path(path)
     source = str(path)
     suffix = path.suffix.lower()
@@ -510,10 +580,10 @@ def read_events(path: str | Path) -> EventLog:
         import pyarrow as pa  # heavy: imported where a file is read
 
         try:
-            return (_read_jsonl_fast if jsonl else _read_csv_fast)(path, source)
+            return (_read_jsonl_fast if jsonl else _read_csv_fast)(path, source, on_inconsistent)
         except (_Fallback, pa.ArrowException):
             pass
     except ImportError:  # pragma: no cover - pyarrow is a dependency
         pass
     data = path.read_bytes()
-    return (read_jsonl_reference if jsonl else read_csv_reference)(data, source)
+    return (read_jsonl_reference if jsonl else read_csv_reference)(data, source, on_inconsistent)

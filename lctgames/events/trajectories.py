@@ -46,7 +46,7 @@ again one row at a time to name the line and field of the first problem.
 from __future__ import annotations
 
 import csv
-import json
+import io
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -55,6 +55,7 @@ from typing import Any
 
 import numpy as np
 
+from lctgames.core.io import JSONTextError, csv_fields_unbounded, json_too_deep, parse_json
 from lctgames.core.validation import MAX_MAGNITUDE
 from lctgames.errors import LctInputError
 
@@ -497,7 +498,12 @@ def _read_text(path: Path, source: str) -> str:
 
 
 def _csv_reference(path: Path, source: str, want: _Want) -> Trajectories:
-    reader = csv.reader(_read_text(path, source).splitlines(keepends=True))
+    text = _read_text(path, source)
+    with csv_fields_unbounded():  # fields of any length, as pyarrow's reader takes them
+        return _csv_rows(csv.reader(io.StringIO(text, newline="")), source, want)
+
+
+def _csv_rows(reader, source: str, want: _Want) -> Trajectories:
     try:
         header = [h.strip() for h in next(reader)]
     except StopIteration:
@@ -534,9 +540,9 @@ def _jsonl_reference(path: Path, source: str, want: _Want) -> Trajectories:
             continue
         where = f"{source}, line {line}"
         try:
-            rec = json.loads(raw)
-        except json.JSONDecodeError as exc:
-            raise TrajectoryError(f"not valid JSON: {exc.msg}", where) from None
+            rec = parse_json(raw)
+        except JSONTextError as exc:
+            raise TrajectoryError(exc.message, where) from None
         if not isinstance(rec, dict):
             raise TrajectoryError("each line must be a JSON object", where)
         _missing(list(rec), required, where, "the line")
@@ -634,7 +640,7 @@ def _csv_fast(path: Path, source: str, want: _Want) -> Trajectories:
 
     def locate(i: int) -> str:
         if not found:  # file lines of the data rows, as the reference counts them
-            with open(path, encoding="utf-8-sig", newline="") as fh:
+            with csv_fields_unbounded(), open(path, encoding="utf-8-sig", newline="") as fh:
                 reader = csv.reader(fh)
                 next(reader, None)
                 found.extend(reader.line_num for r in reader if any(c.strip() for c in r))
@@ -651,6 +657,8 @@ def _jsonl_fast(path: Path, source: str, want: _Want) -> Trajectories:
     lines = [k for k, raw in enumerate(raws, start=1) if raw.strip()]
     if not lines or any(not raws[k - 1].lstrip().startswith("{") for k in lines):
         raise _Fallback  # blank-only, or a line that is no object: the reference says which
+    if any(json_too_deep(raws[k - 1]) for k in lines):
+        raise _Fallback  # pyarrow's parser would crash on it: the reference refuses it
     table = pjson.read_json(path, parse_options=pjson.ParseOptions(newlines_in_values=False))
     names = table.column_names
     if table.num_rows != len(lines) or any(
