@@ -89,9 +89,12 @@ def live_group_members(pgid: int) -> list[int]:
 
 
 def sweep_cli(*args, env_path=None, **kw):
+    """``lctgames sweep ARGS`` in a new process; with ``env_path`` (a folder of the user's
+    own task modules, imported through the config's ``imports``) ``--allow-code`` too."""
     env = dict(os.environ)
     if env_path is not None:
         env["PYTHONPATH"] = os.pathsep.join([str(env_path), env.get("PYTHONPATH", "")])
+        args = (*args, "--allow-code")
     return subprocess.Popen(
         [sys.executable, "-m", "lctgames", "sweep", *map(str, args)],
         env=env,

@@ -21,25 +21,28 @@ from lctgames.sweep import (
     manifest_path,
     record_key,
     run_sweep,
-    scan_records,
     task_listing,
 )
-from lctgames.sweep.config import RUN_BYTES
+from lctgames.sweep.records import existing_records
 
 HELP = COMMANDS["sweep"]
 
 
 EPILOG = """\
 config (TOML; JSON with the same keys also works):
-  task = "synth-game"        # a task below, or "package.module:function"
+  task = "synth-game"        # a task below, or "package.module:function" (--allow-code)
   out = "sweep.jsonl"        # relative to the config file; --out overrides
   seed = 1                   # base seed; run seeds derive from it and the run's params
   replicates = 3             # seeds per grid point
-  imports = []               # modules to import first (they may register tasks)
+  imports = []               # modules to import first, to register tasks (--allow-code)
   [fixed]                    # parameters of every run
   trials = 2
   [grid]                     # axes: every combination is run
   robots = [4, 8, 16]
+
+a config is data: only the registered tasks below run. A "module:function" task or
+'imports' makes the config run code it names (e.g. "subprocess:call" runs a command) with
+your permissions: that needs --allow-code, for a config you wrote or trust.
 
 tasks:
 """
@@ -97,6 +100,13 @@ def register(sub) -> None:
         "--dry-run", action="store_true", help="list the runs (done or pending) and exit"
     )
     p.add_argument(
+        "--allow-code",
+        action="store_true",
+        help="let the config run code of its own: import the modules of 'imports' and run a "
+        "'module:function' task that is not a registered one, with your permissions (only "
+        "for a config you wrote or trust)",
+    )
+    p.add_argument(
         "--progress",
         action="store_true",
         default=None,
@@ -107,11 +117,9 @@ def register(sub) -> None:
 
 
 def _dry_run(config, out, workers) -> int:
-    records = []
-    if out is not None and Path(out).exists():
-        records = scan_records(Path(out).read_bytes(), str(out))[0]
+    # (the config's grid was sized when it loaded: listing its runs fits the limits)
+    records = existing_records(out) if out is not None else []
     est = estimate_sweep(config, workers or 1, records)
-    budget.Estimate(est.what, RUN_BYTES * config.size, 0.0).require()  # the listing must fit
     runs = expand_runs(config)
     done = {record_key(r) for r in records}
     axes = " x ".join(f"{k}({len(v)})" for k, v in config.grid.items()) or "no axes"
@@ -140,12 +148,11 @@ def run(args) -> int:
     if args.config == sweep_summary.WORD:
         return sweep_summary.run(args)
     sweep_summary.refuse_summary_options(args)
-    config = load_config(args.config)
+    config = load_config(args.config, allow_code=args.allow_code)
     out = Path(args.out) if args.out else config.out
-    if args.dry_run:
-        return _dry_run(config, out, args.workers if args.workers is not None else _cpus())
     if out is not None:
-        # checked, not staged: the sweep appends each finished run at once (resumable)
+        # checked, not staged: the sweep appends each finished run at once (resumable);
+        # a dry run checks them too (it reads the output to say what is done)
         plan_outputs(
             "sweep",
             inputs={"CONFIG": args.config},
@@ -154,6 +161,8 @@ def run(args) -> int:
                 "--out (manifest)": (manifest_path(out), (".json",), False),
             },
         )
+    if args.dry_run:
+        return _dry_run(config, out, args.workers if args.workers is not None else _cpus())
     if args.scheduler is not None and args.workers is not None:
         raise LctInputError("--workers applies to local runs; a Dask cluster has its own workers")
     try:

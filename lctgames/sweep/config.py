@@ -13,11 +13,17 @@ from pathlib import Path
 from typing import Any
 
 from lctgames.core import budget
-from lctgames.core.io import read_json_file, require_file
+from lctgames.core.io import (
+    MAX_JSON_DEPTH,
+    json_too_deep,
+    read_json_file,
+    read_text_file,
+    require_file,
+)
 from lctgames.errors import LctInputError
 from lctgames.sweep.keys import canonical_json, run_key, run_seed
 from lctgames.sweep.params import is_int
-from lctgames.sweep.registry import Task, get_task
+from lctgames.sweep.registry import ALLOW_CODE, Task, get_task
 
 __all__ = ["SweepConfig", "Run", "parse_config", "load_config", "expand_runs", "estimate_sweep"]
 
@@ -68,19 +74,42 @@ class SweepConfig:
         return self.points * self.replicates
 
 
-def parse_config(data: Mapping, source: str = "<config>", base_dir: Path | None = None):
+def parse_config(
+    data: Mapping,
+    source: str = "<config>",
+    base_dir: Path | None = None,
+    *,
+    allow_code: bool = False,
+):
     """Validate a config mapping (as read from JSON or TOML) into a :class:`SweepConfig`.
 
     Imports the modules of ``imports`` and resolves the task (a name, a
     ``"package.module:function"`` reference or a :class:`Task`), so that every mistake
-    shows before anything runs.
+    shows before anything runs.  The grid is sized arithmetically before any of its
+    points is visited: a grid whose run list alone would not fit the memory limit of
+    :mod:`lctgames.core.budget` is refused at once.
+
+    Parameters
+    ----------
+    data : mapping
+    source : str
+        The config file, for messages.
+    base_dir : Path, optional
+        Relative ``out`` paths are taken from here.
+    allow_code : bool
+        Let the config run code of its own: import the modules of ``imports`` and call a
+        ``"module:function"`` task that is not a registered one (see
+        :mod:`lctgames.sweep.registry`: whoever wrote the config then runs code with your
+        permissions).  Without it such a config is refused.
 
     Raises
     ------
     LctInputError
         Naming ``source`` and the key: unknown key, unknown task, unknown parameter, an
         axis that is not a non-empty list or repeats a value, a bad seed or replicate
-        count, a value that is not JSON data.
+        count, a value that is not JSON data, code without ``allow_code``.
+    lctgames.core.budget.BudgetError
+        A grid too large to list.
     """
     if not isinstance(data, Mapping):
         raise LctInputError(f"{source}: a sweep config must be a table/object of keys")
@@ -94,6 +123,12 @@ def parse_config(data: Mapping, source: str = "<config>", base_dir: Path | None 
     imports = data.get("imports", [])
     if not isinstance(imports, list) or not all(isinstance(m, str) and m for m in imports):
         raise LctInputError(f"{source}: key 'imports' must be a list of module names")
+    if imports and not allow_code:
+        raise LctInputError(
+            f"{source}: key 'imports' imports modules the config names ({imports[0]!r}), "
+            f"which runs their code with your permissions: pass {ALLOW_CODE} only for a "
+            "config you trust"
+        )
     for module in imports:
         try:
             importlib.import_module(module)
@@ -105,7 +140,7 @@ def parse_config(data: Mapping, source: str = "<config>", base_dir: Path | None 
     if isinstance(task, Task):  # a task given as an object (run_grid): recorded by name
         data = {**data, "task": task.name}
     else:
-        task = get_task(task, f"{source}: key 'task'")
+        task = get_task(task, f"{source}: key 'task'", allow_code=allow_code)
 
     seed = data.get("seed", 0)
     if not is_int(seed) or seed < 0:
@@ -143,17 +178,19 @@ def parse_config(data: Mapping, source: str = "<config>", base_dir: Path | None 
         where = f"{source}: key 'grid.{name}'"
         if not isinstance(values, list) or not values:
             raise LctInputError(
-                f"{where}: a grid axis must be a non-empty list of values, got {values!r}"
+                f"{where}: a grid axis must be a non-empty list of values, got {values!r:.80}"
             )
         if name in fixed:
             raise LctInputError(f"{where}: parameter {name!r} is both fixed and a grid axis")
+        seen: set[str] = set()
         for v in values:
             check_param("grid", name, v)
-        texts = [canonical_json(v) for v in values]
-        repeated = next((t for t in texts if texts.count(t) > 1), None)
-        if repeated is not None:
-            raise LctInputError(f"{where}: the axis repeats the value {repeated}")
+            text = canonical_json(v)
+            if text in seen:
+                raise LctInputError(f"{where}: the axis repeats the value {text:.80}")
+            seen.add(text)
         axes[name] = list(values)
+    _check_size(source, task.name, axes, replicates)
 
     out = data.get("out")
     if out is not None:
@@ -171,6 +208,20 @@ def parse_config(data: Mapping, source: str = "<config>", base_dir: Path | None 
     if task.check is not None:
         _check_points(config)
     return config
+
+
+def _check_size(source: str, task: str, axes: Mapping[str, list], replicates: int) -> None:
+    """Refuse a grid whose runs could not even be listed (:data:`RUN_BYTES` each), from
+    the axis lengths alone: before any grid point is visited."""
+    runs = math.prod(len(v) for v in axes.values()) * int(replicates)
+    n = float(runs) if runs < 10**300 else math.inf
+    shape = " x ".join(f"{k}({len(v)})" for k, v in axes.items()) or "no axes"
+    budget.Estimate(
+        f"{source}: {n:.4g} run(s) of task {task!r} [{shape} x {replicates} replicates]",
+        RUN_BYTES * n,
+        RUN_SECONDS * n,
+        f"{n:.3g} runs to list",
+    ).require()
 
 
 def _check_run(check: Callable[[dict], Any], params: dict) -> str | None:
@@ -212,6 +263,8 @@ def _check_points(config: SweepConfig) -> None:
 
 #: Memory of one expanded run (its Run record, parameters and key), measured ~0.6 kB.
 RUN_BYTES = 1000.0
+#: Time to list one run (its seed and key) and check its grid point: ~30 µs measured.
+RUN_SECONDS = 5e-5
 #: Memory of one local worker process beyond its run: 2.3 MB of private pages measured
 #: right after the fork, and an allowance for the parent's pages it copies as it runs
 #: (reference counts write to shared pages).
@@ -265,34 +318,44 @@ def estimate_sweep(config: SweepConfig, workers: int = 1, recorded: Iterable[Map
     return budget.Estimate(what, memory, seconds / p, f"{todo:.3g} runs")
 
 
-def load_config(path: str | Path) -> SweepConfig:
-    """Read and validate a sweep config file (``.json`` or ``.toml``).
+def load_config(path: str | Path, *, allow_code: bool = False) -> SweepConfig:
+    """Read and validate a sweep config file (``.json`` or ``.toml``, UTF-8).
 
     Relative ``out`` and the modules of ``imports`` are resolved as in
-    :func:`parse_config`; relative ``out`` paths are taken from the config file's folder.
+    :func:`parse_config` (``allow_code`` too); relative ``out`` paths are taken from the
+    config file's folder.
 
     Raises
     ------
     LctInputError
-        For a missing or unreadable file, bad JSON/TOML, or an invalid config.
+        For a missing or unreadable file, bad JSON/TOML (naming the file, the line and
+        the format), or an invalid config.
     """
     path = require_file(path, "sweep config file")
     suffix = path.suffix.lower()
+    if suffix == ".json":
+        data = read_json_file(path, "sweep config")
+    elif suffix == ".toml":
+        data = _read_toml(path)
+    else:
+        raise LctInputError(f"{path}: unknown config type {suffix!r}: expected .json or .toml")
+    return parse_config(data, str(path), path.parent, allow_code=allow_code)
+
+
+def _read_toml(path: Path) -> dict:
+    text = read_text_file(path, "sweep config")
+    deep = json_too_deep(text)  # tomllib recurses too: the same bound as for JSON
+    if deep is not None:
+        raise LctInputError(
+            f"{path}, line {deep[1]}: arrays or tables nested {deep[0]} levels deep; a config "
+            f"is read to a depth of {MAX_JSON_DEPTH}"
+        )
     try:
-        if suffix == ".toml":
-            with open(path, "rb") as fh:
-                data = tomllib.load(fh)
-        elif suffix == ".json":
-            data = read_json_file(path, "sweep config")
-        else:
-            raise LctInputError(f"{path}: unknown config type {suffix!r}: expected .json or .toml")
-    except UnicodeDecodeError as exc:
-        raise LctInputError(f"{path}: not UTF-8 text ({exc.reason})") from None
-    except ValueError as exc:  # tomllib.TOMLDecodeError
-        if isinstance(exc, LctInputError):
-            raise
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
         raise LctInputError(f"{path}: bad TOML: {exc}") from None
-    return parse_config(data, str(path), path.parent)
+    except (RecursionError, ValueError) as exc:  # nesting, or an integer too long to read
+        raise LctInputError(f"{path}: bad TOML: {' '.join(str(exc).split())}") from None
 
 
 @dataclass(frozen=True)

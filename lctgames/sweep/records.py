@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import json
 import os
 import platform
+import stat
 import warnings
 from collections.abc import Iterable, Mapping
 from datetime import UTC, datetime
@@ -12,6 +12,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from lctgames.core.io import JSONTextError, parse_json
 from lctgames.errors import LctInputError
 from lctgames.sweep.keys import canonical_json
 from lctgames.sweep.params import is_int
@@ -20,6 +21,7 @@ __all__ = [
     "MANIFEST_SUFFIX",
     "manifest_path",
     "scan_records",
+    "existing_records",
     "read_records",
     "records_table",
     "RecordFile",
@@ -35,31 +37,69 @@ def manifest_path(out: str | Path) -> Path:
     return out.with_name(out.name + MANIFEST_SUFFIX)
 
 
+def _record(line: bytes) -> dict | None:
+    """The sweep record on one line, or None if it is no complete record."""
+    try:
+        rec = parse_json(line.decode("utf-8"))
+    except (JSONTextError, UnicodeDecodeError):
+        return None
+    ok = isinstance(rec, dict) and isinstance(rec.get("params"), dict) and is_int(rec.get("seed"))
+    return rec if ok else None
+
+
 def scan_records(data: bytes, source: str):
-    """Parse JSON Lines bytes; returns (records, bytes of complete lines, truncated?)."""
+    """Parse JSON Lines bytes; returns (records, bytes of complete lines, truncated?).
+
+    A last line without its newline is a complete record when it parses as one (an
+    editor or another tool may have dropped the newline): it is kept, and the bytes of
+    complete lines include it.  Otherwise it is a line cut off mid-write (a crash): it
+    is left out and ``truncated`` is true.
+    """
     end = data.rfind(b"\n") + 1
-    truncated = end < len(data)
+    tail = data[end:]
+    last = _record(tail) if tail.strip() else None
     records = []
     for lineno, line in enumerate(data[:end].split(b"\n")[:-1], start=1):
         if not line.strip():
             continue
-        try:
-            rec = json.loads(line)
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise LctInputError(
-                f"{source}, line {lineno}: not a JSON record ({exc}); the sweep output is "
-                "corrupt beyond a truncated last line"
-            ) from None
-        if (
-            not isinstance(rec, dict)
-            or not isinstance(rec.get("params"), dict)
-            or not is_int(rec.get("seed"))
-        ):
+        rec = _record(line)
+        if rec is None:
+            try:
+                parse_json(line.decode("utf-8"))
+            except (JSONTextError, UnicodeDecodeError) as exc:
+                raise LctInputError(
+                    f"{source}, line {lineno}: not a JSON record ({exc}); the sweep output "
+                    "is corrupt beyond a truncated last line"
+                ) from None
             raise LctInputError(
                 f"{source}, line {lineno}: not a sweep record (needs 'params' and 'seed')"
             )
         records.append(rec)
-    return records, end, truncated
+    if last is not None:
+        records.append(last)
+        end = len(data)
+    return records, end, end < len(data) and bool(tail.strip())
+
+
+def existing_records(out: str | Path) -> list[dict]:
+    """The records already in a sweep output (none if it does not exist yet).
+
+    Raises
+    ------
+    LctInputError
+        ``out`` exists but is no regular file (a device such as ``/dev/zero`` would be
+        read without end, a FIFO would block), or is corrupt (:func:`scan_records`).
+    """
+    out = Path(out)
+    try:
+        st = os.stat(out)
+    except FileNotFoundError:
+        return []
+    except OSError as exc:
+        raise LctInputError(f"{out}: cannot use this path: {exc.strerror}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise LctInputError(f"{out}: not a regular file; a sweep writes its records to a file")
+    return scan_records(out.read_bytes(), str(out))[0]
 
 
 def read_records(path: str | Path) -> list[dict]:
@@ -140,7 +180,11 @@ class RecordFile:
 
     def __init__(self, path: Path):
         self.path = path
-        self.fd = os.open(path, os.O_RDWR | os.O_APPEND | os.O_CREAT, 0o644)
+        self.fd = os.open(path, os.O_RDWR | os.O_APPEND | os.O_CREAT | os.O_NONBLOCK, 0o644)
+        if not stat.S_ISREG(os.fstat(self.fd).st_mode):  # replaced since it was checked
+            os.close(self.fd)
+            raise LctInputError(f"{path}: not a regular file; a sweep writes its records to a file")
+        os.set_blocking(self.fd, True)
         try:
             import fcntl  # POSIX only: imported here so that other systems run without a lock
         except ImportError:  # pragma: no cover - not POSIX: no lock
@@ -156,12 +200,17 @@ class RecordFile:
                 ) from None
 
     def load(self) -> tuple[list[dict], bool]:
-        """Existing records; a truncated last line is cut off the file (returns True)."""
+        """Existing records; a truncated last line is cut off the file (returns True), and
+        a complete last record missing its newline gets one (so the next append starts
+        a line of its own)."""
         size = os.fstat(self.fd).st_size
         data = os.pread(self.fd, size, 0) if size else b""
         records, end, truncated = scan_records(data, str(self.path))
         if truncated:
             os.ftruncate(self.fd, end)
+            os.fsync(self.fd)
+        elif data and not data.endswith(b"\n"):
+            os.write(self.fd, b"\n")
             os.fsync(self.fd)
         return records, truncated
 
@@ -220,9 +269,11 @@ def manifest_document(config, out, runs_total, sessions, records, status) -> dic
 
 
 def previous_sessions(path: Path) -> list:
+    if not path.is_file():  # none yet (or a FIFO or device: not read, replaced)
+        return []
     try:
-        old = json.loads(path.read_text(encoding="utf-8"))
+        old = parse_json(path.read_text(encoding="utf-8"))
         sessions = old.get("sessions", [])
         return sessions if isinstance(sessions, list) else []
-    except (OSError, ValueError, AttributeError):
+    except (OSError, ValueError, AttributeError):  # JSONTextError and bad UTF-8 included
         return []

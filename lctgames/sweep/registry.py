@@ -8,6 +8,14 @@ per-run check and estimate.  The built-in tasks are declared so in
 which module declares which, so a module is imported only when a sweep uses one of its
 tasks.  A config may also name a function as ``"package.module:function"`` (a decorated
 one keeps its declaration; any other takes any parameter).
+
+**A config is data, not code.**  By default only registered tasks run: a name, or a
+reference to a function of lctgames that :func:`register_task` declared.  Any other
+``"module:function"`` reference imports a module the config names and calls a function
+of it with the config's parameters: whoever wrote the config can then run any code with
+your permissions (``"subprocess:call"`` runs a shell command).  That needs
+``allow_code=True`` (``lctgames sweep --allow-code``), for configs you wrote or trust,
+such as one naming your own simulator's task.
 """
 
 from __future__ import annotations
@@ -21,6 +29,7 @@ from lctgames.errors import LctInputError
 from lctgames.sweep.params import Param
 
 __all__ = [
+    "ALLOW_CODE",
     "Task",
     "BUILTIN_TASKS",
     "register_task",
@@ -206,11 +215,26 @@ def tasks() -> list[Task]:
     return [get_task(name) for name in task_names()]
 
 
-def _resolve_ref(ref: str, where: str) -> Task:
+#: How a message says how to let a config run code of its own.
+ALLOW_CODE = "--allow-code (allow_code=True)"
+
+
+def _trusted(module_name: str) -> bool:
+    """A module of lctgames itself (importing it runs no code a config brought)."""
+    return module_name == "lctgames" or module_name.startswith("lctgames.")
+
+
+def _resolve_ref(ref: str, where: str, allow_code: bool) -> Task:
     module_name, sep, attr = ref.partition(":")
     if not sep or not module_name or not attr:
         raise LctInputError(
             f"{where}: a task reference must look like 'package.module:function', got {ref!r}"
+        )
+    if not (allow_code or _trusted(module_name)):
+        raise LctInputError(
+            f"{where}: task {ref!r} is code named by the config (module {module_name!r}), not "
+            f"a registered task; running it runs that code with your permissions: pass "
+            f"{ALLOW_CODE} only for a config you trust"
         )
     try:
         module = importlib.import_module(module_name)
@@ -229,19 +253,33 @@ def _resolve_ref(ref: str, where: str) -> Task:
     for task in _REGISTRY.values():
         if task.func is obj:  # a decorated function keeps its declaration
             return replace(task, name=ref)
+    if not allow_code:
+        raise LctInputError(
+            f"{where}: task {ref!r} is a function that is not a registered task; running "
+            f"it runs code named by the config: pass {ALLOW_CODE} only for a config you trust"
+        )
     doc = (obj.__doc__ or "").strip().splitlines()
     return Task(name=ref, func=obj, ref=ref, description=doc[0] if doc else "")
 
 
-def get_task(name: str, where: str = "<config>") -> Task:
+def get_task(name: str, where: str = "<config>", *, allow_code: bool = False) -> Task:
     """The task called ``name`` (a registered or built-in name, or
     ``"package.module:function"``), importing the module that declares it if need be.
+
+    Parameters
+    ----------
+    name : str
+    where : str
+        Where the name came from, for messages (the config file and key).
+    allow_code : bool
+        Let a ``"module:function"`` reference name any module and function (module
+        notes); without it only registered tasks and lctgames' own modules resolve.
 
     Raises
     ------
     LctInputError
-        For an unknown name or a module or function that is not available; the message
-        starts with ``where`` (the config file and key).
+        For an unknown name, a module or function that is not available, or code of
+        the config's own without ``allow_code``; the message starts with ``where``.
     """
     if not isinstance(name, str) or not name:
         raise LctInputError(f"{where}: the task must be a non-empty string, got {name!r}")
@@ -251,7 +289,7 @@ def get_task(name: str, where: str = "<config>") -> Task:
     if task is not None:
         return task
     if ":" in name:
-        return _resolve_ref(name, where)
+        return _resolve_ref(name, where, allow_code)
     raise LctInputError(
         f"{where}: unknown task {name!r}; known tasks: {', '.join(task_names())} "
         "(or give 'package.module:function')"

@@ -25,12 +25,12 @@ from lctgames.sweep.keys import canonical_json, record_key
 from lctgames.sweep.records import (
     MemoryRecords,
     RecordFile,
+    existing_records,
     manifest_document,
     manifest_path,
     package_versions,
     previous_sessions,
     read_records,
-    scan_records,
     utc_now,
 )
 from lctgames.sweep.registry import Task
@@ -171,6 +171,7 @@ def _execute_runs(
     )
     failed = []
     finished = session.entry["skipped"]
+    workers = min(workers, len(todo))  # never more worker processes than runs
     for job, outcome, exc in execute(
         task.func, jobs, workers=workers, client=client, preload=task.preload
     ):
@@ -341,7 +342,7 @@ def _run(config, out, workers, scheduler, progress, log, context, *, fail_fast, 
         raise LctInputError(f"{out}: folder {folder} does not exist")
     # the runs still to do must fit the limits, before they are listed and before a file
     # is created or touched
-    recorded = scan_records(out.read_bytes(), str(out))[0] if out.is_file() else []
+    recorded = existing_records(out)  # refuses a device or a FIFO, which it would not end
     estimate_sweep(config, workers or 1, recorded).require()
     return _sweep(config, out, lambda: RecordFile(out), workers=workers, scheduler=scheduler,
                   progress=progress, log=log, context=context, fail_fast=fail_fast)  # fmt: skip

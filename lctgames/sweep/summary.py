@@ -36,7 +36,9 @@ interval (JSON null).  Pooling over grid points (``by``) treats the pooled obser
 sample, so the interval then describes the mean of that mixture of settings.  Null
 values (a NaN or infinity in a run's result is recorded as null) are left out of the
 observations and counted as ``missing``, never averaged in; a record that lacks a field
-altogether (another task's record) is not counted.
+altogether (another task's record) is not counted.  A value that is no number in a field
+whose other records hold numbers (a string, a table) is left out of its cell and said in
+:attr:`SweepSummary.notes`, field by field; the field stays summarised from the others.
 
 By default every numeric result field and per-trial list is summarised, except the
 fields that echo the run's configuration (``agents``, ``trials`` and ``seed``, which every
@@ -167,6 +169,9 @@ class SweepSummary:
         Level of the intervals.
     cells : tuple of CellSummary
         Sorted by the grouping values (numbers in numeric order).
+    notes : tuple of str
+        One line per numeric field some records of which hold a value that is no number
+        (left out of their cells): how many, and the first such record.
     """
 
     source: str
@@ -177,6 +182,7 @@ class SweepSummary:
     left_out: tuple
     confidence: float
     cells: tuple
+    notes: tuple = ()
 
     def to_dict(self) -> dict:
         """Plain JSON: the header, then one entry per cell."""
@@ -189,6 +195,7 @@ class SweepSummary:
             "interval": "Student t for the mean over each field's unit (run or trial)",
             "fields": dict(self.fields),
             "left_out": list(self.left_out),
+            "notes": list(self.notes),
             "cells": [c.to_dict() for c in self.cells],
         }
 
@@ -240,6 +247,7 @@ class SweepSummary:
                 "not shown (configuration echoes, lists that are not per trial): "
                 f"{', '.join(self.left_out)}; name them with --fields"
             )
+        out += [f"note: {note}" for note in self.notes]
         return "\n".join(out)
 
 
@@ -344,20 +352,45 @@ def _columns(records: list) -> dict[str, list]:
     return {k: [row.get(k, _ABSENT) for row in rows] for k in names}
 
 
-def _numeric_kinds(table: dict) -> dict[str, str]:
-    """``"scalar"`` or ``"array"`` for each numeric result column (and ``wall_time``)."""
-    kinds = {}
+def _numeric_kinds(table: dict) -> tuple[dict[str, str], dict[str, list[int]]]:
+    """``"scalar"`` or ``"array"`` for each numeric result column (and ``wall_time``),
+    and the records of each whose value is no number of that kind.
+
+    A column is numeric when some record holds a number (then ``"scalar"``) or, if none
+    does, a numeric list (``"array"``); a column of strings or tables is not.
+    """
+    kinds, odd = {}, {}
     for col, values in table.items():
         if col.startswith(_NOT_RESULTS) and not col.startswith(_RESULT):
             continue
-        present = [v for v in values if v is not None and v is not _ABSENT]
-        if not present:
-            continue
-        if all(_is_number(v) for v in present):
+        present = [(i, v) for i, v in enumerate(values) if v is not None and v is not _ABSENT]
+        if any(_is_number(v) for _, v in present):
             kinds[col] = "scalar"
-        elif all(isinstance(v, list) and _as_array(v) is not None for v in present):
+            bad = [i for i, v in present if not _is_number(v)]
+        elif any(isinstance(v, list) and _as_array(v) is not None for _, v in present):
             kinds[col] = "array"
-    return kinds
+            bad = [i for i, v in present if not (isinstance(v, list) and _as_array(v) is not None)]
+        else:
+            continue
+        if bad:
+            odd[col] = bad
+    return kinds, odd
+
+
+def _left_out_values(table: dict, odd: dict[str, list[int]]) -> tuple[str, ...]:
+    """Take the values that are no number out of their columns (as if the records lacked
+    the field); one note per field."""
+    notes = []
+    for col, rows in odd.items():
+        first = table[col][rows[0]]
+        kind = "number" if any(_is_number(v) for v in table[col]) else "list of numbers"
+        notes.append(
+            f"{_short(col)}: {len(rows)} of {len(table[col])} records hold a value that is "
+            f"no {kind}, left out (first: record {rows[0] + 1}, {json.dumps(first)[:40]})"
+        )
+        for i in rows:
+            table[col][i] = _ABSENT
+    return tuple(notes)
 
 
 def _grid_axes(path) -> tuple[str, ...]:
@@ -476,7 +509,8 @@ def summarize_sweep(
     tasks = tuple(dict.fromkeys(str(r.get("task", "")) for r in records))
     info = {t: _task_info(t) for t in tasks}
     table = _columns(records)
-    kinds = _numeric_kinds(table)
+    kinds, odd = _numeric_kinds(table)
+    notes = _left_out_values(table, odd)
 
     def trials_of(i):
         res = records[i].get("result")
@@ -536,7 +570,7 @@ def summarize_sweep(
         cells.append(CellSummary(dict(zip(by_names, vals, strict=True)), len(idx), summaries))
     return SweepSummary(
         source, len(records), tasks, tuple(by_names), {k: u for k, (_, u) in elements.items()},
-        tuple(left_out), float(confidence), tuple(cells),
+        tuple(left_out), float(confidence), tuple(cells), notes,
     )  # fmt: skip
 
 
