@@ -54,6 +54,7 @@ __all__ = [
     "maze",
     "paths",
     "patrol",
+    "patrol_distances",
     "multiforage",
     "tree_paths",
     "tree_nodes",
@@ -347,22 +348,47 @@ def patrol(
     max_episode_steps: int,
     record_events: bool = True,
     names: Mapping[str, str] | None = None,
+    free_cells: int = 0,
 ) -> Estimate:
     """Grid-patrol trials (:func:`lctgames.sim.patrol.simulation.simulate_patrol`), at most
     ``E·S`` steps (episodes times the step cap; measured episodes end after a tenth of
     the default cap).  Time: ``E·S·(1.5e-3 s + 1.2e-5 s·N·T)`` (measured 1.6-4 ms per
     step for 5-50 trials of 4 agents).  Memory: 100 kB per agent-trial of learning state
     (measured 65 kB) and, with events, 2 bytes per agent-step at the cap (measured 0.001
-    events of 150 bytes per agent-step)."""
+    events of 150 bytes per agent-step).  With ``free_cells``, the map's distance table
+    (:func:`patrol_distances`) is added."""
     N, T, E, S = _n(agents), _n(trials), _n(episodes), _n(max_episode_steps)
     seconds = E * S * (1.5e-3 + 1.2e-5 * N * T)
     memory = (2 * N * T * E * S if record_events else 0.0) + 1e5 * N * T
+    if free_cells:
+        table = patrol_distances(free_cells, "")
+        seconds, memory = seconds + table.seconds, memory + table.bytes
     what = _describe(
         {"agents": agents, "trials": trials, "episodes": episodes,
          "max_episode_steps": max_episode_steps},
         names,
     )  # fmt: skip
+    if free_cells:  # the table alone may not fit: say it is counted
+        what += f" on a map of {free_cells} free cells (their distance table included)"
     return Estimate(what, memory, seconds, f"up to {E * S * N * T:.3g} agent-steps")
+
+
+def patrol_distances(free_cells: int, what: str) -> Estimate:
+    """The all-pairs distance table of a patrol map of ``F`` free cells
+    (:attr:`lctgames.sim.patrol.world.PatrolMap.dist`): ``8·F²`` bytes of ``int64``
+    distances plus one block of scipy's ``float64`` rows and their temporaries (about
+    100 MB), and ``F²·2.5e-7 s`` of scipy's
+    breadth-first searches (measured 1-5e-7 s per pair for 1 000-10 000 cells, the
+    higher values on a loaded machine).
+    """
+    F = _n(free_cells)
+    memory = 8.0 * F * F + 3 * 8.0 * min(F * F, 2.0**22)
+    return Estimate(
+        f"{what}: distances between its {free_cells} free cells",
+        memory,
+        2.5e-7 * F * F,
+        f"{F * F:.3g} cell pairs",
+    )
 
 
 def multiforage(

@@ -268,7 +268,8 @@ def patrol_task(params: dict, seed: int) -> dict:
 
 def _patrol_estimate(params: dict) -> budget.Estimate:
     cfg, _ = _patrol_setup(params)
-    return budget.patrol(cfg.n_agents, params["trials"], cfg.episodes, cfg.max_episode_steps, False)
+    return budget.patrol(cfg.n_agents, params["trials"], cfg.episodes, cfg.max_episode_steps,
+                         False, free_cells=cfg.map.n_free)  # fmt: skip
 
 
 _PATROL_PARAMS = {

@@ -134,8 +134,9 @@ def run_patrol(
         raise LctInputError(f"config must be a PatrolConfig, got {type(config).__name__}")
     B = check_trials(trials)
     budget.patrol(
-        config.n_agents, B, config.episodes, config.max_episode_steps, record_events
-    ).require()
+        config.n_agents, B, config.episodes, config.max_episode_steps, record_events,
+        free_cells=config.map.n_free,
+    ).require()  # fmt: skip
     sel = as_selector(selector, "patrol", config.labels)
     trace_steps = NON_NEGATIVE_INT.check("trace_steps", trace_steps)
     if watch is not None:

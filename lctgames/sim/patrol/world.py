@@ -43,6 +43,7 @@ from importlib import resources
 import numpy as np
 from numpy.typing import ArrayLike
 
+from lctgames.core import budget
 from lctgames.errors import LctInputError
 from lctgames.sim.grid import AGENT_SYMBOLS, agent_range, draw_frame, legend
 
@@ -120,7 +121,10 @@ class PatrolMap:
     kind : ndarray of int, shape (F,)
         Index into :data:`CELL_KINDS`.
     dist : ndarray of int, shape (F, F)
-        Shortest-path distances between free cells (moves).
+        Shortest-path distances between free cells (moves): computed when first read,
+        after :func:`lctgames.core.budget.patrol_distances` has checked that its
+        ``8·F²`` bytes and its time fit the limits (a 100 x 100 map of 10 000 free cells
+        needs 760 MB), so parsing and checking a map never build it.
     dot_value : ndarray of int, shape (F,)
         0 no dot, 1 fixed dot, -1 variable dot (its value is drawn per episode).
     homes : ndarray of int, shape (D,)
@@ -135,9 +139,19 @@ class PatrolMap:
     nbr: np.ndarray = field(repr=False)
     degree: np.ndarray = field(repr=False)
     kind: np.ndarray = field(repr=False)
-    dist: np.ndarray = field(repr=False)
     dot_value: np.ndarray = field(repr=False)
     homes: np.ndarray = field(repr=False)
+
+    @property
+    def dist(self) -> np.ndarray:
+        """All-pairs shortest-path distances (class notes); built on first use."""
+        d = self.__dict__.get("_dist")
+        if d is None:
+            budget.patrol_distances(self.n_free, f"map {self.name!r}").require()
+            d = _distances(self.moves)
+            d.setflags(write=False)
+            object.__setattr__(self, "_dist", d)  # frozen: set once, like a field
+        return d
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -251,8 +265,7 @@ def parse_patrol_map(text: str, name: str = "custom") -> PatrolMap:
         [0, 1, 2, 3],
         default=4,
     )
-    dist = _distances(moves)
-    unreached = np.flatnonzero(dist[0] < 0)
+    unreached = _unconnected(moves)
     if unreached.size:
         row, col = divmod(int(cells[unreached[0]]), W)
         r0, c0 = divmod(int(cells[0]), W)
@@ -268,25 +281,51 @@ def parse_patrol_map(text: str, name: str = "custom") -> PatrolMap:
     if homes.size == 0:
         raise LctInputError(f"map {name!r}: no home dock 'H' (one per agent is needed)")
     nbr = moves[:, [0, 2, 1, 3]]
-    for a in (grid, cells, moves, valid, nbr, degree, kind, dist, dot_value, homes):
+    for a in (grid, cells, moves, valid, nbr, degree, kind, dot_value, homes):
         a.setflags(write=False)
-    return PatrolMap(name, grid, cells, moves, valid, nbr, degree, kind, dist, dot_value, homes)
+    return PatrolMap(name, grid, cells, moves, valid, nbr, degree, kind, dot_value, homes)
+
+
+def _graph(moves: np.ndarray):
+    """The free cells' adjacency as a sparse matrix."""
+    # scipy.sparse takes about 0.5 s to import: only when a map is parsed
+    from scipy.sparse import csr_matrix
+
+    F = moves.shape[0]
+    src, k = np.nonzero(moves >= 0)
+    return csr_matrix((np.ones(src.size), (src, moves[src, k])), shape=(F, F))
+
+
+def _unconnected(moves: np.ndarray) -> np.ndarray:
+    """Free cells not connected to free cell 0 (linear in the cells: no distances)."""
+    from scipy.sparse.csgraph import connected_components  # with scipy.sparse above
+
+    _, label = connected_components(_graph(moves), directed=False)
+    return np.flatnonzero(label != label[0])
+
+
+#: Rows of the distance matrix computed at once (bounds the float64 temporaries).
+_BLOCK_ENTRIES = 1 << 22
 
 
 def _distances(moves: np.ndarray) -> np.ndarray:
     """All-pairs shortest-path lengths over the free cells (-1: unreachable).
 
-    scipy's breadth-first search on the sparse adjacency graph (``unweighted=True``).
+    scipy's breadth-first search on the sparse adjacency graph (``unweighted=True``),
+    a block of source cells at a time, so that the peak is the ``int64`` result plus one
+    block of scipy's ``float64`` rows.
     """
-    # scipy.sparse.csgraph takes about 0.5 s to import: only when a map is parsed
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import shortest_path
+    from scipy.sparse.csgraph import shortest_path  # with scipy.sparse above
 
+    graph = _graph(moves)
     F = moves.shape[0]
-    src, k = np.nonzero(moves >= 0)
-    graph = csr_matrix((np.ones(src.size), (src, moves[src, k])), shape=(F, F))
-    d = shortest_path(graph, directed=False, unweighted=True)
-    return np.where(np.isfinite(d), d, -1).astype(np.int64)
+    out = np.empty((F, F), dtype=np.int64)
+    step = max(1, _BLOCK_ENTRIES // max(F, 1))
+    for a in range(0, F, step):
+        rows = np.arange(a, min(F, a + step))
+        d = shortest_path(graph, directed=False, unweighted=True, indices=rows)
+        out[a : a + step] = np.where(np.isfinite(d), d, -1)
+    return out
 
 
 def load_patrol_map(name_or_text: str) -> PatrolMap:
@@ -301,7 +340,8 @@ def load_patrol_map(name_or_text: str) -> PatrolMap:
     s = str(name_or_text)
     if s.strip().upper() in MAPS:
         key = s.strip().upper()
-        text = resources.files("lctgames").joinpath(f"data/patrol_map_{key}.txt").read_text()
+        data = resources.files("lctgames").joinpath(f"data/patrol_map_{key}.txt")
+        text = data.read_text(encoding="utf-8")
         return parse_patrol_map(text, key)
     if "\n" in s:
         return parse_patrol_map(s)
