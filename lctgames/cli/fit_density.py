@@ -15,7 +15,13 @@ from lctgames.core import budget
 from lctgames.core.io import atomic_write_bytes
 from lctgames.core.progress import ProgressBar
 from lctgames.errors import LctInputError
-from lctgames.experiments.density import LEVEL, MODEL, fit_density_series, read_density
+from lctgames.experiments.density import (
+    LEVEL,
+    MODEL,
+    fit_density_series,
+    min_replicates,
+    read_density,
+)
 
 HELP = COMMANDS["fit-density"]
 
@@ -182,12 +188,19 @@ def run(args: argparse.Namespace) -> int:
     )
     for note in data.notes:
         print(f"note: {note}")
-    boot = (
-        f"{args.level:.0%} percentile bootstrap intervals over trials within sizes, "
-        f"B = {args.bootstrap}, seed {args.seed}"
-        if args.bootstrap
-        else "no bootstrap (--bootstrap 0): point estimates only"
-    )
+    need = min_replicates(args.level)
+    if not args.bootstrap:
+        boot = "no bootstrap (--bootstrap 0): point estimates only"
+    elif args.bootstrap < need:
+        boot = (
+            f"B = {args.bootstrap} bootstrap replicate(s) are too few for {args.level:.0%} "
+            f"intervals (at least {need}: each tail needs one): point estimates only"
+        )
+    else:
+        boot = (
+            f"{args.level:.0%} percentile bootstrap intervals over trials within sizes, "
+            f"B = {args.bootstrap}, seed {args.seed}"
+        )
     print(f"model Pi(N) = {model}; {boot}\n")
     names = ["a", "b", "c"] + (["d"] if args.offset else [])
     head = ["series", "sizes", "trials", *names, "N*", "R2 means", "R2 trials"]
@@ -195,7 +208,11 @@ def run(args: argparse.Namespace) -> int:
     for f in fits.values():
         ci = f.ci or {}
         star = _with_ci(f.n_star, f.n_star_ci)
-        if "c" in f.at_bounds:
+        if f.flat:
+            star = "no peak (equal means)"
+        elif f.at_bounds == ("b", "c"):
+            star = "no peak (b, c at 0)"
+        elif "c" in f.at_bounds:
             star = "not identified (c at 0)"
         elif not f.n_star_in_range:
             star += " (outside sizes)"
@@ -231,7 +248,23 @@ def run(args: argparse.Namespace) -> int:
             ]
         )
     print("\n" + _table(rows))
-    bounded = [f.series for f in fits.values() if "c" in f.at_bounds]
+    flat = [f.series for f in fits.values() if f.flat]
+    if flat:
+        print(
+            f"\nno peak for {', '.join(flat)}: the group means are all equal, performance does "
+            "not vary with the group size in these data (N* and the peak are undefined)"
+        )
+    few = [
+        f"{f.series} ({f.bootstrap - f.boot_failed} of {f.bootstrap})"
+        for f in fits.values()
+        if f.ci is None and f.bootstrap >= need
+    ]
+    if few:
+        print(
+            f"\ntoo few bootstrap refits converged for {args.level:.0%} intervals (at least "
+            f"{need}) for {', '.join(few)}: no intervals"
+        )
+    bounded = [f.series for f in fits.values() if "c" in f.at_bounds and not f.flat]
     if bounded:
         print(
             f"\nc reached its bound 0 for {', '.join(bounded)}: no interference detected in "

@@ -85,6 +85,7 @@ __all__ = [
     "fit_density_series",
     "density_from_cells",
     "fit_sweep_cells",
+    "min_replicates",
 ]
 
 #: The model, as printed in reports.
@@ -224,9 +225,11 @@ class DensityFit:
         Percentile bootstrap intervals at ``level`` (None without a bootstrap).
     n_star : float
         Best group size −b/c; ∞ when c ended at its bound 0 (no interference detected in
-        the measured sizes: the maximum lies beyond them), NaN when b did too (Π is flat).
+        the measured sizes: the maximum lies beyond them), NaN when there is no peak: b
+        ended at its bound too, or the group means are all equal (:attr:`flat`).
     n_star_ci : (low, high) or None
-        Bootstrap replicates with c at its bound count as N* = ∞.
+        Bootstrap replicates with c at its bound count as N* = ∞.  None without enough
+        replicates for the level (:func:`min_replicates`), as are ``ci`` and ``peak_ci``.
     n_star_in_range : bool
         Whether N* lies within the measured sizes (otherwise it is an extrapolation).
     peak : float
@@ -259,6 +262,10 @@ class DensityFit:
     level : float
     seed : int or None
     method : str
+    flat : bool
+        The group means are all equal (to rounding): performance does not vary with the
+        group size in these data, so there is no peak (N* and the peak are NaN, and no
+        interval is given for them).
     """
 
     series: str
@@ -292,6 +299,7 @@ class DensityFit:
     seed: int | None
     method: str = _METHOD
     model: str = MODEL
+    flat: bool = False
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -369,6 +377,7 @@ class DensityFit:
             "level": self.level,
             "seed": self.seed,
             "method": self.method,
+            "flat": self.flat,
         }
         if trials:
             out["trial_residuals"] = [
@@ -427,8 +436,10 @@ def _fit_means(s, ybar, w, offset, starts):
         p0[1] = max(p0[1], 10 * _EPS)
         p0[2] = min(p0[2], -10 * _EPS)
         try:
-            with warnings.catch_warnings():
+            # a start far off may overflow on the way (exp is capped): not the user's concern
+            with warnings.catch_warnings(), np.errstate(all="ignore"):
                 warnings.simplefilter("ignore", OptimizeWarning)
+                warnings.simplefilter("ignore", RuntimeWarning)
                 theta, _ = curve_fit(
                     f, s, ybar, p0=p0, sigma=sigma, bounds=(lower, upper), jac=jac,
                     method="trf", x_scale="jac", max_nfev=2000,
@@ -439,6 +450,27 @@ def _fit_means(s, ybar, w, offset, starts):
         if math.isfinite(sse) and (best is None or sse < best[1]):
             best = (theta, sse)
     return best
+
+
+def min_replicates(level: float) -> int:
+    """Bootstrap replicates a percentile interval at ``level`` needs: ``B·(1 − level)/2 ≥ 1``,
+    so that each tail holds a replicate (fewer give the range of the replicates, not an
+    interval at that level).
+
+    >>> min_replicates(0.95), min_replicates(0.9)
+    (40, 20)
+    """
+    return math.ceil(round(2.0 / (1.0 - float(level)), 9))
+
+
+def _unscale(theta: np.ndarray, yscale: float) -> np.ndarray:
+    """Parameters fitted to ``values / yscale`` as those of the values themselves (the
+    model is linear in a and d: log a' shifts by log yscale, d scales)."""
+    out = np.array(theta, dtype=float)
+    out[..., 0] += math.log(yscale)
+    if out.shape[-1] == 4:
+        out[..., 3] *= yscale
+    return out
 
 
 def _quantiles(x: np.ndarray, level: float) -> tuple[float, float]:
@@ -535,14 +567,17 @@ def fit_density(
     src = data.source
     uniq, inverse, counts, means = _groups(data, label, offset, bootstrap)
 
-    # the point fit, on s = N / S
+    # the point fit, on s = N / S and the values over their largest group mean (so that
+    # the fit does not depend on the units of either: no overflow from huge values)
     scale = float(uniq.max())
     s = uniq / scale
     w = counts.astype(float)
-    best = _fit_means(s, means, w, offset, _starts(s, means, w, offset))
+    yscale = float(np.max(np.abs(means))) or 1.0
+    ys = means / yscale
+    best = _fit_means(s, ys, w, offset, _starts(s, ys, w, offset))
     if best is None:
         raise LctInputError(f"{src}: series {label!r}: the least-squares fit did not converge")
-    theta = best[0]
+    theta = _unscale(best[0], yscale)
     nat = _natural(theta, scale)
     names = ("a", "b", "c", "d")[:k]
     params = {n: float(x) for n, x in zip(names, nat, strict=True)}
@@ -553,19 +588,23 @@ def fit_density(
 
     star, pk = _star_and_peak(nat, scale)
     n_star, peak = float(star[0]), float(pk[0])
-    if at_bounds == ("b", "c"):  # Π is flat: no best size
+    # all group means equal: performance does not vary with N here, whatever tiny b and c
+    # the optimizer stopped at
+    flat = bool(np.ptp(means) <= 1e-9 * np.max(np.abs(means)))
+    if flat or at_bounds == ("b", "c"):  # Π is flat: no best size
         n_star = peak = math.nan
 
     seed = concrete_seed(seed)  # a Generator gives one integer: the result records it
     rng = np.random.default_rng(seed)
-    boot, failed = _bootstrap(data, inverse, counts, s, offset, theta, scale, bootstrap, rng,
-                              progress)  # fmt: skip
+    boot, failed = _bootstrap(data, inverse, counts, s, offset, best[0], yscale, scale,
+                              bootstrap, rng, progress)  # fmt: skip
     ci = n_star_ci = peak_ci = None
-    if len(boot):
+    if len(boot) >= min_replicates(level):
         ci = {n: _quantiles(boot[:, i], level) for i, n in enumerate(names)}
-        stars, peaks = _star_and_peak(boot, scale)
-        n_star_ci = _quantiles(stars, level)
-        peak_ci = _quantiles(peaks, level)
+        if not math.isnan(n_star):
+            stars, peaks = _star_and_peak(boot, scale)
+            n_star_ci = _quantiles(stars, level)
+            peak_ci = _quantiles(peaks, level)
 
     return DensityFit(
         series=str(label),
@@ -590,6 +629,7 @@ def fit_density(
         boot_failed=failed,
         level=float(level),
         seed=seed,
+        flat=flat,
     )
 
 
@@ -682,7 +722,10 @@ def _goodness(data: DensityData, uniq, inverse, counts, means, params: dict) -> 
             F = (ss_lof / df_lof) / (ss_pe / df_pe)
             p = float(f_dist.sf(F, df_lof, df_pe))
         else:  # noiseless replicates: any misfit is significant
-            F, p = (math.inf, 0.0) if ss_lof > 1e-12 * max(sst, 1.0) else (0.0, 1.0)
+            # a misfit within the optimizer's precision (1e-4 of the values' root mean
+            # square) is no misfit: scale invariant, so huge and tiny units agree
+            exact = ss_lof <= 1e-8 * float(np.sum(data.values**2))
+            F, p = (0.0, 1.0) if exact else (math.inf, 0.0)
         lof = LackOfFit(float(F), df_lof, df_pe, p, ss_lof, ss_pe)
     sd = np.sqrt(np.bincount(inverse, weights=(data.values - means[inverse]) ** 2)
                  / np.maximum(counts - 1, 1))  # fmt: skip
@@ -709,13 +752,17 @@ def _bootstrap(
     s,
     offset: bool,
     theta: np.ndarray,
+    yscale: float,
     scale: float,
     bootstrap: int,
     rng: np.random.Generator,
     progress: ProgressCallback | None,
 ) -> tuple[np.ndarray, int]:
     """Percentile-bootstrap refits, resampling the trials within each group size:
-    ``(natural parameters of each successful refit, number of refits that failed)``."""
+    ``(natural parameters of each successful refit, number of refits that failed)``.
+
+    ``theta`` is the point fit to the values over ``yscale`` (the refits start there
+    and fit the resampled means over ``yscale`` too)."""
     boot = np.empty((0, len(theta)))
     failed = 0
     if bootstrap > 0:
@@ -727,7 +774,7 @@ def _bootstrap(
         )
         thetas = []
         for r in range(bootstrap):
-            yb = boot_means[r]
+            yb = boot_means[r] / yscale
             got = _fit_means(s, yb, w, offset, [theta])
             if got is None:  # fall back to fresh starting values
                 got = _fit_means(s, yb, w, offset, _starts(s, yb, w, offset))
@@ -738,7 +785,7 @@ def _bootstrap(
             if progress is not None:
                 progress(r + 1, bootstrap)
         if thetas:
-            boot = _natural(np.array(thetas), scale)
+            boot = _natural(_unscale(np.array(thetas), yscale), scale)
     return boot, failed
 
 

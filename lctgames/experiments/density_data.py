@@ -12,6 +12,7 @@ Every error names the file, the line or record, and the field.  The fit of the l
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import os
@@ -21,7 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from lctgames.core.io import require_file
+from lctgames.core.io import csv_fields_unbounded, read_text_file, require_file
+from lctgames.core.validation import LABEL_FORBIDDEN, MAX_MAGNITUDE
 from lctgames.errors import LctInputError
 from lctgames.sweep import canonical_json, read_records, records_table
 
@@ -130,7 +132,9 @@ def density_data(
     ------
     LctInputError
         Mismatched lengths, no observations, a size that is not a positive finite number,
-        a value that is not a finite number; naming source, row and field.
+        a value that is not a finite number, either beyond
+        :data:`~lctgames.core.validation.MAX_MAGNITUDE` in magnitude, a series label with
+        a control character; naming source, row and field.
     """
     size_list = _as_list(sizes, size_field, source)
     value_list = _as_list(values, value_field, source)
@@ -158,6 +162,13 @@ def density_data(
 
     def where(i: int, f: str) -> str:
         return f"{source}, {rows[i]}, field '{f}'"
+
+    for i, label in enumerate(series_list):
+        if LABEL_FORBIDDEN.search(label):
+            raise LctInputError(
+                f"{where(i, series_field or 'series')}: a series name must not hold control "
+                f"characters or line breaks, got {label[:60]!r}"
+            )
 
     s = np.empty(n)
     v = np.empty(n)
@@ -191,14 +202,26 @@ def _as_list(x, field: str, source: str) -> list:
 
 
 def _number(x, where: str) -> float:
+    """A number of the data; NaN and infinity are the caller's to refuse, a magnitude
+    beyond :data:`~lctgames.core.validation.MAX_MAGNITUDE` is refused here (its squares
+    and sums would overflow the fit)."""
     if x is None:
         raise LctInputError(f"{where}: missing value (null: NaN or infinity in the run?)")
-    if isinstance(x, bool) or not isinstance(x, int | float | np.integer | np.floating):
-        try:
-            return float(str(x).strip())
-        except ValueError:
-            raise LctInputError(f"{where}: not a number: {x!r}") from None
-    return float(x)
+    number = isinstance(x, int | float | np.integer | np.floating) and not isinstance(x, bool)
+    try:
+        v = float(x) if number else float(str(x).strip())
+    except ValueError:
+        raise LctInputError(f"{where}: not a number: {x!r:.60}") from None
+    except OverflowError:  # an integer beyond the float range
+        v = math.inf
+    if abs(v) > MAX_MAGNITUDE and not (math.isinf(v) and not isinstance(x, int | np.integer)):
+        huge = isinstance(x, int) and x.bit_length() > 200  # repr() of such ints is limited
+        shown = "an integer of over 60 digits" if huge else f"{x!r:.60}"
+        raise LctInputError(
+            f"{where}: must be at most {MAX_MAGNITUDE:g} in magnitude (larger values overflow "
+            f"the fit; use other units), got {shown}"
+        )
+    return v
 
 
 def _resolve_field(table: Mapping, name: str, source: str, what: str) -> str:
@@ -326,11 +349,18 @@ def _label(x) -> str:
 def _read_csv(path: Path, size: str | None, value: str | None, series: str | None):
     """CSV rows; ``series`` None uses a ``series`` column when there is one, "" none."""
     size, value = size or "size", value or "value"
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise LctInputError(f"{path}: not UTF-8 text ({exc.reason})") from None
-    reader = csv.DictReader(text.splitlines())
+    text = read_text_file(path, "results file")
+    with csv_fields_unbounded():
+        try:
+            return _csv_rows(path, csv.DictReader(io.StringIO(text, newline="")), size, value,
+                             series)  # fmt: skip
+        except csv.Error as exc:
+            raise LctInputError(f"{path}: bad CSV: {exc}") from None
+
+
+def _csv_rows(path: Path, reader: csv.DictReader, size: str, value: str, series: str | None):
+    """The observations of a CSV file (a CSV parser: quoted cells may hold commas, line
+    breaks and any Unicode line separator)."""
     header = reader.fieldnames or []
     if not header:
         raise LctInputError(f"{path}: empty file (expected a header row such as size,value)")
