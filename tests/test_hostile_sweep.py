@@ -6,8 +6,10 @@ is a record, and a value of the wrong type in one record is said, not silently d
 import json
 import os
 import re
+import socket
 import subprocess
 import sys
+import threading
 import time
 
 import pytest
@@ -17,6 +19,7 @@ from hypothesis import strategies as st
 from lctgames.core.budget import BudgetError
 from lctgames.errors import LctInputError
 from lctgames.sweep import get_task, parse_config, read_records, run_sweep
+from lctgames.sweep.executor import CONNECT_SECONDS, scheduler_address
 from lctgames.sweep.records import RecordFile, existing_records, scan_records
 from lctgames.sweep.summary import summarize_sweep
 
@@ -209,3 +212,85 @@ def test_one_string_value_is_left_out_and_said(tmp_path):
     assert "n_ess" in note and "1 of 18" in note and "record 5" in note and '"three"' in note
     assert f"note: {note}" in summary.table()
     assert summary.to_dict()["notes"] == [note]
+
+
+# -- a Dask scheduler address that is no scheduler ------------------------------------
+
+
+class Server:
+    """A TCP server on a free localhost port that says ``greeting`` (or nothing) to each
+    connection and then keeps it open."""
+
+    def __init__(self, greeting: bytes = b""):
+        self.sock = socket.create_server(("127.0.0.1", 0))
+        self.port = self.sock.getsockname()[1]
+        self.greeting, self.conns = greeting, []
+        threading.Thread(target=self.serve, daemon=True).start()
+
+    def serve(self):
+        while True:
+            try:
+                conn, _ = self.sock.accept()
+            except OSError:
+                return
+            self.conns.append(conn)
+            if self.greeting:
+                conn.sendall(self.greeting)
+
+    def close(self):
+        self.sock.close()
+        for c in self.conns:
+            c.close()
+
+
+@pytest.mark.parametrize(
+    ("greeting", "message"),
+    [
+        (b"", "sent no Dask greeting within"),  # accepts and never speaks (main: past 100 s)
+        (b"HTTP/1.0 400 Bad Request\r\n\r\n", "is not a Dask scheduler"),  # main: "3.07 EiB"
+        (None, "connection refused"),  # nothing listens (main: 11 s)
+    ],
+)
+def test_a_server_that_is_no_scheduler_is_said_within_seconds(tmp_path, greeting, message):
+    pytest.importorskip("distributed")
+    if greeting is None:
+        probe = socket.create_server(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+        probe.close()  # a port nothing listens on
+        server = None
+    else:
+        server = Server(greeting)
+        port = server.port
+    cfg = parse_config({"task": "equilibria-random"})
+    start = time.perf_counter()
+    try:
+        with pytest.raises(LctInputError, match=message):
+            run_sweep(cfg, out=tmp_path / "o.jsonl", scheduler=f"127.0.0.1:{port}")
+    finally:
+        if server is not None:
+            server.close()
+    assert time.perf_counter() - start < 4 * CONNECT_SECONDS
+    assert not (tmp_path / "o.jsonl").exists()
+
+
+@pytest.mark.parametrize(
+    ("address", "message"),
+    [
+        ("", "empty address"),
+        ("10.0.0.5", "no port"),
+        ("ucx://10.0.0.5:8786", "UCX"),
+        ("http://localhost:8787", "web address"),
+        ("gopher://x:1", "unknown scheme"),
+        ("tcp://x:99999", "not a port number"),
+        ("tcp://x:1/path", "not HOST:PORT"),
+    ],
+)
+def test_addresses_no_scheduler_has_are_refused_by_what_they_lack(address, message):
+    with pytest.raises(LctInputError, match=message):
+        scheduler_address(address)
+
+
+def test_scheduler_addresses_that_are_taken():
+    assert scheduler_address("localhost:8786") == ("tcp", "localhost", 8786)
+    assert scheduler_address("TLS://[::1]:9000") == ("tls", "::1", 9000)
+    assert scheduler_address("inproc://10.0.0.5/1234/1") == ("inproc", "10.0.0.5/1234/1", None)

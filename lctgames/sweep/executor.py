@@ -17,8 +17,11 @@ import importlib
 import multiprocessing
 import os
 import signal
+import socket
+import struct
 import threading
 import time
+import urllib.parse
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -28,7 +31,7 @@ from typing import Any
 from lctgames.core.io import json_ready
 from lctgames.errors import LctInputError
 
-__all__ = ["Job", "SweepAborted", "execute", "dask_client", "run_task"]
+__all__ = ["Job", "SweepAborted", "execute", "dask_client", "scheduler_address", "run_task"]
 
 
 class SweepAborted(RuntimeError):
@@ -85,9 +88,138 @@ def _worker_init(parent: int) -> None:
     threading.Thread(target=watch, name="lctgames-sweep-orphan-watch", daemon=True).start()
 
 
+#: Seconds to wait for a TCP connection, and then for a Dask scheduler's greeting.
+CONNECT_SECONDS = 5.0
+#: The scheduler's default port (said in messages).
+_DASK_PORT = 8786
+_EXPECTED = f"expected tcp://HOST:PORT (a scheduler listens on port {_DASK_PORT} by default)"
+
+
+def scheduler_address(address: str) -> tuple[str, str, int | None]:
+    """``(scheme, host, port)`` of a Dask scheduler address; ``HOST:PORT`` is TCP.
+
+    The schemes taken are ``tcp://``, ``tls://``, ``ws://``, ``wss://`` (the port is
+    optional but for TCP) and ``inproc://`` (a scheduler inside this Python process, such
+    as a ``LocalCluster(processes=False)``: the host is then the whole location).
+
+    Raises
+    ------
+    LctInputError
+        An empty address, no port, an unknown scheme, or one that is no scheduler's
+        address (``ucx://``, ``http://``), saying what to give.
+    """
+    text = str(address).strip()
+    if not text:
+        raise LctInputError(f"Dask scheduler: empty address; {_EXPECTED}")
+    scheme, sep, rest = text.partition("://")
+    if not sep:
+        scheme, rest = "tcp", text
+    scheme = scheme.lower()
+    if scheme == "inproc":
+        return scheme, rest, None
+    refused = {
+        "ucx": "needs UCX networking (distributed-ucxx), which lctgames does not support",
+        "http": "is a web address (a scheduler's dashboard?), not the scheduler's",
+        "https": "is a web address (a scheduler's dashboard?), not the scheduler's",
+    }
+    if scheme in refused:
+        raise LctInputError(f"Dask scheduler {text!r}: {scheme}:// {refused[scheme]}; {_EXPECTED}")
+    if scheme not in ("tcp", "tls", "ws", "wss"):
+        raise LctInputError(
+            f"Dask scheduler {text!r}: unknown scheme {scheme!r} (tcp, tls, ws or wss); {_EXPECTED}"
+        )
+    parts = urllib.parse.urlsplit(f"//{rest}")
+    try:
+        host, port = parts.hostname, parts.port
+    except ValueError:
+        raise LctInputError(f"Dask scheduler {text!r}: not a port number; {_EXPECTED}") from None
+    if not host or parts.path not in ("", "/"):
+        raise LctInputError(f"Dask scheduler {text!r}: not HOST:PORT; {_EXPECTED}")
+    if port is None and scheme == "tcp":
+        raise LctInputError(f"Dask scheduler {text!r}: no port; {_EXPECTED}")
+    return scheme, host, port
+
+
+def _probe(address: str, host: str, port: int, greeted: bool) -> None:
+    """Check that a server listens at ``host:port``, within seconds; with ``greeted``
+    (plain TCP), that it is a Dask scheduler: one greets a new connection at once (a
+    length-prefixed handshake), where another kind of server stays silent (an HTTP
+    server waits for a request) or says something else."""
+    try:
+        sock = socket.create_connection((host, port), timeout=CONNECT_SECONDS)
+    except ConnectionRefusedError:
+        raise LctInputError(
+            f"cannot connect to the Dask scheduler {address}: nothing listens on "
+            f"{host}:{port} (connection refused); is the scheduler running?"
+        ) from None
+    except TimeoutError:
+        raise LctInputError(
+            f"cannot connect to the Dask scheduler {address}: no answer from {host}:{port} "
+            f"within {CONNECT_SECONDS:g} s"
+        ) from None
+    except OSError as exc:
+        raise LctInputError(
+            f"cannot connect to the Dask scheduler {address}: {exc.strerror or exc}"
+        ) from None
+    if not greeted:  # TLS and websockets: the client speaks first
+        sock.close()
+        return
+    try:
+        sock.settimeout(CONNECT_SECONDS)
+        greeting = b""
+        while len(greeting) < 8:
+            chunk = sock.recv(8 - len(greeting))
+            if not chunk:
+                break
+            greeting += chunk
+    except TimeoutError:
+        raise LctInputError(
+            f"the server at {address} accepted the connection but sent no Dask greeting "
+            f"within {CONNECT_SECONDS:g} s: it is not a Dask scheduler (a web server, such "
+            f"as a scheduler's dashboard on port 8787, waits silently; the scheduler's port "
+            f"is usually {_DASK_PORT})"
+        ) from None
+    except OSError as exc:
+        raise LctInputError(f"cannot talk to the Dask scheduler {address}: {exc}") from None
+    finally:
+        sock.close()
+    size = struct.unpack("<Q", greeting)[0] if len(greeting) == 8 else 0
+    if not 0 < size <= 1 << 20:  # a handshake is a few hundred bytes
+        shown = greeting.decode("ascii", "backslashreplace")
+        raise LctInputError(
+            f"the server at {address} is not a Dask scheduler: it answered {shown!r} instead "
+            "of a Dask handshake"
+        )
+
+
+def _check_inproc(address: str, location: str) -> None:
+    """An ``inproc://`` scheduler must be one of this process's (none is, from the CLI)."""
+    from distributed.comm.inproc import global_manager  # with distributed (dask_client)
+
+    try:
+        found = global_manager.get_listener_for(location)
+    except ValueError:  # not an inproc location at all
+        found = None
+    if found is None:
+        raise LctInputError(
+            f"Dask scheduler {address!r}: no scheduler of this Python process listens there "
+            f"(inproc:// reaches a scheduler inside the same process only); {_EXPECTED}"
+        )
+
+
 def dask_client(scheduler):
     """A connected ``distributed.Client`` for ``scheduler`` (an address or a client), and
-    whether the caller owns it (and must close it)."""
+    whether the caller owns it (and must close it).
+
+    An address is checked first (:func:`scheduler_address`), and a TCP one probed with a
+    timeout: a refused connection, a server that accepts but never speaks Dask, or one
+    that speaks something else (HTTP) is reported at once, in one line.
+
+    Raises
+    ------
+    LctInputError
+        Dask is not installed, or the scheduler cannot be reached (saying why).
+    """
     try:
         from distributed import Client  # optional (the dask extra): imported when used
     except ImportError:
@@ -97,10 +229,18 @@ def dask_client(scheduler):
         ) from None
     if isinstance(scheduler, Client):
         return scheduler, False
+    scheme, host, port = scheduler_address(scheduler)
+    text = str(scheduler).strip()
+    address = text if "://" in text else f"tcp://{text}"
+    if scheme == "inproc":
+        _check_inproc(address, host)
+    if port is not None:
+        _probe(address, host, port, greeted=scheme == "tcp")
     try:
-        return Client(str(scheduler), timeout="10s"), True
-    except (OSError, TimeoutError) as exc:
-        raise LctInputError(f"cannot connect to the Dask scheduler {scheduler}: {exc}") from None
+        return Client(address, timeout=f"{2 * CONNECT_SECONDS:g}s"), True
+    except Exception as exc:  # noqa: BLE001 - distributed raises many kinds here
+        detail = " ".join(str(exc).split()) or type(exc).__name__
+        raise LctInputError(f"cannot connect to the Dask scheduler {address}: {detail}") from None
 
 
 class _LocalPool:
