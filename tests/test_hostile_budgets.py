@@ -2,6 +2,7 @@
 is done, and a large input is not expanded before the budget is asked."""
 
 import json
+import math
 import subprocess
 import sys
 import time
@@ -13,6 +14,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from lctgames.core import budget
 from lctgames.core.budget import BudgetError
 from lctgames.errors import LctInputError
 from lctgames.sim.patrol import PatrolConfig, parse_patrol_map, simulate_patrol
@@ -86,3 +88,25 @@ def test_a_sweep_dry_run_of_a_large_inline_map_is_quick(tmp_path):
     )  # fmt: skip
     assert got.returncode == 0, got.stderr
     assert "1 run" in got.stdout and time.perf_counter() - start < 60
+
+
+@given(st.integers(1, 10**400), st.integers(1, 10**400), st.booleans())
+def test_the_equilibria_estimate_of_any_size_is_a_number(m, n, capped):
+    # main: a sweep with n = 10^400 ended on "a number too large for double precision",
+    # naming no file or key (2.16 ** 4000 in the vertex estimate)
+    est = budget.equilibria(m, n, max_seconds=5.0 if capped else None)
+    assert est.bytes > 0 and est.seconds > 0 and not math.isnan(est.bytes)
+    small = budget.equilibria(min(m, 3), min(n, 3))
+    assert est.bytes >= small.bytes * (1 - 1e-12)
+
+
+def test_a_sweep_of_a_huge_game_is_refused_naming_the_config(tmp_path):
+    cfg = tmp_path / "c.json"
+    cfg.write_text('{"task": "equilibria-random", "fixed": {"n": 1' + "0" * 400 + "}}")
+    got = subprocess.run(
+        [sys.executable, "-m", "lctgames", "sweep", str(cfg), "--out", str(tmp_path / "o.jsonl"),
+         "--workers", "0"], capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert got.returncode == 2 and got.stderr.count("\n") == 1, got.stderr
+    assert f"{cfg}: 1 run(s) of task 'equilibria-random'" in got.stderr
+    assert not (tmp_path / "o.jsonl").exists()

@@ -505,7 +505,8 @@ def equilibria_vertices(m: int, n: int) -> float:
         bases = float(math.comb(int(M + N), int(M))) if M + N < 10_000 else math.inf
     except (OverflowError, ValueError):
         bases = math.inf
-    return min(bases, 12.2 * 2.16 ** min(s - 4, 4000.0))
+    e = s - 4  # beyond 900 the power overflows a float (2.16^920 ~ 1e308)
+    return min(bases, 12.2 * 2.16**e if e < 900 else math.inf)
 
 
 def equilibria(
