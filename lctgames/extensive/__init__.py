@@ -15,7 +15,11 @@ re-exports their public names, so ``from lctgames.extensive import build_tree`` 
   (:func:`induced_matrix`) and the stationary paths without a tree
   (:func:`path_payoffs`).
 - :mod:`~lctgames.extensive.reduction`: the Assumption-1 matrix game ``K·u``
-  (:func:`assumption1_game`) and the check of the reduction (:func:`reduction_check`).
+  (:func:`assumption1_game`) and the check of the reduction (:func:`reduction_check`),
+  which judges a shift of the equilibria (:func:`equilibrium_shift`) against a tolerance.
+- :mod:`~lctgames.extensive.measured`: the cycle model of an event log against the log's
+  own payoff game (:func:`reconciliation_gap`) and the sampling uncertainty of its
+  equilibria (:func:`equilibrium_uncertainty`).
 
 The information structures (``observed``) and the truncation of the last cycle are
 described in :mod:`lctgames.extensive.lct_tree`, the model JSON file in
@@ -51,9 +55,21 @@ from lctgames.extensive.lct_tree import (
     LctTree,
     build_tree,
     induced_matrix,
+    largest_horizon,
     path_payoffs,
 )
-from lctgames.extensive.reduction import ReductionReport, assumption1_game, reduction_check
+from lctgames.extensive.measured import (
+    EquilibriumUncertainty,
+    ReconciliationGap,
+    equilibrium_uncertainty,
+    reconciliation_gap,
+)
+from lctgames.extensive.reduction import (
+    ReductionReport,
+    assumption1_game,
+    equilibrium_shift,
+    reduction_check,
+)
 from lctgames.games.gains import Gain
 
 __all__ = [
@@ -71,8 +87,14 @@ __all__ = [
     "stationary_payoffs",
     "induced_matrix",
     "path_payoffs",
+    "largest_horizon",
     "assumption1_game",
     "reduction_check",
+    "equilibrium_shift",
+    "ReconciliationGap",
+    "reconciliation_gap",
+    "EquilibriumUncertainty",
+    "equilibrium_uncertainty",
     "reconcile_cycles",
     "model_from_dict",
     "load_model",

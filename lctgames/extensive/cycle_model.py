@@ -108,6 +108,7 @@ __all__ = [
     "load_model",
     "model_from_cells",
     "model_from_events",
+    "joint_cells",
 ]
 
 #: A gain: a :class:`Gain`, its JSON dict or string spec, or a vectorized callable.
@@ -551,6 +552,19 @@ def model_from_cells(
     )
 
 
+def joint_cells(log: EventLog, methods: Sequence[str]):
+    """Each event's joint cell and whether it is usable for cell means.
+
+    Returns ``(own, opp, intervals, usable)``: the indices of the event's method and of
+    its opponent's in ``methods`` (-1 where unknown), the log's
+    :func:`~lctgames.events.intervals`, and ``usable`` (both methods known, not censored).
+    """
+    own = log.index("method", methods)
+    opp = log.index("opponent_method", methods)
+    iv = intervals(log)
+    return own, opp, iv, (own >= 0) & (opp >= 0) & ~iv.censored
+
+
 def model_from_events(
     log: EventLog,
     *,
@@ -591,10 +605,7 @@ def model_from_events(
         raise LctInputError(f"schedule must be a whole number >= 1, got {schedule!r}")
     methods = cells.methods
     n = len(methods)
-    own = log.index("method", methods)
-    opp = log.index("opponent_method", methods)
-    iv = intervals(log)
-    usable = (own >= 0) & (opp >= 0) & ~iv.censored
+    own, opp, iv, usable = joint_cells(log, methods)
     order = log.order  # by (trial, robot, start)
     t, r = log.codes("trial")[0][order], log.codes("robot")[0][order]
     new_group = np.ones(len(log), dtype=bool)

@@ -49,6 +49,7 @@ thesis §5.1, Figure 5.1.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -65,6 +66,8 @@ __all__ = [
     "build_tree",
     "induced_matrix",
     "path_payoffs",
+    "largest_horizon",
+    "full_tree_nodes",
     "DEFAULT_MAX_NODES",
     "CLOCK_EPS",
 ]
@@ -256,9 +259,11 @@ def build_tree(
     while front.size:
         F = front.size
         if lv.n_nodes + F * n + F * n * n > max_nodes:
+            k, fits = largest_horizon(model, max_nodes)
             raise TreeTooLargeError(
                 f"the tree would exceed {max_nodes} nodes at conflict {j + 1} "
-                f"(|M| = {n}, horizon {T:g}); lower the horizon or raise max_nodes",
+                f"(|M| = {n}, horizon {T:g}); a horizon up to {fits:g} fits ({k} "
+                "conflicts of the shortest cycle), or raise max_nodes",
                 max_nodes=max_nodes,
                 conflict=j + 1,
             )
@@ -317,6 +322,51 @@ def build_tree(
         inf1 = new_inf1
         j += 1
     return lv.tree(model, T, observed)
+
+
+def full_tree_nodes(n: int, conflicts: int) -> int:
+    """Nodes of the complete tree of ``conflicts`` conflicts over ``n`` methods: every
+    conflict adds a robot-1 level, a robot-2 level (``n`` children each), so
+    ``1 + n + n² + … + n^(2k)``."""
+    if n == 1:
+        return 2 * conflicts + 1
+    return (n ** (2 * conflicts + 1) - 1) // (n - 1)
+
+
+def largest_horizon(model: CycleModel, max_nodes: int = DEFAULT_MAX_NODES) -> tuple[int, float]:
+    """The longest horizon whose tree is sure to fit in ``max_nodes`` nodes.
+
+    A play has at most ``k`` conflicts when ``T <= k · L_min`` (``L_min``: the shortest
+    cycle of any joint choice at any conflict index; a next conflict needs more than
+    ``L`` left), so its tree is at most the complete tree of ``k`` conflicts
+    (:func:`full_tree_nodes`).  Returns ``(k, T_k)`` for the largest such ``k``, with
+    ``T_k = k · L_min`` rounded down to 4 significant digits (so that it prints as a
+    bound; ``(0, 0.0)`` when not even one conflict fits).
+
+    Examples
+    --------
+    >>> from lctgames.extensive.cycle_model import CycleModel
+    >>> model = CycleModel.symmetric(["a", "b"], [[1.0, 1.0], [1.0, 1.0]],
+    ...                              [[3.0, 3.0], [3.0, 3.0]], [[0.0, 0.5], [0.5, 1.0]])
+    >>> largest_horizon(model, 10_000)   # 8,191 nodes for 6 conflicts, 32,767 for 7
+    (6, 24.0)
+    """
+    if model.n == 1:
+        k = max(0, (int(max_nodes) - 1) // 2)
+    else:
+        k = 0
+        while full_tree_nodes(model.n, k + 1) <= max_nodes:
+            k += 1
+    return k, _round_down(k * float(model.cycle_length.min()))
+
+
+def _round_down(x: float, digits: int = 4) -> float:
+    """``x`` rounded down to ``digits`` significant digits (a bound stays a bound)."""
+    if x <= 0:
+        return 0.0
+    exponent = math.floor(math.log10(x)) - digits + 1
+    mantissa = math.floor(x / 10.0**exponent * (1 + 1e-12))
+    return float(f"{mantissa}e{exponent}")  # the decimal it prints as
 
 
 def induced_matrix(tree: LctTree) -> MatrixGame:

@@ -26,12 +26,12 @@ thesis §5.2, Assumption 1, Tables 5.1–5.2.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from lctgames.core.numeric import clean_zero
+from lctgames.core.numeric import clean_zero, tv_distance
 from lctgames.core.validation import check_positive
 from lctgames.equilibria.nash import nash_equilibria, pure_equilibrium_cells, unmatched
 from lctgames.extensive.cycle_model import CycleModel
@@ -43,7 +43,7 @@ from lctgames.games.matrix import MatrixGame
 if TYPE_CHECKING:
     from lctgames.equilibria.nash import Equilibrium, EquilibriumSet
 
-__all__ = ["assumption1_game", "reduction_check", "ReductionReport"]
+__all__ = ["assumption1_game", "reduction_check", "ReductionReport", "equilibrium_shift"]
 
 
 def assumption1_game(
@@ -79,6 +79,47 @@ def assumption1_game(
     )
 
 
+def equilibrium_shift(first: EquilibriumSet, second: EquilibriumSet) -> tuple[bool, float]:
+    """Do two equilibrium sets have the same structure, and how far apart are they?
+
+    The structure is the multiset of supports (both players'): the same when every
+    support occurs equally often in both.  Equilibria are then paired within each
+    support (the pairing with the smallest largest distance) and the shift is the
+    largest TV distance of a paired strategy (either player's); with another structure
+    the shift is the largest distance of an equilibrium of either set to the nearest of
+    the other's.
+
+    Returns
+    -------
+    (same_structure, shift)
+        ``shift`` is infinite when one set is empty and the other is not.
+    """
+    a, b = list(first.equilibria), list(second.equilibria)
+    if not a and not b:
+        return True, 0.0
+    if not a or not b:
+        return False, float("inf")
+
+    def dist(x: Equilibrium, y: Equilibrium) -> float:
+        return max(float(tv_distance(x.p, y.p)), float(tv_distance(x.q, y.q)))
+
+    supports_a = sorted(e.support for e in a)
+    if supports_a != sorted(e.support for e in b):
+        near = [min(dist(x, y) for y in b) for x in a] + [min(dist(y, x) for x in a) for y in b]
+        return False, max(near)
+    # scipy's assignment solver, only here (the rest of the module needs no scipy)
+    from scipy.optimize import linear_sum_assignment
+
+    shift = 0.0
+    for sup in set(supports_a):
+        xs = [e for e in a if e.support == sup]
+        ys = [e for e in b if e.support == sup]
+        cost = np.array([[dist(x, y) for y in ys] for x in xs])
+        rows, cols = linear_sum_assignment(cost)
+        shift = max(shift, float(cost[rows, cols].max()))
+    return True, shift
+
+
 @dataclass(frozen=True, eq=False)
 class ReductionReport:
     """Tree payoffs of stationary pure profiles against the Assumption-1 matrix ``K·u``.
@@ -100,6 +141,17 @@ class ReductionReport:
     equilibria_tree, equilibria_reduced : EquilibriumSet or None
         From :func:`lctgames.equilibria.nash.nash_equilibria` (None if unavailable).
     equilibria_changed : bool
+        The reduction changed the equilibria: their structure differs
+        (``structure_changed``), or they moved by more than ``shift_tolerance``.
+    structure_changed : bool
+        The pure equilibria or the supports of the equilibria differ
+        (:func:`equilibrium_shift`).
+    equilibria_shift : float or None
+        Largest TV distance between paired equilibria (None without ``equilibria``).
+    shift_tolerance : float
+        TV distance below which a shift within the same supports is no change.
+    shift_basis : str
+        Where ``shift_tolerance`` comes from (for the report).
     extensive_regrets : list of (str, Equilibrium, ndarray)
         When a tree was given: for each equilibrium of the K·u game ("K*u") and of the
         tree's stationary game ("tree"), the per-robot regret of playing it stationarily
@@ -124,6 +176,10 @@ class ReductionReport:
     unmatched_tree: list[Equilibrium]
     unmatched_reduced: list[Equilibrium]
     source: str
+    structure_changed: bool = False
+    equilibria_shift: float | None = None
+    shift_tolerance: float = 1e-6
+    shift_basis: str = "the matching tolerance"
     extensive_regrets: list[tuple[str, Equilibrium, np.ndarray]] = field(default_factory=list)
 
     @property
@@ -203,12 +259,40 @@ class ReductionReport:
                 )
                 r0, r1 = (clean_zero(float(r), scale, 1e-9) for r in reg)
                 lines.append(f"    {label} p = {p}, q = {q}: regret {r0:.4g}, {r1:.4g} ({verdict})")
-        lines.append(
-            "  EQUILIBRIA CHANGE: the reduction does not preserve the equilibria"
-            if self.equilibria_changed
-            else "  equilibria unchanged by the reduction"
-        )
+        lines.append("  " + self.verdict_text())
         return "\n".join(lines)
+
+    def with_shift_tolerance(self, tolerance: float, basis: str) -> ReductionReport:
+        """The same report with the equilibria judged against ``tolerance`` (TV): a shift
+        of equilibria with the same supports beyond it is a change."""
+        shift = self.equilibria_shift
+        changed = self.structure_changed or (shift is not None and shift > tolerance)
+        return replace(
+            self, shift_tolerance=float(tolerance), shift_basis=basis, equilibria_changed=changed
+        )
+
+    def verdict_text(self) -> str:
+        """The line judging the equilibria: unchanged, shifted within the tolerance, or
+        changed (another structure, or a shift beyond the tolerance)."""
+        shift = self.equilibria_shift
+        tol = f"{self.shift_tolerance:.3g} (TV), {self.shift_basis}"
+        if self.structure_changed:
+            return (
+                "EQUILIBRIA CHANGE: the reduction does not preserve the equilibria "
+                "(other pure equilibria or supports)"
+            )
+        if self.equilibria_changed:
+            assert shift is not None  # measured whenever the supports agree
+            return (
+                f"EQUILIBRIA CHANGE: the same supports, but the equilibria move by {shift:.3g} "
+                f"(TV), more than {tol}"
+            )
+        if shift is None or shift <= 1e-9:
+            return "equilibria unchanged by the reduction"
+        return (
+            f"equilibria preserved: the same supports, moved by at most {shift:.3g} (TV), "
+            f"within {tol}"
+        )
 
 
 def reduction_check(
@@ -219,6 +303,8 @@ def reduction_check(
     basis: str | CycleModel = "mean",
     equilibria: bool = True,
     tol: float = 1e-6,
+    shift_tolerance: float | None = None,
+    shift_basis: str | None = None,
 ) -> ReductionReport:
     """Compare the tree's stationary payoffs with the Assumption-1 matrix ``K·u``.
 
@@ -236,7 +322,15 @@ def reduction_check(
         Also compare the full equilibrium sets (:func:`lctgames.equilibria.nash.nash_equilibria`);
         pure equilibria are always compared.
     tol : float
-        Tolerance for matching equilibrium strategies.
+        Tolerance for matching equilibrium strategies (the lists of equilibria only in
+        one game).
+    shift_tolerance : float, optional
+        TV distance within which equilibria of the same supports that moved still count
+        as preserved (default ``tol``): e.g. the sampling uncertainty of the K·u
+        equilibria of a measured log
+        (:func:`lctgames.extensive.measured.equilibrium_uncertainty`).
+    shift_basis : str, optional
+        What ``shift_tolerance`` is, for the report.
 
     Returns
     -------
@@ -269,13 +363,17 @@ def reduction_check(
     eq_t = eq_r = None
     un_t: list = []
     un_r: list = []
-    changed = sorted(pure_t) != sorted(pure_r)
+    structure = sorted(pure_t) != sorted(pure_r)
+    shift = None
     if equilibria:
         eq_t = nash_equilibria(tree_game)
         eq_r = nash_equilibria(reduced)
         un_t = unmatched(eq_t.equilibria, eq_r.equilibria, atol=tol)
         un_r = unmatched(eq_r.equilibria, eq_t.equilibria, atol=tol)
-        changed = changed or bool(un_t or un_r)
+        same, shift = equilibrium_shift(eq_t, eq_r)
+        structure = structure or not same
+        if not (un_t or un_r):
+            shift = 0.0  # every equilibrium matched within tol
     regrets = []
     if tree is not None and eq_t is not None and eq_r is not None:
         for label, eqs in (("K*u", eq_r), ("tree", eq_t)):
@@ -297,9 +395,15 @@ def reduction_check(
         pure_reduced=pure_r,
         equilibria_tree=eq_t,
         equilibria_reduced=eq_r,
-        equilibria_changed=changed,
+        equilibria_changed=structure,
         unmatched_tree=un_t,
         unmatched_reduced=un_r,
         source=source,
+        structure_changed=structure,
+        equilibria_shift=shift,
         extensive_regrets=regrets,
+    ).with_shift_tolerance(
+        tol if shift_tolerance is None else shift_tolerance,
+        shift_basis
+        or ("the matching tolerance" if shift_tolerance is None else "the given tolerance"),
     )
