@@ -103,7 +103,7 @@ def add_game_options(p: argparse.ArgumentParser) -> None:
         metavar="T",
         help="task duration T, as a horizon column holding T in every row: it closes each "
         "robot's last passive interval and must not precede any resolution (default: the "
-        "log's horizon column)",
+        "log's horizon column; needed when the log has none)",
     )
     g.add_argument(
         "--gain",
@@ -141,6 +141,11 @@ def _game_from_events(path: Path, args: argparse.Namespace) -> GameInput:
     from lctgames.games.lct import lct_games
 
     log = load_event_log(path, args.horizon)
+    if not log.has("horizon"):  # the column is optional; a game needs T (K = T / cycle)
+        raise LctInputError(
+            f"{path}: the log has no 'horizon' column: pass the task duration with "
+            "--horizon T (it closes each robot's last passive interval and gives K = T / cycle)"
+        )
     weight = 1.0 if args.weight is None else args.weight
     cells = cell_stats(log, weight=weight)
     games = lct_games(cells, gain="identity" if args.gain is None else args.gain)

@@ -201,6 +201,10 @@ def run(args: argparse.Namespace) -> int:
         )
     finally:
         status.close()
+    from lctgames.cli.tree import tree_model_line
+
+    line, data["tree_model"] = tree_model_line(gi, args.gain)  # why `lctgames tree` differs
+    text += f"\n{line}" if line else ""
     if args.json:
         print_json(data)
     else:
