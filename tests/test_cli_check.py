@@ -239,3 +239,72 @@ def test_no_partial_output_on_error(cli, hd, tmp_path):
     out = tmp_path / "t.csv"
     code, _, _ = cli("check", hd, "--rounds", 5, "--agents", 10, "--out", out, "--init-mix", "x")
     assert code == 2 and not out.exists()
+
+
+def _q_hd(cli, hd, *extra):
+    code, out, err = cli(
+        "check", hd, "--learner", "q", "--rho", "0.8", "--beta", "0.2", "--rounds", "1500",
+        "--replicates", "2", "--seed", "1", *extra,
+    )  # fmt: skip
+    assert code == 0, err
+    return out
+
+
+def test_a_verdict_says_when_its_tolerance_cannot_tell_its_points_apart(cli, hd):
+    """Issue 24: at 4 agents the band (1/sqrt(4) = 0.5 TV) holds both the ESS (2/3 hawk)
+    and the learner's predicted landing point (0.278 hawk): the verdict must say so."""
+    small = json.loads(_q_hd(cli, hd, "--agents", "4", "--json"))
+    power = small["power"]
+    assert small["tolerance"] == 0.5 and not small["discriminates"] and not power["discriminates"]
+    assert power["between"] == ["equilibrium 0", "the predicted landing point"]
+    d = power["min_separation"]
+    pred = small["predicted"]["mix"]
+    assert d == pytest.approx(abs(pred[0] - 2 / 3), abs=1e-9) and 0.3 < d < 0.5
+    # the agents it names resolve the pair: 1/sqrt(n) < d with n agents in conflict
+    need = power["agents_needed"]
+    assert 1 / np.sqrt(need) < d <= 1 / np.sqrt(need - 2)
+    text = _q_hd(cli, hd, "--agents", "4")
+    warning = "WARNING: this verdict cannot tell equilibrium 0 from the predicted landing point"
+    assert warning in text
+    assert f"about {need} agents" in text
+    enough = json.loads(_q_hd(cli, hd, "--agents", str(need), "--json"))
+    assert enough["discriminates"] and enough["power"]["agents_needed"] is None
+    assert "WARNING: this verdict" not in _q_hd(cli, hd, "--agents", str(need))
+    # --tol: its own resolution, no agent count
+    tight = json.loads(_q_hd(cli, hd, "--agents", "4", "--tol", "0.6", "--json"))
+    assert not tight["discriminates"] and tight["power"]["agents_needed"] is None
+
+
+def test_team_reached_is_judged_with_the_verdicts_tolerance_and_its_power(cli, hd):
+    data = json.loads(_q_hd(cli, hd, "--agents", "4", "--json"))
+    team = data["team_optimum"]
+    assert team["tolerance"] == data["tolerance"]  # one tolerance for both
+    # Hawk-Dove's team optimum is all doves; the predicted landing point 0.278 hawk is
+    # within 0.5 of it, so "reached" cannot tell them apart
+    assert team["optimum_mix"] == [0.0, 1.0]
+    assert not team["discriminates"]
+    assert team["power"]["between"] == ["the team optimum", "the predicted landing point"]
+    assert team["power"]["min_separation"] == pytest.approx(data["predicted"]["mix"][0])
+    text = _q_hd(cli, hd, "--agents", "4")
+    assert "WARNING: 'reached' cannot tell the team optimum from the predicted landing point" in (
+        text
+    )
+    many = json.loads(_q_hd(cli, hd, "--agents", "200", "--json"))
+    assert many["team_optimum"]["discriminates"] and many["discriminates"]
+
+
+def test_verdicts_doc_power_example_is_what_check_prints(cli, tmp_path, monkeypatch):
+    """docs/verdicts.md quotes the warning of `check demo.csv --agents 4`."""
+    from pathlib import Path
+
+    doc = (Path(__file__).parent.parent / "docs" / "verdicts.md").read_text()
+    quoted = [line.strip() for line in doc.splitlines() if line.strip().startswith("WARNING:")]
+    verdict = [ln.strip() for ln in doc.splitlines() if "verdict: converged (equilibrium 0" in ln]
+    assert len(quoted) == 1 and "`lctgames check demo.csv --agents 4`" in doc
+    monkeypatch.chdir(tmp_path)
+    assert cli("demo", "--out", "demo.csv")[0] == 0
+    code, out, err = cli("check", "demo.csv", "--agents", "4")
+    assert code == 0, err
+    lines = [line.strip() for line in out.splitlines()]
+    i = lines.index(quoted[0])  # the warning, word for word, right under the verdict
+    assert lines[i - 1] in verdict

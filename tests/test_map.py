@@ -337,3 +337,25 @@ def test_readme_demo_closing_line_holds():
     quoted = re.search(r"`converged-elsewhere` at aggression (\d\.\d+), noise (\d\.\d+), "
                        r"repel (\d\.\d+)", text)  # fmt: skip
     assert np.allclose(res.final_mix, [float(v) for v in quoted.groups()], atol=0.01)
+
+
+def test_table_says_why_a_point_has_no_prediction_and_marks_blind_verdicts(tiny):
+    cmap, _ = tiny
+    p0, p1 = cmap.points
+    unstable = {"mix": [1.0, 0.0], "stability": "unstable", "residual": 0.95}
+    none = {**p0.result["predicted"], "mix": None, "ci": None, "candidates": [unstable]}
+    blind = {"tolerance": 0.5, "min_separation": 0.2, "between": ["a", "b"]}
+    points = (
+        replace(p0, result={**p0.result, "predicted": none}),
+        replace(p1, result={**p1.result, "discriminates": False, "power": blind}),
+    )
+    table = replace(cmap, points=points).table()
+    rows = table.splitlines()
+    assert rows[2].split()[:2] == ["0.5", "20"] and "none" in rows[2].split()
+    assert rows[3].endswith("*")
+    assert (
+        "no prediction at rho = 0.5, agents = 20: none of the 1 rest point(s) found is "
+        "stable ([1.000, 0.000] unstable, residual 0.95)" in table
+    )
+    assert "* the verdict's tolerance cannot tell its reference points apart" in table
+    assert "no prediction" not in cmap.table()  # both real points were predicted

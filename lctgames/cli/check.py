@@ -261,11 +261,19 @@ def _team_line(team: dict, methods) -> str:
     )
     verdict = "reached" if team["reached"] else "NOT reached"
     ratio = "-" if team["ratio"] is None else fmt(float(team["ratio"]))
-    return (
+    line = (
         f"team optimum ({mix}; pair total {fmt(team['optimum_value'])}): {verdict}; "
         f"final mix's pair total {fmt(team['team_value'])} (gap {fmt(team['gap'])}, "
         f"ratio {ratio}), TV distance {team['distance']:.3g}"
     )
+    if not team["discriminates"]:
+        p = team["power"]
+        line += (
+            f"\nWARNING: 'reached' cannot tell the team optimum from {p['between'][1]}: they "
+            f"are {p['min_separation']:.3g} apart (TV), within the tolerance "
+            f"{p['tolerance']:.3g} (docs/verdicts.md)"
+        )
+    return line
 
 
 def trajectory_text(traj: Trajectory, path: str, every: int, result: dict | None = None) -> str:
@@ -366,10 +374,14 @@ def run(args: argparse.Namespace) -> int:
         found = simulation_mean_field(traj, learned.A, learner, low=low)
         if found is not None:
             mf, data["mean_field_gap"] = found
+    # did the population reach the team optimum (of the local game's pair total)?
+    from lctgames.learning.convergence import reference_points
     from lctgames.learning.team_outcome import team_outcome
 
-    # did the population reach the team optimum (of the local game's pair total)?
-    team = team_outcome(res.final_mix, game, tol=res.tolerance, learner=learner, learned=learned)
+    team = team_outcome(
+        res.final_mix, game, tol=res.tolerance, learner=learner, learned=learned,
+        references=reference_points(eqs, pred),
+    )  # fmt: skip
     data["reward"] = rule.to_dict()
     data["learned_game"] = learned.name
     data["team_optimum"] = team

@@ -36,6 +36,7 @@ Hopkins (1999), "Learning, matching, and aggregation"; docs/verdicts.md (reading
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -44,8 +45,10 @@ from lctgames.core.numeric import tv_distance
 from lctgames.equilibria.nash import nash_equilibria
 from lctgames.games.matrix import MatrixGame
 from lctgames.learning.convergence_evidence import (
+    SAME_POINT,
     WindowEvidence,
     default_tolerance,
+    discrimination,
     expected_point,
     mix_regret,
     window_evidence,
@@ -61,6 +64,9 @@ __all__ = [
     "settling_rounds",
     "expected_point",
     "mix_regret",
+    "power_text",
+    "reference_points",
+    "verdict_power",
     "convergence_verdict",
     "check",
 ]
@@ -138,6 +144,16 @@ class ConvergenceResult:
         TV distance between the final mix and the predicted landing point.
     at_predicted : bool or None
         Is the final mix within ``tolerance`` plus the prediction's interval of it.
+    power : dict or None
+        Can the tolerance tell the verdict's reference points apart (the symmetric
+        equilibria and the predicted landing point)?
+        :func:`lctgames.learning.convergence_evidence.discrimination`'s ``tolerance``,
+        ``min_separation``, ``between`` and ``discriminates``, and ``agents_needed``:
+        with the default tolerance, the agents whose tolerance ``1/√n`` would resolve the
+        closest pair (None when it resolves them, with ``--tol``, or below the 0.02 floor).
+    discriminates : bool
+        ``power["discriminates"]``: False when a final mix at one reference point would
+        also be within the band of another (the verdict cannot tell which).
     """
 
     verdict: str
@@ -178,6 +194,8 @@ class ConvergenceResult:
     predicted: dict | None = None
     tv_to_predicted: float | None = None
     at_predicted: bool | None = None
+    power: dict | None = None
+    discriminates: bool = True
 
     def to_dict(self) -> dict:
         """Plain-JSON form."""
@@ -193,8 +211,10 @@ class ConvergenceResult:
         head = f"verdict: {self.verdict}"
         if self.equilibrium is not None:
             head += f" (equilibrium {self.equilibrium}, stability {self.stability})"
-        lines = [
-            head,
+        lines = [head]
+        if not self.discriminates and self.power is not None:
+            lines.append("WARNING: " + power_text(self.power))
+        lines += [
             f"final mix (mean of {self.replicates} replicate(s), last {self.window} rounds): {mix}",
             f"tolerance {self.tolerance:.3g} (TV); regret of final mix {self.regret:.3g}; "
             f"of time-averaged mix {self.regret_time_average:.3g}",
@@ -206,6 +226,48 @@ class ConvergenceResult:
             )
         lines += [f"  - {e}" for e in self.evidence]
         return "\n".join(lines)
+
+
+def power_text(power: dict) -> str:
+    """The warning of a verdict that cannot tell its reference points apart."""
+    a, b = power["between"]
+    d, tol = power["min_separation"], power["tolerance"]
+    text = (
+        f"this verdict cannot tell {a} from {b}: they are {d:.3g} apart (TV), within its "
+        f"tolerance {tol:.3g}, so a mix at one is also within the band of the other"
+    )
+    n = power.get("agents_needed")
+    if n is not None:
+        return text + f"; about {n} agents (tolerance 1/√N) or --tol below {d:.3g} resolve them"
+    return text + f"; a --tol below {d:.3g} resolves them"
+
+
+def reference_points(equilibria, prediction: Prediction | None) -> list:
+    """The points a verdict tells apart, as ``(label, mix, radius)`` for
+    :func:`~lctgames.learning.convergence_evidence.discrimination`: every symmetric
+    equilibrium (``equilibria``: an EquilibriumSet or its list) and the predicted landing
+    point, whose radius is its interval's half-width (TV)."""
+    eqs = getattr(equilibria, "equilibria", equilibria)
+    points = [(f"equilibrium {i}", e.p, SAME_POINT) for i, e in enumerate(eqs) if e.symmetric]
+    if prediction is not None and prediction.mix is not None:
+        hw = prediction.halfwidth
+        points.append(("the predicted landing point", prediction.mix, 0.5 * sum(hw or (0.0,))))
+    return points
+
+
+def verdict_power(w: WindowEvidence, prediction: Prediction | None, default_tol: bool) -> dict:
+    """:func:`discrimination` of the verdict's :func:`reference_points` at its
+    tolerance, with the agents a default tolerance would need."""
+    power = discrimination(reference_points(w.eqs, prediction), w.tol)
+    d = power["min_separation"]
+    power["agents_needed"] = None
+    if default_tol and not power["discriminates"] and d > default_tolerance(10**12):
+        need = int(1.0 / d**2) + 1  # agents in conflict with 1/sqrt(n) < d
+        agents = max(2, math.ceil(need / w.frac))
+        while 2 * int(w.frac * agents // 2) < need:
+            agents += 1
+        power["agents_needed"] = agents
+    return power
 
 
 def _entered(dist: np.ndarray, tol: float) -> int | None:
@@ -586,6 +648,7 @@ def _result(
     prediction: Prediction | None,
     tv_pred: float | None,
     at_pred: bool | None,
+    power: dict,
 ) -> ConvergenceResult:
     """Assemble the :class:`ConvergenceResult` (phase 4 of :func:`convergence_verdict`)."""
     ent = sorted(s.entered)
@@ -632,6 +695,8 @@ def _result(
         predicted=None if prediction is None else prediction.to_dict(),
         tv_to_predicted=tv_pred,
         at_predicted=at_pred,
+        power=power,
+        discriminates=bool(power["discriminates"]),
     )
 
 
@@ -698,7 +763,8 @@ def convergence_verdict(
         j.evidence.insert(
             0, _prediction_text(prediction, w.xbar, tuple(traj.methods), near_p, w.tol, j.verdict)
         )
-    return _result(traj, game, w, s, j, seed, prediction, tv_pred, at_pred)
+    power = verdict_power(w, prediction, tol is None)
+    return _result(traj, game, w, s, j, seed, prediction, tv_pred, at_pred, power)
 
 
 def check(

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from lctgames.core.numeric import payoff_span, t_half_width
+from lctgames.core.numeric import payoff_span, t_half_width, tv_distance
 from lctgames.errors import LctInputError
 from lctgames.games.matrix import MatrixGame
 from lctgames.learning.dynamics import rest_point
@@ -29,6 +29,8 @@ from lctgames.learning.matching import Trajectory
 from lctgames.learning.restpoints import settling_rounds
 
 __all__ = [
+    "SAME_POINT",
+    "discrimination",
     "default_tolerance",
     "mix_regret",
     "expected_point",
@@ -41,6 +43,60 @@ def default_tolerance(agents_in_conflict: int) -> float:
     """TV band: ``max(0.02, 1 / sqrt(n))`` — two standard deviations of one round's
     realised share among ``n`` agents (``2 sqrt(1/4n)``), at least 0.02."""
     return max(0.02, 1.0 / math.sqrt(max(1, agents_in_conflict)))
+
+
+#: Points closer than this (TV) are one point to a verdict (e.g. a prediction that is the
+#: equilibrium itself), not two it should tell apart.
+SAME_POINT = 1e-6
+
+
+def discrimination(points, tol: float, against=None) -> dict:
+    """Can a TV band of ``tol`` tell the reference points of a verdict apart?
+
+    A final mix at one point lies outside the band of another only when the two are more
+    than ``tol`` apart: a verdict with that tolerance cannot tell closer points apart.
+
+    Parameters
+    ----------
+    points : sequence of (label, mix, radius)
+        The reference points (equilibria, a predicted landing point, a team optimum) and
+        the radius (TV) within which another point counts as the same one (its own
+        uncertainty; at least :data:`SAME_POINT`).
+    tol : float
+        The verdict's TV tolerance.
+    against : (label, mix, radius), optional
+        Compare only this point with each of ``points`` (default: every pair).
+
+    Returns
+    -------
+    dict
+        ``tolerance``; ``min_separation`` (TV) of the closest pair of distinct points and
+        ``between`` (their labels), None when there is no such pair; ``discriminates``:
+        every distinct pair is more than ``tol`` apart.
+
+    Examples
+    --------
+    >>> d = discrimination([("a", [0.5, 0.5], 0), ("b", [0.7, 0.3], 0)], 0.5)
+    >>> d["discriminates"], round(d["min_separation"], 3), d["between"]
+    (False, 0.2, ['a', 'b'])
+    """
+    pts = [(str(a), np.asarray(x, dtype=float), float(r)) for a, x, r in points]
+    if against is None:
+        pairs = [(pts[i], pts[j]) for i in range(len(pts)) for j in range(i + 1, len(pts))]
+    else:
+        ref = (str(against[0]), np.asarray(against[1], dtype=float), float(against[2]))
+        pairs = [(ref, p) for p in pts]
+    best: tuple[float, list[str]] | None = None
+    for (a, x, ra), (b, y, rb) in pairs:
+        d = float(tv_distance(x, y))
+        if d > max(ra, rb, SAME_POINT) and (best is None or d < best[0]):
+            best = (d, [a, b])
+    return {
+        "tolerance": float(tol),
+        "min_separation": None if best is None else best[0],
+        "between": None if best is None else best[1],
+        "discriminates": best is None or best[0] > tol,
+    }
 
 
 def mix_regret(A: np.ndarray, x: np.ndarray) -> float:

@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike
 from lctgames.core.numeric import payoff_span, tv_distance
 from lctgames.errors import LctInputError
 from lctgames.games.matrix import MatrixGame
-from lctgames.learning.convergence_evidence import expected_point
+from lctgames.learning.convergence_evidence import SAME_POINT, discrimination, expected_point
 from lctgames.team.optimum import TeamOptimum, team_matrix, team_optimum
 from lctgames.team.prices import json_ratio, price_ratio
 
@@ -30,6 +30,7 @@ def team_outcome(
     tol: float,
     learner=None,
     learned: MatrixGame | None = None,
+    references=(),
 ) -> dict:
     """How a population's final mix compares with the team optimum.
 
@@ -49,6 +50,11 @@ def team_outcome(
     learned : MatrixGame, optional
         The game the learners optimise, in which that shift is computed (logit
         choice depends on the payoff scale); default the team game.
+    references : sequence of (label, mix, radius), optional
+        The other points the run is judged against (the symmetric equilibria, the
+        predicted landing point; as for
+        :func:`lctgames.learning.convergence_evidence.discrimination`): ``reached`` cannot
+        tell the optimum from one of them within ``tol`` of it.
 
     Returns
     -------
@@ -61,7 +67,11 @@ def team_outcome(
         ``reached``: within ``tol`` (TV) of the optimum mix or of that expected point,
         or with a pair total at least the expected point's (or the optimum's, if
         lower) minus ``tol`` times the scale of the pair totals
-        (:func:`lctgames.core.numeric.payoff_span`).
+        (:func:`lctgames.core.numeric.payoff_span`; a mix within ``tol / 2`` (TV) of a
+        point has a pair total within that of the point's).  ``power``: can ``tol`` tell
+        the optimum from the ``references``
+        (:func:`~lctgames.learning.convergence_evidence.discrimination`), and
+        ``discriminates``, its verdict (docs/verdicts.md).
 
     Examples
     --------
@@ -86,6 +96,7 @@ def team_outcome(
     eps = 1e-9 * span
     d_exp = float(tv_distance(x, exp))
     exp_value = float(exp @ S @ exp)
+    power = discrimination(references, tol, against=("the team optimum", star, SAME_POINT))
     # a flat optimum (e.g. a continuum of maximisers) is reached by its value
     good_value = value >= min(exp_value, opt.symmetric_value) - tol * span
     return {
@@ -100,4 +111,6 @@ def team_outcome(
         "distance_expected": d_exp,
         "reached": bool(d[j] <= tol or d_exp <= tol or good_value),
         "tolerance": float(tol),
+        "power": power,
+        "discriminates": bool(power["discriminates"]),
     }

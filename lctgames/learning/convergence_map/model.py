@@ -14,7 +14,7 @@ from lctgames.games.matrix import MatrixGame
 from lctgames.learning.convergence_map.axes import Axis
 from lctgames.sweep import SweepResult
 
-__all__ = ["MapPoint", "ConvergenceMap", "default_method"]
+__all__ = ["MapPoint", "ConvergenceMap", "default_method", "no_prediction_reason"]
 
 
 @dataclass(frozen=True)
@@ -142,7 +142,7 @@ class ConvergenceMap:
                     ne,
                     "-" if r["tv_to_nearest"] is None else f"{r['tv_to_nearest']:.3f}",
                     "-" if r["tv_to_predicted"] is None else f"{r['tv_to_predicted']:.3f}",
-                    r["verdict"],
+                    r["verdict"] + ("*" if r.get("discriminates") is False else ""),
                 ]
             )
         head = [
@@ -171,7 +171,43 @@ class ConvergenceMap:
             fmt(head),
             *(fmt(r) for r in rows),
         ]
+        blind = [p.result["power"] for p in self.points if p.result.get("discriminates") is False]
+        if blind:
+            d = min(b["min_separation"] for b in blind)
+            lines.append(
+                f"* the verdict's tolerance cannot tell its reference points apart (closest "
+                f"pair {d:.3g} apart (TV), within the tolerance): more agents or a smaller "
+                "--tol (docs/verdicts.md)"
+            )
+        for p in self.points:
+            if p.predicted is None:
+                at = ", ".join(f"{n} = {p.values[n]:.4g}" for n in names)
+                lines.append(f"no prediction at {at}: {no_prediction_reason(p.result)}")
         return "\n".join(lines)
+
+
+def no_prediction_reason(result: dict) -> str:
+    """Why a point's record has no predicted landing point (the table prints it)."""
+    pred = result.get("predicted")
+    if not pred:
+        return "no prediction was made"
+    cands = pred.get("candidates") or []
+    if not cands:
+        return pred.get("note") or "no rest point was found"
+    stable = [c for c in cands if c.get("stability") == "stable"]
+    if stable:
+        return (
+            f"{len(stable)} of its {len(cands)} rest point(s) are stable, but its mean "
+            "dynamics reaches none of them from the start"
+        )
+    found = "; ".join(
+        "["
+        + ", ".join(f"{v:.3f}" for v in c["mix"])
+        + f"] {c.get('stability')}"
+        + ("" if c.get("residual") is None else f", residual {c['residual']:.3g}")
+        for c in cands
+    )
+    return f"none of the {len(cands)} rest point(s) found is stable ({found})"
 
 
 def _mix_text(x, j, two) -> str:

@@ -90,6 +90,8 @@ def map_task(params: dict, seed: int) -> dict:
         "predicted": res.predicted,
         "tv_to_predicted": res.tv_to_predicted,
         "at_predicted": res.at_predicted,
+        "power": res.power,
+        "discriminates": res.discriminates,
         "evidence": list(res.evidence),
     }
 
