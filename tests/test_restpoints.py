@@ -398,3 +398,14 @@ def test_progress_reports_steps_to_the_end():
     calls.clear()
     predict(HD, FictitiousPlay(), progress=lambda d, t: calls.append((d, t)))
     assert calls == [(0, 1), (1, 1)]
+
+
+def test_q_prediction_survives_a_secant_of_noise():
+    """Issue 24 (map at rho = 0.0213 predicted `none`): the first quasi-Newton step of this
+    seed was so short that its change of G was noise, and the secant update flipped the
+    slope's sign, after which the steps ran to the boundary (hawk 1.0, residual 0.95).
+    The slope is now updated only from a change of G that stands out of the noise."""
+    pred = predict(HD, QLearner(rho=0.02132), seed=880760444536571800)
+    assert pred.mix is not None
+    assert pred.mix[0] == pytest.approx(0.558, abs=0.01)
+    assert all(c.stability == "stable" for c in pred.candidates)

@@ -310,9 +310,11 @@ def _refine(A, learner, seeds, spacing, run, B, n_b, rng, kw, tick) -> list[Rest
             g = fr.response[row, :d] - x[:d]
             dx = x[:d] - x_prev[i][:d]
             # Broyden update of the slope from the secant of the last step, unless the
-            # step is too short for its change of G to stand out of the noise
+            # change of G the step made does not stand out of the noise: a secant of noise
+            # can flip the slope's sign (and the slope's own prediction J dx cannot tell,
+            # as it is wrong exactly when the update is needed)
             se = fr.batch[row, :, :d].std(axis=0, ddof=1).max() / math.sqrt(B) if B > 1 else 0.0
-            if np.max(np.abs(J[i] @ dx)) > 10.0 * se:
+            if float(dx @ dx) > 0 and np.max(np.abs(g - g_prev[i])) > 10.0 * se:
                 J[i] = J[i] + np.outer(g - g_prev[i] - J[i] @ dx, dx) / float(dx @ dx)
             c = capped_newton_step(g, J[i], spacing)
             # each batch's own root, with the pooled slope: the spread gives the interval
