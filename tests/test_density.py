@@ -472,10 +472,10 @@ def test_plots_label_band_and_bars(tmp_path):
     import matplotlib
 
     matplotlib.use("Agg")
+    from lctgames.figures.overlaps import legend_overlaps
     from lctgames.figures.plotting import (  # matplotlib: after the backend is chosen
         density_fit_figure,
         density_overlay,
-        legend_overlaps,
         paper_style,
     )
 

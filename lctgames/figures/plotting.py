@@ -15,7 +15,8 @@ trajectories) and draws on a :class:`matplotlib.axes.Axes` or returns a
 - Every band or error bar says what it is (:func:`errors_note`: "mean ± 1 s.e. over 30
   trials", "95% CI", "min–max over 10 replicates") in a legend or an axis label;
   legends go outside the axes (:func:`legend_outside`, :func:`figure_legend`), and
-  :func:`legend_overlaps` checks, in display coordinates, that no legend covers data.
+  :func:`lctgames.figures.overlaps.legend_overlaps` checks, in display coordinates, that
+  no legend covers data or another legend.
 """
 
 from __future__ import annotations
@@ -29,6 +30,9 @@ from pathlib import Path
 
 import numpy as np
 
+from lctgames.core.numeric import t_half_width
+from lctgames.figures.information_sets import draw_information_sets, information_set_lanes
+
 __all__ = [
     "COLUMN_WIDTH",
     "PAGE_WIDTH",
@@ -38,11 +42,12 @@ __all__ = [
     "write_figure",
     "errors_note",
     "mean_se",
+    "mean_ci",
     "legend_outside",
     "figure_legend",
-    "legend_overlaps",
     "game_heatmap",
     "line_with_band",
+    "equilibrium_label",
     "population_mix",
     "plot_trajectory",
     "tree_figure",
@@ -174,8 +179,8 @@ def errors_note(kind: str, n: int | None = None, unit: str = "trials") -> str:
     Parameters
     ----------
     kind : {"se", "ci95", "range", "pct10_90", "pct95", "median"}
-        ``se``: mean ± 1 standard error; ``ci95``: mean and normal-approximation 95%
-        confidence interval of the mean (± 1.96 s.e.); ``range``: min–max over
+        ``se``: mean ± 1 standard error; ``ci95``: mean and Student-t 95% confidence
+        interval of the mean (:func:`mean_ci`); ``range``: min–max over
         replicates; ``pct10_90`` / ``pct95``: 10th–90th / 2.5th–97.5th percentile band;
         ``median``: bars are medians, dots single trials.
     n : int, optional
@@ -186,7 +191,7 @@ def errors_note(kind: str, n: int | None = None, unit: str = "trials") -> str:
     over = f" over {n} {unit}" if n is not None else ""
     notes = {
         "se": f"mean ± 1 s.e.{over}",
-        "ci95": f"mean, 95% CI band (± 1.96 s.e.){over}",
+        "ci95": f"mean, 95% CI band (Student t){over}",
         "range": f"mean, band min–max{over}",
         "pct10_90": f"mean; error bars 10th–90th percentile{over}",
         "pct95": f"mean, 2.5–97.5th percentile band{over}",
@@ -204,6 +209,16 @@ def mean_se(samples) -> tuple[np.ndarray, np.ndarray]:
     mean = np.array([a.mean() for a in arrays])
     se = np.array([a.std(ddof=1) / np.sqrt(a.size) if a.size > 1 else 0.0 for a in arrays])
     return mean, se
+
+
+def mean_ci(samples, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and Student-t confidence-interval half-width
+    (:func:`lctgames.core.numeric.t_half_width`) of each sample in a sequence of samples;
+    half-width 0 for a single value, as in :func:`mean_se`."""
+    arrays = [np.asarray(v, dtype=float) for v in samples]
+    mean, se = mean_se(arrays)
+    n = np.array([a.size for a in arrays])
+    return mean, np.nan_to_num(t_half_width(se * np.sqrt(n), n, confidence))
 
 
 def legend_outside(ax, where: str = "right", **kw):
@@ -255,84 +270,6 @@ def figure_legend(fig, axes=None, where: str = "below", extra=(), **kw):
     return fig.legend(handles, labels, **opts)
 
 
-def _display_points(ax, renderer) -> list[tuple[str, np.ndarray]]:
-    """Data drawn in ``ax`` as display-coordinate points (lines densified, so a line
-    passing under a legend counts even between its vertices)."""
-    out = []
-    for line in ax.get_lines():
-        if not line.get_visible():
-            continue
-        xy = line.get_transform().transform(np.asarray(line.get_xydata(), dtype=float))
-        xy = xy[np.all(np.isfinite(xy), axis=1)]
-        if len(xy) > 1 and line.get_linestyle() not in ("None", "", " ", "none"):
-            t = np.linspace(0.0, 1.0, 25)[:, None, None]
-            xy = (xy[:-1][None] * (1 - t) + xy[1:][None] * t).reshape(-1, 2)
-        out.append((f"line {line.get_label()!r}", xy))
-    for coll in ax.collections:
-        if not coll.get_visible():
-            continue
-        pts = []
-        offsets = np.asarray(coll.get_offsets(), dtype=float)
-        paths = coll.get_paths()
-        if len(offsets) and len(paths) <= 1:  # scatter: the marker positions
-            pts.append(coll.get_offset_transform().transform(offsets))
-        else:
-            tr = coll.get_transform()
-            for p in paths:
-                v = np.asarray(p.vertices, dtype=float)
-                if len(v):
-                    pts.append(tr.transform(v))
-        if pts:
-            out.append((f"{type(coll).__name__} {coll.get_label()!r}", np.concatenate(pts)))
-    for patch in ax.patches:
-        bb = patch.get_window_extent(renderer)
-        if bb.width > 0 and bb.height > 0:
-            xs = np.linspace(bb.x0, bb.x1, 8)
-            ys = np.linspace(bb.y0, bb.y1, 8)
-            out.append((f"patch {patch.get_label()!r}", np.array([(x, y) for x in xs for y in ys])))
-    for text in ax.texts:
-        bb = text.get_window_extent(renderer)
-        out.append((f"text {text.get_text()!r}", np.array([[bb.x0, bb.y0], [bb.x1, bb.y1]])))
-    for im in ax.images:
-        bb = im.get_window_extent(renderer)
-        out.append(("image", np.array([[bb.x0, bb.y0], [bb.x1, bb.y1], [bb.x0, bb.y1]])))
-    return out
-
-
-def legend_overlaps(fig) -> list[str]:
-    """Legends that cover drawn data, as messages (empty when every legend is clear).
-
-    Each legend's box (axes legends and figure legends) is compared in display
-    coordinates with the points of every line (densified), collection, bar, text and
-    image of every axes, clipped to that axes' area.
-    """
-    fig.canvas.draw()
-    renderer = fig.canvas.get_renderer()
-    legends = [(ax, ax.get_legend()) for ax in fig.axes if ax.get_legend() is not None]
-    legends += [(None, leg) for leg in fig.legends]
-    problems = []
-    for owner, leg in legends:
-        box = leg.get_window_extent(renderer).shrunk(0.98, 0.98)
-        for k, ax in enumerate(fig.axes):
-            area = ax.get_window_extent(renderer)
-            for what, pts in _display_points(ax, renderer):
-                if not len(pts):
-                    continue
-                inside_ax = (
-                    (pts[:, 0] >= area.x0)
-                    & (pts[:, 0] <= area.x1)
-                    & (pts[:, 1] >= area.y0)
-                    & (pts[:, 1] <= area.y1)
-                )
-                p = pts[inside_ax]
-                hit = (p[:, 0] > box.x0) & (p[:, 0] < box.x1)
-                hit &= (p[:, 1] > box.y0) & (p[:, 1] < box.y1)
-                if hit.any():
-                    where = "figure legend" if owner is None else "legend"
-                    problems.append(f"axes {k} ({ax.get_title()!r}): {where} covers {what}")
-    return problems
-
-
 # --------------------------------------------------------------------------- games
 
 
@@ -344,6 +281,7 @@ def game_heatmap(
     cmap="viridis",
     cell_ci=None,
     value_label: str = "payoff",
+    annotate: bool | None = None,
 ):
     """Heatmap of the row player's payoffs with the equilibria marked in the picture.
 
@@ -365,6 +303,10 @@ def game_heatmap(
         cells are point estimates.
     value_label : str
         What the cells are (colour-bar label).
+    annotate : bool, optional
+        Print each cell's value (and half-width); default when the game has at most 12
+        methods a side.  Without the values the colour-bar label gives the largest
+        half-width.
 
     Returns
     -------
@@ -380,7 +322,8 @@ def game_heatmap(
         fig = ax.figure
     im = ax.imshow(A, cmap=cmap)
     span = np.ptp(A) or 1.0
-    for i in range(m):
+    annotate = max(m, n) <= 12 if annotate is None else annotate
+    for i in range(m if annotate else 0):
         for j in range(n):
             light = (A[i, j] - A.min()) / span > 0.6
             text = f"{A[i, j]:.3g}"
@@ -434,11 +377,12 @@ def game_heatmap(
         side.set_xlabel(" / ".join(kinds) + " mix\n(share)", fontsize=6)
         side.spines["left"].set_visible(False)
     cax = divider.append_axes("right", size="6%", pad=0.08)
-    unit = (
-        f"{value_label}\n(±: 95% CI half-width)"
-        if cell_ci is not None
-        else f"{value_label}\n(point estimates)"
-    )
+    if cell_ci is None:
+        unit = f"{value_label}\n(point estimates)"
+    elif annotate:
+        unit = f"{value_label}\n(±: 95% CI half-width)"
+    else:
+        unit = f"{value_label}\n(95% CI half-widths ≤ {np.nanmax(cell_ci):.2g})"
     fig.colorbar(im, cax=cax, label=unit)
     if equilibria is not None:
         for e in equilibria:
@@ -468,7 +412,9 @@ def line_with_band(ax, x, mean, low, high, label=None, color=None, **kw):
 # --------------------------------------------------------------------------- populations
 
 
-def _equilibrium_label(p, methods, ess: bool) -> str:
+def equilibrium_label(p, methods, ess: bool) -> str:
+    """Legend text of a symmetric equilibrium: "ESS: hawk 0.67, dove 0.33" or "NE (not
+    ESS): ..." (methods played with probability 0 left out)."""
     mix = ", ".join(f"{m} {v:.2f}" for m, v in zip(methods, p, strict=True) if v > 1e-9)
     return f"{'ESS' if ess else 'NE (not ESS)'}: {mix}"
 
@@ -546,9 +492,9 @@ def population_mix(
             j = names.index(m)
             ax.axhline(p[j], color=colors[m], ls=ls, lw=0.9, alpha=0.9)
         label = (
-            _equilibrium_label(p, names, ess)
+            equilibrium_label(p, names, ess)
             if A is not None
-            else _equilibrium_label(p, names, False).replace("NE (not ESS)", "NE")
+            else equilibrium_label(p, names, False).replace("NE (not ESS)", "NE")
         )
         ax.add_line(Line2D([], [], color="0.3", ls=ls, lw=0.9, label=label))
     if predicted is not None:
@@ -604,9 +550,11 @@ def plot_trajectory(traj, result, path: str, mean_field=None) -> None:
 def tree_figure(tree, ax=None, max_leaves: int = 64, title: str | None = None):
     """Draw a small extensive-form game tree (Figure 5.1 style).
 
-    Decision nodes are coloured by player, information sets with more than one node
-    are joined by dashed lines, leaves are labelled with their payoffs; the legend sits
-    above the tree.
+    Decision nodes are coloured by player; the nodes of an information set are joined by
+    a dashed line in the player's colour, at their level when they are neighbours, else
+    on a lane just above or below it with a tick to each node, so that sets never
+    overlap (:mod:`lctgames.figures.information_sets`).  Leaves are labelled with their
+    payoffs; the legend sits beside the tree.
 
     Raises
     ------
@@ -676,21 +624,12 @@ def tree_figure(tree, ax=None, max_leaves: int = 64, title: str | None = None):
             zorder=3,
             label=f"{tree.players[pl]} decides",
         )
-    shown = 0
-    for iset in range(len(tree.infoset_player)):
-        members = np.flatnonzero(tree.infoset == iset)
-        if len(members) > 1:
-            # Offset the dashed lines of information sets that share a level.
-            y = -depth[members[0]] + 0.07 * (shown % 3)
-            ax.plot(
-                np.sort(x[members]),
-                np.full(len(members), y),
-                ls="--",
-                lw=0.8,
-                color=("0.2", "#0072B2", "#009E73")[shown % 3],
-                zorder=2,
-            )
-            shown += 1
+    # Information sets: a dashed line at the level where the nodes are neighbours, else a
+    # lane above or below it with ticks to the nodes (sets of a level may interleave).
+    lanes = information_set_lanes(x, depth, tree.infoset)
+    owner = [colors[tree.infoset_player[lane.infoset] % len(colors)] for lane in lanes]
+    draw_information_sets(ax, lanes, owner)
+    shown = len(lanes)
     ax.scatter(x[leaves], -depth[leaves], s=6, color="black", zorder=3, label="leaf (payoffs)")
     if len(leaves) <= 16:
         for v in leaves:
@@ -702,7 +641,7 @@ def tree_figure(tree, ax=None, max_leaves: int = 64, title: str | None = None):
     handles, labels = ax.get_legend_handles_labels()
     if shown:
         handles.append(Line2D([], [], ls="--", lw=0.8, color="0.2"))
-        labels.append("information set")
+        labels.append("information set (nodes its\nplayer cannot tell apart)")
     ax.legend(
         handles,
         labels,
