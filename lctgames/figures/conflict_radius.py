@@ -17,7 +17,7 @@ from lctgames.figures.plotting import (
     errors_note,
     legend_outside,
     line_with_band,
-    mean_se,
+    mean_ci,
     method_colors,
     save_figure,
 )
@@ -25,24 +25,26 @@ from lctgames.sim.foraging import ForagingConfig
 
 COMBOS = ("repel@2", "repel@8", "aggression@2", "aggression@8")
 SELECTORS = ("ei", "rnd") + COMBOS
-LABELS = {"ei": "EI over M×R", "rnd": "RND over M×R"}
+LABELS = {"ei": "EI over M×R", "rnd": "RND over M×R"} | {
+    c: c.replace("@", ", conflicts at ") + " radii" for c in COMBOS
+}
 
 FIGURES = {
     "conflict_radius__fig6_1": "pucks against group size for repel and aggression declaring "
-    "conflicts at 2 and 8 robot radii (thesis Figure 6.1 style); bands: 95% CI of the mean",
+    "conflicts at 2 and 8 robot radii (thesis Figure 6.1 style); bands: 95% CI of the mean "
+    "(Student t)",
     "conflict_radius__fig6_2": "EI learning over methods x conflict distances against RND "
     "over the same product and against each fixed combination, three panels (thesis "
-    "Figure 6.2 style); bands: 95% CI of the mean",
+    "Figure 6.2 style); bands: 95% CI of the mean (Student t)",
 }
 
 
 def _curve(ax, res, sizes, sel, color, band=True, **kw):
-    mean, se = mean_se([res[(n, sel)]["delivered"] for n in sizes])
+    # Student t: 2-10 trials per cell, where 1.96 s.e. would be far too narrow
+    mean, half = mean_ci([res[(n, sel)]["delivered"] for n in sizes])
     label = LABELS.get(sel, sel)
     if band:
-        line_with_band(
-            ax, sizes, mean, mean - 1.96 * se, mean + 1.96 * se, label=label, color=color, **kw
-        )
+        line_with_band(ax, sizes, mean, mean - half, mean + half, label=label, color=color, **kw)
     else:
         ax.plot(sizes, mean, label=label, color=color, **kw)
 
@@ -67,7 +69,7 @@ def make(out_dir: Path, quick: bool = False) -> list[Path]:
             _curve(ax, res, sizes, sel, colors[sel], ls=ls, marker="o", ms=3)
         ax.set_title(f"({'ab'[fam == 'aggression']}) {fam}: conflict distance 2 vs 8 radii")
         ax.set_xlabel("robots")
-        legend_outside(ax, "below", ncol=2, title=note, title_fontsize=6)
+        legend_outside(ax, "below", ncol=1, title=note, title_fontsize=6)
     axes[0].set_ylabel(ylabel)
     fig.tight_layout()
     paths += save_figure(fig, out_dir, "conflict_radius__fig6_1")

@@ -16,7 +16,6 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.ticker import MaxNLocator
-from scipy import stats
 
 from lctgames.errors import LctInputError
 from lctgames.experiments.multiforage import (
@@ -30,6 +29,7 @@ from lctgames.figures.plotting import (
     PAGE_WIDTH,
     figure_legend,
     line_with_band,
+    mean_ci,
     method_colors,
     save_figure,
 )
@@ -77,12 +77,10 @@ FIGURES = {
 }
 
 
-def _ci(values, confidence=0.95):
-    v = np.asarray(values, dtype=float)
-    if v.size < 2:
-        return float(v.mean()), 0.0
-    half = stats.t.ppf(0.5 + confidence / 2, v.size - 1) * v.std(ddof=1) / np.sqrt(v.size)
-    return float(v.mean()), float(half)
+def _ci(values):
+    """Mean and 95% Student-t half-width of one sample (0 for a single team)."""
+    mean, half = mean_ci([values])
+    return float(mean[0]), float(half[0])
 
 
 def _rewards(pooled):
