@@ -14,6 +14,8 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
 from lctgames.experiments.density import fit_sweep_cells
 from lctgames.experiments.foraging import group_sweep
 from lctgames.figures.plotting import (
@@ -22,7 +24,6 @@ from lctgames.figures.plotting import (
     density_legend_entries,
     density_overlay,
     errors_note,
-    figure_legend,
     mean_se,
     method_colors,
     save_figure,
@@ -31,6 +32,16 @@ from lctgames.sim.foraging import THESIS_FUEL_LIMIT, ForagingConfig, train_acim
 
 FIG41 = ("noise", "aggression", "repel", "rnd", "ei")
 FUEL = ("ei", "ei:0.3", "rnd", "acim:1,0", "acim:0.7,0.3")
+#: What the fuel figure calls its selectors (the selector names are code: ``acim:1,0``).
+LABELS = {
+    "ei": "EI (w = 0: time only)",
+    "ei:0.3": "EI (w = 0.3: time + fuel)",
+    "rnd": "RND (random method)",
+    "acim:1,0": "ACIM (time only)",
+    "acim:0.7,0.3": "ACIM (0.7 time + 0.3 fuel)",
+}
+MARKERS = {"ei": "o", "ei:0.3": "s", "rnd": "^", "acim:1,0": "D", "acim:0.7,0.3": "P"}
+LINESTYLES = {"ei": "-", "ei:0.3": "--", "rnd": ":", "acim:1,0": "-.", "acim:0.7,0.3": (0, (5, 1))}
 
 #: Figure file stem -> caption (what the figure shows, and where it comes from).
 FIGURES = {
@@ -86,12 +97,70 @@ def fig41(res, sizes, minutes: float, trials: int, bootstrap: int):
     return fig
 
 
-def make(out_dir: Path, quick: bool = False) -> list[Path]:
+def fig4_2_4(res, sizes, minutes: float, trials: int, bootstrap: int):
+    """The fuel-limited figure from :func:`group_sweep` cells of the :data:`FUEL`
+    selectors: pucks delivered as one small panel per selector (its means ± 1 s.e., its
+    fitted Π(N) with band and N*, the other selectors' fits thin and grey behind it),
+    and the robots out of fuel of all selectors in one panel (marker and line style per
+    selector)."""
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
 
+    colors = method_colors(FUEL)
+    fits = fit_sweep_cells(res, "delivered", bootstrap=bootstrap, skip_bad=True)
+    fig = plt.figure(figsize=(PAGE_WIDTH, 4.6))
+    grid = fig.add_gridspec(2, len(FUEL), height_ratios=(1.0, 1.15), hspace=0.6, wspace=0.12)
+    top = [fig.add_subplot(grid[0, 0])]
+    top += [fig.add_subplot(grid[0, k], sharey=top[0]) for k in range(1, len(FUEL))]
+    for k, (ax, sel) in enumerate(zip(top, FUEL, strict=True)):
+        for other, fit in fits.items():  # the others' fits, for comparison
+            if other != sel:
+                density_overlay(ax, fit, color="0.8", label="_nolegend_", points=False,
+                                band=False, mark_best=False)  # fmt: skip
+        mean, se = mean_se([res[n, sel]["delivered"] for n in sizes])
+        ax.errorbar(sizes, mean, yerr=se, fmt=MARKERS[sel], ms=3, capsize=2, color=colors[sel],
+                    label="_nolegend_")  # fmt: skip
+        if sel in fits:
+            density_overlay(ax, fits[sel], color=colors[sel], label="_nolegend_", points=False)
+        ax.set_title(f"({'abcde'[k]}) " + LABELS[sel].replace(" (", "\n("), fontsize=6)
+        ax.set_xlabel("robots")
+        if k:
+            ax.tick_params(labelleft=False)
+    top[0].set_ylabel(f"pucks delivered\nin {minutes:g} min")
+    dead = fig.add_subplot(grid[1, :3])
+    for k, sel in enumerate(FUEL):
+        mean, se = mean_se([res[n, sel]["dead"] for n in sizes])
+        x = np.asarray(sizes, dtype=float) * (1 + 0.012 * (k - 2))  # apart, not on top
+        dead.errorbar(x, mean, yerr=se, fmt=MARKERS[sel], ls=LINESTYLES[sel], lw=0.9, ms=3.5,
+                      capsize=2, color=colors[sel], label=LABELS[sel])  # fmt: skip
+    dead.plot(sizes, sizes, color="0.6", lw=0.8, ls=":", label="the whole group")
+    dead.set_xlabel("robots")
+    dead.set_ylabel("robots out of fuel")
+    dead.set_title("(f) robots out of fuel, all selectors")
+    fig.suptitle(
+        f"fuel limit {THESIS_FUEL_LIMIT:g} s of motion (thesis Figs 4.2-4.4 style): "
+        "(a)-(e) pucks delivered per selector, the other selectors' fits in grey",
+        fontsize=7,
+    )
+    handles, labels = dead.get_legend_handles_labels()
+    extra = density_legend_entries(fits.values())
+    extra.insert(1, (Line2D([], [], color="0.8"), "(a)-(e): the other selectors' fits"))
+    box = dead.get_position()
+    fig.legend(
+        handles + [h for h, _ in extra],
+        labels + [t for _, t in extra],
+        loc="center left",
+        bbox_to_anchor=(box.x1 + 0.04, (box.y0 + box.y1) / 2),
+        fontsize=6,
+        title=f"bars: {errors_note('se', trials)};\n(a)-(e): fit Π(N) = a·N^b·e^(cN)",
+        title_fontsize=6,
+    )
+    return fig
+
+
+def make(out_dir: Path, quick: bool = False) -> list[Path]:
     sizes = _sizes(quick)
     trials, minutes, boot, workers = (2, 3.0, 50, 1) if quick else (10, 20.0, 1000, 2)
-    note = errors_note("se", trials)
     paths = []
     world = ForagingConfig(minutes=minutes)
     res = group_sweep(world, FIG41, sizes, trials=trials, seed=41, workers=workers)
@@ -101,26 +170,5 @@ def make(out_dir: Path, quick: bool = False) -> list[Path]:
     table = train_acim(world, group_sizes=sizes, trials=1 if quick else 4, seed=7)
     limited = replace(world, fuel_limit=THESIS_FUEL_LIMIT)
     res = group_sweep(limited, FUEL, sizes, trials=trials, seed=42, table=table, workers=workers)
-    fig, axes = plt.subplots(1, 2, figsize=(PAGE_WIDTH, 2.7))
-    _errorbars(axes[0], res, FUEL, sizes, "delivered")
-    fits = fit_sweep_cells(res, "delivered", bootstrap=boot, skip_bad=True)
-    _overlay(axes[0], fits)
-    axes[0].set_ylabel(f"pucks delivered in {minutes:g} min")
-    _errorbars(axes[1], res, FUEL, sizes, "dead")
-    axes[1].plot(sizes, sizes, color="0.7", lw=0.8, ls=":", label="whole group")
-    axes[1].set_ylabel("robots out of fuel")
-    limit = f"fuel limit {THESIS_FUEL_LIMIT:g} s of motion"
-    axes[0].set_title(f"(a) pucks delivered, {limit}")
-    axes[1].set_title(f"(b) robots out of fuel, {limit}")
-    fig.tight_layout()
-    figure_legend(
-        fig,
-        axes,
-        "below",
-        extra=density_legend_entries(fits.values()),
-        ncol=5,
-        title=f"bars: {note}",
-        title_fontsize=6,
-    )
-    paths += save_figure(fig, out_dir, "foraging__fig4_2_4")
+    paths += save_figure(fig4_2_4(res, sizes, minutes, trials, boot), out_dir, "foraging__fig4_2_4")
     return paths
