@@ -17,9 +17,8 @@ import numpy as np
 
 from lctgames.experiments.patrol import MULTIPLIERS, mean_band, multiplier_study, sharing_study
 from lctgames.figures.plotting import (
-    COLUMN_WIDTH,
     PAGE_WIDTH,
-    legend_outside,
+    figure_legend,
     line_with_band,
     method_colors,
     save_figure,
@@ -46,9 +45,9 @@ def _sizes(quick: bool) -> dict:
     return dict(trials=20, episodes=8, max_episode_steps=4000, limit=100)
 
 
-def _band(ax, y, label, color, min_n=2):
+def _band(ax, y, label, color, min_n=2, start=1):
     mean, lo, hi = mean_band(y, min_n, kind="spread")
-    x = np.arange(1, y.shape[1] + 1)
+    x = np.arange(start, start + y.shape[1])
     line_with_band(ax, x, mean, lo, hi, label=label, color=color)
 
 
@@ -81,34 +80,53 @@ def _fig2(study: dict, out_dir: Path) -> list[Path]:
 
 
 def _fig34(s: dict, map_name: str, state: int, out_dir: Path, name: str) -> list[Path]:
+    """Reward, γ·max Q(s') and the Q values after each update, each on its own linear axis
+    (they differ by orders of magnitude: on one axis, or a symmetric log scale, their
+    sizes cannot be compared), and below (b) and (c) the same from the visit where the
+    optimistic initial values (x100) are spent, on a linear axis of its own."""
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
     v = s["visits"]
-    fig, axes = plt.subplots(1, 2, figsize=(COLUMN_WIDTH * 1.5, 2.2))
+    seen = int(np.isfinite(v["reward"]).any(axis=0).sum())  # visits with data
+    k0 = max(2, min(10, seen // 3))
+    fig, axes = plt.subplots(2, 3, figsize=(PAGE_WIDTH, 4.0))
     c = method_colors(["r", "g", "W", "E"])
-    _band(axes[0], v["reward"], "reward r", c["r"])
-    _band(axes[0], v["discounted"], "γ·max Q(s', a)", c["g"])
-    axes[0].set_ylabel("value of the learning step")
-    for a, label in _WE:
-        _band(axes[1], v["q"][:, :, a], label, c[label[-2]])
-    axes[1].set_ylabel("Q value after the update")
-    for ax in axes:
-        ax.set_yscale("symlog", linthresh=1.0)
+    q_we = [(v["q"][:, :, a], label, c[label[-2]]) for a, label in _WE]
+    panels = (
+        (axes[0, 0], [(v["reward"], "reward r", c["r"])], "reward r of the step", "(a) reward"),
+        (axes[0, 1], [(v["discounted"], "γ·max Q(s', a)", c["g"])], "γ·max Q(s', a)",
+         "(b) discounted next-state value"),
+        (axes[0, 2], q_we, "Q value after the update", "(c) Q at the junction"),
+        (axes[1, 1], [(v["discounted"], "_nolegend_", c["g"])], "γ·max Q(s', a)",
+         f"(d) γ·max Q(s', a) from visit {k0}"),
+        (axes[1, 2], [(y, "_nolegend_", col) for y, _, col in q_we], "Q value after the update",
+         f"(e) Q at the junction from visit {k0}"),
+    )  # fmt: skip
+    for ax, series, ylabel, title in panels:
+        first = 1 if ax in axes[0] else k0
+        for y, label, color in series:
+            _band(ax, y[:, first - 1 :], label, color, start=first)
+        ax.set_ylabel(ylabel)
+        ax.set_title(title)
         ax.set_xlabel(f"visit to state {state} (facing E)")
-        legend_outside(
-            ax,
-            "below",
-            ncol=2,
-            fontsize=6,
-            title="mean over trials, 2.5–97.5th percentile shaded",
-            title_fontsize=6,
-        )
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        low, high = ax.get_ylim()
+        ax.set_ylim(min(low, 0.0), max(high, 0.0))  # zero in view: sizes read true
+    n = v["reward"].shape[0]
     fig.suptitle(
-        f"map {map_name}, T-junction state {state}, initial values x100, γ = 0.1; "
-        "mean over trials, 2.5-97.5% of the trials shaded; symmetric log scale",
+        f"map {map_name}, T-junction state {state}, initial values x100, γ = 0.1; linear scales",
         fontsize=7,
     )
     fig.tight_layout()
+    # one legend for the figure, in the free cell under (a)
+    free = axes[1, 0].get_position()
+    axes[1, 0].remove()
+    figure_legend(
+        fig, axes[0], loc="center", ncol=1, fontsize=6, title_fontsize=6,
+        bbox_to_anchor=((free.x0 + free.x1) / 2, (free.y0 + free.y1) / 2),
+        title=f"mean over {n} trials,\n2.5–97.5th percentile\nof the trials shaded",
+    )  # fmt: skip
     return save_figure(fig, out_dir, name)
 
 
