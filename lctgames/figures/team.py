@@ -22,8 +22,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from scipy.special import stdtrit
 
+from lctgames.core.numeric import t_half_width
 from lctgames.events.ei import summarize
 from lctgames.experiments.team import (
     OUTPUT,
@@ -36,10 +36,6 @@ from lctgames.sim.foraging import ForagingConfig
 from lctgames.sim.maze import MazeConfig
 from lctgames.sim.pair_rewards import TeamReward
 from lctgames.sim.selectors import EISelector
-
-#: Labels the overhead-vs-output panels leave to the legend (colour: team or aligned;
-#: hollow: estimated).
-_BY_COLOUR = ("ei-team", "aei", "ei-team:est", "aei:est")
 
 _GROUP_COLOR = {"ref": "0.55", "selfish": "#0072B2", "team": "#E69F00", "aligned": "#009E73"}
 
@@ -88,8 +84,7 @@ def _dilemma(out_dir: Path, quick: bool) -> list[Path]:
             m = y.mean(axis=0)
             ax.plot(np.arange(rounds), m, color=color, ls=ls, lw=1.2, label=name)
             if seeds > 1:
-                t = float(stdtrit(seeds - 1, 0.975))  # Student t: few seeds
-                half = t * y.std(axis=0, ddof=1) / np.sqrt(seeds)
+                half = t_half_width(y.std(axis=0, ddof=1), seeds)  # Student t: few seeds
                 ax.fill_between(np.arange(rounds), m - half, m + half, color=color, alpha=0.2)
     axes[0].set_ylabel("share yielding")
     axes[0].set_ylim(0, 1.02)
@@ -137,55 +132,122 @@ SELECTORS = {
 }
 
 
-def make(out_dir: Path, quick: bool = False) -> list[Path]:
-    import matplotlib.pyplot as plt
-
-    paths = _dilemma(out_dir, quick)
-    worlds = _worlds(quick)
+def outcomes(quick: bool) -> list[tuple[str, str, list]]:
+    """``(simulator, title, [SelectorOutcome per selector])`` per world of :func:`_worlds`
+    (:func:`lctgames.experiments.team.compare_selectors`)."""
     results = []
-    for sim, title, cfg, trials in worlds:
+    for sim, title, cfg, trials in _worlds(quick):
         sels = SELECTORS[sim][:5] if quick else SELECTORS[sim]
         results.append((sim, title, compare_selectors(sim, cfg, sels, trials=trials, seed=11)))
+    return results
 
-    k = len(results)
-    fig, axes = plt.subplots(1, k, figsize=(PAGE_WIDTH, 2.6), squeeze=False)
-    fig2, axes2 = plt.subplots(1, k, figsize=(PAGE_WIDTH, 2.4), squeeze=False)
-    for ax, ax2, (sim, title, res) in zip(axes[0], axes2[0], results, strict=True):
-        y = np.arange(len(res))[::-1]
-        for yi, o in zip(y, res, strict=True):
-            s = summarize(o.output)
-            v = summarize(o.overhead)
-            c = _GROUP_COLOR[_group(o.selector)]
-            face = "white" if o.selector.endswith(":est") else c
-            err = _xerr(s)
-            ax.errorbar(s.mean, yi, xerr=err, fmt="o", color=c, mfc=face, ms=4, capsize=2)
-            ax2.errorbar(
-                v.mean, s.mean, xerr=_xerr(v), yerr=err, fmt="o", color=c, mfc=face, ms=4,
-                capsize=2,
-            )  # fmt: skip
-            if o.selector not in _BY_COLOUR:  # the SSL team variants: colour and fill say
-                ax2.annotate(o.selector, (v.mean, s.mean), fontsize=5, xytext=(3, 2),
-                             textcoords="offset points")  # fmt: skip
-        ax.set_yticks(y, [o.selector for o in res], fontsize=6)
-        ax.set_xlabel(OUTPUT[sim][1])
-        ax.set_title(f"{title}, {res[0].output.size} trials", fontsize=7)
-        ax2.set_xlabel("coordination overhead")
-        ax2.set_ylabel(OUTPUT[sim][1])
-        ax2.set_title(f"{title}, {res[0].output.size} trials", fontsize=7)
+
+def _group_legend(fig) -> None:
     from matplotlib.lines import Line2D
 
     names = (("ref", "RND / fixed"), ("selfish", "selfish EI"), ("team", "ei-team (team)"),
              ("aligned", "aei (aligned)"))  # fmt: skip
     handles = [Line2D([], [], marker="o", ls="", color=_GROUP_COLOR[g], label=t) for g, t in names]
     handles.append(Line2D([], [], marker="o", ls="", color="0.3", mfc="white", label=":est"))
-    for f in (fig, fig2):
-        f.legend(
-            handles=handles, loc="lower center", ncol=5, fontsize=6, frameon=False,
-            title="mean and 95% CI over the trials", title_fontsize=6,
-        )  # fmt: skip
-        f.tight_layout(rect=(0, 0.12, 1, 1))
-    paths += save_figure(fig, out_dir, "team__output")
-    paths += save_figure(fig2, out_dir, "team__ei_vs_output")
+    fig.legend(
+        handles=handles, loc="lower center", ncol=5, fontsize=6, frameon=False,
+        title="mean and 95% CI over the trials", title_fontsize=6,
+    )  # fmt: skip
+    fig.tight_layout(rect=(0, 0.12, 1, 1))
+
+
+def output_figure(results):
+    """Team output per selector, one panel per world, with 95% intervals."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(results), figsize=(PAGE_WIDTH, 2.6), squeeze=False)
+    for ax, (sim, title, res) in zip(axes[0], results, strict=True):
+        y = np.arange(len(res))[::-1]
+        for yi, o in zip(y, res, strict=True):
+            s = summarize(o.output)
+            c = _GROUP_COLOR[_group(o.selector)]
+            face = "white" if o.selector.endswith(":est") else c
+            ax.errorbar(s.mean, yi, xerr=_xerr(s), fmt="o", color=c, mfc=face, ms=4, capsize=2)
+        ax.set_yticks(y, [o.selector for o in res], fontsize=6)
+        ax.set_xlabel(OUTPUT[sim][1])
+        ax.set_title(f"{title}, {res[0].output.size} trials", fontsize=7)
+    _group_legend(fig)
+    return fig
+
+
+#: Readable names and markers of the selectors in the overhead figure (colour: the group).
+NAMES = {
+    "rnd": ("RND (random method)", "o"),
+    "back:3": ("fixed: back off 3 steps", "s"),
+    "noise": ("fixed: noise", "^"),
+    "repel": ("fixed: repel", "D"),
+    "ssl": ("selfish EI (single-state)", "o"),
+    "ei": ("selfish EI (single-state)", "o"),
+    "msl1": ("selfish EI (multi-state MSL1)", "s"),
+    "ei-team": ("team reward", "o"),
+    "aei": ("aligned reward", "o"),
+    "aei:est": ("aligned reward, partner estimated", "o"),
+    "msl1-aei": ("aligned reward (MSL1)", "s"),
+}
+
+
+def overhead_figure(results):
+    """The same runs: the team's coordination overhead against its output, one panel per
+    world, every selector a marker of its own (named in the legend, no labels on the
+    data), and Spearman's rank correlation of the selectors' means in each title."""
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+    from scipy.stats import spearmanr  # scipy.stats: about 0.5 s to import, used here only
+
+    k = len(results)
+    cols = 2 if k > 2 else k
+    rows = -(-k // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(PAGE_WIDTH, 2.3 * rows + 0.9), squeeze=False)
+    handles: dict[str, Line2D] = {}
+    groups: dict[str, str] = {}
+    for ax, (sim, title, res) in zip(axes.flat, results, strict=True):
+        xs, ys = [], []
+        for o in res:
+            s, v = summarize(o.output), summarize(100 * o.overhead)
+            c = _GROUP_COLOR[_group(o.selector)]
+            name, marker = NAMES.get(o.selector, (o.selector, "o"))
+            face = "white" if o.selector.endswith(":est") else c
+            ax.errorbar(
+                v.mean, s.mean, xerr=_xerr(v), yerr=_xerr(s), fmt=marker, color=c, mfc=face,
+                ms=4.5, capsize=1.5, elinewidth=0.7, label=name,
+            )  # fmt: skip
+            handles.setdefault(name, Line2D([], [], marker=marker, ls="", color=c, mfc=face))
+            groups[name] = _group(o.selector)
+            xs.append(v.mean)
+            ys.append(s.mean)
+        rho = spearmanr(xs, ys).statistic if len(res) > 2 else float("nan")
+        ax.set_title(
+            f"{title}, {res[0].output.size} trials\nSpearman r (overhead, output) over "
+            f"{len(res)} selectors: {rho:+.2f}",
+            fontsize=7,
+        )
+        ax.set_xlabel("coordination overhead (% of robot time)")
+        ax.set_ylabel(OUTPUT[sim][1])
+    for ax in list(axes.flat)[k:]:
+        ax.remove()
+    fig.tight_layout(rect=(0, 0.16 if rows > 1 else 0.24, 1, 1))
+    order = list(_GROUP_COLOR)  # references, selfish, team, aligned
+    names = sorted(handles, key=lambda n: order.index(groups[n]))
+    fig.legend(
+        [handles[n] for n in names], names, loc="lower center", ncol=3, fontsize=6,
+        title="grey: references, blue: selfish EI, orange: team reward, green: aligned "
+        "reward, hollow: partner estimated\nmean and 95% CI (Student t) over the trials, "
+        "both axes",
+        title_fontsize=6,
+    )  # fmt: skip
+    return fig
+
+
+def make(out_dir: Path, quick: bool = False) -> list[Path]:
+    paths = _dilemma(out_dir, quick)
+    results = outcomes(quick)
+    paths += save_figure(output_figure(results), out_dir, "team__output")
+    paths += save_figure(overhead_figure(results), out_dir, "team__ei_vs_output")
     return paths
 
 
