@@ -9,6 +9,7 @@ from typing import Any
 
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import GameInput, add_game_options, load_game_input, print_json
+from lctgames.cli.figures import add_plot_option, plan_game_plot, write_game_plot
 
 HELP = COMMANDS["equilibria"]
 
@@ -60,6 +61,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="show the enumeration's progress on stderr (default: when stderr is a terminal)",
     )
     p.add_argument("--json", action="store_true", help="print the result as JSON for scripts")
+    add_plot_option(p)
     p.set_defaults(func=run)
 
 
@@ -189,6 +191,7 @@ def _team_block(gi: GameInput, eqs, tol: float) -> tuple[list[str], dict]:
 
 
 def run(args: argparse.Namespace) -> int:
+    plan_game_plot(args)
     gi = load_game_input(args.input, args)
     status = _Status(args.progress or sys.stderr.isatty())
     try:
@@ -205,4 +208,5 @@ def run(args: argparse.Namespace) -> int:
         print_json(data)
     else:
         print(text)
+    write_game_plot(args, gi, data)
     return 0

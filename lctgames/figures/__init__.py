@@ -10,14 +10,16 @@ shows and what its bands or error bars are); :func:`figure_captions` collects th
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import time
 from collections.abc import Callable, Sequence
+from contextlib import AbstractContextManager
 from pathlib import Path
 
 from lctgames.core.progress import ProgressCallback
 
-__all__ = ["FAMILIES", "figure_captions", "make_family", "make_all"]
+__all__ = ["FAMILIES", "figure_captions", "family_files", "make_family", "make_all"]
 
 #: Figure family -> one-line description (the module is ``lctgames.figures.<family>``).
 FAMILIES = {
@@ -49,6 +51,13 @@ def figure_captions() -> dict[str, str]:
     return out
 
 
+def family_files(name: str, out_dir: str | Path) -> list[Path]:
+    """The files family ``name`` writes in ``out_dir``: a PDF and a PNG per figure of its
+    ``FIGURES``."""
+    stems = importlib.import_module(f"lctgames.figures.{name}").FIGURES
+    return [Path(out_dir) / f"{stem}.{ext}" for stem in stems for ext in ("pdf", "png")]
+
+
 def make_family(name: str, out_dir: str | Path, quick: bool = False) -> list[Path]:
     """Make one figure family; returns the files written."""
     if name not in FAMILIES:
@@ -66,6 +75,8 @@ def make_all(
     only: Sequence[str] | None = None,
     log: Callable[[str], object] = print,
     progress: ProgressCallback | None = None,
+    each: Callable[[str], AbstractContextManager] | None = None,
+    resume: bool = False,
 ) -> dict[str, tuple[list[Path], float]]:
     """Make every family (or those in ``only``); returns ``{family: (paths, seconds)}``.
 
@@ -83,6 +94,14 @@ def make_all(
         ``progress(done, total)`` in figures: ``total`` is the number of figures the
         families document (their ``FIGURES``), and ``done`` advances each time a figure is
         written, so a long family shows progress inside it too.
+    each : callable, optional
+        ``each(family)`` is a context manager each family is made in: the CLI's output
+        plan, so that a family's files are committed as soon as it is done and a run
+        stopped later keeps them.
+    resume : bool
+        Keep a family whose files (:func:`family_files`) are all in ``out_dir`` already,
+        as an earlier, interrupted run left them, instead of making it again; a kept
+        family is not in the returned dict.
     """
     from lctgames.figures.plotting import observe_saved_figures
 
@@ -93,6 +112,13 @@ def make_all(
     if progress is not None:
         progress(0, total)
     for name, count in zip(names, counts, strict=True):
+        files = family_files(name, out_dir)
+        if resume and all(f.is_file() and f.stat().st_size > 0 for f in files):
+            before += count
+            if progress is not None:
+                progress(before, total)
+            log(f"{name}: kept, its {len(files)} files are there (--resume)")
+            continue
         log(f"{name}: making {count} figure{'s' * (count != 1)} ...")
         saved = 0
 
@@ -103,8 +129,9 @@ def make_all(
                 progress(base + min(saved, count), total)
 
         t0 = time.perf_counter()
-        with observe_saved_figures(one_saved):
-            paths = make_family(name, out_dir, quick)
+        with each(name) if each is not None else contextlib.nullcontext():
+            with observe_saved_figures(one_saved):
+                paths = make_family(name, out_dir, quick)
         out[name] = (paths, time.perf_counter() - t0)
         before += count
         if progress is not None:
