@@ -12,11 +12,14 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 from matplotlib.collections import PolyCollection
 from matplotlib.container import ErrorbarContainer
 
 import lctgames.figures.plotting as plotting
 from lctgames.figures import FAMILIES, figure_captions
+from lctgames.figures.overlaps import legend_overlaps
 
 matplotlib.use("Agg")
 
@@ -54,6 +57,22 @@ def _has_uncertainty_artists(fig) -> bool:
     return False
 
 
+def _title_overlaps(fig) -> list[str]:
+    """Pairs of panel titles (and the figure's suptitle) whose boxes overlap."""
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    titles = [ax.title for ax in fig.axes if ax.get_title()]
+    if fig._suptitle is not None:
+        titles.append(fig._suptitle)
+    boxes = [(t.get_text(), t.get_window_extent(r)) for t in titles]
+    return [
+        f"{a!r} / {b!r}"
+        for k, (a, box) in enumerate(boxes)
+        for b, other in boxes[:k]
+        if box.overlaps(other)
+    ]
+
+
 def _inspect(fig) -> dict:
     main = [ax for ax in fig.axes if ax.get_title() and ax.get_label() != "<colorbar>"]
     labelled = [
@@ -64,7 +83,15 @@ def _inspect(fig) -> dict:
     return {
         "texts": _texts(fig),
         "uncertainty": _has_uncertainty_artists(fig),
-        "overlaps": plotting.legend_overlaps(fig),
+        "overlaps": legend_overlaps(fig),
+        "title_overlaps": _title_overlaps(fig),
+        "yscales": [ax.get_yscale() for ax in fig.axes],
+        "cells": [t.get_text() for ax in fig.axes for t in ax.texts],
+        "circles": sum(type(p).__name__ == "Circle" for ax in fig.axes for p in ax.patches),
+        "labels": [
+            [lab for lab in ax.get_legend_handles_labels()[1] if not lab.startswith("_")]
+            for ax in fig.axes
+        ],
         "titles": [ax.get_title() for ax in main],
         "unlegended": [
             ax.get_title() for ax in labelled if ax.get_legend() is None and not fig.legends
@@ -74,7 +101,10 @@ def _inspect(fig) -> dict:
 
 @pytest.fixture
 def captured(monkeypatch):
-    """{file stem: inspection} for every figure written through lctgames.figures.plotting."""
+    """{file stem: inspection} for every figure written through lctgames.figures.plotting
+    (and ``equilibria --plot``'s, which writes one file with it)."""
+    import lctgames.figures.game_heatmap as game_heatmap
+
     seen = {}
     original = plotting.write_figure
 
@@ -85,6 +115,7 @@ def captured(monkeypatch):
         return original(fig, path, *a, **kw)
 
     monkeypatch.setattr(plotting, "write_figure", spy)
+    monkeypatch.setattr(game_heatmap, "write_figure", spy)
     return seen
 
 
@@ -117,12 +148,32 @@ def test_quick_figures_write_every_documented_figure_and_state_their_error_bars(
         else:
             assert STATISTICAL.search(text) or EXACT.search(text), f"{stem}: {text}"
         assert not info["overlaps"], f"{stem}: {info['overlaps']}"
+        assert not info["title_overlaps"], f"{stem}: titles overlap {info['title_overlaps']}"
         assert len(set(info["titles"])) == len(info["titles"]), f"{stem}: {info['titles']}"
         assert not info["unlegended"], f"{stem}: panels without a legend {info['unlegended']}"
     # a population mix is drawn with its equilibria as labelled reference lines
     text = " | ".join(captured["population"]["texts"])
     assert "ESS: hawk 0.67, dove 0.33" in text
     assert "NE (not ESS): rock 0.33, paper 0.33, scissors 0.33" in text
+    # (c): out-of-phase cycles as distances to the equilibrium, with a t-band (not min-max)
+    assert "TV distance to the equilibrium" in text
+    assert "mean, 95% CI band (Student t) over 3 replicates" in text
+    # the fuel figure names its selectors in words, never by their code names
+    from lctgames.figures.foraging import FUEL, LABELS
+
+    text = " | ".join(captured["foraging__fig4_2_4"]["texts"])
+    assert not re.search(r"\b(acim|ei):[0-9]", text), text
+    assert all(LABELS[s] in text for s in FUEL)
+    # reward and discounted max Q: separate panels, every axis linear
+    for stem in ("patrol__fig3", "patrol__fig4"):
+        info = captured[stem]
+        assert set(info["yscales"]) == {"linear"}, info["yscales"]
+        labels = [" ".join(a) for a in info["labels"]]
+        assert not [a for a in labels if "reward r" in a and "γ·max Q" in a], labels
+    # small samples: Student t, never ± 1.96 s.e.
+    for stem in figure_captions():
+        assert "1.96" not in " | ".join(captured[stem]["texts"]), stem
+    assert "Student t" in " | ".join(captured["conflict_radius__fig6_1"]["texts"])
 
 
 def test_check_plot_draws_the_ess_as_a_labelled_reference_line(tmp_path, captured):
@@ -181,10 +232,12 @@ def test_legend_overlap_check_finds_a_legend_on_the_data():
     ax.plot(x, np.full_like(x, 0.95), label="near the top")
     ax.plot(x, x, label="diagonal")
     ax.legend(loc="upper left")  # sits on the top line
-    assert any("near the top" in p for p in plotting.legend_overlaps(fig))
+    assert any("near the top" in p for p in legend_overlaps(fig))
     ax.get_legend().remove()
     plotting.legend_outside(ax, "right")
-    assert plotting.legend_overlaps(fig) == []
+    assert legend_overlaps(fig) == []
+    fig.legend(["diagonal"], loc="center left", bbox_to_anchor=(0.95, 0.5))  # on the first
+    assert any("cover each other" in p for p in legend_overlaps(fig))
     plt.close(fig)
 
 
@@ -208,3 +261,318 @@ def test_errors_note_rejects_an_unknown_kind():
 def test_unknown_family_is_a_usage_error(tmp_path, cli):
     code, _, err = cli("figures", "--out", tmp_path, "--only", "nope")
     assert code == 2 and "invalid choice" in err
+
+
+# --------------------------------------------------------------- population panel (c)
+
+
+def test_distance_panel_shows_out_of_phase_cycles_a_share_band_cannot(captured, tmp_path):
+    """Replicates cycling around the equilibrium out of phase: their shares' min-max band
+    fills most of [0, 1] and says nothing, their distances to the equilibrium agree."""
+    import types
+
+    import matplotlib.pyplot as plt
+
+    from lctgames.figures.population import distance_panel
+    from lctgames.games.examples import rock_paper_scissors
+
+    t = np.arange(1, 401)
+    K, p = 6, np.full(3, 1 / 3)
+    radius = 0.3 * t / t[-1]  # growing cycles, the same amplitude in every replicate
+    phase = 2 * np.pi * (t[:, None] / 80 + np.arange(K)[None] / K)
+    basis = np.array([[1, -0.5, -0.5], [0, np.sqrt(3) / 2, -np.sqrt(3) / 2]])  # in the plane
+    x = p + radius[:, None, None] * (
+        np.cos(phase)[..., None] * basis[0] + np.sin(phase)[..., None] * basis[1]
+    )
+    traj = types.SimpleNamespace(rounds=t, actions=x, methods=("rock", "paper", "scissors"))
+    fig, (left, right) = plt.subplots(1, 2)
+    share_note = plotting.population_mix(left, traj, equilibria=[p])
+    note = distance_panel(right, traj, rock_paper_scissors(1, 2).A, p)
+    assert "min–max" in share_note and "Student t" in note
+
+    def band_width(ax):
+        band = next(c for c in ax.collections if c.__class__.__name__.endswith("Collection"))
+        y = band.get_paths()[0].vertices[:, 1]
+        return np.ptp(y)
+
+    assert band_width(left) > 0.5  # the share band: most of [0, 1]
+    assert band_width(right) < 0.35  # the distance band: where the distances are
+    d = right.get_lines()[K].get_ydata()  # the mean distance
+    assert np.allclose(d, 0.5 * np.abs(x - p).sum(axis=2).mean(axis=1))
+    assert np.all(d <= radius + 1e-12) and np.all(d >= radius * np.sqrt(3) / 2 - 1e-12)
+    plt.close(fig)
+
+
+# ---------------------------------------------------------------- information sets
+
+
+def _lane_spans(lanes):
+    return [(lane.y, *lane.span, lane.infoset) for lane in lanes]
+
+
+@given(
+    st.lists(st.integers(-1, 3), min_size=2, max_size=14),
+    st.lists(st.integers(0, 2), min_size=2, max_size=14),
+)
+def test_information_set_lanes_never_overlap_nor_cross_other_nodes(sets, levels):
+    from lctgames.figures.information_sets import information_set_lanes
+
+    n = min(len(sets), len(levels))
+    infoset = np.array(
+        [s + 4 * d if s >= 0 else -1 for s, d in zip(sets, levels, strict=False)][:n]
+    )
+    depth = np.array(levels[:n])
+    x = np.zeros(n)
+    for d in set(depth):  # nodes of a level in a row
+        x[depth == d] = np.arange((depth == d).sum())
+    lanes = information_set_lanes(x, depth, infoset)
+    # one lane per set of two or more nodes, with exactly its nodes
+    want = {i: sorted(x[infoset == i]) for i in set(infoset) if i >= 0 and (infoset == i).sum() > 1}
+    assert {lane.infoset: list(lane.members) for lane in lanes} == want
+    for a in lanes:
+        lo, hi = a.span
+        if a.y == a.level:  # at its level: no node of another set between its ends
+            level = np.flatnonzero(depth == -a.level)
+            inside = level[(x[level] > lo) & (x[level] < hi)]
+            assert all(infoset[inside] == a.infoset), (a, infoset[inside])
+        else:
+            assert 0 < abs(a.y - a.level) < 0.5  # nearer its level than any other level
+        for b in lanes:
+            if b is not a and b.y == a.y:
+                assert hi < b.span[0] or lo > b.span[1], (a, b)
+
+
+def test_game_tree_draws_interleaved_information_sets_apart():
+    import matplotlib.pyplot as plt
+
+    from lctgames.extensive import build_tree, model_from_dict
+    from lctgames.figures.game_tree import MODEL
+
+    tree = build_tree(model_from_dict(MODEL, "figure model"), horizon=20.0, observed=False)
+    fig = plotting.tree_figure(tree)
+    ax = fig.axes[0]
+    segments = {}  # y -> [(x0, x1, gid)] of the horizontal information-set lines
+    for line in ax.get_lines():
+        gid = line.get_gid() or ""
+        (x0, x1), (y0, y1) = line.get_xdata(), line.get_ydata()
+        if gid.startswith("infoset:") and y0 == y1:
+            segments.setdefault(round(y0, 9), []).append((min(x0, x1), max(x0, x1), gid))
+    # the two sets of robot 2's second choice interleave (it knows its own first choice
+    # only): drawn on two lanes, none over the other
+    assert len({gid for v in segments.values() for *_, gid in v}) == tree.n_infosets - 1
+    assert any(y not in (0.0, -1.0, -2.0, -3.0) for y in segments)  # a lane off its level
+    for spans in segments.values():
+        for k, (a0, a1, ga) in enumerate(spans):
+            for b0, b1, gb in spans[:k]:
+                assert a1 < b0 or a0 > b1, (ga, gb)
+    assert legend_overlaps(fig) == []
+    plt.close(fig)
+
+
+# ------------------------------------------------------------------- conflict radius
+
+
+def test_conflict_radius_bands_are_student_t_intervals(tmp_path, monkeypatch):
+    import lctgames.figures.conflict_radius as cr
+    from lctgames.core.numeric import t_half_width
+
+    def fake_sweep(cfg, selectors, sizes, **kw):
+        # two trials per cell: 10 and 12 pucks (mean 11, s.e. 1)
+        return {(n, s): {"delivered": np.array([10.0, 12.0])} for n in sizes for s in selectors}
+
+    figs = []
+    original = plotting.write_figure
+
+    def keep(fig, path, *a, **kw):
+        figs.append(fig)
+        return original(fig, path, *a, **kw)
+
+    monkeypatch.setattr(cr, "group_sweep", fake_sweep)
+    monkeypatch.setattr(plotting, "write_figure", keep)
+    with plotting.paper_style():
+        cr.make(tmp_path, quick=True)
+    half = float(t_half_width(np.sqrt(2.0), 2))  # t_1(0.975) = 12.71, not 1.96
+    assert half == pytest.approx(12.706, abs=1e-3)
+    bands = [c for f in figs for ax in f.axes for c in ax.collections]
+    assert bands
+    for band in bands:
+        y = band.get_paths()[0].vertices[:, 1]
+        assert y.min() == pytest.approx(11 - half) and y.max() == pytest.approx(11 + half)
+
+
+def test_mean_ci_is_the_student_t_interval():
+    from scipy import stats
+
+    rng = np.random.default_rng(3)
+    samples = [rng.normal(size=n) for n in (2, 3, 7, 40)] + [np.array([5.0])]
+    mean, half = plotting.mean_ci(samples)
+    for s, m, h in zip(samples[:-1], mean, half, strict=False):
+        lo, hi = stats.t.interval(0.95, s.size - 1, loc=s.mean(), scale=stats.sem(s))
+        assert m == pytest.approx(s.mean()) and h == pytest.approx((hi - lo) / 2)
+    assert mean[-1] == 5.0 and half[-1] == 0.0
+
+
+# ------------------------------------------------------------- interrupted runs
+
+
+def _valid_figure_file(path: Path) -> bool:
+    data = path.read_bytes()
+    if path.suffix == ".png":
+        import matplotlib.image
+
+        return data.startswith(b"\x89PNG\r\n\x1a\n") and matplotlib.image.imread(path).size > 0
+    return data.startswith(b"%PDF-") and data.rstrip().endswith(b"%%EOF")
+
+
+def test_an_interrupted_run_keeps_the_finished_families_and_resume_skips_them(
+    tmp_path, cli, monkeypatch
+):
+    import lctgames.figures.paths as paths_family
+    from lctgames.figures import family_files
+
+    real = paths_family.make
+
+    def interrupted(out_dir, quick=False):
+        made = real(out_dir, quick)  # its files are staged, not yet committed
+        assert made and not any(p.exists() for p in made)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(paths_family, "make", interrupted)
+    out = tmp_path / "figs"
+    code, _, err = cli("figures", "--out", out, "--quick", "--only", "game_tree", "--only", "paths")
+    assert code == 130 and "interrupted" in err
+    kept = family_files("game_tree", out)
+    assert sorted(p.name for p in out.iterdir()) == sorted(p.name for p in kept)  # no .tmp
+    assert all(_valid_figure_file(p) for p in kept)
+    before = {p.name: p.stat().st_mtime_ns for p in kept}
+
+    monkeypatch.setattr(paths_family, "make", real)
+    code, stdout, err = cli(
+        "figures", "--out", out, "--quick", "--resume", "--only", "game_tree", "--only", "paths"
+    )
+    assert code == 0, err
+    assert "game_tree: kept" in err and "kept 1 (--resume)" in stdout
+    assert {p.name: p.stat().st_mtime_ns for p in kept} == before  # not made again
+    assert all(_valid_figure_file(p) for p in family_files("paths", out))
+
+
+def test_sigterm_after_one_family_keeps_it_whole_and_leaves_no_partial_file(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from lctgames.figures import family_files
+
+    out = tmp_path / "figs"
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parent.parent)}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "lctgames", "figures", "--out", str(out), "--quick"]
+        + ["--only", "game_tree", "--only", "foraging"],  # foraging: a minute or more
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    first = family_files("game_tree", out)
+    deadline = time.monotonic() + 300
+    while not all(p.exists() for p in first):
+        assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert b"interrupted" in err and b"Traceback" not in err
+    assert sorted(p.name for p in out.iterdir()) == sorted(p.name for p in first)
+    assert all(_valid_figure_file(p) for p in first)
+
+
+# ------------------------------------------------------------------ equilibria --plot
+
+
+def test_equilibria_plot_draws_the_game_its_equilibria_and_the_cell_intervals(
+    tmp_path, cli, files, captured
+):
+    import json
+
+    from lctgames.events import read_events
+    from lctgames.events.ei import cell_stats
+
+    out = tmp_path / "game.png"
+    code, stdout, err = cli("equilibria", files["log"], "--plot", out, "--json")
+    assert code == 0, err
+    data = json.loads(stdout)  # --json stays JSON: the "written" line is not printed
+    assert _valid_figure_file(out)
+    info = captured["game"]
+    text = " | ".join(info["texts"])
+    n_pure = sum(e["pure"] for e in data["equilibria"])
+    assert f"{len(data['equilibria'])} NE ({n_pure} pure, circled)" in text
+    assert "95% CI half-width" in text
+    # each cell's value and its half-width, as the cell statistics have them
+    cells = cell_stats(read_events(files["log"]))
+    half = (cells.ei_ratio_ci_high - cells.ei_ratio_ci_low) / 2
+    want = {f"{-v:.3g}\n±{h:.2g}" for v, h in zip(cells.ei_ratio.flat, half.flat, strict=True)}
+    assert want <= set(info["cells"])
+    assert info["circles"] == n_pure
+
+
+def test_equilibria_plot_of_a_game_file_says_point_estimates(tmp_path, cli, files, captured):
+    out = tmp_path / "hd.svg"
+    code, stdout, err = cli("equilibria", files["game"], "--plot", out)
+    assert code == 0, err
+    assert f"plot written to {out}" in stdout
+    assert out.read_bytes().startswith(b"<?xml")
+    text = " | ".join(captured["hd"]["texts"])
+    assert "point estimates" in text and "1 ESS" in text
+
+
+@pytest.mark.parametrize("bad", ["game.txt", "missing/game.png", "INPUT"])
+def test_equilibria_plot_refuses_a_bad_output_before_computing(tmp_path, cli, files, bad):
+    target = files["game"] if bad == "INPUT" else tmp_path / bad
+    before = Path(files["game"]).read_bytes()
+    code, stdout, err = cli("equilibria", files["game"], "--plot", target)
+    assert code == 2 and stdout == "" and len(err.strip().splitlines()) == 1, err
+    assert "--plot" in err
+    assert Path(files["game"]).read_bytes() == before
+
+
+# ---------------------------------------------------------------- team overhead figure
+
+
+def test_overhead_figure_names_every_selector_apart_and_states_the_rank_correlation():
+    import types
+
+    import matplotlib.pyplot as plt
+
+    from lctgames.figures.team import SELECTORS, overhead_figure
+
+    rng = np.random.default_rng(5)
+    results = []
+    for sim in ("maze", "forage"):
+        res = [
+            types.SimpleNamespace(
+                selector=sel,
+                output=rng.normal(50 + 10 * k, 3, size=12),
+                overhead=rng.normal(0.3 + 0.02 * ((k * 3) % 7), 0.01, size=12),
+            )
+            for k, sel in enumerate(SELECTORS[sim])
+        ]
+        results.append((sim, f"{sim} world", res))
+    with plotting.paper_style():
+        fig = overhead_figure(results)
+    assert legend_overlaps(fig) == [] and not _title_overlaps(fig)
+    labels = fig.legends[0].get_texts()
+    names = [t.get_text() for t in labels]
+    assert not [n for n in names if re.search(r"[a-z0-9]:[a-z0-9]", n)], names  # no codes
+    for ax, (_, _, res) in zip(fig.axes, results, strict=True):
+        assert not ax.texts  # no labels on the data: the legend names the markers
+        marks = [c.lines[0] for c in ax.containers]
+        looks = {(m.get_color(), m.get_marker(), m.get_markerfacecolor()) for m in marks}
+        assert len(looks) == len(res)  # every selector of a world looks different
+        x = np.array([m.get_xdata()[0] for m in marks])
+        y = np.array([m.get_ydata()[0] for m in marks])
+        assert np.allclose(x, [100 * o.overhead.mean() for o in res])  # in % of robot time
+        rx, ry = np.argsort(np.argsort(x)), np.argsort(np.argsort(y))  # no ties here
+        r = np.corrcoef(rx, ry)[0, 1]
+        assert f"over {len(res)} selectors: {r:+.2f}" in ax.get_title()
+    plt.close(fig)
