@@ -191,7 +191,7 @@ NAMES = {
 }
 
 
-def overhead_figure(results):
+def overhead_figure(results: list[tuple[str, str, list]]):
     """The same runs: the team's coordination overhead against its output, one panel per
     world, every selector a marker of its own (named in the legend, no labels on the
     data), and Spearman's rank correlation of the selectors' means in each title."""
