@@ -86,6 +86,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=types.seed, default=0, help="random seed >= 0 (default 0)")
     p.add_argument("--out", "-o", metavar="EVENTS.csv", help="write the event log (.csv/.jsonl)")
     p.add_argument(
+        "--trajectory-out",
+        metavar="POSES.csv",
+        help="write every robot's pose, method and fuel at every tick (.csv/.parquet): the "
+        "pose table 'lctgames detect' reads (--cost energy-column:fuel)",
+    )
+    p.add_argument(
         "--q-init",
         metavar="Q.json",
         help="EI only: start from these Q tables (a --q-out file: 'q' of shape robots x "
@@ -262,12 +268,17 @@ def run(args: argparse.Namespace) -> int:
     from lctgames.events import write_events
     from lctgames.experiments.foraging import aibo_preliminary_q
     from lctgames.sim.foraging import simulate, train_acim
+    from lctgames.sim.poses import POSE_SUFFIXES
     from lctgames.sim.selectors import AcimSelector, parse_selector
 
     plan_outputs(
         "forage",
         inputs={"--q-init": args.q_init},
-        files={"--out": (args.out, EVENT_SUFFIXES), "--q-out": (args.q_out, JSON_SUFFIXES)},
+        files={
+            "--out": (args.out, EVENT_SUFFIXES),
+            "--q-out": (args.q_out, JSON_SUFFIXES),
+            "--trajectory-out": (args.trajectory_out, POSE_SUFFIXES),
+        },
     )
     cfg = world_config(args)
     # the run's size before anything is simulated (or trained, or pretrained)
@@ -298,13 +309,23 @@ def run(args: argparse.Namespace) -> int:
         selector = selector.with_table(table)
     t0 = time.perf_counter()
     with ProgressBar("foraging", args.progress, unit="tick") as bar:
-        res = simulate(cfg, selector, trials=args.trials, seed=rng, progress=bar, q_init=q_init)
+        res = simulate(
+            cfg,
+            selector,
+            trials=args.trials,
+            seed=rng,
+            progress=bar,
+            q_init=q_init,
+            record_poses=args.trajectory_out is not None,
+        )
     wall = time.perf_counter() - t0
     log = res.event_log()
     if args.out:
         write_events(log, args.out)
     if args.q_out:
         _write_q(args.q_out, res)
+    if args.trajectory_out and res.poses is not None:
+        res.poses.write(args.trajectory_out)
 
     summary = res.summary()
     if args.json:
@@ -312,6 +333,7 @@ def run(args: argparse.Namespace) -> int:
             seed=args.seed,
             events=len(log),
             out=args.out,
+            trajectory_out=args.trajectory_out,
             preset=args.preset,
             q=None if res.q is None else res.q.tolist(),
             wall_seconds=wall,
@@ -361,6 +383,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"wrote {len(log)} events to {args.out}")
     if args.q_out:
         print(f"wrote Q tables to {args.q_out}")
+    if args.trajectory_out and res.poses is not None:
+        print(f"wrote {len(res.poses)} poses to {args.trajectory_out}")
     return 0
 
 

@@ -21,6 +21,9 @@ coin flips, puck turns) is fixed by this order, so a seed gives one result.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from functools import partial
+
 import numpy as np
 
 from lctgames.core import budget
@@ -39,9 +42,10 @@ from lctgames.sim.foraging.conflicts import (
 from lctgames.sim.foraging.fuel import Tank, charge, motion_share
 from lctgames.sim.foraging.result import ForagingResult
 from lctgames.sim.foraging.world import Run, World, handle_pucks, move, neighbours, sense
+from lctgames.sim.poses import PoseRecorder
 from lctgames.sim.selectors import as_selector
 
-__all__ = ["simulate"]
+__all__ = ["Engine", "simulate"]
 
 
 def _q_init(q_init, T: int, N: int, M: int) -> np.ndarray:
@@ -72,6 +76,7 @@ def simulate(
     q_init=None,
     trace_every: int | None = None,
     start=None,
+    record_poses: bool = False,
 ) -> ForagingResult:
     """Run ``trials`` independent foraging trials at once.
 
@@ -100,6 +105,11 @@ def simulate(
         (robots,) or (trials, robots), instead of random ones (the random draws are made
         all the same, so the rest of the run's randomness does not depend on it).  For
         tests and worked examples.
+    record_poses : bool
+        Keep every robot's pose, method and fuel at every tick (``ForagingResult.poses``,
+        the pose table that ``lctgames detect`` reads, :mod:`lctgames.sim.poses`): the
+        position and fuel spent at every tick's start and the method each robot runs in
+        that tick, and a last pose at the end of the run.
 
     Returns
     -------
@@ -133,12 +143,10 @@ def simulate(
             )
         q_init = _q_init(q_init, T, N, M)
     state = sel.make_state(choice_space(config), T * N, rng, q_init=q_init)
-    world = World(run, rng)
-    if start is not None:
-        _place(run, world, start)
-    conflicts = Conflicts(run, state, rng)
-    tank = Tank(run)
-    curve, trace = _loop(run, world, conflicts, tank, rng, progress, trace_every)
+    eng = Engine(run, state, rng, start=start)
+    poses = PoseRecorder(T, N, run.n_ticks + 1, config.methods, "fuel") if record_poses else None
+    curve, trace = _loop(eng, progress, trace_every, poses)
+    world, tank = eng.world, eng.tank
     q = getattr(state, "q", None)
     return ForagingResult(
         config=config,
@@ -152,10 +160,11 @@ def simulate(
         fuel_reported=tank.reported,
         task_fuel=tank.task,
         death_time=tank.death,
-        columns=conflicts.columns(world.finish),
+        columns=eng.conflicts.columns(world.finish),
         trace=np.stack(trace, axis=1) if trace else None,
         q=None if q is None else q.reshape(T, N, M).copy(),
         finish_time=world.finish,
+        poses=None if poses is None else poses.table(),
     )
 
 
@@ -179,25 +188,62 @@ def _place(run: Run, w: World, start) -> None:
     w.x, w.y, w.head = x.copy(), y.copy(), head.copy()
 
 
-def _loop(run: Run, w: World, c: Conflicts, tank: Tank, rng, progress, trace_every):
-    """The ticks; returns the delivered-pucks curve and the position trace."""
-    dt, n_ticks, rec_every = run.dt, run.n_ticks, run.rec_every
-    curve = np.zeros((run.T, run.n_samples), dtype=np.int64)
-    trace = []
-    prog_every = max(1, n_ticks // 100)
-    if progress is not None:
-        progress(0, n_ticks)
+class Engine:
+    """One batch of foraging trials, advanced one tick at a time by :meth:`tick`.
 
-    def on_done(trials_mask, t):
-        c.close((c.cf >= 0) & trials_mask[:, None], t)
+    :func:`simulate` runs it to the end; :mod:`lctgames.envs` steps it from a PettingZoo
+    environment (its selector state then returns the agents' actions).  The state is the
+    kernels' own: ``run`` (:class:`~lctgames.sim.foraging.world.Run`), ``world``,
+    ``conflicts``, ``tank`` and the tick counter ``k`` (ticks done).
 
-    for k in range(n_ticks):
-        now = k * dt
+    Parameters
+    ----------
+    run : Run
+    state : SelectorState
+        Made by the selector from the same ``rng`` (before the world, as :func:`simulate`
+        does: the order of the random draws is part of a seed's result).
+    rng : numpy.random.Generator
+    start : (x, y, heading), optional
+        Hand-built starting positions (see :func:`simulate`).
+    """
+
+    def __init__(self, run: Run, state, rng: np.random.Generator, *, start=None):
+        self.run = run
+        self.rng = rng
+        self.world = World(run, rng)
+        if start is not None:
+            _place(run, self.world, start)
+        self.conflicts = Conflicts(run, state, rng)
+        self.tank = Tank(run)
+        self.k = 0
+
+    @property
+    def now(self) -> float:
+        """Simulated time (s) at the start of the next tick."""
+        return self.k * self.run.dt
+
+    @property
+    def over(self) -> bool:
+        """Whether the run is over: every tick done, or every trial finished."""
+        return self.k >= self.run.n_ticks or bool(self.world.frozen.all())
+
+    def tick(self, observer: Callable[[Engine], None] | None = None) -> None:
+        """Advance every trial by one tick (the phases of :mod:`~lctgames.sim.foraging.engine`).
+
+        ``observer(engine)``, if given, is called once conflicts have begun and ended for
+        this tick and before anything moves: positions and fuel are those at
+        :attr:`now`, each robot's conflict state is the one it acts in during the tick.
+        """
+        run, w, c, tank, rng = self.run, self.world, self.conflicts, self.tank, self.rng
+        k = self.k
+        now = k * run.dt
         running = w.alive & ~w.frozen[:, None]
         task = sense(run, w, rng)
         nb = neighbours(run, w, task)
         end_conflicts(c, k, now, nb.dmin, running)
         start_conflicts(c, w, nb, k, now, running, rng)
+        if observer is not None:
+            observer(self)
         vx, vy, spd, incf, steered = steer(c, task, nb, running, rng)
         moving = spd > 0
         step = move(run, w, vx, vy, spd, nb, moving)
@@ -205,8 +251,37 @@ def _loop(run: Run, w: World, c: Conflicts, tank: Tank, rng, progress, trace_eve
         if run.finite_fuel:
             w.alive &= np.isnan(tank.death)
         advance(c, running, rng)
-        handle_pucks(run, w, task, running, now, rng, on_done)
+        handle_pucks(run, w, task, running, now, rng, self._trials_done)
+        self.k = k + 1
 
+    def _trials_done(self, trials_mask: np.ndarray, t: float) -> None:
+        c = self.conflicts
+        c.close((c.cf >= 0) & trials_mask[:, None], t)
+
+    def finish(self) -> None:
+        """Close the conflicts still open at the horizon (the end of the run)."""
+        c = self.conflicts
+        c.close(c.cf >= 0, self.run.n_ticks * self.run.dt)
+
+
+def _record(poses: PoseRecorder, eng: Engine) -> None:
+    """One pose of every robot: position, conflict method and fuel spent at ``eng.now``."""
+    # times rounded as the event log's (3 * 0.2 is 0.6000000000000001, the log says 0.6)
+    poses.add(round(eng.now, 9), eng.world.x, eng.world.y, eng.conflicts.cf, eng.tank.fuel)
+
+
+def _loop(eng: Engine, progress, trace_every, poses: PoseRecorder | None):
+    """The ticks; returns the delivered-pucks curve and the position trace."""
+    run, w = eng.run, eng.world
+    n_ticks, rec_every = run.n_ticks, run.rec_every
+    curve = np.zeros((run.T, run.n_samples), dtype=np.int64)
+    trace = []
+    prog_every = max(1, n_ticks // 100)
+    observer = None if poses is None else partial(_record, poses)
+    if progress is not None:
+        progress(0, n_ticks)
+    for k in range(n_ticks):
+        eng.tick(observer)
         if trace_every is not None and k % trace_every == 0:
             trace.append(np.stack([w.x, w.y], axis=-1))
         if (k + 1) % rec_every == 0 and (k + 1) // rec_every <= run.n_samples:
@@ -216,7 +291,9 @@ def _loop(run: Run, w: World, c: Conflicts, tank: Tank, rng, progress, trace_eve
         if w.frozen.all() and trace_every is None:
             curve[:, (k + 1) // rec_every :] = w.delivered[:, None]
             break
-    c.close(c.cf >= 0, n_ticks * dt)
+    eng.finish()
+    if poses is not None:
+        _record(poses, eng)  # the last pose, at the end of the last tick run
     if progress is not None:
         progress(n_ticks, n_ticks)
     return curve, trace

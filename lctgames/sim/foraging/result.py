@@ -9,6 +9,7 @@ import numpy as np
 
 from lctgames.events import EventLog, contradictions
 from lctgames.sim.foraging.config import ForagingConfig
+from lctgames.sim.poses import PoseTable
 
 __all__ = ["ForagingResult"]
 
@@ -53,6 +54,9 @@ class ForagingResult:
         selectors without Q tables.
     finish_time : ndarray, shape (trials,), or None
         Time (s) the last puck was delivered, NaN if some were left.
+    poses : PoseTable or None
+        With ``record_poses``: every robot's pose, method and fuel (column ``fuel``) at
+        every tick (:mod:`lctgames.sim.poses`).
     """
 
     config: ForagingConfig
@@ -70,6 +74,7 @@ class ForagingResult:
     trace: np.ndarray | None = None
     q: np.ndarray | None = None
     finish_time: np.ndarray | None = None
+    poses: PoseTable | None = None
 
     @property
     def trials(self) -> int:
