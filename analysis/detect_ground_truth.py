@@ -31,6 +31,9 @@ The worlds separate the causes of disagreement:
 4. ``ahead``: the default rule (only a robot ahead is a conflict), two noise methods, 3
    robots: one-sided conflicts; detection reads methods from ``cycle_method``.
 5. ``default``: the default world (15 robots, noise, aggression, repel, robot ahead).
+6. the maze (``maze --trajectory-out``, 10 agents, 4 trials of 1000 steps), detected at
+   radius 1 (adjacent cells): a maze conflict is a refused step, which detection cannot
+   see; agents in a queue are adjacent without being blocked.
 
 Usage: ``python analysis/detect_ground_truth.py [--trials 16] [--minutes 8] [--seed 1]``.
 """
@@ -46,6 +49,7 @@ from lctgames.events.detect import detect_conflicts
 from lctgames.events.ei import cell_stats, method_stats
 from lctgames.games.lct import lct_games
 from lctgames.sim.foraging import ForagingConfig, simulate
+from lctgames.sim.maze import MazeConfig, simulate_maze
 
 TWO_NOISES = "noise:0,noise:10"
 THREE = "noise,aggression,repel"
@@ -83,35 +87,38 @@ def exact_share(sim, det) -> float:
     return len(keys(sim) & keys(det)) / max(len(sim), 1)
 
 
-def compare(name: str, world: dict, column: str, trials: int, minutes: float, seed: int) -> None:
-    cfg = ForagingConfig(minutes=minutes, **world)
-    res = simulate(cfg, "rnd", trials=trials, seed=seed, record_poses=True)
-    assert res.poses is not None
-    radius = cfg.robot_radius * (2 + cfg.conflict_distance)
+def compare(name: str, sim, poses, column: str, radius: float, methods) -> None:
+    """Print the agreement of detection on ``poses`` with the simulator's log ``sim``."""
     det = detect_conflicts(
-        res.poses.trajectories(column), radius, method_rule="longest", cost="energy"
+        poses.trajectories(column), radius, method_rule="longest", cost="energy"
     ).log
-    sim = res.event_log()
     one_sided = float(np.mean(sim.opponent_method == ""))
     print(
         f"{name}: rows {len(sim)} -> {len(det)} ({len(det) / len(sim):.3f}), one-sided "
         f"{one_sided:.1%}, exact {exact_share(sim, det):.1%}"
     )
-    ms, md = method_stats(sim, 0.0, cfg.methods), method_stats(det, 0.0, cfg.methods)
-    for m, a, b in zip(cfg.methods, ms.summaries, md.summaries, strict=True):
+    ms, md = method_stats(sim, 0.0, methods), method_stats(det, 0.0, methods)
+    for m, a, b in zip(methods, ms.summaries, md.summaries, strict=True):
         inside = "inside" if a.ci_low <= b.mean <= a.ci_high else "OUTSIDE"
         print(
             f"    {m:<10} EI {a.mean:.3f} [{a.ci_low:.3f}, {a.ci_high:.3f}]  detected "
             f"{b.mean:.3f} ({inside})"
         )
-    a, b = cell_stats(sim, 0.0, cfg.methods), cell_stats(det, 0.0, cfg.methods)
+    a, b = cell_stats(sim, 0.0, methods), cell_stats(det, 0.0, methods)
     inside_cells = int(
         np.sum((a.ei_ratio_ci_low <= b.ei_ratio) & (b.ei_ratio <= a.ei_ratio_ci_high))
     )
     print(
-        f"    cells in CI {inside_cells}/{a.count.size}; ESS {ess(sim, cfg.methods)} -> "
-        f"detected {ess(det, cfg.methods)}"
+        f"    cells in CI {inside_cells}/{a.count.size}; ESS {ess(sim, methods)} -> "
+        f"detected {ess(det, methods)}"
     )
+
+
+def forage(name: str, world: dict, column: str, trials: int, minutes: float, seed: int) -> None:
+    cfg = ForagingConfig(minutes=minutes, **world)
+    res = simulate(cfg, "rnd", trials=trials, seed=seed, record_poses=True)
+    radius = cfg.robot_radius * (2 + cfg.conflict_distance)
+    compare(name, res.event_log(), res.poses, column, radius, cfg.methods)
 
 
 def main(argv=None) -> None:
@@ -125,7 +132,18 @@ def main(argv=None) -> None:
         f"seed {args.seed}, radius = the conflict distance between centres"
     )
     for name, world, column in WORLDS:
-        compare(name, world, column, args.trials, args.minutes, args.seed)
+        forage(name, world, column, args.trials, args.minutes, args.seed)
+    # the maze: a conflict is a refused step, not a distance; radius 1 = adjacent cells
+    cfg = MazeConfig(n_agents=10, steps=1000)
+    res = simulate_maze(cfg, "rnd", trials=4, seed=args.seed, record_events=True, record_poses=True)
+    compare(
+        "maze (two), 10 agents, radius 1",
+        res.event_log(),
+        res.poses,
+        "cycle_method",
+        1.0,
+        cfg.labels,
+    )
 
 
 if __name__ == "__main__":

@@ -174,3 +174,42 @@ def test_forage_refuses_an_unknown_trajectory_type_before_running(cli, tmp_path)
     assert code != 0
     assert "--trajectory-out" in err and ".csv or .parquet" in err
     assert not bad.exists() and out == ""
+
+
+def test_maze_poses_are_the_simulators_own_state():
+    from lctgames.sim.maze import MazeConfig, simulate_maze
+
+    cfg = MazeConfig(n_agents=8, steps=200)
+    plain = simulate_maze(cfg, "rnd", trials=2, seed=3, record_events=True)
+    res = simulate_maze(cfg, "rnd", trials=2, seed=3, record_events=True, record_poses=True)
+    assert np.array_equal(plain.goals, res.goals) and np.array_equal(plain.positions, res.positions)
+    p, log = res.poses, res.event_log()
+    assert len(p) == 2 * 8 * 201
+    method = p["method"].reshape(2, 8, -1)
+    moves = p["moves"].reshape(2, 8, -1)
+    cols, rows = p["x"].reshape(2, 8, -1)[:, :, -1], p["y"].reshape(2, 8, -1)[:, :, -1]
+    assert np.array_equal(rows * cfg.maze.shape[1] + cols, res.positions)
+    labels = np.array(p.methods)
+    closed = log.resolved < cfg.steps  # conflicts still open at the end are cut at T
+    assert closed.mean() > 0.95
+    for tr, rb, s, e, m, c in zip(
+        log.trial.astype(int), log.robot.astype(int), log.start.astype(int),
+        log.resolved.astype(int), log.method, log.cost, strict=True,
+    ):  # fmt: skip
+        if e < cfg.steps:
+            # the blocked step is on task; the method runs in steps s+1..e
+            assert method[tr, rb, s] == -1
+            assert np.all(labels[method[tr, rb, s + 1 : e + 1]] == m)
+            assert moves[tr, rb, e + 1] - moves[tr, rb, s + 1] == c
+
+
+def test_maze_writes_its_trajectories(cli, tmp_path):
+    poses = tmp_path / "maze.parquet"
+    code, out, err = cli(
+        "maze", "--agents", 4, "--steps", 50, "--trials", 2, "--selector", "rnd",
+        "--trajectory-out", poses,
+    )  # fmt: skip
+    assert code == 0, err
+    assert f"wrote {2 * 4 * 51} poses to {poses}" in out
+    tr = read_trajectories(poses, method_column="method", energy_column="moves")
+    assert len(tr) == 2 * 4 * 51 and tr.t.max() == 50

@@ -63,6 +63,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--seed", type=types.seed, default=0, help="random seed >= 0 (default 0)")
     p.add_argument("--out", "-o", metavar="EVENTS.csv", help="write the event log (.csv/.jsonl)")
+    p.add_argument(
+        "--trajectory-out",
+        metavar="POSES.csv",
+        help="write every agent's cell (x column, y row), method and coordination moves at "
+        "every step (.csv/.parquet): the pose table 'lctgames detect' reads",
+    )
     p.add_argument("--json", action="store_true", help="print a JSON summary instead of a table")
     p.add_argument(
         "--progress", action="store_true", default=None, help="progress bar even if not a TTY"
@@ -133,9 +139,17 @@ def run(args: argparse.Namespace) -> int:
     from lctgames.core.progress import ProgressBar
     from lctgames.events import write_events
     from lctgames.sim.maze import simulate_maze
+    from lctgames.sim.poses import POSE_SUFFIXES
     from lctgames.sim.selectors import parse_selector
 
-    plan_outputs("maze", inputs={"--map": args.map}, files={"--out": (args.out, EVENT_SUFFIXES)})
+    plan_outputs(
+        "maze",
+        inputs={"--map": args.map},
+        files={
+            "--out": (args.out, EVENT_SUFFIXES),
+            "--trajectory-out": (args.trajectory_out, POSE_SUFFIXES),
+        },
+    )
     cfg = world_config(args)
     world_budget(cfg, args.trials, bool(args.out)).require()
     selector = parse_selector(
@@ -157,12 +171,15 @@ def run(args: argparse.Namespace) -> int:
             seed=args.seed,
             record_events=bool(args.out),
             progress=bar,
+            record_poses=args.trajectory_out is not None,
         )
     wall = time.perf_counter() - t0
     if args.out:
         write_events(res.event_log(), args.out)
+    if args.trajectory_out and res.poses is not None:
+        res.poses.write(args.trajectory_out)
     summary = res.summary()
-    summary.update(out=args.out, wall_seconds=wall)
+    summary.update(out=args.out, trajectory_out=args.trajectory_out, wall_seconds=wall)
     if args.json:
         print_json(summary)
         return 0
@@ -179,6 +196,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"method use: {share}")
     if args.out:
         print(f"events written to {args.out}")
+    if args.trajectory_out and res.poses is not None:
+        print(f"wrote {len(res.poses)} poses to {args.trajectory_out}")
     if args.show:
         from lctgames.sim.maze.world import LEGEND
 

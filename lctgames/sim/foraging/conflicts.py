@@ -98,12 +98,18 @@ class Conflicts:
         self.cf[ti, ri] = -1
         self.done[ti, ri] = False
 
-    def columns(self, finish: np.ndarray) -> dict:
-        """The recorded events as sorted columns of the event schema (plus extras)."""
+    @property
+    def n_parts(self) -> int:
+        """How many batches of events have been recorded (one per :meth:`close` with rows)."""
+        return len(self.events["trial"])
+
+    def columns(self, finish: np.ndarray, first: int = 0) -> dict:
+        """The recorded events as sorted columns of the event schema (plus extras); with
+        ``first``, only those recorded from the ``first``-th batch on (:attr:`n_parts`)."""
         run, cfg = self.run, self.run.cfg
         cols = {}
         for key, parts in self.events.items():
-            cols[key] = np.concatenate(parts) if parts else np.zeros(0, dtype=np.int64)
+            cols[key] = np.concatenate(parts[first:]) if parts[first:] else np.zeros(0, np.int64)
         # chronological order within each (trial, robot)
         order = np.lexsort((cols["start"], cols["robot"], cols["trial"]))
         cols = {k: np.asarray(a)[order] for k, a in cols.items()}

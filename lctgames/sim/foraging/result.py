@@ -11,7 +11,7 @@ from lctgames.events import EventLog, contradictions
 from lctgames.sim.foraging.config import ForagingConfig
 from lctgames.sim.poses import PoseTable
 
-__all__ = ["ForagingResult"]
+__all__ = ["ForagingResult", "conflict_log"]
 
 
 @dataclass(frozen=True)
@@ -146,39 +146,55 @@ class ForagingResult:
         }
 
     def event_log(self) -> EventLog:
-        """The conflicts as an :class:`lctgames.events.EventLog` (validated).
+        """The conflicts as an :class:`lctgames.events.EventLog` (validated); see
+        :func:`conflict_log`."""
+        return conflict_log(self.columns, self.config.n_agents)
 
-        The event schema only knows robots that have rows of their own, so an opponent
-        that never declared a conflict itself in that trial (it was hit, but never had a
-        robot ahead within its conflict distance) is written as "" (unknown).  So is the
-        opponent of a row whose ``opponent_method`` (the opponent's method when this
-        conflict began) differs from the method of the opponent's own overlapping row
-        naming this robot: that happens when one robot's conflict spans two of the other's,
-        and the log would read the two rows as one conflict seen two ways.
-        """
-        c = self.columns
-        n = self.config.n_agents
-        has_rows = np.zeros(self.trials * n, dtype=bool)
-        has_rows[c["trial"] * n + c["robot"]] = True
-        known = has_rows[c["trial"] * n + c["opponent"]]
-        labels, codes = np.unique(np.r_[c["method"], c["opponent_method"]], return_inverse=True)
-        m = len(c["method"])
-        om = np.where(c["opponent_method"] == "", -1, codes[m:])
-        claim, _ = contradictions(
-            c["trial"], c["robot"], np.where(known, c["opponent"], -1), c["start"],
-            c["resolved"], codes[:m], om,
-        )  # fmt: skip
-        known[claim] = False
-        opponent = np.where(known, c["opponent"].astype(str), "")
-        return EventLog(
-            trial=c["trial"],
-            robot=c["robot"],
-            start=c["start"],
-            resolved=c["resolved"],
-            method=c["method"],
-            cost=c["cost"],
-            opponent=opponent,
-            opponent_method=c["opponent_method"],
-            horizon=c["horizon"],
-            group_size=c["group_size"],
-        )
+
+def conflict_log(columns: dict, n_agents: int) -> EventLog:
+    """The event log of a foraging batch's event columns (:attr:`ForagingResult.columns`,
+    or rows collected from :mod:`lctgames.envs`), validated.
+
+    The event schema only knows robots that have rows of their own, so an opponent
+    that never declared a conflict itself in that trial (it was hit, but never had a
+    robot ahead within its conflict distance) is written as "" (unknown).  So is the
+    opponent of a row whose ``opponent_method`` (the opponent's method when this
+    conflict began) differs from the method of the opponent's own overlapping row
+    naming this robot: that happens when one robot's conflict spans two of the other's,
+    and the log would read the two rows as one conflict seen two ways.
+
+    Parameters
+    ----------
+    columns : dict of ndarray
+        ``trial, robot, start, resolved, method, cost, opponent, opponent_method,
+        horizon, group_size`` (trial and robot integer indices, methods as text).
+    n_agents : int
+        Robots per trial.
+    """
+    c = columns
+    n = n_agents
+    trials = int(np.max(c["trial"])) + 1 if len(c["trial"]) else 0
+    has_rows = np.zeros(trials * n, dtype=bool)
+    has_rows[c["trial"] * n + c["robot"]] = True
+    known = has_rows[c["trial"] * n + c["opponent"]]
+    labels, codes = np.unique(np.r_[c["method"], c["opponent_method"]], return_inverse=True)
+    m = len(c["method"])
+    om = np.where(c["opponent_method"] == "", -1, codes[m:])
+    claim, _ = contradictions(
+        c["trial"], c["robot"], np.where(known, c["opponent"], -1), c["start"],
+        c["resolved"], codes[:m], om,
+    )  # fmt: skip
+    known[claim] = False
+    opponent = np.where(known, c["opponent"].astype(str), "")
+    return EventLog(
+        trial=c["trial"],
+        robot=c["robot"],
+        start=c["start"],
+        resolved=c["resolved"],
+        method=c["method"],
+        cost=c["cost"],
+        opponent=opponent,
+        opponent_method=c["opponent_method"],
+        horizon=c["horizon"],
+        group_size=c["group_size"],
+    )

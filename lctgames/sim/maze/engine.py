@@ -26,6 +26,7 @@ from lctgames.sim.grid import (
 from lctgames.sim.maze.config import MazeConfig, choice_space
 from lctgames.sim.maze.result import MazeResult
 from lctgames.sim.maze.world import Agents, Maze, apply_moves
+from lctgames.sim.poses import PoseRecorder
 from lctgames.sim.selectors import as_selector
 
 __all__ = ["simulate_maze", "run_maze"]
@@ -41,6 +42,7 @@ def simulate_maze(
     q_init: np.ndarray | None = None,
     record_events: bool = False,
     observer: Callable[[int, np.ndarray, np.ndarray], None] | None = None,
+    record_poses: bool = False,
 ) -> MazeResult:
     """Run ``trials`` independent maze trials at once (vectorized over trials and agents).
 
@@ -67,6 +69,14 @@ def simulate_maze(
         Called after every step as ``observer(t, positions, goals)`` with the flat cell of
         each agent and the index of its current goal, both shape (trials, agents)
         (read-only views; for tests and animations).
+    record_poses : bool
+        Keep every agent's pose at every step (:attr:`MazeResult.poses`, the pose table
+        ``lctgames detect`` reads; :mod:`lctgames.sim.poses`): at time ``t`` its cell at
+        the start of step ``t`` (``x`` its column, ``y`` its row), the method it runs in
+        step ``t`` (a conflict that starts at step ``s`` and is resolved at ``r`` runs its
+        method in steps ``s + 1 .. r``: the blocked step itself is on task) and, in
+        column ``moves``, the cells it has moved while coordinating before step ``t``;
+        a last pose at ``t = steps``.
 
     Returns
     -------
@@ -85,6 +95,7 @@ def simulate_maze(
         q_init=q_init,
         record_events=record_events,
         observer=observer,
+        record_poses=record_poses,
     )
 
 
@@ -147,6 +158,7 @@ def run_maze(
     q_init: np.ndarray | None = None,
     record_events: bool = False,
     observer: Callable[[int, np.ndarray, np.ndarray], None] | None = None,
+    record_poses: bool = False,
     step_fn: Callable[..., np.ndarray] = step_targets,
     resolve_fn: Callable[..., tuple[np.ndarray, np.ndarray, np.ndarray]] = resolve_moves,
 ) -> MazeResult:
@@ -168,10 +180,13 @@ def run_maze(
     state = sel.make_state(choice_space(config), A, rng, q_init=flat_q_init(q_init, A, M))
     ctx = (kinds, durs, config.random_states, state, rng)
     buf = ConflictRows() if record_events else None
+    poses = _Poses(config, B) if record_poses else None
     every = max(1, T // 50)
     if progress is not None:
         progress(0, T)
     for t in range(T):
+        if poses is not None:
+            poses.add(t, a)
         u = rng.random((3, A))
         tgt_l = step_fn(
             maze, a.pos_l, a.gpos, a.goal, a.coord, a.kind, a.phase, a.avoid, a.occ, u, B, C
@@ -180,6 +195,8 @@ def run_maze(
         ok, opp, lost = resolve_fn(a.gpos, gtgt, u[1], a.occ)
         blocked = ~a.coord & ~ok  # on task and not moving: always wanted to move
         mv = apply_moves(a, maze, ok, tgt_l, gtgt, u[2])
+        if poses is not None:
+            poses.moved(a, mv)
         _coordinate(a, maze, mv, t, config.back_stop, state, buf)
         new = np.flatnonzero(blocked)
         if new.size:
@@ -194,6 +211,8 @@ def run_maze(
         progress(T, T)
     if buf is not None:
         _record(buf, a, np.flatnonzero(a.coord), T)  # conflicts still open: truncated at T
+    if poses is not None:
+        poses.add(T, a, over=True)  # the last pose: every conflict ended (at T)
     q = getattr(state, "q", None)
     return MazeResult(
         config=config,
@@ -207,4 +226,25 @@ def run_maze(
         q=None if q is None else q.reshape(B, N, *q.shape[1:]).copy(),
         events=None if buf is None else buf.columns(),
         seed=seed,
+        poses=None if poses is None else poses.rec.table(),
     )
+
+
+class _Poses:
+    """The poses of ``record_poses``: a :class:`~lctgames.sim.poses.PoseRecorder` and the
+    coordination moves so far."""
+
+    def __init__(self, config: MazeConfig, B: int):
+        N = config.n_agents
+        self.shape = (B, N)
+        self.width = config.maze.shape[1]
+        self.rec = PoseRecorder(B, N, config.steps + 1, config.labels, "moves")
+        self.moves = np.zeros(B * N)
+
+    def add(self, t: int, a: Agents, over: bool = False) -> None:
+        row, col = np.divmod(a.pos_l, self.width)
+        method = np.where(a.coord & (not over), a.meth, -1)
+        self.rec.add(float(t), *(v.reshape(self.shape) for v in (col, row, method, self.moves)))
+
+    def moved(self, a: Agents, mv: np.ndarray) -> None:
+        self.moves[mv] += a.coord[mv]  # as the conflict's cost counts them

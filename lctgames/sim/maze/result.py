@@ -10,6 +10,7 @@ import numpy as np
 from lctgames.events import EventLog
 from lctgames.sim.grid import conflict_event_log
 from lctgames.sim.maze.config import MazeConfig
+from lctgames.sim.poses import PoseTable
 
 __all__ = ["MazeResult"]
 
@@ -38,6 +39,9 @@ class MazeResult:
     events : dict of ndarray or None
         Raw event columns (see :meth:`event_log`), when recorded.
     seed : object
+    poses : PoseTable or None
+        With ``record_poses``: every agent's cell (``x`` column, ``y`` row), method and
+        coordination moves (column ``moves``) at every step (:mod:`lctgames.sim.poses`).
     """
 
     config: MazeConfig
@@ -51,6 +55,7 @@ class MazeResult:
     q: np.ndarray | None
     events: dict | None
     seed: object = None
+    poses: PoseTable | None = None
 
     @property
     def trials(self) -> int:
