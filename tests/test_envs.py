@@ -46,6 +46,11 @@ def same_log(a, b):
 
 def test_pettingzoo_parallel_api():
     parallel_api_test(ForagingEnv(SMALL), num_cycles=1000)
+    # also with methods that carry their own conflict distance, and a team reward
+    radii = ForagingConfig(
+        n_agents=4, arena=(4.0, 4.0), n_pucks=4, n_moving=0, minutes=0.3, methods="repel@2,repel@8"
+    )
+    parallel_api_test(ForagingEnv(radii, reward="aligned", ticks_per_step=2), num_cycles=100)
 
 
 def test_pettingzoo_seed_test():
@@ -228,6 +233,10 @@ def test_bad_use_is_refused_in_one_line():
         env.step({"robot_0": 3})
     with pytest.raises(LctInputError, match="unknown agent"):
         env.step({"robot_9": 0})
+    with pytest.raises(LctInputError, match="method index"):
+        env.step({"robot_0": "repel"})
+    with pytest.raises(LctInputError, match="for the team and aligned"):
+        ForagingEnv(SMALL, partner="estimated")
     with pytest.raises(LctInputError, match="no conflict events"):
         event_log([{"robot_0": {"events": []}}])
 

@@ -45,7 +45,10 @@ Infos
     as they read the simulator's.
 
 Worlds that end early (``stop_when_done``) are not offered: their event log's horizon is
-known only at the end, after the rows have been handed out.
+known only at the end, after the rows have been handed out.  With methods that carry their
+own conflict distance (``repel@8``, thesis §6.1) a robot watches at the distance of the
+combination it holds; before its first conflict that one is drawn uniformly (no action is
+known before the first step).
 """
 
 from __future__ import annotations
@@ -65,7 +68,7 @@ from lctgames.sim.foraging.engine import Engine
 from lctgames.sim.foraging.methods import method_key
 from lctgames.sim.foraging.result import conflict_log
 from lctgames.sim.foraging.world import Run
-from lctgames.sim.pair_rewards import PARTNERS, PairRewards, TeamReward
+from lctgames.sim.pair_rewards import PairRewards, TeamReward
 
 __all__ = ["REWARDS", "ForagingEnv", "event_log"]
 
@@ -160,7 +163,8 @@ class CycleRewards:
 
     def initial(self, n: int, rng: np.random.Generator) -> np.ndarray:
         # the combination held before the first conflict (methods with their own
-        # conflict distances): uniform, as RND's
+        # conflict distances, thesis 6.1): drawn uniformly, as RND's (no action is known
+        # before the episode's first step)
         return rng.integers(0, self.m, size=n)
 
     def close(self, agents, now) -> None:
@@ -186,8 +190,9 @@ class ForagingEnv(ParallelEnv):
         Selfish ``-EI``, the pair's team ``-(EI_i + EI_j)`` or the aligned reward.
     weight : float
         EI cost weight ``w`` (default 0, the foraging simulator's).
-    partner : {"oracle", "estimated"}
-        Team and aligned rewards: the opponent's actual EI or the robot's estimate.
+    partner : {"oracle", "estimated"}, optional
+        Team and aligned rewards: the opponent's actual EI (default) or the robot's
+        estimate (:mod:`lctgames.sim.pair_rewards`).
     baseline : str, optional
         Aligned reward: the counterfactual (:meth:`lctgames.team.Baseline.parse`; default
         the uniform mix).
@@ -229,7 +234,7 @@ class ForagingEnv(ParallelEnv):
         *,
         reward: str = "ei",
         weight: float = 0.0,
-        partner: str = "oracle",
+        partner: str | None = None,
         baseline: str | None = None,
         ticks_per_step: int = 1,
     ):
@@ -243,12 +248,15 @@ class ForagingEnv(ParallelEnv):
             )
         if reward not in REWARDS:
             raise LctInputError(f"reward must be one of {', '.join(REWARDS)}, got {reward!r}")
+        if reward == "ei" and (partner is not None or baseline is not None):
+            raise LctInputError("partner and baseline are for the team and aligned rewards")
         self.config = config
         self.weight = check_nonnegative("weight", weight)
-        self.team = None if reward == "ei" else TeamReward(reward, partner, baseline)
-        if reward == "ei" and (partner not in PARTNERS or baseline is not None):
-            raise LctInputError("partner and baseline are for the team and aligned rewards")
+        self.team = None
+        if reward != "ei":
+            self.team = TeamReward(reward, partner or "oracle", baseline)
         self.reward = reward
+        self.render_mode = None
         self.ticks_per_step = COUNT.check("ticks_per_step", ticks_per_step)
         N, M = config.n_agents, len(config.methods)
         self.possible_agents = [f"robot_{i}" for i in range(N)]
@@ -295,7 +303,10 @@ class ForagingEnv(ParallelEnv):
         for agent, action in actions.items():
             if agent not in self._act_spaces:
                 raise LctInputError(f"unknown agent {agent!r}; agents: {', '.join(self.agents)}")
-            a = int(action)
+            try:
+                a = int(action)
+            except (TypeError, ValueError):
+                a = -1
             if a != action or not 0 <= a < M:
                 raise LctInputError(
                     f"action of {agent} must be a method index 0..{M - 1}, got {action!r}"
