@@ -4,7 +4,10 @@ An extreme equilibrium is a pair of vertices ``x`` of ``P = {x >= 0 : B.T x <= 1
 ``y`` of ``Q = {y >= 0 : A y <= 1}`` whose labels together cover every pure strategy
 (von Stengel 2002).  :func:`extreme_equilibria` finds all of them:
 
-1. **Fast path** (nondegenerate ``P``): the vertices of ``P`` by qhull with a
+0. **Small games** (at most :data:`SMALL_BASES` bases): both polytopes basis by basis in
+   one batch (:func:`lctgames.equilibria.bases.exhaustive_vertex_sets`), then pairs.
+1. **Fast path** (nondegenerate ``P``, or else nondegenerate ``Q`` with the players'
+   roles swapped): the vertices of ``P`` by qhull with a
    certificate (:func:`lctgames.equilibria.polytopes.qhull_vertices`), then each vertex's partner
    by one linear solve: a vertex with support ``S`` and best-reply columns ``C``
    (``|S| = |C|``) can only pair with the ``y`` on ``C`` that makes every row of ``S``
@@ -13,10 +16,14 @@ An extreme equilibrium is a pair of vertices ``x`` of ``P = {x >= 0 : B.T x <= 1
    hashes their labels (measured in ``analysis/bench_equilibria.py``).
 2. **Exact path** (a degenerate polytope, a singular partner system, or a budget): both
    polytopes by lexicographic pivoting (:func:`lctgames.equilibria.polytopes.pivot_vertices`), or
-   basis by basis when they are small (:func:`lctgames.equilibria.polytopes.exhaustive_vertices`);
+   basis by basis when they are small (:func:`lctgames.equilibria.bases.exhaustive_vertices`);
    a symmetric game's two polytopes are one, then every pair whose labels cover all
    strategies: complementary label sets by a hash join, pairs involving a degenerate
    vertex (more labels than its dimension) by a vectorised superset test on bit words.
+
+Degenerate equilibrium vertices are then re-solved from all their tight inequalities
+(:func:`polish`), and each equilibrium carries its rounding band and label sets, from
+which :mod:`lctgames.equilibria.exact` certifies it in rational arithmetic.
 
 Maximal Nash subsets (:func:`maximal_nash_subsets`) are the maximal complete bipartite
 subgraphs ``X x Y`` of the graph of extreme equilibria: every convex combination of
@@ -35,19 +42,26 @@ two-player games", Economic Theory 42:9-37.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
+import time
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from lctgames.equilibria.polytopes import (
+from lctgames.core.budget import equilibria as estimate_equilibria
+from lctgames.equilibria.bases import (
     EXHAUSTIVE_BASES,
+    basis_count,
+    exhaustive_vertex_sets,
+    exhaustive_vertices,
+)
+from lctgames.equilibria.polytopes import (
+    KAPPA_SINGULAR,
     Budget,
     Vertices,
-    exhaustive_vertices,
     pack,
     pivot_vertices,
     qhull_vertices,
+    rounding_band,
     row_keys,
 )
 
@@ -57,7 +71,12 @@ __all__ = [
     "maximal_nash_subsets",
     "complementary_pairs",
     "positive_payoffs",
+    "ENGINES",
+    "SMALL_BASES",
 ]
+
+#: The vertex-enumeration engines :func:`extreme_equilibria` accepts.
+ENGINES = ("auto", "qhull", "pivot", "exhaustive")
 
 _PAIR_BLOCK = 1 << 22  # pair tests per vectorised block in the superset join
 
@@ -74,7 +93,9 @@ class Extreme:
         Vertex ids: equal ids mean equal vertices (row ids and column ids are separate,
         except in a symmetric game, where both index the one polytope).
     degenerate : bool
-        A vertex with more labels than its dimension was met.
+        Some extreme equilibrium is degenerate: its two label sets overlap (a player
+        has more pure best replies than the other's support size).  Decided from the
+        equilibria's labels, so every engine agrees.
     complete : bool
         Every extreme equilibrium is listed (False only when the budget ran out).
     engine : str
@@ -82,6 +103,12 @@ class Extreme:
     bases : int
         Bases visited over all polytopes.
     notes : tuple of str
+    band : ndarray, shape (E,)
+        Each equilibrium's rounding band (scaled payoffs): the larger of its two
+        vertices' (:func:`lctgames.equilibria.polytopes.rounding_band`).
+    LP, LQ : ndarray of bool, shape (E, m + n)
+        The tight labels of each equilibrium's two vertices, in game order (rows,
+        then columns): what exact certification re-solves.
     """
 
     X: np.ndarray
@@ -92,12 +119,24 @@ class Extreme:
     engine: str
     bases: int
     notes: tuple[str, ...] = ()
+    band: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    LP: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), bool))
+    LQ: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), bool))
+
+
+#: Smallest entry of the positive payoffs: :func:`positive_payoffs` maps to [c, 1 + c].
+#: A smaller offset keeps the bases better conditioned (the all-ones part of ``M`` that
+#: the offset adds makes them nearly rank one); on von Stengel's 6 x 6 game with 75
+#: equilibria the largest condition numbers fall about tenfold from c = 1 to c = 1/4.
+PAYOFF_OFFSET = 0.25
 
 
 def positive_payoffs(M: np.ndarray) -> np.ndarray:
-    """Positive affine image of ``M`` with entries in [1, 2] (equilibria unchanged)."""
-    span = np.ptp(M)
-    return 1.0 + (M - M.min()) / (span if span > 0 else 1.0)
+    """Positive affine image of ``M`` with entries in ``[c, 1 + c]`` (``c`` =
+    :data:`PAYOFF_OFFSET`); equilibria are unchanged."""
+    lo = M.min()
+    span = M.max() - lo
+    return PAYOFF_OFFSET + (M - lo) / (span if span > 0 else 1.0)
 
 
 def complementary_pairs(LP: np.ndarray, LQ: np.ndarray, m: int) -> np.ndarray:
@@ -118,6 +157,8 @@ def complementary_pairs(LP: np.ndarray, LQ: np.ndarray, m: int) -> np.ndarray:
     n = N - m
     if not len(LP) or not len(LQ):
         return np.zeros((0, 2), dtype=np.intp)
+    if len(LP) * len(LQ) * N <= _PAIR_BLOCK:  # small: test every pair at once
+        return np.argwhere((LP[:, None, :] | LQ[None, :, :]).all(axis=2)).astype(np.intp)
     need = pack(~LP)  # labels the partner must have
     have = pack(LQ)
     cp, cq = LP.sum(axis=1), LQ.sum(axis=1)
@@ -158,21 +199,20 @@ def complementary_pairs(LP: np.ndarray, LQ: np.ndarray, m: int) -> np.ndarray:
 
 
 def _partners(
-    VP: Vertices, A: np.ndarray, tol: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool] | None:
-    """Partner ``y`` of each simple vertex of P by one solve, or None if some is singular.
+    X: np.ndarray, L: np.ndarray, A: np.ndarray, tol: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+    """Partner ``y`` of each simple vertex of P (points ``X``, labels ``L``) by one solve,
+    or None if some system is singular.
 
-    Returns ``(rows, Y, LQ, degenerate)``: the P vertices with a feasible partner, the
-    partners (unnormalised, in Q), their label sets (game order) and whether some
-    partner has more than ``n`` labels.
+    Returns ``(rows, Y, LQ, band)``: the P vertices with a feasible partner, the partners
+    (unnormalised, in Q), their label sets (game order) and their rounding bands.
     """
     m, n = A.shape
-    L = VP.labels
     S = ~L[:, :m]  # support of x
     C = L[:, m:]  # best-reply columns
     k = S.sum(axis=1)
-    row_parts: list[np.ndarray] = []
-    Ys: list[np.ndarray] = []
+    norm_A = float(A.sum(axis=1).max())
+    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
     for size in np.unique(k):
         if size == 0:
             continue  # the origin has no partner
@@ -181,32 +221,75 @@ def _partners(
         cj = np.nonzero(C[idx])[1].reshape(len(idx), size)
         sub = A[si[:, :, None], cj[:, None, :]]  # (V, k, k): A[S, C]
         try:
-            yc = np.linalg.solve(sub, np.ones((len(idx), size, 1)))[:, :, 0]
-        except np.linalg.LinAlgError:
+            with np.errstate(all="ignore"):
+                yc = np.linalg.solve(sub, np.ones((len(idx), size, 1)))[:, :, 0]
+        except np.linalg.LinAlgError:  # an exactly singular system
             return None
-        resid = np.abs(np.matmul(sub, yc[:, :, None])[:, :, 0] - 1.0).max(axis=1)
-        if not np.isfinite(yc).all() or (resid > 1e-6).any():
+        if not np.isfinite(yc).all():
             return None
         Y = np.zeros((len(idx), n))
         Y[np.arange(len(idx))[:, None], cj] = yc
-        feas = (Y >= -tol).all(axis=1) & ((Y @ A.T) <= 1.0 + tol).all(axis=1)
-        row_parts.append(idx[feas])
-        Ys.append(np.clip(Y[feas], 0.0, None))
-    if not row_parts:
-        return np.zeros(0, np.intp), np.zeros((0, n)), np.zeros((0, m + n), bool), False
-    rows = np.concatenate(row_parts)
-    Y = np.concatenate(Ys)
-    tight_rows = (1.0 - Y @ A.T) <= tol
-    zero = Y <= tol
+        slack = 1.0 - Y @ A.T
+        # ||A_SC^-1 1|| bounds ||A_SC^-1|| from below: its band decides nothing unless a
+        # decision lies near zero or the system looks ill-conditioned, and only there is
+        # the inverse computed (the filter keeps the partner solves at one solve each)
+        kappa = norm_A * np.abs(yc).max(axis=1)
+        slack_out = np.where(S[idx], np.inf, np.abs(slack))  # rows of S are tight by design
+        near = (np.abs(yc).min(axis=1) < _NEAR) | (slack_out.min(axis=1) < _NEAR)
+        near |= rounding_band(kappa, int(size)) > _NEAR * 1e-3
+        if near.any():
+            with np.errstate(all="ignore"):
+                inv = np.linalg.inv(sub[near])
+            kappa[near] = norm_A * np.abs(inv).sum(axis=2).max(axis=1)
+        if not (kappa < KAPPA_SINGULAR).all():
+            return None
+        band = np.maximum(tol, rounding_band(kappa, int(size)))
+        feas = (Y >= -band[:, None]).all(axis=1) & (slack >= -band[:, None]).all(axis=1)
+        parts.append((idx[feas], np.clip(Y[feas], 0.0, None), band[feas]))
+    if not parts:
+        return np.zeros(0, np.intp), np.zeros((0, n)), np.zeros((0, m + n), bool), np.zeros(0)
+    rows = np.concatenate([p[0] for p in parts])
+    Y = np.concatenate([p[1] for p in parts])
+    band = np.concatenate([p[2] for p in parts])
+    tight_rows = np.abs(1.0 - Y @ A.T) <= band[:, None]
+    zero = Y <= band[:, None]
+    Y[zero] = 0.0
     LQ = np.concatenate([tight_rows, zero], axis=1)  # game order: rows, then columns
-    degenerate = bool((LQ.sum(axis=1) > n).any())
-    return rows, Y, LQ, degenerate
+    return rows, Y, LQ, band
+
+
+#: Partner decisions (a coordinate, a slack) closer to zero than this, in scaled payoffs,
+#: get the exact condition number of their system (:func:`_partners`).
+_NEAR = 1e-6
 
 
 def _game_order_q(VQ: Vertices, m: int) -> np.ndarray:
     """Q's labels (``y_j = 0`` first, then row ``i`` tight) in game order (rows first)."""
     n = VQ.Z.shape[1]
     return np.concatenate([VQ.labels[:, n:], VQ.labels[:, :n]], axis=1)
+
+
+#: Largest number of bases (``C(m + n, m)``) for which both polytopes are solved basis by
+#: basis rather than by qhull (measured in analysis/bench_equilibria.py on random square
+#: games, same process: the batched solves took 0.58 and 0.69 of the qhull path's time at
+#: n = 3 and 4, 1.3 at n = 5 (252 bases); and a game this small imports no SciPy).
+SMALL_BASES = 126
+
+
+def _engine_for(engine: str, m: int, n: int, budget: Budget | None) -> str:
+    """The engine ``"auto"`` stands for, given the size and the budget: qhull cannot be
+    stopped between blocks, so under a time budget it is used only when its expected
+    time (:func:`lctgames.core.budget.equilibria`) is a fifth of the time left, and
+    never under a vertex budget."""
+    if engine != "auto":
+        return engine
+    if basis_count(m, n) <= SMALL_BASES:
+        return "exhaustive"
+    if budget is not None and budget.limited:
+        expected = estimate_equilibria(m, n).seconds
+        if budget.max_vertices is not None or expected > 0.2 * budget.remaining():
+            return "exact"
+    return "qhull"
 
 
 def extreme_equilibria(
@@ -228,63 +311,117 @@ def extreme_equilibria(
         ``B == A.T``: both players' polytopes are one, enumerated once; a symmetric
         equilibrium is a pair of one vertex with itself.
     tol : float
-        Slack below which a label counts as tight (payoffs scaled to [1, 2]).
+        Smallest slack band (payoffs scaled to [1/4, 5/4]); each basis's rounding band is
+        used where larger.
     budget : Budget, optional
-        When set, the interruptible pivoting engine is used throughout.
-    engine : {"auto", "qhull", "pivot"}
-        "auto": the qhull fast path when it certifies, else the exact path (basis by
-        basis for small polytopes, pivoting otherwise); "pivot": always pivoting (for
-        tests and benchmarks).
+        Time, vertex and memory budget, checked inside the engines' loops.
+    engine : {"auto", "qhull", "pivot", "exhaustive"}
+        "auto": every basis solved in batches for small games (``C(m + n, m) <=
+        SMALL_BASES``), else the qhull fast path when it certifies (and, under a
+        budget, when it is expected to finish well within it), else the exact path;
+        the others force one engine (for tests and benchmarks).  The equilibria found
+        are the same.
 
     Returns
     -------
     Extreme
     """
-    if engine not in ("auto", "qhull", "pivot"):
-        raise ValueError(f"engine must be 'auto', 'qhull' or 'pivot', got {engine!r}")
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
     m, n = A.shape
     Ap, Bp = positive_payoffs(A), positive_payoffs(B)
     notes: list[str] = []
-    limited = budget is not None and budget.limited
-    if engine != "pivot" and not limited:
-        fast = _fast_path(Ap, Bp, symmetric, tol)
+    budget = budget or Budget()
+    chosen = _engine_for(engine, m, n, budget)
+    if chosen == "qhull":
+        deadline = None if budget.max_seconds is None else budget.start + budget.max_seconds
+        fast = _fast_path(Ap, Bp, symmetric, tol, deadline)
+        if fast is None and not symmetric:
+            # P has ties (integer payoffs often do); Q may not: enumerate Q instead
+            fast = _swapped(_fast_path(Bp.T, Ap.T, False, tol, deadline), m, n)
         if fast is not None:
             return fast
         if engine == "qhull":
             notes.append("qhull could not certify a nondegenerate polytope: used pivoting")
-    budget = budget or Budget()
-    small = engine == "auto" and math.comb(m + n, m) <= EXHAUSTIVE_BASES
+    if chosen == "exhaustive" or (
+        chosen in ("qhull", "exact") and basis_count(m, n) <= EXHAUSTIVE_BASES
+    ):
 
-    def vertices(M, stage):
-        return exhaustive_vertices(M, tol) if small else pivot_vertices(M, tol, budget, stage)
-
-    VP = vertices(Bp, "P")
-    bases = VP.bases
-    if symmetric:
-        VQ = VP
-    elif VP.complete:
-        VQ = vertices(Ap.T, "Q")
-        bases += VQ.bases
+        def vertices(M, stage):
+            return exhaustive_vertices(M, tol, budget, stage)
     else:
-        VQ = None
+
+        def vertices(M, stage):
+            return pivot_vertices(M, tol, budget, stage)
+
+    VQ: Vertices | None
+    if chosen == "exhaustive" and not symmetric and m == n:
+        VP, VQ = exhaustive_vertex_sets([Bp, Ap.T], tol, budget, "P+Q")
+        bases = VP.bases
+    else:
+        VP = vertices(Bp, "P")
+        bases = VP.bases
+        VQ = VP if symmetric else vertices(Ap.T, "Q") if VP.complete else None
     if VQ is not None:
+        bases += VQ.bases if VQ is not VP and chosen != "exhaustive" else 0
         LQ = _game_order_q(VQ, m) if not symmetric else _swap_halves(VP.labels, m)
         pairs = complementary_pairs(VP.labels, LQ, m)
         # the origins of P and Q form the artificial pair (0, 0)
         pairs = pairs[VP.Z[pairs[:, 0]].any(axis=1) & VQ.Z[pairs[:, 1]].any(axis=1)]
         X, Y = VP.Z[pairs[:, 0]], VQ.Z[pairs[:, 1]]
         ids = pairs
-        degenerate = VP.degenerate or VQ.degenerate
+        band = np.maximum(VP.band[pairs[:, 0]], VQ.band[pairs[:, 1]])
+        LPe, LQe = VP.labels[pairs[:, 0]], LQ[pairs[:, 1]]
+        degenerate = _overlap(LPe, LQe)
         complete = VP.complete and VQ.complete
     else:
         # P was cut short: pair its simple vertices by partner solves (nothing else is
         # possible without Q); singular systems are skipped.
-        X, Y, ids, degenerate = _partial_partners(VP, Ap, tol)
+        late = None if budget.max_seconds is None else budget.start + 1.2 * budget.max_seconds
+        X, Y, ids, band, LPe, LQe = _partial_partners(VP, Ap, tol, late)
+        degenerate = _overlap(LPe, LQe)
         complete = False
         notes.append("Q was not enumerated: equilibria come from partner solves of P's vertices")
     if not complete and budget.reason:
         notes.insert(0, f"stopped: {budget.reason}")
-    return Extreme(X, Y, ids, degenerate, complete, VP.engine, bases, tuple(notes))
+    X, Y = polish(X, LPe, Bp), polish(Y, _q_from_game(LQe, m), Ap.T)
+    return Extreme(X, Y, ids, degenerate, complete, VP.engine, bases, tuple(notes), band, LPe, LQe)
+
+
+def _q_from_game(LQ: np.ndarray, m: int) -> np.ndarray:
+    """Q's labels in Q's own order (``y_j = 0`` first, then row ``i`` tight)."""
+    return np.concatenate([LQ[:, m:], LQ[:, :m]], axis=1)
+
+
+def polish(Z: np.ndarray, L: np.ndarray, M: np.ndarray) -> np.ndarray:
+    """Degenerate vertices re-solved from all their tight inequalities at once.
+
+    A degenerate vertex (more labels than its dimension) was computed from one of its
+    bases, which can be far worse conditioned than the whole (consistent) system of its
+    tight inequalities; the least-squares solution of that system on the vertex's
+    support recovers the digits the basis lost (a 1e-8 near tie: 2e-9 off, then 1e-16).
+    ``L`` holds the labels in the polytope's own order (``z_i = 0``, then columns).
+    """
+    d = M.shape[0]
+    rows = np.flatnonzero(L.sum(axis=1) > d) if len(L) else np.zeros(0, np.intp)
+    if not len(rows):
+        return Z
+    Z = Z.copy()
+    for r in rows:
+        S = np.flatnonzero(~L[r, :d])
+        C = np.flatnonzero(L[r, d:])
+        if not len(S) or len(C) < len(S):
+            continue
+        sol, *_ = np.linalg.lstsq(M[np.ix_(S, C)].T, np.ones(len(C)), rcond=None)
+        if np.all(sol >= 0) and np.allclose(sol, Z[r, S], rtol=1e-6, atol=1e-9):
+            Z[r, S] = sol
+    return Z
+
+
+def _overlap(LP: np.ndarray, LQ: np.ndarray) -> bool:
+    """Some pair's label sets overlap: a player has more pure best replies than the
+    other's support size (a degenerate equilibrium)."""
+    return bool(len(LP)) and bool((LP & LQ).any())
 
 
 def _swap_halves(L: np.ndarray, m: int) -> np.ndarray:
@@ -297,28 +434,53 @@ def _swap_halves(L: np.ndarray, m: int) -> np.ndarray:
     return np.concatenate([L[:, m:], L[:, :m]], axis=1)
 
 
-def _fast_path(Ap, Bp, symmetric, tol) -> Extreme | None:
+#: Slack band of qhull's certificate (scaled payoffs): a facet's d labels must be within
+#: it and every other inequality clearly outside; nearly tied data fail and go exact.
+QHULL_BAND = 1e-10
+
+
+def _fast_path(Ap, Bp, symmetric, tol, deadline=None) -> Extreme | None:
     m, n = Ap.shape
     # Tied pure best replies make P degenerate at a pure strategy: skip qhull then.
     top = Bp.max(axis=1, keepdims=True)
-    if ((Bp >= top - tol).sum(axis=1) > 1).any():
+    if ((Bp >= top - QHULL_BAND).sum(axis=1) > 1).any():
         return None
-    VP = qhull_vertices(Bp, tol)
+    VP = qhull_vertices(Bp, max(tol, QHULL_BAND), deadline)
     if VP is None:
         return None
-    part = _partners(VP, Ap, tol)
+    part = _partners(VP.Z, VP.labels, Ap, tol)
     if part is None:
         return None
-    rows, Y, LQ, degenerate = part
+    rows, Y, LQ, band = part
     keep = (VP.labels[rows] | LQ).all(axis=1)
-    rows, Y, LQ = rows[keep], Y[keep], LQ[keep]
+    rows, Y, LQ, band = rows[keep], Y[keep], LQ[keep], band[keep]
     if symmetric:
         # the partner is a vertex of the same polytope: identify it by its label set
         key = _label_ids(np.vstack([VP.labels, _swap_halves(LQ, m)]))
         ids = np.column_stack([key[rows], key[len(VP.labels) :]])
     else:
         ids = np.column_stack([rows, _label_ids(LQ)])
-    return Extreme(VP.Z[rows], Y, ids, degenerate, True, "qhull+partner", VP.bases)
+    LP = VP.labels[rows]
+    band = np.maximum(band, VP.band[rows])
+    Y = polish(Y, _q_from_game(LQ, m), Ap.T)
+    return Extreme(
+        VP.Z[rows], Y, ids, _overlap(LP, LQ), True, "qhull+partner", VP.bases, (), band, LP, LQ
+    )
+
+
+def _swapped(ext: Extreme | None, m: int, n: int) -> Extreme | None:
+    """The extreme equilibria of the transposed game ``(B.T, A.T)`` (players swapped) read
+    as those of ``(A, B)``, which is ``m x n``."""
+    if ext is None:
+        return None
+
+    def back(L):  # game order of the transposed game (n rows, then m) -> of (A, B)
+        return np.concatenate([L[:, n:], L[:, :n]], axis=1)
+
+    return Extreme(
+        ext.Y, ext.X, ext.ids[:, ::-1].copy(), ext.degenerate, ext.complete, ext.engine,
+        ext.bases, ext.notes, ext.band, back(ext.LQ), back(ext.LP),
+    )  # fmt: skip
 
 
 def _label_ids(L: np.ndarray) -> np.ndarray:
@@ -327,32 +489,46 @@ def _label_ids(L: np.ndarray) -> np.ndarray:
     return inv.ravel()
 
 
-def _partial_partners(
-    VP: Vertices, Ap: np.ndarray, tol: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+def _partial_partners(VP: Vertices, Ap: np.ndarray, tol: float, deadline: float | None):
+    """``(X, Y, ids, band, LP, LQ)`` of the equilibria that partner solves of P's simple
+    vertices give (a budget stopped P's enumeration), until ``deadline``
+    (``time.perf_counter()``) if there is one."""
     m, n = Ap.shape
     L = VP.labels
-    simple = L.sum(axis=1) == m
-    sub = Vertices(VP.Z[simple], L[simple], False, False, VP.engine, VP.bases)
+    simple = np.flatnonzero(L.sum(axis=1) == m)
     X: list[np.ndarray] = []
     Y: list[np.ndarray] = []
-    id_parts: list[np.ndarray] = []
-    rows_all = np.flatnonzero(simple)
+    bands: list[np.ndarray] = []
+    LPs: list[np.ndarray] = []
+    LQs: list[np.ndarray] = []
     # solve block by block so that one singular system does not drop the rest
-    for blk in np.array_split(np.arange(len(sub.Z)), max(1, len(sub.Z) // 256)):
-        part = _partners(Vertices(sub.Z[blk], sub.labels[blk], False, False, "", 0), Ap, tol)
+    for blk in np.array_split(simple, max(1, len(simple) // 256)):
+        if deadline is not None and time.perf_counter() > deadline:
+            break
+        part = _partners(VP.Z[blk], L[blk], Ap, tol)
         if part is None:
             continue
-        rows, Yb, LQ, _ = part
-        keep = (sub.labels[blk][rows] | LQ).all(axis=1)
-        X.append(sub.Z[blk][rows[keep]])
+        rows, Yb, LQ, band = part
+        keep = (L[blk][rows] | LQ).all(axis=1)
+        X.append(VP.Z[blk][rows[keep]])
         Y.append(Yb[keep])
-        id_parts.append(np.column_stack([rows_all[blk][rows[keep]], np.arange(keep.sum())]))
+        bands.append(band[keep])
+        LPs.append(L[blk][rows[keep]])
+        LQs.append(LQ[keep])
     if not X:
-        return np.zeros((0, m)), np.zeros((0, n)), np.zeros((0, 2), np.intp), VP.degenerate
-    ids = np.concatenate(id_parts)
-    ids[:, 1] = np.arange(len(ids))  # partners are distinct points per P vertex
-    return np.concatenate(X), np.concatenate(Y), ids, VP.degenerate
+        none = np.zeros((0, m + n), bool)
+        return (
+            np.zeros((0, m)),
+            np.zeros((0, n)),
+            np.zeros((0, 2), np.intp),
+            np.zeros(0),
+            none,
+            none,
+        )
+    E = sum(len(x) for x in X)
+    ids = np.column_stack([np.arange(E), np.arange(E)])  # distinct points per P vertex
+    cat = np.concatenate
+    return cat(X), cat(Y), ids, cat(bands), cat(LPs), cat(LQs)
 
 
 def maximal_nash_subsets(ids: np.ndarray) -> list[list[int]]:
@@ -373,6 +549,8 @@ def maximal_nash_subsets(ids: np.ndarray) -> list[list[int]]:
     E = len(ids)
     if not E:
         return []
+    if len(np.unique(ids[:, 0])) == E and len(np.unique(ids[:, 1])) == E:
+        return [[e] for e in range(E)]  # no vertex in two equilibria: all isolated
     edge = {(int(a), int(b)): e for e, (a, b) in enumerate(ids)}
     nbr: dict[int, int] = {}  # row vertex -> bitmask over column vertices
     cols = {int(b): i for i, b in enumerate(np.unique(ids[:, 1]))}

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from lctgames.core.numeric import payoff_span
-from lctgames.equilibria.nash import social_optimum
+from lctgames.equilibria.compare import social_optimum
 from lctgames.errors import LctInputError
 from lctgames.games.matrix import MatrixGame
 
