@@ -117,7 +117,7 @@ def compare(name: str, sim, poses, column: str, radius: float, methods) -> None:
 def forage(name: str, world: dict, column: str, trials: int, minutes: float, seed: int) -> None:
     cfg = ForagingConfig(minutes=minutes, **world)
     res = simulate(cfg, "rnd", trials=trials, seed=seed, record_poses=True)
-    radius = cfg.robot_radius * (2 + cfg.conflict_distance)
+    (radius,) = set(cfg.conflict_centres)  # the worlds' methods share one distance
     compare(name, res.event_log(), res.poses, column, radius, cfg.methods)
 
 

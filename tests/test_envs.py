@@ -252,3 +252,21 @@ def test_the_docs_example_runs():
     namespace: dict = {}
     exec(compile(code, str(doc), "exec"), namespace)
     assert isinstance(namespace["log"], EventLog) and len(namespace["log"]) > 100
+
+
+def test_the_docs_q_example_output_is_the_scripts(capsys):
+    # docs/environments.md shows analysis/pettingzoo_q_example.py's output (seed 0): every
+    # line it shows is a line the script prints now
+    import re
+    import runpy
+    from pathlib import Path
+
+    root = Path(__file__).parent.parent
+    doc = (root / "docs" / "environments.md").read_text()
+    (block,) = re.findall(r"```\n(episode  0:.*?)```", doc, flags=re.S)
+    shown = [line for line in block.splitlines() if line.strip() not in ("", "...")]
+    script = runpy.run_path(str(root / "analysis" / "pettingzoo_q_example.py"))
+    script["main"]([])
+    printed = capsys.readouterr().out.splitlines()
+    assert len(shown) >= 10
+    assert [line for line in shown if line not in printed] == []

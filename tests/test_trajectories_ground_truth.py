@@ -160,12 +160,20 @@ def test_forage_writes_its_trajectories(cli, tmp_path):
     assert code == 0, err
     ticks = ForagingConfig(minutes=0.5).n_ticks
     assert f"wrote {2 * 4 * (ticks + 1)} poses to {poses}" in out
+    # the command says at which radius detection sees its conflicts: 2 radii + 2 radii
+    assert f"lctgames detect {poses} --radius 0.988 " in out
     tr = read_trajectories(poses, method_column="cycle_method", energy_column="fuel")
     assert tr.trial_labels.tolist() == ["0", "1"]
     assert tr.robot_labels.tolist() == ["0", "1", "2", "3"]
     log = read_events(events)
     # the methods the poses record are the log's
     assert set(tr.method_labels) - {""} <= set(log.methods)
+
+
+def test_the_conflict_distance_between_centres_is_per_method():
+    assert WORLD.conflict_centres == pytest.approx((RADIUS, RADIUS))
+    radii = ForagingConfig(methods="repel@2,noise,aggression@8", conflict_distance=3.0)
+    assert radii.conflict_centres == pytest.approx((4 * 0.247, 5 * 0.247, 10 * 0.247))
 
 
 def test_forage_refuses_an_unknown_trajectory_type_before_running(cli, tmp_path):

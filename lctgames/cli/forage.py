@@ -385,6 +385,14 @@ def run(args: argparse.Namespace) -> int:
         print(f"wrote Q tables to {args.q_out}")
     if args.trajectory_out and res.poses is not None:
         print(f"wrote {len(res.poses)} poses to {args.trajectory_out}")
+        reach = sorted(set(cfg.conflict_centres))
+        radius = " or ".join(f"{r:.4g}" for r in reach)
+        print(
+            f"  conflicts as detection sees them: lctgames detect {args.trajectory_out} "
+            f"--radius {radius} --method-column cycle_method --cost energy-column:fuel "
+            "(the radius: the conflict distance between centres"
+            + (", per method)" if len(reach) > 1 else ")")
+        )
     return 0
 
 

@@ -328,6 +328,14 @@ class ForagingConfig:
         """Trial length in seconds (whole ticks)."""
         return self.n_ticks * self.dt
 
+    @property
+    def conflict_centres(self) -> tuple[float, ...]:
+        """Centre distance (m) within which a robot is in conflict, per method: two radii
+        plus the conflict distance (the world's, or the method's own ``@x``, thesis 6.1).
+        The ``--radius`` at which ``lctgames detect`` sees the simulator's conflicts."""
+        r = self.robot_radius
+        return tuple(2 * r + sp.conflict_distance(self.conflict_distance) * r for sp in self.specs)
+
     def leak_of(self, label: str) -> float:
         """Leak (units per second of motion) of a method label."""
         return dict(self.leaks).get(label, 0.0)

@@ -49,9 +49,7 @@ class Run:
         self.finite_fuel = math.isfinite(self.limit)
         r, dt, v = self.r, self.dt, self.v
         # centre distance of a conflict, per method (§6.1: methods may carry their own)
-        self.thr_m = (
-            2 * r + np.array([sp.conflict_distance(cfg.conflict_distance) for sp in specs]) * r
-        )
+        self.thr_m = np.array(cfg.conflict_centres)
         self.multi_r = bool(np.ptp(self.thr_m) > 0)
         self.near_lim = 2 * r + 2 * v * dt + 1e-9  # closer pairs may overlap after a move
         # pairs that matter this tick: within the largest conflict distance (the robot
