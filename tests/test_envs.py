@@ -12,13 +12,16 @@ pytest.importorskip("pettingzoo")
 
 from pettingzoo.test import parallel_api_test, parallel_seed_test  # noqa: E402
 
-from lctgames.envs import ForagingEnv, event_log  # noqa: E402
+from lctgames.envs import ForagingEnv, MazeEnv, event_log, maze_event_log  # noqa: E402
 from lctgames.errors import LctInputError  # noqa: E402
 from lctgames.events.ei import event_ei  # noqa: E402
 from lctgames.sim.foraging import ForagingConfig, simulate  # noqa: E402
+from lctgames.sim.maze import MazeConfig, simulate_maze  # noqa: E402
 
 #: A small, crowded world: many conflicts in few ticks.
 SMALL = ForagingConfig(n_agents=5, arena=(4.0, 4.0), n_pucks=6, n_moving=2, minutes=0.5)
+#: A short, crowded maze.
+MAZE = MazeConfig("two", n_agents=8, steps=300)
 
 
 def play(env, policy, seed):
@@ -38,7 +41,7 @@ def play(env, policy, seed):
 
 
 def same_log(a, b):
-    for col in ("trial", "robot", "start", "resolved", "method", "cost", "opponent"):
+    for col in ("trial", "robot", "start", "resolved", "method", "cost", "opponent", "state"):
         assert np.array_equal(getattr(a, col), getattr(b, col)), col
     assert np.array_equal(a.opponent_method, b.opponent_method)
     assert np.array_equal(a.horizon, b.horizon)
@@ -248,10 +251,12 @@ def test_the_docs_example_runs():
     from lctgames.events import EventLog
 
     doc = Path(__file__).parent.parent / "docs" / "environments.md"
-    (code,) = re.findall(r"```python\n(.*?)```", doc.read_text(), flags=re.S)
-    namespace: dict = {}
-    exec(compile(code, str(doc), "exec"), namespace)
-    assert isinstance(namespace["log"], EventLog) and len(namespace["log"]) > 100
+    foraging, maze = re.findall(r"```python\n(.*?)```", doc.read_text(), flags=re.S)
+    for code in (foraging, maze):
+        namespace: dict = {}
+        exec(compile(code, str(doc), "exec"), namespace)
+        log = namespace["log"]
+        assert isinstance(log, EventLog) and len(log) > 100
 
 
 def test_the_docs_q_example_output_is_the_scripts(capsys):
@@ -270,3 +275,91 @@ def test_the_docs_q_example_output_is_the_scripts(capsys):
     printed = capsys.readouterr().out.splitlines()
     assert len(shown) >= 10
     assert [line for line in shown if line not in printed] == []
+
+
+# --------------------------------------------------------------------------- the maze
+
+
+def test_maze_pettingzoo_parallel_api():
+    parallel_api_test(MazeEnv(MAZE), num_cycles=1000)
+    parallel_api_test(MazeEnv(MAZE, reward="aligned", ticks_per_step=3), num_cycles=100)
+    parallel_seed_test(lambda: MazeEnv(MAZE))
+
+
+@pytest.mark.parametrize("method", MAZE.labels)
+def test_a_constant_maze_action_is_the_fixed_selector(method):
+    env = MazeEnv(MAZE)
+    m = MAZE.labels.index(method)
+    infos, _, _ = play(env, lambda k, i: m, seed=11)
+    res = simulate_maze(MAZE, method, trials=1, seed=11, record_events=True)
+    same_log(maze_event_log(infos), res.event_log())
+    assert np.array_equal(env.engine.a.reached, res.agent_goals[0])
+    assert np.array_equal(env.engine.a.pos_l, res.positions[0])
+
+
+@pytest.mark.parametrize("ticks", [1, 3])
+def test_mixed_maze_actions_are_the_simulator_with_the_same_choices(ticks):
+    world = MazeConfig("five", n_agents=10, steps=200, random_states=True)
+    infos, _, _ = play(MazeEnv(world, ticks_per_step=ticks), lambda k, i: i % 4, seed=5)
+    res = simulate_maze(world, ByAgent(), trials=1, seed=5, record_events=True)
+    same_log(maze_event_log(infos), res.event_log())
+    assert len(infos) - 1 == -(-world.steps // ticks)
+
+
+def test_maze_rewards_are_minus_the_ei_of_each_finished_cycle():
+    env = MazeEnv(MAZE)
+    infos, rewards, observations = play(env, lambda k, i: (k // 3 + i) % 4, seed=8)
+    second, more, _ = play(env, lambda k, i: (k + i) % 4, seed=None)
+    log = maze_event_log(infos + second)
+    assert set(log.trial.tolist()) == {"0", "1"}
+    ei = event_ei(log, 1.0)  # the maze's weight
+    for i, agent in enumerate(env.possible_agents):
+        got = sum(r[agent] for r in rewards + more)
+        assert got == pytest.approx(-ei[log.robot == str(i)].sum(), abs=1e-9)
+    cycles = [c for info in infos + second for a in info for c in info[a]["cycles"]]
+    assert len(cycles) == len(log) > 50
+    # observations: the agents next to each one, counted from the positions
+    space = env.observation_space("robot_0")
+    nbr = MAZE.maze.nbr
+    for obs in observations[1:]:
+        assert all(space.contains(o) for o in obs.values())
+    env.reset(seed=8)
+    for _ in range(40):
+        obs, *_ = env.step(dict.fromkeys(env.agents, 0))
+        cells = set(env.engine.a.pos_l.tolist())
+        for i, agent in enumerate(env.possible_agents):
+            near = sum(c >= 0 and c in cells for c in nbr[env.engine.a.pos_l[i]])
+            assert obs[agent][1] == near
+            assert obs[agent][0] == env.engine.a.coord[i]
+
+
+def test_maze_bad_use_is_refused_in_one_line():
+    with pytest.raises(LctInputError, match="must be a MazeConfig"):
+        MazeEnv(SMALL)
+    with pytest.raises(LctInputError, match="method index 0..3"):
+        env = MazeEnv(MAZE)
+        env.reset(seed=0)
+        env.step({"robot_0": 4})
+    with pytest.raises(LctInputError, match="no conflict events"):
+        maze_event_log([{"robot_0": {"events": []}}])
+
+
+@pytest.mark.parametrize("make", [lambda: ForagingEnv(SMALL), lambda: MazeEnv(MAZE)])
+def test_an_episodes_log_feeds_the_commands_unchanged(make, cli, tmp_path):
+    from lctgames.events import read_events, write_events
+
+    env = make()
+    to_log = event_log if isinstance(env, ForagingEnv) else maze_event_log
+    pick = np.random.default_rng(0)
+    infos = []
+    for seed in (9, None):  # two episodes: two trials
+        infos += play(env, lambda k, i: int(pick.integers(0, len(env.labels))), seed=seed)[0]
+    log = to_log(infos)
+    path = tmp_path / "episode.csv"
+    write_events(log, path)
+    same_log(read_events(path), log)
+    game = tmp_path / "game.json"
+    code, out, err = cli("build", path, "--out", game)
+    assert code == 0, err
+    code, out, err = cli("equilibria", game, "--json")
+    assert code == 0 and '"ess"' in out.lower(), err

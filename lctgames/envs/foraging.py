@@ -57,10 +57,8 @@ from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
-from gymnasium import spaces
-from pettingzoo import ParallelEnv
 
-from lctgames.core.validation import COUNT, check_nonnegative, generator
+from lctgames.envs.base import REWARDS, ConflictEnv, CycleRewards, info_rows
 from lctgames.errors import LctInputError
 from lctgames.events import EventLog
 from lctgames.sim.foraging.config import ForagingConfig
@@ -68,12 +66,9 @@ from lctgames.sim.foraging.engine import Engine
 from lctgames.sim.foraging.methods import method_key
 from lctgames.sim.foraging.result import conflict_log
 from lctgames.sim.foraging.world import Run
-from lctgames.sim.pair_rewards import PairRewards, TeamReward
 
 __all__ = ["REWARDS", "ForagingEnv", "event_log"]
 
-#: The rewards an environment can give: selfish -EI, the pair's team EI, aligned EI.
-REWARDS = ("ei", "team", "aligned")
 #: The event-log columns of an info row, in order.
 EVENT_FIELDS = (
     "trial",
@@ -89,96 +84,7 @@ EVENT_FIELDS = (
 )
 
 
-class CycleRewards:
-    """The selector state of an environment (:class:`~lctgames.sim.contract.SelectorState`):
-    each conflict's method is its robot's latest action, and each finished EI cycle becomes
-    a reward in :attr:`gained` (summed over a step) and, in :attr:`finished`, its method
-    index, start and EI.
-
-    Parameters
-    ----------
-    n_agents : int
-    labels : sequence of str
-        The methods.
-    weight : float
-        EI cost weight ``w``.
-    reward : TeamReward or None
-        The team or aligned reward (None: ``-EI``).
-    """
-
-    q = None
-
-    def __init__(self, n_agents: int, labels, weight: float, reward: TeamReward | None):
-        n = n_agents
-        self.m = len(labels)
-        self.weight = weight
-        self.actions = np.zeros(n, dtype=np.int64)
-        self.bgn = np.full(n, np.nan)  # start of each robot's open cycle (NaN: none yet)
-        self.solving = np.zeros(n)  # when its latest conflict ended
-        self.cost = np.zeros(n)
-        self.method = np.full(n, -1, dtype=np.int64)
-        self.gained = np.zeros(n)
-        self.finished: list[list[dict]] = [[] for _ in range(n)]
-        self.pairs = None
-        if reward is not None:
-            self.pairs = PairRewards(reward, n, n, self.m, reward.weights(labels, method_key))
-
-    def _finish(self, agents: np.ndarray, now: float) -> None:
-        """Close the open cycles of ``agents`` at ``now``: their EI and rewards."""
-        ta = self.solving[agents] - self.bgn[agents]
-        ei = (ta + self.weight * self.cost[agents]) / (now - self.bgn[agents])
-        for a, m, t, e in zip(
-            agents.tolist(),
-            self.method[agents].tolist(),
-            self.bgn[agents].tolist(),
-            ei.tolist(),
-            strict=True,
-        ):
-            self.finished[a].append({"method": m, "start": t, "ei": e})
-        if self.pairs is None:
-            np.add.at(self.gained, agents, -ei)
-        else:
-            rows, _, r = self.pairs.closed(agents, agents, agents, self.method[agents], ei)
-            np.add.at(self.gained, rows, r)
-
-    def conflict(self, agents, states, now, rng, opponents=None) -> np.ndarray:
-        agents = np.asarray(agents, dtype=np.int64)
-        if self.pairs is not None:
-            self.pairs.check(agents, opponents)
-        has = ~np.isnan(self.bgn[agents])
-        if has.any():
-            self._finish(agents[has], float(now))
-        choice = self.actions[agents].copy()
-        self.bgn[agents] = now
-        self.method[agents] = choice
-        if self.pairs is not None:
-            self.pairs.begin(agents, agents, choice, opponents)
-        return choice
-
-    def resolved(self, agents, now, cost) -> None:
-        self.solving[agents] = now
-        self.cost[agents] = cost
-        if self.pairs is not None:
-            self.pairs.end(agents)
-
-    def initial(self, n: int, rng: np.random.Generator) -> np.ndarray:
-        # the combination held before the first conflict (methods with their own
-        # conflict distances, thesis 6.1): drawn uniformly, as RND's (no action is known
-        # before the episode's first step)
-        return rng.integers(0, self.m, size=n)
-
-    def close(self, agents, now) -> None:
-        agents = np.asarray(agents, dtype=np.int64)
-        open_ = agents[~np.isnan(self.bgn[agents])]
-        if open_.size:
-            self._finish(open_, float(now))
-            self.bgn[open_] = np.nan
-        if self.pairs is not None:
-            rows, _, r = self.pairs.flush(agents)
-            np.add.at(self.gained, rows, r)
-
-
-class ForagingEnv(ParallelEnv):
+class ForagingEnv(ConflictEnv):
     """The foraging simulator as a PettingZoo parallel environment (see the module notes).
 
     Parameters
@@ -228,113 +134,24 @@ class ForagingEnv(ParallelEnv):
 
     metadata = {"name": "lctgames_foraging_v0", "render_modes": [], "is_parallelizable": True}
 
-    def __init__(
-        self,
-        config: ForagingConfig | None = None,
-        *,
-        reward: str = "ei",
-        weight: float = 0.0,
-        partner: str | None = None,
-        baseline: str | None = None,
-        ticks_per_step: int = 1,
-    ):
-        config = ForagingConfig() if config is None else config
-        if not isinstance(config, ForagingConfig):
-            raise LctInputError(f"config must be a ForagingConfig, got {type(config).__name__}")
+    config_type = ForagingConfig
+    config: ForagingConfig
+    default_weight = 0.0
+    method_key = staticmethod(method_key)
+    engine: Engine | None
+
+    def _world(self, config: ForagingConfig) -> tuple[tuple[str, ...], float, float]:
         if config.stop_when_done:
             raise LctInputError(
                 "the foraging environment runs every episode to its horizon: a world with "
                 "stop_when_done (the aibo preset) is not supported; use respawn or a longer trial"
             )
-        if reward not in REWARDS:
-            raise LctInputError(f"reward must be one of {', '.join(REWARDS)}, got {reward!r}")
-        if reward == "ei" and (partner is not None or baseline is not None):
-            raise LctInputError("partner and baseline are for the team and aligned rewards")
-        self.config = config
-        self.weight = check_nonnegative("weight", weight)
-        self.team = None
-        if reward != "ei":
-            self.team = TeamReward(reward, partner or "oracle", baseline)
-        self.reward = reward
-        self.render_mode = None
-        self.ticks_per_step = COUNT.check("ticks_per_step", ticks_per_step)
-        N, M = config.n_agents, len(config.methods)
-        self.possible_agents = [f"robot_{i}" for i in range(N)]
-        self.agents: list[str] = []
-        low = np.array([0.0, 0.0, 0.0, -1.0], dtype=np.float32)
-        high = np.array([1.0, N - 1, config.horizon, M - 1], dtype=np.float32)
-        self._obs_spaces = {
-            a: spaces.Box(low, high, dtype=np.float32) for a in self.possible_agents
-        }
-        self._act_spaces = {a: spaces.Discrete(M) for a in self.possible_agents}
-        self._rng: np.random.Generator | None = None
-        self.episode = -1
-        self.engine: Engine | None = None
-        self._state: CycleRewards | None = None
         self._parts = 0
+        return config.methods, config.n_agents - 1, config.horizon
 
-    def observation_space(self, agent: str) -> spaces.Box:
-        return self._obs_spaces[agent]
-
-    def action_space(self, agent: str) -> spaces.Discrete:
-        return self._act_spaces[agent]
-
-    def reset(
-        self, seed: int | None = None, options: Mapping[str, Any] | None = None
-    ) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
-        """Start an episode (a new trial); ``seed`` reseeds the environment's generator
-        (without one, the next episode continues its random stream)."""
-        if seed is not None or self._rng is None:
-            self._rng = generator(seed)
-        self.episode += 1
-        cfg = self.config
-        self._state = CycleRewards(cfg.n_agents, cfg.methods, self.weight, self.team)
-        self.engine = Engine(Run(cfg, 1), self._state, self._rng)
+    def _start(self, state: CycleRewards, rng: np.random.Generator) -> None:
+        self.engine = Engine(Run(self.config, 1), state, rng)
         self._parts = 0
-        self.agents = list(self.possible_agents)
-        return self._observe(), {a: {"events": [], "cycles": []} for a in self.agents}
-
-    def step(self, actions: Mapping[str, int]):
-        """Run ``ticks_per_step`` ticks with these methods for the conflicts that start."""
-        eng, st = self.engine, self._state
-        if eng is None or st is None or not self.agents:
-            raise LctInputError("step() before reset() or after the episode ended")
-        M = len(self.config.methods)
-        for agent, action in actions.items():
-            if agent not in self._act_spaces:
-                raise LctInputError(f"unknown agent {agent!r}; agents: {', '.join(self.agents)}")
-            try:
-                a = int(action)
-            except (TypeError, ValueError):
-                a = -1
-            if a != action or not 0 <= a < M:
-                raise LctInputError(
-                    f"action of {agent} must be a method index 0..{M - 1}, got {action!r}"
-                )
-            st.actions[int(agent.rsplit("_", 1)[1])] = a
-        st.gained[:] = 0.0
-        for f in st.finished:
-            f.clear()
-        for _ in range(self.ticks_per_step):
-            if eng.over:
-                break
-            eng.tick()
-        done = eng.over
-        if done:
-            eng.finish()
-            st.close(np.arange(self.config.n_agents), self.config.horizon)
-        infos = {
-            a: {"events": [], "cycles": list(st.finished[i])} for i, a in enumerate(self.agents)
-        }
-        for row in self._new_events():
-            infos[self.possible_agents[row["robot"]]]["events"].append(row)
-        obs = self._observe()
-        rewards = {a: float(st.gained[i]) for i, a in enumerate(self.agents)}
-        terminations = {a: False for a in self.agents}
-        truncations = {a: done for a in self.agents}
-        if done:
-            self.agents = []
-        return obs, rewards, terminations, truncations, infos
 
     def _new_events(self) -> list[dict]:
         """The conflicts recorded since the last call, as event-log rows."""
@@ -350,47 +167,23 @@ class ForagingEnv(ParallelEnv):
         return [dict(zip(EVENT_FIELDS, row, strict=True)) for row in zip(*values, strict=True)]
 
     def _observe(self) -> dict[str, np.ndarray]:
-        eng, st = self.engine, self._state
-        assert eng is not None and st is not None
+        eng = self.engine
+        assert eng is not None
         w, c = eng.world, eng.conflicts
         x, y = w.x[0], w.y[0]
         d2 = (x[:, None] - x[None, :]) ** 2 + (y[:, None] - y[None, :]) ** 2
         near = np.sum(d2 < self.config.density_radius**2, axis=1) - 1  # not itself
-        incf = c.cf[0] >= 0
-        since = np.where(incf, 0.0, eng.now - st.solving)
-        obs = np.stack([incf, near, since, st.method], axis=1).astype(np.float32)
-        return {a: obs[i] for i, a in enumerate(self.possible_agents)}
-
-    def render(self) -> None:
-        """No rendering (``metadata["render_modes"]`` is empty)."""
-        return None
-
-    def close(self) -> None:
-        self.engine = None
+        return self.observations(c.cf[0] >= 0, near, eng.now)
 
 
 def event_log(steps: Iterable[Mapping[str, Mapping[str, Any]]]) -> EventLog:
-    """The conflicts of an environment's episodes as an event log.
+    """The event log of :class:`ForagingEnv` episodes: what the simulator writes for them
+    (:func:`lctgames.sim.foraging.result.conflict_log`; episodes are its trials).
 
-    Parameters
-    ----------
-    steps : iterable of dict
-        The ``infos`` of every step (and reset) of one or more episodes of one
-        :class:`ForagingEnv` (episodes are the log's trials), in any order.
-
-    Returns
-    -------
-    EventLog
-        The simulator's log of those episodes (:func:`lctgames.sim.foraging.result.conflict_log`).
-
-    Raises
-    ------
-    LctInputError
-        When the infos hold no conflict.
+    ``steps`` are the ``infos`` of the episodes' steps (and resets), in any order;
+    :class:`~lctgames.errors.LctInputError` when they hold no conflict.
     """
-    rows = [row for infos in steps for info in infos.values() for row in info.get("events", ())]
-    if not rows:
-        raise LctInputError("no conflict events in these infos")
+    rows = info_rows(steps)
     cols = {k: np.array([r[k] for r in rows]) for k in EVENT_FIELDS}
     for k in ("method", "opponent_method"):
         cols[k] = cols[k].astype(str)

@@ -29,7 +29,7 @@ from lctgames.sim.maze.world import Agents, Maze, apply_moves
 from lctgames.sim.poses import PoseRecorder
 from lctgames.sim.selectors import as_selector
 
-__all__ = ["simulate_maze", "run_maze"]
+__all__ = ["MazeEngine", "simulate_maze", "run_maze"]
 
 
 def simulate_maze(
@@ -170,37 +170,25 @@ def run_maze(
     sel = as_selector(selector, "maze", config.labels)
     seed = concrete_seed(seed)  # what the result records (a Generator: one integer drawn)
     rng = generator(seed)
-    maze = config.maze
-    N, T = config.n_agents, config.steps
-    A, C = B * N, maze.n_cells
-    M = len(config.methods)
-    kinds = np.array([m.code for m in config.methods], dtype=np.int64)
-    durs = np.array([m.steps for m in config.methods], dtype=np.int64)
-    a = Agents(maze, B, N, M, rng)
-    state = sel.make_state(choice_space(config), A, rng, q_init=flat_q_init(q_init, A, M))
-    ctx = (kinds, durs, config.random_states, state, rng)
-    buf = ConflictRows() if record_events else None
-    poses = _Poses(config, B) if record_poses else None
+    N, T, M = config.n_agents, config.steps, len(config.methods)
+    a = Agents(config.maze, B, N, M, rng)
+    state = sel.make_state(choice_space(config), B * N, rng, q_init=flat_q_init(q_init, B * N, M))
+    eng = MazeEngine(
+        config,
+        a,
+        state,
+        rng,
+        record_events=record_events,
+        record_poses=record_poses,
+        step_fn=step_fn,
+        resolve_fn=resolve_fn,
+    )
     every = max(1, T // 50)
     if progress is not None:
         progress(0, T)
-    for t in range(T):
-        if poses is not None:
-            poses.add(t, a)
-        u = rng.random((3, A))
-        tgt_l = step_fn(
-            maze, a.pos_l, a.gpos, a.goal, a.coord, a.kind, a.phase, a.avoid, a.occ, u, B, C
-        )
-        gtgt = tgt_l + a.offs
-        ok, opp, lost = resolve_fn(a.gpos, gtgt, u[1], a.occ)
-        blocked = ~a.coord & ~ok  # on task and not moving: always wanted to move
-        mv = apply_moves(a, maze, ok, tgt_l, gtgt, u[2])
-        if poses is not None:
-            poses.moved(a, mv)
-        _coordinate(a, maze, mv, t, config.back_stop, state, buf)
-        new = np.flatnonzero(blocked)
-        if new.size:
-            _begin_conflicts(a, maze, new, opp, lost, tgt_l, gtgt, t, ctx)
+    while not eng.over:
+        t = eng.t
+        eng.tick()
         if observer is not None:
             pv, gv = a.pos_l.reshape(B, N).view(), a.goal.reshape(B, N).view()
             pv.flags.writeable = gv.flags.writeable = False
@@ -209,10 +197,7 @@ def run_maze(
             progress(t + 1, T)
     if progress is not None and T % every:
         progress(T, T)
-    if buf is not None:
-        _record(buf, a, np.flatnonzero(a.coord), T)  # conflicts still open: truncated at T
-    if poses is not None:
-        poses.add(T, a, over=True)  # the last pose: every conflict ended (at T)
+    eng.finish()
     q = getattr(state, "q", None)
     return MazeResult(
         config=config,
@@ -224,10 +209,89 @@ def run_maze(
         state_counts=a.scount.reshape(B, N, N_STATES).sum(axis=1),
         positions=a.pos_l.reshape(B, N).copy(),
         q=None if q is None else q.reshape(B, N, *q.shape[1:]).copy(),
-        events=None if buf is None else buf.columns(),
+        events=None if eng.buf is None else eng.buf.columns(),
         seed=seed,
-        poses=None if poses is None else poses.rec.table(),
+        poses=None if eng.poses is None else eng.poses.rec.table(),
     )
+
+
+class MazeEngine:
+    """The trials of :func:`run_maze` stepped one step at a time (:meth:`tick`, then
+    :meth:`finish` once :attr:`over`): the loop of :func:`run_maze` and of the maze's
+    PettingZoo environment (:mod:`lctgames.envs`).
+
+    Parameters
+    ----------
+    config : MazeConfig
+    agents : Agents
+        The agents of the trials (``Agents(config.maze, trials, n_agents, methods, rng)``).
+    state : SelectorState
+        The selector's state: it picks each new conflict's method and is told of its end.
+    rng : numpy.random.Generator
+        The run's stream (after the agents and the state were made from it).
+    record_events, record_poses : bool
+        Keep the conflict rows (:attr:`buf`) and the poses (:attr:`poses`).
+    step_fn, resolve_fn : callable
+        The grid kernels (see :func:`run_maze`).
+    """
+
+    def __init__(
+        self,
+        config: MazeConfig,
+        agents: Agents,
+        state,
+        rng: np.random.Generator,
+        *,
+        record_events: bool = False,
+        record_poses: bool = False,
+        step_fn: Callable[..., np.ndarray] = step_targets,
+        resolve_fn: Callable[..., tuple[np.ndarray, np.ndarray, np.ndarray]] = resolve_moves,
+    ):
+        self.config, self.a, self.state, self.rng = config, agents, state, rng
+        self.B = agents.pos_l.size // config.n_agents
+        kinds = np.array([m.code for m in config.methods], dtype=np.int64)
+        durs = np.array([m.steps for m in config.methods], dtype=np.int64)
+        self.ctx = (kinds, durs, config.random_states, state, rng)
+        self.buf = ConflictRows() if record_events else None
+        self.poses = _Poses(config, self.B) if record_poses else None
+        self.step_fn, self.resolve_fn = step_fn, resolve_fn
+        self.t = 0
+
+    @property
+    def over(self) -> bool:
+        """Every step of the trials has run."""
+        return self.t >= self.config.steps
+
+    def tick(self) -> None:
+        """Step :attr:`t` (a tick, as the foraging engine's): targets, moves,
+        coordination, new conflicts."""
+        a, maze, t = self.a, self.config.maze, self.t
+        if self.poses is not None:
+            self.poses.add(t, a)
+        u = self.rng.random((3, a.pos_l.size))
+        tgt_l = self.step_fn(
+            maze, a.pos_l, a.gpos, a.goal, a.coord, a.kind, a.phase, a.avoid, a.occ, u,
+            self.B, maze.n_cells,
+        )  # fmt: skip
+        gtgt = tgt_l + a.offs
+        ok, opp, lost = self.resolve_fn(a.gpos, gtgt, u[1], a.occ)
+        blocked = ~a.coord & ~ok  # on task and not moving: always wanted to move
+        mv = apply_moves(a, maze, ok, tgt_l, gtgt, u[2])
+        if self.poses is not None:
+            self.poses.moved(a, mv)
+        _coordinate(a, maze, mv, t, self.config.back_stop, self.state, self.buf)
+        new = np.flatnonzero(blocked)
+        if new.size:
+            _begin_conflicts(a, maze, new, opp, lost, tgt_l, gtgt, t, self.ctx)
+        self.t = t + 1
+
+    def finish(self) -> None:
+        """After the last step: conflicts still open are truncated at the horizon."""
+        T = self.config.steps
+        if self.buf is not None:
+            _record(self.buf, self.a, np.flatnonzero(self.a.coord), T)
+        if self.poses is not None:
+            self.poses.add(T, self.a, over=True)  # the last pose: every conflict ended (at T)
 
 
 class _Poses:
