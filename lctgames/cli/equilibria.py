@@ -12,6 +12,7 @@ from typing import Any
 
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import GameInput, add_game_options, load_game_input, print_json
+from lctgames.cli.figures import add_plot_option, plan_game_plot, write_game_plot
 
 HELP = COMMANDS["equilibria"]
 
@@ -73,6 +74,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "from an event log is taken at its floats' exact binary values",
     )
     p.add_argument("--json", action="store_true", help="print the result as JSON for scripts")
+    add_plot_option(p)
     p.set_defaults(func=run)
 
 
@@ -297,6 +299,7 @@ def _check_budget(gi: GameInput, args: argparse.Namespace) -> float:
 
 
 def run(args: argparse.Namespace) -> int:
+    plan_game_plot(args)
     gi = load_game_input(args.input, args)
     max_bytes = _check_budget(gi, args)
     exact_payoffs = exact_payoffs_of(gi) if not args.exact else None
@@ -319,10 +322,15 @@ def run(args: argparse.Namespace) -> int:
         )
     finally:
         status.close()
+    from lctgames.cli.tree import tree_model_line
+
+    line, data["tree_model"] = tree_model_line(gi, args.gain)  # why `lctgames tree` differs
+    text += f"\n{line}" if line else ""
     if args.json:
         print_json(data)
     else:
         print(text)
+    write_game_plot(args, gi, data)
     return 0
 
 
