@@ -119,7 +119,6 @@ def make_all(
                 progress(before, total)
             log(f"{name}: kept, its {len(files)} files are there (--resume)")
             continue
-        log(f"{name}: making {count} figure{'s' * (count != 1)} ...")
         saved = 0
 
         def one_saved(_stem: str, base: int = before, count: int = count) -> None:
@@ -129,7 +128,9 @@ def make_all(
                 progress(base + min(saved, count), total)
 
         t0 = time.perf_counter()
+        # the family's output plan first: a bad --out is refused before anything is said
         with each(name) if each is not None else contextlib.nullcontext():
+            log(f"{name}: making {count} figure{'s' * (count != 1)} ...")
             with observe_saved_figures(one_saved):
                 paths = make_family(name, out_dir, quick)
         out[name] = (paths, time.perf_counter() - t0)
