@@ -94,6 +94,7 @@ from lctgames.core.validation import (
     NON_NEGATIVE,
     POSITIVE,
     WEIGHT,
+    check_label,
     check_magnitudes,
     check_positive,
 )
@@ -108,6 +109,7 @@ __all__ = [
     "load_model",
     "model_from_cells",
     "model_from_events",
+    "joint_cells",
 ]
 
 #: A gain: a :class:`Gain`, its JSON dict or string spec, or a vectorized callable.
@@ -220,7 +222,7 @@ class CycleModel:
         name: str = "",
     ) -> None:
         given = {"active": active, "passive": passive, "cost": cost}
-        names = tuple(str(m) for m in methods)
+        names = tuple(check_label(f"methods[{k}]", m) for k, m in enumerate(methods))
         n = len(names)
         if n == 0 or len(set(names)) != n:
             raise LctInputError(f"methods must be non-empty and unique, got {list(names)}")
@@ -460,6 +462,8 @@ def model_from_dict(data: Any, source: str = "<model>") -> CycleModel:
     methods = data.get("methods")
     if not isinstance(methods, list) or not methods:
         raise LctInputError(f"{source}: field 'methods' must be a non-empty list of names")
+    for k, m in enumerate(methods):
+        check_label(f"{source}: field 'methods[{k}]'", m)
     n = len(methods)
     symmetric = data.get("symmetric", True)
     if not isinstance(symmetric, bool):
@@ -499,12 +503,19 @@ def model_from_dict(data: Any, source: str = "<model>") -> CycleModel:
             Gain.from_spec(data.get("gain"), f"{source}: field 'gain'"),
             weight,
             np.array(scales),
-            str(data.get("cycle", "strict")),
-            str(data.get("name", "")),
+            _text_field(data, "cycle", "strict", source),
+            _text_field(data, "name", "", source),
         )
     except LctInputError as exc:
         msg = str(exc)
         raise LctInputError(msg if msg.startswith(source) else f"{source}: {msg}") from None
+
+
+def _text_field(data: dict, key: str, default: str, source: str) -> str:
+    value = data.get(key, default)
+    if not isinstance(value, str):
+        raise LctInputError(f"{source}: field '{key}' must be a string, got {value!r:.60}")
+    return value
 
 
 def load_model(path: str | Path) -> tuple[CycleModel, float | None]:
@@ -551,6 +562,19 @@ def model_from_cells(
     )
 
 
+def joint_cells(log: EventLog, methods: Sequence[str]):
+    """Each event's joint cell and whether it is usable for cell means.
+
+    Returns ``(own, opp, intervals, usable)``: the indices of the event's method and of
+    its opponent's in ``methods`` (-1 where unknown), the log's
+    :func:`~lctgames.events.intervals`, and ``usable`` (both methods known, not censored).
+    """
+    own = log.index("method", methods)
+    opp = log.index("opponent_method", methods)
+    iv = intervals(log)
+    return own, opp, iv, (own >= 0) & (opp >= 0) & ~iv.censored
+
+
 def model_from_events(
     log: EventLog,
     *,
@@ -591,10 +615,7 @@ def model_from_events(
         raise LctInputError(f"schedule must be a whole number >= 1, got {schedule!r}")
     methods = cells.methods
     n = len(methods)
-    own = log.index("method", methods)
-    opp = log.index("opponent_method", methods)
-    iv = intervals(log)
-    usable = (own >= 0) & (opp >= 0) & ~iv.censored
+    own, opp, iv, usable = joint_cells(log, methods)
     order = log.order  # by (trial, robot, start)
     t, r = log.codes("trial")[0][order], log.codes("robot")[0][order]
     new_group = np.ones(len(log), dtype=bool)
