@@ -31,6 +31,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import json
 import shutil
 import subprocess
 import tempfile
@@ -41,10 +42,16 @@ from pathlib import Path
 
 import numpy as np
 
+from lctgames.core.generated import fill_paragraphs, write_generated_section
+from lctgames.core.io import atomic_write_text
 from lctgames.equilibria import nash_equilibria
 from lctgames.games import MatrixGame
 
 LRSNASH = shutil.which("lrsnash")
+README = Path(__file__).resolve().parents[1] / "README.md"
+SECTION = "equilibria benchmark"
+PEER_NAMES = {"quantecon": "QuantEcon", "lrsnash": "lrsnash", "gambit-float": "Gambit (float)",
+              "gambit-rational": "Gambit (rational)"}  # fmt: skip
 
 
 def best_time(fn, repeat: int):
@@ -130,8 +137,10 @@ def peers(gambit_max_n: int, rational: bool = False):
     return out
 
 
-def table(args, sizes, kinds, exact: bool) -> None:
+def table(args, sizes, kinds, exact: bool) -> list[dict]:
+    """Print the benchmark table and return its rows (medians per kind and size)."""
     solvers = peers(args.gambit_max_n, rational=exact)
+    rows = []
     head = f"{'kind':<10} {'n':>3} {'games':>5} {'lctgames':>10} {'eq':>5}  {'engines':<26}"
     for name in solvers:
         head += f" | {name:>15} {'eq':>5} {'lct/' + name[:6]:>11}"
@@ -168,6 +177,8 @@ def table(args, sizes, kinds, exact: bool) -> None:
                 if exact and "lrsnash" in solvers:  # checked set by set above
                     assert counts["lrsnash"] == counts["lctgames"], (n, counts)
                 ml = float(np.median(times["lctgames"]))
+                row = {"kind": kind, "n": n, "games": games, "lctgames_ms": ml * 1e3, "peers": {}}
+                rows.append(row)
                 eng = ",".join(f"{e}:{c}" for e, c in sorted(engines.items()))
                 line = f"{kind:<10} {n:>3} {games:>5} {ml * 1e3:>8.2f}ms "
                 line += f"{np.median(counts['lctgames']):>5.0f}  {eng:<26}"
@@ -186,7 +197,67 @@ def table(args, sizes, kinds, exact: bool) -> None:
                     odd = "*" if counts[name] != counts["lctgames"][:k] else " "
                     line += f" | {mp * 1e3:>13.2f}ms {np.median(counts[name]):>4.0f}{odd}"
                     line += f" {ratio:>11.2f}"
+                    row["peers"][name] = {
+                        "ms": mp * 1e3,
+                        "ratio": ratio,
+                        "counts_differ": odd == "*",
+                    }
                 print(line, flush=True)
+    return rows
+
+
+def render_section(record: dict) -> str:
+    """README's generated benchmark table, from ``--record``'s JSON: per kind and size the
+    median times of lctgames and of each peer that ran, and the median per-game ratio."""
+    rows = record["rows"]
+    names = [p for p in PEER_NAMES if any(p in r["peers"] for r in rows)]
+    lines = [
+        f"Measured with `python analysis/bench_equilibria.py {record['arguments']}`: median "
+        f"milliseconds per game ({rows[0]['games']} games per size, each timed as the best of "
+        f"{record['repeat']} runs, every solver in the one process) and the median per-game "
+        "ratio lctgames / peer (above 1: lctgames is slower).",
+        "",
+        "| kind | n | lctgames ms | "
+        + " | ".join(f"{PEER_NAMES[p]} ms | ratio" for p in names)
+        + " |",
+        "|---|---|---|" + "---|---|" * len(names),
+    ]
+    for r in rows:
+        cells = [r["kind"], str(r["n"]), f"{r['lctgames_ms']:.2f}"]
+        for p in names:
+            q = r["peers"].get(p)
+            cells += ["–", "–"] if q is None else [
+                f"{q['ms']:.2f}{'*' if q['counts_differ'] else ''}", f"{q['ratio']:.2f}"
+            ]  # fmt: skip
+        lines.append("| " + " | ".join(cells) + " |")
+    lines.append("")
+    for kind in dict.fromkeys(r["kind"] for r in rows):
+        qe = [(r["n"], r["peers"].get("quantecon")) for r in rows if r["kind"] == kind]
+        # only where QuantEcon gives the same answer (a wrong count is no comparison)
+        ratios = {n: q["ratio"] for n, q in qe if q is not None and not q["counts_differ"]}
+        if ratios:
+            slower = [n for n, q in ratios.items() if q > 1]
+            faster = [n for n, q in ratios.items() if q < 1]
+            lines.append(
+                f"On {kind} games lctgames is slower than QuantEcon at n = {_sizes(slower)} and "
+                f"faster at n = {_sizes(faster)}."
+            )
+    if any(q["counts_differ"] for r in rows for q in r["peers"].values()):
+        lines.append(
+            "\n\\* the peer's equilibrium count differs from lctgames' on some of these games "
+            "(QuantEcon assumes a nondegenerate game; Gambit's enummixed lists some degenerate "
+            "equilibria more than once), so its time is not that of the same answer."
+        )
+    if "lrsnash" in names:
+        lines.append(
+            "\nlrsnash (exact arithmetic in C) is timed as one run of the program, process "
+            "start included, as a user pays it."
+        )
+    return fill_paragraphs("\n".join(lines)) + "\n"
+
+
+def _sizes(ns: list[int]) -> str:
+    return ", ".join(map(str, sorted(set(ns)))) if ns else "none of the sizes measured"
 
 
 def main(argv=None) -> None:
@@ -207,14 +278,33 @@ def main(argv=None) -> None:
         "--scale", default="", metavar="N,..", help="large sizes against QuantEcon only"
     )
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument(
+        "--record", metavar="FILE.json", help="also write the rows as JSON (docs/results/)"
+    )
+    ap.add_argument(
+        "--render",
+        metavar="FILE.json",
+        help="only render README.md's generated benchmark table from a --record file",
+    )
     args = ap.parse_args(argv)
+    if args.render:
+        record = json.loads(Path(args.render).read_text(encoding="utf-8"))
+        write_generated_section(README, SECTION, render_section(record))
+        return
     if args.scale:
         args.gambit_max_n = 0
         global LRSNASH
         LRSNASH = None  # lrsnash needs hours at these sizes
         table(args, [int(s) for s in args.scale.split(",")], ["random"], exact=False)
         return
-    table(args, [int(s) for s in args.sizes.split(",")], args.kinds.split(","), args.exact)
+    rows = table(args, [int(s) for s in args.sizes.split(",")], args.kinds.split(","), args.exact)
+    if args.record:
+        shown = (
+            f"--sizes {args.sizes} --kinds {args.kinds} --games {args.games} --seed {args.seed} "
+            f"--gambit-max-n {args.gambit_max_n}"
+        )
+        record = {"arguments": shown, "repeat": args.repeat, "rows": rows}
+        atomic_write_text(args.record, json.dumps(record, indent=1) + "\n")
 
 
 if __name__ == "__main__":

@@ -8,9 +8,8 @@ delivered: no ceiling, interference at large groups; ``--preset classic`` or ``s
 the earlier worlds).  Per selector, Hamann's density-performance law Π(N) = a·N^b·e^(cN) is
 fitted to the trials (:mod:`lctgames.experiments.density`): the table gives the best group size
 N* = −b/c with its 95% bootstrap interval, the peak Π(N*), R² and the lack-of-fit test.
-The Figure 4.1 sweep (10 sizes x 6 selectors x 20 trials) took 488 s of wall time with 2
-workers on a shared two-core machine and 631 s of CPU time (about 5½ minutes on two idle
-cores); the three fuel models' sweeps at 10 trials about 130-145 s of CPU time each.
+``--record FILE.json`` writes Figure 4.1's trials, fits and CPU time (README.md's density
+sentences are rendered from ``docs/results/density_fig41.json`` with ``--render``).
 
 Figures 4.2–4.4 (fuel limited; by default to the thesis's 500 cycles = 50 s of billed
 motion, ``--fuel-limits 50,150`` adds a looser limit), under each fuel model of
@@ -40,6 +39,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import json
 import re
 import sys
 import time
@@ -48,6 +48,7 @@ from pathlib import Path
 
 import numpy as np
 
+from lctgames.core.generated import fill_paragraphs, write_generated_section
 from lctgames.core.io import atomic_write_text
 from lctgames.core.progress import ProgressBar
 from lctgames.experiments.density import fit_sweep_cells
@@ -55,6 +56,8 @@ from lctgames.experiments.foraging import group_sweep
 from lctgames.sim.foraging import THESIS_FUEL_LIMIT, ForagingConfig, train_acim
 from lctgames.sim.foraging.config import FUEL_MODELS, PRESETS
 
+README = Path(__file__).resolve().parents[1] / "README.md"
+SECTION = "density fit"
 FIG41 = ("noise", "aggression", "repel", "rnd", "ei", "acim:1,0")
 FIG42 = (
     "ei",
@@ -177,6 +180,62 @@ def fit_table(results, fig: str, selectors, *, bootstrap: int, seed: int) -> str
     return "\n".join(rows)
 
 
+def fit_record(results, args, sizes, walls) -> dict:
+    """Figure 4.1's trials, its fits and the sweep's times as JSON data (``--record``)."""
+    cells = {(r["size"], r["selector"]): r for r in results if r["fig"] == "4.1"}
+    fits = fit_sweep_cells(cells, "delivered", bootstrap=args.bootstrap, seed=args.seed)
+    cpu = walls["4.1"][1]  # the cells' own CPU time: the same when the sweep resumed
+    return {
+        "trials": args.trials,
+        "minutes": args.minutes,
+        "sizes": list(sizes),
+        "seed": args.seed,
+        "bootstrap": args.bootstrap,
+        "cpu_s": cpu,
+        "delivered": {
+            sel: {str(n): list(cells[n, sel]["delivered"]) for n in sizes} for sel in FIG41
+        },  # fmt: skip
+        "fits": {
+            sel: {
+                "n_star": ft.n_star,
+                "n_star_ci": list(ft.n_star_ci) if ft.n_star_ci is not None else None,
+                "r2": ft.r2_means,
+            }
+            for sel, ft in fits.items()
+        },
+    }
+
+
+def render_section(record: dict) -> str:
+    """README's generated sentences on the Figure 4.1 density fits, from ``--record``'s JSON."""
+    names = {"rnd": "RND", "ei": "EI", "acim:1,0": "ACIM(t:1,f:0)"}
+    fits = record["fits"]
+
+    def star(sel):
+        f = fits[sel]
+        lo, hi = f["n_star_ci"]
+        return f"{names.get(sel, sel)} {f['n_star']:.1f} ({lo:.1f}–{hi:.1f})"
+
+    good = [s for s in fits if fits[s]["r2"] >= 0.99]
+    poor = [s for s in fits if fits[s]["r2"] < 0.99]
+    sizes = record["sizes"]
+    r2 = ", ".join(f"{names.get(s, s)} {fits[s]['r2']:.3f}" for s in fits)
+    return fill_paragraphs(
+        f"Best group sizes N* = −b/c of Π(N) = a·N^b·e^(cN) in the default world "
+        f"({record['trials']} trials of {record['minutes']:g} minutes at {sizes[0]}–{sizes[-1]} "
+        f"robots, 95% bootstrap CIs of {record['bootstrap']} resamples; `python "
+        f"analysis/foraging_reproduction.py --skip-fuel`): "
+        + ", ".join(star(s) for s in fits)
+        + f". R² of the fit to the group means: {r2}; the law fits "
+        + (" and ".join(names.get(s, s) for s in good) or "none of them")
+        + " (R² ≥ 0.99)"
+        + (f" but not {', '.join(names.get(s, s) for s in poor)}" if poor else "")
+        + f". That sweep ({len(sizes)} sizes × {len(fits)} selectors × {record['trials']} "
+        f"trials) took {record['cpu_s']:.0f} s of CPU time (the sum over its cells; wall "
+        "time is about half that on two idle cores)."
+    )
+
+
 def _slug(fig: str) -> str:
     """A figure's name as part of a file name (``4.2-4.4 motion 50`` -> ``4_2_4_4_motion_50``)."""
     return re.sub(r"[^A-Za-z0-9]+", "_", fig).strip("_")
@@ -207,7 +266,15 @@ def main(argv=None) -> None:
     ap.add_argument("--bootstrap", type=int, default=1000, help="replicates of the fits")
     ap.add_argument("--preset", choices=tuple(PRESETS), default="default", help="the world")
     ap.add_argument("--out", default="analysis/out")
+    ap.add_argument("--record", metavar="FILE.json", help="write Figure 4.1's trials and fits")
+    ap.add_argument(
+        "--render", metavar="FILE.json", help="only render README.md's density sentences from it"
+    )
     args = ap.parse_args(argv)
+    if args.render:
+        record = json.loads(Path(args.render).read_text(encoding="utf-8"))
+        write_generated_section(README, SECTION, render_section(record))
+        return
     sizes = tuple(int(s) for s in args.sizes.split(","))
     fuel_sizes = tuple(int(s) for s in args.fuel_sizes.split(","))
     fuel_limits = () if args.skip_fuel else tuple(float(f) for f in args.fuel_limits.split(","))
@@ -336,6 +403,9 @@ def main(argv=None) -> None:
     lines += [f"- {s}" for s in shape_checks(results, sizes, fuel_sizes, fuel_limits, models)]
     text = "\n".join(lines) + "\n"
     atomic_write_text(out / "foraging_tables.md", text)
+    if args.record and not args.skip_41:
+        record = fit_record(results, args, sizes, walls)
+        atomic_write_text(args.record, json.dumps(record, indent=1) + "\n")
     print(text)
 
 

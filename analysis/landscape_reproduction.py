@@ -28,6 +28,7 @@ import json
 import sys
 from pathlib import Path
 
+from lctgames.core.generated import write_generated_section
 from lctgames.experiments.landscape import learned_landing, run_landscape
 from lctgames.sim.foraging import ForagingConfig
 from lctgames.sim.maze import MazeConfig
@@ -36,7 +37,7 @@ from lctgames.sim.selectors import parse_selector
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "results"
 PAGE = ROOT / "docs" / "population-game.md"
-BEGIN, END = "<!-- begin generated: landscape results -->", "<!-- end generated -->"
+SECTION = "landscape results"
 
 RUNS = {
     "forage": {
@@ -132,10 +133,7 @@ def render_section(results: list[dict]) -> str:
 
 
 def render_page(results: list[dict]) -> None:
-    text = PAGE.read_text(encoding="utf-8")
-    head, _, rest = text.partition(BEGIN)
-    _, _, tail = rest.partition(END)
-    PAGE.write_text(f"{head}{BEGIN}\n{render_section(results)}{END}{tail}", encoding="utf-8")
+    write_generated_section(PAGE, SECTION, render_section(results))
 
 
 def load_results() -> list[dict]:

@@ -187,6 +187,7 @@ def main(argv=None) -> int:
         f"Figure 6.4: goals reached in {args.steps} steps, mean ± SE over {args.trials} "
         f"trials; beta=0.2 rho=0.8 gamma=1.0, cost weight {args.weight:g}"
     )
+    fig64 = {}
     for k, mz in enumerate(maps):
         full = goals_sweep(
             mz,
@@ -198,6 +199,7 @@ def main(argv=None) -> int:
             weight=args.weight,
         )
         cells = {key: (v["goals_mean"], v["goals_sem"]) for key, v in full.items()}
+        fig64[mz] = cells
         print(f"  [{mz}] done ({time.perf_counter() - t0:.0f} s)", file=sys.stderr)
         table(f"map {mz!r}", sizes, sels, cells)
         fit_table(full, sels, args.bootstrap, args.seed)
@@ -233,16 +235,20 @@ def main(argv=None) -> int:
         cells = {}
         cols = [f"{s}/g{g:g}" for s in LEARNERS for g in (1.0, 0.2)]
         for k, g in enumerate((1.0, 0.2)):
-            part = mean_sem_sweep(
-                "two",
-                sizes,
-                LEARNERS,
-                trials=args.trials,
-                steps=args.steps,
-                seed=args.seed * 10 + 65 + k,
-                gamma=g,
-                weight=args.weight,
-            )
+            if g == 1.0 and "two" in fig64:
+                # the learners' default discount: Figure 6.4's cells, not a second run
+                part = {key: v for key, v in fig64["two"].items() if key[1] in LEARNERS}
+            else:
+                part = mean_sem_sweep(
+                    "two",
+                    sizes,
+                    LEARNERS,
+                    trials=args.trials,
+                    steps=args.steps,
+                    seed=args.seed * 10 + 65 + k,
+                    gamma=g,
+                    weight=args.weight,
+                )
             for (n, s), v in part.items():
                 cells[n, f"{s}/g{g:g}"] = v
         print(f"  [6.5] done ({time.perf_counter() - t0:.0f} s)", file=sys.stderr)

@@ -131,7 +131,15 @@ def test_verdict_examples_produce_their_verdicts(cli, monkeypatch):
     for command, verdict in examples:
         code, out, err = cli(*shlex.split(command)[1:], "--json")
         assert code == 0, err
-        assert json.loads(out)["verdict"] == verdict, command
+        d = json.loads(out)
+        assert d["verdict"] == verdict, command
+        # the output the page shows after the command is this run's
+        shown = re.search(r"final mix \(.*?\): (.+)", text.split(command)[1].split("```bash")[0])
+        if shown:
+            mix = ", ".join(
+                f"{m} {v:.3f}" for m, v in zip(d["methods"], d["final_mix"], strict=True)
+            )
+            assert shown.group(1) == mix, command
 
 
 def test_ei_estimator_doc_numbers_come_from_the_demo_data():

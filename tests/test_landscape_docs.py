@@ -5,6 +5,8 @@ import importlib.util
 import sys
 from pathlib import Path
 
+from lctgames.core.generated import generated_section
+
 ROOT = Path(__file__).parent.parent
 
 
@@ -20,7 +22,7 @@ def _reproduction():
 def test_the_generated_section_is_rendered_from_the_recorded_results():
     rep = _reproduction()
     page = (ROOT / "docs" / "population-game.md").read_text(encoding="utf-8")
-    section = page.split(rep.BEGIN, 1)[1].split(rep.END, 1)[0].strip("\n")
+    section = generated_section(page, rep.SECTION, "docs/population-game.md")
     assert section == rep.render_section(rep.load_results()).strip("\n")
 
 

@@ -16,6 +16,7 @@ from lctgames.figures.plotting import (
 )
 
 SELECTORS = ("msl1", "msl2", "ssl", "rnd", "back:3", "wait:5")
+LEARNERS = ("msl1", "msl2", "ssl")
 GOALS = {"two": 2, "five": 5}
 
 FIGURES = {
@@ -45,6 +46,23 @@ def _curves(ax, results, sizes, selectors, label=None, **kw):
     ax.set_xlabel("agents")
 
 
+def figure_results(sizes: list[int], trials: int, steps: int) -> dict[str, dict]:
+    """The cells of both figures, by panel: ``two``, ``five`` (Figure 6.4) and
+    ``two, gamma 1`` / ``two, gamma 0.2`` (Figure 6.5).
+
+    The learners' default discount is γ = 1.0, so Figure 6.5's γ = 1.0 curves are Figure
+    6.4's cells on map 'two' (one run, not a second one with other seeds, which showed the
+    same condition at different values); the γ = 0.2 cells have the same base seed.
+    """
+    out = {maze: goals_sweep(maze, sizes, SELECTORS, trials=trials, steps=steps, seed=1)
+           for maze in GOALS}  # fmt: skip
+    out["two, gamma 1"] = out["two"]
+    out["two, gamma 0.2"] = goals_sweep(
+        "two", sizes, LEARNERS, trials=trials, steps=steps, seed=1, gamma=0.2
+    )
+    return out
+
+
 def make(out_dir: Path, quick: bool = False) -> list[Path]:
     import matplotlib.pyplot as plt
 
@@ -53,20 +71,20 @@ def make(out_dir: Path, quick: bool = False) -> list[Path]:
     note = errors_note("se", trials)
     ylabel = f"goals reached in {steps} steps"
     paths = []
+    results = figure_results(sizes, trials, steps)
     fig, axes = plt.subplots(1, 2, figsize=(PAGE_WIDTH, 2.5), sharey=False)
     for ax, maze in zip(axes, GOALS, strict=True):
-        res = goals_sweep(maze, sizes, SELECTORS, trials=trials, steps=steps, seed=1)
-        _curves(ax, res, sizes, SELECTORS)
+        _curves(ax, results[maze], sizes, SELECTORS)
         ax.set_title(f"({'ab'[maze == 'five']}) map '{maze}' ({GOALS[maze]} goals)")
         ax.set_ylabel(ylabel)
     fig.tight_layout()
     figure_legend(fig, axes[:1], "below", ncol=6, title=note, title_fontsize=6)
     paths += save_figure(fig, out_dir, "maze__fig6_4")
 
-    learners = ("msl1", "msl2", "ssl")
+    learners = LEARNERS
     fig, ax = plt.subplots(figsize=(PAGE_WIDTH * 0.62, 2.4))
     for gamma, ls in ((1.0, "-"), (0.2, "--")):
-        res = goals_sweep("two", sizes, learners, trials=trials, steps=steps, seed=2, gamma=gamma)
+        res = results[f"two, gamma {gamma:g}"]
         _curves(ax, res, sizes, learners, label=lambda s, g=gamma: f"{s}, γ = {g:g}", ls=ls)
     ax.set_ylabel(ylabel)
     ax.set_title(f"map 'two' ({GOALS['two']} goals): discount γ = 1.0 vs 0.2")

@@ -1,0 +1,223 @@
+"""Numbers in README.md and docs/ come from code: each generated section says what its
+results file in docs/results/ says (rendered by the analysis script that wrote the file),
+and the files agree with a rerun where one takes seconds."""
+
+import importlib.util
+import json
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lctgames.core.generated import (
+    END,
+    begin_marker,
+    fill_paragraphs,
+    generated_section,
+    replace_generated_section,
+)
+from lctgames.errors import LctInputError
+from lctgames.extensive.cycle_model import CycleModel
+from lctgames.extensive.lct_tree import build_tree
+from lctgames.sim.maze import MazeConfig
+from lctgames.sim.selectors import parse_selector
+
+ROOT = Path(__file__).parent.parent
+RESULTS = ROOT / "docs" / "results"
+
+
+def _script(name: str):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "analysis" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def _page(rel: str) -> str:
+    return (ROOT / rel).read_text(encoding="utf-8")
+
+
+def _record(name: str) -> dict:
+    return json.loads((RESULTS / name).read_text(encoding="utf-8"))
+
+
+# --- the shared mechanism
+
+
+def test_a_generated_section_is_replaced_and_read_back():
+    page = f"head\n{begin_marker('a')}\nold\n{END}\nmiddle\n{begin_marker('b')}\nb\n{END}\ntail\n"
+    new = replace_generated_section(page, "a", "new\ntext\n")
+    assert generated_section(new, "a") == "new\ntext"
+    assert generated_section(new, "b") == "b"
+    assert new.startswith("head\n") and new.endswith("\nmiddle\n" + page.split("middle\n")[1])
+
+
+@pytest.mark.parametrize(
+    "page",
+    ["no markers", f"{begin_marker('a')}\nnot closed", f"{begin_marker('a')}\n{END}\n" * 2],
+)
+def test_a_missing_open_or_repeated_section_is_named(page):
+    with pytest.raises(LctInputError, match="README.md: .*begin generated: a"):
+        generated_section(page, "a", "README.md")
+
+
+def test_paragraphs_are_wrapped_and_tables_kept():
+    text = "word " * 40 + "\n\n| a | b |\n|---|---|"
+    out = fill_paragraphs(text, width=30)
+    first, table = out.split("\n\n")
+    assert max(len(line) for line in first.splitlines()) <= 30
+    assert " ".join(first.split()) == " ".join(("word " * 40).split())
+    assert table == "| a | b |\n|---|---|"
+
+
+# --- README: equilibrium benchmark against QuantEcon
+
+
+def test_the_readme_benchmark_table_is_the_recorded_run():
+    bench = _script("bench_equilibria")
+    record = _record("bench_equilibria.json")
+    assert generated_section(_page("README.md"), bench.SECTION) == bench.render_section(
+        record
+    ).strip("\n")
+    # the sentence on who is faster follows the recorded ratios
+    for row in record["rows"]:
+        q = row["peers"]["quantecon"]
+        assert q["ms"] > 0 and row["lctgames_ms"] > 0 and q["ratio"] > 0
+
+
+# --- docs/tree-horizon.md
+
+
+def test_the_tree_horizon_page_says_what_its_numbers_say():
+    th = _script("tree_horizon_numbers")
+    page = _page("docs/tree-horizon.md")
+    for name, body in th.render_sections(_record("tree_horizon.json")).items():
+        assert generated_section(page, name, "docs/tree-horizon.md") == body.strip("\n")
+
+
+def test_the_recorded_tree_numbers_are_a_rerun():
+    th = _script("tree_horizon_numbers")
+    recorded, now = _record("tree_horizon.json"), th.measure()
+    assert now.keys() == recorded.keys()
+    for key, value in recorded.items():
+        if isinstance(value, float):
+            assert now[key] == pytest.approx(value, rel=1e-9), key
+        elif isinstance(value, dict):
+            assert now[key] == pytest.approx(value, rel=1e-9), key
+        else:
+            assert now[key] == pytest.approx(value), key
+
+
+def test_the_node_count_table_is_that_of_built_trees():
+    th = _script("tree_horizon_numbers")
+    rows = re.findall(r"^\| (\d) \| (.+?) \| (\d+) \|$", _page("docs/tree-horizon.md"), re.M)
+    assert len(rows) == 3
+    for n, counts, k_max in rows:
+        n = int(n)
+        assert th.largest_conflicts(n) == int(k_max)
+        for nodes, k in re.findall(r"([\d,]+) \((?:k = )?(\d+)\)", counts):
+            assert th.tree_nodes(n, int(k)) == int(nodes.replace(",", ""))
+        # the formula is the size of a built tree: k conflicts of cycle 1 within T = k
+        for k in (1, 2):
+            ones = np.ones((n, n))
+            model = CycleModel.symmetric(
+                [f"m{i}" for i in range(n)], 0.5 * ones, 0.5 * ones, 0 * ones
+            )
+            assert build_tree(model, float(k)).summary().n_nodes == th.tree_nodes(n, k)
+
+
+# --- the maze figures: one condition, one run
+
+
+def test_fig_6_5s_default_discount_curves_are_fig_6_4s_cells(monkeypatch):
+    from lctgames.figures import maze as fig
+
+    calls = []
+
+    def fake_sweep(maze, sizes, selectors, **kw):
+        calls.append((maze, tuple(selectors), kw))
+        return {(n, s): {"goals_mean": float(len(calls)), "goals_sem": 0.0}
+                for n in sizes for s in selectors}  # fmt: skip
+
+    monkeypatch.setattr(fig, "goals_sweep", fake_sweep)
+    res = fig.figure_results([2, 4], trials=2, steps=10)
+    assert res["two, gamma 1"] is res["two"]
+    assert res["two, gamma 0.2"] is not res["two"]
+    # one run per condition: map two at the default discount is swept once
+    assert sum(m == "two" and "gamma" not in kw for m, _, kw in calls) == 1
+    # and the learners' default discount is the 1.0 the figure labels it
+    cfg = MazeConfig("two", 4, 100)
+    for name in fig.LEARNERS:
+        assert parse_selector(name, "maze", methods=cfg.labels).gamma == 1.0
+
+
+# --- README: the demo's numbers and the check examples, rerun
+
+
+def _readme_paragraph(start: str) -> str:
+    text = " ".join(_page("README.md").split())
+    i = text.index(start)
+    return text[i : text.index(". ", text.index("confirms it", i)) + 1]
+
+
+def test_the_readme_demo_numbers_are_the_demos(cli, tmp_path):
+    para = _readme_paragraph("The demo's last line names the ESS")
+    m = re.search(
+        r"(\d+) robots in the default foraging world, (\d+) conflicts\): ESS (.+?), the "
+        r"learner at (.+?)\. .*`(converged[-a-z]*)` at (.+?)\.$",
+        para,
+    )
+    assert m, para
+    robots, conflicts, ess, landing, verdict, final = m.groups()
+    code, out, err = cli("demo", "--out", tmp_path / "demo.csv")
+    assert code == 0, err
+    assert f"mix: {ess}." in " ".join(out.split())
+    assert f"settle at {landing} instead" in " ".join(out.split())
+    from lctgames.events import read_events
+
+    log = read_events(tmp_path / "demo.csv")
+    assert len(log) == int(conflicts) and len(set(log.robot)) == int(robots)
+    code, out, err = cli("check", tmp_path / "demo.csv", "--json")
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["verdict"] == verdict
+    got = ", ".join(f"{k} {v:.3f}" for k, v in zip(d["methods"], d["final_mix"], strict=True))
+    assert got == final
+
+
+def test_the_readme_check_examples_print_their_numbers(cli, tmp_path, monkeypatch):
+    from lctgames.equilibria import nash_equilibria
+    from lctgames.games import load_game
+
+    text = _page("README.md")
+    block = re.search(r"```bash\n(echo '\{\"methods\": \[\"hawk\".*?)```", text, re.S).group(1)
+    monkeypatch.chdir(tmp_path)
+    for line in block.splitlines():
+        if line.startswith("echo "):
+            body, name = re.match(r"echo '(.*)' > (\S+)$", line).groups()
+            (tmp_path / name).write_text(body + "\n", encoding="utf-8")
+    fp = re.search(
+        r"check hd\.json --learner fp +# converged: ([\d.]+) hawks; the ESS is ([\d.]+)", block
+    )
+    q = re.search(
+        r"check hd\.json +# converged-elsewhere: Q at ([\d.]+) hawks, "
+        r"predicted ([\d.]+) ± ([\d.]+)",
+        block,
+    )
+    assert fp and q, block
+    code, out, err = cli("check", "hd.json", "--learner", "fp", "--json")
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["verdict"] == "converged" and f"{d['final_mix'][0]:.3f}" == fp.group(1)
+    ess = nash_equilibria(load_game(tmp_path / "hd.json")).ess()[0].p[0]
+    assert f"{ess:.3f}" == fp.group(2)
+    code, out, err = cli("check", "hd.json", "--json")
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["verdict"] == "converged-elsewhere" and f"{d['final_mix'][0]:.3f}" == q.group(1)
+    lo, hi = d["predicted"]["ci"][0]
+    assert f"{d['predicted']['mix'][0]:.3f}" == q.group(2)
+    assert f"{(hi - lo) / 2:.3f}" == q.group(3)
