@@ -221,3 +221,17 @@ def test_the_readme_check_examples_print_their_numbers(cli, tmp_path, monkeypatc
     lo, hi = d["predicted"]["ci"][0]
     assert f"{d['predicted']['mix'][0]:.3f}" == q.group(2)
     assert f"{(hi - lo) / 2:.3f}" == q.group(3)
+
+
+def test_the_readme_sizes_of_the_built_in_patrol_maps():
+    from lctgames.sim.patrol.world import MAPS, load_patrol_map
+
+    text = " ".join(_page("README.md").split())
+    found = dict(
+        (name, (int(h), int(w), int(f)))
+        for name, h, w, f in re.findall(r"`([AB])` \((\d+) x (\d+), (\d+) cells\)", text)
+    )
+    assert set(found) == set(MAPS)
+    for name, (h, w, f) in found.items():
+        m = load_patrol_map(name)
+        assert m.grid.shape == (h, w) and len(m.cells) == f, name

@@ -128,10 +128,11 @@ def test_verdict_examples_produce_their_verdicts(cli, monkeypatch):
     text = DOCS.joinpath("verdicts.md").read_text()
     examples = re.findall(r"```bash\n(lctgames check [^\n]+)\n# -> (\S+)\n```", text)
     assert {v for _, v in examples} == {"converged", "converged-elsewhere", "not-converged"}
+    runs = {}
     for command, verdict in examples:
         code, out, err = cli(*shlex.split(command)[1:], "--json")
         assert code == 0, err
-        d = json.loads(out)
+        d = runs[command] = json.loads(out)
         assert d["verdict"] == verdict, command
         # the output the page shows after the command is this run's
         shown = re.search(r"final mix \(.*?\): (.+)", text.split(command)[1].split("```bash")[0])
@@ -140,6 +141,10 @@ def test_verdict_examples_produce_their_verdicts(cli, monkeypatch):
                 f"{m} {v:.3f}" for m, v in zip(d["methods"], d["final_mix"], strict=True)
             )
             assert shown.group(1) == mix, command
+    # "Erev-Roth on Hawk-Dove ... flattens at X hawks": the erev-roth example's final mix
+    flat = re.search(r"flattens at ([\d.]+) hawks", " ".join(text.split()))
+    erev = next(c for c, _ in examples if "erev-roth" in c)
+    assert f"{runs[erev]['final_mix'][0]:.2f}" == flat.group(1)
 
 
 def test_ei_estimator_doc_numbers_come_from_the_demo_data():
