@@ -55,6 +55,7 @@ from lctgames.experiments.density import fit_sweep_cells
 from lctgames.experiments.foraging import group_sweep
 from lctgames.sim.foraging import THESIS_FUEL_LIMIT, ForagingConfig, train_acim
 from lctgames.sim.foraging.config import FUEL_MODELS, PRESETS
+from lctgames.sweep import read_records
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 SECTION = "density fit"
@@ -201,9 +202,29 @@ def fit_record(results, args, sizes, walls) -> dict:
                 "n_star_ci": list(ft.n_star_ci) if ft.n_star_ci is not None else None,
                 "r2": ft.r2_means,
             }
-            for sel, ft in fits.items()
+            for sel, ft in sorted(fits.items(), key=lambda kv: FIG41.index(kv[0]))
         },
     }
+
+
+def _and(names: list[str]) -> str:
+    return " and ".join([", ".join(names[:-1]), names[-1]]) if len(names) > 1 else "".join(names)
+
+
+def record_from_sweep(path: Path, args) -> dict:
+    """:func:`fit_record` of a finished Figure 4.1 sweep's records (``--from-records``)."""
+    sizes = tuple(int(x) for x in args.sizes.split(","))
+    results = [
+        {**r["result"], "fig": "4.1", "selector": r["params"]["selector"],
+         "size": r["params"]["size"]}
+        for r in read_records(path)
+        if r["params"]["trials"] == args.trials
+    ]  # fmt: skip
+    have = {(r["selector"], r["size"]) for r in results}
+    missing = [(sel, n) for sel in FIG41 for n in sizes if (sel, n) not in have]
+    if missing:
+        raise SystemExit(f"{path}: {len(missing)} cells not finished, e.g. {missing[0]}")
+    return fit_record(results, args, sizes, {"4.1": (None, sum(r["cpu"] for r in results))})
 
 
 def render_section(record: dict) -> str:
@@ -227,12 +248,11 @@ def render_section(record: dict) -> str:
         f"analysis/foraging_reproduction.py --skip-fuel`): "
         + ", ".join(star(s) for s in fits)
         + f". R² of the fit to the group means: {r2}; the law fits "
-        + (" and ".join(names.get(s, s) for s in good) or "none of them")
+        + (_and([names.get(s, s) for s in good]) or "none of them")
         + " (R² ≥ 0.99)"
-        + (f" but not {', '.join(names.get(s, s) for s in poor)}" if poor else "")
+        + (f" but not {_and([names.get(s, s) for s in poor])}" if poor else "")
         + f". That sweep ({len(sizes)} sizes × {len(fits)} selectors × {record['trials']} "
-        f"trials) took {record['cpu_s']:.0f} s of CPU time (the sum over its cells; wall "
-        "time is about half that on two idle cores)."
+        f"trials) took {record['cpu_s']:.0f} s of CPU time (the sum over its cells)."
     )
 
 
@@ -268,12 +288,21 @@ def main(argv=None) -> None:
     ap.add_argument("--out", default="analysis/out")
     ap.add_argument("--record", metavar="FILE.json", help="write Figure 4.1's trials and fits")
     ap.add_argument(
+        "--from-records",
+        action="store_true",
+        help="with --record: fit the finished Figure 4.1 cells in --out without running",
+    )
+    ap.add_argument(
         "--render", metavar="FILE.json", help="only render README.md's density sentences from it"
     )
     args = ap.parse_args(argv)
     if args.render:
         record = json.loads(Path(args.render).read_text(encoding="utf-8"))
         write_generated_section(README, SECTION, render_section(record))
+        return
+    if args.record and args.from_records:
+        record = record_from_sweep(Path(args.out) / "foraging_4_1.jsonl", args)
+        atomic_write_text(args.record, json.dumps(record, indent=1) + "\n")
         return
     sizes = tuple(int(s) for s in args.sizes.split(","))
     fuel_sizes = tuple(int(s) for s in args.fuel_sizes.split(","))
