@@ -235,3 +235,35 @@ def test_the_readme_sizes_of_the_built_in_patrol_maps():
     for name, (h, w, f) in found.items():
         m = load_patrol_map(name)
         assert m.grid.shape == (h, w) and len(m.cells) == f, name
+
+
+def test_the_ei_estimator_pages_cycle_and_interval_numbers_are_the_demos():
+    from lctgames.events import intervals
+    from lctgames.events.ei import event_ei
+    from lctgames.experiments.foraging import default_demo_events
+
+    text = " ".join(_page("docs/ei-estimators.md").split())
+    short, lo, long_, hi = re.search(
+        r"shortest quarter of the cycles \(under ([\d.]+) s\) has a mean EI of ([\d.]+) and "
+        r"the longest quarter \(over ([\d.]+) s\) ([\d.]+)",
+        text,
+    ).groups()
+    passive, active = re.search(
+        r"median passive interval is ([\d.]+) s while the median active interval and cost "
+        r"are (\d+\.\d+)",
+        text,
+    ).groups()
+    share = re.search(r"and (\d+)% at the thesis's fuel weight `w = 0.3`", text).group(1)
+    log = default_demo_events(seed=0)
+    iv = intervals(log)
+    ei = event_ei(log, 1.0)
+    ok = ~np.isnan(ei)
+    cycle = (iv.active + iv.passive)[ok]
+    q1, q3 = np.quantile(cycle, [0.25, 0.75])
+    assert f"{q1:g}" == short and f"{q3:g}" == long_
+    assert f"{ei[ok][cycle < q1].mean():.2f}" == lo
+    assert f"{ei[ok][cycle > q3].mean():.2f}" == hi
+    assert f"{np.median(iv.passive[ok]):.1f}" == passive
+    assert f"{np.median(iv.active[ok]):.1f}" == active == f"{np.median(log.cost[ok]):.1f}"
+    ei3 = event_ei(log, 0.3)
+    assert f"{np.mean(ei3[~np.isnan(ei3)] > 1):.0%}" == f"{share}%"
