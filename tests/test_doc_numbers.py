@@ -19,6 +19,7 @@ from lctgames.core.generated import (
     replace_generated_section,
 )
 from lctgames.errors import LctInputError
+from lctgames.experiments.density import fit_sweep_cells
 from lctgames.extensive.cycle_model import CycleModel
 from lctgames.extensive.lct_tree import build_tree
 from lctgames.sim.maze import MazeConfig
@@ -86,6 +87,35 @@ def test_the_readme_benchmark_table_is_the_recorded_run():
     for row in record["rows"]:
         q = row["peers"]["quantecon"]
         assert q["ms"] > 0 and row["lctgames_ms"] > 0 and q["ratio"] > 0
+
+
+# --- README: density fits of Figure 4.1
+
+
+def test_the_readme_density_sentences_are_the_recorded_fits():
+    rep = _script("foraging_reproduction")
+    record = _record("density_fig41.json")
+    assert generated_section(_page("README.md"), rep.SECTION) == rep.render_section(record).strip(
+        "\n"
+    )
+
+
+def test_the_recorded_best_group_sizes_are_fits_of_the_recorded_trials():
+    record = _record("density_fig41.json")
+    cells = {
+        (int(n), sel): {"delivered": values}
+        for sel, by_size in record["delivered"].items()
+        for n, values in by_size.items()
+    }
+    fits = fit_sweep_cells(cells, "delivered", bootstrap=0, seed=record["seed"])
+    assert set(fits) == set(record["fits"])
+    for sel, ft in fits.items():
+        rec = record["fits"][sel]
+        assert ft.n_star == pytest.approx(rec["n_star"], rel=1e-9)
+        assert ft.r2_means == pytest.approx(rec["r2"], rel=1e-9)
+        lo, hi = rec["n_star_ci"]
+        assert lo <= rec["n_star"] <= hi
+        assert all(len(v) == record["trials"] for v in record["delivered"][sel].values())
 
 
 # --- docs/tree-horizon.md
