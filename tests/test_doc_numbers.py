@@ -121,42 +121,61 @@ def test_the_recorded_best_group_sizes_are_fits_of_the_recorded_trials():
 # --- docs/tree-horizon.md
 
 
-def test_the_tree_horizon_page_says_what_its_numbers_say():
-    th = _script("tree_horizon_numbers")
-    page = _page("docs/tree-horizon.md")
-    for name, body in th.render_sections(_record("tree_horizon.json")).items():
-        assert generated_section(page, name, "docs/tree-horizon.md") == body.strip("\n")
+def test_the_tree_horizon_pages_demo_numbers_are_a_rerun():
+    """The demo log's model, tree sizes and truncation differences the page quotes."""
+    from lctgames.experiments.foraging import default_demo_events
+    from lctgames.extensive.cycle_model import model_from_events
+    from lctgames.extensive.lct_tree import largest_horizon
+    from lctgames.extensive.reduction import reduction_check
 
-
-def test_the_recorded_tree_numbers_are_a_rerun():
-    th = _script("tree_horizon_numbers")
-    recorded, now = _record("tree_horizon.json"), th.measure()
-    assert now.keys() == recorded.keys()
-    for key, value in recorded.items():
-        if isinstance(value, float):
-            assert now[key] == pytest.approx(value, rel=1e-9), key
-        elif isinstance(value, dict):
-            assert now[key] == pytest.approx(value, rel=1e-9), key
-        else:
-            assert now[key] == pytest.approx(value), key
+    text = " ".join(_page("docs/tree-horizon.md").split())
+    model = model_from_events(default_demo_events(seed=0), weight=1.0)
+    change = re.search(r"largest passive-time change is ([\d.]+)", text).group(1)
+    assert f"{model.cycle_adjustment:.4g}" == change
+    fits, k, short = re.search(
+        r'"--horizon ([\d.]+) or less fits \((\d+) conflicts of the shortest cycle, ([\d.]+)\)"',
+        text,
+    ).groups()
+    assert largest_horizon(model) == (int(k), float(fits))
+    assert f"{model.cycle_length.min():.4g}" == short
+    n18, lo, hi, n_fit = re.search(
+        r"`lctgames tree demo.csv --horizon 18` then builds (\d+) nodes \((\d+)\.\.(\d+) "
+        rf"conflicts per play\) and `--horizon {re.escape(fits)}` (\d+)",
+        text,
+    ).groups()
+    tree18 = build_tree(model, 18.0)
+    assert tree18.summary().n_nodes == int(n18)
+    assert tuple(tree18.summary().n_conflicts) == (int(lo), int(hi))
+    assert build_tree(model, float(fits)).summary().n_nodes == int(n_fit)
+    r12, r18, r300 = re.search(
+        r"relative difference is ([\d.]+) at T = 12 .*? and ([\d.]+) at T = 18, against "
+        r"([\d.]+) at the task's real horizon of 300 s",
+        text,
+    ).groups()
+    for T, shown in ((12.0, r12), (18.0, r18)):
+        got = reduction_check(model, T, tree=build_tree(model, T)).relative_difference
+        assert f"{got:.3f}" == shown, T
+    assert f"{reduction_check(model, 300.0).relative_difference:.2g}" == r300
 
 
 def test_the_node_count_table_is_that_of_built_trees():
-    th = _script("tree_horizon_numbers")
+    from lctgames.extensive.lct_tree import full_tree_nodes
+
     rows = re.findall(r"^\| (\d) \| (.+?) \| (\d+) \|$", _page("docs/tree-horizon.md"), re.M)
     assert len(rows) == 3
     for n, counts, k_max in rows:
         n = int(n)
-        assert th.largest_conflicts(n) == int(k_max)
-        for nodes, k in re.findall(r"([\d,]+) \((?:k = )?(\d+)\)", counts):
-            assert th.tree_nodes(n, int(k)) == int(nodes.replace(",", ""))
-        # the formula is the size of a built tree: k conflicts of cycle 1 within T = k
-        for k in (1, 2):
-            ones = np.ones((n, n))
-            model = CycleModel.symmetric(
-                [f"m{i}" for i in range(n)], 0.5 * ones, 0.5 * ones, 0 * ones
-            )
-            assert build_tree(model, float(k)).summary().n_nodes == th.tree_nodes(n, k)
+        k = 0
+        while full_tree_nodes(n, k + 1) <= 2_000_000:
+            k += 1
+        assert k == int(k_max)
+        for nodes, j in re.findall(r"([\d,]+) \((?:k = )?(\d+)\)", counts):
+            assert full_tree_nodes(n, int(j)) == int(nodes.replace(",", ""))
+        # and the formula is the size of a built tree: k conflicts of cycle 1 within T = k
+        ones = np.ones((n, n))
+        model = CycleModel.symmetric([f"m{i}" for i in range(n)], ones / 2, ones / 2, 0 * ones)
+        for j in (1, 2):
+            assert build_tree(model, float(j)).summary().n_nodes == full_tree_nodes(n, j)
 
 
 # --- the maze figures: one condition, one run
