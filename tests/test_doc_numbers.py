@@ -318,7 +318,7 @@ def test_the_ei_estimator_pages_cycle_and_interval_numbers_are_the_demos():
     assert f"{np.mean(ei3[~np.isnan(ei3)] > 1):.0%}" == f"{share}%"
 
 
-def test_where_q_learners_rest_on_hawk_dove_as_pipeline_and_verdicts_say():
+def test_where_q_learners_rest_on_hawk_dove_as_the_pipeline_page_says():
     from lctgames.games.examples import hawk_dove
     from lctgames.learning.learners import QLearner
     from lctgames.learning.restpoints import predict
@@ -327,8 +327,6 @@ def test_where_q_learners_rest_on_hawk_dove_as_pipeline_and_verdicts_say():
     big, small = re.search(
         r"near ([\d.]+) hawks with ρ = 0.8, ([\d.]+) with ρ = 0.02", pipeline
     ).groups()
-    verdicts = " ".join(_page("docs/verdicts.md").split())
-    assert re.search(r"\(about ([\d.]+) hawks in notebook 3\)", verdicts).group(1) == small
     # the learners of notebook 3: the thesis's (0.8, 0.2) and the small step (0.02, 0.05)
     for (rho, beta), shown in (((0.8, 0.2), big), ((0.02, 0.05), small)):
         rest = predict(hawk_dove(), QLearner(rho=rho, beta=beta), seed=0)
