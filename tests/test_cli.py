@@ -109,8 +109,8 @@ def test_help_on_every_command(cli):
 
 
 def test_bad_option_value_exits_2(cli):
-    code, _, err = cli("demo", "--robots", "many")
-    assert code == 2 and err == "lctgames demo: error: --robots: expected an integer, got 'many'\n"
+    code, _, err = cli("demo", "--agents", "many")
+    assert code == 2 and err == "lctgames demo: error: --agents: expected an integer, got 'many'\n"
 
 
 def test_demo_runs_fast_as_a_console_script():

@@ -217,7 +217,7 @@ def test_progress_bar_on_stderr(cli, hd):
         (("--out", "traj.txt"), "expected a .csv or .json"),
         (("--conflict-fraction", "0"), "--conflict-fraction: expected a number in (0, 1]"),
         (("--window", "0"), "--window"),
-        (("--tol", "-1"), "--tol"),
+        (("--tv-tol", "-1"), "--tv-tol"),
     ],
 )
 def test_user_errors_exit_2(cli, hd, extra, message):

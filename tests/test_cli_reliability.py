@@ -52,22 +52,22 @@ def assert_clean_failure(cli, argv, folder, prefix, fragment):
          "lctgames tree: error: --horizon: expected a finite number, got 'nan'"),
         (["tree", "{model}", "--max-nodes", "1.5"],
          "lctgames tree: error: --max-nodes: expected an integer, got '1.5'"),
-        (["equilibria", "{game}", "--tol", "0"],
-         "lctgames equilibria: error: --tol: expected a number in [1e-14, 0.001], got '0'"),
-        (["equilibria", "{game}", "--tol", "1"],
-         "lctgames equilibria: error: --tol: expected a number in [1e-14, 0.001], got '1'"),
-        (["equilibria", "{game}", "--tol", "nan"],
-         "lctgames equilibria: error: --tol: expected a finite number, got 'nan'"),
-        (["export", "{log}", "--nfg", "x.nfg", "--horizon", "-5"],
+        (["equilibria", "{game}", "--payoff-tol", "0"],
+         "lctgames equilibria: error: --payoff-tol: expected a number in [1e-14, 0.001], got '0'"),
+        (["equilibria", "{game}", "--payoff-tol", "1"],
+         "lctgames equilibria: error: --payoff-tol: expected a number in [1e-14, 0.001], got '1'"),
+        (["equilibria", "{game}", "--payoff-tol", "nan"],
+         "lctgames equilibria: error: --payoff-tol: expected a finite number, got 'nan'"),
+        (["export", "{log}", "--out", "x.nfg", "--horizon", "-5"],
          "lctgames export: error: --horizon: expected a number > 0, got '-5'"),
         (["demo", "--seed", "-1"],
          "lctgames demo: error: --seed: expected an integer >= 0, got '-1'"),
-        (["demo", "--robots", "1"],
-         "lctgames demo: error: --robots: expected an integer >= 2, got '1'"),
+        (["demo", "--agents", "1"],
+         "lctgames demo: error: --agents: expected an integer >= 2, got '1'"),
         (["check", "{game}", "--seed", "-1"],
          "lctgames check: error: --seed: expected an integer >= 0, got '-1'"),
-        (["check", "{game}", "--tol", "1"],
-         "lctgames check: error: --tol: expected a number in (0, 1), got '1'"),
+        (["check", "{game}", "--tv-tol", "1"],
+         "lctgames check: error: --tv-tol: expected a number in (0, 1), got '1'"),
         (["check", "{game}", "--rho", "inf"],
          "lctgames check: error: --rho: expected a finite number, got 'inf'"),
         (["check", "{game}", "--game", "bogus"],
@@ -186,12 +186,12 @@ def test_build_refuses_to_write_over_its_input(cli, files, tmp_path):
 @pytest.mark.parametrize(
     "argv,option,fragment",
     [
-        (["export", "{game}", "--json", "{game}"], "--json", "is also the input INPUT"),
-        (["export", "{game}", "--nfg", "ok.nfg", "--json", "nodir/x.json"], "--json",
+        (["export", "{game}", "--out", "{game}"], "--out", "is also the input INPUT"),
+        (["export", "{game}", "-o", "ok.nfg", "-o", "nodir/x.json"], "--out (2)",
          "does not exist"),
-        (["export", "{game}", "--nfg", "x.txt"], "--nfg", "unknown file type '.txt'"),
-        (["tree", "{model}", "--efg", "x.nfg"], "--efg", "expected a .efg file"),
-        (["tree", "{model}", "--efg", "pipe.efg"], "--efg", "is a FIFO"),
+        (["export", "{game}", "--out", "x.txt"], "--out", "unknown file type '.txt'"),
+        (["tree", "{model}", "--out", "x.nfg"], "--out", "expected a .efg file"),
+        (["tree", "{model}", "-o", "pipe.efg"], "--out", "is a FIFO"),
         (["check", "{game}", "--out", "t.csv", "--plot", "{game}"], "--plot",
          "unknown file type '.json'"),
         (["check", "{game}", "--out", "{game}"], "--out", "is also the input INPUT"),
@@ -228,7 +228,7 @@ def test_outputs_of_a_failed_command_are_dropped(cli, files, tmp_path):
     out = tmp_path / "x.nfg"
     assert_clean_failure(
         cli,
-        ["export", bad, "--nfg", out, "--json", tmp_path / "x.json"],
+        ["export", bad, "--out", out, "--out", tmp_path / "x.json"],
         tmp_path,
         "lctgames export: error: ",
         "no usable events",
@@ -239,8 +239,8 @@ def test_successful_commands_leave_only_their_outputs(cli, files, tmp_path):
     before = set(snapshot(tmp_path))
     g, nfg, efg = tmp_path / "g.json", tmp_path / "g.nfg", tmp_path / "t.efg"
     assert cli("build", files["log"], "--out", g)[0] == 0
-    assert cli("export", g, "--nfg", nfg, "--json", tmp_path / "g2.json")[0] == 0
-    assert cli("tree", files["model"], "--efg", efg)[0] == 0
+    assert cli("export", g, "--out", nfg, "-o", tmp_path / "g2.json")[0] == 0
+    assert cli("tree", files["model"], "--out", efg)[0] == 0
     demo = ("demo", "--data", "synthetic", "--trials", "2", "--out", tmp_path / "d.csv")
     code, text, err = cli(*demo)
     assert code == 0 and "wrote the event log to" in text, err
@@ -270,7 +270,7 @@ def test_inconsistent_rows_are_refused_by_every_command(cli, tmp_path):
         ["build", log, "--out", tmp_path / "g.json", "--horizon", "10"],
         ["equilibria", log, "--horizon", "10"],
         ["tree", log, "--horizon", "10"],
-        ["export", log, "--nfg", tmp_path / "g.nfg", "--horizon", "10"],
+        ["export", log, "--out", tmp_path / "g.nfg", "--horizon", "10"],
         ["check", log, "--horizon", "10"],
     ):
         assert_clean_failure(

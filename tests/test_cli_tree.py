@@ -51,7 +51,7 @@ def test_registered():
 
 def test_tree_summary_reduction_and_efg(tmp_path, cli, model_file):
     out = tmp_path / "pucks.efg"
-    code, text, err = cli("tree", model_file, "--efg", out)
+    code, text, err = cli("tree", model_file, "--out", out)
     assert code == 0, err
     assert "nodes 139, leaves 70" in text
     assert "information sets: robot1: 11, robot2: 11" in text
@@ -106,7 +106,7 @@ def test_tree_too_large_falls_back_to_paths_but_not_for_efg(tmp_path, cli, event
     code, text, err = cli("tree", events, "--max-nodes", "1000")
     assert code == 0, err
     assert "tree not built" in text and "stationary paths" in text
-    code, text, err = cli("tree", events, "--max-nodes", "1000", "--efg", tmp_path / "x.efg")
+    code, text, err = cli("tree", events, "--max-nodes", "1000", "-o", tmp_path / "x.efg")
     assert code == 2 and "would exceed 1000 nodes" in err
     assert not (tmp_path / "x.efg").exists()
 
@@ -158,7 +158,7 @@ def test_export_nfg_round_trip(tmp_path, cli):
     src = tmp_path / "hd.json"
     save_game(game, src)
     out = tmp_path / "hd.nfg"
-    code, text, err = cli("export", src, "--nfg", out)
+    code, text, err = cli("export", src, "--out", out)
     assert code == 0, err
     assert "wrote" in text
     back = read_nfg(out)
@@ -175,7 +175,7 @@ def test_export_nfg_round_trip(tmp_path, cli):
 
 def test_export_from_events_payoff_game(tmp_path, cli, events):
     out = tmp_path / "pay.nfg"
-    code, text, err = cli("export", events, "--game", "payoff", "--horizon", "300", "--nfg", out)
+    code, text, err = cli("export", events, "--game", "payoff", "--horizon", "300", "--out", out)
     assert code == 0, err
     assert read_nfg(out).shape == (3, 3)
 
@@ -185,7 +185,7 @@ def test_export_errors(tmp_path, cli):
     save_game(MatrixGame.symmetric([[1.0]], ["a"]), game)
     code, _, err = cli("export", game)
     assert code == 2 and "nothing to do" in err
-    code, _, err = cli("export", game, "--nfg", tmp_path / "nope" / "g.nfg")
+    code, _, err = cli("export", game, "-o", tmp_path / "nope" / "g.nfg")
     assert code == 2 and "does not exist" in err
     bad = tmp_path / "bad.nfg"
     bad.write_text('NFG 1 R "t" { "a" "b" }\n{ 2 2 }\n1 2')

@@ -452,7 +452,7 @@ def test_simulate_is_one_cell_and_bad_input_is_refused():
 
 def test_cli_json_and_event_log(tmp_path, cli):
     out = tmp_path / "ev.csv"
-    args = ["--robots", "1,3", "--reward", "local,shaped+ei", "--train", "1", "--evaluate", "1"]
+    args = ["--agents", "1,3", "--reward", "local,shaped+ei", "--train", "1", "--evaluate", "1"]
     args += ["--trials", "2", "--minutes", "1", "--seed", "4", "--log", "all"]
     code, text, err = cli("multiforage", *args, "--out", out, "--json")
     assert code == 0, err
@@ -473,7 +473,7 @@ def test_cli_json_and_event_log(tmp_path, cli):
     "bad, message",
     [
         (["--agents", "a-b"], "--agents"),
-        (["--robots", "0"], "team size"),
+        (["--agents", "0"], "team size"),
         (["--reward", "selfish"], "unknown reward"),
         (["--evaluate", "0"], "--evaluate"),
         (["--threshold", "2"], "--threshold"),

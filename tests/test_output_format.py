@@ -67,7 +67,7 @@ def test_ordering_condition_prints_as_an_inequality_and_still_unpacks():
 
 
 def test_demo_refuses_synthetic_options_for_foraging_data(cli):
-    for args in (["--robots", "5"], ["--trials", "3", "--minutes", "2"]):
+    for args in (["--agents", "5"], ["--trials", "3", "--minutes", "2"]):
         code, out, err = cli("demo", *args)
         assert code == 2 and out == ""
         assert "apply to --data synthetic" in err or "applies to --data synthetic" in err
@@ -75,7 +75,7 @@ def test_demo_refuses_synthetic_options_for_foraging_data(cli):
 
 
 def test_demo_uses_the_synthetic_options(cli):
-    code, out, err = cli("demo", "--data", "synthetic", "--robots", "4", "--trials", "2")
+    code, out, err = cli("demo", "--data", "synthetic", "--agents", "4", "--trials", "2")
     assert code == 0, err
     assert "synthetic model, 4 robots x 20 min" in out
     assert "in 2 trials" in out

@@ -222,7 +222,7 @@ def test_huge_payoffs_costs_and_times_are_refused_naming_the_field(cli, files, t
     game = tmp_path / "huge.json"
     game.write_text(json.dumps({"methods": ["a", "b"], "A": [[1, 1e300], [0, 1]]}))
     for command in ("check", "equilibria", "export"):
-        extra = ["--nfg", tmp_path / "x.nfg"] if command == "export" else []
+        extra = ["--out", tmp_path / "x.nfg"] if command == "export" else []
         fails_cleanly(cli, tmp_path, [command, game, *extra], "at most 1e+100 in magnitude")
     model = tmp_path / "huge-model.json"
     spec = json.loads(files["model"].read_text())

@@ -476,8 +476,8 @@ def test_sigterm_stops_the_sweep_cleanly(tmp_path, task_dir):
             time.sleep(0.01)
         os.kill(p.pid, signal.SIGTERM)
         _, err = p.communicate(timeout=20)
-        assert p.returncode == 130
-        assert err.strip().endswith("interrupted") and "Traceback" not in err
+        assert p.returncode == 143  # 128 + SIGTERM, as the command line says for SIGTERM
+        assert err.strip().endswith("terminated (SIGTERM)") and "Traceback" not in err
         assert live_group_members(p.pid) == []
     finally:
         try:

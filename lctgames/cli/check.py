@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import add_game_options, load_game_input, print_json
+from lctgames.cli.options import add_ei_learner_options, deprecated
 from lctgames.core import budget
 from lctgames.core.validation import mix_shares
 from lctgames.errors import LctInputError
@@ -69,12 +70,11 @@ def add_learner_options(p: argparse.ArgumentParser) -> None:
     from lctgames.learning.learners import PARAMETER_RULES as R
 
     lp = p.add_argument_group("learner parameters (defaults: the learner's)")
-    lp.add_argument("--rho", type=types.option(R["rho"]), help="q: learning rate (default 0.1)")
-    lp.add_argument("--gamma", type=types.option(R["gamma"]), help="q: discount (default 1)")
-    lp.add_argument(
-        "--beta",
-        type=types.option(R["beta"]),
-        help="q, fp: exploration probability (q default 0.1, fp 0)",
+    add_ei_learner_options(
+        lp,
+        defaults=(None, None, None),
+        shown={"beta": "q 0.1, fp 0", "rho": "0.1", "gamma": "1"},
+        who={"beta": "q, fp", "rho": "q", "gamma": "q"},
     )
     lp.add_argument(
         "--choice", choices=("epsilon", "boltzmann"), help="q: choice rule (default epsilon)"
@@ -170,26 +170,31 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_learner_options(p)
     v = p.add_argument_group("verdict and output")
-    v.add_argument(
-        "--tol",
+    tol = v.add_argument(
+        "--tv-tol",
+        dest="tol",
         type=types.tv_tolerance,
         default=None,
+        metavar="D",
         help="absolute total-variation distance between population mixes, in (0, 1), "
         "within which the mix counts as at an equilibrium (default max(0.02, 1/sqrt(N)))",
     )
+    deprecated(v, "--tol", tol)
     v.add_argument(
         "--window",
         type=types.positive_int,
         default=None,
         help="rounds judged at the end (default R/5)",
     )
-    v.add_argument("--out", default=None, metavar="traj.csv|traj.json", help="write the trajectory")
+    v.add_argument(
+        "--out", "-o", default=None, metavar="TRAJ.csv|TRAJ.json", help="write the trajectory"
+    )
     v.add_argument(
         "--every",
         type=types.positive_int,
         default=None,
-        metavar="n",
-        help="write every n-th round (default: at most 2000 rounds)",
+        metavar="N",
+        help="write every N-th round (default: at most 2000 rounds)",
     )
     v.add_argument("--plot", default=None, metavar="FILE.png", help="plot the population mix")
     v.add_argument(

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import stat
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -11,7 +13,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from lctgames.cli import types
+from lctgames.cli import gone_cwd_message, types
+from lctgames.cli.options import LOG_WEIGHT_HELP
 from lctgames.cli.outputs import EVENT_SUFFIXES
 from lctgames.errors import LctInputError
 
@@ -23,6 +26,9 @@ if TYPE_CHECKING:  # loaded lazily: a command pays only for the modules it uses
 
 __all__ = [
     "as_options",
+    "input_file",
+    "read_text_input",
+    "shown_path",
     "GameInput",
     "load_game_input",
     "load_event_log",
@@ -32,6 +38,54 @@ __all__ = [
 ]
 
 GAME_KINDS = ("neg-ei", "payoff")
+
+#: Paths longer than this are shortened in messages (a path too long for the OS is
+#: thousands of characters).
+SHOWN_PATH = 160
+
+
+def shown_path(path: str | os.PathLike[str]) -> str:
+    """A path as a message shows it: as given, or its start and end when it is long.
+
+    >>> shown_path("data/" * 1000 + "x.csv")[-30:]
+    'a/data/x.csv (5005 characters)'
+    """
+    text = os.fsdecode(path)
+    if len(text) <= SHOWN_PATH:
+        return text
+    return f"{text[:60]}...{text[-33:]} ({len(text)} characters)"
+
+
+def input_file(path: str | os.PathLike[str], what: str = "file", option: str = "") -> Path:
+    """``path`` as a :class:`~pathlib.Path` if it names a regular file this process may
+    read: checked before a reader opens it, so that a FIFO is never read (it would wait
+    for a writer), and every failure is one line naming the option and the path.
+
+    Raises
+    ------
+    LctInputError
+        No such file, a directory, a FIFO, device or socket, no permission, or a path
+        the system refuses (too long, a loop of symbolic links, ...).
+    """
+    where = f"{option} {shown_path(path)}" if option else shown_path(path)
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        try:
+            os.getcwd()
+        except FileNotFoundError:
+            raise LctInputError(gone_cwd_message()) from None
+        raise LctInputError(f"{where}: no such file") from None
+    except OSError as exc:
+        raise LctInputError(f"{where}: cannot read: {exc.strerror or exc}") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise LctInputError(f"{where}: is a directory, expected a {what}")
+    if not stat.S_ISREG(st.st_mode):
+        kind = "a FIFO (named pipe)" if stat.S_ISFIFO(st.st_mode) else "a device or socket"
+        raise LctInputError(f"{where}: is {kind}, expected a {what}")
+    if not os.access(path, os.R_OK):
+        raise LctInputError(f"{where}: cannot read: permission denied")
+    return Path(path)
 
 
 @contextmanager
@@ -79,6 +133,19 @@ class GameInput:
     log: EventLog | None = None
 
 
+def read_text_input(path: str | os.PathLike[str], what: str, option: str = "") -> str:
+    """The content of a text input (a map), read as UTF-8 whatever the locale; a failure
+    is one line naming the option and the file (:func:`input_file`)."""
+    p = input_file(path, what, option)
+    where = f"{option} {shown_path(path)}" if option else shown_path(path)
+    try:
+        return p.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise LctInputError(f"{where}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    except OSError as exc:
+        raise LctInputError(f"{where}: cannot read: {exc.strerror or exc}") from None
+
+
 def add_game_options(p: argparse.ArgumentParser) -> None:
     """Options that say which game to build from an event log or a built game file."""
     g = p.add_argument_group("game from events")
@@ -89,21 +156,15 @@ def add_game_options(p: argparse.ArgumentParser) -> None:
         help="which game to analyse: the -EI game (default) or the true-payoff "
         "game K*(gain(Ip) - w*C)",
     )
-    g.add_argument(
-        "--weight",
-        type=types.non_negative_float,
-        default=None,
-        metavar="W",
-        help="cost weight w >= 0 in EI = (Ia + w*C)/(Ia + Ip) (default 1)",
-    )
+    g.add_argument("--weight", type=types.weight, default=None, metavar="W", help=LOG_WEIGHT_HELP)
     g.add_argument(
         "--horizon",
         type=types.positive_float,
         default=None,
         metavar="T",
-        help="task duration T, as a horizon column holding T in every row: it closes each "
-        "robot's last passive interval and must not precede any resolution (default: the "
-        "log's horizon column)",
+        help="task duration T, in the log's time unit, as a horizon column holding T in every "
+        "row: it closes each robot's last passive interval and must not precede any "
+        "resolution (default: the log's horizon column)",
     )
     g.add_argument(
         "--gain",
@@ -164,7 +225,10 @@ def _game_from_file(path: Path, args: argparse.Namespace) -> GameInput:
         from lctgames.gambit import read_nfg
 
         return GameInput(read_nfg(path), str(path), "file")
-    game = load_game(path)
+    try:
+        game = load_game(path)
+    except RecursionError:  # JSON nested beyond the parser's stack
+        raise LctInputError(f"{path}: JSON nested too deeply to be a game file") from None
     lct = game.meta.get("lct")
     kind = getattr(args, "game", "neg-ei")
     if isinstance(lct, dict) and "payoff_A" in lct and "neg_ei_A" in lct:
@@ -188,9 +252,7 @@ def load_game_input(path: str, args: argparse.Namespace) -> GameInput:
     LctInputError
         For a file that does not exist, has an unknown type or holds bad data.
     """
-    from lctgames.core.io import require_file
-
-    p = require_file(path)
+    p = input_file(path)
     suffix = p.suffix.lower()
     if suffix in EVENT_SUFFIXES:
         return _game_from_events(p, args)

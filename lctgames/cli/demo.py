@@ -7,6 +7,7 @@ import time
 from typing import TYPE_CHECKING
 
 from lctgames.cli import COMMANDS, types
+from lctgames.cli.options import LOG_WEIGHT_HELP, deprecated, spelled
 
 if TYPE_CHECKING:
     from lctgames.events import EventLog
@@ -16,7 +17,7 @@ HELP = COMMANDS["demo"]
 
 #: Options of the synthetic model: (flag, type, default, help, metavar).
 SYNTHETIC_OPTIONS = (
-    ("--robots", types.int_range(2), 10, "robots per trial (>= 2)", "N"),
+    ("--agents", types.int_range(2), 10, "robots per trial (>= 2)", "N"),
     ("--trials", types.positive_int, 20, "trials (>= 1)", "K"),
     ("--minutes", types.positive_float, 20.0, "trial length in minutes (> 0)", "MIN"),
 )
@@ -29,7 +30,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         description=HELP + ". By default the data come from the built-in foraging "
         "simulator: 10 robots choosing noise, aggression or repel at random at each "
         "conflict (4 trials of 5 simulated minutes); --data synthetic draws them from the "
-        "built-in synthetic three-method model instead.",
+        "built-in synthetic three-method model instead. Times are in seconds; the cost of "
+        "a foraging conflict is its fuel, in seconds of billed motion, so with w = 1 a "
+        "second of fuel weighs as a second of active time.",
     )
     p.add_argument(
         "--data",
@@ -40,23 +43,21 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--seed", type=types.seed, default=0, help="random seed, an integer >= 0 (default 0)"
     )
-    p.add_argument(
-        "--weight",
-        type=types.non_negative_float,
-        default=1.0,
-        metavar="W",
-        help="cost weight w >= 0 in EI = (Ia + w*C)/(Ia + Ip) (default 1)",
-    )
+    p.add_argument("--weight", type=types.weight, default=1.0, metavar="W", help=LOG_WEIGHT_HELP)
     g = p.add_argument_group(
         "synthetic data only",
         "the foraging demo data are fixed; these options are refused with --data foraging "
         "(run `lctgames forage` for other foraging logs)",
     )
     for flag, kind, default, what, metavar in SYNTHETIC_OPTIONS:
-        g.add_argument(
+        action = g.add_argument(
             flag, type=kind, default=None, help=f"{what} (default {default:g})", metavar=metavar
         )
-    p.add_argument("--out", metavar="EVENTS.csv", help="also write the event log here")
+        if flag == "--agents":
+            deprecated(g, "--robots", action)
+    p.add_argument(
+        "--out", "-o", metavar="EVENTS.csv", help="also write the event log here (.csv/.jsonl)"
+    )
     p.set_defaults(func=run)
 
 
@@ -66,7 +67,7 @@ def demo_events(args: argparse.Namespace) -> tuple[EventLog, str]:
 
     given = {flag: getattr(args, flag.lstrip("-")) for flag, *_ in SYNTHETIC_OPTIONS}
     if args.data == "foraging":
-        refused = [flag for flag, v in given.items() if v is not None]
+        refused = [spelled(args, f.lstrip("-"), f) for f, v in given.items() if v is not None]
         if refused:
             raise LctInputError(
                 f"{', '.join(refused)} only appl{'y' if len(refused) > 1 else 'ies'} to "
@@ -88,7 +89,7 @@ def demo_events(args: argparse.Namespace) -> tuple[EventLog, str]:
     )
     robots, trials = int(robots), int(trials)  # (integer options: already ints)
     model = default_model()
-    names = {"robots": "--robots", "trials": "--trials", "horizon": "horizon (s)"}
+    names = {"robots": "--agents", "trials": "--trials", "horizon": "horizon (s)"}
     cycle = float((model.active + model.passive).min())
     budget.synthetic_log(robots, trials, minutes * 60, cycle, names).require()
     log = synthesize(model, robots=robots, trials=trials, horizon=minutes * 60, seed=args.seed)

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from lctgames.cli import COMMANDS, types
+from lctgames.cli.common import input_file
 from lctgames.cli.outputs import EVENT_SUFFIXES, plan_outputs
 from lctgames.errors import LctInputError
 
@@ -111,8 +113,8 @@ def _read(args: argparse.Namespace, energy: str | None) -> Trajectories:
     from lctgames.events.trajectories import TrajectoryError, read_trajectories
 
     path = Path(args.traj)
-    if not path.exists():
-        raise FileNotFoundError(2, "No such file or directory", str(path))
+    if not os.path.isdir(path):  # a bag is a folder (or one .db3/.mcap file)
+        input_file(path, "pose table or ROS 2 bag")
     if _is_bag(path):
         if args.method_column is not None:
             raise LctInputError(

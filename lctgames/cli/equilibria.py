@@ -9,6 +9,7 @@ from typing import Any
 
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import GameInput, add_game_options, load_game_input, print_json
+from lctgames.cli.options import deprecated
 
 HELP = COMMANDS["equilibria"]
 
@@ -28,13 +29,16 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="a JSON game file, a Gambit .nfg file, or an event log (.csv, .jsonl)",
     )
     add_game_options(p)
-    p.add_argument(
-        "--tol",
+    tol = p.add_argument(
+        "--payoff-tol",
+        dest="tol",
         type=types.relative_tolerance,
         default=1e-9,
+        metavar="EPS",
         help="payoff tolerance relative to the game's payoff range (largest minus smallest "
         "payoff), in [1e-14, 1e-3] (default 1e-9)",
     )
+    deprecated(p, "--tol", tol)
     b = p.add_argument_group(
         "budget",
         "the enumeration is complete by default, at any size; a budget stops it early and "

@@ -3,15 +3,29 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
-from lctgames.cli import COMMANDS
-from lctgames.cli.common import add_game_options, load_game_input
-from lctgames.cli.outputs import GAME_SUFFIXES, NFG_SUFFIXES, plan_outputs
+from lctgames.cli import COMMANDS, note
+from lctgames.cli.common import add_game_options, load_game_input, print_json
+from lctgames.cli.options import deprecated
+from lctgames.cli.outputs import GAME_SUFFIXES, NFG_SUFFIXES, FileSpec, plan_outputs
 from lctgames.errors import LctInputError
 from lctgames.gambit import write_nfg
 from lctgames.games.matrix import save_game
 
 HELP = COMMANDS["export"]
+
+
+class _JsonFlag(argparse.Action):
+    """``--json`` prints the game as JSON (as every command's ``--json`` prints); the old
+    ``--json FILE`` still writes FILE, with a deprecation note, for one release."""
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        if values is None:
+            namespace.json = True
+            return
+        note("--json FILE is deprecated and goes in the next release: write --out FILE")
+        namespace.out = [*(namespace.out or []), values]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -22,28 +36,48 @@ def register(sub: argparse._SubParsersAction) -> None:
         "strategy labels kept), readable by Gambit and pygambit.read_nfg.",
     )
     p.add_argument("input", metavar="GAME.json|GAME.nfg|EVENTS", help="a game file or an event log")
-    p.add_argument("--nfg", metavar="OUT.nfg", default=None, help="write a Gambit .nfg file")
-    p.add_argument("--json", metavar="OUT.json", default=None, help="write a JSON game file")
+    out = p.add_argument(
+        "--out",
+        "-o",
+        action="append",
+        metavar="OUT.nfg|OUT.json",
+        help="write the game here: a Gambit .nfg file or a JSON game file, by the suffix "
+        "(repeat for both)",
+    )
+    p.add_argument(
+        "--json",
+        action=_JsonFlag,
+        nargs="?",
+        default=False,
+        metavar="FILE",
+        help="print the game as a JSON game file on stdout (--json FILE, which wrote FILE, "
+        "is deprecated: write --out FILE)",
+    )
+    deprecated(p, "--nfg", out, "--nfg is deprecated and goes in the next release: write --out")
     add_game_options(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-
-    if not args.nfg and not args.json:
-        raise LctInputError("nothing to do: give --nfg OUT.nfg and/or --json OUT.json")
-    plan = plan_outputs(
-        "export",
-        inputs={"INPUT": args.input},
-        files={"--nfg": (args.nfg, NFG_SUFFIXES), "--json": (args.json, GAME_SUFFIXES)},
-    )
+    outs = list(args.out or [])
+    if not outs and not args.json:
+        raise LctInputError("nothing to do: give --out OUT.nfg (or OUT.json), or --json")
+    files: dict[str, FileSpec] = {}
+    for k, path in enumerate(outs):
+        files["--out" if k == 0 else f"--out ({k + 1})"] = (path, NFG_SUFFIXES + GAME_SUFFIXES)
+    plan = plan_outputs("export", inputs={"INPUT": args.input}, files=files)
     gi = load_game_input(args.input, args)
     game = gi.game
     m, n = game.shape
-    if args.nfg:
-        write_nfg(game, args.nfg)
+    for path in outs:
+        if Path(path).suffix.lower() in NFG_SUFFIXES:
+            write_nfg(game, path)
+        else:
+            save_game(game, path)
+    written = plan.commit()
     if args.json:
-        save_game(game, args.json)
-    for path in plan.commit():
+        print_json(game.to_dict())
+        return 0
+    for path in written:
         print(f"wrote {path} ({m}x{n} game, {gi.kind} from {gi.source})")
     return 0

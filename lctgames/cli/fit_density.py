@@ -5,11 +5,12 @@ from __future__ import annotations
 import argparse
 import io
 import math
+import os
 import textwrap
 from pathlib import Path
 
 from lctgames.cli import COMMANDS, types
-from lctgames.cli.common import print_json
+from lctgames.cli.common import input_file, print_json
 from lctgames.cli.outputs import plan_outputs
 from lctgames.core import budget
 from lctgames.core.io import atomic_write_bytes
@@ -89,7 +90,7 @@ def _check_plot(path: str | None) -> None:
     p = Path(path)
     if p.suffix.lower() not in PLOT_SUFFIXES:
         raise LctInputError(f"--plot {path}: expected a {', '.join(PLOT_SUFFIXES)} file")
-    if not p.parent.exists():
+    if not os.path.isdir(p.parent or "."):
         raise LctInputError(f"--plot {path}: folder {p.parent} does not exist")
 
 
@@ -142,7 +143,8 @@ def run(args: argparse.Namespace) -> int:
     series = args.series
     if series is not None and "," in series:
         series = [s.strip() for s in series.split(",") if s.strip()]
-    data = read_density(args.results, size=args.size, value=args.value, series=series)
+    results = input_file(args.results, "sweep output or CSV file")
+    data = read_density(results, size=args.size, value=args.value, series=series)
     opts = budget.options("bootstrap")
     budget.bootstrap(args.bootstrap, len(data), len(data.series_names), opts).require()
     with ProgressBar("bootstrap", True if args.progress else None, unit="fit") as bar:

@@ -9,7 +9,13 @@ from argparse import ArgumentTypeError
 from typing import TYPE_CHECKING
 
 from lctgames.cli import COMMANDS, types
-from lctgames.cli.common import as_options
+from lctgames.cli.common import as_options, input_file
+from lctgames.cli.options import (
+    add_ei_learner_options,
+    check_weight,
+    selector_option,
+    weight_help,
+)
 from lctgames.core import budget
 from lctgames.errors import LctInputError
 
@@ -72,6 +78,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         default="ei",
         help="method selector: rnd, ei, ei:W, ei-team, aei (options :est, :W, :est,W), "
         "acim, acim:WT,WF or a method name (default ei)",
+    )
+    add_ei_learner_options(
+        p.add_argument_group("EI learner (selectors ei, ei-team, aei)"),
+        weight=weight_help(
+            "seconds", "second of billed motion (fuel)", "from --selector ei:W, else 0"
+        ),
     )
     p.add_argument(
         "--baseline",
@@ -275,7 +287,12 @@ def run(args: argparse.Namespace) -> int:
     if args.pretrain is not None:
         names = {"minutes": "--pretrain"}
         budget.foraging(cfg.n_agents, 1, args.pretrain, cfg.dt, names).require()
-    selector = parse_selector(args.selector, "forage", methods=cfg.methods, baseline=args.baseline)
+    with selector_option():
+        selector = parse_selector(
+            args.selector, "forage", methods=cfg.methods, baseline=args.baseline,
+            beta=args.beta, rho=args.rho, gamma=args.gamma, weight=args.weight,
+        )  # fmt: skip
+    check_weight(args.weight, selector, args.selector)
     for opt, given_opt in (("--q-out", args.q_out), ("--q-init", args.q_init)):
         if given_opt is not None and not selector.learns:
             raise LctInputError(f"{opt} is for the ei selector, not {args.selector!r}")
@@ -331,7 +348,7 @@ def run(args: argparse.Namespace) -> int:
     )
     print()
     print(
-        f"{'trial':>5}  {'delivered':>9}  {'dead':>4}  {'conflicts':>9}  {'mean fuel':>9}  "
+        f"{'trial':>5}  {'delivered':>9}  {'dead':>4}  {'conflicts':>9}  {'fuel (s)':>9}  "
         f"{'minutes':>7}  {'pucks/min':>9}"
     )
     for t in range(res.trials):
@@ -369,8 +386,12 @@ def _read_q(path: str, methods) -> list:
     import json
 
     try:
-        with open(path, encoding="utf-8") as fh:
+        with open(input_file(path, "Q file", "--q-init"), encoding="utf-8") as fh:
             data = json.load(fh)
+    except UnicodeDecodeError as e:
+        raise LctInputError(f"--q-init {path}: not UTF-8 text ({e.reason})") from None
+    except RecursionError:
+        raise LctInputError(f"--q-init {path}: JSON nested too deeply") from None
     except OSError as e:
         raise LctInputError(f"--q-init {path}: cannot read ({e.strerror})") from None
     except json.JSONDecodeError as e:

@@ -10,6 +10,13 @@ import sys
 
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import print_json
+from lctgames.cli.options import (
+    add_ei_learner_options,
+    deprecated,
+    selector_option,
+    weight_help,
+)
+from lctgames.cli.patrol import GAMMA_CHANGED
 from lctgames.errors import LctInputError
 
 HELP = COMMANDS["landscape"]
@@ -45,11 +52,11 @@ def register(sub: argparse._SubParsersAction) -> None:
             description=DESCRIPTION,
         )
         module.add_world_options(w)
-        _add_landscape_options(w)
+        _add_landscape_options(w, name)
         w.set_defaults(func=run, world_module=name)
 
 
-def _add_landscape_options(p: argparse.ArgumentParser) -> None:
+def _add_landscape_options(p: argparse.ArgumentParser, world: str) -> None:
     g = p.add_argument_group("landscape")
     g.add_argument(
         "--step", type=types.float_range(0, 1, low_open=True), default=0.25, metavar="H",
@@ -60,26 +67,20 @@ def _add_landscape_options(p: argparse.ArgumentParser) -> None:
     )
     g.add_argument("--seed", type=types.seed, default=0, help="random seed >= 0 (default 0)")
     g.add_argument(
-        "--weight", type=types.weight, default=None, metavar="W",
-        help="EI cost weight (default: the learner's, else the simulator's default)",
-    )  # fmt: skip
-    g.add_argument(
         "--learner", metavar="SELECTOR",
         help="predict where these learners land: ei, ei:W (single-state EI learning, thesis "
-        "Algorithm 1; --learner-beta/-rho/-gamma set its parameters, default 0.2, 0.8, 1)",
+        "Algorithm 1; --beta, --rho and --gamma set its parameters)",
     )  # fmt: skip
-    g.add_argument(
-        "--learner-beta", type=types.unit_interval, default=None, metavar="B",
-        help="the learner's exploration",
+    ei = add_ei_learner_options(
+        g, defaults=(None, None, None), shown={"beta": "0.2", "rho": "0.8", "gamma": "1"},
+        who="--learner",
+        weight=weight_help(
+            "the world's time units", "unit of its cost", "from --learner ei:W, else the world's"
+        ),
+        gamma_action=GAMMA_CHANGED if world == "patrol" else None,
     )  # fmt: skip
-    g.add_argument(
-        "--learner-rho", type=types.learning_rate, default=None, metavar="R",
-        help="the learner's learning rate",
-    )  # fmt: skip
-    g.add_argument(
-        "--learner-gamma", type=types.unit_interval, default=None, metavar="G",
-        help="the learner's discount",
-    )  # fmt: skip
+    for name in ("beta", "rho", "gamma"):
+        deprecated(g, f"--learner-{name}", ei[name])
     g.add_argument(
         "--compare", action="store_true",
         help="also run the --learner selector in the same world and report where it lands "
@@ -98,10 +99,13 @@ def _add_landscape_options(p: argparse.ArgumentParser) -> None:
         help="largest polynomial degree of the fit (default 3)",
     )  # fmt: skip
     g.add_argument(
-        "--workers", type=types.non_negative_int, default=0, metavar="N",
+        "--workers", "-j", type=types.non_negative_int, default=0, metavar="N",
         help="local worker processes (default 0: in this process)",
     )  # fmt: skip
-    g.add_argument("--scheduler", metavar="ADDRESS", help="run the mixes on a Dask cluster")
+    g.add_argument(
+        "--scheduler", type=types.scheduler_address, metavar="ADDRESS",
+        help="run the mixes on the Dask cluster at ADDRESS, [tcp://|tls://]HOST:PORT",
+    )  # fmt: skip
     g.add_argument(
         "--out", "-o", metavar="FILE.jsonl",
         help="keep the mixes' records here (resumable: a rerun runs only the missing mixes)",
@@ -133,10 +137,11 @@ def run(args: argparse.Namespace) -> int:
     labels = info.choice_space(config).labels
     learner: EISelector | None = None
     if args.learner is not None:
-        parsed = parse_selector(
-            args.learner, args.simulator, methods=labels, beta=args.learner_beta,
-            rho=args.learner_rho, gamma=args.learner_gamma, weight=args.weight,
-        )  # fmt: skip
+        with selector_option("--learner"):
+            parsed = parse_selector(
+                args.learner, args.simulator, methods=labels, beta=args.beta,
+                rho=args.rho, gamma=args.gamma, weight=args.weight,
+            )  # fmt: skip
         if not isinstance(parsed, EISelector):
             raise LctInputError(f"--learner must be an EI learner (ei, ei:W), not {args.learner!r}")
         learner = parsed
@@ -210,7 +215,8 @@ def _ci(ci) -> str:
     return " [" + ", ".join(f"{a:.3f}-{b:.3f}" for a, b in ci) + "]"
 
 
-def _report(analysis, args, out=sys.stdout) -> None:
+def _report(analysis, args, out=None) -> None:
+    out = sys.stdout if out is None else out  # the stream at the call, not at the import
     land = analysis.landscape
     names = land.methods
     print(

@@ -7,6 +7,7 @@ import textwrap
 
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import add_game_options, load_game_input, print_json
+from lctgames.cli.options import deprecated
 from lctgames.core.validation import mix_shares
 from lctgames.errors import LctInputError
 
@@ -84,12 +85,15 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="K",
         help="populations per point (default 4)",
     )
-    r.add_argument(
-        "--tol",
+    tol = r.add_argument(
+        "--tv-tol",
+        dest="tol",
         type=types.tv_tolerance,
         default=None,
+        metavar="D",
         help="the verdict's total-variation tolerance, in (0, 1) (default max(0.02, 1/sqrt(N)))",
     )
+    deprecated(r, "--tol", tol)
     r.add_argument(
         "--seed", type=types.seed, default=0, metavar="S", help="base seed >= 0 (default 0)"
     )
@@ -110,7 +114,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="local worker processes (default: the number of CPUs; 0 = in this process)",
     )
     o.add_argument(
-        "--scheduler", metavar="ADDRESS", help="run on the Dask cluster at ADDRESS (dask extra)"
+        "--scheduler",
+        type=types.scheduler_address,
+        metavar="ADDRESS",
+        help="run on the Dask cluster at ADDRESS, [tcp://|tls://]HOST:PORT (dask extra)",
     )
     o.add_argument(
         "--plot",
@@ -118,12 +125,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="one varied parameter: landing share vs the parameter with the prediction's "
         "band and the NE; two: heatmaps of the TV distance to the NE and to the prediction",
     )
-    o.add_argument(
-        "--method",
-        metavar="NAME",
+    share = o.add_argument(
+        "--share-of",
+        dest="method",
+        metavar="METHOD",
         help="method whose share the table (2 methods) and the plot show (default: the "
         "first in the ESS's support, or the first)",
     )
+    deprecated(o, "--method", share)
     o.add_argument("--json", action="store_true", help="print the map as JSON")
     o.add_argument(
         "--progress", action="store_true", help="progress bar even if stderr is not a TTY"
@@ -157,7 +166,7 @@ def _check_args(args, game) -> set:
         raise LctInputError("--workers applies to local runs; a Dask cluster has its own workers")
     if args.method is not None and args.method not in game.methods:
         raise LctInputError(
-            f"--method {args.method}: not a method of the game; choose one of "
+            f"--share-of {args.method}: not a method of the game; choose one of "
             f"{', '.join(game.methods)}"
         )
     return given

@@ -3,11 +3,18 @@
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from typing import TYPE_CHECKING
 
 from lctgames.cli import COMMANDS, types
-from lctgames.cli.common import as_options
+from lctgames.cli.common import as_options, read_text_input
+from lctgames.cli.options import (
+    add_ei_learner_options,
+    check_weight,
+    selector_option,
+    weight_help,
+)
 from lctgames.core import budget
 from lctgames.errors import LctInputError
 
@@ -27,7 +34,8 @@ DESCRIPTION = (
     "-(EI_i + EI_j) + a counterfactual baseline (--baseline); with ':est' the opponent's EI "
     "is the agent's own estimate from its EI and the opponent's announced method instead of "
     "the simulator's exact value (e.g. msl1-aei:est). Every conflict becomes one event-log "
-    "row with its state (feeds 'lctgames build')."
+    "row with its state (feeds 'lctgames build'). Units: times in steps, the cost of a "
+    "conflict in cells moved while coordinating."
 )
 
 
@@ -51,15 +59,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="aligned selectors only: the counterfactual replacing the agent's method: mix "
         "(uniform, default), mix:P1,P2,..., default:METHOD or population",
     )
-    p.add_argument(
-        "--beta", type=types.unit_interval, default=0.2, help="exploration (default 0.2)"
-    )
-    p.add_argument(
-        "--rho", type=types.learning_rate, default=0.8, help="learning rate (default 0.8)"
-    )
-    p.add_argument("--gamma", type=types.unit_interval, default=1.0, help="discount (default 1.0)")
-    p.add_argument(
-        "--weight", type=types.weight, default=1.0, help="EI cost weight of the moves (default 1)"
+    add_ei_learner_options(
+        p.add_argument_group("EI learner (selectors ssl, msl1, msl2 and their -team, -aei)"),
+        weight=weight_help("steps", "cell moved while coordinating"),
     )
     p.add_argument("--seed", type=types.seed, default=0, help="random seed >= 0 (default 0)")
     p.add_argument("--out", "-o", metavar="EVENTS.csv", help="write the event log (.csv/.jsonl)")
@@ -101,12 +103,13 @@ def _load_map(text: str):
     if text in MAPS:
         return text
     path = Path(text)
-    if not path.exists():
+    if not os.path.lexists(text):
         raise LctInputError(
             f"--map: {text!r} is neither a built-in map ({', '.join(MAPS)}) nor a file"
         )
+    content = read_text_input(text, "maze map", "--map")
     try:
-        return parse_maze(path.read_text(), path.stem)
+        return parse_maze(content, path.stem)
     except LctInputError as exc:
         raise LctInputError(f"{text}: {exc}") from None
 
@@ -138,16 +141,12 @@ def run(args: argparse.Namespace) -> int:
     plan_outputs("maze", inputs={"--map": args.map}, files={"--out": (args.out, EVENT_SUFFIXES)})
     cfg = world_config(args)
     world_budget(cfg, args.trials, bool(args.out)).require()
-    selector = parse_selector(
-        args.selector,
-        "maze",
-        methods=cfg.labels,
-        beta=args.beta,
-        rho=args.rho,
-        gamma=args.gamma,
-        weight=args.weight,
-        baseline=args.baseline,
-    )
+    with selector_option():
+        selector = parse_selector(
+            args.selector, "maze", methods=cfg.labels, beta=args.beta, rho=args.rho,
+            gamma=args.gamma, weight=args.weight, baseline=args.baseline,
+        )  # fmt: skip
+    check_weight(args.weight, selector, args.selector)
     t0 = time.perf_counter()
     with ProgressBar("maze", args.progress, unit="step") as bar:
         res = simulate_maze(

@@ -7,6 +7,7 @@ import time
 
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import as_options
+from lctgames.cli.options import deprecated
 from lctgames.core import budget
 from lctgames.errors import LctInputError
 from lctgames.sim.multiforage.config import EVALUATE, TEAM_SIZE, TRAIN, TRIALS
@@ -73,15 +74,14 @@ def reward_list(text: str) -> list[str]:
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("multiforage", help=HELP, description=DESCRIPTION)
-    p.add_argument(
+    agents = p.add_argument(
         "--agents",
-        "--robots",
-        dest="agents",
         type=team_sizes,
         default=[4],
         metavar="N[,N..]",
         help="team size(s), 1..50: a number, a list 1,2,4 or a range 1-8 (default 4)",
     )
+    deprecated(p, "--robots", agents)
     p.add_argument(
         "--reward",
         type=reward_list,
@@ -109,7 +109,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="evaluation trials per team, 1..100000 (default 10)",
     )
     p.add_argument(
-        "--minutes", type=types.positive_float, default=10.0, help="trial length (default 10)"
+        "--minutes",
+        type=types.positive_float,
+        default=10.0,
+        help="trial length in simulated minutes (default 10)",
     )
     p.add_argument(
         "--threshold",

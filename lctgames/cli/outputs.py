@@ -234,7 +234,7 @@ class OutputPlan:
             expected = _suffix_list(suffixes)
             raise LctInputError(f"{where}: unknown {what}: expected a {expected} file")
         target = Path(os.path.realpath(p))
-        if p.is_symlink() and suffixes is not None and target.suffix.lower() != p.suffix.lower():
+        if os.path.islink(p) and suffixes is not None and target.suffix.lower() != p.suffix.lower():
             raise LctInputError(
                 f"{where}: is a symbolic link to {target}, a file of another type; "
                 "refusing to write through it"
@@ -253,7 +253,7 @@ class OutputPlan:
         folder = target.parent
         if not folder.is_dir():
             shown = p.parent if str(p.parent) not in ("", ".") else Path(".")
-            if p.is_symlink():
+            if os.path.islink(p):
                 shown = folder
             raise LctInputError(f"{where}: folder {shown} does not exist")
         for label, ipath in self._inputs:
@@ -297,12 +297,15 @@ class OutputPlan:
         if not given.strip():
             raise LctInputError(f"{option}: expected a folder name, got an empty path")
         target = Path(os.path.realpath(given))
-        if target.exists() and not target.is_dir():
-            raise LctInputError(f"{where}: exists and is not a folder")
+        try:
+            if target.exists() and not target.is_dir():
+                raise LctInputError(f"{where}: exists and is not a folder")
+        except OSError as exc:  # a path too long for the system, ...
+            raise LctInputError(f"{where}: cannot use this path: {_strerror(exc)}") from None
         created = []
         missing = []
         probe = target
-        while not probe.exists():
+        while not os.path.lexists(probe):
             missing.append(probe)
             probe = probe.parent
         try:

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import as_options
+from lctgames.cli.options import add_ei_learner_options, selector_option
 from lctgames.core import budget
 
 if TYPE_CHECKING:
@@ -32,13 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--trials", type=types.positive_int, default=1, help="independent experiments (default 1)"
     )
     p.add_argument("--selector", default="ei", help="ei, rnd or fixed:<path number> (default ei)")
-    p.add_argument(
-        "--beta", type=types.unit_interval, default=0.2, help="exploration (default 0.2)"
-    )
-    p.add_argument(
-        "--rho", type=types.learning_rate, default=0.8, help="learning rate (default 0.8)"
-    )
-    p.add_argument("--gamma", type=types.unit_interval, default=1.0, help="discount (default 1.0)")
+    add_ei_learner_options(p.add_argument_group("EI learner (selector ei)"))
     p.add_argument("--seed", type=types.seed, default=0, help="random seed >= 0 (default 0)")
     p.add_argument("--out", "-o", metavar="EVENTS.csv", help="write the event log (.csv/.jsonl)")
     p.add_argument("--json", action="store_true", help="print a JSON summary instead of a table")
@@ -120,9 +115,11 @@ def run(args: argparse.Namespace) -> int:
     plan_outputs("paths", files={"--out": (args.out, EVENT_SUFFIXES)})
     cfg = world_config(args)
     world_budget(cfg, args.trials).require()
-    selector = parse_selector(
-        args.selector, "paths", methods=cfg.labels, beta=args.beta, rho=args.rho, gamma=args.gamma
-    )
+    with selector_option():
+        selector = parse_selector(
+            args.selector, "paths", methods=cfg.labels, beta=args.beta, rho=args.rho,
+            gamma=args.gamma,
+        )  # fmt: skip
     t0 = time.perf_counter()
     with ProgressBar("paths", args.progress, unit="run") as bar:
         res = simulate_paths(cfg, selector, trials=args.trials, seed=args.seed, progress=bar)

@@ -4,12 +4,22 @@ at conflicts."""
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from lctgames.cli import COMMANDS
+from lctgames.cli.common import read_text_input
+from lctgames.cli.options import (
+    NotedStore,
+    add_ei_learner_options,
+    check_weight,
+    deprecated,
+    selector_option,
+    weight_help,
+)
 from lctgames.core import budget
 from lctgames.errors import LctInputError
 
@@ -26,19 +36,22 @@ DESCRIPTION = (
     "all dots are eaten. Agents share what they explored (unless --no-share) and go home "
     "to recharge with --battery. Two agents blocking each other are in conflict and pick a "
     "coordination method (wait, back, swap) with the --selector (EI learning by default); "
-    "--out writes the conflicts as an event log for 'lctgames build'."
+    "--out writes the conflicts as an event log for 'lctgames build'. Units: times in "
+    "steps (one move of every agent), the cost of a conflict in cells moved while "
+    "coordinating. The moves' Q-learning has its own --move-gamma and --move-epsilon; "
+    "--beta, --rho, --gamma and --weight are the EI learner's, as in every command."
 )
+
+#: ``--gamma`` was the moves' discount until this release: it says so when it is used.
+GAMMA_CHANGED = {
+    "action": NotedStore,
+    "message": "--gamma is now the EI learner's discount, as in maze and paths; the moves' "
+    "Q-learning discount (--gamma until this release) is --move-gamma",
+}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from lctgames.cli.types import (
-        learning_rate,
-        non_negative_float,
-        non_negative_int,
-        positive_int,
-        seed,
-        unit_interval,
-    )
+    from lctgames.cli.types import non_negative_int, positive_int, seed
 
     p = sub.add_parser("patrol", help=HELP, description=DESCRIPTION)
     add_world_options(p)
@@ -49,17 +62,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="ei (EI learning, thesis Algorithm 1; ei:W with cost weight W), msl1, msl2, rnd, "
         "policy:M0;...;M5, or a method name (default ei)",
     )  # fmt: skip
-    c.add_argument("--beta", type=unit_interval, default=0.2, help="EI exploration (default 0.2)")
-    c.add_argument("--rho", type=learning_rate, default=0.8, help="EI learning rate (default 0.8)")
-    c.add_argument("--ei-gamma", type=unit_interval, default=1.0, help="EI discount (default 1.0)")
-    c.add_argument(
-        "--weight",
-        type=non_negative_float,
-        default=1.0,
-        help="EI cost weight of the moves (default 1)",
+    ei = add_ei_learner_options(
+        c,
+        weight=weight_help("steps", "cell moved while coordinating (a swap: one more)"),
+        gamma_action=GAMMA_CHANGED,
     )
+    deprecated(c, "--ei-gamma", ei["gamma"])
     o = p.add_argument_group("output")
-    o.add_argument("--seed", type=seed, default=0, help="random seed (default 0)")
+    o.add_argument("--seed", type=seed, default=0, help="random seed >= 0 (default 0)")
     o.add_argument("--out", "-o", metavar="EVENTS.csv", help="write the event log (.csv/.jsonl)")
     o.add_argument("--json", action="store_true", help="print a JSON summary instead of tables")
     o.add_argument(
@@ -115,18 +125,22 @@ def add_world_options(p: argparse.ArgumentParser) -> None:
         default=10,
         help="steps to charge from empty (default 10)",
     )
-    q = p.add_argument_group("patrol Q-learning (Hernández et al. 2012)")
+    q = p.add_argument_group("patrol Q-learning of the moves (Hernández et al. 2012)")
     q.add_argument(
         "--multiplier", type=positive_float, default=100.0, metavar="M",
         help="scale of the initial Q values N 3M, W 2M, S M, E 2M (seed: 1, 10, 100, 1000; "
         "default 100)",
     )  # fmt: skip
     q.add_argument(
-        "--gamma", type=unit_interval, default=0.1, help="discount (seed: 0.1, the default)"
-    )
-    q.add_argument(
-        "--epsilon", type=unit_interval, default=0.0, help="epsilon-greedy exploration (default 0)"
-    )
+        "--move-gamma", type=unit_interval, default=0.1, metavar="G",
+        help="discount of the moves' Q-learning, in [0, 1] (the paper's 0.1, the default; "
+        "--gamma is the EI learner's)",
+    )  # fmt: skip
+    eps = q.add_argument(
+        "--move-epsilon", type=unit_interval, default=0.0, metavar="E",
+        help="exploration of the moves' Q-learning (epsilon-greedy), in [0, 1] (default 0)",
+    )  # fmt: skip
+    deprecated(q, "--epsilon", eps)
     q.add_argument(
         "--incremental", choices=("streak", "episode", "none"), default="streak",
         help="reading of the paper's 'incremental dots': the dots eaten in a row before "
@@ -148,16 +162,12 @@ def _load_map(text: str):
 
     if text.strip().upper() in MAPS:
         return text.strip().upper()
-    path = Path(text)
-    if not path.is_file():
+    if not os.path.lexists(text):
         raise LctInputError(
             f"--map: {text!r} is neither a built-in map ({', '.join(MAPS)}) nor a file"
         )
-    try:
-        content = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise LctInputError(f"{text}: not UTF-8 text ({exc.reason})") from None
-    return parse_patrol_map(content, str(path))
+    content = read_text_input(text, "patrol map", "--map")
+    return parse_patrol_map(content, str(Path(text)))
 
 
 class _Frames:
@@ -213,8 +223,8 @@ def world_config(args: argparse.Namespace) -> PatrolConfig:
             episodes=args.episodes,
             methods=args.methods,
             multiplier=args.multiplier,
-            gamma=args.gamma,
-            epsilon=args.epsilon,
+            gamma=args.move_gamma,
+            epsilon=args.move_epsilon,
             incremental=args.incremental,
             share=args.share,
             battery=args.battery,
@@ -241,15 +251,12 @@ def run(args: argparse.Namespace) -> int:
     plan_outputs("patrol", inputs={"--map": args.map}, files={"--out": (args.out, EVENT_SUFFIXES)})
     cfg = world_config(args)
     world_budget(cfg, args.trials, bool(args.out)).require()
-    selector = parse_selector(
-        args.selector,
-        "patrol",
-        methods=cfg.labels,
-        beta=args.beta,
-        rho=args.rho,
-        gamma=args.ei_gamma,
-        weight=args.weight,
-    )
+    with selector_option():
+        selector = parse_selector(
+            args.selector, "patrol", methods=cfg.labels, beta=args.beta, rho=args.rho,
+            gamma=args.gamma, weight=args.weight,
+        )  # fmt: skip
+    check_weight(args.weight, selector, args.selector)
     frames = _Frames(cfg.map, cfg.n_agents, args.show_every) if args.show else None
     t0 = time.perf_counter()
     with ProgressBar("patrol", args.progress, unit="episode") as bar:
@@ -282,7 +289,8 @@ def run(args: argparse.Namespace) -> int:
 def _report(cfg, res, summary, args, wall) -> None:
     print(
         f"lctgames patrol: map {cfg.map.name!r} ({cfg.map.n_free} cells, {cfg.map.n_dots} "
-        f"dots), {cfg.n_agents} agents, multiplier {cfg.multiplier:g}, gamma {cfg.gamma:g}, "
+        f"dots), {cfg.n_agents} agents, multiplier {cfg.multiplier:g}, move-gamma "
+        f"{cfg.gamma:g}, "
         f"{'shared' if cfg.share else 'private'} explored sets, selector {res.selector} over "
         f"{', '.join(cfg.labels)}; {cfg.episodes} episodes x {res.trials} trials, seed "
         f"{args.seed} ({wall:.1f} s)"

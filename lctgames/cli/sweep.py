@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from lctgames.cli import COMMANDS, sweep_summary, types
+from lctgames.cli.common import input_file
 from lctgames.cli.outputs import JSONL_SUFFIXES, plan_outputs
 from lctgames.core import budget
 from lctgames.core.progress import ProgressBar
@@ -89,9 +90,10 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--scheduler",
+        type=types.scheduler_address,
         metavar="ADDRESS",
-        help="run on the Dask distributed cluster at ADDRESS (e.g. tcp://host:8786); "
-        "needs the 'dask' extra",
+        help="run on the Dask distributed cluster at ADDRESS, [tcp://|tls://]HOST:PORT "
+        "(e.g. tcp://host:8786); needs the 'dask' extra",
     )
     p.add_argument(
         "--dry-run", action="store_true", help="list the runs (done or pending) and exit"
@@ -140,7 +142,7 @@ def run(args) -> int:
     if args.config == sweep_summary.WORD:
         return sweep_summary.run(args)
     sweep_summary.refuse_summary_options(args)
-    config = load_config(args.config)
+    config = load_config(input_file(args.config, "sweep config file"))
     out = Path(args.out) if args.out else config.out
     if args.dry_run:
         return _dry_run(config, out, args.workers if args.workers is not None else _cpus())

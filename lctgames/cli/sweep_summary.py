@@ -12,10 +12,9 @@ import sys
 import warnings
 from pathlib import Path
 
-from lctgames.cli.common import print_json
+from lctgames.cli.common import input_file, print_json
 from lctgames.cli.outputs import JSONL_SUFFIXES
 from lctgames.cli.types import name_list
-from lctgames.core.io import require_file
 from lctgames.errors import LctInputError
 from lctgames.sweep.summary import summarize_sweep
 
@@ -95,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
             raise LctInputError(f"{flag} applies to running a sweep, not to '{WORD}'")
     if args.results is None:
         raise LctInputError(f"{WORD} needs RESULTS: a sweep's JSON Lines output (.jsonl)")
-    path = require_file(args.results, "sweep output (JSON Lines)")
+    path = input_file(args.results, "sweep output (JSON Lines)")
     if Path(path).suffix.lower() not in JSONL_SUFFIXES:
         raise LctInputError(
             f"{path}: expected a sweep's JSON Lines output ({', '.join(JSONL_SUFFIXES)}), "

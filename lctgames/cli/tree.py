@@ -8,9 +8,9 @@ from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from lctgames.cli import COMMANDS, types
-from lctgames.cli.common import EVENT_SUFFIXES, load_event_log, print_json
+from lctgames.cli.common import EVENT_SUFFIXES, input_file, load_event_log, print_json
+from lctgames.cli.options import LOG_WEIGHT_HELP, deprecated
 from lctgames.cli.outputs import EFG_SUFFIXES, plan_outputs
-from lctgames.core.io import require_file
 from lctgames.core.validation import check_positive
 from lctgames.errors import LctInputError, TreeTooLargeError
 from lctgames.events import cell_stats
@@ -57,7 +57,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="robots observe the joint choice after each cycle (default: never, as in the thesis)",
     )
-    p.add_argument("--efg", metavar="OUT.efg", default=None, help="write the tree as a Gambit .efg")
+    efg = p.add_argument(
+        "--out", "-o", dest="efg", metavar="OUT.efg", help="write the tree as a Gambit .efg file"
+    )
+    deprecated(p, "--efg", efg)
     p.add_argument(
         "--basis",
         choices=("mean", "first"),
@@ -82,13 +85,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "j-th conflict for j < S-1, and over all later ones for the last entry (default: "
         "one stationary model from all events)",
     )
-    g.add_argument(
-        "--weight",
-        type=types.non_negative_float,
-        default=1.0,
-        metavar="W",
-        help="cost weight w >= 0 (default 1)",
-    )
+    g.add_argument("--weight", type=types.weight, default=1.0, metavar="W", help=LOG_WEIGHT_HELP)
     g.add_argument(
         "--gain",
         type=types.gain,
@@ -108,13 +105,16 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _load(args: argparse.Namespace) -> tuple[CycleModel, float | None, list[str], CellStats | None]:
 
-    path = require_file(args.input)
+    path = input_file(args.input, "cycle model or event log")
     suffix = path.suffix.lower()
     notes: list[str] = []
     if suffix == ".json":
         if args.schedule is not None:
             raise LctInputError("--schedule applies to event logs; a model file has its own")
-        model, horizon = load_model(path)
+        try:
+            model, horizon = load_model(path)
+        except RecursionError:  # JSON nested beyond the parser's stack
+            raise LctInputError(f"{path}: JSON nested too deeply to be a cycle model") from None
         if args.gain is not None:
             model = replace(model, gain=Gain.from_spec(args.gain, "--gain"))
         return model, horizon, notes, None
@@ -150,7 +150,7 @@ def _load(args: argparse.Namespace) -> tuple[CycleModel, float | None, list[str]
 def run(args: argparse.Namespace) -> int:
 
     plan = plan_outputs(
-        "tree", inputs={"INPUT": args.input}, files={"--efg": (args.efg, EFG_SUFFIXES)}
+        "tree", inputs={"INPUT": args.input}, files={"--out": (args.efg, EFG_SUFFIXES)}
     )
     model, file_horizon, notes, cells = _load(args)
     T = args.horizon if args.horizon is not None else file_horizon
@@ -179,7 +179,7 @@ def run(args: argparse.Namespace) -> int:
         msg = str(exc)
         raise LctInputError(msg if msg.startswith(args.input) else f"{args.input}: {msg}") from None
     if args.efg:
-        assert tree is not None  # with --efg a failed build is raised above
+        assert tree is not None  # with --out a failed build is raised above
         write_efg(tree, args.efg)
         plan.commit()
         notes.append(f"wrote {args.efg}")

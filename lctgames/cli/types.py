@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 from collections.abc import Callable
 from typing import TYPE_CHECKING, NoReturn, cast
 
@@ -60,10 +61,12 @@ __all__ = [
     "float_range",
     "int_range",
     "name_list",
+    "scheduler_address",
     "TOLERANCE_RANGE",
+    "SCHEDULER_SCHEMES",
 ]
 
-#: Valid range of a relative payoff tolerance (``equilibria --tol``): below 1e-14 rounding
+#: Valid range of a relative payoff tolerance (``equilibria --payoff-tol``): below 1e-14 rounding
 #: error of double precision exceeds it; above 1e-3 distinct payoffs start to count as ties
 #: and profiles with a visible regret as equilibria.
 TOLERANCE_RANGE = (1e-14, 1e-3)
@@ -251,3 +254,37 @@ def name_list(text: str) -> tuple[str, ...]:
     if not names or any(not n for n in names):
         _fail("comma-separated names", text)
     return tuple(dict.fromkeys(names))
+
+
+#: Schemes of a Dask scheduler address that a command can connect to (``inproc://`` lives
+#: inside one process; ``ucx://`` and ``ws://`` need extra packages and are not supported).
+SCHEDULER_SCHEMES = ("tcp", "tls")
+_HOST = re.compile(r"^(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9]([A-Za-z0-9._-]*[A-Za-z0-9])?)$")
+
+
+def scheduler_address(text: str) -> str:
+    """A Dask scheduler's address, ``[tcp://|tls://]HOST:PORT`` (HOST a name, an IPv4
+    address or an ``[IPv6]`` address; PORT in 1..65535), checked where it enters: an
+    address the connection could not use (empty, no port, another scheme) is refused
+    at the option.
+
+    >>> scheduler_address("tcp://10.0.0.5:8786")
+    'tcp://10.0.0.5:8786'
+    >>> scheduler_address("localhost:8786")
+    'tcp://localhost:8786'
+    """
+    what = "a Dask scheduler address [tcp://|tls://]HOST:PORT"
+    s = str(text).strip()
+    scheme, sep, rest = s.partition("://")
+    if not sep:
+        scheme, rest = "tcp", s
+    if scheme.lower() not in SCHEDULER_SCHEMES:
+        _fail(f"{what} (not {scheme}://)", text)
+    host, colon, port = rest.rpartition(":")
+    if (
+        not colon
+        or not _HOST.match(host)
+        or not (port.isascii() and port.isdigit() and 1 <= int(port) <= 65535)
+    ):
+        _fail(what, text)
+    return f"{scheme.lower()}://{host}:{int(port)}"
