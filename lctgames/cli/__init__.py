@@ -25,6 +25,7 @@ import os
 import re
 import signal
 import sys
+import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import NoReturn
@@ -266,15 +267,30 @@ def _ignore_signals() -> None:
             return
 
 
+#: How the symbols of lctgames' own reports read where the terminal cannot show them
+#: (an ASCII locale): their usual ASCII spellings.
+ASCII_SPELLINGS = {
+    "·": "*", "−": "-", "—": "--", "–": "-", "→": "->", "←": "<-", "±": "+/-", "×": "x",
+    "≥": ">=", "≤": "<=", "≈": "~", "≠": "!=", "∞": "inf", "√": "sqrt", "…": "...",
+    "²": "^2", "µ": "u", "α": "alpha", "β": "beta", "γ": "gamma", "δ": "delta",
+    "Δ": "Delta", "ε": "epsilon", "κ": "kappa", "λ": "lambda", "ρ": "rho", "σ": "sigma",
+    "Σ": "Sigma", "τ": "tau", "φ": "phi", "Π": "Pi", "∈": " in ", "‘": "'", "’": "'",
+    "“": '"', "”": '"',
+}  # fmt: skip
+
+
 def _unencodable(exc: UnicodeError) -> tuple[str | bytes, int]:
     """Error handler of stdout and stderr: a byte of a file name that is not UTF-8 (held
-    as a surrogate escape) is written back as that byte; any other character the stream's
-    encoding lacks (an ASCII locale) as a backslash escape."""
+    as a surrogate escape) is written back as that byte; a symbol the stream's encoding
+    lacks (an ASCII locale) as its ASCII spelling (``ρ`` as ``rho``), any other character
+    as a backslash escape (``\\xe9``), so that distinct names stay distinct."""
     if not isinstance(exc, UnicodeEncodeError):
         raise exc
     ch = exc.object[exc.start]
     if "\udc80" <= ch <= "\udcff":
         return bytes([ord(ch) - 0xDC00]), exc.start + 1
+    if ch in ASCII_SPELLINGS:
+        return ASCII_SPELLINGS[ch], exc.start + 1
     return ch.encode("ascii", "backslashreplace").decode("ascii"), exc.start + 1
 
 
@@ -357,9 +373,49 @@ def _error_line(exc: BaseException) -> tuple[str, int] | None:
 DEBUG_ENV = "LCTGAMES_DEBUG"
 
 
+#: A word of a message longer than this (a 200 000-character CSV field, a path too long
+#: for the OS) is shown by its start, its end and its length.
+LONG_WORD = 200
+
+
+def shorten(text: str, limit: int = LONG_WORD) -> str:
+    """``text`` on one line, each run of characters without a space or punctuation mark
+    longer than ``limit`` shortened.
+
+    >>> shorten("bad (" + "x" * 1000 + ", a)")[-40:]
+    'xxxxxxxxxxxxxxxxxx [1000 characters], a)'
+    """
+    return re.sub(
+        r"[^\s,;()\[\]{}'\"]{" + str(limit + 1) + ",}",
+        lambda m: f"{m[0][:40]}...{m[0][-20:]} [{len(m[0])} characters]",
+        " ".join(text.split()),
+    )
+
+
 def _say(command: str, text: str) -> None:
     prefix = f"lctgames {command}" if command else "lctgames"
-    print(f"{prefix}: {' '.join(text.split())}", file=sys.stderr)
+    print(f"{prefix}: {shorten(text)}", file=sys.stderr)
+
+
+@contextmanager
+def _numerical_warnings_noted() -> Iterator[None]:
+    """numpy's and scipy's RuntimeWarnings (overflow, invalid value, ...) of a command
+    become one note, printed if it succeeds (two lines per warning of source text would
+    bury the result or the one-line error); other warnings are shown as usual."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("default")
+        yield
+    numerical = [w for w in caught if issubclass(w.category, RuntimeWarning)]
+    for w in caught:
+        if not issubclass(w.category, RuntimeWarning):
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+    if numerical:
+        kinds = list(dict.fromkeys(str(w.message) for w in numerical))
+        note(
+            f"{len(numerical)} numerical warning{'s' if len(numerical) > 1 else ''} during "
+            f"the run ({'; '.join(kinds[:3])}{'; ...' if len(kinds) > 3 else ''}): check the "
+            "results for overflow or lost precision"
+        )
 
 
 def _run(argv: list[str], command: str) -> int:
@@ -375,7 +431,8 @@ def _run(argv: list[str], command: str) -> int:
             os.getcwd()
         except FileNotFoundError:
             raise LctInputError(gone_cwd_message()) from None
-        code = int(args.func(args) or 0)
+        with _numerical_warnings_noted():
+            code = int(args.func(args) or 0)
         finish_active(code == 0)  # commit the command's outputs (or drop them)
         if code == 0:
             for line in NOTES:

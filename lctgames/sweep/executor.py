@@ -17,6 +17,9 @@ import importlib
 import multiprocessing
 import os
 import signal
+import socket
+import ssl
+import struct
 import threading
 import time
 from collections.abc import Callable, Iterable, Iterator, Mapping
@@ -28,7 +31,7 @@ from typing import Any
 from lctgames.core.io import json_ready
 from lctgames.errors import LctInputError
 
-__all__ = ["Job", "SweepAborted", "execute", "dask_client", "run_task"]
+__all__ = ["Job", "SweepAborted", "execute", "dask_client", "probe_scheduler", "run_task"]
 
 
 class SweepAborted(RuntimeError):
@@ -97,10 +100,80 @@ def dask_client(scheduler):
         ) from None
     if isinstance(scheduler, Client):
         return scheduler, False
+    probe_scheduler(str(scheduler))
     try:
         return Client(str(scheduler), timeout="10s"), True
     except (OSError, TimeoutError) as exc:
         raise LctInputError(f"cannot connect to the Dask scheduler {scheduler}: {exc}") from None
+
+
+#: Seconds a scheduler has to accept a connection and send its first message.
+SCHEDULER_TIMEOUT = 10.0
+
+
+def probe_scheduler(address: str, timeout: float | None = None) -> None:
+    """Refuse, within ``timeout`` seconds (default :data:`SCHEDULER_TIMEOUT`), an address
+    where no Dask scheduler answers.
+
+    ``distributed.Client`` bounds the connection by its timeout but not the handshake
+    after it, so a server that accepts and never speaks (or speaks another protocol)
+    would hang the command.  A Dask scheduler sends its handshake as soon as a TCP
+    connection opens: an 8-byte message length and an 8-byte frame count (both small,
+    little-endian).  Over ``tls://`` the TLS handshake must complete in time.  Addresses
+    of other schemes are left to ``distributed``.
+
+    Raises
+    ------
+    LctInputError
+        Nothing listens there, or what listens does not answer as a Dask scheduler.
+    """
+    timeout = SCHEDULER_TIMEOUT if timeout is None else timeout
+    scheme, sep, rest = address.partition("://")
+    host, colon, port = (rest if sep else address).rpartition(":")
+    scheme = scheme.lower() if sep else "tcp"
+    if scheme not in ("tcp", "tls") or not colon or not port.isdigit():
+        return
+    host = host.strip("[]")
+    where = f"the Dask scheduler {address}"
+    try:
+        sock = socket.create_connection((host, int(port)), timeout=timeout)
+    except (OSError, ValueError) as exc:  # refused, unreachable, no such host, timed out
+        raise LctInputError(f"cannot connect to {where}: {exc}") from None
+    deadline = time.monotonic() + timeout
+    try:
+        if scheme == "tls":
+            ctx = ssl.create_default_context()
+            ctx.check_hostname, ctx.verify_mode = False, ssl.CERT_NONE  # only: does it answer?
+            try:
+                ssl_sock = ctx.wrap_socket(sock, server_hostname=host)
+                ssl_sock.close()
+            except ssl.SSLError:
+                return  # it answered in TLS (a refusal of this client is distributed's to say)
+            except TimeoutError:
+                raise LctInputError(
+                    f"{where} accepted the connection but did not complete a TLS handshake "
+                    f"in {timeout:g} s: is it a Dask scheduler?"
+                ) from None
+            return
+        head = b""
+        while len(head) < 16:
+            sock.settimeout(max(deadline - time.monotonic(), 0.001))
+            chunk = sock.recv(16 - len(head))
+            if not chunk:
+                break
+            head += chunk
+    except TimeoutError:
+        raise LctInputError(
+            f"{where} accepted the connection but sent nothing in {timeout:g} s: "
+            "is it a Dask scheduler (not a dashboard or another server)?"
+        ) from None
+    except OSError as exc:
+        raise LctInputError(f"cannot connect to {where}: {exc}") from None
+    finally:
+        sock.close()
+    length, frames = struct.unpack("<QQ", head) if len(head) == 16 else (0, 0)
+    if not (0 < length < 2**24 and 1 <= frames <= 64):
+        raise LctInputError(f"{where} answered, but not as a Dask scheduler")
 
 
 class _LocalPool:
