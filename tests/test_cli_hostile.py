@@ -60,6 +60,8 @@ def test_ascii_locale_prints_unicode_method_names_distinctly(tmp_path):
     text = out.decode("ascii")  # every byte ASCII
     # symbols by their ASCII spelling, other letters escaped: the three names stay distinct
     assert "rho-fast" in text and "\\xe9vite" in text and "->\\xf8" in text
+    head, dashes, *_ = text.splitlines()[1:]  # the game's columns stay aligned
+    assert len(head) == len(dashes) and head.split() == ["rho-fast", "\\xe9vite", "->\\xf8"]
 
 
 def test_demo_under_an_ascii_locale(tmp_path):

@@ -297,6 +297,20 @@ def _unencodable(exc: UnicodeError) -> tuple[str | bytes, int]:
 codecs.register_error("lctgames", _unencodable)
 
 
+def shown_len(text: str) -> int:
+    """How many characters ``text`` takes on stdout: its length, or that of its ASCII
+    spellings and escapes where stdout's encoding lacks some of its characters (so that
+    the columns of a table stay aligned under an ASCII locale)."""
+    encoding = getattr(sys.stdout, "encoding", None) or "utf-8"
+    try:
+        text.encode(encoding)
+    except UnicodeEncodeError:
+        return len(text.encode(encoding, "lctgames").decode(encoding, "replace"))
+    except LookupError:  # an encoding Python does not know: assume one per character
+        pass
+    return len(text)
+
+
 @contextmanager
 def _streams_escaped() -> Iterator[None]:
     """stdout and stderr never raise UnicodeEncodeError while a command runs."""

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from lctgames.cli import shown_len
 from lctgames.equilibria.compare import Agreement, SocialOptimum
 from lctgames.equilibria.nash import EquilibriumSet
 from lctgames.events.ei import CellStats, MethodStats
@@ -41,14 +42,14 @@ def fmt(x: object, digits: int = 4) -> str:
 def table(header: list[str], rows: list[list], align: str | None = None) -> str:
     """A fixed-width text table; ``align`` has one 'l' or 'r' per column."""
     cells = [[str(c) for c in header]] + [[fmt(c) for c in r] for r in rows]
-    widths = [max(len(r[k]) for r in cells) for k in range(len(header))]
+    widths = [max(shown_len(r[k]) for r in cells) for k in range(len(header))]
     align = align or "l" + "r" * (len(header) - 1)
     lines = []
     for n, r in enumerate(cells):
+        pads = [" " * (w - shown_len(c)) for c, w in zip(r, widths, strict=True)]
         lines.append(
             "  ".join(
-                c.ljust(w) if a == "l" else c.rjust(w)
-                for c, w, a in zip(r, widths, align, strict=True)
+                c + pad if a == "l" else pad + c for c, pad, a in zip(r, pads, align, strict=True)
             ).rstrip()
         )
         if n == 0:
