@@ -290,3 +290,12 @@ def test_a_signal_leaves_no_output_and_no_temporary_file(tmp_path, files, sig, s
     line = one_line(err.decode())
     assert line.startswith("lctgames check: ") and ("interrupted" in line or "SIGTERM" in line)
     assert os.listdir(work) == []  # no t.csv, no t.png, no .tmp file
+
+
+def test_the_documented_limits_are_the_code_s():
+    from lctgames.cli import LONG_WORD
+    from lctgames.sweep.executor import SCHEDULER_TIMEOUT
+
+    text = " ".join((ROOT / "docs" / "cli.md").read_text(encoding="utf-8").split())
+    assert f"waits at most {SCHEDULER_TIMEOUT:g} s" in text
+    assert f"more than {LONG_WORD} characters without a space" in text
