@@ -129,6 +129,39 @@ def test_a_path_with_a_byte_that_is_not_utf8(files, tmp_path):
     assert proc.returncode == 0 and json.loads(out), err
 
 
+def test_inputs_whose_names_hold_a_byte_that_is_not_utf8(files, tmp_path):
+    # pyarrow encodes file names as UTF-8: such a name is read through Python's open
+    pa = pytest.importorskip("pyarrow")
+    import pyarrow.parquet as pq
+
+    log = tmp_path / os.fsdecode(b"\xfflog.csv")
+    log.write_bytes(files["log"].read_bytes())
+    rows = ["trial,robot,t,x,y,method"]
+    for k in range(21):  # robot a passes robot b
+        rows += [f"1,a,{k * 0.5},{k * 0.4},0,noise", f"1,b,{k * 0.5},4,0.1,repel"]
+    poses = tmp_path / os.fsdecode(b"\xffposes.csv")
+    poses.write_text("\n".join(rows) + "\n")
+    table = pa.table(
+        {c: [r.split(",")[i] for r in rows[1:]] for i, c in enumerate(rows[0].split(","))}
+    )
+    table = table.set_column(0, "trial", table["trial"].cast(pa.int64()))
+    for c in ("t", "x", "y"):
+        table = table.set_column(table.schema.get_field_index(c), c, table[c].cast(pa.float64()))
+    pq.write_table(table, tmp_path / "p.parquet")
+    (tmp_path / "p.parquet").rename(tmp_path / os.fsdecode(b"\xffp.parquet"))
+    for argv in (
+        ["build", log.name, "--out", "g.json"],
+        ["detect", poses.name, "--radius", "1", "--out", "e.csv"],
+        ["detect", os.fsdecode(b"\xffp.parquet"), "--radius", "1", "--out", "e2.csv"],
+    ):
+        proc = lctgames(*argv, cwd=tmp_path)
+        out, err = proc.communicate(timeout=120)
+        assert proc.returncode == 0 and err == b"", (argv, err)
+    assert (tmp_path / "g.json").exists()
+    assert (tmp_path / "e.csv").read_text() == (tmp_path / "e2.csv").read_text()
+    assert (tmp_path / "e.csv").read_text().count("\n") == 3  # header and both rows
+
+
 def test_the_stream_writes_a_path_byte_back_as_that_byte(tmp_path):
     proc = lctgames("equilibria", os.fsdecode(b"missing\xff.json"), cwd=tmp_path, env=ASCII)
     _, err = proc.communicate(timeout=60)

@@ -644,7 +644,7 @@ def test_cli_names_a_missing_input(tmp_path, cli):
         code, _, err = cli("detect", tmp_path / name, "--radius", "1", "--out", tmp_path / "e.csv")
         assert (
             code == 2
-            and err == f"lctgames detect: error: {tmp_path / name}: No such file or directory\n"
+            and err == f"lctgames detect: error: {tmp_path / name}: no such file\n"
         )
 
 

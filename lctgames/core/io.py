@@ -26,6 +26,7 @@ from typing import Any, Protocol
 from lctgames.errors import LctInputError
 
 __all__ = [
+    "arrow_can_open",
     "atomic_write_text",
     "atomic_write_bytes",
     "read_json_file",
@@ -35,6 +36,17 @@ __all__ = [
     "Stager",
     "STAGING",
 ]
+
+
+def arrow_can_open(path: str | os.PathLike[str]) -> bool:
+    """Whether pyarrow can open ``path`` by its name: it encodes names as UTF-8, which a
+    name holding a byte that is not UTF-8 (a surrogate escape in Python) cannot be; such
+    a file is read through Python's own ``open``."""
+    try:
+        os.fsdecode(path).encode("utf-8")
+    except UnicodeEncodeError:
+        return False
+    return True
 
 
 class Stager(Protocol):

@@ -41,6 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
+from lctgames.core.io import arrow_can_open
 from lctgames.errors import EventDataError
 from lctgames.events.columns import (
     ALL_COLUMNS,
@@ -355,6 +356,8 @@ def _read_csv_fast(path: Path, source: str) -> EventLog:
     Every column is converted, extra ones as strings, so that pyarrow checks the UTF-8
     of every field (the header line is decoded here); quoted fields may hold newlines.
     """
+    if not arrow_can_open(path):
+        raise _Fallback  # the reference reader opens it with Python's open
     import pyarrow as pa  # heavy: imported where a file is read
     import pyarrow.csv as pcsv
 
@@ -434,6 +437,8 @@ def _read_jsonl_fast(path: Path, source: str) -> EventLog:
     import pyarrow as pa  # heavy: imported where a file is read
     import pyarrow.json as pjson
 
+    if not arrow_can_open(path):
+        raise _Fallback  # the reference reader opens it with Python's open
     n_lines = _scan_jsonl(path)
     read_options = pjson.ReadOptions(block_size=_BLOCK * 4)
     parse_options = pjson.ParseOptions(newlines_in_values=False)

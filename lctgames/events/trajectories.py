@@ -55,6 +55,7 @@ from typing import Any
 
 import numpy as np
 
+from lctgames.core.io import arrow_can_open
 from lctgames.core.validation import MAX_MAGNITUDE
 from lctgames.errors import LctInputError
 
@@ -606,6 +607,8 @@ def _from_arrow(table, want: _Want, source: str, locate: Locator, strict: bool) 
 
 
 def _csv_fast(path: Path, source: str, want: _Want) -> Trajectories:
+    if not arrow_can_open(path):
+        raise _Fallback  # the reference reader opens it with Python's open
     import pyarrow as pa
     import pyarrow.csv as pcsv
 
@@ -644,6 +647,8 @@ def _csv_fast(path: Path, source: str, want: _Want) -> Trajectories:
 
 
 def _jsonl_fast(path: Path, source: str, want: _Want) -> Trajectories:
+    if not arrow_can_open(path):
+        raise _Fallback  # the reference reader opens it with Python's open
     import pyarrow as pa
     import pyarrow.json as pjson
 
@@ -666,10 +671,12 @@ def _parquet(path: Path, source: str, want: _Want) -> Trajectories:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
+    # a name pyarrow cannot encode: the file's bytes, read with Python's open
+    where = path if arrow_can_open(path) else pa.BufferReader(Path(path).read_bytes())
     try:
-        schema = pq.read_schema(path)
+        schema = pq.read_schema(where)
         _missing(schema.names, want.columns, source, "the schema")
-        table = pq.read_table(path, columns=want.columns)
+        table = pq.read_table(where, columns=want.columns)
     except pa.ArrowException as exc:
         detail = " ".join(str(exc).split())
         raise TrajectoryError(f"not a readable Parquet file ({detail})", source) from None
