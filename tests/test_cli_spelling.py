@@ -295,3 +295,21 @@ def test_scheduler_addresses_that_a_command_can_use():
     assert types.scheduler_address("tcp://10.0.0.5:8786") == "tcp://10.0.0.5:8786"
     assert types.scheduler_address(" host.example.org:8786 ") == "tcp://host.example.org:8786"
     assert types.scheduler_address("TLS://[::1]:8786") == "tls://[::1]:8786"
+
+
+@pytest.mark.parametrize(
+    "argv, option",
+    [
+        (["export", "{game}", "--nfg", "nowhere/x.nfg"], "--nfg"),
+        (["export", "{game}", "--json", "nowhere/x.json"], "--json"),
+        (["export", "{game}", "--out", "nowhere/x.nfg"], "--out"),
+        (["tree", "{model}", "--efg", "nowhere/x.efg"], "--efg"),
+        (["tree", "{model}", "-o", "nowhere/x.efg"], "--out"),
+    ],
+)
+def test_a_refusal_names_the_spelling_the_user_wrote(cli, files, tmp_path, argv, option):
+    argv = [a.format(**files) if "{" in a else a for a in argv]
+    argv[-1] = str(tmp_path / argv[-1])
+    code, out, err = cli(*argv)
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert f"error: {option} {argv[-1]}: folder" in err

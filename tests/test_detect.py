@@ -642,10 +642,7 @@ def test_cli_writes_a_log_that_build_reads(tmp_path, cli):
 def test_cli_names_a_missing_input(tmp_path, cli):
     for name in ("none.csv", "no_bag"):
         code, _, err = cli("detect", tmp_path / name, "--radius", "1", "--out", tmp_path / "e.csv")
-        assert (
-            code == 2
-            and err == f"lctgames detect: error: {tmp_path / name}: no such file\n"
-        )
+        assert code == 2 and err == f"lctgames detect: error: {tmp_path / name}: no such file\n"
 
 
 def test_cli_method_options(tmp_path, cli):

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from lctgames.cli import COMMANDS, note
 from lctgames.cli.common import add_game_options, load_game_input, print_json
-from lctgames.cli.options import deprecated
+from lctgames.cli.options import deprecated, spelled
 from lctgames.cli.outputs import GAME_SUFFIXES, NFG_SUFFIXES, FileSpec, plan_outputs
 from lctgames.errors import LctInputError
 from lctgames.gambit import write_nfg
@@ -26,6 +26,7 @@ class _JsonFlag(argparse.Action):
             return
         note("--json FILE is deprecated and goes in the next release: write --out FILE")
         namespace.out = [*(namespace.out or []), values]
+        namespace.json_files = [*getattr(namespace, "json_files", []), values]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -63,8 +64,16 @@ def run(args: argparse.Namespace) -> int:
     if not outs and not args.json:
         raise LctInputError("nothing to do: give --out OUT.nfg (or OUT.json), or --json")
     files: dict[str, FileSpec] = {}
+    nfg = spelled(args, "out", "--out") == "--nfg"  # a message names what the user wrote
     for k, path in enumerate(outs):
-        files["--out" if k == 0 else f"--out ({k + 1})"] = (path, NFG_SUFFIXES + GAME_SUFFIXES)
+        if path in getattr(args, "json_files", []):
+            option = "--json"
+        elif nfg and Path(path).suffix.lower() in NFG_SUFFIXES:
+            option = "--nfg"
+        else:
+            option = "--out"
+        key = option if option not in files else f"{option} ({k + 1})"
+        files[key] = (path, NFG_SUFFIXES + GAME_SUFFIXES)
     plan = plan_outputs("export", inputs={"INPUT": args.input}, files=files)
     gi = load_game_input(args.input, args)
     game = gi.game

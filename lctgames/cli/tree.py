@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import EVENT_SUFFIXES, input_file, load_event_log, print_json
-from lctgames.cli.options import LOG_WEIGHT_HELP, deprecated
+from lctgames.cli.options import LOG_WEIGHT_HELP, deprecated, spelled
 from lctgames.cli.outputs import EFG_SUFFIXES, plan_outputs
 from lctgames.core.validation import check_positive
 from lctgames.errors import LctInputError, TreeTooLargeError
@@ -150,7 +150,9 @@ def _load(args: argparse.Namespace) -> tuple[CycleModel, float | None, list[str]
 def run(args: argparse.Namespace) -> int:
 
     plan = plan_outputs(
-        "tree", inputs={"INPUT": args.input}, files={"--out": (args.efg, EFG_SUFFIXES)}
+        "tree",
+        inputs={"INPUT": args.input},
+        files={spelled(args, "efg", "--out"): (args.efg, EFG_SUFFIXES)},
     )
     model, file_horizon, notes, cells = _load(args)
     T = args.horizon if args.horizon is not None else file_horizon
