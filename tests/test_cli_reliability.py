@@ -132,7 +132,7 @@ def test_one_line_error_rewrites_argparse_messages():
     assert one_line_error("two\nlines") == "two lines"
 
 
-# -- --tol is relative to the payoff range -------------------------------------------
+# -- --payoff-tol is relative to the payoff range -------------------------------------------
 
 
 @pytest.mark.parametrize("scale", [1e-8, 1.0, 1e8])
