@@ -133,7 +133,7 @@ def test_every_workers_has_j():
 
 #: Spellings that mean one thing: no visible option has them any more.
 RETIRED = {"--robots", "--tol", "--nfg", "--efg", "--ei-gamma", "--epsilon", "--learner-beta",
-           "--learner-rho", "--learner-gamma"}  # fmt: skip
+           "--learner-rho", "--learner-gamma", "--shift-tol"}  # fmt: skip
 
 
 def test_old_spellings_are_hidden_and_one_name_means_one_thing():
@@ -165,8 +165,9 @@ def _help(cmd, option):
 # -- deprecated spellings: parsed as the new one, noted once ------------------------------
 
 #: A valid value per destination, and each command's other required arguments.
-VALUES = {"agents": "5", "tol": "0.01", "efg": "x.efg", "out": "x.nfg", "method": "hawk",
-          "gamma": "0.5", "move_epsilon": "0.1", "beta": "0.1", "rho": "0.5"}  # fmt: skip
+VALUES = {"agents": "5", "tol": "0.01", "shift_tol": "0.01", "efg": "x.efg", "out": "x.nfg",
+          "method": "hawk", "gamma": "0.5", "move_epsilon": "0.1", "beta": "0.1",
+          "rho": "0.5"}  # fmt: skip
 REQUIRED = {"export": ["g.json"], "tree": ["m.json"], "equilibria": ["g.json"],
             "check": ["g.json"], "map": ["g.json", "--vary", "rho=0.1,0.2"]}  # fmt: skip
 

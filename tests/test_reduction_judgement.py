@@ -81,9 +81,9 @@ def test_cli_judges_a_model_file_by_its_documented_tolerance(cli, tmp_path):
     red = json.loads(text)["reduction"]
     assert not red["equilibria_changed"] and red["shift_tolerance"] == 0.01
     assert 0.005 < red["equilibria_shift"] < 0.01
-    code, text, err = cli("tree", path, "--shift-tol", "0.001")
+    code, text, err = cli("tree", path, "--tv-tol", "0.001")
     assert code == 0, err
-    assert "EQUILIBRIA CHANGE: the same supports" in text and "--shift-tol" in text
+    assert "EQUILIBRIA CHANGE: the same supports" in text and "--tv-tol" in text
     code, text, err = cli("tree", path, "--horizon", "30")
     assert "EQUILIBRIA CHANGE: the same supports" in text
 

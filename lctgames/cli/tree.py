@@ -36,7 +36,7 @@ if TYPE_CHECKING:
 HELP = COMMANDS["tree"]
 
 #: A model file's numbers are exact: a shift of the equilibria within this TV distance
-#: (their printed precision) is no change (``--shift-tol``).
+#: (their printed precision) is no change (``--tv-tol``).
 MODEL_SHIFT_TOL = 0.01
 #: Resamples of a log's events for the sampling uncertainty of K*u's equilibria.
 RESAMPLES = 200
@@ -81,8 +81,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "means, cycles shared per joint choice) as a model JSON file, with the log's "
         "horizon; `lctgames tree MODEL.json` then reads it",
     )
-    p.add_argument(
-        "--shift-tol",
+    shift = p.add_argument(
+        "--tv-tol",
+        dest="shift_tol",
         type=types.tv_tolerance,
         default=None,
         metavar="TV",
@@ -91,6 +92,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "equilibria over 200 resamples of its events; for a model file, "
         f"{MODEL_SHIFT_TOL:g})",
     )
+    deprecated(p, "--shift-tol", shift)
     p.add_argument(
         "--seed", type=types.seed, default=0, metavar="S",
         help="seed of the resampling (default 0)",
@@ -396,11 +398,13 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _judge(args: argparse.Namespace, inp: _Input, rep: ReductionReport, T: float):
-    """The report with its equilibria judged against --shift-tol, or for an event log the
+    """The report with its equilibria judged against --tv-tol, or for an event log the
     sampling uncertainty of K*u's equilibria (resampled only when they moved within the
     same supports), or for a model file :data:`MODEL_SHIFT_TOL`; and that uncertainty."""
     if args.shift_tol is not None:
-        return rep.with_shift_tolerance(args.shift_tol, "--shift-tol"), None
+        return rep.with_shift_tolerance(
+            args.shift_tol, spelled(args, "shift_tol", "--tv-tol")
+        ), None
     if inp.log is None:
         return rep.with_shift_tolerance(MODEL_SHIFT_TOL, "the model-file tolerance"), None
     if rep.structure_changed or not rep.equilibria_shift or rep.equilibria_reduced is None:
