@@ -13,10 +13,11 @@ and is classified as
   its output (a JSON document that parses, the file written and readable, ...); for a
   signal, exit 130 (SIGINT) or 143 (SIGTERM) with at most one line on stderr, no planned
   output and no temporary file left, or a run that finished before the signal came;
-- **startup**: a signal that came while Python itself was starting (site, the standard
-  streams, the imports before lctgames' handlers are installed): it died of the signal or
-  of Python's own KeyboardInterrupt traceback, and wrote nothing (no Python program can
-  do otherwise; counted apart);
+- **died**: the process died of the signal itself (its default action, status -N, or
+  Python's own KeyboardInterrupt traceback in no function of lctgames) and wrote
+  nothing: no file is left, but it is not the tidy one-line exit either. A tree whose
+  handlers work shows this only while Python itself starts (site, the standard streams,
+  the imports before the handlers), which no Python program can avoid; counted apart;
 - **defect**: anything else (a traceback, several lines, a wrong status, a hang past the
   timeout, a file left behind, a valid input refused), with the reason.
 
@@ -84,7 +85,7 @@ class Case:
 @dataclass
 class Result:
     case: Case
-    outcome: str  # "refusal", "correct", "startup" or "defect"
+    outcome: str  # "refusal", "correct", "died" or "defect"
     reason: str
     code: int | None
     stderr: str
@@ -684,7 +685,7 @@ def judge(case, code, out, err, before, after, folder, sent) -> tuple[str, str]:
     if code is None:
         return "defect", f"no answer within {case.timeout:g} s"
     if case.expect == "signal" and sent and _before_lctgames(case, code, err, before, after):
-        return "startup", "the signal came while Python itself was starting"
+        return "died", "died of the signal, nothing written"
     if "Traceback" in err:
         return "defect", f"traceback ({lines[-1][:80] if lines else ''})"
     if code < 0:
@@ -774,14 +775,14 @@ def report(results: list[Result]) -> None:
     for r in results:
         per[r.case.family][r.outcome] += 1
     total = Counter(r.outcome for r in results)
-    print(f"{'family':<12} {'cases':>6} {'refusal':>8} {'correct':>8} {'startup':>8} {'defect':>7}")
+    print(f"{'family':<12} {'cases':>6} {'refusal':>8} {'correct':>8} {'died':>8} {'defect':>7}")
     for fam, c in [*per.items(), ("all", total)]:
         n = sum(c.values())
-        print(f"{fam:<12} {n:>6} {c['refusal']:>8} {c['correct']:>8} {c['startup']:>8} "
+        print(f"{fam:<12} {n:>6} {c['refusal']:>8} {c['correct']:>8} {c['died']:>8} "
               f"{c['defect']:>7}")  # fmt: skip
     print(
-        "(startup: a signal that came while Python itself was starting, before lctgames' "
-        "handlers; nothing written)"
+        "(died: ended by the signal itself, nothing written; with lctgames' handlers only "
+        "while Python starts)"
     )
     reasons = Counter(_kind(r.reason) for r in results if r.outcome == "defect")
     if reasons:
