@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from lctgames.cli import COMMANDS, sweep_summary, types
+from lctgames.cli.common import input_file
 from lctgames.cli.outputs import JSONL_SUFFIXES, plan_outputs
 from lctgames.core import budget
 from lctgames.core.progress import ProgressBar
@@ -92,9 +93,10 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--scheduler",
+        type=types.scheduler_address,
         metavar="ADDRESS",
-        help="run on the Dask distributed cluster at ADDRESS (e.g. tcp://host:8786); "
-        "needs the 'dask' extra",
+        help="run on the Dask distributed cluster at ADDRESS, [tcp://|tls://]HOST:PORT "
+        "(e.g. tcp://host:8786); needs the 'dask' extra",
     )
     p.add_argument(
         "--dry-run", action="store_true", help="list the runs (done or pending) and exit"
@@ -148,7 +150,7 @@ def run(args) -> int:
     if args.config == sweep_summary.WORD:
         return sweep_summary.run(args)
     sweep_summary.refuse_summary_options(args)
-    config = load_config(args.config, allow_code=args.allow_code)
+    config = load_config(input_file(args.config, "sweep config file"), allow_code=args.allow_code)
     out = Path(args.out) if args.out else config.out
     if out is not None:
         # checked, not staged: the sweep appends each finished run at once (resumable);

@@ -43,7 +43,13 @@ from pathlib import Path
 
 import numpy as np
 
-from lctgames.core.io import MAX_JSON_DEPTH, JSONTextError, csv_fields_unbounded, parse_json
+from lctgames.core.io import (
+    MAX_JSON_DEPTH,
+    JSONTextError,
+    arrow_can_open,
+    csv_fields_unbounded,
+    parse_json,
+)
 from lctgames.core.validation import MAX_MAGNITUDE, check_label
 from lctgames.errors import EventDataError, LctInputError
 from lctgames.events.checks import check_policy
@@ -391,6 +397,8 @@ def _read_csv_fast(path: Path, source: str, on_inconsistent: str) -> EventLog:
     Every column is converted, extra ones as strings, so that pyarrow checks the UTF-8
     of every field (the header line is decoded here); quoted fields may hold newlines.
     """
+    if not arrow_can_open(path):
+        raise _Fallback  # the reference reader opens it with Python's open
     import pyarrow as pa  # heavy: imported where a file is read
     import pyarrow.csv as pcsv
 
@@ -495,6 +503,8 @@ def _read_jsonl_fast(path: Path, source: str, on_inconsistent: str) -> EventLog:
     import pyarrow as pa  # heavy: imported where a file is read
     import pyarrow.json as pjson
 
+    if not arrow_can_open(path):
+        raise _Fallback  # the reference reader opens it with Python's open
     n_lines = _scan_jsonl(path)
     read_options = pjson.ReadOptions(block_size=_BLOCK * 4)
     parse_options = pjson.ParseOptions(newlines_in_values=False)

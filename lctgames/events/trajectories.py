@@ -55,7 +55,13 @@ from typing import Any
 
 import numpy as np
 
-from lctgames.core.io import JSONTextError, csv_fields_unbounded, json_too_deep, parse_json
+from lctgames.core.io import (
+    JSONTextError,
+    arrow_can_open,
+    csv_fields_unbounded,
+    json_too_deep,
+    parse_json,
+)
 from lctgames.core.validation import MAX_MAGNITUDE
 from lctgames.errors import LctInputError
 
@@ -612,6 +618,8 @@ def _from_arrow(table, want: _Want, source: str, locate: Locator, strict: bool) 
 
 
 def _csv_fast(path: Path, source: str, want: _Want) -> Trajectories:
+    if not arrow_can_open(path):
+        raise _Fallback  # the reference reader opens it with Python's open
     import pyarrow as pa
     import pyarrow.csv as pcsv
 
@@ -650,6 +658,8 @@ def _csv_fast(path: Path, source: str, want: _Want) -> Trajectories:
 
 
 def _jsonl_fast(path: Path, source: str, want: _Want) -> Trajectories:
+    if not arrow_can_open(path):
+        raise _Fallback  # the reference reader opens it with Python's open
     import pyarrow as pa
     import pyarrow.json as pjson
 
@@ -674,10 +684,12 @@ def _parquet(path: Path, source: str, want: _Want) -> Trajectories:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
+    # a name pyarrow cannot encode: the file's bytes, read with Python's open
+    where = path if arrow_can_open(path) else pa.BufferReader(Path(path).read_bytes())
     try:
-        schema = pq.read_schema(path)
+        schema = pq.read_schema(where)
         _missing(schema.names, want.columns, source, "the schema")
-        table = pq.read_table(path, columns=want.columns)
+        table = pq.read_table(where, columns=want.columns)
     except pa.ArrowException as exc:
         detail = " ".join(str(exc).split())
         raise TrajectoryError(f"not a readable Parquet file ({detail})", source) from None

@@ -177,7 +177,7 @@ class ConvergenceMap:
             lines.append(
                 f"* the verdict's tolerance cannot tell its reference points apart (closest "
                 f"pair {d:.3g} apart (TV), within the tolerance): more agents or a smaller "
-                "--tol (docs/verdicts.md)"
+                "--tv-tol (docs/verdicts.md)"
             )
         for p in self.points:
             if p.predicted is None:
