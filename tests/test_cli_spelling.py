@@ -59,8 +59,9 @@ def test_every_command_and_subcommand_is_walked():
 # -- files --------------------------------------------------------------------------------
 
 FILE_METAVAR = re.compile(r"(^|\|)[A-Za-z_]+\.[a-z]+($|\|)|^(DIR|PATH|FILE)$")
-#: Options that name a file the command reads.
-INPUTS = {"--q-init"}
+#: Options that name a file the command reads, or (claims --records) a folder of sweep
+#: records that it reads and appends to (a resumable store, not an output).
+INPUTS = {"--q-init", "--results", "--claims", "--records"}
 
 
 def test_every_output_file_is_out_or_what_out_or_plot():

@@ -63,7 +63,13 @@ def register(sub) -> None:
         metavar="N",
         help="local worker processes (default: the number of CPUs; 0 = in this process)",
     )
-    p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster at ADDRESS")
+    p.add_argument(
+        "--scheduler",
+        type=types.scheduler_address,
+        metavar="ADDRESS",
+        help="run on the Dask distributed cluster at ADDRESS, [tcp://|tls://]HOST:PORT; "
+        "needs the 'dask' extra",
+    )
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument(
         "--out",
@@ -84,7 +90,12 @@ def register(sub) -> None:
         action="append",
         help="a claim file to use instead of the built-in ones (repeatable)",
     )
-    p.add_argument("--progress", action="store_true", default=None, help="show a progress bar")
+    p.add_argument(
+        "--progress",
+        action="store_true",
+        default=None,
+        help="show the progress bar even when stderr is not a terminal",
+    )
     p.set_defaults(func=run)
 
 
