@@ -3,8 +3,6 @@ with known answers, the recorded verdicts against ``check --quick``, and docs/fi
 against the report of the recorded results."""
 
 import json
-import math
-import os
 import tempfile
 from pathlib import Path
 
@@ -25,7 +23,7 @@ from lctgames.experiments.claims import (
     region_claim,
 )
 from lctgames.experiments.claims_report import anchor, findings_markdown
-from lctgames.sweep import Param, estimate_sweep, fingerprint, parse_config, register_task, text
+from lctgames.sweep import Param, register_task, text
 
 ROOT = Path(__file__).parent.parent
 
@@ -327,51 +325,10 @@ _RESULTS = load_results()
 _CLAIMS = [c for f in _FILES for c in f.claims]
 
 
-#: Estimated seconds (the tasks' own estimates, lctgames.core.budget) of the quick checks
-#: the suite reruns (about 15 s measured); LCTGAMES_CLAIMS_ALL=1 reruns every claim's
-#: quick check (about 7 minutes on one idle core).
-QUICK_BUDGET = 12.0
-
-
-def _in_budget(claims, budget: float) -> set[str]:
-    """The claims whose quick checks fit ``budget`` estimated seconds, cheapest experiment
-    first (claims sharing an experiment share its cost; a task without an estimate never
-    fits)."""
-    cost: dict[str, float] = {}
-    members: dict[str, list[str]] = {}
-    for c in claims:
-        sweep = {"task": c.task.name, "seed": c.seed, **c.experiment("quick")}
-        key = fingerprint(sweep)
-        if c.pending is not None:
-            cost[key] = 0.0
-        elif c.task.estimate is None:
-            cost[key] = math.inf
-        else:
-            cost[key] = estimate_sweep(parse_config(sweep, c.where)).seconds
-        members.setdefault(key, []).append(c.id)
-    chosen: set[str] = set()
-    spent = 0.0
-    for key in sorted(cost, key=cost.__getitem__):
-        if spent + cost[key] > budget:
-            break
-        spent += cost[key]
-        chosen.update(members[key])
-    return chosen
-
-
-_IN_BUDGET = _in_budget(_CLAIMS, QUICK_BUDGET)
-
-
 @pytest.fixture(scope="module")
 def shared_records():
     with tempfile.TemporaryDirectory(prefix="lctgames-claims-test-") as tmp:
         yield tmp
-
-
-def test_the_suite_reruns_claims_of_at_least_three_files():
-    """The claims rerun in the suite span the claim files (not only pending claims)."""
-    files = {c.file for c in _CLAIMS if c.id in _IN_BUDGET and c.pending is None}
-    assert len(files) >= 3, sorted(files)
 
 
 @pytest.mark.parametrize("claim", _CLAIMS, ids=[c.id for c in _CLAIMS])
@@ -379,11 +336,10 @@ def test_recorded_quick_verdict_matches_check_quick(claim, shared_records):
     """Every claim's quick check gives the verdict recorded with it: a change to a simulator
     that turns a verdict shows here (record the new one with ``lctgames claims check ID
     --quick --out lctgames/data/claims/results.json`` and say why in the commit).  The
-    suite reruns the claims within QUICK_BUDGET; LCTGAMES_CLAIMS_ALL=1 reruns them all."""
+    suite reruns every claim's quick check (42 claims: 94 s measured on a loaded 2-core
+    machine, where the tasks' own budget estimates add up to 728 s)."""
     recorded = _RESULTS["claims"].get(claim.id, {}).get("quick")
     assert recorded is not None, f"{claim.id}: no recorded quick verdict"
-    if claim.id not in _IN_BUDGET and not os.environ.get("LCTGAMES_CLAIMS_ALL"):
-        pytest.skip(f"quick check beyond the suite's {QUICK_BUDGET:g} s (LCTGAMES_CLAIMS_ALL=1)")
     res = check_claim(claim, "quick", RunOptions(records=shared_records))
     assert res.outcome.verdict == recorded["verdict"], res.outcome.lines()
     assert set(res.numbers) == set(claim.numbers)
