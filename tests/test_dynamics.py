@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import nashpy as nash
 import numpy as np
 import pytest
@@ -64,6 +66,30 @@ def test_replicator_known_behaviour():
     y = replicator(RPS_UNSTABLE, [0.4, 0.3, 0.3], t).x
     assert y[-1].prod() < 0.2 * y[0].prod()
     np.testing.assert_allclose(replicator_rhs(HD, np.array([2 / 3, 1 / 3])), 0.0, atol=1e-12)
+
+
+#: A -EI game of the demo log (3 methods, all payoffs negative): the solver's trial steps
+#: left the simplex, where x * (Ax - x.Ax) overflowed and the "rest point" came out as
+#: shares summing to 0.12 from 19 of these 31 starts.
+NEG_EI = np.array(
+    [[-0.54604924, -0.11495361, -0.06478431],
+     [-0.28548659, -0.16299032, -0.1338588],
+     [-0.30181519, -0.21076627, -0.19338834]]
+)  # fmt: skip
+
+
+def test_replicator_rest_points_stay_on_the_simplex_without_warnings():
+    starts = [np.ones(3) / 3, *np.random.default_rng(0).dirichlet(np.ones(3), 30)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ends = np.array([rest_point(NEG_EI, x0, horizon=200.0) for x0 in starts])
+    np.testing.assert_allclose(ends.sum(axis=1), 1.0, atol=1e-12)
+    assert (ends >= -1e-12).all()
+    # every start heads to the game's symmetric equilibrium (nashpy's), the third method
+    # dying out slowly (its payoff lag is small)
+    (ne,) = [x for x, y in nash.Game(NEG_EI, NEG_EI.T).support_enumeration() if np.allclose(x, y)]
+    assert 0.5 * np.abs(ends - ne).sum(axis=1).max() < 0.05
+    assert np.abs([replicator_rhs(NEG_EI, x) for x in ends]).max() < 0.01
 
 
 def test_logit_rest_point_is_a_quantal_response_equilibrium():

@@ -179,7 +179,11 @@ def replicator(
     """
     M = _matrix(A)
     start = _simplex_point(x0, M.shape[0])
-    x = integrate(lambda y: replicator_rhs(M, y), start, t, rtol=rtol, atol=atol)
+    # the field is evaluated at y / sum(y): the same on the simplex, but bounded off it,
+    # where the solver's trial steps go (there x * (Ax - x.Ax) grows without bound: an
+    # overflow at horizon 200 on a -EI game of the demo log)
+    x = integrate(lambda y: replicator_rhs(M, y / y.sum()), start, t, rtol=rtol, atol=atol)
+    x = x / x.sum(axis=1, keepdims=True)
     return DynamicsResult("replicator", np.asarray(t, float), x, {"rtol": rtol})
 
 
