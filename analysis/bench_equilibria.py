@@ -2,15 +2,16 @@
 
 For each size n the same n x n games are solved in this one process, each game by every
 solver before the next game (so that the machine's load affects them alike), each timed
-as the best of ``--repeat`` runs, by
+as the best of ``--repeat`` runs in CPU time (``time.process_time``, plus the CPU time of
+the child process for lrsnash: a shared, loaded machine inflates wall time unevenly), by
 
 - lctgames ``nash_equilibria`` (complete: extreme equilibria and maximal Nash subsets;
   the column "engine" counts the engines that served the games),
 - QuantEcon ``vertex_enumeration`` (qhull on both polytopes and numba; it assumes a
   nondegenerate game, so on degenerate games its count can differ),
 - pygambit's ``enummixed_solve`` in floats (up to ``--gambit-max-n``: it is slow),
-- lrsnash (lrslib, exact arithmetic in C) when it is on PATH: the wall time of one run
-  of the program on a prepared input file, as a user pays it.
+- lrsnash (lrslib, exact arithmetic in C) when it is on PATH: one run of the program on
+  a prepared input file, as a user pays it (the child's start-up included).
 
 Kinds: "random" (integer payoffs 0..999: nondegenerate in practice) and "degenerate"
 (integer payoffs 0..3: ties everywhere).  The table gives median milliseconds per game,
@@ -18,7 +19,8 @@ the median equilibrium counts and the medians of the per-game ratios lctgames / 
 (below 1: lctgames is faster).  ``--exact`` times ``nash_equilibria(exact=True)``
 against lrsnash and pygambit's rational enummixed, and checks that the three give the
 same sets.  ``--scale 16,18,20`` compares with QuantEcon at large sizes (QuantEcon needs
-minutes at n = 20), three games each by default.
+minutes at n = 20), three games each by default.  ``--profile`` prints, per size and
+kind, the Python function calls per lctgames game and where its time goes (cProfile).
 
 Usage::
 
@@ -31,6 +33,10 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import cProfile
+import io
+import pstats
+import resource
 import shutil
 import subprocess
 import tempfile
@@ -47,13 +53,37 @@ from lctgames.games import MatrixGame
 LRSNASH = shutil.which("lrsnash")
 
 
+def cpu_seconds() -> float:
+    """CPU time of this process and of its finished children (lrsnash runs)."""
+    child = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + child.ru_utime + child.ru_stime
+
+
 def best_time(fn, repeat: int):
     best, out = np.inf, None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = cpu_seconds()
         out = fn()
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, cpu_seconds() - t0)
     return best, out
+
+
+def profile(games, exact: bool, top: int = 12) -> str:
+    """Calls per game and the functions taking the most time (cumulative) over ``games``."""
+    for g in games:  # warm caches and imports first
+        nash_equilibria(g, exact=exact)
+    prof = cProfile.Profile()
+    prof.enable()
+    for g in games:
+        nash_equilibria(g, exact=exact)
+    prof.disable()
+    out = io.StringIO()
+    stats = pstats.Stats(prof, stream=out)
+    head = f"  {stats.total_calls / len(games):.0f} Python calls per game (cProfile)\n"
+    stats.sort_stats("tottime").print_stats(top)
+    body = [ln for ln in out.getvalue().splitlines() if ln.strip()]
+    start = next(i for i, ln in enumerate(body) if ln.lstrip().startswith("ncalls"))
+    return head + "\n".join("  " + ln for ln in body[start:])
 
 
 def make_game(kind: str, n: int, rng) -> MatrixGame:
@@ -141,11 +171,13 @@ def table(args, sizes, kinds, exact: bool) -> None:
         for kind in kinds:
             for n in sizes:
                 games = args.games if n < 14 else min(args.games, 3)
-                times = {name: [] for name in ("lctgames", *solvers)}
+                times: dict[str, list] = {name: [] for name in ("lctgames", *solvers)}
                 counts = {name: [] for name in times}
                 engines: dict[str, int] = {}
+                played = []
                 for k in range(games):
                     g = make_game(kind, n, rng)
+                    played.append(g)
                     path = lrs_input(g, Path(tmp), k)
                     t, eqs = best_time(lambda g=g: nash_equilibria(g, exact=exact), args.repeat)
                     assert eqs.complete
@@ -187,6 +219,8 @@ def table(args, sizes, kinds, exact: bool) -> None:
                     line += f" | {mp * 1e3:>13.2f}ms {np.median(counts[name]):>4.0f}{odd}"
                     line += f" {ratio:>11.2f}"
                 print(line, flush=True)
+                if args.profile:
+                    print(profile(played, exact), flush=True)
 
 
 def main(argv=None) -> None:
@@ -207,6 +241,7 @@ def main(argv=None) -> None:
         "--scale", default="", metavar="N,..", help="large sizes against QuantEcon only"
     )
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--profile", action="store_true", help="cProfile lctgames on each size's games")
     args = ap.parse_args(argv)
     if args.scale:
         args.gambit_max_n = 0
