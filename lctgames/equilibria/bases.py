@@ -30,9 +30,8 @@ from lctgames.equilibria.polytopes import (
     KAPPA_SINGULAR,
     Budget,
     Vertices,
-    pack,
+    label_keys,
     rounding_band,
-    unique_rows,
 )
 
 __all__ = ["exhaustive_vertices", "exhaustive_vertex_sets", "EXHAUSTIVE_BASES", "basis_count"]
@@ -91,74 +90,110 @@ def exhaustive_vertex_sets(
     Ms: list[np.ndarray], tol: float, budget: Budget | None = None, stage: str = "P"
 ) -> list[Vertices]:
     """:func:`exhaustive_vertices` of several polytopes of one shape, solved together
-    (a square game's two polytopes: half the NumPy calls, which is what small games cost)."""
+    (a square game's two polytopes: half the NumPy calls, which is what small games cost).
+
+    Arrays keep the shape ``(polytopes * bases, ...)`` (singular bases are masked, not
+    dropped) and the index arrays of a size are cached, so that a small game costs a
+    fixed few dozen NumPy calls: at 3 x 3 these calls are the whole cost."""
     d, k = Ms[0].shape
     N, P = d + k, len(Ms)
-    G = np.stack([np.vstack([-np.eye(d), M.T]) for M in Ms])  # (P, N, d)
-    h = np.concatenate([np.zeros(d), np.ones(k)])
-    norm_G = np.array([max(1.0, float(M.sum(axis=0).max())) for M in Ms])
+    S = np.stack(Ms)  # (P, d, k)
+    G = np.empty((P, N, d))
+    G[:, :d] = _constraint_bounds(d, k)[1]
+    G[:, d:] = S.transpose(0, 2, 1)
+    norm_G = np.maximum(S.sum(axis=1).max(axis=1), 1.0)[:, None]
+    h = _constraint_bounds(d, k)[0]
     T_all, hT_all = _subsets(N, d)
-    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+    picked: list[tuple[np.ndarray, ...]] = []
     complete = True
     spent = 0
-    for start in range(0, len(T_all), _BLOCK_BASES):
-        T, hT = T_all[start : start + _BLOCK_BASES], hT_all[start : start + _BLOCK_BASES]
-        b = len(T)
-        spent += b
-        which = np.repeat(np.arange(P), b)
-        GT = G[:, T].reshape(P * b, d, d)
-        inv, keep = _inverses(GT)
-        GT, which, hT = GT[keep], which[keep], np.tile(hT, (P, 1))[keep]
-        kappa = norm_G[which] * np.abs(inv).sum(axis=2).max(axis=1)
-        good = kappa < KAPPA_SINGULAR  # False for nan and inf too
-        if not good.all():
-            inv, GT, which, hT, kappa = inv[good], GT[good], which[good], hT[good], kappa[good]
-        Z = (inv * hT[:, None, :]).sum(axis=2)  # G[T]^-1 h[T]
-        # one step of iterative refinement: the residual's correction brings the vertex to
-        # about the rounding of its coordinates (an explicit inverse alone is a few ulp off)
-        Z += np.einsum("bij,bj->bi", inv, hT - np.einsum("bij,bj->bi", GT, Z))
-        slack = h - np.einsum("bi,bni->bn", Z, G[which])
-        band = rounding_band(kappa, d)
-        if tol > 0:
-            band = np.maximum(band, tol)
-        feasible = (slack >= -band[:, None]).all(axis=1)
-        parts.append((which[feasible], Z[feasible], slack[feasible], band[feasible]))
-        if budget is not None and not budget.spend(P * b, stage):
-            complete = False
-            break
-    which, Z, slack, band = (np.concatenate(x) for x in zip(*parts, strict=True))
+    with np.errstate(all="ignore"):
+        for start in range(0, len(T_all), _BLOCK_BASES):
+            T = T_all[start : start + _BLOCK_BASES]
+            b = len(T)
+            spent += b
+            GT = G[:, T].reshape(P * b, d, d)
+            hT = _tiled(N, d, P, start, b)
+            inv, ok = _inverses(GT)
+            kappa = (norm_G * np.abs(inv).sum(axis=2).max(axis=1).reshape(P, b)).ravel()
+            if ok is not None:
+                kappa[~ok] = np.inf
+            Z = (inv * hT[:, None, :]).sum(axis=2)  # G[T]^-1 h[T]
+            # one step of iterative refinement: the residual's correction brings the
+            # vertex to about the rounding of its coordinates (an inverse alone is a few
+            # ulp off)
+            Z += np.einsum("bij,bj->bi", inv, hT - np.einsum("bij,bj->bi", GT, Z))
+            slack = (h - Z.reshape(P, b, d) @ G.transpose(0, 2, 1)).reshape(P * b, N)
+            band = rounding_band(kappa, d)
+            if tol > 0:
+                band = np.maximum(band, tol)
+            # singular (kappa >= KAPPA_SINGULAR, nan, inf) or some inequality violated
+            feasible = (kappa < KAPPA_SINGULAR) & (slack >= -band[:, None]).all(axis=1)
+            sel = np.flatnonzero(feasible)
+            # polytope of each feasible basis, and its index in the polytope's order
+            which, at = np.divmod(sel, b)
+            picked.append((which, at + start, Z[sel], slack[sel], band[sel]))
+            if budget is not None and not budget.spend(P * b, stage):
+                complete = False
+                break
+    if len(picked) > 1:  # back to each polytope's basis order
+        which, at, Z, slack, band = (np.concatenate(x) for x in zip(*picked, strict=True))
+        order = np.lexsort((at, which))
+        which, Z, slack, band = which[order], Z[order], slack[order], band[order]
+    else:
+        which, _, Z, slack, band = picked[0]
+    tight = np.abs(slack) <= band[:, None]
+    Z[tight[:, :d]] = 0.0  # exact zeros (and no negative rounding) where z_i >= 0 is tight
+    cuts = np.searchsorted(which, np.arange(P + 1)).tolist()
     return [
-        _vertices(Z[which == i], slack[which == i], band[which == i], d, complete, spent)
-        for i in range(P)
+        _vertices(Z[a:c], tight[a:c], band[a:c], d, complete, spent)
+        for a, c in zip(cuts[:-1], cuts[1:], strict=True)
     ]
 
 
-def _vertices(Z, slack, band, d: int, complete: bool, spent: int) -> Vertices:
+@functools.lru_cache(maxsize=64)
+def _constraint_bounds(d: int, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """``h`` of ``G z <= h`` (zeros for ``z >= 0``, ones for the columns) and the first
+    block of ``G``, ``-I`` (cached: games of one size repeat)."""
+    h = np.concatenate([np.zeros(d), np.ones(k)])
+    neg = -np.eye(d)
+    h.setflags(write=False)
+    neg.setflags(write=False)
+    return h, neg
+
+
+@functools.lru_cache(maxsize=64)
+def _tiled(N: int, d: int, P: int, start: int, b: int) -> np.ndarray:
+    """``h[T]`` of the bases ``start .. start + b`` of :func:`_subsets`, once per polytope
+    (cached for the single block of small games)."""
+    hT = np.tile(_subsets(N, d)[1][start : start + b], (P, 1))
+    hT.setflags(write=False)
+    return hT
+
+
+def _vertices(Z, tight, band, d: int, complete: bool, spent: int) -> Vertices:
     """The feasible basic solutions of one polytope as :class:`Vertices`."""
-    tight = np.abs(slack) <= band[:, None]
     degenerate = bool((tight.sum(axis=1) > d).any())
     if degenerate:
         # a degenerate vertex solves several bases: one per label set, its best basis
         order = np.argsort(band, kind="stable")
-        _, first = unique_rows(pack(tight[order]))
+        _, first = np.unique(label_keys(tight[order]), return_index=True)
         first = np.sort(order[first])
         Z, tight, band = Z[first], tight[first], band[first]
-    Z[tight[:, :d]] = 0.0  # exact zeros (and no negative rounding) where z_i >= 0 is tight
     return Vertices(Z, tight, degenerate, complete, "exhaustive", spent, band)
 
 
-def _inverses(GT: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Inverses of the nonsingular matrices of ``GT``, and which those are.
+def _inverses(GT: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    """Inverses of the matrices of ``GT``, and which are nonsingular (None: all).
 
     One batched inverse when none is exactly singular (the rule for random games); else
-    the exactly singular ones (LU meets a zero pivot: det is 0) are dropped first.
+    the exactly singular ones (LU meets a zero pivot: det is 0) are replaced by the
+    identity before inverting, and marked.  Call under ``np.errstate(all="ignore")``.
     """
     try:
-        with np.errstate(all="ignore"):
-            return np.linalg.inv(GT), np.ones(len(GT), dtype=bool)
+        return np.linalg.inv(GT), None
     except np.linalg.LinAlgError:
         pass
-    with np.errstate(all="ignore"):
-        det = np.linalg.det(GT)
-        ok = np.isfinite(det) & (det != 0.0)
-        return np.linalg.inv(GT[ok]), ok
+    det = np.linalg.det(GT)
+    ok = np.isfinite(det) & (det != 0.0)
+    return np.linalg.inv(np.where(ok[:, None, None], GT, np.eye(GT.shape[1]))), ok

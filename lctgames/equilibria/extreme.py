@@ -58,6 +58,7 @@ from lctgames.equilibria.polytopes import (
     KAPPA_SINGULAR,
     Budget,
     Vertices,
+    label_keys,
     pack,
     pivot_vertices,
     qhull_vertices,
@@ -79,6 +80,7 @@ __all__ = [
 ENGINES = ("auto", "qhull", "pivot", "exhaustive")
 
 _PAIR_BLOCK = 1 << 22  # pair tests per vectorised block in the superset join
+_EPS = float(np.finfo(float).eps)
 
 
 @dataclass(frozen=True, eq=False)
@@ -210,52 +212,64 @@ def _partners(
     m, n = A.shape
     S = ~L[:, :m]  # support of x
     C = L[:, m:]  # best-reply columns
-    k = S.sum(axis=1)
-    norm_A = float(A.sum(axis=1).max())
-    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
-    for size in np.unique(k):
-        if size == 0:
-            continue  # the origin has no partner
-        idx = np.flatnonzero(k == size)
-        si = np.nonzero(S[idx])[1].reshape(len(idx), size)
-        cj = np.nonzero(C[idx])[1].reshape(len(idx), size)
-        sub = A[si[:, :, None], cj[:, None, :]]  # (V, k, k): A[S, C]
-        try:
-            with np.errstate(all="ignore"):
-                yc = np.linalg.solve(sub, np.ones((len(idx), size, 1)))[:, :, 0]
-        except np.linalg.LinAlgError:  # an exactly singular system
-            return None
-        if not np.isfinite(yc).all():
-            return None
-        Y = np.zeros((len(idx), n))
-        Y[np.arange(len(idx))[:, None], cj] = yc
-        slack = 1.0 - Y @ A.T
-        # ||A_SC^-1 1|| bounds ||A_SC^-1|| from below: its band decides nothing unless a
-        # decision lies near zero or the system looks ill-conditioned, and only there is
-        # the inverse computed (the filter keeps the partner solves at one solve each)
-        kappa = norm_A * np.abs(yc).max(axis=1)
-        slack_out = np.where(S[idx], np.inf, np.abs(slack))  # rows of S are tight by design
-        near = (np.abs(yc).min(axis=1) < _NEAR) | (slack_out.min(axis=1) < _NEAR)
-        near |= rounding_band(kappa, int(size)) > _NEAR * 1e-3
-        if near.any():
-            with np.errstate(all="ignore"):
-                inv = np.linalg.inv(sub[near])
-            kappa[near] = norm_A * np.abs(inv).sum(axis=2).max(axis=1)
-        if not (kappa < KAPPA_SINGULAR).all():
-            return None
-        band = np.maximum(tol, rounding_band(kappa, int(size)))
-        feas = (Y >= -band[:, None]).all(axis=1) & (slack >= -band[:, None]).all(axis=1)
-        parts.append((idx[feas], np.clip(Y[feas], 0.0, None), band[feas]))
-    if not parts:
+    size = S.sum(axis=1)
+    # every size in one batched solve: each k x k system A[S, C] padded to D x D with the
+    # identity (right-hand side 0), which leaves its solution as it is
+    idx = np.flatnonzero(size > 0)  # the origin has no partner
+    idx = idx[np.argsort(size[idx], kind="stable")]
+    if not len(idx):
         return np.zeros(0, np.intp), np.zeros((0, n)), np.zeros((0, m + n), bool), np.zeros(0)
-    rows = np.concatenate([p[0] for p in parts])
-    Y = np.concatenate([p[1] for p in parts])
-    band = np.concatenate([p[2] for p in parts])
+    k = size[idx]
+    D = int(k.max())
+    real = np.arange(D) < k[:, None]  # (V, D): the system's own coordinates
+    # the rows of S, then of C, in order; padded positions point at index 0 (masked)
+    si = _first_indices(S[idx], D)
+    cj = _first_indices(C[idx], D)
+    sub = np.where(real[:, :, None] & real[:, None, :], A[si[:, :, None], cj[:, None, :]], 0.0)
+    sub[:, np.arange(D), np.arange(D)] += ~real
+    try:
+        with np.errstate(all="ignore"):
+            yc = np.linalg.solve(sub, real[:, :, None].astype(float))[:, :, 0]
+    except np.linalg.LinAlgError:  # an exactly singular system
+        return None
+    if not np.isfinite(yc).all():
+        return None
+    V = len(idx)
+    Y = np.zeros((V, n + 1))  # padded coordinates go to the scratch column n
+    Y[np.arange(V)[:, None], np.where(real, cj, n)] = yc
+    Y = Y[:, :n]
+    slack = 1.0 - Y @ A.T
+    norm_A = float(A.sum(axis=1).max())
+    # ||A_SC^-1 1|| bounds ||A_SC^-1|| from below: its band decides nothing unless a
+    # decision lies near zero or the system looks ill-conditioned, and only there is
+    # the inverse computed (the filter keeps the partner solves at one solve each)
+    kappa = norm_A * np.abs(yc).max(axis=1)
+    slack_out = np.where(S[idx], np.inf, np.abs(slack))  # rows of S are tight by design
+    near = (np.where(real, np.abs(yc), np.inf).min(axis=1) < _NEAR) | (
+        slack_out.min(axis=1) < _NEAR
+    )
+    near |= rounding_band(kappa, k) > _NEAR * 1e-3
+    if near.any():
+        with np.errstate(all="ignore"):
+            inv = np.linalg.inv(sub[near])
+        rowsum = np.where(real[near], np.abs(inv).sum(axis=2), 0.0)
+        kappa[near] = norm_A * rowsum.max(axis=1)
+    if not (kappa < KAPPA_SINGULAR).all():
+        return None
+    band = np.maximum(tol, rounding_band(kappa, k))
+    feas = (Y >= -band[:, None]).all(axis=1) & (slack >= -band[:, None]).all(axis=1)
+    rows, Y, band = idx[feas], np.clip(Y[feas], 0.0, None), band[feas]
     tight_rows = np.abs(1.0 - Y @ A.T) <= band[:, None]
     zero = Y <= band[:, None]
     Y[zero] = 0.0
     LQ = np.concatenate([tight_rows, zero], axis=1)  # game order: rows, then columns
     return rows, Y, LQ, band
+
+
+def _first_indices(mask: np.ndarray, D: int) -> np.ndarray:
+    """The indices of each row's true entries in order, padded with 0 to ``D`` columns."""
+    order = np.argsort(~mask, axis=1, kind="stable")[:, :D]
+    return np.where(np.arange(D) < mask.sum(axis=1)[:, None], order, 0)
 
 
 #: Partner decisions (a coordinate, a slack) closer to zero than this, in scaled payoffs,
@@ -402,19 +416,34 @@ def polish(Z: np.ndarray, L: np.ndarray, M: np.ndarray) -> np.ndarray:
     support recovers the digits the basis lost (a 1e-8 near tie: 2e-9 off, then 1e-16).
     ``L`` holds the labels in the polytope's own order (``z_i = 0``, then columns).
     """
-    d = M.shape[0]
-    rows = np.flatnonzero(L.sum(axis=1) > d) if len(L) else np.zeros(0, np.intp)
+    d, k = M.shape
+    if not len(L):
+        return Z
+    rows = np.flatnonzero(L.sum(axis=1) > d)
     if not len(rows):
         return Z
-    Z = Z.copy()
-    for r in rows:
-        S = np.flatnonzero(~L[r, :d])
-        C = np.flatnonzero(L[r, d:])
-        if not len(S) or len(C) < len(S):
-            continue
-        sol, *_ = np.linalg.lstsq(M[np.ix_(S, C)].T, np.ones(len(C)), rcond=None)
-        if np.all(sol >= 0) and np.allclose(sol, Z[r, S], rtol=1e-6, atol=1e-9):
-            Z[r, S] = sol
+    S, C = ~L[rows, :d], L[rows, d:]
+    ns, nc = S.sum(axis=1), C.sum(axis=1)
+    fit = (ns > 0) & (nc >= ns)
+    rows, S, C, ns, nc = rows[fit], S[fit], C[fit], ns[fit], nc[fit]
+    if not len(rows):
+        return Z
+    # All systems in one batched SVD: each is M.T with the rows off C and the columns off
+    # S zeroed (a zero row with right-hand side 0 and a zero column change neither the
+    # singular values nor the minimum-norm solution), solved as lstsq does: singular
+    # values below eps * max(|C|, |S|) of the largest are dropped.
+    system = M.T[None] * (C[:, :, None] & S[:, None, :])  # (g, k, d)
+    U, sv, Vt = np.linalg.svd(system, full_matrices=False)
+    cut = sv[:, :1] * (_EPS * np.maximum(nc, ns))[:, None]
+    with np.errstate(divide="ignore"):
+        inv_sv = np.where(sv > cut, 1.0 / sv, 0.0)
+    coef = inv_sv * np.einsum("gki,gk->gi", U, C.astype(float))
+    sol = np.einsum("gid,gi->gd", Vt, coef)
+    old = Z[rows]
+    good = np.where(S, (sol >= 0) & np.isclose(sol, old, rtol=1e-6, atol=1e-9), True).all(axis=1)
+    if good.any():
+        Z = Z.copy()
+        Z[rows[good]] = np.where(S[good], sol[good], old[good])
     return Z
 
 
@@ -485,7 +514,7 @@ def _swapped(ext: Extreme | None, m: int, n: int) -> Extreme | None:
 
 def _label_ids(L: np.ndarray) -> np.ndarray:
     """An integer id per row, equal for equal label sets."""
-    _, inv = np.unique(row_keys(pack(L)), return_inverse=True)
+    _, inv = np.unique(label_keys(L), return_inverse=True)
     return inv.ravel()
 
 
@@ -545,15 +574,15 @@ def maximal_nash_subsets(ids: np.ndarray) -> list[list[int]]:
         Each subset as the sorted indices of its equilibria (edges), sorted by first
         index.  An isolated equilibrium is a subset of its own.
     """
-    ids = np.asarray(ids)
-    E = len(ids)
+    pairs = [(a, b) for a, b in np.asarray(ids).tolist()]
+    E = len(pairs)
     if not E:
         return []
-    if len(np.unique(ids[:, 0])) == E and len(np.unique(ids[:, 1])) == E:
+    if len({a for a, _ in pairs}) == E and len({b for _, b in pairs}) == E:
         return [[e] for e in range(E)]  # no vertex in two equilibria: all isolated
-    edge = {(int(a), int(b)): e for e, (a, b) in enumerate(ids)}
+    edge = {ab: e for e, ab in enumerate(pairs)}
     nbr: dict[int, int] = {}  # row vertex -> bitmask over column vertices
-    cols = {int(b): i for i, b in enumerate(np.unique(ids[:, 1]))}
+    cols = {b: i for i, b in enumerate(sorted({b for _, b in pairs}))}
     col_of = {i: b for b, i in cols.items()}
     for a, b in edge:
         nbr[a] = nbr.get(a, 0) | (1 << cols[b])

@@ -339,10 +339,19 @@ def _indifference(M: np.ndarray, tol: float):
 # Enumeration
 
 
-def _order(e: Equilibrium):
-    # rounded so that probabilities equal up to rounding sort by the next key, whichever
-    # engine computed them
-    return (not e.symmetric, not e.pure, tuple(-np.round(e.p, 12)), tuple(-np.round(e.q, 12)))
+def _sorted(found: list[tuple[Equilibrium, int | None]]) -> list:
+    """``(Equilibrium, index)`` pairs sorted: symmetric first, then pure, then by the
+    strategies, rounded so that probabilities equal up to rounding sort by the next key,
+    whichever engine computed them."""
+    if not found:
+        return found
+    P = -np.round(np.array([e.p for e, _ in found]), 12)
+    Q = -np.round(np.array([e.q for e, _ in found]), 12)
+    keys = [
+        (not e.symmetric, not e.pure, tuple(p), tuple(q))
+        for (e, _), p, q in zip(found, P.tolist(), Q.tolist(), strict=True)
+    ]
+    return [found[i] for i in sorted(range(len(found)), key=keys.__getitem__)]
 
 
 def nash_equilibria(
@@ -429,19 +438,21 @@ def nash_equilibria(
     _check_arguments(game, tol, method, engine, max_seconds, max_vertices)
     if exact and method not in ("auto", "vertex"):
         raise ValueError("exact=True needs vertex enumeration (method 'auto' or 'vertex')")
+    symmetric = game.is_symmetric
     if method in ("auto", "vertex"):
         budget = Budget(max_seconds, max_vertices, progress, max_bytes)
-        cand = _vertex_candidates(game, budget, engine)
+        cand = _vertex_candidates(game, budget, engine, symmetric)
     else:
         cand = _path_candidates(game, method)
-    notes = cand.notes + resolution_notes(game)
+    scales = _scales(game)
+    notes = cand.notes + resolution_notes(game, scales)
     if cand.degenerate:
         notes.append(
             "degenerate game: equilibria may form continua; their extreme points are listed"
         )
     if exact:
         return _exact_set(game, cand, tol, payoffs, notes)
-    found, merged = _keep_equilibria(game, cand, tol)
+    found, merged = _keep_equilibria(game, cand, tol, symmetric, scales)
     comps = _nash_subsets(found, merged, cand.components, notes)
     return EquilibriumSet(
         game,
@@ -478,7 +489,7 @@ def _exact_set(game: MatrixGame, cand: _Candidates, tol, payoffs, notes) -> Equi
         brute=brute,
     )
     symmetric = game.is_symmetric
-    found = []
+    found: list[tuple[Equilibrium, int | None]] = []
     for k, ((p, q), pay) in enumerate(zip(xs.strategies, xs.payoffs, strict=True)):
         pf = np.array([float(x) for x in p])
         qf = np.array([float(x) for x in q])
@@ -491,7 +502,7 @@ def _exact_set(game: MatrixGame, cand: _Candidates, tol, payoffs, notes) -> Equi
         pays = (float(pay[0]), float(pay[1]))
         eq = Equilibrium(pf, qf, pays, supp, bool(sym), pure, ess, stab, 0.0, p, q, pay)
         found.append((eq, k))
-    found.sort(key=lambda t: _order(t[0]))
+    found = _sorted(found)
     notes = [x for x in notes if not x.startswith("degenerate game")] + xs.notes
     degenerate = any(xs.overlap)
     if degenerate:
@@ -524,12 +535,13 @@ def _scales(game: MatrixGame) -> tuple[float, float]:
     """The payoff span (:func:`lctgames.core.numeric.payoff_span`) and the largest
     payoff magnitude."""
     A, B = game.A, game.B
-    big = float(max(np.abs(A).max(), np.abs(B).max()))
-    span = float(max(A.max() - A.min(), B.max() - B.min()))
+    amin, amax, bmin, bmax = A.min(), A.max(), B.min(), B.max()
+    big = float(max(-amin, amax, -bmin, bmax))  # the largest |payoff|
+    span = float(max(amax - amin, bmax - bmin))
     return (span if span > 0 else big if big > 0 else 1.0), big
 
 
-def resolution_notes(game: MatrixGame) -> list[str]:
+def resolution_notes(game: MatrixGame, scales: tuple[float, float] | None = None) -> list[str]:
     """A note when some payoffs one player compares differ by less than float64 resolves
     (:data:`RESOLUTION` of the range, or 64 units in the last place of the largest
     payoff): the float result may then treat them as ties; ``exact=True`` decides them.
@@ -539,14 +551,12 @@ def resolution_notes(game: MatrixGame) -> list[str]:
     >>> resolution_notes(g)[0][:24]
     'payoffs 1e-15 apart (1e-'
     """
-    span, big = _scales(game)
+    span, big = scales or _scales(game)
     floor = max(RESOLUTION * span, 64 * float(np.spacing(big)))
     # each player compares payoffs down a column of A (the row player), along a row of B
-    gaps = np.concatenate(
-        (np.diff(np.sort(game.A, axis=0), axis=0).ravel(), np.diff(np.sort(game.B), axis=1).ravel())
-    )
-    gaps = gaps[gaps > 0]
-    smallest = float(gaps.min()) if gaps.size else math.inf
+    sA, sB = np.sort(game.A, axis=0), np.sort(game.B, axis=1)
+    gaps = np.concatenate(((sA[1:] - sA[:-1]).ravel(), (sB[:, 1:] - sB[:, :-1]).ravel()))
+    smallest = float(np.min(gaps, where=gaps > 0, initial=math.inf))
     if smallest >= floor:
         return []
     return [
@@ -601,11 +611,13 @@ class _Candidates:
 _PATH_KAPPA = 1e4
 
 
-def _vertex_candidates(game: MatrixGame, budget: Budget, engine: str) -> _Candidates:
+def _vertex_candidates(
+    game: MatrixGame, budget: Budget, engine: str, symmetric: bool
+) -> _Candidates:
     """Vertex enumeration (:func:`lctgames.equilibria.extreme.extreme_equilibria`); when
     the budget runs out, every pure equilibrium and the Lemke-Howson paths' are added."""
     ext = extreme_equilibria(
-        game.A, game.B, symmetric=game.is_symmetric, tol=0.0, budget=budget, engine=engine
+        game.A, game.B, symmetric=symmetric, tol=0.0, budget=budget, engine=engine
     )
     notes = list(ext.notes)
     P = ext.X / ext.X.sum(axis=1, keepdims=True)
@@ -704,7 +716,7 @@ def regrets(game: MatrixGame, P: np.ndarray, Q: np.ndarray) -> np.ndarray:
     return np.maximum(np.maximum(r1, r2), 0.0)
 
 
-def _keep_equilibria(game: MatrixGame, cand: _Candidates, tol: float):
+def _keep_equilibria(game: MatrixGame, cand: _Candidates, tol: float, symmetric: bool, scales):
     """The candidates that are equilibria, duplicates merged: ``(found, merged)`` with
     ``found`` sorted ``(Equilibrium, pair index or None)`` and ``merged`` mapping a
     dropped duplicate's pair index to the one it duplicates.
@@ -712,21 +724,66 @@ def _keep_equilibria(game: MatrixGame, cand: _Candidates, tol: float):
     A candidate is kept when its regret is within its rounding band (scaled back to
     payoff units, plus the rounding of the regret's own sums): what the enumeration
     certified is then an equilibrium up to rounding, and an epsilon-equilibrium whose
-    epsilon float64 resolves is not.
+    epsilon float64 resolves is not.  The kept ones are built as arrays, not one by one
+    (a small game's cost is its count of NumPy calls).
     """
-    scale, big = _scales(game)
+    scale, big = scales
     m, n = game.shape
     band = np.where(np.isnan(cand.band), rounding_band(_PATH_KAPPA, m + n), cand.band)
     limit = 4 * band * scale + 8 * (m + n) * float(np.spacing(big))
     r = regrets(game, cand.P, cand.Q)
-    symmetric = game.is_symmetric
-    found: list[tuple[Equilibrium, int | None]] = []
+    kept = np.flatnonzero(r <= limit)
+    enumerated = cand.edges[kept, 0] >= 0
     merged: dict[int, int] = {}  # pair index -> pair index it duplicates
+    if not enumerated.all():
+        kept, merged = _merge_paths(cand, kept.tolist(), enumerated.tolist())
+        enumerated = cand.edges[kept, 0] >= 0
+    P, Q = cand.P[kept], cand.Q[kept]
+    paths = ~enumerated
+    if paths.any():  # supports cleaned (vertex coordinates are exact zeros already)
+        for X in (P, Q):
+            Xc = np.where(X[paths] > 1e-12, X[paths], 0.0)
+            X[paths] = Xc / Xc.sum(axis=1, keepdims=True)
+    if symmetric:
+        # an enumerated pair is symmetric when it is one vertex of the one polytope
+        # paired with itself; a path's end point when p and q agree
+        edges = cand.edges[kept]
+        sym = np.where(
+            enumerated, edges[:, 0] == edges[:, 1], np.isclose(P, Q, atol=1e-9).all(axis=1)
+        )
+        Q[sym] = P[sym]
+    else:
+        sym = np.zeros(len(kept), dtype=bool)
+    pay_p = ((P @ game.A) * Q).sum(axis=1).tolist()
+    pay_q = ((P @ game.B) * Q).sum(axis=1).tolist()
+    P.flags.writeable = Q.flags.writeable = False
+    found = []
+    rows = zip(
+        kept.tolist(), enumerated.tolist(), sym.tolist(), pay_p, pay_q, r[kept].tolist(),
+        (P != 0).tolist(), (Q != 0).tolist(), strict=True,
+    )  # fmt: skip
+    for i, (k, enum, s, a, b, rk, nz_p, nz_q) in enumerate(rows):
+        p = P[i]
+        q = p if s else Q[i]
+        ess = is_ess(game.A, p, tol) if s else None
+        stab = symmetric_stability(game.A, p, tol) if s else None
+        supp = _support(nz_p), _support(nz_p if s else nz_q)
+        pure = len(supp[0]) == 1 and len(supp[1]) == 1
+        found.append((Equilibrium(p, q, (a, b), supp, s, pure, ess, stab, rk), k if enum else None))
+    return _sorted(found), merged
+
+
+def _support(nonzero: list[bool]) -> tuple[int, ...]:
+    return tuple(j for j, x in enumerate(nonzero) if x)
+
+
+def _merge_paths(cand: _Candidates, ok: list[int], enumerated: list[bool]):
+    """``(kept, merged)``: a path's end point that the enumeration (or another path)
+    already has is merged into it (``merged[k]`` = the pair index it duplicates)."""
     kept: list[int] = []
-    for k in np.flatnonzero(r <= limit).tolist():
-        enumerated = bool(cand.edges[k, 0] >= 0)
-        if not enumerated and kept:
-            # a path's end point that the enumeration (or another path) already has
+    merged: dict[int, int] = {}
+    for k, enum in zip(ok, enumerated, strict=True):
+        if not enum and kept:
             same = (np.abs(cand.P[kept] - cand.P[k]).max(axis=1) <= 1e-9) & (
                 np.abs(cand.Q[kept] - cand.Q[k]).max(axis=1) <= 1e-9
             )
@@ -734,39 +791,7 @@ def _keep_equilibria(game: MatrixGame, cand: _Candidates, tol: float):
                 merged[k] = kept[int(np.argmax(same))]
                 continue
         kept.append(k)
-        edge = (int(cand.edges[k, 0]), int(cand.edges[k, 1])) if enumerated else None
-        eq = _equilibrium(game, symmetric, cand.P[k], cand.Q[k], edge, float(r[k]), tol)
-        found.append((eq, k if enumerated else None))
-    found.sort(key=lambda t: _order(t[0]))
-    return found, merged
-
-
-def _equilibrium(
-    game: MatrixGame, symmetric: bool, p, q, edge, r: float, tol: float
-) -> Equilibrium:
-    """One :class:`Equilibrium`: support cleaned (vertex coordinates are exact zeros
-    already), symmetry decided (by the vertex ids when there are any), ESS and stability
-    of a symmetric one."""
-    if edge is None:
-        p = np.where(p > 1e-12, p, 0.0)
-        q = np.where(q > 1e-12, q, 0.0)
-        p, q = p / p.sum(), q / q.sum()
-    if symmetric and edge is not None:
-        sym = edge[0] == edge[1]  # one vertex of the one polytope, paired with itself
-    else:
-        sym = symmetric and bool(np.allclose(p, q, atol=1e-9))
-    p = p.copy()
-    q = p if sym else q.copy()
-    supp = (tuple(np.flatnonzero(p).tolist()), tuple(np.flatnonzero(q).tolist()))
-    ess = stab = None
-    if sym:
-        ess = is_ess(game.A, p, tol)
-        stab = symmetric_stability(game.A, p, tol)
-    p.flags.writeable = False
-    q.flags.writeable = False
-    payoffs = (float(p @ game.A @ q), float(p @ game.B @ q))
-    pure = len(supp[0]) == 1 and len(supp[1]) == 1
-    return Equilibrium(p, q, payoffs, supp, sym, pure, ess, stab, r)
+    return np.array(kept, dtype=np.intp), merged
 
 
 def _nash_subsets(found, merged: dict[int, int], components, notes: list[str]) -> list:

@@ -48,6 +48,7 @@ ACM Trans. Math. Softw. 22:469-483.
 
 from __future__ import annotations
 
+import functools
 import math
 import threading
 import time
@@ -62,6 +63,7 @@ __all__ = [
     "Budget",
     "pack",
     "row_keys",
+    "label_keys",
     "qhull_vertices",
     "pivot_vertices",
     "labels_of",
@@ -566,6 +568,23 @@ def row_keys(words: np.ndarray) -> np.ndarray:
     if words.shape[1] == 1:
         return words[:, 0]
     return words.view(np.dtype((np.void, words.dtype.itemsize * words.shape[1]))).ravel()
+
+
+def label_keys(bits: np.ndarray) -> np.ndarray:
+    """One comparable scalar per row of a boolean matrix, equal for equal rows: the row
+    as an integer when it has at most 62 bits (one NumPy call, which is what small games
+    need), else the packed words' :func:`row_keys`."""
+    N = bits.shape[1]
+    if N <= 62:
+        return bits @ _bit_weights(N)
+    return row_keys(pack(bits))
+
+
+@functools.lru_cache(maxsize=64)
+def _bit_weights(N: int) -> np.ndarray:
+    w = np.left_shift(np.int64(1), np.arange(N, dtype=np.int64))
+    w.setflags(write=False)
+    return w
 
 
 def unique_rows(words: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
