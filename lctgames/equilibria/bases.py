@@ -98,6 +98,8 @@ def exhaustive_vertex_sets(
     d, k = Ms[0].shape
     N, P = d + k, len(Ms)
     S = np.stack(Ms)  # (P, d, k)
+    # repeated payoffs make exactly singular bases likely (see _inverses)
+    ties = any(len(np.unique(M)) < M.size for M in Ms)
     G = np.empty((P, N, d))
     G[:, :d] = _constraint_bounds(d, k)[1]
     G[:, d:] = S.transpose(0, 2, 1)
@@ -114,7 +116,7 @@ def exhaustive_vertex_sets(
             spent += b
             GT = G[:, T].reshape(P * b, d, d)
             hT = _tiled(N, d, P, start, b)
-            inv, ok = _inverses(GT)
+            inv, ok = _inverses(GT, ties)
             kappa = (norm_G * np.abs(inv).sum(axis=2).max(axis=1).reshape(P, b)).ravel()
             if ok is not None:
                 kappa[~ok] = np.inf
@@ -183,17 +185,23 @@ def _vertices(Z, tight, band, d: int, complete: bool, spent: int) -> Vertices:
     return Vertices(Z, tight, degenerate, complete, "exhaustive", spent, band)
 
 
-def _inverses(GT: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+def _inverses(GT: np.ndarray, ties: bool) -> tuple[np.ndarray, np.ndarray | None]:
     """Inverses of the matrices of ``GT``, and which are nonsingular (None: all).
 
-    One batched inverse when none is exactly singular (the rule for random games); else
-    the exactly singular ones (LU meets a zero pivot: det is 0) are replaced by the
-    identity before inverting, and marked.  Call under ``np.errstate(all="ignore")``.
+    Without ``ties`` (no payoff repeats: the rule for random games) one batched inverse,
+    unless some matrix is exactly singular; with them (or when that inverse fails) the
+    exactly singular ones (LU meets a zero pivot: det is 0) are found first and replaced
+    by the identity before inverting.  A failing batched inverse is not a cheap test:
+    NumPy calls back into Python for every singular matrix, 0.8 ms on the 504 bases of
+    a 5 x 5 game with payoffs 0..3.  Call under ``np.errstate(all="ignore")``.
     """
-    try:
-        return np.linalg.inv(GT), None
-    except np.linalg.LinAlgError:
-        pass
+    if not ties:
+        try:
+            return np.linalg.inv(GT), None
+        except np.linalg.LinAlgError:
+            pass
     det = np.linalg.det(GT)
     ok = np.isfinite(det) & (det != 0.0)
+    if ok.all():
+        return np.linalg.inv(GT), None
     return np.linalg.inv(np.where(ok[:, None, None], GT, np.eye(GT.shape[1]))), ok

@@ -357,9 +357,10 @@ def extreme_equilibria(
             return fast
         if engine == "qhull":
             notes.append("qhull could not certify a nondegenerate polytope: used pivoting")
-    if chosen == "exhaustive" or (
+    exhaustive = chosen == "exhaustive" or (
         chosen in ("qhull", "exact") and basis_count(m, n) <= EXHAUSTIVE_BASES
-    ):
+    )
+    if exhaustive:
 
         def vertices(M, stage):
             return exhaustive_vertices(M, tol, budget, stage)
@@ -369,15 +370,17 @@ def extreme_equilibria(
             return pivot_vertices(M, tol, budget, stage)
 
     VQ: Vertices | None
-    if chosen == "exhaustive" and not symmetric and m == n:
+    # both polytopes of a square game in one batch (half the NumPy calls); under a
+    # budget only when the caller asked for this engine, as P is otherwise enumerated
+    # first and Q only if P was finished
+    if exhaustive and not symmetric and m == n and (chosen == "exhaustive" or not budget.limited):
         VP, VQ = exhaustive_vertex_sets([Bp, Ap.T], tol, budget, "P+Q")
-        bases = VP.bases
     else:
         VP = vertices(Bp, "P")
-        bases = VP.bases
         VQ = VP if symmetric else vertices(Ap.T, "Q") if VP.complete else None
+    bases = VP.bases
     if VQ is not None:
-        bases += VQ.bases if VQ is not VP and chosen != "exhaustive" else 0
+        bases += VQ.bases if VQ is not VP else 0
         LQ = _game_order_q(VQ, m) if not symmetric else _swap_halves(VP.labels, m)
         pairs = complementary_pairs(VP.labels, LQ, m)
         # the origins of P and Q form the artificial pair (0, 0)
