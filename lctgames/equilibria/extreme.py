@@ -211,20 +211,50 @@ def _partners(
     """
     m, n = A.shape
     S = ~L[:, :m]  # support of x
-    C = L[:, m:]  # best-reply columns
     size = S.sum(axis=1)
-    # every size in one batched solve: each k x k system A[S, C] padded to D x D with the
-    # identity (right-hand side 0), which leaves its solution as it is
     idx = np.flatnonzero(size > 0)  # the origin has no partner
-    idx = idx[np.argsort(size[idx], kind="stable")]
     if not len(idx):
         return np.zeros(0, np.intp), np.zeros((0, n)), np.zeros((0, m + n), bool), np.zeros(0)
+    idx = idx[np.argsort(size[idx], kind="stable")]
     k = size[idx]
+    # blocks of vertices by support size, each solved in one padded batch of about
+    # _PARTNER_BLOCK matrix entries at most: a small game's vertices are one block
+    if len(idx) * int(k[-1]) ** 2 <= _PARTNER_BLOCK:
+        blocks = [np.arange(len(idx))]
+    else:
+        cost = np.cumsum(k.astype(np.int64) ** 2)
+        blocks = np.split(
+            np.arange(len(idx)),
+            np.searchsorted(cost, np.arange(_PARTNER_BLOCK, cost[-1], _PARTNER_BLOCK)),
+        )
+    parts = []
+    for b in blocks:
+        if not len(b):
+            continue
+        part = _partner_block(idx[b], S[idx[b]], L[idx[b], m:], k[b], A, tol)
+        if part is None:
+            return None
+        parts.append(part)
+    if len(parts) == 1:
+        return parts[0]
+    rows, Y, LQ, band = (np.concatenate(x) for x in zip(*parts, strict=True))
+    return rows, Y, LQ, band
+
+
+_PARTNER_BLOCK = 1 << 22  # matrix entries per batched partner solve
+
+
+def _partner_block(idx, S, C, k, A, tol):
+    """:func:`_partners` of the vertices ``idx`` (supports ``S``, best-reply columns
+    ``C``, support sizes ``k``): every size in one batched solve, each ``k x k`` system
+    ``A[S, C]`` padded to ``D x D`` with the identity (right-hand side 0), which leaves
+    its solution as it is."""
+    m, n = A.shape
     D = int(k.max())
     real = np.arange(D) < k[:, None]  # (V, D): the system's own coordinates
     # the rows of S, then of C, in order; padded positions point at index 0 (masked)
-    si = _first_indices(S[idx], D)
-    cj = _first_indices(C[idx], D)
+    si = _first_indices(S, D)
+    cj = _first_indices(C, D)
     sub = np.where(real[:, :, None] & real[:, None, :], A[si[:, :, None], cj[:, None, :]], 0.0)
     sub[:, np.arange(D), np.arange(D)] += ~real
     try:
@@ -244,7 +274,7 @@ def _partners(
     # decision lies near zero or the system looks ill-conditioned, and only there is
     # the inverse computed (the filter keeps the partner solves at one solve each)
     kappa = norm_A * np.abs(yc).max(axis=1)
-    slack_out = np.where(S[idx], np.inf, np.abs(slack))  # rows of S are tight by design
+    slack_out = np.where(S, np.inf, np.abs(slack))  # rows of S are tight by design
     near = (np.where(real, np.abs(yc), np.inf).min(axis=1) < _NEAR) | (
         slack_out.min(axis=1) < _NEAR
     )

@@ -309,12 +309,17 @@ def qhull_vertices(M: np.ndarray, tol: float, deadline: float | None = None) -> 
         return None
     # Certificate 2: each ridge is shared with the neighbour across it (closed complex),
     # and no vertex repeats.
-    words = pack(tight)
     nb = hull.neighbors
-    shared = np.bitwise_count(words[nb] & words[:, None, :]).sum(axis=2)
+    if d + k <= 62:  # one integer per label set (label_keys)
+        keys = label_keys(tight)
+        shared = np.bitwise_count(keys[nb] & keys[:, None])
+    else:
+        words = pack(tight)
+        shared = np.bitwise_count(words[nb] & words[:, None, :]).sum(axis=2)
+        keys = row_keys(words)
     if not (shared == d - 1).all():
         return None
-    if len(unique_rows(words)[1]) != V:
+    if len(np.unique(keys)) != V:
         return None
     Z = np.clip(Z, 0.0, None)
     Z[tight[:, :d]] = 0.0
