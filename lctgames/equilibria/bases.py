@@ -37,9 +37,10 @@ from lctgames.equilibria.polytopes import (
 __all__ = ["exhaustive_vertices", "exhaustive_vertex_sets", "EXHAUSTIVE_BASES", "basis_count"]
 
 #: Polytopes with at most this many bases (``C(d + k, d)``) are solved basis by basis on
-#: the exact path (degenerate games): measured on payoffs 0..3, CPU time per game against
-#: lexicographic pivoting 2.5 vs 5.9 ms at 4 x 4, 5.3 vs 8.4 at 5 x 5 (252 bases), 12.5
-#: vs 9.5 at 6 x 6 (924 bases) and 41 vs 12 at 7 x 7.
+#: the exact path (degenerate games).  Measured on 30 games with payoffs 0..3 per size,
+#: both engines in one process, median per-game CPU-time ratio against lexicographic
+#: pivoting: 0.30 at 4 x 4, 0.48-0.56 at 5 x 5 (252 bases), 1.04-1.14 at 6 x 6 (924
+#: bases) and 2.9-4.0 at 7 x 7.
 EXHAUSTIVE_BASES = 500
 _BLOCK_BASES = 4_096  # bases per batch: the budget is checked between batches
 

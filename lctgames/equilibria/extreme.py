@@ -314,9 +314,11 @@ def _game_order_q(VQ: Vertices, m: int) -> np.ndarray:
 
 
 #: Largest number of bases (``C(m + n, m)``) for which both polytopes are solved basis by
-#: basis rather than by qhull (measured in analysis/bench_equilibria.py on random square
-#: games, same process: the batched solves took 0.58 and 0.69 of the qhull path's time at
-#: n = 3 and 4, 1.3 at n = 5 (252 bases); and a game this small imports no SciPy).
+#: basis rather than by qhull.  Measured on 30 random square games (payoffs 0..999) per
+#: size, both engines in one process, median of the per-game CPU-time ratios (best of 5
+#: runs): the batched solves take 0.74-0.82 of the qhull path's time at n = 4 (70 bases),
+#: 1.1-1.6 at n = 5 (252 bases; 504 5 x 5 inverses cost about 0.4 ms in LAPACK calls
+#: alone) and 5.9 at n = 6; and a game this small imports no SciPy.
 SMALL_BASES = 126
 
 
