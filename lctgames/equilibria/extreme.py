@@ -217,16 +217,18 @@ def _partners(
         return np.zeros(0, np.intp), np.zeros((0, n)), np.zeros((0, m + n), bool), np.zeros(0)
     idx = idx[np.argsort(size[idx], kind="stable")]
     k = size[idx]
-    # blocks of vertices by support size, each solved in one padded batch of about
-    # _PARTNER_BLOCK matrix entries at most: a small game's vertices are one block
-    if len(idx) * int(k[-1]) ** 2 <= _PARTNER_BLOCK:
+    # Few vertices: one batch, every system padded to the largest size (one solve for
+    # all sizes); many: one batch per support size (padding would double the work),
+    # of at most _PARTNER_BLOCK matrix entries.  Measured on 10 random games per size
+    # (payoffs 0..999), padded vs per size: 0.47 vs 1.3 ms at 7 x 7 (109 vertices), 3.1
+    # vs 3.5 at 10 x 10 (970), 18 vs 8.3 at 12 x 12 (3480).
+    if len(idx) <= _PAD_VERTICES:
         blocks = [np.arange(len(idx))]
     else:
-        cost = np.cumsum(k.astype(np.int64) ** 2)
-        blocks = np.split(
-            np.arange(len(idx)),
-            np.searchsorted(cost, np.arange(_PARTNER_BLOCK, cost[-1], _PARTNER_BLOCK)),
-        )
+        blocks = []
+        for run in np.split(np.arange(len(idx)), np.flatnonzero(np.diff(k)) + 1):
+            step = max(1, _PARTNER_BLOCK // int(k[run[0]]) ** 2)
+            blocks += [run[i : i + step] for i in range(0, len(run), step)]
     parts = []
     for b in blocks:
         if not len(b):
@@ -242,6 +244,7 @@ def _partners(
 
 
 _PARTNER_BLOCK = 1 << 22  # matrix entries per batched partner solve
+_PAD_VERTICES = 512  # vertices up to which all support sizes share one padded solve
 
 
 def _partner_block(idx, S, C, k, A, tol):
@@ -255,8 +258,11 @@ def _partner_block(idx, S, C, k, A, tol):
     # the rows of S, then of C, in order; padded positions point at index 0 (masked)
     si = _first_indices(S, D)
     cj = _first_indices(C, D)
-    sub = np.where(real[:, :, None] & real[:, None, :], A[si[:, :, None], cj[:, None, :]], 0.0)
-    sub[:, np.arange(D), np.arange(D)] += ~real
+    sub = A[si[:, :, None], cj[:, None, :]]
+    padded = int(k[0]) < D  # k is sorted: some systems are smaller than D
+    if padded:
+        sub = np.where(real[:, :, None] & real[:, None, :], sub, 0.0)
+        sub[:, np.arange(D), np.arange(D)] += ~real
     try:
         with np.errstate(all="ignore"):
             yc = np.linalg.solve(sub, real[:, :, None].astype(float))[:, :, 0]
@@ -265,9 +271,13 @@ def _partner_block(idx, S, C, k, A, tol):
     if not np.isfinite(yc).all():
         return None
     V = len(idx)
-    Y = np.zeros((V, n + 1))  # padded coordinates go to the scratch column n
-    Y[np.arange(V)[:, None], np.where(real, cj, n)] = yc
-    Y = Y[:, :n]
+    if padded:
+        Y = np.zeros((V, n + 1))  # padded coordinates go to the scratch column n
+        Y[np.arange(V)[:, None], np.where(real, cj, n)] = yc
+        Y = Y[:, :n]
+    else:
+        Y = np.zeros((V, n))
+        Y[np.arange(V)[:, None], cj] = yc
     slack = 1.0 - Y @ A.T
     norm_A = float(A.sum(axis=1).max())
     # ||A_SC^-1 1|| bounds ||A_SC^-1|| from below: its band decides nothing unless a
@@ -275,14 +285,16 @@ def _partner_block(idx, S, C, k, A, tol):
     # the inverse computed (the filter keeps the partner solves at one solve each)
     kappa = norm_A * np.abs(yc).max(axis=1)
     slack_out = np.where(S, np.inf, np.abs(slack))  # rows of S are tight by design
-    near = (np.where(real, np.abs(yc), np.inf).min(axis=1) < _NEAR) | (
+    near = ((np.where(real, np.abs(yc), np.inf) if padded else np.abs(yc)).min(axis=1) < _NEAR) | (
         slack_out.min(axis=1) < _NEAR
     )
     near |= rounding_band(kappa, k) > _NEAR * 1e-3
     if near.any():
         with np.errstate(all="ignore"):
             inv = np.linalg.inv(sub[near])
-        rowsum = np.where(real[near], np.abs(inv).sum(axis=2), 0.0)
+        rowsum = np.abs(inv).sum(axis=2)
+        if padded:
+            rowsum = np.where(real[near], rowsum, 0.0)
         kappa[near] = norm_A * rowsum.max(axis=1)
     if not (kappa < KAPPA_SINGULAR).all():
         return None
@@ -298,8 +310,11 @@ def _partner_block(idx, S, C, k, A, tol):
 
 def _first_indices(mask: np.ndarray, D: int) -> np.ndarray:
     """The indices of each row's true entries in order, padded with 0 to ``D`` columns."""
+    count = mask.sum(axis=1)
+    if (count == D).all():  # no padding (one support size): the cheaper gather
+        return np.nonzero(mask)[1].reshape(len(mask), D)
     order = np.argsort(~mask, axis=1, kind="stable")[:, :D]
-    return np.where(np.arange(D) < mask.sum(axis=1)[:, None], order, 0)
+    return np.where(np.arange(D) < count[:, None], order, 0)
 
 
 #: Partner decisions (a coordinate, a slack) closer to zero than this, in scaled payoffs,
