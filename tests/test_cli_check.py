@@ -217,7 +217,7 @@ def test_progress_bar_on_stderr(cli, hd):
         (("--out", "traj.txt"), "expected a .csv or .json"),
         (("--conflict-fraction", "0"), "--conflict-fraction: expected a number in (0, 1]"),
         (("--window", "0"), "--window"),
-        (("--tol", "-1"), "--tol"),
+        (("--tv-tol", "-1"), "--tv-tol"),
     ],
 )
 def test_user_errors_exit_2(cli, hd, extra, message):
@@ -270,8 +270,8 @@ def test_a_verdict_says_when_its_tolerance_cannot_tell_its_points_apart(cli, hd)
     enough = json.loads(_q_hd(cli, hd, "--agents", str(need), "--json"))
     assert enough["discriminates"] and enough["power"]["agents_needed"] is None
     assert "WARNING: this verdict" not in _q_hd(cli, hd, "--agents", str(need))
-    # --tol: its own resolution, no agent count
-    tight = json.loads(_q_hd(cli, hd, "--agents", "4", "--tol", "0.6", "--json"))
+    # --tv-tol: its own resolution, no agent count
+    tight = json.loads(_q_hd(cli, hd, "--agents", "4", "--tv-tol", "0.6", "--json"))
     assert not tight["discriminates"] and tight["power"]["agents_needed"] is None
 
 

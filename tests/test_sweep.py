@@ -89,9 +89,12 @@ def live_group_members(pgid: int) -> list[int]:
 
 
 def sweep_cli(*args, env_path=None, **kw):
+    """``lctgames sweep ARGS`` in a new process; with ``env_path`` (a folder of the user's
+    own task modules, imported through the config's ``imports``) ``--allow-code`` too."""
     env = dict(os.environ)
     if env_path is not None:
         env["PYTHONPATH"] = os.pathsep.join([str(env_path), env.get("PYTHONPATH", "")])
+        args = (*args, "--allow-code")
     return subprocess.Popen(
         [sys.executable, "-m", "lctgames", "sweep", *map(str, args)],
         env=env,
@@ -476,8 +479,8 @@ def test_sigterm_stops_the_sweep_cleanly(tmp_path, task_dir):
             time.sleep(0.01)
         os.kill(p.pid, signal.SIGTERM)
         _, err = p.communicate(timeout=20)
-        assert p.returncode == 130
-        assert err.strip().endswith("interrupted") and "Traceback" not in err
+        assert p.returncode == 143  # 128 + SIGTERM, as the command line says for SIGTERM
+        assert err.strip().endswith("terminated (SIGTERM)") and "Traceback" not in err
         assert live_group_members(p.pid) == []
     finally:
         try:

@@ -5,17 +5,24 @@ from __future__ import annotations
 import argparse
 import io
 import math
+import os
 import textwrap
 from pathlib import Path
 
 from lctgames.cli import COMMANDS, types
-from lctgames.cli.common import print_json
+from lctgames.cli.common import input_file, print_json
 from lctgames.cli.outputs import plan_outputs
 from lctgames.core import budget
 from lctgames.core.io import atomic_write_bytes
 from lctgames.core.progress import ProgressBar
 from lctgames.errors import LctInputError
-from lctgames.experiments.density import LEVEL, MODEL, fit_density_series, read_density
+from lctgames.experiments.density import (
+    LEVEL,
+    MODEL,
+    fit_density_series,
+    min_replicates,
+    read_density,
+)
 
 HELP = COMMANDS["fit-density"]
 
@@ -89,7 +96,7 @@ def _check_plot(path: str | None) -> None:
     p = Path(path)
     if p.suffix.lower() not in PLOT_SUFFIXES:
         raise LctInputError(f"--plot {path}: expected a {', '.join(PLOT_SUFFIXES)} file")
-    if not p.parent.exists():
+    if not os.path.isdir(p.parent or "."):
         raise LctInputError(f"--plot {path}: folder {p.parent} does not exist")
 
 
@@ -142,7 +149,8 @@ def run(args: argparse.Namespace) -> int:
     series = args.series
     if series is not None and "," in series:
         series = [s.strip() for s in series.split(",") if s.strip()]
-    data = read_density(args.results, size=args.size, value=args.value, series=series)
+    results = input_file(args.results, "sweep output or CSV file")
+    data = read_density(results, size=args.size, value=args.value, series=series)
     opts = budget.options("bootstrap")
     budget.bootstrap(args.bootstrap, len(data), len(data.series_names), opts).require()
     with ProgressBar("bootstrap", True if args.progress else None, unit="fit") as bar:
@@ -182,12 +190,19 @@ def run(args: argparse.Namespace) -> int:
     )
     for note in data.notes:
         print(f"note: {note}")
-    boot = (
-        f"{args.level:.0%} percentile bootstrap intervals over trials within sizes, "
-        f"B = {args.bootstrap}, seed {args.seed}"
-        if args.bootstrap
-        else "no bootstrap (--bootstrap 0): point estimates only"
-    )
+    need = min_replicates(args.level)
+    if not args.bootstrap:
+        boot = "no bootstrap (--bootstrap 0): point estimates only"
+    elif args.bootstrap < need:
+        boot = (
+            f"B = {args.bootstrap} bootstrap replicate(s) are too few for {args.level:.0%} "
+            f"intervals (at least {need}: each tail needs one): point estimates only"
+        )
+    else:
+        boot = (
+            f"{args.level:.0%} percentile bootstrap intervals over trials within sizes, "
+            f"B = {args.bootstrap}, seed {args.seed}"
+        )
     print(f"model Pi(N) = {model}; {boot}\n")
     names = ["a", "b", "c"] + (["d"] if args.offset else [])
     head = ["series", "sizes", "trials", *names, "N*", "R2 means", "R2 trials"]
@@ -195,7 +210,11 @@ def run(args: argparse.Namespace) -> int:
     for f in fits.values():
         ci = f.ci or {}
         star = _with_ci(f.n_star, f.n_star_ci)
-        if "c" in f.at_bounds:
+        if f.flat:
+            star = "no peak (equal means)"
+        elif f.at_bounds == ("b", "c"):
+            star = "no peak (b, c at 0)"
+        elif "c" in f.at_bounds:
             star = "not identified (c at 0)"
         elif not f.n_star_in_range:
             star += " (outside sizes)"
@@ -231,7 +250,23 @@ def run(args: argparse.Namespace) -> int:
             ]
         )
     print("\n" + _table(rows))
-    bounded = [f.series for f in fits.values() if "c" in f.at_bounds]
+    flat = [f.series for f in fits.values() if f.flat]
+    if flat:
+        print(
+            f"\nno peak for {', '.join(flat)}: the group means are all equal, performance does "
+            "not vary with the group size in these data (N* and the peak are undefined)"
+        )
+    few = [
+        f"{f.series} ({f.bootstrap - f.boot_failed} of {f.bootstrap})"
+        for f in fits.values()
+        if f.ci is None and f.bootstrap >= need
+    ]
+    if few:
+        print(
+            f"\ntoo few bootstrap refits converged for {args.level:.0%} intervals (at least "
+            f"{need}) for {', '.join(few)}: no intervals"
+        )
+    bounded = [f.series for f in fits.values() if "c" in f.at_bounds and not f.flat]
     if bounded:
         print(
             f"\nc reached its bound 0 for {', '.join(bounded)}: no interference detected in "

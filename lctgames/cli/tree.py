@@ -10,9 +10,17 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from lctgames.cli import COMMANDS, types
-from lctgames.cli.common import EVENT_SUFFIXES, GameInput, load_event_log, print_json
+from lctgames.cli.common import (
+    EVENT_SUFFIXES,
+    GameInput,
+    add_log_options,
+    input_file,
+    load_event_log,
+    print_json,
+)
+from lctgames.cli.options import LOG_WEIGHT_HELP, deprecated, spelled
 from lctgames.cli.outputs import EFG_SUFFIXES, JSON_SUFFIXES, plan_outputs
-from lctgames.core.io import atomic_write_text, json_ready, require_file
+from lctgames.core.io import atomic_write_text, json_ready
 from lctgames.core.validation import check_positive
 from lctgames.errors import EventDataError, LctInputError, TreeTooLargeError
 from lctgames.events import cell_stats, with_horizon
@@ -35,7 +43,7 @@ if TYPE_CHECKING:
 HELP = COMMANDS["tree"]
 
 #: A model file's numbers are exact: a shift of the equilibria within this TV distance
-#: (their printed precision) is no change (``--shift-tol``).
+#: (their printed precision) is no change (``--tv-tol``).
 MODEL_SHIFT_TOL = 0.01
 #: Resamples of a log's events for the sampling uncertainty of K*u's equilibria.
 RESAMPLES = 200
@@ -68,7 +76,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="robots observe the joint choice after each cycle (default: never, as in the thesis)",
     )
-    p.add_argument("--efg", metavar="OUT.efg", default=None, help="write the tree as a Gambit .efg")
+    efg = p.add_argument(
+        "--out", "-o", dest="efg", metavar="OUT.efg", help="write the tree as a Gambit .efg file"
+    )
+    deprecated(p, "--efg", efg)
     p.add_argument(
         "--model-out",
         metavar="MODEL.json",
@@ -77,8 +88,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "means, cycles shared per joint choice) as a model JSON file, with the log's "
         "horizon; `lctgames tree MODEL.json` then reads it",
     )
-    p.add_argument(
-        "--shift-tol",
+    shift = p.add_argument(
+        "--tv-tol",
+        dest="shift_tol",
         type=types.tv_tolerance,
         default=None,
         metavar="TV",
@@ -87,6 +99,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "equilibria over 200 resamples of its events; for a model file, "
         f"{MODEL_SHIFT_TOL:g})",
     )
+    deprecated(p, "--shift-tol", shift)
     p.add_argument(
         "--seed", type=types.seed, default=0, metavar="S",
         help="seed of the resampling (default 0)",
@@ -106,6 +119,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="largest tree to build (default 2000000)",
     )
     g = p.add_argument_group("model from events")
+    add_log_options(g)
     g.add_argument(
         "--log-horizon",
         type=types.positive_float,
@@ -125,13 +139,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "j-th conflict for j < S-1, and over all later ones for the last entry (default: "
         "one stationary model from all events)",
     )
-    g.add_argument(
-        "--weight",
-        type=types.non_negative_float,
-        default=1.0,
-        metavar="W",
-        help="cost weight w >= 0 (default 1)",
-    )
+    g.add_argument("--weight", type=types.weight, default=1.0, metavar="W", help=LOG_WEIGHT_HELP)
     g.add_argument(
         "--gain",
         type=types.gain,
@@ -165,8 +173,8 @@ def _read_log(path: Path, args: argparse.Namespace, notes: list[str]) -> EventLo
     """The event log, its horizon set by --log-horizon or, for a log without a horizon
     column, by --horizon (which then closes its last intervals, as it always did)."""
     if args.log_horizon is not None:
-        return load_event_log(path, args.log_horizon, "--log-horizon")
-    log = load_event_log(path)
+        return load_event_log(path, args.log_horizon, "--log-horizon", args.on_inconsistent)
+    log = load_event_log(path, on_inconsistent=args.on_inconsistent)
     if log.has("horizon") or args.horizon is None:
         return log
     try:
@@ -185,14 +193,17 @@ def _read_log(path: Path, args: argparse.Namespace, notes: list[str]) -> EventLo
 
 
 def _load(args: argparse.Namespace) -> _Input:
-    path = require_file(args.input)
+    path = input_file(args.input, "cycle model or event log")
     suffix = path.suffix.lower()
     notes: list[str] = []
     if suffix == ".json":
         for option, value in (("--schedule", args.schedule), ("--log-horizon", args.log_horizon)):
             if value is not None:
                 raise LctInputError(f"{option} applies to event logs; {args.input} is a model file")
-        model, horizon = load_model(path)
+        try:
+            model, horizon = load_model(path)
+        except RecursionError:  # JSON nested beyond the parser's stack
+            raise LctInputError(f"{path}: JSON nested too deeply to be a cycle model") from None
         if args.gain is not None:
             model = replace(model, gain=Gain.from_spec(args.gain, "--gain"))
         return _Input(model, horizon, notes)
@@ -326,7 +337,10 @@ def run(args: argparse.Namespace) -> int:
     plan = plan_outputs(
         "tree",
         inputs={"INPUT": args.input},
-        files={"--efg": (args.efg, EFG_SUFFIXES), "--model-out": (args.model_out, JSON_SUFFIXES)},
+        files={
+            spelled(args, "efg", "--out"): (args.efg, EFG_SUFFIXES),
+            "--model-out": (args.model_out, JSON_SUFFIXES),
+        },
     )
     inp = _load(args)
     model, notes, cells = inp.model, inp.notes, inp.cells
@@ -345,7 +359,7 @@ def run(args: argparse.Namespace) -> int:
         raise LctInputError(msg if msg.startswith(args.input) else f"{args.input}: {msg}") from None
     rep, uncertainty = _judge(args, inp, rep, T)
     if args.efg:
-        assert tree is not None  # with --efg a failed build is raised above
+        assert tree is not None  # with --out a failed build is raised above
         write_efg(tree, args.efg)
     if args.model_out:
         atomic_write_text(args.model_out, _model_text(model, inp.horizon))
@@ -392,11 +406,13 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _judge(args: argparse.Namespace, inp: _Input, rep: ReductionReport, T: float):
-    """The report with its equilibria judged against --shift-tol, or for an event log the
+    """The report with its equilibria judged against --tv-tol, or for an event log the
     sampling uncertainty of K*u's equilibria (resampled only when they moved within the
     same supports), or for a model file :data:`MODEL_SHIFT_TOL`; and that uncertainty."""
     if args.shift_tol is not None:
-        return rep.with_shift_tolerance(args.shift_tol, "--shift-tol"), None
+        return rep.with_shift_tolerance(
+            args.shift_tol, spelled(args, "shift_tol", "--tv-tol")
+        ), None
     if inp.log is None:
         return rep.with_shift_tolerance(MODEL_SHIFT_TOL, "the model-file tolerance"), None
     if rep.structure_changed or not rep.equilibria_shift or rep.equilibria_reduced is None:

@@ -150,7 +150,7 @@ class ConvergenceResult:
         :func:`lctgames.learning.convergence_evidence.discrimination`'s ``tolerance``,
         ``min_separation``, ``between`` and ``discriminates``, and ``agents_needed``:
         with the default tolerance, the agents whose tolerance ``1/√n`` would resolve the
-        closest pair (None when it resolves them, with ``--tol``, or below the 0.02 floor).
+        closest pair (None when it resolves them, with ``--tv-tol``, or below the 0.02 floor).
     discriminates : bool
         ``power["discriminates"]``: False when a final mix at one reference point would
         also be within the band of another (the verdict cannot tell which).
@@ -238,8 +238,8 @@ def power_text(power: dict) -> str:
     )
     n = power.get("agents_needed")
     if n is not None:
-        return text + f"; about {n} agents (tolerance 1/√N) or --tol below {d:.3g} resolve them"
-    return text + f"; a --tol below {d:.3g} resolves them"
+        return text + f"; about {n} agents (tolerance 1/√N) or --tv-tol below {d:.3g} resolve them"
+    return text + f"; a --tv-tol below {d:.3g} resolves them"
 
 
 def reference_points(equilibria, prediction: Prediction | None) -> list:
