@@ -327,6 +327,20 @@ def test_qhull_path_pivoting_and_bases_find_the_same_equilibria(seed):
     assert fast.degenerate == exact.degenerate == bases.degenerate is False
 
 
+def test_a_singular_partner_system_is_not_taken_for_its_solution():
+    # P is nondegenerate, but the partner system of its vertex (3/5, 0, 1/4, 3/20) is
+    # singular (A[{0,2,3}, {1,2,3}] has det 0) with 1 in its range: LU returns a point of
+    # the solution line, infeasible, and the equilibrium with y = e_2 was dropped.
+    # lrsnash lists 7 extreme equilibria.
+    A = [[9, 3, 1, 4], [6, 0, 0, 5], [5, 0, 1, 1], [1, 2, 1, 3]]
+    B = [[6, 9, 6, 7], [3, 6, 4, 7], [7, 0, 9, 3], [2, 6, 3, 9]]
+    g = MatrixGame(np.array(A, float), np.array(B, float))
+    sets = [nash_equilibria(g, engine=e) for e in ("auto", "qhull", "pivot", "exhaustive")]
+    assert all(s.complete and len(s) == 7 for s in sets)
+    assert len({frozenset(edge_set(s)) for s in sets}) == 1
+    assert ((0.6, 0.0, 0.25, 0.15), (0.0, 0.0, 1.0, 0.0)) in edge_set(sets[1])
+
+
 def brute_force_nash_subsets(eqs, tol=1e-7):
     """Maximal sets X x Y of listed extreme equilibria with every (x, y) listed (slow)."""
     xs = sorted({tuple(np.round(e.p, 7)) for e in eqs})

@@ -249,7 +249,7 @@ _PAD_VERTICES = 512  # vertices up to which all support sizes share one padded s
 
 def _partner_block(idx, S, C, k, A, tol):
     """:func:`_partners` of the vertices ``idx`` (supports ``S``, best-reply columns
-    ``C``, support sizes ``k``): every size in one batched solve, each ``k x k`` system
+    ``C``, support sizes ``k``): every size in one batched inverse, each ``k x k`` system
     ``A[S, C]`` padded to ``D x D`` with the identity (right-hand side 0), which leaves
     its solution as it is."""
     m, n = A.shape
@@ -263,12 +263,26 @@ def _partner_block(idx, S, C, k, A, tol):
     if padded:
         sub = np.where(real[:, :, None] & real[:, None, :], sub, 0.0)
         sub[:, np.arange(D), np.arange(D)] += ~real
+    # The exact condition number of every system, from its inverse: a bound from the
+    # solution alone (||A_SC^-1 1||) misses singular systems that 1 happens to be in the
+    # range of (a face of equilibria: LU meets a pivot of 1e-17, not 0, and returns some
+    # point of the solution line, often infeasible), which would drop an equilibrium; a
+    # singular system sends the game to the other engines.
     try:
         with np.errstate(all="ignore"):
-            yc = np.linalg.solve(sub, real[:, :, None].astype(float))[:, :, 0]
+            inv = np.linalg.inv(sub)
     except np.linalg.LinAlgError:  # an exactly singular system
         return None
+    yc = inv.sum(axis=2)  # A_SC^-1 1 (padded rows: the identity's 1, masked below)
     if not np.isfinite(yc).all():
+        return None
+    rowsum = np.abs(inv).sum(axis=2)
+    if padded:
+        yc = np.where(real, yc, 0.0)
+        rowsum = np.where(real, rowsum, 0.0)
+    norm_A = float(A.sum(axis=1).max())
+    kappa = norm_A * rowsum.max(axis=1)
+    if not (kappa < KAPPA_SINGULAR).all():
         return None
     V = len(idx)
     if padded:
@@ -279,25 +293,6 @@ def _partner_block(idx, S, C, k, A, tol):
         Y = np.zeros((V, n))
         Y[np.arange(V)[:, None], cj] = yc
     slack = 1.0 - Y @ A.T
-    norm_A = float(A.sum(axis=1).max())
-    # ||A_SC^-1 1|| bounds ||A_SC^-1|| from below: its band decides nothing unless a
-    # decision lies near zero or the system looks ill-conditioned, and only there is
-    # the inverse computed (the filter keeps the partner solves at one solve each)
-    kappa = norm_A * np.abs(yc).max(axis=1)
-    slack_out = np.where(S, np.inf, np.abs(slack))  # rows of S are tight by design
-    near = ((np.where(real, np.abs(yc), np.inf) if padded else np.abs(yc)).min(axis=1) < _NEAR) | (
-        slack_out.min(axis=1) < _NEAR
-    )
-    near |= rounding_band(kappa, k) > _NEAR * 1e-3
-    if near.any():
-        with np.errstate(all="ignore"):
-            inv = np.linalg.inv(sub[near])
-        rowsum = np.abs(inv).sum(axis=2)
-        if padded:
-            rowsum = np.where(real[near], rowsum, 0.0)
-        kappa[near] = norm_A * rowsum.max(axis=1)
-    if not (kappa < KAPPA_SINGULAR).all():
-        return None
     band = np.maximum(tol, rounding_band(kappa, k))
     feas = (Y >= -band[:, None]).all(axis=1) & (slack >= -band[:, None]).all(axis=1)
     rows, Y, band = idx[feas], np.clip(Y[feas], 0.0, None), band[feas]
@@ -315,11 +310,6 @@ def _first_indices(mask: np.ndarray, D: int) -> np.ndarray:
         return np.nonzero(mask)[1].reshape(len(mask), D)
     order = np.argsort(~mask, axis=1, kind="stable")[:, :D]
     return np.where(np.arange(D) < count[:, None], order, 0)
-
-
-#: Partner decisions (a coordinate, a slack) closer to zero than this, in scaled payoffs,
-#: get the exact condition number of their system (:func:`_partners`).
-_NEAR = 1e-6
 
 
 def _game_order_q(VQ: Vertices, m: int) -> np.ndarray:
