@@ -247,9 +247,9 @@ def render_section(record: dict) -> str:
     names = [p for p in PEER_NAMES if any(p in r["peers"] for r in rows)]
     lines = [
         f"Measured with `python analysis/bench_equilibria.py {record['arguments']}`: median "
-        f"milliseconds per game ({rows[0]['games']} games per size, each timed as the best of "
-        f"{record['repeat']} runs, every solver in the one process) and the median per-game "
-        "ratio lctgames / peer (above 1: lctgames is slower).",
+        f"CPU milliseconds per game ({rows[0]['games']} games per size, each timed as the best "
+        f"of {record['repeat']} runs, every solver in the one process) and the median "
+        "per-game ratio lctgames / peer (above 1: lctgames is slower).",
         "",
         "| kind | n | lctgames ms | "
         + " | ".join(f"{PEER_NAMES[p]} ms | ratio" for p in names)
