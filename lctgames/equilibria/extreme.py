@@ -58,6 +58,7 @@ from lctgames.equilibria.polytopes import (
     KAPPA_SINGULAR,
     Budget,
     Vertices,
+    label_keys,
     pack,
     pivot_vertices,
     qhull_vertices,
@@ -79,6 +80,7 @@ __all__ = [
 ENGINES = ("auto", "qhull", "pivot", "exhaustive")
 
 _PAIR_BLOCK = 1 << 22  # pair tests per vectorised block in the superset join
+_EPS = float(np.finfo(float).eps)
 
 
 @dataclass(frozen=True, eq=False)
@@ -209,48 +211,91 @@ def _partners(
     """
     m, n = A.shape
     S = ~L[:, :m]  # support of x
-    C = L[:, m:]  # best-reply columns
-    k = S.sum(axis=1)
-    norm_A = float(A.sum(axis=1).max())
-    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
-    for size in np.unique(k):
-        if size == 0:
-            continue  # the origin has no partner
-        idx = np.flatnonzero(k == size)
-        si = np.nonzero(S[idx])[1].reshape(len(idx), size)
-        cj = np.nonzero(C[idx])[1].reshape(len(idx), size)
-        sub = A[si[:, :, None], cj[:, None, :]]  # (V, k, k): A[S, C]
-        try:
-            with np.errstate(all="ignore"):
-                yc = np.linalg.solve(sub, np.ones((len(idx), size, 1)))[:, :, 0]
-        except np.linalg.LinAlgError:  # an exactly singular system
-            return None
-        if not np.isfinite(yc).all():
-            return None
-        Y = np.zeros((len(idx), n))
-        Y[np.arange(len(idx))[:, None], cj] = yc
-        slack = 1.0 - Y @ A.T
-        # ||A_SC^-1 1|| bounds ||A_SC^-1|| from below: its band decides nothing unless a
-        # decision lies near zero or the system looks ill-conditioned, and only there is
-        # the inverse computed (the filter keeps the partner solves at one solve each)
-        kappa = norm_A * np.abs(yc).max(axis=1)
-        slack_out = np.where(S[idx], np.inf, np.abs(slack))  # rows of S are tight by design
-        near = (np.abs(yc).min(axis=1) < _NEAR) | (slack_out.min(axis=1) < _NEAR)
-        near |= rounding_band(kappa, int(size)) > _NEAR * 1e-3
-        if near.any():
-            with np.errstate(all="ignore"):
-                inv = np.linalg.inv(sub[near])
-            kappa[near] = norm_A * np.abs(inv).sum(axis=2).max(axis=1)
-        if not (kappa < KAPPA_SINGULAR).all():
-            return None
-        band = np.maximum(tol, rounding_band(kappa, int(size)))
-        feas = (Y >= -band[:, None]).all(axis=1) & (slack >= -band[:, None]).all(axis=1)
-        parts.append((idx[feas], np.clip(Y[feas], 0.0, None), band[feas]))
-    if not parts:
+    size = S.sum(axis=1)
+    idx = np.flatnonzero(size > 0)  # the origin has no partner
+    if not len(idx):
         return np.zeros(0, np.intp), np.zeros((0, n)), np.zeros((0, m + n), bool), np.zeros(0)
-    rows = np.concatenate([p[0] for p in parts])
-    Y = np.concatenate([p[1] for p in parts])
-    band = np.concatenate([p[2] for p in parts])
+    idx = idx[np.argsort(size[idx], kind="stable")]
+    k = size[idx]
+    # Few vertices: one batch, every system padded to the largest size (one solve for
+    # all sizes); many: one batch per support size (padding would double the work),
+    # of at most _PARTNER_BLOCK matrix entries.  Measured on 10 random games per size
+    # (payoffs 0..999), padded vs per size: 0.47 vs 1.3 ms at 7 x 7 (109 vertices), 3.1
+    # vs 3.5 at 10 x 10 (970), 18 vs 8.3 at 12 x 12 (3480).
+    if len(idx) <= _PAD_VERTICES:
+        blocks = [np.arange(len(idx))]
+    else:
+        blocks = []
+        for run in np.split(np.arange(len(idx)), np.flatnonzero(np.diff(k)) + 1):
+            step = max(1, _PARTNER_BLOCK // int(k[run[0]]) ** 2)
+            blocks += [run[i : i + step] for i in range(0, len(run), step)]
+    parts = []
+    for b in blocks:
+        if not len(b):
+            continue
+        part = _partner_block(idx[b], S[idx[b]], L[idx[b], m:], k[b], A, tol)
+        if part is None:
+            return None
+        parts.append(part)
+    if len(parts) == 1:
+        return parts[0]
+    rows, Y, LQ, band = (np.concatenate(x) for x in zip(*parts, strict=True))
+    return rows, Y, LQ, band
+
+
+_PARTNER_BLOCK = 1 << 22  # matrix entries per batched partner solve
+_PAD_VERTICES = 512  # vertices up to which all support sizes share one padded solve
+
+
+def _partner_block(idx, S, C, k, A, tol):
+    """:func:`_partners` of the vertices ``idx`` (supports ``S``, best-reply columns
+    ``C``, support sizes ``k``): every size in one batched inverse, each ``k x k`` system
+    ``A[S, C]`` padded to ``D x D`` with the identity (right-hand side 0), which leaves
+    its solution as it is."""
+    m, n = A.shape
+    D = int(k.max())
+    real = np.arange(D) < k[:, None]  # (V, D): the system's own coordinates
+    # the rows of S, then of C, in order; padded positions point at index 0 (masked)
+    si = _first_indices(S, D)
+    cj = _first_indices(C, D)
+    sub = A[si[:, :, None], cj[:, None, :]]
+    padded = int(k[0]) < D  # k is sorted: some systems are smaller than D
+    if padded:
+        sub = np.where(real[:, :, None] & real[:, None, :], sub, 0.0)
+        sub[:, np.arange(D), np.arange(D)] += ~real
+    # The exact condition number of every system, from its inverse: a bound from the
+    # solution alone (||A_SC^-1 1||) misses singular systems that 1 happens to be in the
+    # range of (a face of equilibria: LU meets a pivot of 1e-17, not 0, and returns some
+    # point of the solution line, often infeasible), which would drop an equilibrium; a
+    # singular system sends the game to the other engines.
+    try:
+        with np.errstate(all="ignore"):
+            inv = np.linalg.inv(sub)
+    except np.linalg.LinAlgError:  # an exactly singular system
+        return None
+    yc = inv.sum(axis=2)  # A_SC^-1 1 (padded rows: the identity's 1, masked below)
+    if not np.isfinite(yc).all():
+        return None
+    rowsum = np.abs(inv).sum(axis=2)
+    if padded:
+        yc = np.where(real, yc, 0.0)
+        rowsum = np.where(real, rowsum, 0.0)
+    norm_A = float(A.sum(axis=1).max())
+    kappa = norm_A * rowsum.max(axis=1)
+    if not (kappa < KAPPA_SINGULAR).all():
+        return None
+    V = len(idx)
+    if padded:
+        Y = np.zeros((V, n + 1))  # padded coordinates go to the scratch column n
+        Y[np.arange(V)[:, None], np.where(real, cj, n)] = yc
+        Y = Y[:, :n]
+    else:
+        Y = np.zeros((V, n))
+        Y[np.arange(V)[:, None], cj] = yc
+    slack = 1.0 - Y @ A.T
+    band = np.maximum(tol, rounding_band(kappa, k))
+    feas = (Y >= -band[:, None]).all(axis=1) & (slack >= -band[:, None]).all(axis=1)
+    rows, Y, band = idx[feas], np.clip(Y[feas], 0.0, None), band[feas]
     tight_rows = np.abs(1.0 - Y @ A.T) <= band[:, None]
     zero = Y <= band[:, None]
     Y[zero] = 0.0
@@ -258,9 +303,13 @@ def _partners(
     return rows, Y, LQ, band
 
 
-#: Partner decisions (a coordinate, a slack) closer to zero than this, in scaled payoffs,
-#: get the exact condition number of their system (:func:`_partners`).
-_NEAR = 1e-6
+def _first_indices(mask: np.ndarray, D: int) -> np.ndarray:
+    """The indices of each row's true entries in order, padded with 0 to ``D`` columns."""
+    count = mask.sum(axis=1)
+    if (count == D).all():  # no padding (one support size): the cheaper gather
+        return np.nonzero(mask)[1].reshape(len(mask), D)
+    order = np.argsort(~mask, axis=1, kind="stable")[:, :D]
+    return np.where(np.arange(D) < count[:, None], order, 0)
 
 
 def _game_order_q(VQ: Vertices, m: int) -> np.ndarray:
@@ -270,9 +319,11 @@ def _game_order_q(VQ: Vertices, m: int) -> np.ndarray:
 
 
 #: Largest number of bases (``C(m + n, m)``) for which both polytopes are solved basis by
-#: basis rather than by qhull (measured in analysis/bench_equilibria.py on random square
-#: games, same process: the batched solves took 0.58 and 0.69 of the qhull path's time at
-#: n = 3 and 4, 1.3 at n = 5 (252 bases); and a game this small imports no SciPy).
+#: basis rather than by qhull.  Measured on 30 random square games (payoffs 0..999) per
+#: size, both engines in one process, median of the per-game CPU-time ratios (best of 5
+#: runs): the batched solves take 0.74-0.82 of the qhull path's time at n = 4 (70 bases),
+#: 1.1-1.6 at n = 5 (252 bases; 504 5 x 5 inverses cost about 0.4 ms in LAPACK calls
+#: alone) and 5.9 at n = 6; and a game this small imports no SciPy.
 SMALL_BASES = 126
 
 
@@ -343,9 +394,10 @@ def extreme_equilibria(
             return fast
         if engine == "qhull":
             notes.append("qhull could not certify a nondegenerate polytope: used pivoting")
-    if chosen == "exhaustive" or (
+    exhaustive = chosen == "exhaustive" or (
         chosen in ("qhull", "exact") and basis_count(m, n) <= EXHAUSTIVE_BASES
-    ):
+    )
+    if exhaustive:
 
         def vertices(M, stage):
             return exhaustive_vertices(M, tol, budget, stage)
@@ -355,15 +407,17 @@ def extreme_equilibria(
             return pivot_vertices(M, tol, budget, stage)
 
     VQ: Vertices | None
-    if chosen == "exhaustive" and not symmetric and m == n:
+    # both polytopes of a square game in one batch (half the NumPy calls); under a
+    # budget only when the caller asked for this engine, as P is otherwise enumerated
+    # first and Q only if P was finished
+    if exhaustive and not symmetric and m == n and (chosen == "exhaustive" or not budget.limited):
         VP, VQ = exhaustive_vertex_sets([Bp, Ap.T], tol, budget, "P+Q")
-        bases = VP.bases
     else:
         VP = vertices(Bp, "P")
-        bases = VP.bases
         VQ = VP if symmetric else vertices(Ap.T, "Q") if VP.complete else None
+    bases = VP.bases
     if VQ is not None:
-        bases += VQ.bases if VQ is not VP and chosen != "exhaustive" else 0
+        bases += VQ.bases if VQ is not VP else 0
         LQ = _game_order_q(VQ, m) if not symmetric else _swap_halves(VP.labels, m)
         pairs = complementary_pairs(VP.labels, LQ, m)
         # the origins of P and Q form the artificial pair (0, 0)
@@ -402,19 +456,34 @@ def polish(Z: np.ndarray, L: np.ndarray, M: np.ndarray) -> np.ndarray:
     support recovers the digits the basis lost (a 1e-8 near tie: 2e-9 off, then 1e-16).
     ``L`` holds the labels in the polytope's own order (``z_i = 0``, then columns).
     """
-    d = M.shape[0]
-    rows = np.flatnonzero(L.sum(axis=1) > d) if len(L) else np.zeros(0, np.intp)
+    d, k = M.shape
+    if not len(L):
+        return Z
+    rows = np.flatnonzero(L.sum(axis=1) > d)
     if not len(rows):
         return Z
-    Z = Z.copy()
-    for r in rows:
-        S = np.flatnonzero(~L[r, :d])
-        C = np.flatnonzero(L[r, d:])
-        if not len(S) or len(C) < len(S):
-            continue
-        sol, *_ = np.linalg.lstsq(M[np.ix_(S, C)].T, np.ones(len(C)), rcond=None)
-        if np.all(sol >= 0) and np.allclose(sol, Z[r, S], rtol=1e-6, atol=1e-9):
-            Z[r, S] = sol
+    S, C = ~L[rows, :d], L[rows, d:]
+    ns, nc = S.sum(axis=1), C.sum(axis=1)
+    fit = (ns > 0) & (nc >= ns)
+    rows, S, C, ns, nc = rows[fit], S[fit], C[fit], ns[fit], nc[fit]
+    if not len(rows):
+        return Z
+    # All systems in one batched SVD: each is M.T with the rows off C and the columns off
+    # S zeroed (a zero row with right-hand side 0 and a zero column change neither the
+    # singular values nor the minimum-norm solution), solved as lstsq does: singular
+    # values below eps * max(|C|, |S|) of the largest are dropped.
+    system = M.T[None] * (C[:, :, None] & S[:, None, :])  # (g, k, d)
+    U, sv, Vt = np.linalg.svd(system, full_matrices=False)
+    cut = sv[:, :1] * (_EPS * np.maximum(nc, ns))[:, None]
+    with np.errstate(divide="ignore"):
+        inv_sv = np.where(sv > cut, 1.0 / sv, 0.0)
+    coef = inv_sv * np.einsum("gki,gk->gi", U, C.astype(float))
+    sol = np.einsum("gid,gi->gd", Vt, coef)
+    old = Z[rows]
+    good = np.where(S, (sol >= 0) & np.isclose(sol, old, rtol=1e-6, atol=1e-9), True).all(axis=1)
+    if good.any():
+        Z = Z.copy()
+        Z[rows[good]] = np.where(S[good], sol[good], old[good])
     return Z
 
 
@@ -485,7 +554,7 @@ def _swapped(ext: Extreme | None, m: int, n: int) -> Extreme | None:
 
 def _label_ids(L: np.ndarray) -> np.ndarray:
     """An integer id per row, equal for equal label sets."""
-    _, inv = np.unique(row_keys(pack(L)), return_inverse=True)
+    _, inv = np.unique(label_keys(L), return_inverse=True)
     return inv.ravel()
 
 
@@ -545,15 +614,15 @@ def maximal_nash_subsets(ids: np.ndarray) -> list[list[int]]:
         Each subset as the sorted indices of its equilibria (edges), sorted by first
         index.  An isolated equilibrium is a subset of its own.
     """
-    ids = np.asarray(ids)
-    E = len(ids)
+    pairs = [(a, b) for a, b in np.asarray(ids).tolist()]
+    E = len(pairs)
     if not E:
         return []
-    if len(np.unique(ids[:, 0])) == E and len(np.unique(ids[:, 1])) == E:
+    if len({a for a, _ in pairs}) == E and len({b for _, b in pairs}) == E:
         return [[e] for e in range(E)]  # no vertex in two equilibria: all isolated
-    edge = {(int(a), int(b)): e for e, (a, b) in enumerate(ids)}
+    edge = {ab: e for e, ab in enumerate(pairs)}
     nbr: dict[int, int] = {}  # row vertex -> bitmask over column vertices
-    cols = {int(b): i for i, b in enumerate(np.unique(ids[:, 1]))}
+    cols = {b: i for i, b in enumerate(sorted({b for _, b in pairs}))}
     col_of = {i: b for b, i in cols.items()}
     for a, b in edge:
         nbr[a] = nbr.get(a, 0) | (1 << cols[b])
