@@ -128,7 +128,8 @@ def test_every_numeric_option_refuses_non_numbers_in_one_line(
     monkeypatch.chdir(tmp_path)
     # the option's type refuses the value while the arguments are parsed: before any
     # input is read, so no input needs to exist
-    argv = [command, "IN", option, text] if command != "figures" else [command, option, text]
+    first = {"figures": [], "claims": ["check"]}.get(command, ["IN"])  # its positionals
+    argv = [command, *first, option, text]
     fails_cleanly(cli, tmp_path, argv, f"{option}: expected ")
 
 

@@ -119,16 +119,24 @@ def reconciliation_gap(
 
     Examples
     --------
-    Two robots whose measured cycles of one joint choice disagree (6 and 4 time units):
+    Two robots whose passive times disagree in one joint choice: in trial 0, robot a
+    (method x) waits 5 time units between its conflicts with b (method y), b only 4;
+    trials 1 and 2 give the cells (x, x) and (y, y), where both robots agree:
 
     >>> from lctgames.events import EventLog, cell_stats
-    >>> log = EventLog(trial=[0] * 4, robot=["a", "b", "a", "b"], start=[0, 0, 6, 4],
-    ...                resolved=[1, 1, 7, 5], method=["x", "y", "x", "y"], cost=[0] * 4,
-    ...                opponent=["b", "a", "b", "a"],
-    ...                opponent_method=["y", "x", "y", "x"], horizon=[12] * 4)
-    >>> gap = reconciliation_gap(cell_stats(log), 12.0)
-    >>> round(gap.cycle_adjustment, 3)
-    1.0
+    >>> log = EventLog(trial=[0] * 4 + [1] * 4 + [2] * 4, robot=["a", "b"] * 6,
+    ...                start=[0, 2, 6, 8] + [0, 0, 6, 6] * 2,
+    ...                resolved=[1, 3, 7, 9] + [1, 1, 7, 7] * 2,
+    ...                method=["x", "y"] * 2 + ["x"] * 4 + ["y"] * 4, cost=[0] * 12,
+    ...                opponent=["b", "a"] * 6,
+    ...                opponent_method=["y", "x"] * 2 + ["x"] * 4 + ["y"] * 4,
+    ...                horizon=[12] * 12)
+    >>> cells = cell_stats(log)
+    >>> cells.mean_passive.tolist()
+    [[5.0, 5.0], [4.0, 5.0]]
+    >>> gap = reconciliation_gap(cells, 12.0)
+    >>> gap.cycle_adjustment, round(gap.relative_difference, 3)
+    (0.5, 0.022)
     """
     w = cells.weight if weight is None else weight
     measured = lct_games(cells, horizon=horizon, gain=gain, weight=w).payoff
