@@ -576,3 +576,19 @@ def test_overhead_figure_names_every_selector_apart_and_states_the_rank_correlat
         r = np.corrcoef(rx, ry)[0, 1]
         assert f"over {len(res)} selectors: {r:+.2f}" in ax.get_title()
     plt.close(fig)
+
+
+def test_quick_multiforage_study_runs_with_every_parameter_the_task_declares(tmp_path):
+    """The figure's QUICK dict names only what it changes; the rest comes from the
+    sweep task's defaults (a parameter the task gains cannot break the figure)."""
+    from lctgames.figures import family_files, make_family
+    from lctgames.figures.multiforage import QUICK, quick_params
+    from lctgames.sweep import get_task
+
+    task = get_task("multiforage")
+    params = quick_params()
+    assert set(params) == set(task.defaults) and set(QUICK) <= set(task.defaults)
+    assert {k: params[k] for k in QUICK} == QUICK
+    task.check(params)
+    written = make_family("multiforage", tmp_path, quick=True)
+    assert sorted(written) == sorted(family_files("multiforage", tmp_path))

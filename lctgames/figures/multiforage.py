@@ -48,10 +48,20 @@ QUICK = {
 STYLE = {"hand-coded": {"ls": "--", "marker": "s", "color": "0.3"}}
 
 
+def quick_params() -> dict:
+    """The tiny study's full parameters: the sweep task's declared defaults updated with
+    :data:`QUICK`, as a sweep hands them to the task (so a parameter the task gains
+    later cannot break the quick figures)."""
+    from lctgames.sweep import get_task
+
+    defaults = get_task("multiforage").defaults or {}
+    return {**defaults, **QUICK}
+
+
 def study_records(quick: bool) -> list[dict]:
     """The study's task records: a tiny one computed here, or the full sweep's."""
     if quick:
-        return [multiforage_task(dict(QUICK), seed=3)]
+        return [multiforage_task(quick_params(), seed=3)]
     from lctgames.sweep import load_config, read_records, run_sweep
 
     config = load_config(STUDY)
