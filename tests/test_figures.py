@@ -195,6 +195,47 @@ def test_check_plot_draws_the_ess_as_a_labelled_reference_line(tmp_path, capture
     assert not info["overlaps"]
 
 
+def test_check_plot_names_game_and_learner_and_draws_the_greedy_mix_visibly(tmp_path, monkeypatch):
+    from lctgames.games.examples import hawk_dove
+    from lctgames.learning.convergence import check
+    from lctgames.learning.learners import QLearner
+
+    res, traj, _ = check(hawk_dove(2, 3), QLearner(), agents=200, rounds=300, replicates=2, seed=1)
+    figs = []
+    monkeypatch.setattr(plotting, "write_figure", lambda fig, path, **kw: figs.append(fig))
+    plotting.plot_trajectory(traj, res, str(tmp_path / "traj.png"))
+    (ax,) = figs[0].axes
+    title = ax.get_title()
+    assert title.startswith(f"{hawk_dove(2, 3).name}, stateless Q-learning"), title
+    assert not re.search(r"\bq\b", title)
+    # the greedy mix lies on the realised one under Q's small exploration: it is drawn
+    # above the mix lines in a colour of its own, and the legend entry looks the same
+    (entry,) = [h for h in ax.get_legend().legend_handles if h.get_label() == "greedy intentions"]
+    mix_lines = [ln for ln in ax.lines if ln.get_label() in traj.methods]
+    drawn = [
+        ln
+        for ln in ax.lines
+        if len(ln.get_xdata()) == len(traj.rounds) and ln.get_color() == entry.get_color()
+    ]
+    assert len(drawn) == len(traj.methods)
+    assert all(ln.get_color() != entry.get_color() for ln in mix_lines)
+    assert min(ln.get_zorder() for ln in drawn) > max(ln.get_zorder() for ln in mix_lines)
+    greedy = traj.greedy.mean(axis=1)
+    for j, ln in enumerate(drawn):
+        assert np.allclose(ln.get_ydata(), greedy[:, j])
+
+
+def test_selector_labels_are_names_not_codes():
+    assert plotting.selector_label("back:3") == "fixed: back off 3 steps"
+    assert plotting.selector_label("wait:1") == "fixed: wait 1 step"
+    assert plotting.selector_label("msl2") == "multi-state EI (MSL2)"
+    assert plotting.selector_label("repel") == "fixed: repel"
+    assert plotting.selector_label("mix:0.5,0.5") == "mix:0.5,0.5"  # unknown: as is
+    assert plotting.learner_label("q") == "stateless Q-learning"
+    assert plotting.game_label("", ["rock", "paper"]) == "rock–paper game"
+    assert plotting.game_label("RPS", ["rock", "paper"]) == "RPS"
+
+
 def _run_twice(cli, tmp_path, *families):
     outs = []
     only = [a for f in families for a in ("--only", f)]

@@ -256,3 +256,31 @@ def test_cli_mistakes_are_one_line(extra, message, capsys):
     assert main(args) == 2
     err = capsys.readouterr().err.strip()
     assert message in err and "\n" not in err
+
+
+def test_three_method_plot_keeps_corner_labels_off_markers_and_titles():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from lctgames.figures.landscape import _CORNERS, landscape_figure
+
+    cfg = ToyConfig(methods=("a", "b", "c"), kind="crowd", n_agents=12, rounds=20)
+    an = run_landscape("toy-crowd", cfg, step=0.5, trials=2, seed=5).analyse(
+        weight=0.0, bootstrap=10, seed=2
+    )
+    fig = landscape_figure(an)
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    for ax in fig.axes[:2]:
+        labels = {t.get_text(): t for t in ax.texts if t.get_text() in cfg.methods}
+        assert len(labels) == 3
+        title = ax.title.get_window_extent(r)
+        for name, corner in zip(cfg.methods, _CORNERS, strict=True):
+            box = labels[name].get_window_extent(r)
+            assert not box.overlaps(title), name
+            x, y = ax.transData.transform(corner)  # the vertex: markers sit there
+            gap = max(box.x0 - x, x - box.x1, box.y0 - y, y - box.y1)  # < 0: inside
+            assert gap >= 4 * fig.dpi / 72, (name, gap)  # a marker's radius, points
+    plt.close(fig)

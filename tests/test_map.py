@@ -359,3 +359,18 @@ def test_table_says_why_a_point_has_no_prediction_and_marks_blind_verdicts(tiny)
     )
     assert "* the verdict's tolerance cannot tell its reference points apart" in table
     assert "no prediction" not in cmap.table()  # both real points were predicted
+
+
+def test_plot_title_names_the_game_and_the_learner_even_when_the_game_has_no_name(tiny):
+    import matplotlib.pyplot as plt
+
+    from lctgames.figures.map_plots import map_figure
+
+    cmap, _ = tiny
+    one = replace(cmap, axes=cmap.axes[:1])
+    unnamed = replace(one, game=replace(HD, name=""))  # a game file without a "name"
+    for c, game in ((one, HD.name), (unnamed, "hawk–dove game")):
+        fig = map_figure(c)
+        title = fig.axes[0].get_title()
+        plt.close(fig)
+        assert title.startswith(f"{game}: stateless Q-learning"), title

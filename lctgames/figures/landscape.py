@@ -123,12 +123,22 @@ def _landing_lines(ax, analysis: LandscapeAnalysis) -> None:
             ax.axvspan(learned.ci[0][0], learned.ci[0][1], color="#CC79A7", alpha=0.2, lw=0)
 
 
+#: Offset (points) of a corner label from its vertex, away from the triangle and clear of
+#: the largest marker drawn there (the output scatter's, radius about 4 points).
+_LABEL_OFFSET = 7.0
+#: Title pad (points) above a panel's top vertex: the label's offset and its height.
+_TITLE_PAD = _LABEL_OFFSET + 18.0
+
+
 def _simplex_frame(ax, names) -> None:
     tri = np.vstack([_CORNERS, _CORNERS[:1]])
     ax.plot(tri[:, 0], tri[:, 1], color="black", lw=0.8)
-    offs = [(-0.03, -0.07, "center"), (0.03, -0.07, "center"), (0.0, 0.06, "center")]
-    for (x, y), (dx, dy, ha), name in zip(_CORNERS, offs, names, strict=True):
-        ax.text(x + dx, y + dy, name, ha=ha, va="center", fontsize=8)
+    d = _LABEL_OFFSET
+    # in points, not data units: the same gap on panels of any size
+    offs = [((0, -d), "center", "top"), ((0, -d), "center", "top"), ((0, d), "center", "bottom")]
+    for (x, y), (xytext, ha, va), name in zip(_CORNERS, offs, names, strict=True):
+        ax.annotate(name, (x, y), xytext=xytext, textcoords="offset points", ha=ha, va=va,
+                    fontsize=8, annotation_clip=False)  # fmt: skip
     ax.set_aspect("equal")
     ax.axis("off")
 
@@ -233,10 +243,10 @@ def _three_methods(analysis: LandscapeAnalysis):
     _simplex_frame(ax2, names)
     if np.isfinite(out).any():
         sc = ax2.scatter(mix[:, 0], mix[:, 1], c=out, s=60, cmap="viridis", edgecolor="k", lw=0.3)
-        cb = fig.colorbar(sc, ax=ax2, shrink=0.7, pad=0.15)
+        cb = fig.colorbar(sc, ax=ax2, shrink=0.7, pad=0.2)  # clear of the corner label
         cb.set_label(_output_label(analysis), fontsize=7)
-    ax2.set_title("the world's output at each mix", fontsize=8, pad=16)
-    ax.set_title("the population game f(x)", fontsize=8, pad=16)
+    ax2.set_title("the world's output at each mix", fontsize=8, pad=_TITLE_PAD)
+    ax.set_title("the population game f(x)", fontsize=8, pad=_TITLE_PAD)
     return fig
 
 

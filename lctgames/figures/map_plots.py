@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from lctgames.errors import LctInputError
-from lctgames.figures.plotting import paper_style, write_figure
+from lctgames.figures.plotting import game_label, learner_label, paper_style, write_figure
 from lctgames.learning.convergence_map import (
     LEARNER_FIELDS,
     Axis,
@@ -199,18 +199,10 @@ def _title(cmap: ConvergenceMap) -> str:
         span = f"{r[0]}" if len(r) == 1 else f"{r[0]}-{r[-1]}"
         run.append(f"rounds {span}" + (" (auto)" if f["rounds"] == "auto" else ""))
     return (
-        f"{cmap.game.name or 'game'}: {_LEARNER_NAMES.get(cmap.learner, cmap.learner)}"
+        f"{game_label(cmap.game.name, cmap.game.methods)}: {learner_label(cmap.learner)}"
         + (f" ({params})\n" if params else "\n")
         + ", ".join(run)
     )
-
-
-_LEARNER_NAMES = {
-    "q": "stateless Q-learning",
-    "erev-roth": "Erev–Roth",
-    "fp": "fictitious play",
-    "sfp": "stochastic fictitious play",
-}
 
 
 def map_figure(cmap: ConvergenceMap, method: str | None = None):

@@ -38,6 +38,9 @@ __all__ = [
     "PAGE_WIDTH",
     "paper_style",
     "method_colors",
+    "selector_label",
+    "learner_label",
+    "game_label",
     "save_figure",
     "write_figure",
     "errors_note",
@@ -102,6 +105,50 @@ def paper_style():
 def method_colors(methods) -> dict[str, str]:
     """A fixed colour per method label (colour-blind-safe palette, stable order)."""
     return {m: _PALETTE[k % len(_PALETTE)] for k, m in enumerate(methods)}
+
+
+# --------------------------------------------------------------------------- names
+
+#: What the figures call the selectors and learners (their names are code: ``back:3``).
+SELECTOR_NAMES = {
+    "rnd": "RND (random method)",
+    "ssl": "single-state EI (SSL)",
+    "msl1": "multi-state EI (MSL1)",
+    "msl2": "multi-state EI (MSL2)",
+}
+#: The fixed coordination methods (maze: :mod:`lctgames.sim.maze.methods`; foraging).
+_FIXED = {"back": "back off", "wait": "wait", "aside": "step aside", "random": "random moves",
+          "noise": "noise", "repel": "repel", "aggression": "aggression"}  # fmt: skip
+LEARNER_NAMES = {
+    "q": "stateless Q-learning",
+    "erev-roth": "Erev–Roth",
+    "fp": "fictitious play",
+    "sfp": "stochastic fictitious play",
+}
+
+
+def selector_label(code: str) -> str:
+    """A selector's name in a legend: ``"back:3"`` -> ``"fixed: back off 3 steps"``,
+    ``"msl1"`` -> ``"multi-state EI (MSL1)"``; a code it does not know is returned as is."""
+    if code in SELECTOR_NAMES:
+        return SELECTOR_NAMES[code]
+    kind, _, steps = code.partition(":")
+    if kind in _FIXED and (not steps or steps.isdigit()):
+        n = f" {steps} step{'s' if steps != '1' else ''}" if steps else ""
+        return f"fixed: {_FIXED[kind]}{n}"
+    return code
+
+
+def learner_label(code: str) -> str:
+    """A learner's name in a title: ``"q"`` -> ``"stateless Q-learning"``."""
+    return LEARNER_NAMES.get(code, code)
+
+
+def game_label(name: str | None, methods=()) -> str:
+    """A game's name in a title: its own, else its methods (``"hawk–dove game"``)."""
+    if name:
+        return name
+    return f"{'–'.join(methods)} game" if methods else "game"
 
 
 # --------------------------------------------------------------------------- writing
@@ -513,7 +560,7 @@ def population_mix(
 
 def plot_trajectory(traj, result, path: str, mean_field=None) -> None:
     """The ``lctgames check --plot`` figure: mix of each method over rounds (mean and
-    min–max band over replicates), greedy intentions dotted, the symmetric equilibria
+    min–max band over replicates), greedy intentions black dotted, the symmetric equilibria
     as labelled reference lines (ESS dashed, others dotted), the learner's predicted
     landing point when the result has one, the mean-field prediction dash-dotted in
     black, written to ``path`` (PNG, PDF or SVG)."""
@@ -524,19 +571,18 @@ def plot_trajectory(traj, result, path: str, mean_field=None) -> None:
     with paper_style():
         fig, ax = plt.subplots(figsize=(PAGE_WIDTH * 0.75, 3.0))
         note = population_mix(ax, traj, A=A, mean_field=mean_field, predicted=predicted.get("mix"))
-        colors = method_colors(traj.methods)
-        for j, m in enumerate(traj.methods):
-            ax.plot(
-                traj.rounds,
-                traj.greedy[:, :, j].mean(axis=1),
-                color=colors[m],
-                lw=0.7,
-                ls=(0, (1, 2)),
-            )
-        ax.plot([], [], color="0.3", lw=0.7, ls=(0, (1, 2)), label="greedy intentions")
+        greedy = traj.greedy.mean(axis=1)  # (rounds, methods)
+        if np.isfinite(greedy).any():
+            # black dots on top: the greedy mix often lies on the realised one (a small
+            # exploration rate), where a line in the method's colour would not show
+            style = {"color": "black", "lw": 0.9, "ls": (0, (1, 1.5)), "zorder": 3}
+            for j in range(len(traj.methods)):
+                ax.plot(traj.rounds, greedy[:, j], **style)
+            ax.plot([], [], label="greedy intentions", **style)
+        name = result.game.get("name") if isinstance(result.game, dict) else None
         ax.set_title(
-            f"{result.learner}, {result.agents} agents × {result.replicates} replicates: "
-            f"{result.verdict}"
+            f"{game_label(name, traj.methods)}, {learner_label(result.learner)}\n"
+            f"{result.agents} agents × {result.replicates} replicates: {result.verdict}"
         )
         legend_outside(ax, "right", title=note, title_fontsize=7)
         fig.tight_layout()
