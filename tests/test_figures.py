@@ -158,6 +158,15 @@ def test_quick_figures_write_every_documented_figure_and_state_their_error_bars(
     # (c): out-of-phase cycles as distances to the equilibrium, with a t-band (not min-max)
     assert "TV distance to the equilibrium" in text
     assert "mean, 95% CI band (Student t) over 3 replicates" in text
+    assert "(band clipped to [0, 0.67], the range of a distance)" in text
+    # (b): the coordination game's strategies by name, never c0/c1
+    assert "NE (not ESS): high 0.33, low 0.67" in text
+    assert not re.search(r"\bc[01]\b", text), text
+    # the maze figures name their selectors too (docs/figures.md: "Names, not codes")
+    for stem in ("maze__fig6_4", "maze__fig6_5"):
+        labels = [lab for a in captured[stem]["labels"] for lab in a]
+        assert labels and not [s for s in labels if re.match(r"(msl|ssl|rnd|back:|wait:)", s)]
+        assert "fixed: back off 3 steps" in labels or stem == "maze__fig6_5", labels
     # the fuel figure names its selectors in words, never by their code names
     from lctgames.figures.foraging import FUEL, LABELS
 
@@ -305,6 +314,32 @@ def test_unknown_family_is_a_usage_error(tmp_path, cli):
 
 
 # --------------------------------------------------------------- population panel (c)
+
+
+def test_distance_band_stays_in_the_range_of_a_distance():
+    """Three replicates near the equilibrium: mean - t * s.e. is below 0 and the band
+    is clipped there (a TV distance is in [0, 1 - min p])."""
+    import types
+
+    import matplotlib.pyplot as plt
+
+    from lctgames.figures.population import distance_panel
+    from lctgames.games.examples import rock_paper_scissors
+
+    rng = np.random.default_rng(2)
+    p = np.full(3, 1 / 3)
+    x = np.clip(p + rng.normal(0, 0.05, size=(200, 3, 3)), 0, None)
+    x /= x.sum(axis=2, keepdims=True)
+    x[:, 0] = [1.0, 0.0, 0.0]  # one replicate at a pure strategy: the top of the range
+    traj = types.SimpleNamespace(rounds=np.arange(200), actions=x, methods=("r", "p", "s"))
+    fig, ax = plt.subplots()
+    note = distance_panel(ax, traj, rock_paper_scissors(1, 2).A, p)
+    band = next(c for c in ax.collections if c.__class__.__name__.endswith("Collection"))
+    y = band.get_paths()[0].vertices[:, 1]
+    assert y.min() >= 0.0 and y.max() <= 2 / 3 + 1e-12
+    assert np.isclose(y.min(), 0.0) and np.isclose(y.max(), 2 / 3)  # it did reach both
+    assert "clipped to [0, 0.67]" in note
+    plt.close(fig)
 
 
 def test_distance_panel_shows_out_of_phase_cycles_a_share_band_cannot(captured, tmp_path):
@@ -633,3 +668,39 @@ def test_quick_multiforage_study_runs_with_every_parameter_the_task_declares(tmp
     task.check(params)
     written = make_family("multiforage", tmp_path, quick=True)
     assert sorted(written) == sorted(family_files("multiforage", tmp_path))
+
+
+@pytest.mark.parametrize("estimated", [False, True])
+def test_team_intervals_stay_in_range_and_hollow_markers_are_named_only_when_drawn(estimated):
+    import types
+
+    import matplotlib.pyplot as plt
+
+    from lctgames.figures.team import output_figure, overhead_figure
+
+    sels = ["rnd", "ssl", "aei:est" if estimated else "aei"]
+    res = [
+        types.SimpleNamespace(
+            selector=sel,
+            output=np.array([0.0, 0.0, 9.0 + k]),  # mean 3+, a t-interval reaching below 0
+            overhead=np.array([0.0, 0.0, 0.9 - 0.1 * k]),  # 30 % of robot time or less, too
+        )
+        for k, sel in enumerate(sels)
+    ]
+    results = [("maze", "maze world", res)]
+    with plotting.paper_style():
+        figs = [overhead_figure(results), output_figure(results)]
+    for fig in figs:
+        ax = fig.axes[0]
+        for c in ax.containers:
+            for seg in c.lines[2]:  # the bars' segments: every end in the possible range
+                assert seg.get_segments()[0].min() >= 0.0
+        legend = fig.legends[0]
+        texts = [legend.get_title().get_text()] + [t.get_text() for t in legend.get_texts()]
+        hollow = [
+            m for c in ax.containers for m in [c.lines[0]] if m.get_markerfacecolor() == "white"
+        ]
+        assert bool(hollow) == estimated
+        said = any("hollow" in t or t == ":est" for t in texts)
+        assert said == estimated, texts
+        plt.close(fig)

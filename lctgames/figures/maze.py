@@ -13,6 +13,7 @@ from lctgames.figures.plotting import (
     legend_outside,
     method_colors,
     save_figure,
+    selector_label,
 )
 
 SELECTORS = ("msl1", "msl2", "ssl", "rnd", "back:3", "wait:5")
@@ -39,7 +40,7 @@ def _curves(ax, results, sizes, selectors, label=None, **kw):
             yerr=sem,
             marker="o",
             capsize=2,
-            label=label(sel) if label else sel,
+            label=label(sel) if label else selector_label(sel),
             color=colors[sel],
             **kw,
         )
@@ -78,14 +79,21 @@ def make(out_dir: Path, quick: bool = False) -> list[Path]:
         ax.set_title(f"({'ab'[maze == 'five']}) map '{maze}' ({GOALS[maze]} goals)")
         ax.set_ylabel(ylabel)
     fig.tight_layout()
-    figure_legend(fig, axes[:1], "below", ncol=6, title=note, title_fontsize=6)
+    figure_legend(fig, axes[:1], "below", ncol=3, title=note, title_fontsize=6)
     paths += save_figure(fig, out_dir, "maze__fig6_4")
 
     learners = LEARNERS
     fig, ax = plt.subplots(figsize=(PAGE_WIDTH * 0.62, 2.4))
     for gamma, ls in ((1.0, "-"), (0.2, "--")):
         res = results[f"two, gamma {gamma:g}"]
-        _curves(ax, res, sizes, learners, label=lambda s, g=gamma: f"{s}, γ = {g:g}", ls=ls)
+        _curves(
+            ax,
+            res,
+            sizes,
+            learners,
+            label=lambda s, g=gamma: f"{selector_label(s)}, γ = {g:g}",
+            ls=ls,
+        )
     ax.set_ylabel(ylabel)
     ax.set_title(f"map 'two' ({GOALS['two']} goals): discount γ = 1.0 vs 0.2")
     legend_outside(ax, "right", title=note, title_fontsize=6)

@@ -57,16 +57,21 @@ def distance_panel(ax, traj, A, equilibrium) -> str:
         ax.plot(t, d[:, k], color="0.65", lw=0.5, label=label)
     mean = d.mean(axis=1)
     half = np.nan_to_num(t_half_width(d.std(axis=1, ddof=1), K)) if K > 1 else 0 * mean
-    line_with_band(ax, t, mean, mean - half, mean + half, label="mean distance", color="#0072B2")
+    top = 1.0 - float(p.min())  # the distance of the farthest mix: a pure strategy
+    # the t-band of a few replicates can leave [0, top], where no distance lies: clipped
+    low, high = np.clip(mean - half, 0.0, top), np.clip(mean + half, 0.0, top)
+    line_with_band(ax, t, mean, low, high, label="mean distance", color="#0072B2")
     ess = is_ess(np.asarray(A, dtype=float), p)
     label = equilibrium_label(p, traj.methods, ess)
     ax.axhline(0.0, color="0.3", ls="--" if ess else ":", lw=0.9, label=f"0 = {label}")
-    top = 1.0 - float(p.min())  # the distance of the farthest mix: a pure strategy
     ax.axhline(top, color="0.3", ls=(0, (1, 2)), lw=0.7, label=f"{top:.2f} = a pure strategy")
     ax.set_xlabel("round")
     ax.set_ylabel("TV distance to the equilibrium")
     ax.set_ylim(-0.02, top * 1.1)
-    return f"mean, 95% CI band (Student t) over {K} replicates"
+    return (
+        f"mean, 95% CI band (Student t) over {K} replicates\n"
+        f"(band clipped to [0, {top:.2f}], the range of a distance)"
+    )
 
 
 def make(out_dir: Path, quick: bool = False) -> list[Path]:
@@ -77,7 +82,7 @@ def make(out_dir: Path, quick: bool = False) -> list[Path]:
         ("(a) Hawk-Dove (V=2, C=3), Erev-Roth", hawk_dove(2, 3), None, ErevRoth()),
         (
             "(b) coordination from 30/70, Erev-Roth",
-            coordination(2, [2.0, 1.0]),
+            coordination(2, [2.0, 1.0], methods=["high", "low"]),
             [0.3, 0.7],
             ErevRoth(),
         ),

@@ -31,7 +31,7 @@ from lctgames.experiments.team import (
     compare_selectors,
     pairwise_world,
 )
-from lctgames.figures.plotting import PAGE_WIDTH, save_figure
+from lctgames.figures.plotting import PAGE_WIDTH, save_figure, selector_label
 from lctgames.sim.foraging import ForagingConfig
 from lctgames.sim.maze import MazeConfig
 from lctgames.sim.pair_rewards import TeamReward
@@ -51,9 +51,14 @@ def _group(label: str) -> str:
     return "ref"
 
 
-def _xerr(s):
-    """Error bar half-widths of a 95% interval (None when it is undefined)."""
-    return [[s.mean - s.ci_low], [s.ci_high - s.mean]] if np.isfinite(s.ci_low) else None
+def _xerr(s, lo: float = 0.0, hi: float = np.inf):
+    """Error bar half-widths of a 95% interval (None when it is undefined), clipped to
+    the quantity's range [lo, hi]: the Student-t interval of a few trials can reach
+    past a bound no trial can (negative goals, an overhead below 0 % or above 100 %)."""
+    if not np.isfinite(s.ci_low):
+        return None
+    low, high = max(s.ci_low, lo), min(s.ci_high, hi)
+    return [[max(s.mean - low, 0.0)], [max(high - s.mean, 0.0)]]
 
 
 def _dilemma(out_dir: Path, quick: bool) -> list[Path]:
@@ -85,7 +90,10 @@ def _dilemma(out_dir: Path, quick: bool) -> list[Path]:
             ax.plot(np.arange(rounds), m, color=color, ls=ls, lw=1.2, label=name)
             if seeds > 1:
                 half = t_half_width(y.std(axis=0, ddof=1), seeds)  # Student t: few seeds
-                ax.fill_between(np.arange(rounds), m - half, m + half, color=color, alpha=0.2)
+                low, high = m - half, m + half
+                if ax is axes[0]:  # a share: its band clipped to [0, 1], where shares lie
+                    low, high = np.clip(low, 0, 1), np.clip(high, 0, 1)
+                ax.fill_between(np.arange(rounds), low, high, color=color, alpha=0.2)
     axes[0].set_ylabel("share yielding")
     axes[0].set_ylim(0, 1.02)
     axes[1].set_ylabel("team EI per conflict")
@@ -142,16 +150,22 @@ def outcomes(quick: bool) -> list[tuple[str, str, list]]:
     return results
 
 
-def _group_legend(fig) -> None:
+def _estimated(results) -> bool:
+    """Whether any selector of the runs is an estimated variant (drawn hollow)."""
+    return any(o.selector.endswith(":est") for _, _, res in results for o in res)
+
+
+def _group_legend(fig, hollow: bool) -> None:
     from matplotlib.lines import Line2D
 
     names = (("ref", "RND / fixed"), ("selfish", "selfish EI"), ("team", "ei-team (team)"),
              ("aligned", "aei (aligned)"))  # fmt: skip
     handles = [Line2D([], [], marker="o", ls="", color=_GROUP_COLOR[g], label=t) for g, t in names]
-    handles.append(Line2D([], [], marker="o", ls="", color="0.3", mfc="white", label=":est"))
+    if hollow:  # only a marker the panels draw
+        handles.append(Line2D([], [], marker="o", ls="", color="0.3", mfc="white", label=":est"))
     fig.legend(
         handles=handles, loc="lower center", ncol=5, fontsize=6, frameon=False,
-        title="mean and 95% CI over the trials", title_fontsize=6,
+        title="mean and 95% CI over the trials (clipped at 0)", title_fontsize=6,
     )  # fmt: skip
     fig.tight_layout(rect=(0, 0.12, 1, 1))
 
@@ -171,16 +185,16 @@ def output_figure(results):
         ax.set_yticks(y, [o.selector for o in res], fontsize=6)
         ax.set_xlabel(OUTPUT[sim][1])
         ax.set_title(f"{title}, {res[0].output.size} trials", fontsize=7)
-    _group_legend(fig)
+    _group_legend(fig, _estimated(results))
     return fig
 
 
 #: Readable names and markers of the selectors in the overhead figure (colour: the group).
 NAMES = {
-    "rnd": ("RND (random method)", "o"),
-    "back:3": ("fixed: back off 3 steps", "s"),
-    "noise": ("fixed: noise", "^"),
-    "repel": ("fixed: repel", "D"),
+    "rnd": (selector_label("rnd"), "o"),
+    "back:3": (selector_label("back:3"), "s"),
+    "noise": (selector_label("noise"), "^"),
+    "repel": (selector_label("repel"), "D"),
     "ssl": ("selfish EI (single-state)", "o"),
     "ei": ("selfish EI (single-state)", "o"),
     "msl1": ("selfish EI (multi-state MSL1)", "s"),
@@ -208,12 +222,12 @@ def overhead_figure(results: list[tuple[str, str, list]]):
     for ax, (sim, title, res) in zip(axes.flat, results, strict=True):
         xs, ys = [], []
         for o in res:
-            s, v = summarize(o.output), summarize(100 * o.overhead)
+            s, v = summarize(o.output), summarize(100 * o.overhead)  # output >= 0, 0-100 %
             c = _GROUP_COLOR[_group(o.selector)]
             name, marker = NAMES.get(o.selector, (o.selector, "o"))
             face = "white" if o.selector.endswith(":est") else c
             ax.errorbar(
-                v.mean, s.mean, xerr=_xerr(v), yerr=_xerr(s), fmt=marker, color=c, mfc=face,
+                v.mean, s.mean, xerr=_xerr(v, 0, 100), yerr=_xerr(s), fmt=marker, color=c, mfc=face,
                 ms=4.5, capsize=1.5, elinewidth=0.7, label=name,
             )  # fmt: skip
             handles.setdefault(name, Line2D([], [], marker=marker, ls="", color=c, mfc=face))
@@ -233,11 +247,12 @@ def overhead_figure(results: list[tuple[str, str, list]]):
     fig.tight_layout(rect=(0, 0.16 if rows > 1 else 0.24, 1, 1))
     order = list(_GROUP_COLOR)  # references, selfish, team, aligned
     names = sorted(handles, key=lambda n: order.index(groups[n]))
+    hollow = ", hollow: partner estimated" if _estimated(results) else ""
     fig.legend(
         [handles[n] for n in names], names, loc="lower center", ncol=3, fontsize=6,
         title="grey: references, blue: selfish EI, orange: team reward, green: aligned "
-        "reward, hollow: partner estimated\nmean and 95% CI (Student t) over the trials, "
-        "both axes",
+        f"reward{hollow}\nmean and 95% CI (Student t) over the trials, both axes, clipped "
+        "to the possible range",
         title_fontsize=6,
     )  # fmt: skip
     return fig

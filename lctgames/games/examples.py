@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -27,16 +29,17 @@ def prisoners_dilemma(T: float = 5, R: float = 3, P: float = 1, S: float = 0) ->
     return MatrixGame.symmetric([[R, S], [T, P]], ["cooperate", "defect"], "Prisoner's Dilemma")
 
 
-def coordination(n: int = 3, payoffs: ArrayLike | None = None) -> MatrixGame:
+def coordination(
+    n: int = 3, payoffs: ArrayLike | None = None, methods: Sequence[str] | None = None
+) -> MatrixGame:
     """Pure coordination: payoff ``payoffs[i]`` when both choose ``i``, else 0.
 
     With ``n`` strategies it has ``2**n - 1`` equilibria (one per support); the ``n``
-    pure ones are ESS.
+    pure ones are ESS.  ``methods`` names the strategies (default ``c0``, ``c1``, ...).
     """
     d = np.ones(n) if payoffs is None else np.asarray(payoffs, dtype=float)
-    return MatrixGame.symmetric(
-        np.diag(d), [f"c{i}" for i in range(len(d))], f"{len(d)}x{len(d)} coordination"
-    )
+    names = [f"c{i}" for i in range(len(d))] if methods is None else list(methods)
+    return MatrixGame.symmetric(np.diag(d), names, f"{len(d)}x{len(d)} coordination")
 
 
 def rock_paper_scissors(win: float = 1.0, loss: float = 1.0) -> MatrixGame:
