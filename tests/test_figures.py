@@ -704,3 +704,17 @@ def test_team_intervals_stay_in_range_and_hollow_markers_are_named_only_when_dra
         said = any("hollow" in t or t == ":est" for t in texts)
         assert said == estimated, texts
         plt.close(fig)
+
+
+def test_multiforage_error_bars_stay_at_or_above_zero():
+    import matplotlib.pyplot as plt
+
+    from lctgames.figures.multiforage import _vs_size
+
+    pooled = {("local", n): {"delivered": np.array([0.0, 0.0, 6.0 + n])} for n in (1, 2)}
+    fig, ax = plt.subplots()
+    _vs_size(ax, pooled, "delivered", ["local"], {"local": "C0"})
+    (bars,) = ax.containers
+    lows = [seg[:, 1].min() for seg in bars.lines[2][0].get_segments()]
+    assert min(lows) == 0.0  # the t-interval reached below 0: clipped, not dropped
+    plt.close(fig)

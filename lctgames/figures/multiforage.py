@@ -106,8 +106,10 @@ def _vs_size(ax, pooled, key, rewards, colors, min_size=1):
             continue
         n, m, h = (np.array(c) for c in zip(*pts, strict=True))
         style = {"marker": "o", "color": colors[rw], **STYLE.get(rw, {})}
+        # deliveries and entropies are >= 0: the t-interval of a few teams is clipped there
+        yerr = [np.minimum(h, m), h]
         # small offsets keep overlapping error bars apart
-        ax.errorbar(n + 0.06 * (k - len(rewards) / 2), m, yerr=h, capsize=2, label=rw, **style)
+        ax.errorbar(n + 0.06 * (k - len(rewards) / 2), m, yerr=yerr, capsize=2, label=rw, **style)
     ax.set_xlabel("robots on the team")
     ax.set_xticks(sizes)
 
@@ -148,7 +150,8 @@ def make(out_dir: Path, quick: bool = False) -> list[Path]:
         pc = cell["policy_changes"][:, :T]
         m = pc.mean(axis=0)
         half = np.array([_ci(pc[:, t])[1] for t in range(T)])
-        line_with_band(ax, np.arange(1, T + 1), m, m - half, m + half, label=rw, color=colors[rw])
+        low = np.maximum(m - half, 0.0)  # counts are >= 0: the t-band is clipped there
+        line_with_band(ax, np.arange(1, T + 1), m, low, m + half, label=rw, color=colors[rw])
     ax.set_yscale("log")
     locator = ax.xaxis.get_major_locator()
     if isinstance(locator, MaxNLocator):  # the default (AutoLocator) is one
