@@ -158,6 +158,15 @@ def test_quick_figures_write_every_documented_figure_and_state_their_error_bars(
     # (c): out-of-phase cycles as distances to the equilibrium, with a t-band (not min-max)
     assert "TV distance to the equilibrium" in text
     assert "mean, 95% CI band (Student t) over 3 replicates" in text
+    assert "(band clipped to [0, 0.67], the range of a distance)" in text
+    # (b): the coordination game's strategies by name, never c0/c1
+    assert "NE (not ESS): high 0.33, low 0.67" in text
+    assert not re.search(r"\bc[01]\b", text), text
+    # the maze figures name their selectors too (docs/figures.md: "Names, not codes")
+    for stem in ("maze__fig6_4", "maze__fig6_5"):
+        labels = [lab for a in captured[stem]["labels"] for lab in a]
+        assert labels and not [s for s in labels if re.match(r"(msl|ssl|rnd|back:|wait:)", s)]
+        assert "fixed: back off 3 steps" in labels or stem == "maze__fig6_5", labels
     # the fuel figure names its selectors in words, never by their code names
     from lctgames.figures.foraging import FUEL, LABELS
 
@@ -193,6 +202,47 @@ def test_check_plot_draws_the_ess_as_a_labelled_reference_line(tmp_path, capture
     if res.predicted and res.predicted.get("mix"):  # the learner's own landing point
         assert any(t.startswith("predicted: hawk 0.67") for t in info["texts"]), info["texts"]
     assert not info["overlaps"]
+
+
+def test_check_plot_names_game_and_learner_and_draws_the_greedy_mix_visibly(tmp_path, monkeypatch):
+    from lctgames.games.examples import hawk_dove
+    from lctgames.learning.convergence import check
+    from lctgames.learning.learners import QLearner
+
+    res, traj, _ = check(hawk_dove(2, 3), QLearner(), agents=200, rounds=300, replicates=2, seed=1)
+    figs = []
+    monkeypatch.setattr(plotting, "write_figure", lambda fig, path, **kw: figs.append(fig))
+    plotting.plot_trajectory(traj, res, str(tmp_path / "traj.png"))
+    (ax,) = figs[0].axes
+    title = ax.get_title()
+    assert title.startswith(f"{hawk_dove(2, 3).name}, stateless Q-learning"), title
+    assert not re.search(r"\bq\b", title)
+    # the greedy mix lies on the realised one under Q's small exploration: it is drawn
+    # above the mix lines in a colour of its own, and the legend entry looks the same
+    (entry,) = [h for h in ax.get_legend().legend_handles if h.get_label() == "greedy intentions"]
+    mix_lines = [ln for ln in ax.lines if ln.get_label() in traj.methods]
+    drawn = [
+        ln
+        for ln in ax.lines
+        if len(ln.get_xdata()) == len(traj.rounds) and ln.get_color() == entry.get_color()
+    ]
+    assert len(drawn) == len(traj.methods)
+    assert all(ln.get_color() != entry.get_color() for ln in mix_lines)
+    assert min(ln.get_zorder() for ln in drawn) > max(ln.get_zorder() for ln in mix_lines)
+    greedy = traj.greedy.mean(axis=1)
+    for j, ln in enumerate(drawn):
+        assert np.allclose(ln.get_ydata(), greedy[:, j])
+
+
+def test_selector_labels_are_names_not_codes():
+    assert plotting.selector_label("back:3") == "fixed: back off 3 steps"
+    assert plotting.selector_label("wait:1") == "fixed: wait 1 step"
+    assert plotting.selector_label("msl2") == "multi-state EI (MSL2)"
+    assert plotting.selector_label("repel") == "fixed: repel"
+    assert plotting.selector_label("mix:0.5,0.5") == "mix:0.5,0.5"  # unknown: as is
+    assert plotting.learner_label("q") == "stateless Q-learning"
+    assert plotting.game_label("", ["rock", "paper"]) == "rock–paper game"
+    assert plotting.game_label("RPS", ["rock", "paper"]) == "RPS"
 
 
 def _run_twice(cli, tmp_path, *families):
@@ -264,6 +314,32 @@ def test_unknown_family_is_a_usage_error(tmp_path, cli):
 
 
 # --------------------------------------------------------------- population panel (c)
+
+
+def test_distance_band_stays_in_the_range_of_a_distance():
+    """Three replicates near the equilibrium: mean - t * s.e. is below 0 and the band
+    is clipped there (a TV distance is in [0, 1 - min p])."""
+    import types
+
+    import matplotlib.pyplot as plt
+
+    from lctgames.figures.population import distance_panel
+    from lctgames.games.examples import rock_paper_scissors
+
+    rng = np.random.default_rng(2)
+    p = np.full(3, 1 / 3)
+    x = np.clip(p + rng.normal(0, 0.05, size=(200, 3, 3)), 0, None)
+    x /= x.sum(axis=2, keepdims=True)
+    x[:, 0] = [1.0, 0.0, 0.0]  # one replicate at a pure strategy: the top of the range
+    traj = types.SimpleNamespace(rounds=np.arange(200), actions=x, methods=("r", "p", "s"))
+    fig, ax = plt.subplots()
+    note = distance_panel(ax, traj, rock_paper_scissors(1, 2).A, p)
+    band = next(c for c in ax.collections if c.__class__.__name__.endswith("Collection"))
+    y = band.get_paths()[0].vertices[:, 1]
+    assert y.min() >= 0.0 and y.max() <= 2 / 3 + 1e-12
+    assert np.isclose(y.min(), 0.0) and np.isclose(y.max(), 2 / 3)  # it did reach both
+    assert "clipped to [0, 0.67]" in note
+    plt.close(fig)
 
 
 def test_distance_panel_shows_out_of_phase_cycles_a_share_band_cannot(captured, tmp_path):
@@ -575,4 +651,70 @@ def test_overhead_figure_names_every_selector_apart_and_states_the_rank_correlat
         rx, ry = np.argsort(np.argsort(x)), np.argsort(np.argsort(y))  # no ties here
         r = np.corrcoef(rx, ry)[0, 1]
         assert f"over {len(res)} selectors: {r:+.2f}" in ax.get_title()
+    plt.close(fig)
+
+
+def test_quick_multiforage_study_runs_with_every_parameter_the_task_declares(tmp_path):
+    """The figure's QUICK dict names only what it changes; the rest comes from the
+    sweep task's defaults (a parameter the task gains cannot break the figure)."""
+    from lctgames.figures import family_files, make_family
+    from lctgames.figures.multiforage import QUICK, quick_params
+    from lctgames.sweep import get_task
+
+    task = get_task("multiforage")
+    params = quick_params()
+    assert set(params) == set(task.defaults) and set(QUICK) <= set(task.defaults)
+    assert {k: params[k] for k in QUICK} == QUICK
+    task.check(params)
+    written = make_family("multiforage", tmp_path, quick=True)
+    assert sorted(written) == sorted(family_files("multiforage", tmp_path))
+
+
+@pytest.mark.parametrize("estimated", [False, True])
+def test_team_intervals_stay_in_range_and_hollow_markers_are_named_only_when_drawn(estimated):
+    import types
+
+    import matplotlib.pyplot as plt
+
+    from lctgames.figures.team import output_figure, overhead_figure
+
+    sels = ["rnd", "ssl", "aei:est" if estimated else "aei"]
+    res = [
+        types.SimpleNamespace(
+            selector=sel,
+            output=np.array([0.0, 0.0, 9.0 + k]),  # mean 3+, a t-interval reaching below 0
+            overhead=np.array([0.0, 0.0, 0.9 - 0.1 * k]),  # 30 % of robot time or less, too
+        )
+        for k, sel in enumerate(sels)
+    ]
+    results = [("maze", "maze world", res)]
+    with plotting.paper_style():
+        figs = [overhead_figure(results), output_figure(results)]
+    for fig in figs:
+        ax = fig.axes[0]
+        for c in ax.containers:
+            for seg in c.lines[2]:  # the bars' segments: every end in the possible range
+                assert seg.get_segments()[0].min() >= 0.0
+        legend = fig.legends[0]
+        texts = [legend.get_title().get_text()] + [t.get_text() for t in legend.get_texts()]
+        hollow = [
+            m for c in ax.containers for m in [c.lines[0]] if m.get_markerfacecolor() == "white"
+        ]
+        assert bool(hollow) == estimated
+        said = any("hollow" in t or t == ":est" for t in texts)
+        assert said == estimated, texts
+        plt.close(fig)
+
+
+def test_multiforage_error_bars_stay_at_or_above_zero():
+    import matplotlib.pyplot as plt
+
+    from lctgames.figures.multiforage import _vs_size
+
+    pooled = {("local", n): {"delivered": np.array([0.0, 0.0, 6.0 + n])} for n in (1, 2)}
+    fig, ax = plt.subplots()
+    _vs_size(ax, pooled, "delivered", ["local"], {"local": "C0"})
+    (bars,) = ax.containers
+    lows = [seg[:, 1].min() for seg in bars.lines[2][0].get_segments()]
+    assert min(lows) == 0.0  # the t-interval reached below 0: clipped, not dropped
     plt.close(fig)
