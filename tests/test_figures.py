@@ -557,8 +557,8 @@ def test_sigterm_after_one_family_keeps_it_whole_and_leaves_no_partial_file(tmp_
         time.sleep(0.05)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130, err
-    assert b"interrupted" in err and b"Traceback" not in err
+    assert proc.returncode == 128 + signal.SIGTERM, err  # the shell's convention: 143
+    assert b"terminated (SIGTERM)" in err and b"Traceback" not in err
     assert sorted(p.name for p in out.iterdir()) == sorted(p.name for p in first)
     assert all(_valid_figure_file(p) for p in first)
 
