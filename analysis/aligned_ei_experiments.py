@@ -21,7 +21,7 @@ Three parts, each printed as a table with its trial counts and 95% intervals:
 
 Usage::
 
-    python analysis/aligned_ei_experiments.py              # full (about 15 minutes)
+    python analysis/aligned_ei_experiments.py              # full (several minutes)
     python analysis/aligned_ei_experiments.py --quick      # small sizes, a check
     python analysis/aligned_ei_experiments.py --only maze --json out.json
 """
@@ -30,13 +30,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import time
 
 import numpy as np
-from scipy.special import stdtrit
 
+from lctgames.experiments.claim_data import welch_interval
 from lctgames.experiments.team import (
     OUTPUT,
     SOCIAL_DILEMMA,
@@ -106,16 +105,9 @@ def settings(quick: bool) -> list[tuple[str, str, object]]:
 
 
 def welch(a, b) -> tuple[float, float, float]:
-    """Mean difference ``a - b`` and its Welch 95% interval."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    va, vb = a.var(ddof=1) / a.size, b.var(ddof=1) / b.size
-    d = float(a.mean() - b.mean())
-    se = math.sqrt(va + vb)
-    if se == 0:
-        return d, d, d
-    df = (va + vb) ** 2 / (va**2 / (a.size - 1) + vb**2 / (b.size - 1))
-    h = float(stdtrit(df, 0.975)) * se
-    return d, d - h, d + h
+    """Mean difference ``a - b`` and its Welch 95% interval (the claims' test)."""
+    d, (lo, hi), _ = welch_interval(a, b)
+    return d, lo, hi
 
 
 def part_dilemma(quick: bool, seed: int) -> dict:
