@@ -701,7 +701,7 @@ def test_team_intervals_stay_in_range_and_hollow_markers_are_named_only_when_dra
             m for c in ax.containers for m in [c.lines[0]] if m.get_markerfacecolor() == "white"
         ]
         assert bool(hollow) == estimated
-        said = any("hollow" in t or t == ":est" for t in texts)
+        said = any("hollow" in t or "estimated" in t for t in texts)
         assert said == estimated, texts
         plt.close(fig)
 

@@ -158,11 +158,13 @@ def _estimated(results) -> bool:
 def _group_legend(fig, hollow: bool) -> None:
     from matplotlib.lines import Line2D
 
-    names = (("ref", "RND / fixed"), ("selfish", "selfish EI"), ("team", "ei-team (team)"),
-             ("aligned", "aei (aligned)"))  # fmt: skip
+    names = (("ref", "RND / fixed methods"), ("selfish", "selfish EI"), ("team", "team reward"),
+             ("aligned", "aligned reward"))  # fmt: skip
     handles = [Line2D([], [], marker="o", ls="", color=_GROUP_COLOR[g], label=t) for g, t in names]
     if hollow:  # only a marker the panels draw
-        handles.append(Line2D([], [], marker="o", ls="", color="0.3", mfc="white", label=":est"))
+        handles.append(
+            Line2D([], [], marker="o", ls="", color="0.3", mfc="white", label="partner estimated")
+        )
     fig.legend(
         handles=handles, loc="lower center", ncol=5, fontsize=6, frameon=False,
         title="mean and 95% CI over the trials (clipped at 0)", title_fontsize=6,
@@ -182,7 +184,7 @@ def output_figure(results):
             c = _GROUP_COLOR[_group(o.selector)]
             face = "white" if o.selector.endswith(":est") else c
             ax.errorbar(s.mean, yi, xerr=_xerr(s), fmt="o", color=c, mfc=face, ms=4, capsize=2)
-        ax.set_yticks(y, [o.selector for o in res], fontsize=6)
+        ax.set_yticks(y, [selector_name(o.selector) for o in res], fontsize=6)
         ax.set_xlabel(OUTPUT[sim][1])
         ax.set_title(f"{title}, {res[0].output.size} trials", fontsize=7)
     _group_legend(fig, _estimated(results))
@@ -203,6 +205,11 @@ NAMES = {
     "aei:est": ("aligned reward, partner estimated", "o"),
     "msl1-aei": ("aligned reward (MSL1)", "s"),
 }
+
+
+def selector_name(code: str) -> str:
+    """A selector's name in these figures (:data:`NAMES`, else the shared label)."""
+    return NAMES[code][0] if code in NAMES else selector_label(code)
 
 
 def overhead_figure(results: list[tuple[str, str, list]]):
