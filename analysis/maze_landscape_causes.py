@@ -45,8 +45,10 @@ kept in ``analysis/out/maze_causes/``: a rerun resumes), the analyses through
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import sys
+import textwrap
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -54,6 +56,7 @@ from pathlib import Path
 import numpy as np
 
 import lctgames.sim.ei_learner as ei_learner_module
+from lctgames.core.generated import write_generated_section
 from lctgames.core.numeric import t_half_width, tv_distance
 from lctgames.events.ei import event_ei
 from lctgames.experiments.landscape import late_shares, learned_landing, run_landscape
@@ -534,6 +537,99 @@ def fixed_mix_run(mix, trials: int, seed: int, steps: int = 1000):
 # -- main --------------------------------------------------------------------------------
 
 
+SECTION = "maze prediction causes"
+PAGE = ROOT / "docs" / "population-game.md"
+
+
+def _mix(x) -> str:
+    return " / ".join(f"{v:.2f}" for v in x)
+
+
+def _tv(e) -> str:
+    tv = e["tv_learned_predicted"]
+    return f"{tv['tv']:.3f} [{tv['ci'][0]:.3f}, {tv['ci'][1]:.3f}]"
+
+
+def render_section(d: dict) -> str:
+    """The page's section on these experiments, from the recorded results ``d``."""
+    E = {e["experiment"]: e for e in d["experiments"]}
+    methods = d["world"]["methods"].split(",")
+    rows = [
+        "| experiment | changed | predicted | learned | TV learned-predicted [95%] |",
+        "|---|---|---|---|---|",
+    ]
+    for e in d["experiments"]:
+        rows.append(
+            f"| `{e['experiment']}` | {e['changed']} | {_mix(e['predicted'])} | "
+            f"{_mix(e['learned']['mix'])} | {_tv(e)} |"
+        )
+    tv = {k: e["tv_learned_predicted"]["tv"] for k, e in E.items()}
+    seeds = [tv[k] for k in ("base", "base_seed1", "base_seed2")]
+    fits = [tv[k] for k in ("a_trials20", "a_step0125", "a_both")]
+    lags = [tv[k] for k in ("b_last_quarter", "b_steps3000", "b_steps3000_quarter")]
+    rv = d["estimator"]["rewards_vs_log"]
+    worst = max(rv, key=lambda r: abs(r["difference"]))
+    gap = d["payoff_gap"]
+    wait = methods.index("wait:5") if "wait:5" in methods else 0
+    pers = d["exchangeability"]["learner_share_persistence"]
+    p_wait = {k: v["by_method"][wait] for k, v in pers.items()}
+    corr = d["reward_correlation"]["fixed_mix"]["same_method_raw"]
+
+    def g(key, i=wait):
+        return f"{gap[key]['gap'][i]:+.3f} ± {gap[key]['gap_ci_halfwidth'][i]:.3f}"
+
+    others = ", ".join(f"{m} {g('base', i)}" for i, m in enumerate(methods) if i != wait)
+    intro = (
+        f"`python analysis/maze_landscape_causes.py --workers 2` ({d['wall_s'] / 60:.0f} "
+        "minutes; results in `docs/results/maze_landscape_causes.json`) changes one thing at "
+        f"a time against the baseline (the documented landscape, "
+        f"{E['base']['learner_trials']} learner trials; the learned landing from the second "
+        "half of each trial unless said otherwise):"
+    )
+    bullets = [
+        f"**The fit** (a) does not explain it: more trials per mix or a finer lattice give TV "
+        f"{min(fits):.3f}-{max(fits):.3f}, inside the spread that the seeds alone give "
+        f"({min(seeds):.3f}-{max(seeds):.3f}).",
+        f"**The learners' lag** (b) explains little: longer trials and later windows give TV "
+        f"{min(lags):.3f}-{max(lags):.3f} against {tv['base']:.3f}.",
+        f"**The estimator** (c) is the same in both places: the learners' mean reward per "
+        f"method equals the log's mean -EI to within {abs(worst['difference']):.4f} "
+        f"({worst['method']}, standard error {worst['difference_se']:.4f}).",
+        f"**Robots that specialise** (d): a robot's lean towards {methods[wait]} persists "
+        f"from the third to the fourth quarter of 1000-step trials (correlation "
+        f"{p_wait['base']['window_corr']:.2f}, permutation null "
+        f"{p_wait['base']['null_95'][0]:.2f} to {p_wait['base']['null_95'][1]:.2f}) but not "
+        f"in 3000-step trials ({p_wait['b_steps3000']['window_corr']:.2f}): learner memory "
+        "rather than robots bound to places.",
+        f"**Choices correlated with rewards** (e): at the mix the learners play, the payoff "
+        f"of the {methods[wait]} conflicts they meet differs by {g('base')} from what the "
+        f"same method earns when everyone plays that mix at random (the other methods: "
+        f"{others}). In a fixed-mix run at the predicted landing, a robot's next reward from "
+        "the same method correlates "
+        f"{corr['corr']:.3f} [{corr['ci'][0]:.3f}, {corr['ci'][1]:.3f}] with its last. The "
+        "prediction, built on fixed mixes with independent reward noise, cannot carry "
+        "this. Less reactive learners shrink the gap and the miss together: rho 0.2 gives "
+        f"{g('e_rho0.2')} and TV {tv['e_rho0.2']:.3f}, beta 0.5 gives {g('e_beta0.5')} and "
+        f"TV {tv['e_beta0.5']:.3f}. That is consistent evidence, not proof: rho and beta "
+        f"also move the landing, and why {methods[wait]} in particular is hit is open.",
+    ]
+    wrap = functools.partial(textwrap.fill, width=92, break_on_hyphens=False)
+    return "\n\n".join(
+        [
+            "### Why the maze's prediction misses",
+            wrap(intro),
+            "\n".join(rows),
+            "\n".join(wrap(b, initial_indent="- ", subsequent_indent="  ") for b in bullets),
+        ]
+    )
+
+
+def render(results_file: Path = RESULT) -> None:
+    """Write the page's generated section from ``results_file``."""
+    d = json.loads(results_file.read_text(encoding="utf-8"))
+    write_generated_section(PAGE, SECTION, render_section(d))
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__.split("\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -543,7 +639,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="a small run (about a minute)")
     ap.add_argument("--refits", type=int, help="bootstrap refits of the prediction")
     ap.add_argument("--out", type=Path, help="the JSON results file")
+    ap.add_argument(
+        "--render", action="store_true", help="only render docs/population-game.md's section"
+    )
     args = ap.parse_args(argv)
+    if args.render:
+        render()
+        return 0
     size = dict(QUICK if args.quick else FULL)
     if args.refits is not None:
         size["refits"] = args.refits
@@ -680,6 +782,8 @@ def main(argv: list[str] | None = None) -> int:
     out_file.parent.mkdir(parents=True, exist_ok=True)
     out_file.write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
     say(f"wrote {out_file}")
+    if not args.quick and args.out is None:
+        render()
     return 0
 
 

@@ -2,6 +2,7 @@
 rendered from docs/results/ by analysis/landscape_reproduction.py)."""
 
 import importlib.util
+import json
 import sys
 from pathlib import Path
 
@@ -33,3 +34,21 @@ def test_the_recorded_results_are_complete_analyses():
         assert d["equilibria"] and d["predicted"]["mix"] and d["learned"]["mix"]
         assert abs(sum(d["learned"]["mix"]) - 1) < 1e-9
         assert d["tv_learned_predicted"] is not None
+
+
+def _causes():
+    path = ROOT / "analysis" / "maze_landscape_causes.py"
+    spec = importlib.util.spec_from_file_location("maze_landscape_causes", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["maze_landscape_causes"] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_maze_causes_section_is_rendered_from_its_recorded_results():
+    causes = _causes()
+    page = (ROOT / "docs" / "population-game.md").read_text(encoding="utf-8")
+    section = generated_section(page, causes.SECTION, "docs/population-game.md")
+    d = json.loads(causes.RESULT.read_text(encoding="utf-8"))
+    assert not d["quick"] and len(d["experiments"]) >= 10
+    assert section == causes.render_section(d).strip("\n")
