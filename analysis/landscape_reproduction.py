@@ -103,13 +103,13 @@ def render_section(results: list[dict]) -> str:
             note = "Monte Carlo interval ±" + f"{max(b - a for a, b in p['ci']) / 2:.3f}"
             if fit:
                 note += "; over refits of the payoffs: " + ", ".join(
-                    f"{a:.2f}-{b:.2f}" for a, b in fit
+                    f"[{a:.2f}, {b:.2f}]" for a, b in fit
                 )
             lines.append(f"| predicted landing of {d['learner']} | {_mix(m, p['mix'])} | {note} |")
         L = d["learned"]
         lines.append(
             f"| learned landing | {_mix(m, L['mix'])} | 95% t-interval over trials: "
-            + ", ".join(f"{a:.2f}-{b:.2f}" for a, b in L["ci"])
+            + ", ".join(f"[{a:.2f}, {b:.2f}]" for a, b in L["ci"])
             + " |"
         )
         tv = d["tv_learned_predicted"]

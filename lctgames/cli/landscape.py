@@ -217,7 +217,7 @@ def _mix(x) -> str:
 def _ci(ci) -> str:
     if ci is None:
         return ""
-    return " [" + ", ".join(f"{a:.3f}-{b:.3f}" for a, b in ci) + "]"
+    return " " + ", ".join(f"[{a:.3f}, {b:.3f}]" for a, b in ci)
 
 
 def _report(analysis, args, out=None) -> None:

@@ -218,7 +218,7 @@ def run(args: argparse.Namespace) -> int:
     for c in summary["cells"]:
         d = c["delivered"]
         lo, hi = d["ci95"]
-        ci = "" if lo is None or hi is None else f" ({lo:.1f}-{hi:.1f})"
+        ci = "" if lo is None or hi is None else f" [{lo:.1f}, {hi:.1f}]"
         late = c["changes_late"]["mean"]
         print(
             f"{c['reward']:>14}  {c['n_agents']:>6}  {d['mean']:>6.1f}{ci:<14}  "

@@ -3,6 +3,7 @@
 - :func:`payoff_span`: the scale that relative payoff tolerances are measured against;
 - :func:`tv_distance`: the total-variation distance between mixes;
 - :func:`t_half_width`: the half-width of a Student-t confidence interval of a mean;
+- :func:`t_interval`: that interval itself, clipped to the quantity's known bounds;
 - :func:`tangent_basis`: an orthonormal basis of a face of the simplex's tangent space;
 - :func:`clean_zero`: floating-point noise shown as an exact 0 in tables and reports.
 
@@ -18,7 +19,14 @@ from typing import overload
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["payoff_span", "tv_distance", "t_half_width", "tangent_basis", "clean_zero"]
+__all__ = [
+    "payoff_span",
+    "tv_distance",
+    "t_half_width",
+    "t_interval",
+    "tangent_basis",
+    "clean_zero",
+]
 
 
 def payoff_span(*payoffs: ArrayLike) -> float:
@@ -74,6 +82,38 @@ def t_half_width(std: ArrayLike, n: ArrayLike, confidence: float = 0.95) -> np.n
     df = np.where(ok, k - 1, 1.0)
     half = stdtrit(df, 0.5 + confidence / 2) * s / np.sqrt(np.where(ok, k, 1.0))
     return np.where(ok, half, np.nan)
+
+
+def t_interval(
+    mean: ArrayLike,
+    std: ArrayLike,
+    n: ArrayLike,
+    confidence: float = 0.95,
+    bounds: tuple[float | None, float | None] = (None, None),
+) -> tuple[np.ndarray, np.ndarray]:
+    """The Student-t confidence interval ``mean -/+ t_half_width(std, n)`` of a mean,
+    elementwise, as ``(low, high)``; NaN where ``n < 2``.
+
+    ``bounds = (lower, upper)`` are the quantity's known bounds (``(0, 1)`` for a share or
+    a 0/1 field, ``(0, None)`` for a count; None: unbounded on that side).  The interval
+    is clipped to them, since the mean of such a quantity cannot lie outside; the
+    convention for every printed interval of lctgames (``[low, high]``).  A quantity
+    whose bounds are not known keeps the plain symmetric interval.
+
+    >>> [round(float(v), 4) for v in t_interval(0.1, 0.2, 4, bounds=(0, 1))]
+    [0.0, 0.4182]
+    >>> [round(float(v), 4) for v in t_interval(0.1, 0.2, 4)]
+    [-0.2182, 0.4182]
+    """
+    m = np.asarray(mean, dtype=float)
+    half = t_half_width(std, n, confidence)
+    low, high = m - half, m + half
+    lower, upper = bounds
+    if lower is not None:
+        low, high = np.maximum(low, lower), np.maximum(high, lower)
+    if upper is not None:
+        low, high = np.minimum(low, upper), np.minimum(high, upper)
+    return low, high
 
 
 def tangent_basis(n: int, support: Iterable[int] | None = None) -> np.ndarray:

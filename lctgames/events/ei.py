@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from lctgames.core.io import json_ready
-from lctgames.core.numeric import t_half_width
+from lctgames.core.numeric import t_half_width, t_interval
 from lctgames.core.validation import MAX_MAGNITUDE, check_nonnegative
 from lctgames.errors import EventDataError, LctInputError
 from lctgames.events.log import EventLog, intervals
@@ -95,8 +95,13 @@ class Summary:
         )
 
 
-def summarize(values: ArrayLike, confidence: float = 0.95) -> Summary:
-    """Summarise a sample (see :class:`Summary`).
+def summarize(
+    values: ArrayLike,
+    confidence: float = 0.95,
+    bounds: tuple[float | None, float | None] = (None, None),
+) -> Summary:
+    """Summarise a sample (see :class:`Summary`); ``bounds`` are the quantity's known
+    bounds, to which the interval is clipped (:func:`lctgames.core.numeric.t_interval`).
 
     Examples
     --------
@@ -105,6 +110,8 @@ def summarize(values: ArrayLike, confidence: float = 0.95) -> Summary:
     (0.4, 0.2, 3)
     >>> summarize([0.5]).to_dict()   # one value: no spread, no interval
     {'count': 1, 'mean': 0.5, 'std': None, 'ci95': [None, None]}
+    >>> summarize([0, 0, 3], bounds=(0, None)).ci_low   # a count: not below 0
+    0.0
     """
     x = np.asarray(values, dtype=float)
     n = x.size
@@ -114,8 +121,8 @@ def summarize(values: ArrayLike, confidence: float = 0.95) -> Summary:
     if n < 2:
         return Summary(1, mean, np.nan, -np.inf, np.inf)
     std = float(x.std(ddof=1))
-    half = float(t_half_width(std, n, confidence))
-    return Summary(n, mean, std, mean - half, mean + half)
+    low, high = t_interval(mean, std, n, confidence, bounds)
+    return Summary(n, mean, std, float(low), float(high))
 
 
 @dataclass(frozen=True)

@@ -29,7 +29,7 @@ from time import perf_counter, process_time
 
 import numpy as np
 
-from lctgames.core.numeric import t_half_width, tv_distance
+from lctgames.core.numeric import t_half_width, t_interval, tv_distance
 from lctgames.core.progress import ProgressCallback
 from lctgames.core.validation import check_nonnegative
 from lctgames.equilibria import is_ess, nash_equilibria
@@ -545,15 +545,16 @@ def learned_landing(
     if len(ok) == 0:
         raise LctInputError(f"{selector}: no conflicts in the second half of any trial")
     mean = ok.mean(axis=0)
-    half = (
-        t_half_width(ok.std(axis=0, ddof=1), len(ok)) if len(ok) > 1 else np.full(len(mean), np.nan)
+    # shares: the interval is clipped to [0, 1] (NaN from a single trial)
+    low, high = t_interval(
+        mean, ok.std(axis=0, ddof=1) if len(ok) > 1 else 0.0, len(ok), bounds=(0, 1)
     )
     summary = res.summary()
     out = summary.get(info.output) if info.output else None
     return Learned(
         selector=sel.label,
         mix=tuple(float(v) for v in mean),
-        ci=tuple((float(a - h), float(a + h)) for a, h in zip(mean, half, strict=True)),
+        ci=tuple((float(a), float(b)) for a, b in zip(low, high, strict=True)),
         per_trial=tuple(tuple(float(v) for v in row) for row in shares),
         trials=trials,
         seed=seed,

@@ -94,19 +94,21 @@ def pool(records: Iterable[dict]) -> dict:
 
 def cell_stats(pooled: dict, confidence: float = 0.95) -> list[dict]:
     """Per cell: mean and confidence interval over teams of performance, diversity and
-    policy changes (whole training and its last fifth), and the team count."""
+    policy changes (whole training and its last fifth), and the team count.  Every one of
+    them is a count or an entropy, so its interval is clipped at 0."""
+    nonneg = (0.0, None)
     rows = []
     for (reward, n), v in sorted(pooled.items(), key=lambda kv: (kv[0][0], kv[0][1])):
         row = {"reward": reward, "n_agents": n, "teams": int(len(v["delivered"]))}
         for name in ("delivered", "entropy", "hierarchic_entropy"):
-            row[name] = summarize(v[name], confidence).to_dict()
+            row[name] = summarize(v[name], confidence, nonneg).to_dict()
         pc = v.get("policy_changes")
         train = v.get("delivered_train")
         if pc is not None and train is not None and train.shape[1] > 0:
             T = train.shape[1]
             late = slice(T - max(1, T // 5), T)
-            row["changes_train"] = summarize(pc[:, :T].mean(axis=1), confidence).to_dict()
-            row["changes_late"] = summarize(pc[:, late].mean(axis=1), confidence).to_dict()
+            row["changes_train"] = summarize(pc[:, :T].mean(axis=1), confidence, nonneg).to_dict()
+            row["changes_late"] = summarize(pc[:, late].mean(axis=1), confidence, nonneg).to_dict()
         rows.append(row)
     return rows
 

@@ -31,7 +31,8 @@ mean is a proportion.
 
 **Interval.**  Student's t interval for the mean over the field's observations,
 ``mean ± t_{(1+c)/2, n-1} s / √n`` with the sample standard deviation ``s``
-(:func:`lctgames.core.numeric.t_half_width`); with fewer than two observations there is no
+(:func:`lctgames.core.numeric.t_interval`), clipped to ``[0, 1]`` for a field of booleans
+(whose mean is a proportion); with fewer than two observations there is no
 interval (JSON null).  Pooling over grid points (``by``) treats the pooled observations as one
 sample, so the interval then describes the mean of that mixture of settings.  Null
 values (a NaN or infinity in a run's result is recorded as null) are left out of the
@@ -60,7 +61,7 @@ from typing import overload
 import numpy as np
 
 from lctgames.core.io import json_ready, read_json_file, require_file
-from lctgames.core.numeric import t_half_width
+from lctgames.core.numeric import t_interval
 from lctgames.errors import LctInputError
 from lctgames.sweep.records import manifest_path, read_records, records_table
 from lctgames.sweep.registry import get_task
@@ -534,6 +535,9 @@ def summarize_sweep(
     unit = {col: "trial" if per_trial(col) else "run" for col in kinds}
     chosen, left_out = _choose(fields, table, kinds, unit, records, info, source)
 
+    # Fields of booleans (every value True/False, or lists of them) are 0/1: their
+    # interval is clipped to [0, 1]; other fields have no known bounds.
+    boolean = {col for col in chosen if _all_bool(table[col])}
     # Element fields ("x[0]") in column order, then each cell's observations.
     elements: dict[str, tuple[str, str]] = {}  # element -> (column, unit)
     for col in chosen:
@@ -566,7 +570,8 @@ def summarize_sweep(
             x = np.concatenate(parts.get(name) or [np.empty(0)])
             ok = np.isfinite(x)
             missing = int((~ok).sum()) + nulls.get(col, 0)
-            summaries[name] = _field_summary(u, x[ok], missing, confidence)
+            bounds = (0.0, 1.0) if col in boolean else (None, None)
+            summaries[name] = _field_summary(u, x[ok], missing, confidence, bounds)
         cells.append(CellSummary(dict(zip(by_names, vals, strict=True)), len(idx), summaries))
     return SweepSummary(
         source, len(records), tasks, tuple(by_names), {k: u for k, (_, u) in elements.items()},
@@ -574,16 +579,35 @@ def summarize_sweep(
     )  # fmt: skip
 
 
-def _field_summary(unit: str, x: np.ndarray, missing: int, confidence: float) -> FieldSummary:
-    """Mean, standard deviation and Student-t interval of the observations ``x``; no
-    interval (``-inf, inf``) and no deviation (NaN) from fewer than two."""
+def _all_bool(values) -> bool:
+    """Whether every present value of a column is a boolean or a (nested) list of them."""
+
+    def ok(v) -> bool:
+        if isinstance(v, list):
+            return all(ok(e) for e in v)
+        return isinstance(v, bool)
+
+    present = [v for v in values if v is not None and v is not _ABSENT]
+    return bool(present) and all(ok(v) for v in present)
+
+
+def _field_summary(
+    unit: str,
+    x: np.ndarray,
+    missing: int,
+    confidence: float,
+    bounds: tuple[float | None, float | None] = (None, None),
+) -> FieldSummary:
+    """Mean, standard deviation and Student-t interval of the observations ``x``, clipped
+    to the field's known ``bounds``; no interval (``-inf, inf``) and no deviation (NaN)
+    from fewer than two."""
     n = x.size
     mean = float(x.mean()) if n else math.nan
     if n < 2:
         return FieldSummary(unit, n, missing, mean, math.nan, -math.inf, math.inf)
     std = float(x.std(ddof=1))
-    half = float(t_half_width(std, n, confidence))
-    return FieldSummary(unit, n, missing, mean, std, mean - half, mean + half)
+    low, high = t_interval(mean, std, n, confidence, bounds)
+    return FieldSummary(unit, n, missing, mean, std, float(low), float(high))
 
 
 def _choose(fields, table, kinds, unit, records, info, source) -> tuple[list, list]:
