@@ -147,7 +147,7 @@ def budget_cases() -> list[Case]:
     huge_grid = {
         "task": "synth-game",
         "out": "o.jsonl",
-        "grid": {k: list(range(2, 1002)) for k in ("robots", "trials", "minutes")},
+        "grid": {k: list(range(2, 1002)) for k in ("agents", "trials", "minutes")},
     }
     dup = {
         "task": "equilibria-random",

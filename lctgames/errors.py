@@ -7,7 +7,13 @@ instead of a traceback.
 
 from __future__ import annotations
 
-__all__ = ["LctInputError", "EventDataError", "GameFileError", "TreeTooLargeError"]
+__all__ = [
+    "LctInputError",
+    "EventDataError",
+    "GameFileError",
+    "TreeTooLargeError",
+    "LctDeprecationWarning",
+]
 
 
 class LctInputError(ValueError):
@@ -68,3 +74,8 @@ class EventDataError(LctInputError):
         self.source = source
         self.row = row
         self.field = field
+
+
+class LctDeprecationWarning(FutureWarning):
+    """A deprecated spelling kept for one release (a sweep task's old parameter name); the
+    CLI prints its message once on stderr after the command succeeded."""

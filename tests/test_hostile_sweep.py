@@ -87,7 +87,7 @@ def test_allow_code_runs_the_users_task(tmp_path):
     ("task", "axes", "length"),
     [
         ("convergence-map", ("beta", "gamma", "phi", "rho"), 1000),
-        ("synth-game", ("robots", "trials", "minutes"), 1000),
+        ("synth-game", ("agents", "trials", "minutes"), 1000),
     ],  # fmt: skip
 )
 def test_a_grid_too_large_to_list_is_refused_from_its_shape(task, axes, length, monkeypatch):

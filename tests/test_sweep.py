@@ -205,7 +205,7 @@ def test_dask_local_cluster_gives_the_local_records(tmp_path):
             "task": "synth-game",
             "seed": 11,
             "fixed": {"trials": 2, "minutes": 20},
-            "grid": {"robots": [6, 10], "weight": [0.5, 1.0]},
+            "grid": {"agents": [6, 10], "weight": [0.5, 1.0]},
             "replicates": 2,
         }
     )
@@ -265,7 +265,7 @@ def test_random_game_task_laws():
 
 def test_synth_game_task_recovers_the_true_ess_with_enough_data():
     task = get_task("synth-game")
-    params = {**task.defaults, "robots": 8, "trials": 2, "minutes": 60}
+    params = {**task.defaults, "agents": 8, "trials": 2, "minutes": 60}
     r = task.func(params, 4)
     assert r["events"] > 500 and r["ess_supports_match"]
     assert r["ess_error"] < 0.1
@@ -524,3 +524,34 @@ def test_scheduler_without_dask_is_an_input_error(tmp_path, monkeypatch):
     with pytest.raises(LctInputError, match=r"lctgames\[dask\]"):
         run_sweep(cfg, out=tmp_path / "o.jsonl", scheduler="tcp://127.0.0.1:1")
     assert not (tmp_path / "o.jsonl").exists()
+
+
+def test_a_deprecated_task_parameter_name_warns_and_keeps_its_runs(tmp_path):
+    """synth-game's ``robots`` is the old name of ``agents``: it still parses (one
+    deprecation warning naming the new name), the task gets it as ``agents``, and the runs
+    are keyed and seeded as written, so a sweep recorded with the old name resumes."""
+    from lctgames.errors import LctDeprecationWarning
+
+    old = {"task": "synth-game", "seed": 3, "fixed": {"trials": 1, "minutes": 5}}
+    with pytest.warns(LctDeprecationWarning, match="'robots'.*write 'agents'"):
+        cfg = parse_config({**old, "grid": {"robots": [3]}})
+    out = tmp_path / "old.jsonl"
+    first = run_sweep(cfg, out=out, workers=0, log=lambda m: None)
+    assert first.ran == 1
+    (rec,) = read_records(out)
+    assert rec["params"]["robots"] == 3
+    new = parse_config({**old, "grid": {"agents": [3]}})
+    run_sweep(new, out=tmp_path / "new.jsonl", workers=0, log=lambda m: None)
+    (rec_new,) = read_records(tmp_path / "new.jsonl")
+    assert rec_new["params"] == {"trials": 1, "minutes": 5, "agents": 3}
+    # the task got 3 robots under the old name (not the default 10)
+    task = get_task("synth-game")
+    direct = task.func({**task.defaults, "trials": 1, "minutes": 5, "agents": 3}, rec["seed"])
+    assert json.loads(json.dumps(direct)) == rec["result"]
+    with pytest.warns(LctDeprecationWarning):  # resumes: nothing left to run
+        again = run_sweep(
+            parse_config({**old, "grid": {"robots": [3]}}), out=out, workers=0, log=lambda m: None
+        )
+    assert (again.ran, again.skipped) == (0, 1)
+    with pytest.raises(LctInputError, match="deprecated name of 'agents', also given"):
+        parse_config({**old, "grid": {"robots": [3], "agents": [4]}})

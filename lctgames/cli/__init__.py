@@ -30,7 +30,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import NoReturn
 
-from lctgames.errors import LctInputError
+from lctgames.errors import LctDeprecationWarning, LctInputError
 
 # Subcommands, in the order ``--help`` lists them, with their one-line help (the module of
 # each is the name with "-" as "_"; it uses this line as its parser's ``help``).
@@ -425,7 +425,9 @@ def _numerical_warnings_noted() -> Iterator[None]:
         yield
     numerical = [w for w in caught if issubclass(w.category, RuntimeWarning)]
     for w in caught:
-        if not issubclass(w.category, RuntimeWarning):
+        if issubclass(w.category, LctDeprecationWarning):  # a deprecated spelling
+            note(str(w.message))
+        elif not issubclass(w.category, RuntimeWarning):
             warnings.showwarning(w.message, w.category, w.filename, w.lineno)
     if numerical:
         kinds = list(dict.fromkeys(str(w.message) for w in numerical))

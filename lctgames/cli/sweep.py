@@ -39,7 +39,7 @@ config (TOML; JSON with the same keys also works):
   [fixed]                    # parameters of every run
   trials = 2
   [grid]                     # axes: every combination is run
-  robots = [4, 8, 16]
+  agents = [4, 8, 16]
 
 a config is data: only the registered tasks below run. A "module:function" task or
 'imports' makes the config run code it names (e.g. "subprocess:call" runs a command) with

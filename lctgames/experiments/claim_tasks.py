@@ -180,7 +180,7 @@ def aibo_task(params: dict, seed: int) -> dict:
 
 
 _IDENTITY_PARAMS = {
-    "robots": Param(10, Rule(integer=True, low=2)),
+    "agents": Param(10, Rule(integer=True, low=2)),
     "trials": Param(2, COUNT),
     "minutes": Param(20.0, POSITIVE),
     "weight": Param(1.0, WEIGHT),
@@ -193,12 +193,13 @@ def _identity_estimate(params: dict):
     model = default_model()
     cycle = float((model.active + model.passive).min())
     horizon = 60.0 * float(params["minutes"])
-    return budget.synthetic_log(params["robots"], params["trials"], horizon, cycle)
+    return budget.synthetic_log(params["agents"], params["trials"], horizon, cycle)
 
 
 @register_task(
     f"{_HERE}:identity_task",
     params=_IDENTITY_PARAMS,
+    aliases={"robots": "agents"},  # deprecated: goes in the next release
     estimate=_identity_estimate,
     preload=("lctgames.games.lct",),
 )
@@ -212,7 +213,7 @@ def identity_task(params: dict, seed: int) -> dict:
     """
     model = default_model()
     horizon = 60.0 * float(params["minutes"])
-    log = synthesize(model, robots=int(params["robots"]), horizon=horizon,
+    log = synthesize(model, robots=int(params["agents"]), horizon=horizon,
                      trials=int(params["trials"]), seed=seed)  # fmt: skip
     cells = cell_stats(log, weight=float(params["weight"]), methods=model.methods)
     games = lct_games(cells, horizon=horizon, gain=params["gain"])

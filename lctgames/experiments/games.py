@@ -43,7 +43,7 @@ def _gain_spec(text: str) -> Gain:
 
 #: Parameters of the synth-game task.
 SYNTH_GAME_PARAMS = {
-    "robots": Param(10, Rule(integer=True, low=2)),
+    "agents": Param(10, Rule(integer=True, low=2)),
     "trials": Param(1, COUNT),
     "minutes": Param(20.0, POSITIVE),
     "weight": Param(1.0, WEIGHT),
@@ -67,14 +67,14 @@ def _synth_setup(params: dict) -> tuple[SynthModel, float]:
     if params["cv"] is not None:
         model = replace(model, cv=float(params["cv"]))
     if params["strategy"] is not None:
-        strategy_matrix(params["strategy"], int(params["robots"]), len(model.methods))
+        strategy_matrix(params["strategy"], int(params["agents"]), len(model.methods))
     return model, 60.0 * float(params["minutes"])
 
 
 def _synth_estimate(params: dict) -> budget.Estimate:
     model, horizon = _synth_setup(params)
     cycle = float((model.active + model.passive).min())
-    return budget.synthetic_log(params["robots"], params["trials"], horizon, cycle)
+    return budget.synthetic_log(params["agents"], params["trials"], horizon, cycle)
 
 
 def _mix(p, methods) -> dict:
@@ -84,6 +84,7 @@ def _mix(p, methods) -> dict:
 @register_task(
     "synth-game",
     params=SYNTH_GAME_PARAMS,
+    aliases={"robots": "agents"},  # deprecated: goes in the next release
     check=_synth_setup,
     estimate=_synth_estimate,
 )
@@ -91,7 +92,7 @@ def synth_game_task(params: dict, seed: int) -> dict:
     """Synthetic events -> per-cell EI -> LCT game -> its equilibria and ESS.
 
     Draws an event log from :func:`lctgames.events.synth.default_model` (``family`` and ``cv``
-    override the model's noise) for ``robots`` robots over ``trials`` trials of
+    override the model's noise) for ``agents`` robots over ``trials`` trials of
     ``minutes`` minutes, builds the ``game`` ("neg-ei" or "payoff") with
     :func:`lctgames.games.lct.lct_games`, and finds its equilibria.  The ESS of the game built
     from the model's true means are recorded alongside, with ``ess_error``: the largest
@@ -104,7 +105,7 @@ def synth_game_task(params: dict, seed: int) -> dict:
     weight = float(params["weight"])
     log = synthesize(
         model,
-        robots=params["robots"],
+        robots=params["agents"],
         horizon=horizon,
         trials=params["trials"],
         strategy=params["strategy"],

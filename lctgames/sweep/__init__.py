@@ -14,7 +14,7 @@ says which::
     trials = 2
 
     [grid]
-    robots = [4, 8, 16]
+    agents = [4, 8, 16]
     minutes = [10, 30]
 
 A task is a function ``task(params: dict, seed: int) -> dict`` returning a record of

@@ -7,6 +7,7 @@ import importlib
 import itertools
 import math
 import tomllib
+import warnings
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,7 +21,7 @@ from lctgames.core.io import (
     read_text_file,
     require_file,
 )
-from lctgames.errors import LctInputError
+from lctgames.errors import LctDeprecationWarning, LctInputError
 from lctgames.sweep.keys import canonical_json, run_key, run_seed
 from lctgames.sweep.params import is_int
 from lctgames.sweep.registry import ALLOW_CODE, Task, get_task
@@ -159,6 +160,20 @@ def parse_config(
 
     def check_param(section, name, value):
         where = f"{source}: key '{section}.{name}'"
+        if name in task.aliases:
+            new = task.aliases[name]
+            if new in fixed or new in grid:
+                raise LctInputError(
+                    f"{where}: {name!r} is the deprecated name of {new!r}, also given: "
+                    f"give {new!r} only"
+                )
+            warnings.warn(
+                f"{source}: parameter {name!r} of task {task.name!r} is deprecated and goes "
+                f"in the next release: write {new!r}",
+                LctDeprecationWarning,
+                stacklevel=3,
+            )
+            name = new
         if task.defaults is not None and name not in task.defaults:
             known = ", ".join(sorted(task.defaults)) or "none"
             raise LctInputError(
@@ -245,12 +260,13 @@ def _check_points(config: SweepConfig) -> None:
     seen: set[str] = set()
     for values in itertools.product(*(config.grid[n] for n in names)):
         given = {**config.fixed, **dict(zip(names, values, strict=True))}
-        params = {**defaults, **given}
+        params = task.full_params(given)
         msg = _check_run(check, params)
         if msg is None:
             continue
         for key, value in given.items():
-            if key in defaults and _check_run(check, {**params, key: defaults[key]}) is None:
+            name = task.canonical(key)
+            if name in defaults and _check_run(check, {**params, name: defaults[name]}) is None:
                 section = "grid" if key in config.grid else "fixed"
                 raise LctInputError(
                     f"{config.source}: key '{section}.{key}' = {canonical_json(value)}: {msg}"
@@ -287,7 +303,6 @@ def estimate_sweep(config: SweepConfig, workers: int = 1, recorded: Iterable[Map
     for rec in recorded:
         key = canonical_json(rec.get("params", {}))
         done[key] = done.get(key, 0) + 1
-    defaults = dict(config.task.defaults or {})
     names = list(config.grid)
     seconds, sizes, todo = 0.0, [], 0.0
     p = max(1, min(int(workers), config.size))  # no more workers than runs are started
@@ -298,7 +313,7 @@ def estimate_sweep(config: SweepConfig, workers: int = 1, recorded: Iterable[Map
             continue
         todo += left
         if config.task.estimate is not None:
-            one = config.task.estimate({**defaults, **params})
+            one = config.task.estimate(config.task.full_params(params))
             seconds += one.seconds * left
             sizes.append((one.bytes, left))  # (memory of a run, how many such runs)
     # the p largest runs at once: count multiplicities, never list the runs

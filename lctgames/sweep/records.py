@@ -141,7 +141,7 @@ def records_table(records) -> dict[str, list]:
     -------
     dict of str to list
         One equally long list per field, in record order; nested tables become dotted
-        names (``"params.robots"``, ``"result.n_ess"``; a result's ``{"ess": [...]}``
+        names (``"params.agents"``, ``"result.n_ess"``; a result's ``{"ess": [...]}``
         stays a list value).  A field missing from a record is None there.
 
     Examples

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from lctgames.errors import LctInputError
@@ -89,6 +89,12 @@ class Task:
     per_trial : tuple of str or None
         Result fields that are lists with one value per trial
         (:mod:`lctgames.sweep.summary` pools them over trials); None: not declared.
+    aliases : dict of str to str
+        Deprecated parameter names, old -> new, kept for one release.  A config may
+        still write the old name (it warns once on stderr, naming the new one); the run's
+        parameters are recorded, keyed and seeded as written, so the records of a sweep
+        made with the old name stay valid, and the task receives them under the new name
+        (:meth:`full_params`).
     """
 
     name: str
@@ -101,6 +107,17 @@ class Task:
     check: Callable[[dict], Any] | None = None
     estimate: Callable[[dict], Any] | None = None
     per_trial: tuple[str, ...] | None = None
+    aliases: Mapping[str, str] = field(default_factory=dict)
+
+    def canonical(self, name: str) -> str:
+        """The parameter's current name (``name`` itself unless it is a deprecated alias)."""
+        return self.aliases.get(name, name)
+
+    def full_params(self, given: Mapping, base: Mapping | None = None) -> dict:
+        """The task's defaults (or ``base``) updated with ``given``, aliases renamed."""
+        out = dict(self.defaults or {}) if base is None else dict(base)
+        out.update({self.canonical(k): v for k, v in given.items()})
+        return out
 
 
 _REGISTRY: dict[str, Task] = {}
@@ -116,6 +133,7 @@ def register_task(
     check: Callable[[dict], Any] | None = None,
     estimate: Callable[[dict], Any] | None = None,
     per_trial: Iterable[str] | None = None,
+    aliases: Mapping[str, str] | None = None,
 ):
     """Decorator registering ``func(params: dict, seed: int) -> dict`` as sweep task ``name``.
 
@@ -146,6 +164,8 @@ def register_task(
         sweep too large for the limits of :mod:`lctgames.core.budget` stops before it starts.
     per_trial : iterable of str, optional
         Result fields with one value per trial (:attr:`Task.per_trial`).
+    aliases : mapping of str to str, optional
+        Deprecated parameter names, old -> new (:attr:`Task.aliases`).
 
     Returns
     -------
@@ -175,6 +195,9 @@ def register_task(
                 if not isinstance(par, Param):
                     raise TypeError(f"sweep task {name!r}: parameter {key!r} must be a Param")
             known = {k: par.default for k, par in params.items()}
+        for old_name, new_name in (aliases or {}).items():
+            if known is None or new_name not in known or old_name in known:
+                raise TypeError(f"sweep task {name!r}: alias {old_name!r} of no parameter")
         _REGISTRY[name] = Task(
             name=name,
             func=func,
@@ -186,6 +209,7 @@ def register_task(
             check=check,
             estimate=estimate,
             per_trial=None if per_trial is None else tuple(per_trial),
+            aliases=dict(aliases or {}),
         )
         return func
 

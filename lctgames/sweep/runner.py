@@ -162,7 +162,7 @@ def _execute_runs(
     defaults = {**(task.defaults or {}), **(context or {})}
     jobs = (
         Job(
-            {**defaults, **run.params},
+            task.full_params(run.params, defaults),
             run.seed,
             run,
             f"run {run.index} {canonical_json(run.params)}",
