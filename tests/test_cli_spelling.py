@@ -12,11 +12,14 @@ from __future__ import annotations
 import argparse
 import json
 import re
+from pathlib import Path
 
 import pytest
 
 from lctgames.cli import COMMANDS, NOTES, build_parser, types
 from lctgames.cli.options import DeprecatedAlias, NotedStore
+
+ROOT = Path(__file__).parent.parent
 
 
 def parsers():
@@ -227,6 +230,13 @@ def test_old_spellings_run_and_say_what_to_write(cli, files, tmp_path):
     )
     code, out, err = cli("demo", "--robots", "5")
     assert code == 2 and err.startswith("lctgames demo: error: --robots only applies")
+    # as docs/cli.md says: the old spelling is refused exactly where the new one is
+    code, out, err = cli("demo", "--agents", "5")
+    assert code == 2 and err.startswith("lctgames demo: error: --agents only applies")
+    row = next(
+        r for r in (ROOT / "docs" / "cli.md").read_text().splitlines() if r.startswith("| `demo` |")
+    )
+    assert "--data synthetic" in row
 
 
 def test_new_spellings_run(cli, files, tmp_path):
