@@ -165,3 +165,24 @@ def test_ei_estimator_doc_numbers_come_from_the_demo_data():
         assert f"| {m} | {ms.summaries[k].mean:.3f} | {ratio:.3f} |" in text
     assert f"{-cells.ei_ratio[0, 0]:.4f}" in text  # the demo's -EI cell quoted at the top
     assert f"{np.mean(ei[ok] > 1):.0%} of the events have EI > 1" in text
+
+
+def _weight_default(command: str) -> float | None:
+    from lctgames.cli import build_parser
+
+    sub = build_parser()._defaults["_subparsers"][command]
+    (action,) = [a for a in sub._actions if "--weight" in a.option_strings]
+    return action.default
+
+
+def test_readme_weight_defaults_are_the_commands_defaults():
+    """The README's units paragraph names w = 1 for the log commands, maze and patrol, and
+    0 for forage's EI learner: what the parsers (and behind them the code) use."""
+    from lctgames.sim.contract import get_simulator
+
+    text = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+    assert "its EI learner's `--weight` defaults to 0" in text
+    assert _weight_default("demo") == 1.0 and _weight_default("tree") == 1.0
+    assert _weight_default("build") is None  # None: 1, resolved in lctgames.cli.common
+    assert get_simulator("forage").default_weight == 0.0
+    assert get_simulator("maze").default_weight == get_simulator("patrol").default_weight == 1.0
