@@ -4,6 +4,7 @@ data's uncertainty, the largest tree that fits, and the log's game against its c
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -134,6 +135,25 @@ def test_equilibrium_uncertainty_grows_with_the_spread_of_the_events():
     large = _uncertainty(_two_robot_log(0.9, 1), resamples=60, seed=3)
     assert 0 < small.shift < large.shift
     assert 0.0 <= large.other_structure <= 1.0 and large.resamples == 60
+
+
+def test_equilibrium_uncertainty_leaves_out_resamples_with_other_supports(monkeypatch):
+    """The tolerance is a quantile over the resamples with the same supports only: those
+    with other supports would put it near 1 (the whole simplex), where it cannot fail."""
+    import lctgames.extensive.measured as measured
+
+    calls = iter(range(1000))
+
+    def half_other(first, second):  # every other resample: other supports, distance 1
+        b = next(calls)
+        return (True, 0.01) if b % 2 else (False, 1.0)
+
+    monkeypatch.setattr(measured, "equilibrium_shift", half_other)
+    unc = _uncertainty(_two_robot_log(0.2, 1), resamples=40, seed=3)
+    assert unc.shift == pytest.approx(0.01) and unc.other_structure == 0.5
+    assert "20 of 40 resamples" in unc.basis() and "do not pin the supports down" in unc.basis()
+    monkeypatch.setattr(measured, "equilibrium_shift", lambda a, b: (False, 1.0))
+    assert math.isnan(_uncertainty(_two_robot_log(0.2, 1), resamples=5, seed=3).shift)
 
 
 def test_equilibrium_uncertainty_of_identical_events_is_zero():

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -96,7 +97,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="TV",
         help="TV distance within which equilibria of the same supports that moved count as "
         "preserved (default: for an event log, the 95%% sampling uncertainty of K*u's "
-        "equilibria over 200 resamples of its events; for a model file, "
+        "equilibria over those of 200 resamples of its events with the same supports; for "
+        "a model file or when no resample has them, "
         f"{MODEL_SHIFT_TOL:g})",
     )
     deprecated(p, "--shift-tol", shift)
@@ -421,6 +423,12 @@ def _judge(args: argparse.Namespace, inp: _Input, rep: ReductionReport, T: float
         inp.log, rep.equilibria_reduced, horizon=T, gain=inp.model.gain,
         weight=args.weight, resamples=RESAMPLES, seed=args.seed,
     )  # fmt: skip
+    if not math.isfinite(unc.shift):  # no resample with the same supports
+        return rep.with_shift_tolerance(
+            MODEL_SHIFT_TOL,
+            f"the model-file tolerance: none of the {unc.resamples} resamples of the log's "
+            "events has K*u's supports, so the data give no tolerance",
+        ), unc
     return rep.with_shift_tolerance(unc.shift, unc.basis()), unc
 
 

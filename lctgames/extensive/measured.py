@@ -153,9 +153,10 @@ class EquilibriumUncertainty:
     Attributes
     ----------
     shift : float
-        The ``confidence`` quantile over resamples of the largest TV distance between an
-        equilibrium of the full log and the nearest of the resample
-        (:func:`lctgames.extensive.reduction.equilibrium_shift`).
+        The ``confidence`` quantile, over the resamples whose equilibria have the same
+        supports, of the largest TV distance between an equilibrium of the full log and
+        its pair in the resample (:func:`lctgames.extensive.reduction.equilibrium_shift`);
+        NaN when no resample has the same supports.
     other_structure : float
         Share of the resamples whose equilibria have other supports.
     resamples : int
@@ -169,11 +170,17 @@ class EquilibriumUncertainty:
 
     def basis(self) -> str:
         """What the shift is, in words (for :func:`reduction_check`'s report)."""
-        return (
-            f"the {self.confidence:.0%} sampling uncertainty of K*u's equilibria "
-            f"({self.resamples} resamples of the log's events; {self.other_structure:.0%} "
-            "of them have other supports)"
+        same = self.resamples - round(self.other_structure * self.resamples)
+        text = (
+            f"the {self.confidence:.0%} sampling uncertainty of K*u's equilibria (over the "
+            f"{same} of {self.resamples} resamples of the log's events with the same supports"
         )
+        if self.other_structure > 1 - self.confidence:
+            text += (
+                f"; {self.other_structure:.0%} have other supports, so the data do not pin "
+                "the supports down"
+            )
+        return text + ")"
 
     def to_dict(self) -> dict:
         return {
@@ -203,7 +210,12 @@ def equilibrium_uncertainty(
     compares its equilibria with ``equilibria`` (those of the full log's K·u) by
     :func:`~lctgames.extensive.reduction.equilibrium_shift`.  A shift of the equilibria
     smaller than the ``confidence`` quantile of those shifts is within what the data can
-    tell.
+    tell.  The quantile is taken over the resamples whose equilibria have the same
+    supports as ``equilibria`` (the only ones a shift of the same supports is compared
+    with): a resample with other supports measures how far apart two different sets are,
+    up to a TV distance of 1, which would make the tolerance vacuous.  Their share is
+    :attr:`EquilibriumUncertainty.other_structure`; with none of the same supports there
+    is no tolerance (``shift`` NaN).
 
     Parameters
     ----------
@@ -229,7 +241,7 @@ def equilibrium_uncertainty(
     base = _cell_events(log)
     rng = generator(seed)
     shifts = np.zeros(resamples)
-    other = 0
+    other_mask = np.zeros(resamples, dtype=bool)
     for b, (act, pas, cst) in enumerate(_resampled_means(base, resamples, rng)):
         model = CycleModel.symmetric(
             base.methods, act, pas, cst, gain=gain, weight=weight, cycle="mean"
@@ -237,10 +249,11 @@ def equilibrium_uncertainty(
         same, shifts[b] = equilibrium_shift(
             equilibria, nash_equilibria(assumption1_game(model, horizon))
         )
-        other += not same
-    return EquilibriumUncertainty(
-        float(np.quantile(shifts, confidence)), other / resamples, resamples, confidence
-    )
+        other_mask[b] = not same
+    other = int(other_mask.sum())
+    same = shifts[~other_mask]
+    shift = float(np.quantile(same, confidence)) if same.size else float("nan")
+    return EquilibriumUncertainty(shift, other / resamples, resamples, confidence)
 
 
 @dataclass(frozen=True)
