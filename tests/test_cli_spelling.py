@@ -325,3 +325,16 @@ def test_a_refusal_names_the_spelling_the_user_wrote(cli, files, tmp_path, argv,
     code, out, err = cli(*argv)
     assert code == 2 and out == "" and err.count("\n") == 1
     assert f"error: {option} {argv[-1]}: folder" in err
+
+
+def test_hand_written_usage_lines_name_every_option():
+    """A command whose usage line is written by hand (``sweep``: it has two forms) names
+    every option its parser shows in --help."""
+    for name, p in parsers():
+        if p.usage is None:
+            continue
+        usage = p.format_usage()
+        for a in p._actions:
+            if a.help == argparse.SUPPRESS or not a.option_strings:
+                continue
+            assert any(o in usage for o in a.option_strings), (name, a.option_strings)

@@ -186,3 +186,36 @@ def test_readme_weight_defaults_are_the_commands_defaults():
     assert _weight_default("build") is None  # None: 1, resolved in lctgames.cli.common
     assert get_simulator("forage").default_weight == 0.0
     assert get_simulator("maze").default_weight == get_simulator("patrol").default_weight == 1.0
+
+
+def test_readme_command_table_has_a_row_for_every_command():
+    """Every command of ``lctgames --help`` has a row in the README's command table, and
+    the options a newcomer looked for there are in their command's row."""
+    from lctgames.cli import build_parser
+
+    rows = [
+        line
+        for line in (ROOT / "README.md").read_text(encoding="utf-8").splitlines()
+        if line.startswith("| `lctgames ")
+    ]
+    for name in build_parser()._defaults["_subparsers"]:
+        assert any(re.match(rf"\| `lctgames {re.escape(name)}[ `]", r) for r in rows), name
+    wanted = {
+        "equilibria": ("--exact", "--plot", "--progress"),
+        "sweep": ("--dry-run", "--allow-code"),
+        "check": ("--no-predict",),
+    }
+    for name, options in wanted.items():
+        text = " ".join(r for r in rows if r.startswith(f"| `lctgames {name} "))
+        for option in options:
+            assert option in text, (name, option)
+
+
+def test_architecture_names_every_built_in_simulator():
+    from lctgames.sim.contract import simulators
+
+    text = " ".join((ROOT / "docs" / "architecture.md").read_text(encoding="utf-8").split())
+    line = re.search(r"Every built-in simulator \(([^)]*)\)", text).group(1)
+    for name in simulators():
+        module = {"forage": "foraging"}.get(name, name)
+        assert f"`lctgames.sim.{module}`" in line, name

@@ -24,7 +24,7 @@ _OWN = {"results": "RESULTS", "fields": "--fields", "by": "--by", "json": "--jso
 
 USAGE = (
     "%(prog)s [-h] CONFIG [--out PATH] [--workers N] [--scheduler ADDRESS] [--dry-run] "
-    "[--progress]\n"
+    "[--allow-code] [--progress]\n"
     f"       %(prog)s {WORD} RESULTS [--fields F,...] [--by P,...] [--json]"
 )
 
