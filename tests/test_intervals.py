@@ -49,3 +49,16 @@ def test_landscape_prints_intervals_as_brackets():
     from lctgames.cli.landscape import _ci
 
     assert _ci(((0.0, 0.5), (0.25, 1.0))) == " [0.000, 0.500], [0.250, 1.000]"
+
+
+def test_multiforage_command_prints_no_negative_count(cli):
+    args = ["--agents", "4", "--reward", "local", "--trials", "3", "--train", "3"]
+    args += ["--evaluate", "1", "--minutes", "3", "--seed", "2"]
+    code, out, err = cli("multiforage", *args, "--json")
+    assert code == 0, err
+    import json
+
+    (c,) = json.loads(out)["cells"]
+    assert c["delivered"]["ci95"][0] == 0.0  # the plain t-interval starts at -0.1 here
+    code, out, err = cli("multiforage", *args)
+    assert " 1.3 [0.0, 2.8]" in out

@@ -225,6 +225,7 @@ class MultiForageResult:
         # needs it, not a run
         from lctgames.events.ei import summarize
 
+        nonneg = (0.0, None)  # counts and entropies: their intervals stop at 0
         cells = []
         for rw, n in self.cells():
             idx = self.select(rw, n)
@@ -238,13 +239,15 @@ class MultiForageResult:
                     "reward": rw,
                     "n_agents": n,
                     "teams": len(idx),
-                    "delivered": summarize(perf, confidence).to_dict(),
-                    "entropy": summarize(div[:, 0], confidence).to_dict(),
-                    "hierarchic_entropy": summarize(div[:, 1], confidence).to_dict(),
+                    "delivered": summarize(perf, confidence, nonneg).to_dict(),
+                    "entropy": summarize(div[:, 0], confidence, nonneg).to_dict(),
+                    "hierarchic_entropy": summarize(div[:, 1], confidence, nonneg).to_dict(),
                     "changes_train": summarize(
-                        changes[:, :T].mean(axis=1) if T else [], confidence
+                        changes[:, :T].mean(axis=1) if T else [], confidence, nonneg
                     ).to_dict(),
-                    "changes_late": summarize(late.mean(axis=1) if T else [], confidence).to_dict(),
+                    "changes_late": summarize(
+                        late.mean(axis=1) if T else [], confidence, nonneg
+                    ).to_dict(),
                     "policy_changes": changes.mean(axis=0).tolist(),
                     "policy_changes_sd": (
                         changes.std(axis=0, ddof=1).tolist() if len(idx) > 1 else None
