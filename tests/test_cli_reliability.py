@@ -171,7 +171,7 @@ def test_build_refuses_to_write_over_its_input(cli, files, tmp_path):
         cli,
         ["build", files["log"], "--out", link],
         tmp_path,
-        f"lctgames build: error: --out {link}: is also the input EVENTS",
+        f"lctgames build: error: --out {link}: is also the input file",
         "refusing to overwrite an input",
     )
     assert_clean_failure(
@@ -186,7 +186,7 @@ def test_build_refuses_to_write_over_its_input(cli, files, tmp_path):
 @pytest.mark.parametrize(
     "argv,option,fragment",
     [
-        (["export", "{game}", "--out", "{game}"], "--out", "is also the input INPUT"),
+        (["export", "{game}", "--out", "{game}"], "--out", "is also the input file"),
         (["export", "{game}", "-o", "ok.nfg", "-o", "nodir/x.json"], "--out (2)",
          "does not exist"),
         (["export", "{game}", "--out", "x.txt"], "--out", "unknown file type '.txt'"),
@@ -194,18 +194,18 @@ def test_build_refuses_to_write_over_its_input(cli, files, tmp_path):
         (["tree", "{model}", "-o", "pipe.efg"], "--out", "is a FIFO"),
         (["check", "{game}", "--out", "t.csv", "--plot", "{game}"], "--plot",
          "unknown file type '.json'"),
-        (["check", "{game}", "--out", "{game}"], "--out", "is also the input INPUT"),
+        (["check", "{game}", "--out", "{game}"], "--out", "is also the input file"),
         (["check", "{game}", "--out", "adir.csv"], "--out", "is a directory"),
         (["demo", "--out", "e.txt"], "--out", "unknown file type '.txt'"),
         (["forage", "--out", "e.csv", "--q-out", "nodir/q.json"], "--q-out", "does not exist"),
         (["forage", "--selector", "ei", "--q-init", "{q}", "--q-out", "{q}"], "--q-out",
-         "is also the input --q-init"),
+         "is also the --q-init file"),
         (["forage", "--out", "e.txt"], "--out", "unknown file type '.txt'"),
         (["maze", "--out", "e.json"], "--out", "unknown file type '.json'"),
         (["paths", "--out", "adir.csv"], "--out", "is a directory"),
         (["figures", "--out", "{log}", "--quick"], "--out", "exists and is not a folder"),
         (["sweep", "{cfg}", "--out", "s.json"], "--out", "unknown file type '.json'"),
-        (["sweep", "{cfg}", "--out", "cfglink.jsonl"], "--out", "is also the input CONFIG"),
+        (["sweep", "{cfg}", "--out", "cfglink.jsonl"], "--out", "is also the input file"),
     ],
 )  # fmt: skip
 def test_every_command_checks_its_outputs_first(

@@ -85,7 +85,7 @@ def test_an_input_is_never_an_output(tmp_path, kind):
         out.symlink_to(src)
     if kind == "dotted":
         (tmp_path / "sub").mkdir()
-    with pytest.raises(LctInputError, match="is also the input EVENTS"):
+    with pytest.raises(LctInputError, match="is also the input file"):
         plan_outputs("t", inputs={"EVENTS": src}, files={"--out": (out, (".csv",))})
     assert src.read_text() == "trial\n1\n" and active_plan() is None
     assert not [p for p in tmp_path.rglob("*.tmp")]

@@ -116,6 +116,12 @@ def _strerror(exc: OSError) -> str:
     return exc.strerror or type(exc).__name__
 
 
+def _input_words(label: str) -> str:
+    """An input named in a refusal: an option's file (``the --map file``), or the input
+    file (a positional argument: its metavar, ``INPUT``, would read as a placeholder)."""
+    return f"the {label} file" if label.startswith("-") else "the input file"
+
+
 @dataclass
 class _File:
     option: str  # the option or argument that named it, e.g. "--out"
@@ -182,7 +188,7 @@ class OutputPlan:
         for f in self._files.values():
             if _same_file(f.target, p):
                 raise LctInputError(
-                    f"{f.option} {f.given}: is also the input {label} ({path}); refusing to "
+                    f"{f.option} {f.given}: is also {_input_words(label)} ({path}); refusing to "
                     "overwrite an input: choose another output file"
                 )
         self._inputs.append((label, p))
@@ -259,7 +265,7 @@ class OutputPlan:
         for label, ipath in self._inputs:
             if _same_file(target, ipath):
                 raise LctInputError(
-                    f"{where}: is also the input {label}; refusing to overwrite an input: "
+                    f"{where}: is also {_input_words(label)}; refusing to overwrite an input: "
                     "choose another output file"
                 )
         for other in self._all_files():
@@ -343,7 +349,7 @@ class OutputPlan:
                     for label, ipath in self._inputs:
                         if _same_file(target, ipath):
                             raise LctInputError(
-                                f"{folder.option} {given}: is also the input {label}; refusing "
+                                f"{folder.option} {given}: is also {_input_words(label)}; refusing "
                                 "to overwrite an input"
                             )
                     found = _File(folder.option, given, target, True)
