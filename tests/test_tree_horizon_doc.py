@@ -57,7 +57,13 @@ RECIPE = [
         ["tree", "demo.csv", "--horizon", "12"],
         [("0.305 at T = 12 (2–3 conflicts)", "(relative 0.305)"), ("", "conflicts per play: 2..3")],
     ),
-    (["tree", "demo.csv", "--schedule", "4"], [("", "schedule of 4 conflict indices")]),
+    (
+        ["tree", "demo.csv", "--schedule", "4"],
+        [
+            ("", "schedule of 4 conflict indices"),
+            ("", "(demo; 1 of 36 schedule cells had no events, overall cell means used)"),
+        ],
+    ),
     (["tree", "demo.csv", "--horizon", "18", "--observed"], [("", "stationary play")]),
     (
         ["equilibria", "demo.csv", "--game", "payoff"],

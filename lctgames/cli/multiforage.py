@@ -15,7 +15,7 @@ from lctgames.sim.multiforage.config import EVALUATE, TEAM_SIZE, TRAIN, TRIALS
 HELP = COMMANDS["multiforage"]
 
 DESCRIPTION = (
-    HELP + " (Balch, Balch 1999). A 10 m x 10 m field with 20 red and 20 blue attractors and "
+    HELP + " (Balch 1999). A 10 m x 10 m field with 20 red and 20 blue attractors and "
     "five obstacles; robots pick one of six behaviours (wander, stay_near_home, "
     "acquire_red/blue, deliver_red/blue) at every step from a nine-bit perceptual state and "
     "learn by Q-learning from random tables. Each (reward, team size) trains one team in "

@@ -640,7 +640,7 @@ def model_from_events(
         tabs.append(np.where(empty, fallback[None], mean))
     label = name or "events"
     if fills:
-        label += f" ({fills} of {size} schedule cells had no events: overall cell means used)"
+        label += f"; {fills} of {size} schedule cells had no events, overall cell means used"
     act, pas, cst = tabs
     return CycleModel.symmetric(
         methods, act, pas, cst, gain=gain, weight=weight, cycle="mean", name=label
