@@ -338,3 +338,26 @@ def test_hand_written_usage_lines_name_every_option():
             if a.help == argparse.SUPPRESS or not a.option_strings:
                 continue
             assert any(o in usage for o in a.option_strings), (name, a.option_strings)
+
+
+@pytest.mark.parametrize(
+    "command,low,high", [("forage", 1, 200), ("maze", 1, 20), ("paths", 2, 12)]
+)
+def test_simulators_word_a_bad_agents_value_the_same_way(cli, command, low, high):
+    """One shared --agents type: the same one-line refusal, with the simulator's bounds,
+    which are its config's own."""
+    from lctgames.sim.foraging.config import MAX_AGENTS as FORAGE_MAX
+    from lctgames.sim.maze.world import MAX_AGENTS as MAZE_MAX
+    from lctgames.sim.paths.config import PathConfig
+
+    assert (FORAGE_MAX, MAZE_MAX) == (200, 20)
+    PathConfig(n_agents=12)
+    with pytest.raises(ValueError):
+        PathConfig(n_agents=13)
+    for bad in (low - 1, high + 1):
+        code, out, err = cli(command, "--agents", str(bad))
+        assert code == 2
+        assert err == (
+            f"lctgames {command}: error: --agents: expected an integer in [{low}, {high}], "
+            f"got '{bad}'\n"
+        )

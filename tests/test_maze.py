@@ -263,7 +263,9 @@ def test_cli_maze(tmp_path, capsys):
     assert len(log) == round(summary["conflicts_mean"] * 2)
     assert log.has("state") and log.has("opponent_method")
     assert main(["build", str(out), "-o", str(tmp_path / "g.json")]) == 0
-    assert main(["maze", "--agents", "25"]) == 2
+    with pytest.raises(SystemExit) as exc:  # refused at the option (the shared --agents type)
+        main(["maze", "--agents", "25"])
+    assert exc.value.code == 2
     assert main(["maze", "--methods", "wait,fly"]) == 2
     assert "error" in capsys.readouterr().err
     assert main(["maze", "--selector", "fly", "--steps", "5"]) == 2

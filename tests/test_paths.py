@@ -171,7 +171,9 @@ def test_cli_paths(tmp_path, capsys):
     assert s["equilibrium_splits"] == [[3, 1]]
     assert len(read_events(out)) == 5 * 21 * 4
     assert main(["equilibria", str(out)]) == 0
-    assert main(["paths", "--agents", "1"]) == 2
+    with pytest.raises(SystemExit) as exc:  # refused at the option (the shared --agents type)
+        main(["paths", "--agents", "1"])
+    assert exc.value.code == 2
     assert main(["paths", "--selector", "fixed:3"]) == 2
     assert "path1, path2" in capsys.readouterr().err
 

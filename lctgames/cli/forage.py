@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import as_options, input_file
 from lctgames.cli.options import (
+    add_agents_option,
     add_ei_learner_options,
     check_weight,
     selector_option,
@@ -143,11 +144,10 @@ def add_world_options(p: argparse.ArgumentParser) -> None:
         help="a documented world: 'classic' (earlier default, saturates), 'slow', 'aibo' = "
         "thesis 4.3 (other world options override it)",
     )
-    p.add_argument(
-        "--agents",
-        type=types.positive_int,
-        help=f"robots per trial, 1..200 (default {DEFAULT_AGENTS}; aibo preset 3)",
-    )
+    add_agents_option(
+        p, what="robots per trial", low=1, high=200, default=None,
+        note=f"{DEFAULT_AGENTS}; aibo preset 3",
+    )  # fmt: skip
     p.add_argument(
         "--methods",
         help="comma-separated coordination methods, METHOD[:PARAM][@RADII] (default "

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import as_options, read_text_input
 from lctgames.cli.options import (
+    add_agents_option,
     add_ei_learner_options,
     check_weight,
     selector_option,
@@ -88,9 +89,10 @@ def add_world_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--map", default="two", help="built-in map 'two' or 'five', or a text file (default two)"
     )
-    p.add_argument(
-        "--agents", type=types.positive_int, default=10, help="agents per trial, 1..20 (default 10)"
-    )
+    add_agents_option(
+        p, what="agents per trial (at most the map's free cells less its goals)", low=1,
+        high=20, default=10,
+    )  # fmt: skip
     p.add_argument(
         "--steps", type=types.positive_int, default=1000, help="steps per trial (default 1000)"
     )

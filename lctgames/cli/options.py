@@ -21,6 +21,7 @@ from lctgames.cli import note, types
 from lctgames.errors import LctInputError
 
 __all__ = [
+    "add_agents_option",
     "DeprecatedAlias",
     "NotedStore",
     "add_ei_learner_options",
@@ -212,3 +213,24 @@ def selector_option(option: str = "--selector") -> Iterator[None]:
             raise
         who = "--baseline" if msg.startswith("a baseline") else option
         raise LctInputError(f"{who}: {msg}") from None
+
+
+def add_agents_option(
+    container: Any, *, what: str, low: int, high: int, default: int | None, note: str = ""
+) -> argparse.Action:
+    """``--agents N`` of a simulator command: one type (whole numbers in ``[low, high]``,
+    checked at the option, so every command words a bad value the same way:
+    ``--agents: expected an integer in [1, 20], got '0'``) and one help wording.
+
+    ``low``/``high`` are the simulator config's own bounds (``tests/test_cli_spelling.py``
+    checks that they agree); ``note`` follows the default in the help (with no default:
+    says what it is).
+    """
+    shown = " ".join(str(x) for x in (default, note) if x not in (None, ""))
+    return container.add_argument(
+        "--agents",
+        type=types.int_range(low, high),
+        default=default,
+        metavar="N",
+        help=f"{what}, {low}..{high} (default {shown})",
+    )

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import as_options
-from lctgames.cli.options import add_ei_learner_options, selector_option
+from lctgames.cli.options import add_agents_option, add_ei_learner_options, selector_option
 from lctgames.core import budget
 
 if TYPE_CHECKING:
@@ -45,7 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def add_world_options(p: argparse.ArgumentParser) -> None:
     """The paths world's options (also those of ``lctgames landscape paths``)."""
-    p.add_argument("--agents", type=types.positive_int, default=4, help="agents, 2..12 (default 4)")
+    add_agents_option(p, what="agents", low=2, high=12, default=4)
     p.add_argument(
         "--lengths",
         type=types.number_list(types.POSITIVE, min_len=2, max_len=6, what="times"),
