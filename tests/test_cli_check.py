@@ -308,3 +308,20 @@ def test_verdicts_doc_power_example_is_what_check_prints(cli, tmp_path, monkeypa
     lines = [line.strip() for line in out.splitlines()]
     i = lines.index(quoted[0])  # the warning, word for word, right under the verdict
     assert lines[i - 1] in verdict
+
+
+def test_init_mix_that_does_not_sum_to_one_is_normalised_with_a_note(cli, hd):
+    """Like the mix: selector, --init-mix takes weights normalised to sum 1; it says so
+    (--help, and a one-line note when the given shares did not sum to 1)."""
+    base = [hd, "--learner", "fp", "--agents", "20", "--rounds", "30", "--replicates", "1"]
+    base += ["--no-predict", "--json"]
+    code, out, err = cli("check", *base, "--init-mix", "0.5,0.6")
+    assert code == 0
+    assert err == (
+        "lctgames check: warning: --init-mix shares sum to 1.1, not 1: normalised to "
+        "0.4545,0.5455\n"
+    )
+    code, out, err = cli("check", *base, "--init-mix", "0.4,0.6")
+    assert code == 0 and err == ""
+    code, out, err = cli("check", "--help")
+    assert "normalised to sum 1" in " ".join(out.split())

@@ -8,7 +8,7 @@ import io
 import json
 from typing import TYPE_CHECKING
 
-from lctgames.cli import COMMANDS, types
+from lctgames.cli import COMMANDS, note, types
 from lctgames.cli.common import add_game_options, load_game_input, print_json
 from lctgames.cli.options import add_ei_learner_options, deprecated
 from lctgames.core import budget
@@ -23,6 +23,19 @@ if TYPE_CHECKING:
 HELP = COMMANDS["check"]
 
 LEARNER_OPTIONS = ("rho", "gamma", "beta", "choice", "temperature", "s0", "shift", "phi", "w0")
+
+
+def init_mix(args, m: int):
+    """``--init-mix`` as a mix of ``m`` shares (None when not given): the shares normalised
+    to sum 1, noted on stderr when they did not (by more than 1e-9)."""
+    if args.init_mix is None:
+        return None
+    x = mix_shares("--init-mix", args.init_mix, m)
+    total = float(sum(args.init_mix))
+    if abs(total - 1.0) > 1e-9:
+        shown = ",".join(f"{v:.4g}" for v in x)
+        note(f"--init-mix shares sum to {total:g}, not 1: normalised to {shown}")
+    return x
 
 
 def add_population_options(group, *, unset: bool = False) -> None:
@@ -52,7 +65,9 @@ def add_population_options(group, *, unset: bool = False) -> None:
         type=types.number_list(types.NON_NEGATIVE, what="shares"),
         default=None,
         metavar="P1,P2,...",
-        help="starting population mix, one share per method (default: the learner's random start)",
+        help="starting population mix, one share per method (default: the learner's random "
+        "start); like the mix: selector's, the shares are weights normalised to sum 1 (1,1,2 "
+        "is 0.25,0.25,0.5), with a note on stderr when they did not sum to 1",
     )
     group.add_argument(
         "--noise",
@@ -323,7 +338,7 @@ def run(args: argparse.Namespace) -> int:
     names = budget.options("agents", "rounds", "replicates")
     budget.matching(args.agents, args.rounds, args.replicates, m, names).require()
     learner = _learner(args)
-    init = mix_shares("--init-mix", args.init_mix, m) if args.init_mix is not None else None
+    init = init_mix(args, m)
     rewards = _rewards(gi, args)
     rule = _reward_rule(args, game)
     learned = rule.learned_game(game)  # the verdict is judged against its equilibria

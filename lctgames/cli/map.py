@@ -8,7 +8,6 @@ import textwrap
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import add_game_options, load_game_input, print_json
 from lctgames.cli.options import deprecated
-from lctgames.core.validation import mix_shares
 from lctgames.errors import LctInputError
 
 HELP = COMMANDS["map"]
@@ -204,11 +203,9 @@ def run(args: argparse.Namespace) -> int:
     axes = validate_axes([parse_axis(t) for t in args.vary], args.learner, learner_params, given)
     if args.plot and len(axes) > 2:
         raise LctInputError(f"--plot draws one or two varied parameters, got {len(axes)}")
-    init = (
-        mix_shares("--init-mix", args.init_mix, game.shape[0])
-        if args.init_mix is not None
-        else None
-    )
+    from lctgames.cli.check import init_mix
+
+    init = init_mix(args, game.shape[0])
     n = 1
     for a in axes:
         n *= len(a.values)
