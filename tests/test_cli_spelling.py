@@ -12,11 +12,14 @@ from __future__ import annotations
 import argparse
 import json
 import re
+from pathlib import Path
 
 import pytest
 
 from lctgames.cli import COMMANDS, NOTES, build_parser, types
 from lctgames.cli.options import DeprecatedAlias, NotedStore
+
+ROOT = Path(__file__).parent.parent
 
 
 def parsers():
@@ -227,6 +230,13 @@ def test_old_spellings_run_and_say_what_to_write(cli, files, tmp_path):
     )
     code, out, err = cli("demo", "--robots", "5")
     assert code == 2 and err.startswith("lctgames demo: error: --robots only applies")
+    # as docs/cli.md says: the old spelling is refused exactly where the new one is
+    code, out, err = cli("demo", "--agents", "5")
+    assert code == 2 and err.startswith("lctgames demo: error: --agents only applies")
+    row = next(
+        r for r in (ROOT / "docs" / "cli.md").read_text().splitlines() if r.startswith("| `demo` |")
+    )
+    assert "--data synthetic" in row
 
 
 def test_new_spellings_run(cli, files, tmp_path):
@@ -315,3 +325,39 @@ def test_a_refusal_names_the_spelling_the_user_wrote(cli, files, tmp_path, argv,
     code, out, err = cli(*argv)
     assert code == 2 and out == "" and err.count("\n") == 1
     assert f"error: {option} {argv[-1]}: folder" in err
+
+
+def test_hand_written_usage_lines_name_every_option():
+    """A command whose usage line is written by hand (``sweep``: it has two forms) names
+    every option its parser shows in --help."""
+    for name, p in parsers():
+        if p.usage is None:
+            continue
+        usage = p.format_usage()
+        for a in p._actions:
+            if a.help == argparse.SUPPRESS or not a.option_strings:
+                continue
+            assert any(o in usage for o in a.option_strings), (name, a.option_strings)
+
+
+@pytest.mark.parametrize(
+    "command,low,high", [("forage", 1, 200), ("maze", 1, 20), ("paths", 2, 12)]
+)
+def test_simulators_word_a_bad_agents_value_the_same_way(cli, command, low, high):
+    """One shared --agents type: the same one-line refusal, with the simulator's bounds,
+    which are its config's own."""
+    from lctgames.sim.foraging.config import MAX_AGENTS as FORAGE_MAX
+    from lctgames.sim.maze.world import MAX_AGENTS as MAZE_MAX
+    from lctgames.sim.paths.config import PathConfig
+
+    assert (FORAGE_MAX, MAZE_MAX) == (200, 20)
+    PathConfig(n_agents=12)
+    with pytest.raises(ValueError):
+        PathConfig(n_agents=13)
+    for bad in (low - 1, high + 1):
+        code, out, err = cli(command, "--agents", str(bad))
+        assert code == 2
+        assert err == (
+            f"lctgames {command}: error: --agents: expected an integer in [{low}, {high}], "
+            f"got '{bad}'\n"
+        )

@@ -165,3 +165,57 @@ def test_ei_estimator_doc_numbers_come_from_the_demo_data():
         assert f"| {m} | {ms.summaries[k].mean:.3f} | {ratio:.3f} |" in text
     assert f"{-cells.ei_ratio[0, 0]:.4f}" in text  # the demo's -EI cell quoted at the top
     assert f"{np.mean(ei[ok] > 1):.0%} of the events have EI > 1" in text
+
+
+def _weight_default(command: str) -> float | None:
+    from lctgames.cli import build_parser
+
+    sub = build_parser()._defaults["_subparsers"][command]
+    (action,) = [a for a in sub._actions if "--weight" in a.option_strings]
+    return action.default
+
+
+def test_readme_weight_defaults_are_the_commands_defaults():
+    """The README's units paragraph names w = 1 for the log commands, maze and patrol, and
+    0 for forage's EI learner: what the parsers (and behind them the code) use."""
+    from lctgames.sim.contract import get_simulator
+
+    text = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+    assert "its EI learner's `--weight` defaults to 0" in text
+    assert _weight_default("demo") == 1.0 and _weight_default("tree") == 1.0
+    assert _weight_default("build") is None  # None: 1, resolved in lctgames.cli.common
+    assert get_simulator("forage").default_weight == 0.0
+    assert get_simulator("maze").default_weight == get_simulator("patrol").default_weight == 1.0
+
+
+def test_readme_command_table_has_a_row_for_every_command():
+    """Every command of ``lctgames --help`` has a row in the README's command table, and
+    the options a newcomer looked for there are in their command's row."""
+    from lctgames.cli import build_parser
+
+    rows = [
+        line
+        for line in (ROOT / "README.md").read_text(encoding="utf-8").splitlines()
+        if line.startswith("| `lctgames ")
+    ]
+    for name in build_parser()._defaults["_subparsers"]:
+        assert any(re.match(rf"\| `lctgames {re.escape(name)}[ `]", r) for r in rows), name
+    wanted = {
+        "equilibria": ("--exact", "--plot", "--progress"),
+        "sweep": ("--dry-run", "--allow-code"),
+        "check": ("--no-predict",),
+    }
+    for name, options in wanted.items():
+        text = " ".join(r for r in rows if r.startswith(f"| `lctgames {name} "))
+        for option in options:
+            assert option in text, (name, option)
+
+
+def test_architecture_names_every_built_in_simulator():
+    from lctgames.sim.contract import simulators
+
+    text = " ".join((ROOT / "docs" / "architecture.md").read_text(encoding="utf-8").split())
+    line = re.search(r"Every built-in simulator \(([^)]*)\)", text).group(1)
+    for name in simulators():
+        module = {"forage": "foraging"}.get(name, name)
+        assert f"`lctgames.sim.{module}`" in line, name

@@ -30,7 +30,9 @@ RECIPE = [
             ("noise 0.8583 (K·u)", "only in K*u: p = [0.0, 0.8583, 0.1417]"),
             ("to 0.8613 (tree)", "only in tree: p = [0.0, 0.8613, 0.1387]"),
             ("by 0.00295 (TV)", "moved by at most 0.00295 (TV)"),
-            ("36% of the resamples have other supports", "36% of them have other supports"),
+            ("36% of the resamples have other supports", "36% have other supports"),
+            ("within the tolerance 0.351", "within 0.351 (TV)"),
+            ("from the 129 of 200 resamples", "over the 129 of 200 resamples"),
             ('The report says "equilibria preserved"', "equilibria preserved"),
             ("the same pure equilibria", "tree (noise, repel), (repel, noise); K*u (noise, repel)"),
         ],
@@ -55,7 +57,13 @@ RECIPE = [
         ["tree", "demo.csv", "--horizon", "12"],
         [("0.305 at T = 12 (2–3 conflicts)", "(relative 0.305)"), ("", "conflicts per play: 2..3")],
     ),
-    (["tree", "demo.csv", "--schedule", "4"], [("", "schedule of 4 conflict indices")]),
+    (
+        ["tree", "demo.csv", "--schedule", "4"],
+        [
+            ("", "schedule of 4 conflict indices"),
+            ("", "(demo; 1 of 36 schedule cells had no events, overall cell means used)"),
+        ],
+    ),
     (["tree", "demo.csv", "--horizon", "18", "--observed"], [("", "stationary play")]),
     (
         ["equilibria", "demo.csv", "--game", "payoff"],
