@@ -216,6 +216,12 @@ def test_architecture_names_every_built_in_simulator():
 
     text = " ".join((ROOT / "docs" / "architecture.md").read_text(encoding="utf-8").split())
     line = re.search(r"Every built-in simulator \(([^)]*)\)", text).group(1)
-    for name in simulators():
-        module = {"forage": "foraging"}.get(name, name)
-        assert f"`lctgames.sim.{module}`" in line, name
+    # the package's own (other tests register toy worlds in the same registry)
+    families = {
+        info.simulate.__module__.split(".")[2]
+        for info in simulators().values()
+        if info.simulate.__module__.startswith("lctgames.sim.")
+    }
+    assert len(families) >= 4
+    for family in families:
+        assert f"`lctgames.sim.{family}`" in line, family
