@@ -3,10 +3,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from lctgames.core import budget
 from lctgames.core.validation import COUNT, Rule
 from lctgames.games import examples
-from lctgames.games.matrix import load_game
+from lctgames.games.matrix import MatrixGame, load_game
 from lctgames.learning.convergence import check
 from lctgames.learning.learners import make_learner
 from lctgames.sweep import Param, one_of, register_task, table, text
@@ -18,7 +20,7 @@ _NAMED_GAMES = ("hawk-dove", "coordination", "rps", "prisoners-dilemma")
 
 def _check_setup(params: dict):
     """The check run's game and learner."""
-    named = {
+    named: dict[str, Callable[[], MatrixGame]] = {
         "hawk-dove": examples.hawk_dove,
         "coordination": examples.coordination,
         "rps": examples.rock_paper_scissors,

@@ -254,12 +254,12 @@ def equilibrium_uncertainty(
         model = CycleModel.symmetric(
             base.methods, act, pas, cst, gain=gain, weight=weight, cycle="mean"
         )
-        same, shifts[b] = equilibrium_shift(
+        kept, shifts[b] = equilibrium_shift(
             equilibria, nash_equilibria(assumption1_game(model, horizon))
         )
-        other_mask[b] = not same
+        other_mask[b] = not kept
     other = int(other_mask.sum())
-    same = shifts[~other_mask]
+    same = shifts[~other_mask]  # the resamples whose equilibria keep their supports
     shift = float(np.quantile(same, confidence)) if same.size else float("nan")
     return EquilibriumUncertainty(shift, other / resamples, resamples, confidence)
 

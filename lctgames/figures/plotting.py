@@ -27,6 +27,7 @@ import os
 from collections.abc import Callable, Iterator
 from contextvars import ContextVar
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -575,7 +576,7 @@ def plot_trajectory(traj, result, path: str, mean_field=None) -> None:
         if np.isfinite(greedy).any():
             # black dots on top: the greedy mix often lies on the realised one (a small
             # exploration rate), where a line in the method's colour would not show
-            style = {"color": "black", "lw": 0.9, "ls": (0, (1, 1.5)), "zorder": 3}
+            style: dict[str, Any] = {"color": "black", "lw": 0.9, "ls": (0, (1, 1.5)), "zorder": 3}
             for j in range(len(traj.methods)):
                 ax.plot(traj.rounds, greedy[:, j], **style)
             ax.plot([], [], label="greedy intentions", **style)
