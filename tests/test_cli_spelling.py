@@ -361,3 +361,28 @@ def test_simulators_word_a_bad_agents_value_the_same_way(cli, command, low, high
             f"lctgames {command}: error: --agents: expected an integer in [{low}, {high}], "
             f"got '{bad}'\n"
         )
+
+
+# -- seeds --------------------------------------------------------------------------------
+
+#: Options that mean a command draws random numbers (trials of a simulator, rounds of
+#: learning, resamples, random games).
+RANDOMISED_BY = {"--trials", "--rounds", "--replicates", "--bootstrap", "--resamples",
+                 "--episodes", "--games", "--data"}  # fmt: skip
+
+
+def test_every_randomised_command_takes_a_seed_as_the_readme_says():
+    readme = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+    said = re.search(
+        r"every randomised command takes `--seed`, except ((?:`[a-z-]+`(?:,| and| )*)+)", readme
+    )
+    assert said, "the README's sentence on --seed changed"
+    exceptions = set(re.findall(r"`([a-z-]+)`", said.group(1)))
+    names: dict[str, set[str]] = {}
+    for cmd, a in options(visible=False):
+        names.setdefault(cmd, set()).update(a.option_strings)
+    randomised = {c for c, opts in names.items() if opts & RANDOMISED_BY}
+    assert {"forage", "maze", "check", "demo"} <= randomised  # the rule sees them
+    missing = {c for c in randomised - exceptions if "--seed" not in names[c]}
+    assert missing == set()
+    assert all("--seed" not in names.get(c, set()) for c in exceptions), exceptions
