@@ -331,3 +331,40 @@ def test_where_q_learners_rest_on_hawk_dove_as_the_pipeline_page_says():
     for (rho, beta), shown in (((0.8, 0.2), big), ((0.02, 0.05), small)):
         rest = predict(hawk_dove(), QLearner(rho=rho, beta=beta), seed=0)
         assert f"{rest.mix[0]:.2f}" == shown, (rho, rest.mix)
+
+
+def test_the_readme_aligned_ei_paragraph_is_the_recorded_analysis():
+    """README's summary of analysis/aligned_ei_experiments.py against its recorded full run
+    (docs/results/aligned_ei.json), which notebook 04 prints."""
+    d = json.loads((RESULTS / "aligned_ei.json").read_text(encoding="utf-8"))
+    assert not d["quick"]
+    text = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+    para = text[text.index("`analysis/aligned_ei_experiments.py` measures") :]
+    para = para[: para.index("## Data formats")]
+
+    def prices(prefix):
+        return [
+            g["price_of_anarchy"]["symmetric"]["ratio"]
+            for w, g in d["games"].items()
+            if w.startswith(prefix)
+        ]
+
+    assert f"price of anarchy {round(d['dilemma']['price_of_anarchy'] * 3):d}/3" in para
+    maze = prices("maze")
+    assert f"maze {min(maze):.2f}–{max(maze):.3f}" in para
+    forage = dict(zip(("10", "30"), prices("forage"), strict=True))
+    assert f"foraging {forage['10']:.2f} with 10 robots, {forage['30']:.2f} with 30" in para
+
+    def means(world):
+        return {o["selector"]: np.mean(o["output"]) for o in d["selectors"][world]}
+
+    mazes = [w for w in d["selectors"] if w.startswith("maze")]
+    share = [means(w)["ssl"] / means(w)["back:3"] for w in mazes]
+    assert 1 / 3 - 0.01 <= min(share) and max(share) <= 2 / 5 + 0.02, share
+    gains = [means(w)[s] - means(w)["ssl"] for w in mazes for s in ("ei-team", "aei", "aei:est")]
+    assert f"SSL +{min(gains):.0f} to +{max(gains):.0f} goals over three worlds" in para
+    for robots in ("10", "30"):
+        (world,) = [w for w in d["selectors"] if w.startswith(f"forage default world, {robots}")]
+        m = means(world)
+        loss = [m[s] - m["ei"] for s in ("ei-team", "aei", "ei-team:est", "aei:est")]
+        assert f"−{-max(loss):.0f} to −{-min(loss):.0f} of {m['ei']:.0f} with {robots}" in para
