@@ -18,7 +18,7 @@ import numpy as np
 
 from lctgames.core import budget
 from lctgames.core.progress import ProgressCallback
-from lctgames.core.validation import COUNT, POSITIVE, Rule
+from lctgames.core.validation import COUNT, NON_NEGATIVE, NON_NEGATIVE_INT, POSITIVE, Rule
 from lctgames.errors import LctInputError
 from lctgames.events import EventLog
 from lctgames.sim.contract import Selector, check_trials
@@ -38,7 +38,16 @@ from lctgames.sim.selectors import (
     as_selector,
     parse_selector,
 )
-from lctgames.sweep import Param, fingerprint, one_of, register_task, run_grid, text
+from lctgames.sweep import (
+    Param,
+    fingerprint,
+    one_of,
+    predicate,
+    register_task,
+    run_grid,
+    table_of,
+    text,
+)
 
 __all__ = [
     "aibo_preliminary_q",
@@ -281,9 +290,23 @@ def default_demo_events(seed=0) -> EventLog:
 # The sweep task
 
 
+def _arena(value):
+    """A square arena's side or ``[width, height]``, as ForagingConfig takes it."""
+    return (value, value) if isinstance(value, int | float) else tuple(value)
+
+
 def _forage_setup(params: dict) -> tuple[ForagingConfig, Selector]:
-    """The foraging run's config and selector (an ACIM selector still without its table)."""
+    """The foraging run's config and selector (an ACIM selector still without its table).
+
+    ForagingConfig validates the world's parameters (its ranges, and those that depend on
+    each other: ``n_moving <= n_pucks``, ``speed * dt`` within a robot radius, the methods'
+    durations ``>= dt``, a leak only for a method the run simulates).  A world parameter
+    left null keeps the preset's value.
+    """
     fuel = params["fuel_limit"]
+    world = {k: params[k] for k in _FORAGE_WORLD if params[k] is not None}
+    if "arena" in world:
+        world["arena"] = _arena(world["arena"])
     cfg = ForagingConfig.preset(
         str(params["preset"]),
         n_agents=params["agents"],
@@ -291,6 +314,7 @@ def _forage_setup(params: dict) -> tuple[ForagingConfig, Selector]:
         minutes=float(params["minutes"]),
         fuel_limit=math.inf if fuel is None else float(fuel),
         fuel_model=params["fuel_model"],
+        **world,
     )
     return cfg, parse_selector(str(params["selector"]), "forage", methods=cfg.methods)
 
@@ -302,9 +326,16 @@ def forage_task(params: dict, seed: int) -> dict:
     ``selector`` (``rnd``, ``ei``, ``ei:W``, ``acim``, ``acim:WT,WF`` or a method; an
     ACIM table is trained first, with ``acim_trials`` RND trials per group size),
     ``methods``, ``minutes``, ``trials``, ``fuel_limit`` (null = unlimited),
-    ``fuel_model`` (``motion``, ``coordinating``, ``distance``) and ``preset`` (the world:
+    ``fuel_model`` (``motion``, ``coordinating``, ``distance``), ``preset`` (the world:
     ``default``, ``classic``, ``slow``, ``aibo``; see
-    :data:`lctgames.sim.foraging.PRESETS`).
+    :data:`lctgames.sim.foraging.PRESETS`), and the world's fields ``leaks`` (method
+    label -> extra, unreported fuel per second of motion, e.g. ``{aggression = 0.5}``),
+    ``arena`` (a square's side in m, or ``[width, height]``), ``dt``, ``n_moving``,
+    ``conflict_distance``, ``max_conflict``, ``aggression_stop``, ``aggression_meek`` and
+    ``aggression_push``: their defaults are ForagingConfig's, except that ``arena`` and
+    ``n_moving``, which presets set, default to null (the preset's value).  The runs of
+    a sweep that leaves them at their defaults are keyed and seeded as before they existed
+    (a run's seed derives from the parameters it was given, not from the task's defaults).
     """
     cfg, sel = _forage_setup(params)
     rng = np.random.default_rng(seed)
@@ -334,6 +365,41 @@ _FORAGE_PARAMS = {
     "preset": Param("default", one_of(*PRESETS)),
     "acim_trials": Param(2, COUNT),
 }
+
+
+def _is_arena(v) -> bool:
+    def side(x):
+        return isinstance(x, int | float) and not isinstance(x, bool) and x > 0
+
+    return side(v) or (isinstance(v, list | tuple) and len(v) == 2 and all(map(side, v)))
+
+
+#: ForagingConfig fields the task passes through (their own ranges, and the constraints
+#: between them, are ForagingConfig's: :func:`_forage_setup` checks every run with it).
+_FORAGE_WORLD = {
+    "leaks": table_of(NON_NEGATIVE, "method label"),
+    "arena": predicate("a square's side in m or [width, height]", _is_arena),
+    "dt": POSITIVE,
+    "n_moving": NON_NEGATIVE_INT,
+    "conflict_distance": NON_NEGATIVE,
+    "max_conflict": POSITIVE,
+    "aggression_stop": POSITIVE,
+    "aggression_meek": POSITIVE,
+    "aggression_push": POSITIVE,
+}
+
+
+def _world_param(name: str, rule) -> Param:
+    """A ForagingConfig field as a task parameter: a field some preset sets defaults to
+    null (the preset's value), any other to ForagingConfig's own default (``leaks``: an
+    empty table, no leak)."""
+    if any(name in p for p in PRESETS.values()):
+        return Param(None, rule, nullable=True)
+    default = getattr(ForagingConfig, name)
+    return Param(dict(default) if name == "leaks" else default, rule)
+
+
+_FORAGE_PARAMS.update({k: _world_param(k, rule) for k, rule in _FORAGE_WORLD.items()})
 # Result lists with one value per trial (lctgames.sweep.summary pools them over trials).
 _FORAGE_PER_TRIAL = (
     "delivered", "delivered_half", "dead", "conflicts", "trial_minutes",

@@ -57,7 +57,16 @@ from lctgames.sweep.config import (
 )
 from lctgames.sweep.executor import SweepAborted
 from lctgames.sweep.keys import canonical_json, fingerprint, record_key, run_key, run_seed
-from lctgames.sweep.params import Param, flag, list_of, one_of, predicate, table, text
+from lctgames.sweep.params import (
+    Param,
+    flag,
+    list_of,
+    one_of,
+    predicate,
+    table,
+    table_of,
+    text,
+)
 from lctgames.sweep.records import (
     MANIFEST_SUFFIX,
     manifest_path,
@@ -83,6 +92,7 @@ __all__ = [
     "text",
     "flag",
     "table",
+    "table_of",
     "list_of",
     "estimate_sweep",
     "Task",

@@ -12,7 +12,9 @@ import numpy as np
 from lctgames.core.validation import Rule
 from lctgames.errors import LctInputError
 
-__all__ = ["is_int", "Param", "predicate", "one_of", "text", "flag", "table", "list_of"]
+__all__ = [
+    "is_int", "Param", "predicate", "one_of", "text", "flag", "table", "table_of", "list_of",
+]  # fmt: skip
 
 
 def is_int(x) -> bool:
@@ -131,5 +133,29 @@ def list_of(rule, min_len: int = 1):
             raise LctInputError(f"{name} must be {what}, got {value!r:.80}")
         for i, v in enumerate(value):
             Param(None, rule).check(f"{name}[{i}]", v)
+
+    return _Check(what, check)
+
+
+def table_of(rule, keys: str = "name"):
+    """A rule: a table (a JSON object, an inline table in TOML) whose values are each taken
+    by ``rule``; which keys it may have is left to the task's check (they may depend on the
+    run's other parameters).
+
+    >>> from lctgames.core.validation import NON_NEGATIVE
+    >>> table_of(NON_NEGATIVE, "method label").what
+    'a table of method label -> a number >= 0'
+    >>> table_of(NON_NEGATIVE, "method label")("key 'fixed.leaks'", {"noise": -1})
+    Traceback (most recent call last):
+        ...
+    lctgames.errors.LctInputError: key 'fixed.leaks'.noise must be a number >= 0, got -1
+    """
+    what = f"a table of {keys} -> {_kind(rule)}"
+
+    def check(name, value):
+        if not isinstance(value, Mapping):
+            raise LctInputError(f"{name} must be {what}, got {value!r:.80}")
+        for k, v in value.items():
+            Param(None, rule).check(f"{name}.{k}", v)
 
     return _Check(what, check)
