@@ -12,6 +12,7 @@ import pytest
 from lctgames.core.validation import COUNT, FINITE, POSITIVE
 from lctgames.errors import LctInputError
 from lctgames.experiments.claims import (
+    ClaimFile,
     RunOptions,
     check_claim,
     claim_by_id,
@@ -172,6 +173,22 @@ def test_pending_parameters_make_a_claim_pending_until_the_task_has_them(tmp_pat
     assert load_claim_file(_write(tmp_path, CLAIM.replace('"speed"', '"mode"').replace(
         "values = [1, 2]", 'values = ["p", "q"]').replace("default = 1\n", 'default = "p"\n'),
         "m.toml")).claims[0].unstated[2].pending is None  # fmt: skip
+
+
+def test_a_region_recorded_before_an_axis_was_wired_says_it_does_not_sweep_it(tmp_path):
+    (claim,) = load_claim_file(_write(tmp_path, CLAIM)).claims
+    reg = region_claim(claim, options=RunOptions(records=tmp_path)).to_dict()
+    # the same claim once the task can vary 'mode': the recorded region lacks that axis
+    wired = CLAIM.replace('"speed"', '"mode"').replace("values = [1, 2]", 'values = ["p", "q"]')
+    wired = wired.replace("default = 1\n", 'default = "p"\n')
+    (later,) = load_claim_file(_write(tmp_path, wired, "m.toml")).claims
+    page = findings_markdown(
+        [ClaimFile("m.toml", "T", "", (later,))], {"claims": {later.id: {"region": reg}}}
+    )
+    assert "Region (6 points)" in page
+    assert "The recorded region sweeps `sd`, `trials` only: not swept there" in page
+    assert "(at their defaults), `mode`." in page
+    assert "Not swept (pending)" not in page
 
 
 @pytest.mark.parametrize(
@@ -345,9 +362,13 @@ def test_recorded_quick_verdict_matches_check_quick(claim, shared_records):
     assert set(res.numbers) == set(claim.numbers)
 
 
-#: Claims whose check at the defaults has not been run (recorded quick and region only):
-#: Balch's full-size experiment is about 5 CPU hours (300 training trials of 10 minutes,
-#: 8 sizes, 10 teams per cell). The page says "not checked yet" for them.
+#: Claims whose check at the defaults has not been run (recorded quick, and region where
+#: they have unstated parameters): Balch's full-size experiment is about 5 CPU hours (300
+#: training trials of 10 minutes, 8 sizes, 10 teams per cell); the leaky-methods experiment
+#: of Figures 4.8-4.10 and 4.12 (9 leaks x 6 sizes x 2 selectors, 10 trials of 20 minutes,
+#: ACIM trained for each of its 54 runs) is 108 runs the forage task's estimate puts at
+#: 4.0 CPU hours (2 h on 2 workers; the estimate runs about 1.6 times the recorded time of
+#: the fuel claims' runs, so some 2.5 CPU hours). The page says "not checked yet" for them.
 NOT_RUN_AT_THE_DEFAULTS = (
     "balch-fig2-local-like-shaped",
     "balch-fig2-global-worst",
@@ -355,6 +376,8 @@ NOT_RUN_AT_THE_DEFAULTS = (
     "balch-fig4-global-most-diverse",
     "balch-diversity-performance",
     "balch-diversity-performance-within-size",
+    "fig4.8-leaky-ei-beats-acim",
+    "fig4.12-leaky-lower-spread",
 )
 
 
@@ -363,7 +386,8 @@ def test_every_claim_has_a_recorded_verdict_at_the_defaults():
         rec = _RESULTS["claims"].get(c.id, {})
         if c.id in NOT_RUN_AT_THE_DEFAULTS:
             assert "default" not in rec, f"{c.id}: recorded now, drop it from the list"
-            assert "region" in rec and "quick" in rec, c.id
+            assert "quick" in rec, c.id
+            assert "region" in rec or not any(a.pending is None for a in c.unstated), c.id
             continue
         assert "default" in rec, f"{c.id}: no recorded verdict at the defaults"
         if c.pending is None:

@@ -135,6 +135,13 @@ def _region_lines(claim: Claim, region: Mapping | None) -> list[str]:
         head += ". The verdict is the same at every point"
     if pending:
         head += f". Not swept (pending): {', '.join(f'`{p}`' for p in pending)}"
+    # a region recorded before the task could vary some of the axes covers only the others
+    unswept = [a.param for a in live if a.param not in region.get("axes", {})]
+    if unswept:
+        head += (
+            f". The recorded region sweeps {', '.join(f'`{p}`' for p in region.get('axes', {}))}"
+            f" only: not swept there (at their defaults), {', '.join(f'`{p}`' for p in unswept)}"
+        )
     return lines + ["", head + "."]
 
 
