@@ -28,16 +28,26 @@ Usage::
 
     python analysis/patrol_reproduction.py              # full (several minutes)
     python analysis/patrol_reproduction.py --trials 6 --episodes 4 --cap 2000
+    python analysis/patrol_reproduction.py --record docs/results/patrol_reproduction.json
+    python analysis/patrol_reproduction.py --render docs/results/patrol_reproduction.json
+
+``--record FILE.json`` writes the numbers README.md quotes with the run's settings;
+``--render FILE.json`` rewrites README.md's generated section on the patrol results from it
+(``tests/test_readme_patrol.py`` checks that the two agree).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
+from lctgames.core.generated import fill_paragraphs, write_generated_section
+from lctgames.core.io import atomic_write_text
 from lctgames.experiments.patrol import (
     MULTIPLIERS,
     gamma_study,
@@ -46,6 +56,10 @@ from lctgames.experiments.patrol import (
     sharing_study,
 )
 from lctgames.sim.patrol import PatrolConfig, simulate_patrol
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+SECTION = "patrol results"
+SECTIONS = ("multipliers", "gamma", "team")
 
 
 def ci(x) -> str:
@@ -62,8 +76,26 @@ def later(steps: np.ndarray) -> np.ndarray:
     return steps[:, 1:].mean(axis=1) if steps.shape[1] > 1 else steps[:, 0]
 
 
-def multipliers(args) -> None:
+def band(x) -> list[float]:
+    """``[mean, lo, hi]`` of a 1-D sample, as :func:`ci` prints it (for ``--record``)."""
+    return [float(v[0]) for v in mean_band(np.asarray(x, dtype=float)[:, None])]
+
+
+def multipliers(args) -> dict:
     print("\n1. Multipliers of the initial Q values (one agent)")
+    out = multiplier_maps(args)
+    if args.reseed is not None:
+        print(f"\n1b. The same with seed {args.reseed} (is the W/E share's order robust?)")
+        out["reseeded"] = {
+            "seed": args.reseed,
+            **multiplier_maps(argparse.Namespace(**{**vars(args), "seed": args.reseed})),
+        }
+    return out
+
+
+def multiplier_maps(args) -> dict:
+    """The multiplier study on maps A and B with ``args.seed``: printed, and its numbers."""
+    out = {}
     for k, mp in enumerate(("A", "B")):
         study = multiplier_study(
             mp,
@@ -82,11 +114,17 @@ def multipliers(args) -> None:
             f"  {'mult':>6}  {'W/E share':>9}  {'visits':>6}  {'complete':>8}  "
             f"{'first episode steps':>30}  {'later episodes steps':>30}"
         )
-        rows = {}
+        rows, rec = {}, {}
         for m in MULTIPLIERS:
             s = study[m]
             steps, comp = s["episode_steps"].astype(float), s["complete"]
             rows[m] = (s["west_east"], later(steps).mean())
+            rec[f"{m:g}"] = {
+                "west_east": float(s["west_east"]),
+                "complete": float(comp.mean()),
+                "first": band(steps[:, 0]),
+                "later": band(later(steps)),
+            }
             print(
                 f"  {m:6g}  {s['west_east']:9.0%}  {int(s['choices'].sum()):6d}  "
                 f"{comp.mean():8.0%}  {ci(steps[:, 0]):>30}  {ci(later(steps)):>30}"
@@ -99,9 +137,16 @@ def multipliers(args) -> None:
             f"chose 100); W/E share order {order_we}, performance order {order_perf} "
             f"({'the same' if order_we == order_perf else 'not the same'} order)"
         )
+        out[mp] = {
+            "multipliers": rec,
+            "best": best,
+            "order_west_east": order_we,
+            "order_performance": order_perf,
+        }
+    return out
 
 
-def discounts(args) -> None:
+def discounts(args) -> dict:
     print(f"\n2. Discount γ (map A, one agent, multiplier 100, {args.episodes} episodes)")
     gs = (0.1, 0.3, 0.5, 0.7, 0.9)
     study = gamma_study(
@@ -113,10 +158,15 @@ def discounts(args) -> None:
         seed=args.seed * 10 + 5,
     )
     print(f"  {'gamma':>5}  {'complete':>8}  {'first episode steps':>30}  {'later episodes':>30}")
-    first, rest = {}, {}
+    first, rest, rec = {}, {}, {}
     for g in gs:
         steps = study[g].astype(float)
         first[g], rest[g] = steps[:, 0].mean(), later(steps).mean()
+        rec[f"{g:g}"] = {
+            "complete": float(study[g, "complete"].mean()),
+            "first": band(steps[:, 0]),
+            "later": band(later(steps)),
+        }
         print(
             f"  {g:5.1f}  {study[g, 'complete'].mean():8.0%}  {ci(steps[:, 0]):>30}  "
             f"{ci(later(steps)):>30}"
@@ -127,9 +177,15 @@ def discounts(args) -> None:
         f"{min(rest, key=rest.get):g} (seed: 0.9 shortest path but most exploration in "
         "the first episode, 0.1 chosen)"
     )
+    return {
+        "gammas": rec,
+        "first_shortest": min(first, key=first.get),
+        "first_longest": max(first, key=first.get),
+        "later_shortest": min(rest, key=rest.get),
+    }
 
 
-def team(args) -> None:
+def team(args) -> dict:
     print(f"\n3. The team (map A, EI at conflicts, {args.episodes} episodes)")
     solo = simulate_patrol(
         PatrolConfig("A", 1, args.episodes, max_episode_steps=args.cap),
@@ -171,6 +227,16 @@ def team(args) -> None:
         "cells, 0 = disjoint territories)"
     )
     conflict_game(args)
+    return {
+        "speedup": float(speed),
+        "overlap_first": {"shared": float(first[0]), "private": float(first[1])},
+        "overlap_later": {"shared": float(last[0]), "private": float(last[1])},
+        "complete": {
+            "solo": float(solo.complete.mean()),
+            "shared": float(sh.complete.mean()),
+            "private": float(pr.complete.mean()),
+        },
+    }
 
 
 def conflict_game(args) -> None:
@@ -205,7 +271,118 @@ def conflict_game(args) -> None:
     )
 
 
-def main(argv=None) -> int:
+def _steps(v: float, cap: int) -> str:
+    """Mean steps per episode, or "the cap" when every episode ran out of steps."""
+    return "the cap" if v >= cap else f"{v:.0f}"
+
+
+def _and(words: list[str]) -> str:
+    """``a``, ``a and b``, ``a, b and c``."""
+    return " and ".join([", ".join(words[:-1]), words[-1]]) if len(words) > 1 else "".join(words)
+
+
+def _band(b: list[float]) -> str:
+    return f"{b[0]:.0f} [{b[1]:.0f}, {b[2]:.0f}]"
+
+
+def _maps(names: list[str]) -> str:
+    """Where the West/East share follows the performance order: ``names`` of the maps."""
+    if len(names) == 2:
+        return "on both maps"
+    if not names:
+        return "on neither map"
+    return f"on map {names[0]} but not on map {'B' if names[0] == 'A' else 'A'}"
+
+
+def render_section(record: dict) -> str:
+    """README's generated sentences on the patrol reproduction, from ``--record``'s JSON."""
+    st, mu, ga, tm = record["settings"], record["multipliers"], record["gamma"], record["team"]
+    cap = st["cap"]
+    bests = {mp: mu[mp]["best"] for mp in ("A", "B")}
+    if len(set(bests.values())) == 1:
+        best = f"multiplier {bests['A']:g} gives the fewest steps per later episode on both maps"
+    else:
+        best = (
+            f"the fewest steps per later episode come with multiplier {bests['A']:g} on map A "
+            f"and {bests['B']:g} on map B"
+        )
+
+    def against(mp: str) -> str:
+        rows, order = mu[mp]["multipliers"], mu[mp]["order_performance"]
+        b = rows[f"{order[0]:g}"]["later"]
+        rest = [f"{_steps(rows[f'{m:g}']['later'][0], cap)} for x{m:g}" for m in order[1:]]
+        head = _band(b) if b[0] < cap else "the cap"
+        return f"{mp}: {head} against {_and(rest)}"
+
+    chose = "as the paper chose" if set(bests.values()) == {100} else "where the paper chose 100"
+
+    def follows(m: dict) -> list[str]:
+        return [mp for mp in ("A", "B") if m[mp]["order_west_east"] == m[mp]["order_performance"]]
+
+    again = mu.get("reseeded")
+    again_seed = "" if again is None else f"; {again['seed']} for the repeated multiplier study"
+    if again is None:
+        robust = ""
+    elif follows(again) == follows(mu):
+        robust = f" (likewise with seed {again['seed']})"
+    else:
+        robust = (
+            f" (and {_maps(follows(again))} with seed {again['seed']}, so the paper's link "
+            "between the two is not robust)"
+        )
+    gs = ga["gammas"]
+    g9 = gs["0.9"]["complete"]
+    finishes = (
+        "never finishes an episode within the cap"
+        if g9 == 0
+        else f"finishes {g9:.0%} of its episodes within the cap"
+    )
+    firsts = {g: v["first"][0] for g, v in gs.items()}
+    longest = [g for g, v in firsts.items() if v == max(firsts.values())]
+    if "0.9" not in longest:
+        explores = f"not so here: γ = {_and(longest)} explores most"
+    elif len(longest) > 1:
+        others = _and([g for g in longest if g != "0.9"])
+        explores = f"as here, tied with γ = {others}"
+    else:
+        explores = "as here"
+    shortest = "which is reproduced" if ga["later_shortest"] == 0.9 else "which is not reproduced"
+    x100 = mu["A"]["multipliers"]["100"]
+    f100, l100 = x100["first"][0], x100["later"][0]
+    fall = "fall" if l100 < f100 else "do not fall"
+    of, ol = tm["overlap_first"], tm["overlap_later"]
+    lower_first = round(of["shared"], 2) < round(of["private"], 2)
+    lower_later = round(ol["shared"], 2) < round(ol["private"], 2)
+    if round(ol["shared"], 2) == round(ol["private"], 2):
+        later_txt = f"{ol['shared']:.2f} both later"
+    else:
+        later_txt = f"{ol['shared']:.2f} against {ol['private']:.2f} later"
+    when = {
+        (True, False): "lowers the overlap of the agents' visited cells in the first episode only",
+        (True, True): "lowers the overlap of the agents' visited cells in every episode",
+        (False, True): "lowers the overlap of the agents' visited cells in later episodes only",
+        (False, False): "does not lower the overlap of the agents' visited cells",
+    }[lower_first, lower_later]
+    return fill_paragraphs(
+        f"`analysis/patrol_reproduction.py` measures the paper's claims ({st['trials']} trials, "
+        f"{st['episodes']} episodes, {cap}-step cap; means over the trials with 95% t "
+        f"intervals): {best} ({against('A')}; {against('B')}), {chose}; the share of west/east "
+        f"choices at the T-junction follows the performance order {_maps(follows(mu))}"
+        f"{robust}; "
+        f"γ = {ga['later_shortest']:g} is best in later episodes and γ = 0.9 {finishes} (the "
+        f"paper finds 0.9 explores most in the first episode, {explores}, but then finds the "
+        f"shortest path, {shortest}); steps per episode {fall} with learning (A, x100: "
+        f"{f100:.0f} in the first episode, {l100:.0f} later); four agents eat all dots "
+        f"{tm['speedup']:.1f}x faster than one, and sharing {when} (mean Jaccard "
+        f"{of['shared']:.2f} against {of['private']:.2f}; {later_txt}). "
+        f"The run (seed {st['seed']}{again_seed}) took {record['cpu_s']:.0f} s of CPU time; "
+        "`--record docs/results/patrol_reproduction.json` writes these numbers and `--render` "
+        "with that file rewrites this paragraph (`tests/test_readme_patrol.py` checks both)."
+    )
+
+
+def parser() -> argparse.ArgumentParser:
+    """The command line; its defaults are the full run README.md quotes."""
     p = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
@@ -213,17 +390,51 @@ def main(argv=None) -> int:
     p.add_argument("--episodes", type=int, default=8)
     p.add_argument("--cap", type=int, default=4000, help="max steps per episode")
     p.add_argument("--seed", type=int, default=2026)
-    p.add_argument("--only", choices=("multipliers", "gamma", "team"), default=None)
+    p.add_argument(
+        "--reseed",
+        type=int,
+        default=2027,
+        help="also run the multiplier study with this seed (robustness of its orders)",
+    )
+    p.add_argument("--only", choices=SECTIONS, default=None)
+    p.add_argument("--record", metavar="FILE.json", help="write the numbers README.md quotes")
+    p.add_argument(
+        "--render", metavar="FILE.json", help="only render README.md's patrol results from it"
+    )
+    return p
+
+
+def main(argv=None) -> int:
+    p = parser()
     args = p.parse_args(argv)
-    t0 = time.perf_counter()
+    if args.render:
+        record = json.loads(Path(args.render).read_text(encoding="utf-8"))
+        write_generated_section(README, SECTION, render_section(record))
+        return 0
+    if args.record and args.only is not None:
+        p.error("--record needs every section: leave out --only")
+    t0, c0 = time.perf_counter(), time.process_time()
     print(
         f"seed 001 patrol reproduction: {args.trials} trials, {args.episodes} episodes, "
         f"episode cap {args.cap} steps; γ = 0.1, α = 1/N(s,a), incremental dots = streak"
     )
-    for name, fn in (("multipliers", multipliers), ("gamma", discounts), ("team", team)):
+    record: dict = {
+        "settings": {
+            "trials": args.trials,
+            "episodes": args.episodes,
+            "cap": args.cap,
+            "seed": args.seed,
+            "reseed": args.reseed,
+        }
+    }
+    for name, fn in zip(SECTIONS, (multipliers, discounts, team), strict=True):
         if args.only in (None, name):
-            fn(args)
+            record[name] = fn(args)
             print(f"  [{name} done, {time.perf_counter() - t0:.0f} s]", file=sys.stderr)
+    if args.record:
+        record["cpu_s"] = time.process_time() - c0
+        record["wall_s"] = time.perf_counter() - t0
+        atomic_write_text(args.record, json.dumps(record, indent=1) + "\n")
     return 0
 
 
