@@ -518,7 +518,7 @@ def pivot_vertices(
         s, band = s[first], band[first]
         out_s[-1], out_band[-1] = s, band
         bases += len(s) - len(keys)
-        seen = np.sort(np.concatenate([seen, keys[first]]))
+        seen = _merge_sorted(seen, keys[first])
     S = np.concatenate(out_s)
     B = np.concatenate(out_band)
     keep = B < rounding_band(KAPPA_SINGULAR, d)  # a basis float64 cannot resolve: skip it
@@ -565,6 +565,14 @@ def _basis_bits(T: np.ndarray, N: int) -> np.ndarray:
 def _sorted_rows(words: np.ndarray) -> np.ndarray:
     """Rows of ``words`` as a sorted 1-D array of void scalars (for membership tests)."""
     return np.sort(row_keys(words))
+
+
+def _merge_sorted(sorted_keys: np.ndarray, new: np.ndarray) -> np.ndarray:
+    """``sorted_keys`` with ``new`` inserted in order. Sorting the concatenation again each
+    layer cost O(n log n) void comparisons in one uninterruptible call: 10 s of a 25 s
+    budget on a random 50 x 50 game, where this insert costs a copy."""
+    new = np.sort(new)
+    return np.insert(sorted_keys, np.searchsorted(sorted_keys, new), new)
 
 
 def row_keys(words: np.ndarray) -> np.ndarray:
