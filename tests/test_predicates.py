@@ -168,6 +168,23 @@ def test_filters():
         Filter.parse({"a": {"over": 3}}, "w")
 
 
+def test_an_extreme_filter_keeps_the_largest_value_present_after_the_other_conditions():
+    rows = [{"a": a, "s": s} for a in (3, 15, 45) for s in ("ei", "rnd")]
+    rows.append({"a": 99, "s": "noise"})
+    largest = Filter.parse({"a": {"extreme": "max"}}, "w")
+    assert {r["a"] for r in largest(rows)} == {99}
+    # the other conditions first: among the ei rows the largest a is 45
+    ei_largest = Filter.parse({"s": "ei", "a": {"extreme": "max"}}, "w")
+    assert ei_largest(rows) == [{"a": 45, "s": "ei"}]
+    smallest = Filter.parse({"a": {"extreme": "min"}}, "w")
+    assert {r["a"] for r in smallest(rows[2:])} == {15}
+    assert largest([{"s": "ei"}]) == []  # no row has the field
+    assert "a = largest" in largest.text()
+    for bad in ({"extreme": "biggest"}, {"extreme": "max", "ge": 3}):
+        with pytest.raises(LctInputError, match="w.a: extreme is 'max' or 'min'"):
+            Filter.parse({"a": bad}, "w")
+
+
 def test_rows_of_records_and_unnesting():
     recs = [{"params": {"agents": [1, 2], "seed_like": 1}, "replicate": 0,
              "result": {"cells": [{"n_agents": 1, "v": [1.0]}, {"n_agents": 2, "v": [2.0]}],

@@ -389,10 +389,16 @@ _BOUNDS: dict[str, Callable[[Any, Any], bool]] = {
 }
 
 
+def _is_extreme(cond: Any) -> bool:
+    return isinstance(cond, Mapping) and "extreme" in cond
+
+
 @dataclass(frozen=True)
 class Filter:
     """Rows whose fields match: a value, a list of values or bounds (``ge``, ``gt``,
-    ``le``, ``lt``, ``ne``, ``not_in``)."""
+    ``le``, ``lt``, ``ne``, ``not_in``), or ``{extreme = "max"}`` (``"min"``): the rows
+    whose field has the largest (smallest) value among the rows filtered ("with the
+    largest team", whichever sizes the check ran)."""
 
     conditions: tuple[tuple[str, Any], ...] = ()
 
@@ -404,7 +410,13 @@ class Filter:
             raise LctInputError(f"{where} must be a table of field = value, got {data!r:.60}")
         out = []
         for key, cond in data.items():
-            if isinstance(cond, Mapping):
+            if isinstance(cond, Mapping) and "extreme" in cond:
+                if dict(cond) not in ({"extreme": "max"}, {"extreme": "min"}):
+                    raise LctInputError(
+                        f"{where}.{key}: extreme is 'max' or 'min' and stands alone, "
+                        f"got {dict(cond)!r}"
+                    )
+            elif isinstance(cond, Mapping):
                 bad = [k for k in cond if k not in _BOUNDS]
                 if bad or not cond:
                     raise LctInputError(
@@ -418,7 +430,11 @@ class Filter:
         return tuple(k for k, _ in self.conditions)
 
     def matches(self, row: Mapping) -> bool:
+        """Whether one row meets the conditions a row can be judged on alone (an
+        ``extreme`` needs the other rows: :meth:`__call__` applies it)."""
         for key, cond in self.conditions:
+            if _is_extreme(cond):
+                continue
             if key not in row:
                 return False
             v = row[key]
@@ -436,10 +452,21 @@ class Filter:
         return True
 
     def __call__(self, rows: Sequence[Mapping]) -> list[Mapping]:
-        return [r for r in rows if self.matches(r)]
+        extremes = [(k, c["extreme"]) for k, c in self.conditions if _is_extreme(c)]
+        plain = Filter(tuple((k, c) for k, c in self.conditions if not _is_extreme(c)))
+        out = [r for r in rows if plain.matches(r)]
+        for key, pick in extremes:
+            present = values_of([r for r in out if key in r], key)
+            if not present:
+                return []
+            target = present[-1] if pick == "max" else present[0]
+            out = [r for r in out if key in r and r[key] == target]
+        return out
 
     def text(self) -> str:
         def one(k, c):
+            if _is_extreme(c):
+                return f"{k} = {'largest' if c['extreme'] == 'max' else 'smallest'}"
             if isinstance(c, Mapping):
                 sym = {"ge": ">=", "gt": ">", "le": "<=", "lt": "<", "ne": "!=",
                        "not_in": "not in"}  # fmt: skip

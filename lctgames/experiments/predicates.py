@@ -23,7 +23,9 @@ Rows
 Filters
     ``{selector = "ei", agents = {ge = 15}, fuel_model = ["motion", "distance"]}``: a
     value, a list of values, or bounds ``ge``, ``gt``, ``le``, ``lt``, ``ne`` and
-    ``not_in`` (a list).
+    ``not_in`` (a list); ``{n_agents = {extreme = "max"}}`` keeps the rows of the largest
+    value present (the largest team of whichever sizes the check ran), ``"min"`` the
+    smallest.
 
 Operators (``op``), each with ``value`` (the expression) where it compares numbers:
 
