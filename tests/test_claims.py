@@ -363,22 +363,10 @@ def test_recorded_quick_verdict_matches_check_quick(claim, shared_records):
 
 
 #: Claims whose check at the defaults has not been run (recorded quick, and region where
-#: they have unstated parameters): Balch's full-size experiment is about 5 CPU hours (300
-#: training trials of 10 minutes, 8 sizes, 10 teams per cell); the leaky-methods experiment
-#: of Figures 4.8-4.10 and 4.12 (9 leaks x 6 sizes x 2 selectors, 10 trials of 20 minutes,
-#: ACIM trained for each of its 54 runs) is 108 runs the forage task's estimate puts at
-#: 4.0 CPU hours (2 h on 2 workers; the estimate runs about 1.6 times the recorded time of
-#: the fuel claims' runs, so some 2.5 CPU hours). The page says "not checked yet" for them.
-NOT_RUN_AT_THE_DEFAULTS = (
-    "balch-fig2-local-like-shaped",
-    "balch-fig2-global-worst",
-    "balch-fig3-shaped-fastest",
-    "balch-fig4-global-most-diverse",
-    "balch-diversity-performance",
-    "balch-diversity-performance-within-size",
-    "fig4.8-leaky-ei-beats-acim",
-    "fig4.12-leaky-lower-spread",
-)
+#: they have unstated parameters). None now: Balch's full-size experiment took 1089 s of
+#: CPU time (2 runs; estimated at about 5 CPU hours) and the leaky-methods
+#: experiment of Figures 4.8-4.10 and 4.12 1467 s (108 runs; estimated 4.0 CPU hours).
+NOT_RUN_AT_THE_DEFAULTS: tuple[str, ...] = ()
 
 
 def test_every_claim_has_a_recorded_verdict_at_the_defaults():
