@@ -318,8 +318,8 @@ def test_a_sweep_seed_too_large_for_a_c_int(cli, tmp_path):
 def test_a_signal_leaves_no_output_and_no_temporary_file(tmp_path, files, sig, status):
     work = tmp_path / "run"
     work.mkdir()
-    # 40 replicates: about 40 s on an idle machine (4 replicates took about 4 s, so the
-    # signal could come after the run had finished and the test raced the program)
+    # 40 replicates: about a minute on an idle machine (4 took about 6 s, close enough to
+    # the 4 s wait that a loaded machine's CI saw the run end with 0 before the signal)
     argv = ["check", files["game"], "--agents", "300", "--rounds", "20000", "--replicates", "40",
             "--out", "t.csv", "--plot", "t.png"]  # fmt: skip
     proc = lctgames(*argv, cwd=work, start_new_session=True)
