@@ -1,5 +1,6 @@
 import json
 import os
+import signal
 
 import pytest
 from hypothesis import settings
@@ -7,6 +8,18 @@ from hypothesis import settings
 settings.register_profile("ci", max_examples=60, deadline=None)
 settings.register_profile("dev", max_examples=30, deadline=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+
+@pytest.fixture
+def sigint_default():
+    """Programs this test starts get SIGINT's default action, as from a terminal. A test
+    run started in the background (bash's ``cmd &`` without job control, or ``nohup``)
+    ignores SIGINT; its children inherit that, and Python keeps an inherited ignored
+    SIGINT ignored, so a Ctrl-C test would see the program run on (CI saw exit 0 after a
+    full run, and an enumeration that went on past its 10 s wait)."""
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
 
 
 @pytest.fixture

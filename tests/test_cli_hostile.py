@@ -315,11 +315,13 @@ def test_a_sweep_seed_too_large_for_a_c_int(cli, tmp_path):
 
 
 @pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-def test_a_signal_leaves_no_output_and_no_temporary_file(tmp_path, files, sig, status):
+def test_a_signal_leaves_no_output_and_no_temporary_file(
+    tmp_path, files, sig, status, sigint_default
+):
     work = tmp_path / "run"
     work.mkdir()
-    # 40 replicates: about a minute on an idle machine (4 took about 6 s, close enough to
-    # the 4 s wait that a loaded machine's CI saw the run end with 0 before the signal)
+    # 40 replicates: about a minute on an idle machine (4 took about 6 s, too close to the
+    # 4 s wait for the signal to be sure to find the run still going)
     argv = ["check", files["game"], "--agents", "300", "--rounds", "20000", "--replicates", "40",
             "--out", "t.csv", "--plot", "t.png"]  # fmt: skip
     proc = lctgames(*argv, cwd=work, start_new_session=True)

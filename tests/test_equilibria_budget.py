@@ -97,7 +97,7 @@ def test_cli_refuses_a_game_too_large_to_enumerate_in_one_line(tmp_path, cli):
     assert "big.json" in err and "--max-seconds" in err and "limit" in err
 
 
-def test_ctrl_c_ends_a_long_enumeration_within_a_second(tmp_path):
+def test_ctrl_c_ends_a_long_enumeration_within_a_second(tmp_path, sigint_default):
     path = _write(tmp_path, "g.json", 50)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
     p = subprocess.Popen(
