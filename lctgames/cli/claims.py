@@ -7,7 +7,7 @@ import json
 import tempfile
 from pathlib import Path
 
-from lctgames.cli import COMMANDS, types
+from lctgames.cli import COMMANDS, options
 from lctgames.cli.outputs import JSON_SUFFIXES, plan_outputs
 from lctgames.core.io import atomic_write_text
 from lctgames.core.progress import ProgressBar
@@ -55,21 +55,7 @@ def register(sub) -> None:
     p.add_argument("ids", nargs="*", metavar="ID", help="claim ids ('all': every claim)")
     p.add_argument("--quick", action="store_true", help="the small version of each check")
     p.add_argument("--region", action="store_true", help="sweep the unstated parameters")
-    p.add_argument(
-        "--workers",
-        "-j",
-        type=types.non_negative_int,
-        default=None,
-        metavar="N",
-        help="local worker processes (default: the number of CPUs; 0 = in this process)",
-    )
-    p.add_argument(
-        "--scheduler",
-        type=types.scheduler_address,
-        metavar="ADDRESS",
-        help="run on the Dask distributed cluster at ADDRESS, [tcp://|tls://]HOST:PORT; "
-        "needs the 'dask' extra",
-    )
+    options.add_execution_options(p)
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument(
         "--out",

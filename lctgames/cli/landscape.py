@@ -11,6 +11,7 @@ from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import print_json
 from lctgames.cli.options import (
     add_ei_learner_options,
+    add_execution_options,
     deprecated,
     selector_option,
     weight_help,
@@ -102,14 +103,7 @@ def _add_landscape_options(p: argparse.ArgumentParser, world: str) -> None:
         "--max-degree", type=types.non_negative_int, default=3, metavar="D",
         help="largest polynomial degree of the fit (default 3)",
     )  # fmt: skip
-    g.add_argument(
-        "--workers", "-j", type=types.non_negative_int, default=0, metavar="N",
-        help="local worker processes (default 0: in this process)",
-    )  # fmt: skip
-    g.add_argument(
-        "--scheduler", type=types.scheduler_address, metavar="ADDRESS",
-        help="run the mixes on the Dask cluster at ADDRESS, [tcp://|tls://]HOST:PORT",
-    )  # fmt: skip
+    add_execution_options(g, in_process=True, runs="the mixes")
     g.add_argument(
         "--out", "-o", metavar="FILE.jsonl",
         help="keep the mixes' records here (resumable: a rerun runs only the missing mixes)",

@@ -7,7 +7,7 @@ import textwrap
 
 from lctgames.cli import COMMANDS, types
 from lctgames.cli.common import add_game_options, load_game_input, print_json
-from lctgames.cli.options import deprecated
+from lctgames.cli.options import add_execution_options, deprecated
 from lctgames.errors import LctInputError
 
 HELP = COMMANDS["map"]
@@ -104,20 +104,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="MAP.jsonl",
         help="records, one per point; rerunning with it continues (default: not kept)",
     )
-    o.add_argument(
-        "--workers",
-        "-j",
-        type=types.non_negative_int,
-        default=None,
-        metavar="N",
-        help="local worker processes (default: the number of CPUs; 0 = in this process)",
-    )
-    o.add_argument(
-        "--scheduler",
-        type=types.scheduler_address,
-        metavar="ADDRESS",
-        help="run on the Dask cluster at ADDRESS, [tcp://|tls://]HOST:PORT (dask extra)",
-    )
+    add_execution_options(o)
     o.add_argument(
         "--plot",
         metavar="FILE.png",

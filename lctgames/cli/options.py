@@ -1,5 +1,7 @@
 """Options that several commands share, spelled one way (the rules: docs/cli.md).
 
+- :func:`add_execution_options`: ``--workers`` and ``--scheduler`` of the commands that run
+  many simulations (local processes or a Dask cluster);
 - :func:`add_ei_learner_options`: ``--beta``, ``--rho``, ``--gamma`` and ``--weight`` of the
   EI learner (thesis Algorithm 1): the same names, types and words in every command;
 - :func:`weight_help`: the cost weight ``--weight`` and its unit;
@@ -22,6 +24,7 @@ from lctgames.errors import LctInputError
 
 __all__ = [
     "add_agents_option",
+    "add_execution_options",
     "DeprecatedAlias",
     "NotedStore",
     "add_ei_learner_options",
@@ -234,3 +237,27 @@ def add_agents_option(
         metavar="N",
         help=f"{what}, {low}..{high} (default {shown})",
     )
+
+
+def add_execution_options(container: Any, *, in_process: bool = False, runs: str = "") -> None:
+    """``--workers N`` and ``--scheduler ADDRESS``: where a command's runs go, one type and
+    one wording in every command.
+
+    ``--workers`` defaults to the number of CPUs (the executor's rule), or with
+    ``in_process`` to 0 (this process); ``runs`` names what goes to the cluster in the
+    help ("the mixes")."""
+    workers_help = (
+        "local worker processes (default 0: in this process)"
+        if in_process
+        else "local worker processes (default: the number of CPUs; 0 = in this process)"
+    )
+    container.add_argument(
+        "--workers", "-j", type=types.non_negative_int, default=0 if in_process else None,
+        metavar="N", help=workers_help,
+    )  # fmt: skip
+    what = f"{runs} " if runs else ""
+    container.add_argument(
+        "--scheduler", type=types.scheduler_address, metavar="ADDRESS",
+        help=f"run {what}on the Dask distributed cluster at ADDRESS, [tcp://|tls://]HOST:PORT "
+        "(e.g. tcp://host:8786); needs the 'dask' extra",
+    )  # fmt: skip

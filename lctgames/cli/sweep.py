@@ -8,7 +8,7 @@ import os
 import sys
 from pathlib import Path
 
-from lctgames.cli import COMMANDS, sweep_summary, types
+from lctgames.cli import COMMANDS, options, sweep_summary
 from lctgames.cli.common import input_file
 from lctgames.cli.outputs import JSONL_SUFFIXES, plan_outputs
 from lctgames.core import budget
@@ -83,21 +83,7 @@ def register(sub) -> None:
     p.add_argument(
         "--out", "-o", metavar="PATH", help="output JSON Lines file (default: the config's 'out')"
     )
-    p.add_argument(
-        "--workers",
-        "-j",
-        type=types.non_negative_int,
-        default=None,
-        metavar="N",
-        help="local worker processes (default: the number of CPUs; 0 = in this process)",
-    )
-    p.add_argument(
-        "--scheduler",
-        type=types.scheduler_address,
-        metavar="ADDRESS",
-        help="run on the Dask distributed cluster at ADDRESS, [tcp://|tls://]HOST:PORT "
-        "(e.g. tcp://host:8786); needs the 'dask' extra",
-    )
+    options.add_execution_options(p)
     p.add_argument(
         "--dry-run", action="store_true", help="list the runs (done or pending) and exit"
     )
