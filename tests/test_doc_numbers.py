@@ -2,12 +2,11 @@
 results file in docs/results/ says (rendered by the analysis script that wrote the file),
 and the files agree with a rerun where one takes seconds."""
 
-import importlib.util
 import json
 import re
-import sys
 from pathlib import Path
 
+import analysis_scripts
 import numpy as np
 import pytest
 
@@ -30,11 +29,7 @@ RESULTS = ROOT / "docs" / "results"
 
 
 def _script(name: str):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "analysis" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+    return analysis_scripts.load(name)
 
 
 def _page(rel: str) -> str:

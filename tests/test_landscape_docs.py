@@ -1,10 +1,10 @@
 """docs/population-game.md says what its recorded results say (its generated section is
 rendered from docs/results/ by analysis/landscape_reproduction.py)."""
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
+
+import analysis_scripts
 
 from lctgames.core.generated import generated_section
 
@@ -12,12 +12,7 @@ ROOT = Path(__file__).parent.parent
 
 
 def _reproduction():
-    path = ROOT / "analysis" / "landscape_reproduction.py"
-    spec = importlib.util.spec_from_file_location("landscape_reproduction", path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["landscape_reproduction"] = module
-    spec.loader.exec_module(module)
-    return module
+    return analysis_scripts.load("landscape_reproduction")
 
 
 def test_the_generated_section_is_rendered_from_the_recorded_results():
@@ -37,12 +32,7 @@ def test_the_recorded_results_are_complete_analyses():
 
 
 def _causes():
-    path = ROOT / "analysis" / "maze_landscape_causes.py"
-    spec = importlib.util.spec_from_file_location("maze_landscape_causes", path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["maze_landscape_causes"] = module
-    spec.loader.exec_module(module)
-    return module
+    return analysis_scripts.load("maze_landscape_causes")
 
 
 def test_the_maze_causes_section_is_rendered_from_its_recorded_results():

@@ -1,21 +1,18 @@
 """The package's layout is a checked contract: layers, no circles, sizes, private names."""
 
-import importlib.util
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
+import analysis_scripts
 import pytest
 
 ROOT = Path(__file__).parent.parent
 
 
 def _structure():
-    spec = importlib.util.spec_from_file_location("structure", ROOT / "analysis" / "structure.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["structure"] = module
-    spec.loader.exec_module(module)
+    module = analysis_scripts.load("structure")
     return module.measure(ROOT / "lctgames", ROOT / "pyproject.toml")
 
 

@@ -4,12 +4,11 @@ section is what ``analysis/multiforage_reproduction.py --render`` makes of
 from the teams it records, and its runs are the runs of ``analysis/multiforage_study.toml``
 (every run of it, or the section says how many)."""
 
-import importlib.util
 import json
 import math
-import sys
 from pathlib import Path
 
+import analysis_scripts
 import pytest
 
 from lctgames.core.generated import generated_section
@@ -21,12 +20,7 @@ RECORD = ROOT / "docs" / "results" / "multiforage_study.json"
 
 @pytest.fixture(scope="module")
 def rep():
-    name = "multiforage_reproduction"
-    spec = importlib.util.spec_from_file_location(name, ROOT / "analysis" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+    return analysis_scripts.load("multiforage_reproduction")
 
 
 @pytest.fixture(scope="module")

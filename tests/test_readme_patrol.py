@@ -2,11 +2,10 @@
 (docs/results/patrol_reproduction.json): the generated section is the render of that file,
 the file was a run with the script's full settings, and its verdicts follow its numbers."""
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
+import analysis_scripts
 import pytest
 
 from lctgames.core.generated import generated_section
@@ -17,12 +16,7 @@ RECORD = ROOT / "docs" / "results" / "patrol_reproduction.json"
 
 @pytest.fixture(scope="module")
 def rep():
-    name = "patrol_reproduction"
-    spec = importlib.util.spec_from_file_location(name, ROOT / "analysis" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+    return analysis_scripts.load("patrol_reproduction")
 
 
 @pytest.fixture(scope="module")
