@@ -381,6 +381,19 @@ def state_decomposition(learn_log, fixed_log, labels, weight: float, column: str
 EARLY, LATE = (0.5, 0.7), (0.8, 1.0)
 
 
+def _permuted_correlation(a, b, n_robots: int, rng, perms: int):
+    """The correlation of two (trial, robot) arrays over their finite cells, and its null:
+    ``perms`` correlations with ``b``'s robots permuted within each trial."""
+    ok = np.isfinite(a) & np.isfinite(b)
+    r = float(np.corrcoef(a[ok], b[ok])[0, 1])
+    null = []
+    for _ in range(perms):
+        pb = np.stack([row[rng.permutation(n_robots)] for row in b])
+        k = np.isfinite(a) & np.isfinite(pb)
+        null.append(np.corrcoef(a[k], pb[k])[0, 1])
+    return r, np.asarray(null)
+
+
 def persistence(run, n_robots: int, rng, perms: int = 500) -> dict:
     """Does a robot's deviation from its trial's shares in one late window (EARLY) persist
     into a later one (LATE)?  Correlation over (trial, robot), against robots permuted
@@ -395,14 +408,7 @@ def persistence(run, n_robots: int, rng, perms: int = 500) -> dict:
     for i, lab in enumerate(labels):
         d3 = s3[..., i] - np.nanmean(s3[..., i], axis=1, keepdims=True)
         d4 = s4[..., i] - np.nanmean(s4[..., i], axis=1, keepdims=True)
-        ok = np.isfinite(d3) & np.isfinite(d4)
-        r = float(np.corrcoef(d3[ok], d4[ok])[0, 1])
-        null = []
-        for _ in range(perms):
-            p4 = np.stack([row[rng.permutation(n_robots)] for row in d4])
-            okp = np.isfinite(d3) & np.isfinite(p4)
-            null.append(np.corrcoef(d3[okp], p4[okp])[0, 1])
-        null = np.asarray(null)
+        r, null = _permuted_correlation(d3, d4, n_robots, rng, perms)
         # over-dispersion: between-robot variance of shares within trials against
         # p (1 - p) / n_robot, p the trial's share
         n = ch.sum(axis=-1)
@@ -511,16 +517,11 @@ def robot_payoff_persistence(log, labels, trials, n_robots, weight, rng, perms=5
         halves.append(mean - np.nanmean(mean, axis=1, keepdims=True))
     d1, d2 = halves
     ok = np.isfinite(d1) & np.isfinite(d2)
-    est = float(np.corrcoef(d1[ok], d2[ok])[0, 1])
-    null = []
-    for _ in range(perms):
-        p2 = np.stack([row[rng.permutation(n_robots)] for row in d2])
-        k = np.isfinite(d1) & np.isfinite(p2)
-        null.append(np.corrcoef(d1[k], p2[k])[0, 1])
+    est, null = _permuted_correlation(d1, d2, n_robots, rng, perms)
     return {
         "half1_half2_corr": est,
         "null_95": np.quantile(null, [0.025, 0.975]).tolist(),
-        "p_value": float((np.sum(np.asarray(null) >= est) + 1) / (perms + 1)),
+        "p_value": float((np.sum(null >= est) + 1) / (perms + 1)),
         "robot_payoff_sd": float(np.nanstd(np.concatenate([d1[ok], d2[ok]]))),
     }
 
