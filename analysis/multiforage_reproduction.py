@@ -33,7 +33,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import re
 import sys
 import time
 from pathlib import Path
@@ -117,13 +116,6 @@ def pooled_of(teams: dict) -> dict:
     return out
 
 
-def _counts(detail: str, pattern: str) -> list[int]:
-    m = re.search(pattern, detail)
-    if m is None:
-        raise ValueError(f"findings' detail changed: {detail!r} does not match {pattern!r}")
-    return [int(x) for x in m.groups()]
-
-
 def measures(pooled: dict) -> dict:
     """The numbers README's Balch section quotes, all from :func:`cell_stats` and
     :func:`findings` of the pooled teams."""
@@ -134,13 +126,7 @@ def measures(pooled: dict) -> dict:
     if len(found) != 4:
         raise ValueError(f"findings decided {len(found)} of the 4 claims: too few cells")
     perf, conv, div, corr = found
-    sim, k, lg, _, sg, _ = _counts(
-        perf["detail"], r"local≈shaped at (\d+)/(\d+) sizes, local>global at (\d+)/(\d+), "
-        r"shaped>global at (\d+)/(\d+)"
-    )  # fmt: skip
-    most, kd, least, _ = _counts(
-        div["detail"], r"global most diverse at (\d+)/(\d+) sizes, shaped least at (\d+)/(\d+)"
-    )
+    pc, dc = perf["counts"], div["counts"]
     mean = perf["numbers"]
     at_max = np.concatenate([
         pooled[(r, n)]["entropy"] >= math.log2(n) - 1e-9
@@ -163,10 +149,10 @@ def measures(pooled: dict) -> dict:
         "findings": [{k_: f[k_] for k_ in ("claim", "holds", "detail")} for f in found],
         "performance": {
             "holds": perf["holds"],
-            "sizes": k,
-            "local_like_shaped": sim,
-            "local_beats_global": lg,
-            "shaped_beats_global": sg,
+            "sizes": pc["sizes"],
+            "local_like_shaped": pc["local_like_shaped"],
+            "local_beats_global": pc["local_beats_global"],
+            "shaped_beats_global": pc["shaped_beats_global"],
             "local_mean_above_global": [
                 n for n in sizes if mean[f"local@{n}"] > mean[f"global@{n}"]
             ],
@@ -180,9 +166,9 @@ def measures(pooled: dict) -> dict:
         },
         "diversity": {
             "holds": div["holds"],
-            "sizes": kd,
-            "global_most": most,
-            "shaped_least": least,
+            "sizes": dc["sizes"],
+            "global_most": dc["global_most"],
+            "shaped_least": dc["shaped_least"],
             "size": n8,
             "S": {r: div["numbers"][f"{r}@{n8}"] for r in SEED_REWARDS},
         },

@@ -186,7 +186,9 @@ def findings(pooled: dict, *, convergence_size: int = 8, alpha: float = 0.05) ->
     Returns
     -------
     list of dict
-        ``claim``, ``holds`` (True, False or "partly"), ``detail`` (text) and ``numbers``.
+        ``claim``, ``holds`` (True, False or "partly"), ``detail`` (text) and ``numbers``;
+        the performance and diversity claims also ``counts``, the sizes their detail
+        counts (``sizes`` compared, and at how many each part holds).
     """
     sizes = sorted({n for (r, n) in pooled if r in SEED_REWARDS})
     have = [n for n in sizes if all((r, n) in pooled for r in SEED_REWARDS)]
@@ -211,6 +213,12 @@ def findings(pooled: dict, *, convergence_size: int = 8, alpha: float = 0.05) ->
             "detail": f"local≈shaped at {sum(sim)}/{k} sizes, local>global at {sum(lg)}/{k}, "
             f"shaped>global at {sum(sg)}/{k} (Welch p<{alpha:g})",
             "numbers": perf,
+            "counts": {
+                "sizes": k,
+                "local_like_shaped": int(sum(sim)),
+                "local_beats_global": int(sum(lg)),
+                "shaped_beats_global": int(sum(sg)),
+            },
         }
     )
     # 2. convergence
@@ -245,6 +253,11 @@ def findings(pooled: dict, *, convergence_size: int = 8, alpha: float = 0.05) ->
             "holds": _verdict([all(most), all(least)], [any(most), any(least)]),
             "detail": f"global most diverse at {sum(most)}/{len(dsizes)} sizes, shaped least "
             f"at {sum(least)}/{len(dsizes)} (hierarchic social entropy, team means)",
+            "counts": {
+                "sizes": len(dsizes),
+                "global_most": int(sum(most)),
+                "shaped_least": int(sum(least)),
+            },
             "numbers": {
                 f"{r}@{n}": float(get(r, n, "hierarchic_entropy").mean())
                 for n in dsizes
