@@ -385,8 +385,9 @@ def test_method_rules_start_and_longest():
     tr = method_scene(["x", "aggression", "aggression", "noise", "noise", "", "x", "x"])
     assert detect_conflicts(tr, 2.0, method_rule="longest").log.method[0] == "aggression"
     tr = method_scene(["x", "", "", "", "", "", "noise", "x"])
-    with pytest.raises(LctInputError, match=r"row 1: robot 'a' .* no method recorded"):
+    with pytest.raises(LctInputError, match=r"row 1: robot 'a' .* no method recorded") as err:
         detect_conflicts(tr, 2.0)
+    assert "--method-column C" in str(err.value) and "--method NAME" in str(err.value)
     assert detect_conflicts(tr, 2.0, method="waiting").log.method.tolist() == ["waiting"] * 2
 
 

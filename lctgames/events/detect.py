@@ -369,7 +369,9 @@ def _methods(tr, grid, segments, rob, ps, pe, start, end, rule) -> np.ndarray:
         raise LctInputError(
             f"{tr.where(int(p0[i]))}: robot {str(tr.robot_labels[tr.robot[p0[i]]])!r} of trial "
             f"{str(tr.trial_labels[tr.trial[p0[i]]])!r} has no method recorded during its conflict "
-            f"from t={float(start[i])!r} to t={float(end[i])!r}"
+            f"from t={float(start[i])!r} to t={float(end[i])!r} (another method column, "
+            f"e.g. a simulator's cycle_method, may have one: --method-column C; or one "
+            f"method for every robot: --method NAME)"
         )
     return m
 
