@@ -742,12 +742,13 @@ def _before_lctgames(case, code, err, before, after) -> bool:
     program on Python can do otherwise, so it is counted apart, not as a defect."""
     if _changes(before, after, case.allowed):
         return False
-    if code == -case.signal[0]:
-        return "lctgames" not in err  # lctgames' own line would mean its handler ran
     if "Fatal Python error: init_" in err:
         return True
     if not err.rstrip().endswith("KeyboardInterrupt"):
-        return False
+        # lctgames' own line would mean its handler ran
+        return code == -case.signal[0] and "lctgames" not in err
+    # Python's traceback of an uncaught KeyboardInterrupt (it then dies of SIGINT, -2):
+    # before the handlers when no frame is inside a function of lctgames
     frames = _FRAME.findall(err)
     return all(func == "<module>" or "/lctgames/" not in f for f, func in frames)
 
@@ -759,7 +760,7 @@ def judge_signal(case, code, out, lines, before, after, sent) -> tuple[str, str]
     if code != expected:
         return "defect", f"exit {code} after signal {case.signal[0]} (expected {expected})"
     # the run's own progress lines may precede it; the last line is the interruption's
-    if not lines or not re.match(r"^lctgames [\w-]*:? ?(interrupted|terminated)", lines[-1]):
+    if not lines or not re.match(r"^lctgames( [\w-]+)?: (interrupted|terminated)", lines[-1]):
         return "defect", f"last line is not the interruption ({lines[-1][:60] if lines else ''})"
     changed = _changes(before, after, case.allowed)
     if changed:

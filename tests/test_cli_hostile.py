@@ -335,6 +335,35 @@ def test_a_signal_leaves_no_output_and_no_temporary_file(
     assert os.listdir(work) == []  # no t.csv, no t.png, no .tmp file
 
 
+LATE_SIGNAL = """
+import atexit, os, signal, time
+
+def _late():  # registered first, so it runs last: when lctgames' command is over
+    os.kill(os.getpid(), signal.SIG{name})
+    time.sleep(0.2)
+
+atexit.register(_late)
+"""
+
+
+@pytest.mark.parametrize("name", ["INT", "TERM"])
+def test_a_signal_after_the_command_finished_changes_nothing(tmp_path, files, name):
+    """A signal during the interpreter's exit (here from an atexit callback) comes after
+    the outputs were committed: the run still exits 0, quietly, its file whole."""
+    site = tmp_path / "site"
+    site.mkdir()
+    (site / "sitecustomize.py").write_text(LATE_SIGNAL.format(name=name))
+    env = {k: v for k, v in os.environ.items() if not k.startswith("LCTGAMES_")}
+    env["PYTHONPATH"] = os.pathsep.join((str(site), str(ROOT)))
+    out = tmp_path / "g.nfg"
+    p = subprocess.run(
+        [sys.executable, "-m", "lctgames", "export", files["game"], "--out", out],
+        env=env, capture_output=True, text=True, timeout=120, start_new_session=True,
+    )  # fmt: skip
+    assert (p.returncode, p.stderr) == (0, ""), p.stderr[-2000:]
+    assert out.read_text().startswith("NFG 1 R")
+
+
 def test_the_documented_limits_are_the_code_s():
     from lctgames.cli import LONG_WORD
     from lctgames.sweep.executor import CONNECT_SECONDS

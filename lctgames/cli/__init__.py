@@ -258,8 +258,18 @@ def _signals_handled() -> Iterator[None]:
     try:
         yield
     finally:
-        for s, h in saved.items():
-            signal.signal(s, h if h is not None else signal.SIG_DFL)
+        if not _run_as_script():  # the script keeps them ignored to its exit (_settled)
+            for s, h in saved.items():
+                signal.signal(s, h if h is not None else signal.SIG_DFL)
+
+
+def _settled() -> None:
+    """The console script's command is over (its outputs committed or dropped): a signal
+    from now on cannot change what it did, so it is ignored through the interpreter's
+    exit, which restores the default action of a Python handler and would otherwise let
+    a late SIGTERM kill a finished run (status -15 with its outputs written)."""
+    if _run_as_script():
+        _ignore_signals()
 
 
 def _ignore_signals() -> None:
@@ -454,6 +464,7 @@ def _run(argv: list[str], command: str) -> int:
         with _numerical_warnings_noted():
             code = int(args.func(args) or 0)
         finish_active(code == 0)  # commit the command's outputs (or drop them)
+        _settled()
         if code == 0:
             for line in NOTES:
                 _say(command, f"warning: {line}")
@@ -472,6 +483,7 @@ def _run(argv: list[str], command: str) -> int:
         return found[1]
     finally:
         finish_active(False)  # no-op after a commit; removes temporary files otherwise
+        _settled()
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -490,7 +502,7 @@ def main(argv: list[str] | None = None) -> int:
         try:
             return _run(argv, command)
         except KeyboardInterrupt as exc:
-            _ignore_signals()  # restored by _signals_handled
+            _ignore_signals()  # restored by _signals_handled (kept by the script)
             signum = _signal_of(exc)
             if signum is not None:
                 _say(command, f"terminated ({signal.Signals(signum).name})")
