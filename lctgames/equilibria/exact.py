@@ -6,7 +6,7 @@
 value) and each player's are scaled to positive integers (an affine map, which changes no
 equilibrium).  Then:
 
-1. **Small games or games float64 does not resolve** (the float payoffs are not the exact
+1. **2 x 2 games, or games float64 does not resolve** (the float payoffs are not the exact
    ones, or a resolution note was raised): every basis of both polytopes is solved in
    integer arithmetic (:func:`exact_vertices`), which is complete by construction.
 2. **Otherwise** the float enumeration (the same engines as without ``exact``) gives the
