@@ -273,8 +273,8 @@ def render_section(record: dict) -> str:
             slower = [n for n, q in ratios.items() if q > 1]
             faster = [n for n, q in ratios.items() if q < 1]
             lines.append(
-                f"On {kind} games lctgames is slower than QuantEcon at n = {_sizes(slower)} and "
-                f"faster at n = {_sizes(faster)}."
+                f"On {kind} games lctgames is slower than QuantEcon {_at(slower)} and "
+                f"faster {_at(faster)}."
             )
     if any(q["counts_differ"] for r in rows for q in r["peers"].values()):
         lines.append(
@@ -290,8 +290,10 @@ def render_section(record: dict) -> str:
     return fill_paragraphs("\n".join(lines)) + "\n"
 
 
-def _sizes(ns: list[int]) -> str:
-    return ", ".join(map(str, sorted(set(ns)))) if ns else "none of the sizes measured"
+def _at(ns: list[int]) -> str:
+    if not ns:
+        return "at none of the sizes measured"
+    return "at n = " + ", ".join(map(str, sorted(set(ns))))
 
 
 def main(argv=None) -> None:
