@@ -6,9 +6,10 @@
 value) and each player's are scaled to positive integers (an affine map, which changes no
 equilibrium).  Then:
 
-1. **2 x 2 games, or games float64 does not resolve** (the float payoffs are not the exact
-   ones, or a resolution note was raised): every basis of both polytopes is solved in
-   integer arithmetic (:func:`exact_vertices`), which is complete by construction.
+1. **Games of at most six bases (2 x 2), or games float64 does not resolve** (the
+   float payoffs are not the exact ones, or a resolution note was raised): every basis
+   of both polytopes is solved in integer arithmetic (:func:`exact_vertices`), which is
+   complete by construction.
 2. **Otherwise** the float enumeration (the same engines as without ``exact``) gives the
    extreme equilibria with their vertices' label sets; each vertex is solved again in
    integers from those labels, and the pair is checked exactly: feasible, and every

@@ -469,12 +469,13 @@ def nash_equilibria(
 
 
 #: Games with at most this many bases per polytope are solved basis by basis in
-#: integers in exact mode (2 x 2, where both ways take the same time); larger ones
-#: certify the float vertices. Measured on 40 games per shape (CPU ms per game, basis by
-#: basis -> certifying, same sets, subsets and flags): 2 x 2 0.75 -> 0.70 (payoffs
-#: 0..999), 1.20 -> 1.22 (0..1); 3 x 4 1.80 -> 1.16, 2.59 -> 2.11; 4 x 4 2.70 -> 1.23,
-#: 3.48 -> 2.30. (It was 70, up to 4 x 4, when certifying was the slower way: 11.5
-#: against 8.8 ms on degenerate 4 x 4 games before the batched float engine.)
+#: integers in exact mode (2 x 2, where both ways took the same time, and 1 x n up to
+#: n = 5); larger ones certify the float vertices. Measured on 40 games per shape, CPU
+#: ms per game, basis by basis -> certifying, the same sets, subsets and flags:
+#: 2 x 2 0.75 -> 0.70 (payoffs 0..999), 1.20 -> 1.22 (0..1); 3 x 4 1.80 -> 1.16,
+#: 2.59 -> 2.11; 4 x 4 2.70 -> 1.23, 3.48 -> 2.30. (It was 70, up to 4 x 4, when an
+#: earlier engine measured certifying as the slower way: 11.5 against 8.8 ms on
+#: degenerate 4 x 4 games.)
 EXACT_SMALL_BASES = 6
 
 
