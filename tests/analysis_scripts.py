@@ -3,10 +3,15 @@ render (the scripts are not part of the package)."""
 
 import functools
 import importlib.util
+import json
 import sys
 from pathlib import Path
 
-ANALYSIS = Path(__file__).parent.parent / "analysis"
+from lctgames.core.generated import generated_section
+
+ROOT = Path(__file__).parent.parent
+ANALYSIS = ROOT / "analysis"
+RESULTS = ROOT / "docs" / "results"
 
 
 @functools.cache
@@ -18,3 +23,17 @@ def load(name: str):
     sys.modules[name] = module
     spec.loader.exec_module(module)
     return module
+
+
+def recorded(name: str) -> dict:
+    """The recorded results ``docs/results/<name>``."""
+    return json.loads((RESULTS / name).read_text(encoding="utf-8"))
+
+
+def assert_section_is_rendered(page: str, script, results) -> None:
+    """The generated section ``script.SECTION`` of the page ``page`` (relative to the
+    project root) is what ``script.render_section(results)`` makes."""
+    text = (ROOT / page).read_text(encoding="utf-8")
+    assert generated_section(text, script.SECTION, page) == script.render_section(results).strip(
+        "\n"
+    )

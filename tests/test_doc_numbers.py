@@ -25,7 +25,6 @@ from lctgames.sim.maze import MazeConfig
 from lctgames.sim.selectors import parse_selector
 
 ROOT = Path(__file__).parent.parent
-RESULTS = ROOT / "docs" / "results"
 
 
 def _script(name: str):
@@ -37,7 +36,7 @@ def _page(rel: str) -> str:
 
 
 def _record(name: str) -> dict:
-    return json.loads((RESULTS / name).read_text(encoding="utf-8"))
+    return analysis_scripts.recorded(name)
 
 
 # --- the shared mechanism
@@ -75,9 +74,7 @@ def test_paragraphs_are_wrapped_and_tables_kept():
 def test_the_readme_benchmark_table_is_the_recorded_run():
     bench = _script("bench_equilibria")
     record = _record("bench_equilibria.json")
-    assert generated_section(_page("README.md"), bench.SECTION) == bench.render_section(
-        record
-    ).strip("\n")
+    analysis_scripts.assert_section_is_rendered("README.md", bench, record)
     # the sentence on who is faster follows the recorded ratios
     for row in record["rows"]:
         q = row["peers"]["quantecon"]
@@ -90,9 +87,7 @@ def test_the_readme_benchmark_table_is_the_recorded_run():
 def test_the_readme_density_sentences_are_the_recorded_fits():
     rep = _script("foraging_reproduction")
     record = _record("density_fig41.json")
-    assert generated_section(_page("README.md"), rep.SECTION) == rep.render_section(record).strip(
-        "\n"
-    )
+    analysis_scripts.assert_section_is_rendered("README.md", rep, record)
 
 
 def test_the_recorded_best_group_sizes_are_fits_of_the_recorded_trials():
@@ -331,7 +326,7 @@ def test_where_q_learners_rest_on_hawk_dove_as_the_pipeline_page_says():
 def test_the_readme_aligned_ei_paragraph_is_the_recorded_analysis():
     """README's summary of analysis/aligned_ei_experiments.py against its recorded full run
     (docs/results/aligned_ei.json), which notebook 04 prints."""
-    d = json.loads((RESULTS / "aligned_ei.json").read_text(encoding="utf-8"))
+    d = _record("aligned_ei.json")
     assert not d["quick"]
     text = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
     para = text[text.index("`analysis/aligned_ei_experiments.py` measures") :]

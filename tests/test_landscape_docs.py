@@ -2,13 +2,8 @@
 rendered from docs/results/ by analysis/landscape_reproduction.py)."""
 
 import json
-from pathlib import Path
 
 import analysis_scripts
-
-from lctgames.core.generated import generated_section
-
-ROOT = Path(__file__).parent.parent
 
 
 def _reproduction():
@@ -17,9 +12,7 @@ def _reproduction():
 
 def test_the_generated_section_is_rendered_from_the_recorded_results():
     rep = _reproduction()
-    page = (ROOT / "docs" / "population-game.md").read_text(encoding="utf-8")
-    section = generated_section(page, rep.SECTION, "docs/population-game.md")
-    assert section == rep.render_section(rep.load_results()).strip("\n")
+    analysis_scripts.assert_section_is_rendered("docs/population-game.md", rep, rep.load_results())
 
 
 def test_the_recorded_results_are_complete_analyses():
@@ -37,8 +30,6 @@ def _causes():
 
 def test_the_maze_causes_section_is_rendered_from_its_recorded_results():
     causes = _causes()
-    page = (ROOT / "docs" / "population-game.md").read_text(encoding="utf-8")
-    section = generated_section(page, causes.SECTION, "docs/population-game.md")
     d = json.loads(causes.RESULT.read_text(encoding="utf-8"))
     assert not d["quick"] and len(d["experiments"]) >= 10
-    assert section == causes.render_section(d).strip("\n")
+    analysis_scripts.assert_section_is_rendered("docs/population-game.md", causes, d)

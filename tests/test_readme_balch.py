@@ -11,11 +11,9 @@ from pathlib import Path
 import analysis_scripts
 import pytest
 
-from lctgames.core.generated import generated_section
 from lctgames.sweep import load_config, run_seed
 
 ROOT = Path(__file__).parent.parent
-RECORD = ROOT / "docs" / "results" / "multiforage_study.json"
 
 
 @pytest.fixture(scope="module")
@@ -25,14 +23,11 @@ def rep():
 
 @pytest.fixture(scope="module")
 def record():
-    return json.loads(RECORD.read_text(encoding="utf-8"))
+    return analysis_scripts.recorded("multiforage_study.json")
 
 
 def test_the_readme_section_is_the_render_of_the_recorded_study(rep, record):
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    assert generated_section(readme, rep.SECTION, "README.md") == rep.render_section(record).strip(
-        "\n"
-    )
+    analysis_scripts.assert_section_is_rendered("README.md", rep, record)
 
 
 def test_the_recorded_runs_are_the_study_of_the_config(record):

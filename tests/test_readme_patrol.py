@@ -2,16 +2,8 @@
 (docs/results/patrol_reproduction.json): the generated section is the render of that file,
 the file was a run with the script's full settings, and its verdicts follow its numbers."""
 
-import json
-from pathlib import Path
-
 import analysis_scripts
 import pytest
-
-from lctgames.core.generated import generated_section
-
-ROOT = Path(__file__).parent.parent
-RECORD = ROOT / "docs" / "results" / "patrol_reproduction.json"
 
 
 @pytest.fixture(scope="module")
@@ -21,12 +13,11 @@ def rep():
 
 @pytest.fixture(scope="module")
 def record():
-    return json.loads(RECORD.read_text(encoding="utf-8"))
+    return analysis_scripts.recorded("patrol_reproduction.json")
 
 
 def test_the_readme_patrol_results_are_the_render_of_the_recorded_run(rep, record):
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    assert generated_section(readme, rep.SECTION) == rep.render_section(record).strip("\n")
+    analysis_scripts.assert_section_is_rendered("README.md", rep, record)
 
 
 def test_the_recorded_run_is_a_full_run_with_the_stated_settings(rep, record):
