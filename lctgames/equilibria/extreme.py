@@ -480,7 +480,9 @@ def polish(Z: np.ndarray, L: np.ndarray, M: np.ndarray) -> np.ndarray:
     coef = inv_sv * np.einsum("gki,gk->gi", U, C.astype(float))
     sol = np.einsum("gid,gi->gd", Vt, coef)
     old = Z[rows]
-    good = np.where(S, (sol >= 0) & np.isclose(sol, old, rtol=1e-6, atol=1e-9), True).all(axis=1)
+    # np.isclose(sol, old, rtol=1e-6, atol=1e-9) written out (isclose costs 30 NumPy calls)
+    close = np.abs(sol - old) <= 1e-9 + 1e-6 * np.abs(old)
+    good = np.where(S, (sol >= 0) & close, True).all(axis=1)
     if good.any():
         Z = Z.copy()
         Z[rows[good]] = np.where(S[good], sol[good], old[good])
