@@ -156,6 +156,17 @@ HARD: dict[str, tuple[list, list]] = {
     ),
     "von Stengel 7x6 (row duplicated)": (STENGEL_A + STENGEL_A[2:3], STENGEL_B + STENGEL_B[2:3]),
 }
+#: A degenerate 6 x 6 game (payoffs 0..1) with two near ties of 1e-8: the pivoting
+#: engine's tableaux, updated along the search, carried more rounding than a basis's own
+#: band and it listed 76 "equilibria" (infeasible bases, label sets of no vertex) where
+#: there are 30; every basis found is now solved afresh.
+_T8 = Fraction(1, 10**8)
+HARD["near ties 1e-8, degenerate 6x6 (pivot drift)"] = (
+    [[0, 1, 1, 1, 1, 1], [0, 1, 1, 0, 1, 1], [0, 1, 1, 1, 0, 0],
+     [1, -_T8, 0, 0, 0, 0], [1, 0, 0, 1, 0, 0], [0, 1, 0, 0, 1, 0]],
+    [[1, 1 + _T8, 1, 0, 1, 0], [0, 0, 0, 0, 0, 1], [1, 0, 1, 0, 1, 0],
+     [0, 0, 1, 1, 1, 1], [0, 0, 0, 1, 0, 0], [1, 1, 0, 1, 0, 0]],
+)  # fmt: skip
 for _k in (8, 10, 12):
     _e = Fraction(1, 10**_k)
     CORPUS[f"near tie 1e-{_k}"] = ([[1, 0], [1 - _e, 0]], [[1, 0], [0, 1]])

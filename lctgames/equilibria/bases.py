@@ -31,7 +31,7 @@ from lctgames.equilibria.polytopes import (
     Budget,
     Vertices,
     label_keys,
-    rounding_band,
+    solve_bases,
 )
 
 __all__ = ["exhaustive_vertices", "exhaustive_vertex_sets", "EXHAUSTIVE_BASES", "basis_count"]
@@ -99,8 +99,9 @@ def exhaustive_vertex_sets(
     d, k = Ms[0].shape
     N, P = d + k, len(Ms)
     S = np.stack(Ms)  # (P, d, k)
-    # repeated payoffs make exactly singular bases likely (see _inverses)
-    ties = any(len(np.unique(M)) < M.size for M in Ms)
+    # repeated payoffs make exactly singular bases likely (see basis_inverses)
+    flat = np.sort(S.reshape(P, d * k), axis=1)
+    ties = bool((flat[:, 1:] == flat[:, :-1]).any())
     G = np.empty((P, N, d))
     G[:, :d] = _constraint_bounds(d, k)[1]
     G[:, d:] = S.transpose(0, 2, 1)
@@ -115,21 +116,8 @@ def exhaustive_vertex_sets(
             T = T_all[start : start + _BLOCK_BASES]
             b = len(T)
             spent += b
-            GT = G[:, T].reshape(P * b, d, d)
             hT = _tiled(N, d, P, start, b)
-            inv, ok = _inverses(GT, ties)
-            kappa = (norm_G * np.abs(inv).sum(axis=2).max(axis=1).reshape(P, b)).ravel()
-            if ok is not None:
-                kappa[~ok] = np.inf
-            Z = (inv * hT[:, None, :]).sum(axis=2)  # G[T]^-1 h[T]
-            # one step of iterative refinement: the residual's correction brings the
-            # vertex to about the rounding of its coordinates (an inverse alone is a few
-            # ulp off)
-            Z += np.einsum("bij,bj->bi", inv, hT - np.einsum("bij,bj->bi", GT, Z))
-            slack = (h - Z.reshape(P, b, d) @ G.transpose(0, 2, 1)).reshape(P * b, N)
-            band = rounding_band(kappa, d)
-            if tol > 0:
-                band = np.maximum(band, tol)
+            Z, slack, band, kappa = solve_bases(G, h, T, hT, norm_G, ties, tol)
             # singular (kappa >= KAPPA_SINGULAR, nan, inf) or some inequality violated
             feasible = (kappa < KAPPA_SINGULAR) & (slack >= -band[:, None]).all(axis=1)
             sel = np.flatnonzero(feasible)
@@ -184,25 +172,3 @@ def _vertices(Z, tight, band, d: int, complete: bool, spent: int) -> Vertices:
         first = np.sort(order[first])
         Z, tight, band = Z[first], tight[first], band[first]
     return Vertices(Z, tight, degenerate, complete, "exhaustive", spent, band)
-
-
-def _inverses(GT: np.ndarray, ties: bool) -> tuple[np.ndarray, np.ndarray | None]:
-    """Inverses of the matrices of ``GT``, and which are nonsingular (None: all).
-
-    Without ``ties`` (no payoff repeats: the rule for random games) one batched inverse,
-    unless some matrix is exactly singular; with them (or when that inverse fails) the
-    exactly singular ones (LU meets a zero pivot: det is 0) are found first and replaced
-    by the identity before inverting.  A failing batched inverse is not a cheap test:
-    NumPy calls back into Python for every singular matrix, 0.8 ms on the 504 bases of
-    a 5 x 5 game with payoffs 0..3.  Call under ``np.errstate(all="ignore")``.
-    """
-    if not ties:
-        try:
-            return np.linalg.inv(GT), None
-        except np.linalg.LinAlgError:
-            pass
-    det = np.linalg.det(GT)
-    ok = np.isfinite(det) & (det != 0.0)
-    if ok.all():
-        return np.linalg.inv(GT), None
-    return np.linalg.inv(np.where(ok[:, None, None], GT, np.eye(GT.shape[1]))), ok

@@ -224,6 +224,70 @@ def rounding_band(kappa: ArrayLike, size: int | ArrayLike) -> np.ndarray:
     return (BAND_FACTOR * _EPS) * np.asarray(size) * np.asarray(kappa)
 
 
+def basis_inverses(GT: np.ndarray, ties: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    """Inverses of the matrices of ``GT``, and which are nonsingular (None: all).
+
+    Without ``ties`` (no payoff repeats: the rule for random games) one batched inverse,
+    unless some matrix is exactly singular; with them (or when that inverse fails) the
+    exactly singular ones (LU meets a zero pivot: det is 0) are found first and replaced
+    by the identity before inverting.  A failing batched inverse is not a cheap test:
+    NumPy calls back into Python for every singular matrix, 0.8 ms on the 504 bases of
+    a 5 x 5 game with payoffs 0..3.  Call under ``np.errstate(all="ignore")``.
+    """
+    if not ties:
+        try:
+            return np.linalg.inv(GT), None
+        except np.linalg.LinAlgError:
+            pass
+    det = np.linalg.det(GT)
+    ok = np.isfinite(det) & (det != 0.0)
+    if ok.all():
+        return np.linalg.inv(GT), None
+    return np.linalg.inv(np.where(ok[:, None, None], GT, np.eye(GT.shape[1]))), ok
+
+
+def solve_bases(G, h, T, hT, norm, ties: bool, tol: float):
+    """The basic solutions of the bases ``T`` of polytopes ``{z : G z <= h}``, each
+    solved from scratch (one batched inverse and a step of iterative refinement).
+
+    Parameters
+    ----------
+    G : ndarray, shape (P, N, d)
+        The constraint matrices of ``P`` polytopes of one shape.
+    h, T, hT : ndarray
+        Right-hand side (N,), the bases (b, d) as rows of constraint indices, and
+        ``h[T]`` once per polytope (P * b, d).
+    norm : ndarray, shape (P, 1)
+        Each polytope's ``||G||_inf``, for the bases' condition numbers.
+    ties : bool
+        Exactly singular bases are likely (see :func:`basis_inverses`).
+    tol : float
+        Smallest band.
+
+    Returns
+    -------
+    Z, slack, band, kappa : ndarray
+        Shapes (P * b, d), (P * b, N), (P * b,), (P * b,): the points, their slacks
+        ``h - G z``, rounding bands and condition numbers (inf or nan when singular).
+    """
+    P, N, d = G.shape
+    b = len(T)
+    GT = G[:, T].reshape(P * b, d, d)
+    inv, ok = basis_inverses(GT, ties)
+    kappa = (norm * np.abs(inv).sum(axis=2).max(axis=1).reshape(P, b)).ravel()
+    if ok is not None:
+        kappa[~ok] = np.inf
+    Z = (inv * hT[:, None, :]).sum(axis=2)  # G[T]^-1 h[T]
+    # one step of iterative refinement: the residual's correction brings the vertex to
+    # about the rounding of its coordinates (an inverse alone is a few ulp off)
+    Z += np.einsum("bij,bj->bi", inv, hT - np.einsum("bij,bj->bi", GT, Z))
+    slack = (h - Z.reshape(P, b, d) @ G.transpose(0, 2, 1)).reshape(P * b, N)
+    band = rounding_band(kappa, d)
+    if tol > 0:
+        band = np.maximum(band, tol)
+    return Z, slack, band, kappa
+
+
 def labels_of(Z: np.ndarray, M: np.ndarray, band: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Slacks (``z`` and ``1 - M.T z``) and tight-label bits of the points ``Z``; ``band``
     is a scalar or one value per point."""
@@ -443,7 +507,7 @@ def pivot_vertices(
     # next to it, but rounding on nearly degenerate data can break that symmetry.
     seen = _sorted_rows(words_T)
     band = np.maximum(tol, rounding_band(norm_M * _inverse_norms(nW, d), d))
-    out_s, out_band = [s], [band]
+    out_T = [T]  # every basis found, in the order found
     bases = 1
     complete = True
     degenerate = False
@@ -503,8 +567,7 @@ def pivot_vertices(
             break
         s = np.concatenate(new_s)
         band = np.concatenate(new_band)
-        out_s.append(s)
-        out_band.append(band)
+        out_T.append(np.concatenate(new_T))
         bases += len(s)
         if not complete:
             break  # stopped: the next layer's tableaux are not needed
@@ -516,24 +579,56 @@ def pivot_vertices(
         nW = np.concatenate(new_nW)[first]
         del new_nW  # the layer's tableaux are held once
         s, band = s[first], band[first]
-        out_s[-1], out_band[-1] = s, band
+        out_T[-1] = T
         bases += len(s) - len(keys)
         seen = _merge_sorted(seen, keys[first])
-    S = np.concatenate(out_s)
-    B = np.concatenate(out_band)
-    keep = B < rounding_band(KAPPA_SINGULAR, d)  # a basis float64 cannot resolve: skip it
-    S, B = S[keep], B[keep]
-    Z = np.clip(S[:, :d], 0.0, None)
-    slack, tight = labels_of(Z, M, B)
-    words = pack(tight)
-    # one vertex per label set; keep its best-conditioned basis
-    order = np.argsort(B, kind="stable")
-    _, first = unique_rows(words[order])
-    first = np.sort(order[first])
+    # Every basis found is solved afresh, as the exhaustive engine solves it: a pivoted
+    # tableau carries the rounding of the whole path to it, which can exceed the basis's
+    # own band (near ties of 1e-8 in 6 x 6 games with payoffs 0..1 gave bases
+    # infeasible by 1e-8 and label sets of no vertex, so false equilibria; re-solving
+    # only the bases that looked inconsistent, or refreshing every layer, left 31 and
+    # 11 of 44 such games wrong).  Singular and infeasible bases are dropped.
+    T = np.concatenate(out_T)
+    late = None
+    if budget is not None and budget.max_seconds is not None:
+        late = budget.start + 1.25 * budget.max_seconds
+    Z, slack, B, ok = _solved(G, h, T, norm_M, tol, chunk, late)
+    if len(Z) < len(T):  # out of time: the rest is not certified
+        complete = False
+        if budget is not None and budget.reason is None:
+            budget.reason = f"max_seconds={budget.max_seconds:g} reached solving the bases found"
+    Z, slack, B = np.clip(Z[ok], 0.0, None), slack[ok], B[ok]
+    tight = np.abs(slack) <= B[:, None]
+    first = _best_per_label_set(tight, B)  # one vertex per label set: its best basis
     Z, tight, B = Z[first], tight[first], B[first]
     Z[tight[:, :d]] = 0.0
     degenerate = degenerate or bool((tight.sum(axis=1) > d).any())
     return Vertices(Z, tight, degenerate, complete, "lex-pivoting", bases, B)
+
+
+def _best_per_label_set(tight: np.ndarray, band: np.ndarray) -> np.ndarray:
+    """Indices (in order) of one row per distinct label set: its smallest band's."""
+    order = np.argsort(band, kind="stable")
+    _, first = unique_rows(pack(tight)[order])
+    return np.sort(order[first])
+
+
+def _solved(G, h, T, norm: float, tol: float, chunk: int, late: float | None):
+    """``(Z, slack, band, ok)`` of the bases ``T``, each solved from scratch
+    (:func:`solve_bases`) in blocks of ``chunk``, until ``time.perf_counter()`` passes
+    ``late`` (then fewer rows than ``T``); ``ok``: nonsingular and feasible."""
+    Gs, norms = G[None], np.array([[norm]])
+    out = []
+    with np.errstate(all="ignore"):
+        for c0 in range(0, len(T), chunk):
+            if late is not None and c0 and time.perf_counter() > late:
+                break
+            Tc = T[c0 : c0 + chunk]
+            Z, slack, band, kappa = solve_bases(Gs, h, Tc, h[Tc], norms, True, tol)
+            ok = (kappa < KAPPA_SINGULAR) & (slack >= -band[:, None]).all(axis=1)
+            out.append((Z, slack, band, ok))
+    Z, slack, band, ok = (np.concatenate(x) for x in zip(*out, strict=True))
+    return Z, slack, band, ok
 
 
 def _pivot_block(Tc, nWc, sc, f, kk, l):
