@@ -27,10 +27,9 @@ import math
 import numpy as np
 
 from lctgames.equilibria.polytopes import (
-    KAPPA_SINGULAR,
     Budget,
     Vertices,
-    label_keys,
+    best_per_label_set,
     solve_bases,
 )
 
@@ -117,9 +116,7 @@ def exhaustive_vertex_sets(
             b = len(T)
             spent += b
             hT = _tiled(N, d, P, start, b)
-            Z, slack, band, kappa = solve_bases(G, h, T, hT, norm_G, ties, tol)
-            # singular (kappa >= KAPPA_SINGULAR, nan, inf) or some inequality violated
-            feasible = (kappa < KAPPA_SINGULAR) & (slack >= -band[:, None]).all(axis=1)
+            Z, slack, band, feasible = solve_bases(G, h, T, hT, norm_G, ties, tol)
             sel = np.flatnonzero(feasible)
             # polytope of each feasible basis, and its index in the polytope's order
             which, at = np.divmod(sel, b)
@@ -166,9 +163,6 @@ def _vertices(Z, tight, band, d: int, complete: bool, spent: int) -> Vertices:
     """The feasible basic solutions of one polytope as :class:`Vertices`."""
     degenerate = bool((tight.sum(axis=1) > d).any())
     if degenerate:
-        # a degenerate vertex solves several bases: one per label set, its best basis
-        order = np.argsort(band, kind="stable")
-        _, first = np.unique(label_keys(tight[order]), return_index=True)
-        first = np.sort(order[first])
+        first = best_per_label_set(tight, band)
         Z, tight, band = Z[first], tight[first], band[first]
     return Vertices(Z, tight, degenerate, complete, "exhaustive", spent, band)

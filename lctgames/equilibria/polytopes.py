@@ -68,6 +68,9 @@ __all__ = [
     "pivot_vertices",
     "labels_of",
     "unique_rows",
+    "best_per_label_set",
+    "basis_inverses",
+    "solve_bases",
     "rounding_band",
     "BAND_FACTOR",
     "KAPPA_SINGULAR",
@@ -266,9 +269,11 @@ def solve_bases(G, h, T, hT, norm, ties: bool, tol: float):
 
     Returns
     -------
-    Z, slack, band, kappa : ndarray
+    Z, slack, band, feasible : ndarray
         Shapes (P * b, d), (P * b, N), (P * b,), (P * b,): the points, their slacks
-        ``h - G z``, rounding bands and condition numbers (inf or nan when singular).
+        ``h - G z``, rounding bands, and whether each basis is a vertex: nonsingular
+        (condition number below :data:`KAPPA_SINGULAR`) with no inequality violated
+        beyond its band.
     """
     P, N, d = G.shape
     b = len(T)
@@ -285,7 +290,9 @@ def solve_bases(G, h, T, hT, norm, ties: bool, tol: float):
     band = rounding_band(kappa, d)
     if tol > 0:
         band = np.maximum(band, tol)
-    return Z, slack, band, kappa
+    # singular (kappa >= KAPPA_SINGULAR, nan, inf) or some inequality violated
+    feasible = (kappa < KAPPA_SINGULAR) & (slack >= -band[:, None]).all(axis=1)
+    return Z, slack, band, feasible
 
 
 def labels_of(Z: np.ndarray, M: np.ndarray, band: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -599,17 +606,19 @@ def pivot_vertices(
             budget.reason = f"max_seconds={budget.max_seconds:g} reached solving the bases found"
     Z, slack, B = np.clip(Z[ok], 0.0, None), slack[ok], B[ok]
     tight = np.abs(slack) <= B[:, None]
-    first = _best_per_label_set(tight, B)  # one vertex per label set: its best basis
+    first = best_per_label_set(tight, B)
     Z, tight, B = Z[first], tight[first], B[first]
     Z[tight[:, :d]] = 0.0
     degenerate = degenerate or bool((tight.sum(axis=1) > d).any())
     return Vertices(Z, tight, degenerate, complete, "lex-pivoting", bases, B)
 
 
-def _best_per_label_set(tight: np.ndarray, band: np.ndarray) -> np.ndarray:
-    """Indices (in order) of one row per distinct label set: its smallest band's."""
+def best_per_label_set(tight: np.ndarray, band: np.ndarray) -> np.ndarray:
+    """Indices (in order) of one row per distinct label set, that of its smallest band:
+    a degenerate vertex solves several bases, and is kept once, from its best-conditioned
+    basis."""
     order = np.argsort(band, kind="stable")
-    _, first = unique_rows(pack(tight)[order])
+    _, first = np.unique(label_keys(tight[order]), return_index=True)
     return np.sort(order[first])
 
 
@@ -624,9 +633,7 @@ def _solved(G, h, T, norm: float, tol: float, chunk: int, late: float | None):
             if late is not None and c0 and time.perf_counter() > late:
                 break
             Tc = T[c0 : c0 + chunk]
-            Z, slack, band, kappa = solve_bases(Gs, h, Tc, h[Tc], norms, True, tol)
-            ok = (kappa < KAPPA_SINGULAR) & (slack >= -band[:, None]).all(axis=1)
-            out.append((Z, slack, band, ok))
+            out.append(solve_bases(Gs, h, Tc, h[Tc], norms, True, tol))
     Z, slack, band, ok = (np.concatenate(x) for x in zip(*out, strict=True))
     return Z, slack, band, ok
 
