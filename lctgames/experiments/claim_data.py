@@ -410,7 +410,7 @@ class Filter:
             raise LctInputError(f"{where} must be a table of field = value, got {data!r:.60}")
         out = []
         for key, cond in data.items():
-            if isinstance(cond, Mapping) and "extreme" in cond:
+            if _is_extreme(cond):
                 if dict(cond) not in ({"extreme": "max"}, {"extreme": "min"}):
                     raise LctInputError(
                         f"{where}.{key}: extreme is 'max' or 'min' and stands alone, "
@@ -453,8 +453,7 @@ class Filter:
 
     def __call__(self, rows: Sequence[Mapping]) -> list[Mapping]:
         extremes = [(k, c["extreme"]) for k, c in self.conditions if _is_extreme(c)]
-        plain = Filter(tuple((k, c) for k, c in self.conditions if not _is_extreme(c)))
-        out = [r for r in rows if plain.matches(r)]
+        out = [r for r in rows if self.matches(r)]  # every condition but the extremes
         for key, pick in extremes:
             present = values_of([r for r in out if key in r], key)
             if not present:
