@@ -167,6 +167,20 @@ HARD["near ties 1e-8, degenerate 6x6 (pivot drift)"] = (
     [[1, 1 + _T8, 1, 0, 1, 0], [0, 0, 0, 0, 0, 1], [1, 0, 1, 0, 1, 0],
      [0, 0, 1, 1, 1, 1], [0, 0, 0, 1, 0, 0], [1, 1, 0, 1, 0, 0]],
 )  # fmt: skip
+#: Near ties that one basis's band reads as ties while a better-conditioned basis of the
+#: same point resolves them: the wider label set was kept as a vertex of its own and
+#: gave an equilibrium of regret 2**-23 (the symmetric game, which hypothesis found) and
+#: equilibria of regret 1e-8 and 5e-9, one listed twice (the 3 x 3 game: 2, not 5).
+_F23 = Fraction(1, 2**23)
+_W = [[0, -1, _F23], [_F23, 0, _F23], [_F23, _F23, _F23]]
+HARD["near tie 2**-23, symmetric 3x3 (a wide band's label)"] = (
+    _W,
+    [[_W[j][i] for j in range(3)] for i in range(3)],  # B = A.T
+)
+HARD["near ties 1e-8, 3x3 (a wide band's label)"] = (
+    [[1, 1, 0], [0, 1 - _T8, 0], [1, 0, -_T8]],
+    [[1, -_T8, 1], [1 + _T8, 0, 0], [0, 1, 1]],
+)
 for _k in (8, 10, 12):
     _e = Fraction(1, 10**_k)
     CORPUS[f"near tie 1e-{_k}"] = ([[1, 0], [1 - _e, 0]], [[1, 0], [0, 1]])

@@ -29,7 +29,7 @@ import numpy as np
 from lctgames.equilibria.polytopes import (
     Budget,
     Vertices,
-    best_per_label_set,
+    distinct_vertices,
     solve_bases,
 )
 
@@ -134,7 +134,7 @@ def exhaustive_vertex_sets(
     Z[tight[:, :d]] = 0.0  # exact zeros (and no negative rounding) where z_i >= 0 is tight
     cuts = np.searchsorted(which, np.arange(P + 1)).tolist()
     return [
-        _vertices(Z[a:c], tight[a:c], band[a:c], d, complete, spent)
+        _vertices(Z[a:c], tight[a:c], slack[a:c], band[a:c], d, complete, spent)
         for a, c in zip(cuts[:-1], cuts[1:], strict=True)
     ]
 
@@ -159,10 +159,11 @@ def _tiled(N: int, d: int, P: int, start: int, b: int) -> np.ndarray:
     return hT
 
 
-def _vertices(Z, tight, band, d: int, complete: bool, spent: int) -> Vertices:
+def _vertices(Z, tight, slack, band, d: int, complete: bool, spent: int) -> Vertices:
     """The feasible basic solutions of one polytope as :class:`Vertices`."""
     degenerate = bool((tight.sum(axis=1) > d).any())
     if degenerate:
-        first = best_per_label_set(tight, band)
+        first = distinct_vertices(tight, slack, band)
         Z, tight, band = Z[first], tight[first], band[first]
+        degenerate = bool((tight.sum(axis=1) > d).any())
     return Vertices(Z, tight, degenerate, complete, "exhaustive", spent, band)

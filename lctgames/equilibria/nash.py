@@ -57,7 +57,7 @@ from lctgames.equilibria.ess import is_ess, symmetric_stability
 from lctgames.equilibria.exact import exact_equilibria, fraction_text
 from lctgames.equilibria.extreme import ENGINES, extreme_equilibria, maximal_nash_subsets
 from lctgames.equilibria.lemke_howson import lemke_howson_paths
-from lctgames.equilibria.polytopes import Budget, StageProgress, rounding_band
+from lctgames.equilibria.polytopes import RESOLUTION, Budget, StageProgress, rounding_band
 from lctgames.games.matrix import MatrixGame
 
 __all__ = [
@@ -528,11 +528,6 @@ def _exact_set(game: MatrixGame, cand: _Candidates, tol, payoffs, notes) -> Equi
         xs.engine,
         exact=True,
     )
-
-
-#: A payoff difference below this share of the range is below float64's resolution in
-#: the enumeration (:data:`lctgames.equilibria.polytopes.BAND_FACTOR` times rounding).
-RESOLUTION = 1e-13
 
 
 def _scales(game: MatrixGame) -> tuple[float, float]:

@@ -68,12 +68,13 @@ __all__ = [
     "pivot_vertices",
     "labels_of",
     "unique_rows",
-    "best_per_label_set",
+    "distinct_vertices",
     "basis_inverses",
     "solve_bases",
     "rounding_band",
     "BAND_FACTOR",
     "KAPPA_SINGULAR",
+    "RESOLUTION",
 ]
 
 #: Tableau entries below this count as zero in ratio tests (payoffs scaled to [1/4, 5/4]).
@@ -91,6 +92,9 @@ PIVOT_EPS = 1e-9
 #: Gambit's rational enummixed.
 BAND_FACTOR = 8.0
 _EPS = float(np.finfo(float).eps)
+#: A payoff difference below this share of the range is below float64's resolution in
+#: the enumeration (:data:`lctgames.equilibria.polytopes.BAND_FACTOR` times rounding).
+RESOLUTION = 1e-13
 #: Bases with a larger condition number are singular as far as float64 can tell.
 KAPPA_SINGULAR = 1e13
 _CHUNK = 4096  # at most this many bases per vectorised block
@@ -606,20 +610,59 @@ def pivot_vertices(
             budget.reason = f"max_seconds={budget.max_seconds:g} reached solving the bases found"
     Z, slack, B = np.clip(Z[ok], 0.0, None), slack[ok], B[ok]
     tight = np.abs(slack) <= B[:, None]
-    first = best_per_label_set(tight, B)
+    first = distinct_vertices(tight, slack, B)
     Z, tight, B = Z[first], tight[first], B[first]
     Z[tight[:, :d]] = 0.0
     degenerate = degenerate or bool((tight.sum(axis=1) > d).any())
     return Vertices(Z, tight, degenerate, complete, "lex-pivoting", bases, B)
 
 
-def best_per_label_set(tight: np.ndarray, band: np.ndarray) -> np.ndarray:
-    """Indices (in order) of one row per distinct label set, that of its smallest band:
-    a degenerate vertex solves several bases, and is kept once, from its best-conditioned
-    basis."""
+def distinct_vertices(tight: np.ndarray, slack: np.ndarray, band: np.ndarray) -> np.ndarray:
+    """Indices (in order) of the feasible bases that are the polytope's vertices, one each.
+
+    A degenerate vertex solves several bases: it is kept once per label set, from that
+    set's best-conditioned basis.  And a point solved by an ill-conditioned basis can show
+    a near tie as a label that a better-conditioned basis of the same point resolves: its
+    label set is then a strict superset of that basis's, which in exact arithmetic only
+    the same point can have (the smaller set holds a nonsingular basis, whose solution
+    the point is), so the wider set is dropped.  Without this, a 3 x 3 game with a payoff
+    difference of 1.2e-7 listed an equilibrium of regret 1.2e-7 (a basis with band 3e-7
+    read it as a tie; the point's other bases have bands of 6e-14).
+
+    Parameters
+    ----------
+    tight, slack : ndarray, shape (F, N)
+        Each basis's tight-label bits and slacks.
+    band : ndarray, shape (F,)
+        Each basis's rounding band.
+    """
     order = np.argsort(band, kind="stable")
     _, first = np.unique(label_keys(tight[order]), return_index=True)
-    return np.sort(order[first])
+    first = np.sort(order[first])
+    tight, slack, band = tight[first], slack[first], band[first]
+    # only a label within this basis's band but above the best band here and above
+    # float64's resolution can be a near tie read as a tie (exact ties, which degenerate
+    # integer games have, are below; a difference float64 cannot resolve may be another
+    # vertex as near, which is kept: A = [[0, 0], [1e-13, -5]] has its symmetric
+    # equilibrium 2e-14 from a pure one)
+    soft = (tight & (np.abs(slack) > max(float(band.min()), RESOLUTION))).any(axis=1)
+    suspects = np.flatnonzero(soft)
+    if not len(suspects):
+        return first
+    words = pack(tight)
+    drop = np.zeros(len(first), dtype=bool)
+    step = max(1, _SUBSET_BLOCK // (len(words) * words.shape[1]))
+    for s0 in range(0, len(suspects), step):
+        u = suspects[s0 : s0 + step]
+        # rows w whose label set lies within u's, as well conditioned, and not u itself
+        within = ~(words[None, :, :] & ~words[u][:, None, :]).any(axis=2)
+        within &= band[None, :] <= band[u][:, None]
+        within[np.arange(len(u)), u] = False
+        drop[u] = within.any(axis=1)
+    return first[~drop]
+
+
+_SUBSET_BLOCK = 1 << 22  # words compared per vectorised block in distinct_vertices
 
 
 def _solved(G, h, T, norm: float, tol: float, chunk: int, late: float | None):
