@@ -400,3 +400,19 @@ def test_payoffs_beyond_float_resolution():
     # a difference float64 keeps but the enumeration cannot resolve gets a note
     tiny = MatrixGame([[1.0, 0.0], [1.0 - 2**-52, 0.0]], [[1.0, 0.0], [0.0, 1.0]])
     assert any("below float64's resolution" in n for n in nash_equilibria(tiny).notes)
+
+
+def test_near_ties_below_the_rounding_of_a_nearly_singular_basis_get_a_note():
+    # rows nearly equal up to 1e-10: the basis of rows 1 and 2 has condition number 1e10,
+    # its rounding (1e-4 of the range) cannot tell whether row 0 is violated, and the
+    # float set has a point (p = e0, q = (1/2, 1/2, 0)) that is no extreme equilibrium
+    A = [[0, 0, 0], [0, -1e-10, 1], [-1e-10, 0, 0]]
+    B = [[0, 0, 0], [0, 1e-10, 1], [1, 0, 1 - 1e-10]]
+    eqs = nash_equilibria(MatrixGame(A, B))
+    assert any("below the rounding of the bases" in n and "exact=True" in n for n in eqs.notes)
+    assert len(nash_equilibria(MatrixGame(A, B), exact=True)) == 4
+    # well-conditioned games never get it, integer or not
+    rng = np.random.default_rng(0)
+    for g in (MatrixGame(rng.integers(0, 4, (5, 5)), rng.integers(0, 4, (5, 5))),
+              MatrixGame(rng.normal(size=(6, 6)), rng.normal(size=(6, 6)))):  # fmt: skip
+        assert not any("rounding of the bases" in n for n in nash_equilibria(g).notes)

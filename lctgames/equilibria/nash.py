@@ -15,8 +15,11 @@ whichever engine is fastest for the size, with the same result from each:
 Every tie is decided against the rounding error of the basis it comes from, not against
 a tolerance: exact ties are ties, and payoff differences down to about 1e-13 of the range
 (in well-conditioned games) are differences, so epsilon-equilibria are not reported;
-payoffs float64 cannot resolve get a note, and ``exact=True`` computes the set in
-rational arithmetic (:mod:`lctgames.equilibria.exact`).  ``degenerate`` means that some
+payoffs float64 cannot resolve get a note, and so do payoff differences below the
+rounding of a nearly singular basis that an equilibrium comes from (near ties of 1e-10
+between nearly equal rows: the float set may then hold points that are no extreme
+equilibria); ``exact=True`` computes the set in rational arithmetic
+(:mod:`lctgames.equilibria.exact`).  ``degenerate`` means that some
 extreme equilibrium is degenerate (a player has more pure best replies than the other's
 support size); then equilibria may form continua, and ``components`` lists the maximal
 Nash subsets (every convex combination within one is an equilibrium too).
@@ -445,14 +448,18 @@ def nash_equilibria(
     else:
         cand = _path_candidates(game, method)
     scales = _scales(game)
-    notes = cand.notes + resolution_notes(game, scales)
+    band = 0.0  # the widest rounding band of the enumerated equilibria's bases
+    if not exact:
+        found, merged = _keep_equilibria(game, cand, tol, symmetric, scales)
+        # bands are in scaled payoffs, whose range is 1
+        band = max((float(cand.band[k]) for _, k in found if k is not None), default=0.0)
+    notes = cand.notes + resolution_notes(game, scales, band)
     if cand.degenerate:
         notes.append(
             "degenerate game: equilibria may form continua; their extreme points are listed"
         )
     if exact:
         return _exact_set(game, cand, tol, payoffs, notes)
-    found, merged = _keep_equilibria(game, cand, tol, symmetric, scales)
     comps = _nash_subsets(found, merged, cand.components, notes)
     return EquilibriumSet(
         game,
@@ -540,10 +547,14 @@ def _scales(game: MatrixGame) -> tuple[float, float]:
     return (span if span > 0 else big if big > 0 else 1.0), big
 
 
-def resolution_notes(game: MatrixGame, scales: tuple[float, float] | None = None) -> list[str]:
+def resolution_notes(
+    game: MatrixGame, scales: tuple[float, float] | None = None, band: float = 0.0
+) -> list[str]:
     """A note when some payoffs one player compares differ by less than float64 resolves
     (:data:`RESOLUTION` of the range, or 64 units in the last place of the largest
-    payoff): the float result may then treat them as ties; ``exact=True`` decides them.
+    payoff), or than the rounding band ``band`` (a share of the range) of the bases the
+    equilibria come from: the float result may then treat them as ties; ``exact=True``
+    decides them.
 
     >>> from lctgames.games.matrix import MatrixGame
     >>> g = MatrixGame([[1.0, 0.0], [1.0 - 1e-15, 0.0]], [[1.0, 0.0], [0.0, 1.0]])
@@ -556,12 +567,19 @@ def resolution_notes(game: MatrixGame, scales: tuple[float, float] | None = None
     sA, sB = np.sort(game.A, axis=0), np.sort(game.B, axis=1)
     gaps = np.concatenate(((sA[1:] - sA[:-1]).ravel(), (sB[:, 1:] - sB[:, :-1]).ravel()))
     smallest = float(np.min(gaps, where=gaps > 0, initial=math.inf))
-    if smallest >= floor:
+    if smallest < floor:
+        where = "float64's resolution for this game"
+    elif smallest < band * span:
+        where = (
+            f"the rounding of the bases some equilibria come from ({band:.2g} of the range: "
+            "nearly singular)"
+        )
+    else:
         return []
     return [
         f"payoffs {smallest:.2g} apart ({smallest / span:.2g} of the range) are below "
-        "float64's resolution for this game; ties may be assumed where there are none: "
-        "use exact=True (equilibria --exact) for the exact set"
+        f"{where}; ties may be assumed where there are none: use exact=True (equilibria "
+        "--exact) for the exact set"
     ]
 
 
