@@ -409,10 +409,10 @@ def test_near_ties_below_the_rounding_of_a_nearly_singular_basis_get_a_note():
     A = [[0, 0, 0], [0, -1e-10, 1], [-1e-10, 0, 0]]
     B = [[0, 0, 0], [0, 1e-10, 1], [1, 0, 1 - 1e-10]]
     eqs = nash_equilibria(MatrixGame(A, B))
-    assert any("below the rounding of the bases" in n and "exact=True" in n for n in eqs.notes)
+    assert any("below the regret accepted" in n and "exact=True" in n for n in eqs.notes)
     assert len(nash_equilibria(MatrixGame(A, B), exact=True)) == 4
     # well-conditioned games never get it, integer or not
     rng = np.random.default_rng(0)
     for g in (MatrixGame(rng.integers(0, 4, (5, 5)), rng.integers(0, 4, (5, 5))),
               MatrixGame(rng.normal(size=(6, 6)), rng.normal(size=(6, 6)))):  # fmt: skip
-        assert not any("rounding of the bases" in n for n in nash_equilibria(g).notes)
+        assert not any("regret accepted" in n for n in nash_equilibria(g).notes)

@@ -448,12 +448,10 @@ def nash_equilibria(
     else:
         cand = _path_candidates(game, method)
     scales = _scales(game)
-    band = 0.0  # the widest rounding band of the enumerated equilibria's bases
+    accepted = 0.0  # the largest regret an equilibrium listed was allowed
     if not exact:
-        found, merged = _keep_equilibria(game, cand, tol, symmetric, scales)
-        # bands are in scaled payoffs, whose range is 1
-        band = max((float(cand.band[k]) for _, k in found if k is not None), default=0.0)
-    notes = cand.notes + resolution_notes(game, scales, band)
+        found, merged, accepted = _keep_equilibria(game, cand, tol, symmetric, scales)
+    notes = cand.notes + resolution_notes(game, scales, accepted)
     if cand.degenerate:
         notes.append(
             "degenerate game: equilibria may form continua; their extreme points are listed"
@@ -548,13 +546,13 @@ def _scales(game: MatrixGame) -> tuple[float, float]:
 
 
 def resolution_notes(
-    game: MatrixGame, scales: tuple[float, float] | None = None, band: float = 0.0
+    game: MatrixGame, scales: tuple[float, float] | None = None, accepted: float = 0.0
 ) -> list[str]:
     """A note when some payoffs one player compares differ by less than float64 resolves
     (:data:`RESOLUTION` of the range, or 64 units in the last place of the largest
-    payoff), or than the rounding band ``band`` (a share of the range) of the bases the
-    equilibria come from: the float result may then treat them as ties; ``exact=True``
-    decides them.
+    payoff), or than the regret ``accepted`` for an equilibrium listed (the rounding of
+    the nearly singular basis it comes from): the float result may then treat them as
+    ties; ``exact=True`` decides them.
 
     >>> from lctgames.games.matrix import MatrixGame
     >>> g = MatrixGame([[1.0, 0.0], [1.0 - 1e-15, 0.0]], [[1.0, 0.0], [0.0, 1.0]])
@@ -569,10 +567,10 @@ def resolution_notes(
     smallest = float(np.min(gaps, where=gaps > 0, initial=math.inf))
     if smallest < floor:
         where = "float64's resolution for this game"
-    elif smallest < band * span:
+    elif smallest <= accepted:
         where = (
-            f"the rounding of the bases some equilibria come from ({band:.2g} of the range: "
-            "nearly singular)"
+            f"the regret accepted for some equilibria ({accepted / span:.2g} of the range: "
+            "the rounding of the nearly singular bases they come from)"
         )
     else:
         return []
@@ -734,9 +732,10 @@ def regrets(game: MatrixGame, P: np.ndarray, Q: np.ndarray) -> np.ndarray:
 
 
 def _keep_equilibria(game: MatrixGame, cand: _Candidates, tol: float, symmetric: bool, scales):
-    """The candidates that are equilibria, duplicates merged: ``(found, merged)`` with
-    ``found`` sorted ``(Equilibrium, pair index or None)`` and ``merged`` mapping a
-    dropped duplicate's pair index to the one it duplicates.
+    """The candidates that are equilibria, duplicates merged: ``(found, merged,
+    accepted)`` with ``found`` sorted ``(Equilibrium, pair index or None)``, ``merged``
+    mapping a dropped duplicate's pair index to the one it duplicates, and ``accepted``
+    the largest regret the kept ones were allowed (0 if none).
 
     A candidate is kept when its regret is within its rounding band (scaled back to
     payoff units, plus the rounding of the regret's own sums): what the enumeration
@@ -787,7 +786,8 @@ def _keep_equilibria(game: MatrixGame, cand: _Candidates, tol: float, symmetric:
         supp = _support(nz_p), _support(nz_p if s else nz_q)
         pure = len(supp[0]) == 1 and len(supp[1]) == 1
         found.append((Equilibrium(p, q, (a, b), supp, s, pure, ess, stab, rk), k if enum else None))
-    return _sorted(found), merged
+    accepted = float(limit[kept].max()) if len(kept) else 0.0
+    return _sorted(found), merged, accepted
 
 
 def _support(nonzero: list[bool]) -> tuple[int, ...]:
