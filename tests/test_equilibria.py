@@ -7,6 +7,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
+from test_equilibria_corpus import exact_regret
 
 from lctgames.core.numeric import payoff_span
 from lctgames.equilibria import (
@@ -197,7 +198,16 @@ grid_matrices = st.integers(2, 4).flatmap(
 
 @given(matrices)
 def test_every_symmetric_game_has_a_symmetric_equilibrium(A):
-    eqs = nash_equilibria(MatrixGame.symmetric(A))
+    game = MatrixGame.symmetric(A)
+    eqs = nash_equilibria(game)
+    if any("use exact=True" in note for note in eqs.notes):
+        # float64 does not resolve this game's near ties, and says so: the exact set holds
+        eqs = nash_equilibria(game, exact=True)
+        assert eqs.symmetric_equilibria(), A
+        for e in eqs:
+            assert e.p_exact == e.q_exact or not e.symmetric
+            assert exact_regret(game.A, game.B, e.p_exact, e.q_exact) == 0
+        return
     assert eqs.symmetric_equilibria(), A
     assert_all_equilibria(eqs)
 

@@ -402,6 +402,24 @@ def test_payoffs_beyond_float_resolution():
     assert any("below float64's resolution" in n for n in nash_equilibria(tiny).notes)
 
 
+def test_second_order_near_ties_get_a_note():
+    # payoffs 1e-10 apart, and an equilibrium candidate that weighs them by a probability
+    # of 1e-10: in the exact game (the decimal payoffs) column 0 falls short of columns 2
+    # and 3 by 1e-20 at p = (0, 0, 1e-10, 1 - 1e-10), below float64's resolution, so the
+    # float set has that pair (with q = e0) and the exact set does not
+    A = [["1", "0", "1", "1"], ["1e-10", "0", "1", "0"], ["1", "1", "1", "1.0000000001"],
+         ["1", "0", "1", "1"]]  # fmt: skip
+    B = [["1", "1", "1", "1"], ["0", "1", "1", "0"], ["0.9999999999", "0", "1", "1"],
+         ["1", "1.0000000001", "1", "1"]]  # fmt: skip
+    g = MatrixGame(np.array(A, dtype=float), np.array(B, dtype=float))
+    eqs, exact = nash_equilibria(g), nash_equilibria(g, exact=True, payoffs=(A, B))
+    assert (len(eqs), len(exact)) == (7, 6)
+    assert any("float64 does not resolve the products" in n for n in eqs.notes)
+    # payoffs 1e-5 apart are resolved, products and all: no note
+    clean = MatrixGame([[1.0, 0.0], [1.0 - 1e-5, 0.0]], [[1.0, 0.0], [0.0, 1.0]])
+    assert not any("exact=True" in n for n in nash_equilibria(clean).notes)
+
+
 def test_near_ties_below_the_rounding_of_a_nearly_singular_basis_get_a_note():
     # rows nearly equal up to 1e-10: the basis of rows 1 and 2 has condition number 1e10,
     # its rounding (1e-4 of the range) cannot tell whether row 0 is violated, and the

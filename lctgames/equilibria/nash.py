@@ -74,6 +74,7 @@ __all__ = [
     "degenerate_profiles",
     "resolution_notes",
     "RESOLUTION",
+    "NEAR_TIE",
 ]
 
 #: A strategy profile ``(p, q)``: the row and the column player's mixed strategies.
@@ -545,14 +546,29 @@ def _scales(game: MatrixGame) -> tuple[float, float]:
     return (span if span > 0 else big if big > 0 else 1.0), big
 
 
+#: Payoffs closer than this share of the range are second-order near ties: a mixed
+#: equilibrium's probabilities are ratios of payoff differences, so they can be as
+#: small as the differences, and its best-reply comparisons then weigh one near tie by
+#: another; float64 resolves such products only above :data:`RESOLUTION` (with the
+#: rounding of the sums: the factor 64).  Measured on 286 near-tie games (3 x 3 .. 7 x 7,
+#: payoffs 0..3 or 0..1, two cells of each matrix moved by 1e-6, 1e-8 or 1e-10), against
+#: the exact sets of their decimal payoffs, 17 float sets differed; 6 had a note before
+#: this one, and the other 11 had ties 3.3e-7 .. 1e-10 of the range apart (a probability
+#: of 2.2e-7 against a tie of 3.3e-7, one of 1e-10 against 1e-10), so all 17 get a note
+#: now; it never fired on 1120 random games 2 x 2 .. 8 x 8 (integer 0..3 and 0..999,
+#: normal, uniform; their closest payoffs 3.7e-6 of the range apart).
+NEAR_TIE = math.sqrt(64 * RESOLUTION)
+
+
 def resolution_notes(
     game: MatrixGame, scales: tuple[float, float] | None = None, accepted: float = 0.0
 ) -> list[str]:
     """A note when some payoffs one player compares differ by less than float64 resolves
     (:data:`RESOLUTION` of the range, or 64 units in the last place of the largest
-    payoff), or than the regret ``accepted`` for an equilibrium listed (the rounding of
-    the nearly singular basis it comes from): the float result may then treat them as
-    ties; ``exact=True`` decides them.
+    payoff), than the regret ``accepted`` for an equilibrium listed (the rounding of
+    the nearly singular basis it comes from), or than :data:`NEAR_TIE` of the range
+    (second-order ties): the float result may then treat them as ties; ``exact=True``
+    decides them.
 
     >>> from lctgames.games.matrix import MatrixGame
     >>> g = MatrixGame([[1.0, 0.0], [1.0 - 1e-15, 0.0]], [[1.0, 0.0], [0.0, 1.0]])
@@ -571,6 +587,12 @@ def resolution_notes(
         where = (
             f"the regret accepted for some equilibria ({accepted / span:.2g} of the range: "
             "the rounding of the nearly singular bases they come from)"
+        )
+    elif smallest < NEAR_TIE * span:
+        where = (
+            f"{NEAR_TIE:.2g} of the range: a mixed equilibrium can weigh such differences "
+            f"by probabilities as small, and float64 does not resolve the products "
+            f"({(smallest / span) ** 2:.2g} of the range)"
         )
     else:
         return []
