@@ -415,6 +415,11 @@ def test_second_order_near_ties_get_a_note():
     eqs, exact = nash_equilibria(g), nash_equilibria(g, exact=True, payoffs=(A, B))
     assert (len(eqs), len(exact)) == (7, 6)
     assert any("float64 does not resolve the products" in n for n in eqs.notes)
+    # exact mode solves every basis and says so, without advising exact mode
+    at_binary = nash_equilibria(g, exact=True)
+    assert at_binary.engine == "exact-bases"
+    assert any("float vertices were not used" in n for n in at_binary.notes)
+    assert not any("use exact=True" in n for n in exact.notes + at_binary.notes)
     # payoffs 1e-5 apart are resolved, products and all: no note
     clean = MatrixGame([[1.0, 0.0], [1.0 - 1e-5, 0.0]], [[1.0, 0.0], [0.0, 1.0]])
     assert not any("exact=True" in n for n in nash_equilibria(clean).notes)

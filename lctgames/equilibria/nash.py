@@ -73,6 +73,7 @@ __all__ = [
     "regrets",
     "degenerate_profiles",
     "resolution_notes",
+    "unresolved_ties",
     "RESOLUTION",
     "NEAR_TIE",
 ]
@@ -452,7 +453,8 @@ def nash_equilibria(
     accepted = 0.0  # the largest regret an equilibrium listed was allowed
     if not exact:
         found, merged, accepted = _keep_equilibria(game, cand, tol, symmetric, scales)
-    notes = cand.notes + resolution_notes(game, scales, accepted)
+    # exact mode says itself how it treated such ties (:func:`_exact_set`)
+    notes = cand.notes + ([] if exact else resolution_notes(game, scales, accepted))
     if cand.degenerate:
         notes.append(
             "degenerate game: equilibria may form continua; their extreme points are listed"
@@ -488,7 +490,8 @@ EXACT_SMALL_BASES = 6
 def _exact_set(game: MatrixGame, cand: _Candidates, tol, payoffs, notes) -> EquilibriumSet:
     """The exact counterpart of the float candidates (``nash_equilibria(exact=True)``)."""
     m, n = game.shape
-    brute = math.comb(m + n, m) <= EXACT_SMALL_BASES or bool(resolution_notes(game))
+    ties = unresolved_ties(game)
+    brute = math.comb(m + n, m) <= EXACT_SMALL_BASES or ties is not None
     xs = exact_equilibria(
         game,
         payoffs,
@@ -514,6 +517,8 @@ def _exact_set(game: MatrixGame, cand: _Candidates, tol, payoffs, notes) -> Equi
         found.append((eq, k))
     found = _sorted(found)
     notes = [x for x in notes if not x.startswith("degenerate game")] + xs.notes
+    if ties is not None and xs.engine == "exact-bases":
+        notes.append(f"{ties}: the float vertices were not used (every basis was solved exactly)")
     degenerate = any(xs.overlap)
     if degenerate:
         notes.append(
@@ -575,6 +580,19 @@ def resolution_notes(
     >>> resolution_notes(g)[0][:24]
     'payoffs 1e-15 apart (1e-'
     """
+    found = unresolved_ties(game, scales, accepted)
+    if found is None:
+        return []
+    return [
+        f"{found}; ties may be assumed where there are none: use exact=True (equilibria "
+        "--exact) for the exact set"
+    ]
+
+
+def unresolved_ties(
+    game: MatrixGame, scales: tuple[float, float] | None = None, accepted: float = 0.0
+) -> str | None:
+    """What :func:`resolution_notes` finds ("payoffs X apart ... are below ..."), or None."""
     span, big = scales or _scales(game)
     floor = max(RESOLUTION * span, 64 * float(np.spacing(big)))
     # each player compares payoffs down a column of A (the row player), along a row of B
@@ -595,12 +613,8 @@ def resolution_notes(
             f"({(smallest / span) ** 2:.2g} of the range)"
         )
     else:
-        return []
-    return [
-        f"payoffs {smallest:.2g} apart ({smallest / span:.2g} of the range) are below "
-        f"{where}; ties may be assumed where there are none: use exact=True (equilibria "
-        "--exact) for the exact set"
-    ]
+        return None
+    return f"payoffs {smallest:.2g} apart ({smallest / span:.2g} of the range) are below {where}"
 
 
 def _check_arguments(game, tol, method, engine, max_seconds, max_vertices) -> None:
