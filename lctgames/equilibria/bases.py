@@ -36,11 +36,14 @@ from lctgames.equilibria.polytopes import (
 __all__ = ["exhaustive_vertices", "exhaustive_vertex_sets", "EXHAUSTIVE_BASES", "basis_count"]
 
 #: Polytopes with at most this many bases (``C(d + k, d)``) are solved basis by basis on
-#: the exact path (degenerate games).  Measured on 30 games with payoffs 0..3 per size,
-#: both engines in one process, median per-game CPU-time ratio against lexicographic
-#: pivoting: 0.30 at 4 x 4, 0.48-0.56 at 5 x 5 (252 bases), 1.04-1.14 at 6 x 6 (924
-#: bases) and 2.9-4.0 at 7 x 7.
-EXHAUSTIVE_BASES = 500
+#: the exact path (degenerate games): every shape with d + k <= 12.  Measured on 16-20
+#: games per shape with payoffs 0..3 and 0..1, both engines in one process, median
+#: per-game CPU-time ratio against lexicographic pivoting (since pivoting re-solves
+#: every basis it finds): 0.30-0.34 at 5 x 5 (252 bases), 0.66-0.86 at 6 x 6 (924),
+#: 0.61-0.82 at 5 x 7 and 7 x 5 (792), 0.73-0.87 at 4 x 9 and 9 x 4 (715); 0.94-1.12 at
+#: 4 x 10 (1001) and 2.05-2.75 at 7 x 7 (3432).  (It was 500 when pivoting did not
+#: re-solve: 1.04-1.14 at 6 x 6 then.)
+EXHAUSTIVE_BASES = 924
 _BLOCK_BASES = 4_096  # bases per batch: the budget is checked between batches
 
 
