@@ -337,6 +337,19 @@ def test_qhull_path_pivoting_and_bases_find_the_same_equilibria(seed):
     assert fast.degenerate == exact.degenerate == bases.degenerate is False
 
 
+@pytest.mark.parametrize("shape", [(6, 6), (5, 7), (7, 6), (4, 10)])
+def test_degenerate_games_up_to_twelve_strategies_solve_every_basis(shape):
+    # the rule the docs state (EXHAUSTIVE_BASES, measured there): every basis while
+    # m + n <= 12, lexicographic pivoting beyond; both give the same set
+    rng = np.random.default_rng(sum(shape))
+    g = MatrixGame(rng.integers(0, 3, shape), rng.integers(0, 3, shape))
+    auto = nash_equilibria(g)
+    assert auto.degenerate
+    assert auto.engine == ("exhaustive" if sum(shape) <= 12 else "lex-pivoting")
+    other = nash_equilibria(g, engine="pivot" if sum(shape) <= 12 else "exhaustive")
+    assert edge_set(auto) == edge_set(other) and auto.components == other.components
+
+
 def test_a_singular_partner_system_is_not_taken_for_its_solution():
     # P is nondegenerate, but the partner system of its vertex (3/5, 0, 1/4, 3/20) is
     # singular (A[{0,2,3}, {1,2,3}] has det 0) with 1 in its range: LU returns a point of

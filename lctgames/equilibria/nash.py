@@ -9,8 +9,9 @@ whichever engine is fastest for the size, with the same result from each:
 - larger nondegenerate ones: qhull on one polytope under a certificate of completeness,
   and each vertex's partner by one linear solve;
 - anything degenerate (ties, which -EI matrices built from rounded data can have):
-  lexicographic pivoting (the rule of lrs), which visits every vertex of the perturbed
-  polytope and so finds every extreme equilibrium.
+  every basis solved in batches up to m + n = 12 (6 x 6, 5 x 7, ...), lexicographic
+  pivoting (the rule of lrs) beyond, which visits every vertex of the perturbed polytope
+  and so finds every extreme equilibrium.
 
 Every tie is decided against the rounding error of the basis it comes from, not against
 a tolerance: exact ties are ties, and payoff differences down to about 1e-13 of the range
@@ -18,7 +19,8 @@ a tolerance: exact ties are ties, and payoff differences down to about 1e-13 of 
 payoffs float64 cannot resolve get a note, and so do payoff differences below the
 rounding of a nearly singular basis that an equilibrium comes from (near ties of 1e-10
 between nearly equal rows: the float set may then hold points that are no extreme
-equilibria); ``exact=True`` computes the set in rational arithmetic
+equilibria), and near ties below :data:`NEAR_TIE` of the range, which a mixed equilibrium
+can weigh by probabilities as small; ``exact=True`` computes the set in rational arithmetic
 (:mod:`lctgames.equilibria.exact`).  ``degenerate`` means that some
 extreme equilibrium is degenerate (a player has more pure best replies than the other's
 support size); then equilibria may form continua, and ``components`` lists the maximal
@@ -400,8 +402,9 @@ def nash_equilibria(
         Vertex enumeration engine (:func:`lctgames.equilibria.extreme.extreme_equilibria`):
         "auto" solves every basis of a small game in batches, uses the certified qhull
         fast path for larger ones (under a time budget only where it is expected to
-        finish well within it: qhull cannot be interrupted) and lexicographic pivoting
-        otherwise.  The result is the same.
+        finish well within it: qhull cannot be interrupted) and, for degenerate games,
+        every basis up to m + n = 12 and lexicographic pivoting beyond.  The
+        result is the same.
     progress : callable, optional
         ``progress(stage, bases)`` after each block of work (for progress displays).
     max_bytes : float, optional
