@@ -83,6 +83,15 @@ def test_a_flat_world_has_the_matrix_games_symmetric_equilibria(seed, m):
     assert same_sets(found, symmetric_equilibria(A))
 
 
+def test_an_equilibrium_a_share_of_1e_4_from_a_pure_one_is_found():
+    # the edge's payoff difference changes sign between the vertex and the first point of
+    # the scan (1/600): hypothesis found this game (seed 1376035302) in a clean-clone run
+    A = [[0.06952692696739726, 0.8055786366766557], [0.9498748814394704, 0.8054212408180651]]
+    (eq,) = population_equilibria(linear(A), 2)
+    (p,) = symmetric_equilibria(A)
+    assert 0 < eq.mix[0] < 1e-3 and np.allclose(eq.mix, p, atol=1e-12)
+
+
 def test_congestion_game_equilibrium_is_where_payoffs_equalise():
     a, b = np.array([1.0, 0.8, 0.5]), np.array([1.0, 2.0, 0.5])
     eqs = population_equilibria(lambda X: a - b * np.asarray(X), 3)

@@ -460,9 +460,11 @@ def _face_roots(f, support: Sequence[int], m: int, grid: int, tol: float) -> lis
         return v[:, 1:] - v[:, :1]
 
     if k == 2:
-        ts = np.linspace(0.0, 1.0, grid * 10 + 1)[1:-1]
+        # the brackets run from vertex to vertex: a root between a vertex and the first
+        # grid point (an equilibrium a share of 1e-4 from a pure one) is bracketed too
+        ts = np.linspace(0.0, 1.0, grid * 10 + 1)
         g = gaps(ts[:, None])[:, 0]
-        roots = list(ts[np.abs(g) <= tol])
+        roots = list(ts[1:-1][np.abs(g[1:-1]) <= tol])
         for j in np.flatnonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0):
             roots.append(brentq(lambda t: gaps(np.array([[t]]))[0, 0], ts[j], ts[j + 1]))
         return list(mixes(np.array(roots)[:, None])) if roots else []
