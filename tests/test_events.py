@@ -485,7 +485,9 @@ CORRUPTIONS = {
     "cost": lambda r, rnd: rnd.choice(["-0.5", "NaN", "cheap"]),
     "opponent": lambda r, rnd: "nobody",
     "opponent_method": lambda r, rnd: next(m for m in METHODS if m != r["opponent_method"]),
-    "horizon": lambda r, rnd: rnd.choice(["0", "-3", "1e-3", "zz"]),
+    # 1e-3 is a corruption only for a row resolved after it (a lone row resolved at 0
+    # may have that horizon: hypothesis found one)
+    "horizon": lambda r, rnd: rnd.choice(["0", "-3", "zz"] + ["1e-3"] * (r["resolved"] > 1e-3)),
     "group_size": lambda r, rnd: rnd.choice(["2.5", "1", "-1", "many"]),
 }
 
