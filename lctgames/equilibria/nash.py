@@ -75,7 +75,6 @@ __all__ = [
     "regrets",
     "degenerate_profiles",
     "resolution_notes",
-    "unresolved_ties",
     "RESOLUTION",
     "NEAR_TIE",
 ]
@@ -493,7 +492,7 @@ EXACT_SMALL_BASES = 6
 def _exact_set(game: MatrixGame, cand: _Candidates, tol, payoffs, notes) -> EquilibriumSet:
     """The exact counterpart of the float candidates (``nash_equilibria(exact=True)``)."""
     m, n = game.shape
-    ties = unresolved_ties(game)
+    ties = _unresolved_ties(game)
     brute = math.comb(m + n, m) <= EXACT_SMALL_BASES or ties is not None
     xs = exact_equilibria(
         game,
@@ -583,7 +582,7 @@ def resolution_notes(
     >>> resolution_notes(g)[0][:24]
     'payoffs 1e-15 apart (1e-'
     """
-    found = unresolved_ties(game, scales, accepted)
+    found = _unresolved_ties(game, scales, accepted)
     if found is None:
         return []
     return [
@@ -592,7 +591,7 @@ def resolution_notes(
     ]
 
 
-def unresolved_ties(
+def _unresolved_ties(
     game: MatrixGame, scales: tuple[float, float] | None = None, accepted: float = 0.0
 ) -> str | None:
     """What :func:`resolution_notes` finds ("payoffs X apart ... are below ..."), or None."""
