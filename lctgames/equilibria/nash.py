@@ -349,7 +349,7 @@ def _sorted(found: list[tuple[Equilibrium, int | None]]) -> list:
     """``(Equilibrium, index)`` pairs sorted: symmetric first, then pure, then by the
     strategies, rounded so that probabilities equal up to rounding sort by the next key,
     whichever engine computed them."""
-    if not found:
+    if len(found) < 2:
         return found
     P = -np.round(np.array([e.p for e, _ in found]), 12)
     Q = -np.round(np.array([e.q for e, _ in found]), 12)
@@ -600,7 +600,8 @@ def _unresolved_ties(
     # each player compares payoffs down a column of A (the row player), along a row of B
     sA, sB = np.sort(game.A, axis=0), np.sort(game.B, axis=1)
     gaps = np.concatenate(((sA[1:] - sA[:-1]).ravel(), (sB[:, 1:] - sB[:, :-1]).ravel()))
-    smallest = float(np.min(gaps, where=gaps > 0, initial=math.inf))
+    gaps = gaps[gaps > 0]
+    smallest = float(gaps.min()) if gaps.size else math.inf
     if smallest < floor:
         where = "float64's resolution for this game"
     elif smallest <= accepted:
