@@ -85,7 +85,8 @@ def test_a_flat_world_has_the_matrix_games_symmetric_equilibria(seed, m):
 
 def test_an_equilibrium_a_share_of_1e_4_from_a_pure_one_is_found():
     # the edge's payoff difference changes sign between the vertex and the first point of
-    # the scan (1/600): hypothesis found this game (seed 1376035302) in a clean-clone run
+    # the scan (1/600); a clean-clone run's flat-world test failed on such a game, and this
+    # one (seed 1376035302) is one of the 7 that a search of 5000 random flat worlds found
     A = [[0.06952692696739726, 0.8055786366766557], [0.9498748814394704, 0.8054212408180651]]
     (eq,) = population_equilibria(linear(A), 2)
     (p,) = symmetric_equilibria(A)
