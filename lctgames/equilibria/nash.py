@@ -360,6 +360,9 @@ def _sorted(found: list[tuple[Equilibrium, int | None]]) -> list:
     return [found[i] for i in sorted(range(len(found)), key=keys.__getitem__)]
 
 
+_DEGENERATE_NOTE = "degenerate game: equilibria may form continua; their extreme points are listed"
+
+
 def nash_equilibria(
     game: MatrixGame,
     *,
@@ -452,17 +455,12 @@ def nash_equilibria(
     else:
         cand = _path_candidates(game, method)
     scales = _scales(game)
-    accepted = 0.0  # the largest regret an equilibrium listed was allowed
-    if not exact:
-        found, merged, accepted = _keep_equilibria(game, cand, tol, symmetric, scales)
-    # exact mode says itself how it treated such ties (:func:`_exact_set`)
-    notes = cand.notes + ([] if exact else resolution_notes(game, scales, accepted))
+    if exact:  # its own notes on ties and degeneracy, from the exact result
+        return _exact_set(game, cand, tol, payoffs, scales)
+    found, merged, accepted = _keep_equilibria(game, cand, tol, symmetric, scales)
+    notes = cand.notes + resolution_notes(game, scales, accepted)
     if cand.degenerate:
-        notes.append(
-            "degenerate game: equilibria may form continua; their extreme points are listed"
-        )
-    if exact:
-        return _exact_set(game, cand, tol, payoffs, notes)
+        notes.append(_DEGENERATE_NOTE)
     comps = _nash_subsets(found, merged, cand.components, notes)
     return EquilibriumSet(
         game,
@@ -489,10 +487,10 @@ def nash_equilibria(
 EXACT_SMALL_BASES = 6
 
 
-def _exact_set(game: MatrixGame, cand: _Candidates, tol, payoffs, notes) -> EquilibriumSet:
+def _exact_set(game: MatrixGame, cand: _Candidates, tol, payoffs, scales) -> EquilibriumSet:
     """The exact counterpart of the float candidates (``nash_equilibria(exact=True)``)."""
     m, n = game.shape
-    ties = _unresolved_ties(game)
+    ties = _unresolved_ties(game, scales)
     brute = math.comb(m + n, m) <= EXACT_SMALL_BASES or ties is not None
     xs = exact_equilibria(
         game,
@@ -518,14 +516,12 @@ def _exact_set(game: MatrixGame, cand: _Candidates, tol, payoffs, notes) -> Equi
         eq = Equilibrium(pf, qf, pays, supp, bool(sym), pure, ess, stab, 0.0, p, q, pay)
         found.append((eq, k))
     found = _sorted(found)
-    notes = [x for x in notes if not x.startswith("degenerate game")] + xs.notes
+    notes = cand.notes + xs.notes
     if ties is not None and xs.engine == "exact-bases":
         notes.append(f"{ties}: the float vertices were not used (every basis was solved exactly)")
     degenerate = any(xs.overlap)
     if degenerate:
-        notes.append(
-            "degenerate game: equilibria may form continua; their extreme points are listed"
-        )
+        notes.append(_DEGENERATE_NOTE)
     comps = _nash_subsets(found, {}, maximal_nash_subsets(xs.ids), notes)
     reason = None if xs.complete else (cand.reason or "exact certification incomplete")
     return EquilibriumSet(
